@@ -1,0 +1,56 @@
+"""The ``benzin`` console script: one sub-command per module in this package.
+
+Each command module exposes ``add_arguments(parser)`` and ``run(args) -> int``. A ``BenzinError``
+becomes one clear line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from ..errors import BenzinError
+
+# sub-command -> (module, one-line help)
+COMMANDS = {
+    "info": ("info_cmd", "print the adapters wgpu sees and the one benzin picks"),
+    "inspect": ("inspect_cmd", "load model files without a GPU and print what they hold"),
+    "render": ("render_cmd", "render a scene (or the built-in default scene) to an image"),
+    "view": ("view_cmd", "open the interactive sandbox window"),
+    "bench": ("bench_cmd", "run the GPU benchmarks"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="benzin", description="benzin: deferred PBR rendering on wgpu")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        try:
+            mod = importlib.import_module(f"{__name__}.{module}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{module}":
+                raise
+            continue  # command not built yet in this checkout
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not hasattr(args, "_run"):
+        parser.error(f"command {args.command!r} is not available")
+    try:
+        return int(args._run(args) or 0)
+    except BenzinError as exc:
+        print(f"benzin {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,73 @@
+"""Adapter enumeration and choice (the thesis's Backend: factory, adapter pick, adapter printout).
+
+Choice order: ``BENZIN_BACKEND`` (vulkan / gl / metal / dx12) and ``BENZIN_ADAPTER`` (a case-insensitive
+substring of the adapter name) filter the adapters wgpu enumerates; among the rest, the power preference
+decides (discrete GPU > integrated > virtual > CPU for "high-performance").
+"""
+
+from __future__ import annotations
+
+import os
+
+import wgpu
+
+from ..errors import GpuError
+
+# BENZIN_BACKEND value -> wgpu's backend_type string.
+BACKEND_NAMES = {"vulkan": "Vulkan", "gl": "OpenGL", "opengl": "OpenGL", "metal": "Metal", "dx12": "D3D12", "d3d12": "D3D12"}
+
+_TYPE_RANK_HIGH = {"DiscreteGPU": 0, "IntegratedGPU": 1, "VirtualGPU": 2, "CPU": 3, "Unknown": 4}
+_TYPE_RANK_LOW = {"IntegratedGPU": 0, "DiscreteGPU": 1, "VirtualGPU": 2, "CPU": 3, "Unknown": 4}
+
+
+def adapter_summary(adapter) -> dict:
+    """Name, backend, type, driver and ids of an adapter, as plain strings."""
+    info = adapter.info
+    return {
+        "name": info.get("device", "") or "?",
+        "vendor": info.get("vendor", ""),
+        "backend": info.get("backend_type", ""),
+        "type": info.get("adapter_type", ""),
+        "driver": info.get("description", ""),
+        "vendor_id": info.get("vendor_id", 0),
+        "device_id": info.get("device_id", 0),
+    }
+
+
+def enumerate_adapters() -> list:
+    """Every adapter wgpu sees, on every backend."""
+    try:
+        return list(wgpu.gpu.enumerate_adapters_sync())
+    except Exception as exc:  # the native library itself failed to start
+        raise GpuError(f"wgpu could not enumerate adapters: {exc}") from exc
+
+
+def choose_adapter(backend: str | None = None, adapter: str | None = None, power_preference: str = "high-performance"):
+    """Pick an adapter; arguments override the ``BENZIN_BACKEND`` / ``BENZIN_ADAPTER`` environment.
+
+    Raises GpuError naming what was asked for and what exists when nothing matches.
+    """
+    backend = backend if backend is not None else os.environ.get("BENZIN_BACKEND") or None
+    name = adapter if adapter is not None else os.environ.get("BENZIN_ADAPTER") or None
+    adapters = enumerate_adapters()
+    if not adapters:
+        raise GpuError("no GPU adapter found: install a Vulkan driver (e.g. Debian's mesa-vulkan-drivers) or OpenGL")
+    candidates = adapters
+    if backend:
+        want = BACKEND_NAMES.get(backend.lower())
+        if want is None:
+            raise GpuError(f"BENZIN_BACKEND={backend!r} is not one of {sorted(set(BACKEND_NAMES))}")
+        candidates = [a for a in candidates if a.info.get("backend_type") == want]
+    if name:
+        candidates = [a for a in candidates if name.lower() in (a.info.get("device", "") or "").lower()]
+    if not candidates:
+        seen = ", ".join(f"{s['name']} ({s['backend']})" for s in map(adapter_summary, adapters))
+        asked = " and ".join(x for x in (f"backend {backend!r}" if backend else "", f"adapter {name!r}" if name else "") if x)
+        raise GpuError(f"no adapter matches {asked}; adapters found: {seen}")
+    rank = _TYPE_RANK_LOW if power_preference == "low-power" else _TYPE_RANK_HIGH
+    # Vulkan before GL on equal type: the GL backend lacks features benzin prefers (float32-filterable).
+    backend_rank = {"Vulkan": 0, "Metal": 0, "D3D12": 0, "OpenGL": 1}
+    return min(
+        candidates,
+        key=lambda a: (rank.get(a.info.get("adapter_type", "Unknown"), 4), backend_rank.get(a.info.get("backend_type"), 2)),
+    )

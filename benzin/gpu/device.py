@@ -1,0 +1,183 @@
+"""The Device: one wgpu device with negotiated features/limits and the managers that hang off it.
+
+Features and limits are settled before the device exists; everything later asks ``device.has(...)``
+or ``device.limits`` what it got (never the adapter). wgpu-py raises validation errors at the call
+that caused them; ``device.guard(label)`` turns them into ``GpuError`` carrying the object's label, and
+the device-lost callback is recorded so the next guarded call reports it as ``DeviceLostError``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+import wgpu
+
+from ..errors import DeviceLostError, GpuError
+from .backend import adapter_summary, choose_adapter
+
+# Optional features benzin uses when the adapter has them (and a fallback path when not).
+OPTIONAL_FEATURES = (
+    "timestamp-query",
+    "timestamp-query-inside-encoders",
+    "timestamp-query-inside-passes",
+    "immediates",
+    "float32-filterable",
+    "shader-f16",
+    "indirect-first-instance",
+    "multi-draw-indirect-count",
+    "texture-adapter-specific-format-features",
+    "rg11b10ufloat-renderable",
+)
+
+# Limits benzin reads; all requested at the adapter's maximum.
+USED_LIMITS = (
+    "max-texture-dimension-2d",
+    "max-texture-array-layers",
+    "max-bind-groups",
+    "max-sampled-textures-per-shader-stage",
+    "max-storage-buffers-per-shader-stage",
+    "max-storage-textures-per-shader-stage",
+    "max-storage-buffer-binding-size",
+    "max-uniform-buffer-binding-size",
+    "max-buffer-size",
+    "max-immediate-size",
+    "max-compute-workgroup-storage-size",
+    "max-compute-invocations-per-workgroup",
+    "max-color-attachment-bytes-per-sample",
+)
+
+
+class Device:
+    """A wgpu device plus benzin's managers (queues, shaders, pipelines, descriptors, timers).
+
+    ``device.wgpu`` is the raw ``GPUDevice``; wrappers add identity, caching and safety, not a second API.
+    """
+
+    def __init__(self, adapter, wgpu_device, features: frozenset):
+        self.adapter = adapter
+        self.wgpu = wgpu_device
+        self.features = features
+        self.limits = dict(wgpu_device.limits)
+        self.info = adapter_summary(adapter)
+        self.lost_reason = None
+        self._managers = {}
+
+    # --- creation ----------------------------------------------------------------------------
+    @classmethod
+    def create(cls, backend=None, adapter=None, power_preference="high-performance", label="benzin"):
+        """Choose an adapter (see ``backend.choose_adapter``) and open a device on it."""
+        chosen = choose_adapter(backend=backend, adapter=adapter, power_preference=power_preference)
+        features = frozenset(f for f in OPTIONAL_FEATURES if f in chosen.features)
+        limits = {k: v for k, v in chosen.limits.items() if k in USED_LIMITS}
+        try:
+            raw = chosen.request_device_sync(label=label, required_features=sorted(features), required_limits=limits)
+        except Exception as exc:
+            raise GpuError(f"could not open a device on {chosen.info.get('device')}: {exc}") from exc
+        dev = cls(chosen, raw, features)
+        dev._watch_lost()
+        return dev
+
+    def _watch_lost(self):
+        # wgpu-py exposes device loss as a promise; record the reason so guarded calls can report it.
+        getter = getattr(self.wgpu, "_get_lost_async", None)
+        promise = None
+        with contextlib.suppress(Exception):
+            promise = getter() if getter else None
+        if promise is not None and hasattr(promise, "then"):
+            with contextlib.suppress(Exception):
+                promise.then(lambda info: setattr(self, "lost_reason", getattr(info, "message", str(info))))
+
+    # --- capabilities ------------------------------------------------------------------------
+    def has(self, feature: str) -> bool:
+        return feature in self.features
+
+    @property
+    def backend(self) -> str:
+        return self.info["backend"]
+
+    @property
+    def name(self) -> str:
+        return self.info["name"]
+
+    def describe(self) -> str:
+        feats = ", ".join(sorted(self.features)) or "none"
+        lim = ", ".join(f"{k}={self.limits.get(k)}" for k in USED_LIMITS if k in self.limits)
+        return f"{self.name} ({self.backend}, {self.info['type']}, driver {self.info['driver']})\n  features: {feats}\n  limits: {lim}"
+
+    # --- error handling ----------------------------------------------------------------------
+    @contextlib.contextmanager
+    def guard(self, label: str):
+        """Turn wgpu validation/OOM errors raised inside the block into GpuError naming ``label``."""
+        if self.lost_reason is not None:
+            raise DeviceLostError(f"device lost ({self.lost_reason}) before {label!r}")
+        try:
+            yield
+        except wgpu.GPUError as exc:
+            if self.lost_reason is not None:
+                raise DeviceLostError(f"device lost ({self.lost_reason}) during {label!r}") from exc
+            message = str(exc).strip()
+            raise GpuError(f"{label}: {message}") from exc
+
+    # --- managers (created on first use, one per device) -------------------------------------
+    def _manager(self, key, factory):
+        m = self._managers.get(key)
+        if m is None:
+            m = self._managers[key] = factory()
+        return m
+
+    @property
+    def shaders(self):
+        from .shaders import ShaderManager
+
+        return self._manager("shaders", lambda: ShaderManager(self))
+
+    @property
+    def pipelines(self):
+        from .pipelines import PipelineStates
+
+        return self._manager("pipelines", lambda: PipelineStates(self))
+
+    @property
+    def samplers(self):
+        from .samplers import SamplerCache
+
+        return self._manager("samplers", lambda: SamplerCache(self))
+
+    @property
+    def queues(self):
+        from .queues import Queues
+
+        return self._manager("queues", lambda: Queues(self))
+
+    @property
+    def graphics_queue(self):
+        return self.queues.graphics
+
+    @property
+    def copy_queue(self):
+        return self.queues.copy
+
+    @property
+    def compute_queue(self):
+        return self.queues.compute
+
+    # --- small conveniences used everywhere --------------------------------------------------
+    def submit(self, command_buffers, queue: str = "graphics"):
+        """Submit on a logical queue; returns that queue's fence value for this submission."""
+        q = getattr(self.queues, queue)
+        return q.submit(command_buffers)
+
+    def wait_idle(self):
+        """Block until the GPU has finished everything submitted so far."""
+        self.queues.wait_idle()
+
+
+_default = None
+
+
+def default_device() -> Device:
+    """A process-wide device, created on first use (tests and the simple API share it)."""
+    global _default
+    if _default is None or _default.lost_reason is not None:
+        _default = Device.create()
+    return _default

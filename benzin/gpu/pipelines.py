@@ -1,0 +1,170 @@
+"""PipelineStates: declarative pipeline configs (frozen dataclasses), each created once.
+
+A config names shaders by file + entry point + defines and lists its bind group layouts as tuples of
+``Binding`` specs, so equal configs are equal values and hit the same cached wgpu pipeline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import wgpu
+
+from ..errors import GpuError
+
+VERTEX = wgpu.ShaderStage.VERTEX
+FRAGMENT = wgpu.ShaderStage.FRAGMENT
+COMPUTE = wgpu.ShaderStage.COMPUTE
+ALL_STAGES = VERTEX | FRAGMENT | COMPUTE
+
+BLENDS = {
+    None: None,
+    "alpha": {  # premultiplied-free "over": src*a + dst*(1-a)
+        "color": {"src_factor": "src-alpha", "dst_factor": "one-minus-src-alpha", "operation": "add"},
+        "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
+    },
+    "additive": {
+        "color": {"src_factor": "one", "dst_factor": "one", "operation": "add"},
+        "alpha": {"src_factor": "one", "dst_factor": "one", "operation": "add"},
+    },
+}
+
+
+@dataclass(frozen=True)
+class Binding:
+    """One bind group layout entry. ``kind``: uniform, storage, read-only-storage, texture,
+    unfilterable-texture, depth-texture, uint-texture, storage-texture, sampler, nonfiltering-sampler."""
+
+    binding: int
+    kind: str
+    visibility: int = ALL_STAGES
+    view_dimension: str = "2d"
+    format: str = ""  # storage textures
+    access: str = "write-only"  # storage textures
+    dynamic: bool = False  # buffers with dynamic offsets
+
+    def entry(self) -> dict:
+        e = {"binding": self.binding, "visibility": self.visibility}
+        k = self.kind
+        if k in ("uniform", "storage", "read-only-storage"):
+            e["buffer"] = {"type": k, "has_dynamic_offset": self.dynamic}
+        elif k in ("texture", "unfilterable-texture", "depth-texture", "uint-texture"):
+            sample = {"texture": "float", "unfilterable-texture": "unfilterable-float", "depth-texture": "depth", "uint-texture": "uint"}[k]
+            e["texture"] = {"sample_type": sample, "view_dimension": self.view_dimension, "multisampled": False}
+        elif k == "storage-texture":
+            e["storage_texture"] = {"access": self.access, "format": self.format, "view_dimension": self.view_dimension}
+        elif k in ("sampler", "nonfiltering-sampler"):
+            e["sampler"] = {"type": "filtering" if k == "sampler" else "non-filtering"}
+        else:
+            raise GpuError(f"unknown binding kind {k!r}")
+        return e
+
+
+@dataclass(frozen=True)
+class ColorTarget:
+    format: str
+    blend: str | None = None  # None | "alpha" | "additive"
+    write_mask: int = 0xF
+
+
+@dataclass(frozen=True)
+class RenderPipelineConfig:
+    shader: str
+    targets: tuple = ()  # ColorTarget...
+    vertex_entry: str = "vs_main"
+    fragment_entry: str | None = "fs_main"
+    defines: tuple = ()  # sorted (name, value) pairs
+    groups: tuple = ()  # tuple of tuples of Binding
+    immediate_size: int = 0
+    topology: str = "triangle-list"
+    cull_mode: str = "none"
+    front_face: str = "ccw"
+    depth_format: str | None = None
+    depth_write: bool = False
+    depth_compare: str = "always"
+    label: str = field(default="", compare=False)
+
+
+@dataclass(frozen=True)
+class ComputePipelineConfig:
+    shader: str
+    entry: str = "main"
+    defines: tuple = ()
+    groups: tuple = ()
+    immediate_size: int = 0
+    label: str = field(default="", compare=False)
+
+
+def defines_tuple(defines: dict | None) -> tuple:
+    return tuple(sorted((str(k), str(v)) for k, v in (defines or {}).items() if v is not False and v is not None))
+
+
+class PipelineStates:
+    def __init__(self, device):
+        self.device = device
+        self._layouts = {}
+        self._pipeline_layouts = {}
+        self._pipelines = {}
+        self.created = 0
+
+    def bind_group_layout(self, bindings: tuple):
+        """The cached layout for a tuple of ``Binding`` specs."""
+        bindings = tuple(bindings)
+        layout = self._layouts.get(bindings)
+        if layout is None:
+            with self.device.guard(f"bind group layout {bindings}"):
+                layout = self._layouts[bindings] = self.device.wgpu.create_bind_group_layout(entries=[b.entry() for b in bindings])
+        return layout
+
+    def pipeline_layout(self, groups: tuple, immediate_size: int = 0):
+        key = (tuple(groups), immediate_size)
+        layout = self._pipeline_layouts.get(key)
+        if layout is None:
+            bgls = [self.bind_group_layout(g) for g in groups]
+            with self.device.guard("pipeline layout"):
+                layout = self._pipeline_layouts[key] = self.device.wgpu.create_pipeline_layout(
+                    bind_group_layouts=bgls, immediate_size=immediate_size)
+        return layout
+
+    def get(self, config):
+        """The wgpu pipeline for ``config`` (render or compute), created on first request."""
+        pipe = self._pipelines.get(config)
+        if pipe is None:
+            pipe = self._pipelines[config] = self._create(config)
+            self.created += 1
+        return pipe
+
+    def _create(self, c):
+        shaders = self.device.shaders
+        defines = dict(c.defines)
+        layout = self.pipeline_layout(c.groups, c.immediate_size)
+        label = c.label or c.shader
+        if isinstance(c, ComputePipelineConfig):
+            module = shaders.module(c.shader, defines)
+            with self.device.guard(f"compute pipeline {label!r}"):
+                return self.device.wgpu.create_compute_pipeline(label=label, layout=layout, compute={"module": module, "entry_point": c.entry})
+        module = shaders.module(c.shader, defines)
+        depth = None
+        if c.depth_format:
+            depth = {"format": c.depth_format, "depth_write_enabled": c.depth_write, "depth_compare": c.depth_compare}
+        fragment = None
+        if c.fragment_entry:
+            fragment = {
+                "module": module,
+                "entry_point": c.fragment_entry,
+                "targets": [
+                    {"format": t.format, "write_mask": t.write_mask, **({"blend": BLENDS[t.blend]} if t.blend else {})}
+                    for t in c.targets
+                ],
+            }
+        with self.device.guard(f"render pipeline {label!r}"):
+            return self.device.wgpu.create_render_pipeline(
+                label=label, layout=layout,
+                vertex={"module": module, "entry_point": c.vertex_entry, "buffers": []},
+                primitive={"topology": c.topology, "cull_mode": c.cull_mode, "front_face": c.front_face},
+                depth_stencil=depth, multisample={"count": 1}, fragment=fragment,
+            )
+
+    @property
+    def count(self) -> int:
+        return len(self._pipelines)

@@ -1,0 +1,111 @@
+"""ShaderManager: WGSL files under ``wgsl/`` -> preprocessed, compiled, cached shader modules.
+
+The cache key is the thesis's: (file, entry point, defines). A compile error is re-reported with the
+original file and line (through the preprocessor's line map), not the preprocessed text's line.
+Generated WGSL (bindings declared in Python) is registered as a virtual file and ``#include``d.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import re
+from pathlib import Path
+
+import wgpu
+
+from ..errors import ShaderError
+from .preprocess import preprocess
+
+_WGSL_LOC = re.compile(r"wgsl:(\d+):(\d+)")
+
+
+def shader_root() -> Path:
+    """The folder of benzin's WGSL files: inside the installed wheel, or ``wgsl/`` of a checkout."""
+    try:
+        root = Path(str(importlib.resources.files("benzin.wgsl")))
+        if root.is_dir() and any(root.glob("*.wgsl")):
+            return root
+    except (ModuleNotFoundError, TypeError):
+        pass
+    return Path(__file__).resolve().parents[2] / "wgsl"
+
+
+class ShaderManager:
+    def __init__(self, device, roots=None):
+        self.device = device
+        self.roots = [Path(r) for r in (roots or [shader_root()])]
+        self.virtual = {}  # name -> source text (generated code)
+        self._modules = {}
+        self._sources = {}
+        self.hits = 0
+        self.misses = 0
+
+    # --- sources -------------------------------------------------------------------------------
+    def register(self, name: str, source: str):
+        """Add or replace a virtual file (e.g. generated bindings); drops modules that may use it."""
+        if self.virtual.get(name) != source:
+            self.virtual[name] = source
+            self._modules.clear()
+            self._sources.clear()
+
+    def _read(self, name: str) -> str:
+        if name in self.virtual:
+            return self.virtual[name]
+        for root in self.roots:
+            path = root / name
+            if path.is_file():
+                return path.read_text()
+        raise FileNotFoundError(name)
+
+    def preprocessed(self, file: str, defines: dict | None = None):
+        key = (file, _freeze(defines))
+        pre = self._sources.get(key)
+        if pre is None:
+            pre = self._sources[key] = preprocess(file, self._read, defines)
+        return pre
+
+    # --- modules -------------------------------------------------------------------------------
+    def module(self, file: str, defines: dict | None = None, entry_point: str | None = None):
+        """The compiled ``GPUShaderModule`` for (file, entry point, defines), compiled once."""
+        key = (file, entry_point, _freeze(defines))
+        mod = self._modules.get(key)
+        if mod is not None:
+            self.hits += 1
+            return mod
+        self.misses += 1
+        pre = self.preprocessed(file, defines)
+        label = f"{file}" + (f":{entry_point}" if entry_point else "")
+        try:
+            mod = self.device.wgpu.create_shader_module(label=label, code=pre.text)
+        except wgpu.GPUError as exc:
+            raise self._located_error(file, pre, str(exc)) from None
+        self._modules[key] = mod
+        return mod
+
+    def _located_error(self, file, pre, message: str) -> ShaderError:
+        m = _WGSL_LOC.search(message)
+        reason = _first_reason(message)
+        if not m:
+            return ShaderError(file, 0, reason)
+        src_file, src_line = pre.origin(int(m.group(1)))
+        return ShaderError(src_file, src_line, f"{reason} (column {m.group(2)})")
+
+    @property
+    def stats(self) -> dict:
+        return {"modules": len(self._modules), "hits": self.hits, "misses": self.misses}
+
+
+def _freeze(defines):
+    if not defines:
+        return ()
+    return tuple(sorted((str(k), str(v)) for k, v in defines.items() if v is not False and v is not None))
+
+
+def _first_reason(message: str) -> str:
+    """The compiler's own one-line reason, out of wgpu's multi-line report."""
+    for line in message.splitlines():
+        line = line.strip()
+        if "error:" in line or "parsing error" in line or line.startswith("Shader"):
+            return line
+    lines = [ln.strip() for ln in message.splitlines() if ln.strip()]
+    return lines[-1] if lines else message

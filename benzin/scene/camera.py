@@ -1,0 +1,227 @@
+"""Cameras with reversed-Z projections for WebGPU (clip z in [0, 1]).
+
+View space is right-handed, +Y up, looking down -Z (glTF camera convention). With ``n`` = znear,
+``f`` = zfar and a view-space point at z (negative in front of the camera):
+
+Perspective, ``c = 1 / tan(yfov / 2)``::
+
+    clip_from_view = [[c/aspect, 0, 0,         0        ],
+                      [0,        c, 0,         0        ],
+                      [0,        0, n/(f-n),   n*f/(f-n)],
+                      [0,        0, -1,        0        ]]
+    depth = z_clip / w_clip = n*(f + z) / ((f - n) * -z)     (1 at z = -n, 0 at z = -f)
+
+Infinite far plane (``zfar=None``) is the limit f -> inf: row 2 becomes [0, 0, 0, n] and
+``depth = n / -z``, which is 1 at the near plane and tends to 0 at infinity.
+
+Orthographic (``xmag``, ``ymag`` are half extents, as in glTF)::
+
+    clip_from_view = [[1/xmag, 0,      0,         0        ],
+                      [0,      1/ymag, 0,         0        ],
+                      [0,      0,      1/(f-n),   f/(f-n)  ],
+                      [0,      0,      0,         1        ]]
+
+Reversed-Z spreads float32 depth precision evenly in log space; the renderer clears depth to 0 and
+uses the ``greater`` compare. All matrices are float64; the renderer casts when uploading.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .mathutil import normalize
+from .model import CameraDef
+
+
+def _box_corners(lo, hi) -> np.ndarray:
+    lo = np.asarray(lo, dtype=np.float64)
+    hi = np.asarray(hi, dtype=np.float64)
+    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+
+
+class _CameraBase:
+    def __init__(self):
+        self.world_from_view = np.eye(4)
+
+    # -- placement ---------------------------------------------------------------------------
+    @property
+    def view_from_world(self) -> np.ndarray:
+        return np.linalg.inv(self.world_from_view)
+
+    @view_from_world.setter
+    def view_from_world(self, m):
+        self.world_from_view = np.linalg.inv(np.asarray(m, dtype=np.float64))
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.world_from_view[:3, 3].copy()
+
+    @position.setter
+    def position(self, p):
+        self.world_from_view[:3, 3] = np.asarray(p, dtype=np.float64)
+
+    @property
+    def forward(self) -> np.ndarray:
+        """Unit viewing direction in world space (the view's -Z axis)."""
+        return normalize(-self.world_from_view[:3, 2])
+
+    @property
+    def up(self) -> np.ndarray:
+        return normalize(self.world_from_view[:3, 1])
+
+    @property
+    def right(self) -> np.ndarray:
+        return normalize(self.world_from_view[:3, 0])
+
+    def look_at(self, eye, target, up=(0.0, 1.0, 0.0)) -> None:
+        """Place the camera at ``eye`` looking at ``target``; ``up`` picks the roll.
+
+        If ``up`` is parallel to the view direction another axis is used, so it never NaNs.
+        """
+        eye = np.asarray(eye, dtype=np.float64)
+        f = np.asarray(target, dtype=np.float64) - eye
+        if np.linalg.norm(f) < 1e-12:
+            f = -self.world_from_view[:3, 2]
+        f = normalize(f)
+        up = normalize(np.asarray(up, dtype=np.float64))
+        if abs(float(np.dot(f, up))) > 1 - 1e-9:
+            up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        r = normalize(np.cross(f, up))
+        u = np.cross(r, f)
+        m = np.eye(4)
+        m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r, u, -f, eye
+        self.world_from_view = m
+
+    # -- derived matrices --------------------------------------------------------------------
+    @property
+    def view_from_clip(self) -> np.ndarray:
+        return np.linalg.inv(self.clip_from_view)
+
+    @property
+    def clip_from_world(self) -> np.ndarray:
+        return self.clip_from_view @ self.view_from_world
+
+    @property
+    def world_from_clip(self) -> np.ndarray:
+        return self.world_from_view @ self.view_from_clip
+
+    def project(self, points) -> np.ndarray:
+        """World points (N, 3) -> NDC (N, 3): x, y in [-1, 1], depth in [0, 1] when visible."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        h = np.c_[p, np.ones(len(p))] @ self.clip_from_world.T
+        return h[:, :3] / h[:, 3:4]
+
+    def _view_basis(self, direction, up):
+        f = normalize(np.asarray(direction, dtype=np.float64))
+        up = normalize(np.asarray(up, dtype=np.float64))
+        if abs(float(np.dot(f, up))) > 1 - 1e-9:
+            up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        r = normalize(np.cross(f, up))
+        return f, r, np.cross(r, f), up
+
+
+class PerspectiveCamera(_CameraBase):
+    """Reversed-Z perspective camera; ``zfar=None`` gives an infinite far plane."""
+
+    def __init__(self, yfov: float = math.radians(60), aspect: float = 16 / 9, znear: float = 0.05, zfar: float | None = None):
+        super().__init__()
+        if not (0 < yfov < math.pi) or aspect <= 0 or znear <= 0 or (zfar is not None and zfar <= znear):
+            raise ValueError(f"bad perspective camera: yfov={yfov} aspect={aspect} znear={znear} zfar={zfar}")
+        self.yfov, self.aspect, self.znear, self.zfar = float(yfov), float(aspect), float(znear), zfar
+
+    @property
+    def clip_from_view(self) -> np.ndarray:
+        c = 1.0 / math.tan(self.yfov / 2)
+        n = self.znear
+        m = np.zeros((4, 4))
+        m[0, 0] = c / self.aspect
+        m[1, 1] = c
+        m[3, 2] = -1.0
+        if self.zfar is None:
+            m[2, 3] = n
+        else:
+            f = float(self.zfar)
+            m[2, 2] = n / (f - n)
+            m[2, 3] = n * f / (f - n)
+        return m
+
+    def frame_bounds(self, lo, hi, direction=(-1.0, -1.0, -1.0), up=(0.0, 1.0, 0.0), margin: float = 1.05) -> None:
+        """Look along ``direction`` at the box [lo, hi] from the nearest distance showing all of it.
+
+        For each corner with lateral offsets (x, y) and offset s along the view direction from the
+        box centre, the camera distance d must satisfy |x| <= tan(hfov/2)(d+s) and
+        |y| <= tan(yfov/2)(d+s), and d+s >= znear; d is the max of those bounds (times ``margin``).
+        """
+        corners = _box_corners(lo, hi)
+        center = corners.mean(axis=0)
+        f, r, u, up = self._view_basis(direction, up)
+        rel = (corners - center) * margin
+        x, y, s = rel @ r, rel @ u, rel @ f
+        ty = math.tan(self.yfov / 2)
+        tx = ty * self.aspect
+        d = float(np.max(np.concatenate([np.abs(x) / tx - s, np.abs(y) / ty - s, self.znear * 1.01 - s])))
+        if self.zfar is not None and d + float(s.max()) > self.zfar:
+            self.zfar = (d + float(s.max())) * 1.01  # keep the far corners in front of the far plane
+        self.look_at(center - f * d, center, up)
+
+
+class OrthographicCamera(_CameraBase):
+    """Reversed-Z orthographic camera; ``xmag``/``ymag`` are half the view width/height."""
+
+    def __init__(self, xmag: float = 1.0, ymag: float = 1.0, znear: float = 0.0, zfar: float = 100.0):
+        super().__init__()
+        if xmag == 0 or ymag == 0 or znear < 0 or zfar <= znear:
+            raise ValueError(f"bad orthographic camera: xmag={xmag} ymag={ymag} znear={znear} zfar={zfar}")
+        self.xmag, self.ymag, self.znear, self.zfar = float(xmag), float(ymag), float(znear), float(zfar)
+
+    @property
+    def aspect(self) -> float:
+        return abs(self.xmag / self.ymag)
+
+    @property
+    def clip_from_view(self) -> np.ndarray:
+        n, f = self.znear, self.zfar
+        m = np.zeros((4, 4))
+        m[0, 0] = 1.0 / self.xmag
+        m[1, 1] = 1.0 / self.ymag
+        m[2, 2] = 1.0 / (f - n)
+        m[2, 3] = f / (f - n)
+        m[3, 3] = 1.0
+        return m
+
+    def frame_bounds(self, lo, hi, direction=(-1.0, -1.0, -1.0), up=(0.0, 1.0, 0.0), margin: float = 1.05) -> None:
+        """Fit xmag/ymag (keeping the aspect) and the depth range to the box [lo, hi]."""
+        corners = _box_corners(lo, hi)
+        center = corners.mean(axis=0)
+        f, r, u, up = self._view_basis(direction, up)
+        rel = (corners - center) * margin
+        x, y, s = np.abs(rel @ r).max(), np.abs(rel @ u).max(), rel @ f
+        aspect = self.aspect
+        ymag = max(y, x / aspect, 1e-9)
+        self.xmag, self.ymag = ymag * aspect, ymag
+        d = self.znear + float(-s.min()) + 1e-6
+        self.zfar = max(self.zfar, d + float(s.max()) + 1e-6)
+        self.look_at(center - f * d, center, up)
+
+
+def from_gltf(camera: CameraDef, world_matrix, aspect: float | None = None):
+    """Build a camera from a glTF camera and its node's world matrix.
+
+    The file's aspectRatio wins; ``aspect`` (the viewport's) is used when the file has none. glTF
+    says camera nodes should not be scaled, so scale is removed by normalising the axes.
+    """
+    w = np.asarray(world_matrix, dtype=np.float64)
+    if camera.type == "orthographic":
+        cam = OrthographicCamera(camera.xmag, camera.ymag, camera.znear, camera.zfar if camera.zfar else 100.0)
+    else:
+        cam = PerspectiveCamera(camera.yfov, camera.aspect or aspect or 16 / 9, camera.znear, camera.zfar)
+    m = np.eye(4)
+    m[:3, :3] = normalize(w[:3, :3].T).T
+    m[:3, 3] = w[:3, 3]
+    cam.world_from_view = m
+    return cam
+
+
+_CameraBase.from_gltf = staticmethod(from_gltf)

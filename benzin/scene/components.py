@@ -1,0 +1,136 @@
+"""The component dataclasses the renderer understands.
+
+Units follow glTF / KHR_lights_punctual: metres, candela for point/spot lights, lux for
+directional lights. Angles are radians unless a name says ``_deg``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .mathutil import compose_trs, quat_from_euler, quat_to_euler, quat_to_matrix
+from .model import Model
+
+_TRS_FIELDS = ("translation", "rotation", "scale", "parent")
+
+
+def _vec(v, n):
+    a = np.array(v, dtype=np.float64).reshape(-1)
+    if a.shape != (n,):
+        raise ValueError(f"expected {n} numbers, got {a.shape}")
+    return a
+
+
+@dataclass(eq=False)
+class Transform:
+    """Local placement relative to ``parent`` (an entity with a Transform) or the world.
+
+    Assigning any field marks the transform dirty automatically; after mutating an array in place
+    (``t.translation[0] += 1``) call :meth:`mark_dirty`, because numpy gives no hook for that.
+    """
+
+    translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotation: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.0]))  # xyzw
+    scale: np.ndarray = field(default_factory=lambda: np.ones(3))
+    parent: int | None = None
+    dirty: bool = field(default=True, repr=False)
+
+    def __post_init__(self):
+        self.translation = _vec(self.translation, 3)
+        self.rotation = _vec(self.rotation, 4)
+        self.scale = _vec(self.scale, 3)
+
+    def __setattr__(self, name, value):
+        if name in ("translation", "scale"):
+            value = _vec(value, 3)
+        elif name == "rotation":
+            value = _vec(value, 4)
+        object.__setattr__(self, name, value)
+        if name in _TRS_FIELDS:
+            object.__setattr__(self, "dirty", True)
+
+    def mark_dirty(self) -> None:
+        self.dirty = True
+
+    def local_matrix(self) -> np.ndarray:
+        """T·R·S as a float64 4x4 (the same order glTF uses)."""
+        return compose_trs(self.translation, self.rotation, self.scale)
+
+    @classmethod
+    def from_euler(cls, pitch: float, yaw: float, roll: float = 0.0, **kwargs) -> "Transform":
+        """A transform rotated by R = Ry(yaw)·Rx(pitch)·Rz(roll) (radians)."""
+        return cls(rotation=quat_from_euler(pitch, yaw, roll), **kwargs)
+
+    def set_euler(self, pitch: float, yaw: float, roll: float = 0.0) -> None:
+        self.rotation = quat_from_euler(pitch, yaw, roll)
+
+    def to_euler(self) -> tuple:
+        """(pitch, yaw, roll) radians, the inverse of :meth:`from_euler`."""
+        return quat_to_euler(self.rotation)
+
+
+@dataclass(eq=False)
+class ModelInstance:
+    """Draw every MeshInstance of ``model``, placed by the entity's Transform (if any)."""
+
+    model: Model
+    visible: bool = True
+
+
+@dataclass
+class PointLight:
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0  # candela
+    range: float | None = None  # None = infinite (inverse-square falloff only)
+
+
+@dataclass
+class SpotLight:
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0  # candela
+    range: float | None = None
+    inner_cone_angle: float = 0.0
+    outer_cone_angle: float = np.pi / 4
+    direction: tuple = (0.0, 0.0, -1.0)  # used only when the entity has no Transform
+
+
+@dataclass
+class DirectionalLight:
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0  # lux
+    direction: tuple = (0.0, -1.0, 0.0)  # direction light travels; replaced by Transform's -Z
+
+
+@dataclass(eq=False)
+class Environment:
+    """Image-based lighting: an equirectangular HDR file path or a float32 (H, W, 3|4) array."""
+
+    source: str | Path | np.ndarray
+    intensity: float = 1.0
+
+    def __post_init__(self):
+        if isinstance(self.source, np.ndarray):
+            a = self.source
+            if a.ndim != 3 or a.shape[2] not in (3, 4) or a.shape[1] != 2 * a.shape[0]:
+                raise ValueError(f"equirect environment must be (H, 2H, 3|4), got {a.shape}")
+            self.source = np.ascontiguousarray(a, dtype=np.float32)
+
+    @property
+    def path(self):
+        return None if isinstance(self.source, np.ndarray) else Path(self.source)
+
+
+@dataclass(eq=False)
+class Camera:
+    """Wraps a PerspectiveCamera / OrthographicCamera; ``active`` picks the one rendered."""
+
+    camera: object
+    active: bool = True
+
+
+def light_direction(rotation_xyzw) -> np.ndarray:
+    """A light's travel direction: its rotation applied to -Z (KHR_lights_punctual convention)."""
+    return quat_to_matrix(rotation_xyzw) @ np.array([0.0, 0.0, -1.0])

@@ -1,0 +1,164 @@
+"""Reading the container: .gltf JSON or .glb (header + JSON chunk + optional BIN chunk), and buffers.
+
+GLB layout (glTF 2.0 spec, section 4.4): a 12-byte header ``magic 'glTF', version 2, total length``
+then chunks of ``length (uint32), type (uint32), data`` with type 0x4E4F534A (JSON) first and
+0x004E4942 (BIN) optionally second. Everything is checked against the real file size before use.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import json
+import struct
+import urllib.parse
+from pathlib import Path
+
+from ...errors import AssetError
+from .document import Document
+
+GLB_MAGIC = b"glTF"
+CHUNK_JSON = 0x4E4F534A
+CHUNK_BIN = 0x004E4942
+
+
+def read_document(path) -> Document:
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise AssetError(path, None, f"cannot read file: {exc.strerror or exc}") from None
+    if data[:4] == GLB_MAGIC:
+        return _parse_glb(path, data)
+    if path.suffix.lower() == ".glb":
+        raise AssetError(path, "byte 0", f"bad GLB magic {data[:4]!r} (expected b'glTF')")
+    return Document(path, _parse_json(path, data, 0), None)
+
+
+def _parse_json(path, raw: bytes, base: int) -> dict:
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise AssetError(path, f"byte {base + exc.start}", "JSON is not valid UTF-8") from None
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise AssetError(path, f"byte {base + exc.pos} (line {exc.lineno} column {exc.colno})", f"invalid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise AssetError(path, f"byte {base}", "invalid JSON: nested too deeply") from None
+    if not isinstance(obj, dict):
+        raise AssetError(path, "/", "top level of a glTF must be a JSON object")
+    return obj
+
+
+def _parse_glb(path, data: bytes) -> Document:
+    if len(data) < 12:
+        raise AssetError(path, "byte 0", f"GLB header needs 12 bytes, file has {len(data)}")
+    _, version, length = struct.unpack_from("<4sII", data, 0)
+    if version != 2:
+        raise AssetError(path, "byte 4", f"unsupported GLB container version {version} (expected 2)")
+    if length != len(data):
+        raise AssetError(path, "byte 8", f"GLB header length {length} does not match file size {len(data)}")
+    chunks = []
+    off = 12
+    while off < length:
+        if off + 8 > length:
+            raise AssetError(path, f"byte {off}", "truncated GLB chunk header")
+        clen, ctype = struct.unpack_from("<II", data, off)
+        if off + 8 + clen > length:
+            raise AssetError(path, f"byte {off}", f"GLB chunk length {clen} runs past the end of the file ({length} bytes)")
+        chunks.append((ctype, off + 8, data[off + 8: off + 8 + clen]))
+        off += 8 + clen
+        off += (-off) % 4  # chunks are 4-byte aligned; tolerate missing padding at the very end
+    if not chunks or chunks[0][0] != CHUNK_JSON:
+        raise AssetError(path, "byte 12", "first GLB chunk must be JSON (type 0x4E4F534A)")
+    doc_json = _parse_json(path, chunks[0][2].rstrip(b" \x00"), chunks[0][1])
+    bin_chunk, bin_off = None, 0
+    for i, (ctype, coff, cdata) in enumerate(chunks[1:], start=1):
+        if ctype == CHUNK_BIN:
+            if i != 1:
+                raise AssetError(path, f"byte {coff - 8}", "BIN chunk must directly follow the JSON chunk")
+            bin_chunk, bin_off = cdata, coff
+        elif ctype == CHUNK_JSON:
+            raise AssetError(path, f"byte {coff - 8}", "more than one JSON chunk")
+        # unknown chunk types must be ignored (spec 4.4.3.1)
+    return Document(path, doc_json, bin_chunk, bin_off)
+
+
+def decode_data_uri(doc: Document, uri: str, where: str) -> bytes:
+    head, sep, payload = uri.partition(",")
+    if not sep:
+        doc.fail(where, "malformed data URI (no ',')")
+    if not head.endswith(";base64"):
+        return urllib.parse.unquote_to_bytes(payload)
+    try:
+        return base64.b64decode(payload, validate=False)
+    except (binascii.Error, ValueError) as exc:
+        doc.fail(where, f"bad base64 in data URI: {exc}")
+
+
+def resolve_uri(doc: Document, uri: str, where: str) -> Path:
+    rel = urllib.parse.unquote(uri)
+    if "://" in rel:
+        doc.fail(where, f"remote URI {uri!r} is not supported (only relative files and data URIs)")
+    return doc.base_dir / rel
+
+
+def load_buffer(doc: Document, index: int) -> memoryview:
+    """Bytes of ``/buffers/index``, at least ``byteLength`` long (checked before reading a file)."""
+    key = ("buffer", index)
+    if key in doc.cache:
+        return doc.cache[key]
+    where = f"/buffers/{index}"
+    buf = doc.item("buffers", index, where)
+    need = doc.get(buf, "byteLength", where, "uint")
+    uri = doc.get(buf, "uri", where, "str", None)
+    if uri is None:
+        if index != 0 or doc.bin_chunk is None:
+            doc.fail(where, "buffer has no uri and there is no GLB BIN chunk for it")
+        data = doc.bin_chunk
+        src = f"GLB BIN chunk at byte {doc.bin_offset}"
+    elif uri.startswith("data:"):
+        data = decode_data_uri(doc, uri, where + "/uri")
+        src = "data URI"
+    else:
+        file = resolve_uri(doc, uri, where + "/uri")
+        try:
+            size = file.stat().st_size
+        except OSError:
+            doc.fail(where + "/uri", f"buffer file {uri!r} not found")
+        if size < need:
+            doc.fail(where + "/byteLength", f"buffer file {uri!r} has {size} bytes, byteLength says {need}")
+        try:
+            with open(file, "rb") as fh:
+                data = fh.read(need)
+        except OSError as exc:
+            doc.fail(where + "/uri", f"cannot read buffer {uri!r}: {exc}")
+        src = uri
+    if len(data) < need:
+        doc.fail(where + "/byteLength", f"buffer ({src}) has {len(data)} bytes, byteLength says {need}")
+    view = memoryview(data)[:need]
+    doc.cache[key] = view
+    return view
+
+
+def load_buffer_view(doc: Document, index: int, where: str):
+    """(bytes of ``/bufferViews/index``, byteStride or None)."""
+    key = ("view", index)
+    if key in doc.cache:
+        return doc.cache[key]
+    doc.item("bufferViews", index, where)
+    vw = f"/bufferViews/{index}"
+    bv = doc.array("bufferViews")[index]
+    buf_index = doc.ref(bv, "buffer", vw, "buffers", required=True)
+    offset = doc.get(bv, "byteOffset", vw, "uint", 0)
+    length = doc.get(bv, "byteLength", vw, "uint")
+    stride = doc.get(bv, "byteStride", vw, "uint", None)
+    if stride is not None and not (4 <= stride <= 252 and stride % 4 == 0):
+        doc.fail(vw + "/byteStride", f"byteStride {stride} must be a multiple of 4 in [4, 252]")
+    declared = doc.get(doc.array("buffers")[buf_index], "byteLength", f"/buffers/{buf_index}", "uint")
+    if offset + length > declared:
+        doc.fail(vw + "/byteLength", f"bufferView [{offset}, {offset + length}) exceeds buffer {buf_index} byteLength {declared}")
+    data = load_buffer(doc, buf_index)[offset: offset + length]
+    doc.cache[key] = (data, stride)
+    return data, stride

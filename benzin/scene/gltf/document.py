@@ -1,0 +1,88 @@
+"""The parsed glTF JSON plus checked accessors for its properties.
+
+Every read from the JSON goes through these helpers so that a wrong type, a missing required key
+or an out-of-range index becomes an ``AssetError`` naming the file and the JSON pointer, instead of
+a KeyError/TypeError from deep inside the importer.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ...errors import AssetError
+
+_MISSING = object()
+
+
+class Document:
+    def __init__(self, path, data: dict, bin_chunk: bytes | None, bin_offset: int = 0):
+        self.path = str(path)
+        self.base_dir = Path(path).resolve().parent
+        self.json = data
+        self.bin_chunk = bin_chunk
+        self.bin_offset = bin_offset  # file offset of the BIN chunk data, for error messages
+        self.cache: dict = {}
+
+    def fail(self, where, cause):
+        raise AssetError(self.path, where, cause)
+
+    # -- top-level arrays ----------------------------------------------------------------------
+    def array(self, name: str) -> list:
+        """The top-level array ``name`` (empty if absent), checked to be a list of objects."""
+        arr = self.json.get(name, [])
+        if not isinstance(arr, list):
+            self.fail(f"/{name}", f"expected an array, got {type(arr).__name__}")
+        for i, item in enumerate(arr):
+            if not isinstance(item, dict):
+                self.fail(f"/{name}/{i}", f"expected an object, got {type(item).__name__}")
+        return arr
+
+    def item(self, name: str, index, where: str) -> dict:
+        """``/name/index`` after checking ``index`` (read at ``where``) is a valid reference."""
+        arr = self.array(name)
+        if not isinstance(index, int) or isinstance(index, bool) or not (0 <= index < len(arr)):
+            self.fail(where, f"reference to /{name}/{index} is out of range ({len(arr)} {name})")
+        return arr[index]
+
+    # -- typed property reads ------------------------------------------------------------------
+    def get(self, obj: dict, key: str, where: str, kind, default=_MISSING):
+        """``obj[key]`` checked against ``kind`` ("int", "uint", "num", "str", "bool", "list", "dict")."""
+        ptr = f"{where}/{key}"
+        if key not in obj:
+            if default is _MISSING:
+                self.fail(ptr, f"required property '{key}' is missing")
+            return default
+        v = obj[key]
+        ok = {
+            "int": isinstance(v, int) and not isinstance(v, bool),
+            "uint": isinstance(v, int) and not isinstance(v, bool) and v >= 0,
+            "num": isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v),
+            "str": isinstance(v, str),
+            "bool": isinstance(v, bool),
+            "list": isinstance(v, list),
+            "dict": isinstance(v, dict),
+        }[kind]
+        if not ok:
+            self.fail(ptr, f"expected {kind}, got {v!r:.60}")
+        return v
+
+    def numbers(self, obj: dict, key: str, where: str, n: int, default):
+        """A fixed-length array of finite numbers (e.g. translation, baseColorFactor)."""
+        v = self.get(obj, key, where, "list", None)
+        if v is None:
+            return default
+        if len(v) != n or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v):
+            self.fail(f"{where}/{key}", f"expected {n} finite numbers, got {v!r:.80}")
+        return tuple(float(x) for x in v)
+
+    def ref(self, obj: dict, key: str, where: str, target: str, required=False):
+        """An index property referring into top-level array ``target``; None when absent."""
+        v = self.get(obj, key, where, "int", _MISSING if required else None)
+        if v is None:
+            return None
+        self.item(target, v, f"{where}/{key}")
+        return v
+
+    def extensions(self, obj: dict, where: str) -> dict:
+        return self.get(obj, "extensions", where, "dict", {})

@@ -1,0 +1,280 @@
+"""Engine-side model structures: what an importer produces and the renderer uploads.
+
+This is the contract between ``benzin.scene`` (glTF / trimesh importers, procedural meshes) and
+``benzin.render`` (geometry pool, material table, texture pools). Everything here is plain numpy
+and dataclasses: no GPU objects, so a model can be loaded, inspected and tested without a device.
+
+Conventions (glTF 2.0):
+- right-handed, +Y up, metres; counter-clockwise front faces;
+- all vertex attributes are float32 arrays, already de-quantized / de-normalized by the importer;
+- every primitive is an indexed triangle list (strips/fans are converted, non-indexed get 0..N-1);
+- colours of images are stored as they are in the file (uint8 RGBA); which images are sRGB is
+  decided by use (base colour and emissive are sRGB, everything else linear): see
+  ``Model.srgb_images()``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# Shader permutation names a material can turn on (the renderer maps them to WGSL defines).
+FEATURE_BASE_COLOR_MAP = "BASE_COLOR_MAP"
+FEATURE_METAL_ROUGH_MAP = "METAL_ROUGH_MAP"
+FEATURE_NORMAL_MAP = "NORMAL_MAP"
+FEATURE_OCCLUSION_MAP = "OCCLUSION_MAP"
+FEATURE_EMISSIVE = "EMISSIVE"
+FEATURE_ALPHA_MASK = "ALPHA_MASK"
+FEATURE_VERTEX_COLOR = "VERTEX_COLOR"
+FEATURE_TEXTURE_TRANSFORM = "TEXTURE_TRANSFORM"
+FEATURE_UV1 = "UV1"
+FEATURE_TANGENTS = "TANGENTS"
+FEATURE_DOUBLE_SIDED = "DOUBLE_SIDED"
+FEATURE_UNLIT = "UNLIT"
+
+
+@dataclass
+class Sampler:
+    """A glTF sampler, in WebGPU terms."""
+
+    wrap_s: str = "repeat"  # "repeat" | "clamp-to-edge" | "mirror-repeat"
+    wrap_t: str = "repeat"
+    mag_filter: str = "linear"  # "nearest" | "linear"
+    min_filter: str = "linear"
+    mipmap_filter: str = "linear"  # glTF default (no minFilter) is trilinear, as the Sample Viewer does
+    use_mipmaps: bool = True  # False for minFilter NEAREST/LINEAR without a mip mode
+
+    def key(self):
+        return (self.wrap_s, self.wrap_t, self.mag_filter, self.min_filter, self.mipmap_filter, self.use_mipmaps)
+
+
+@dataclass
+class Image:
+    """A decoded image: ``pixels`` is (H, W, 4) uint8 RGBA."""
+
+    name: str
+    pixels: np.ndarray
+    source: str = ""  # file path, "data-uri" or "bufferView N" — for error messages and stats
+
+
+@dataclass
+class TextureRef:
+    """A material's use of an image through a sampler (glTF textureInfo)."""
+
+    image: int  # index into Model.images
+    sampler: int = -1  # index into Model.samplers; -1 = default sampler
+    texcoord: int = 0  # 0 or 1
+    # KHR_texture_transform as a 3x3 float64 uv matrix (uv' = M @ [u, v, 1]); None = identity.
+    transform: np.ndarray | None = None
+    scale: float = 1.0  # normalTexture.scale / occlusionTexture.strength
+
+
+@dataclass
+class Material:
+    """A glTF metallic-roughness material (with the extensions benzin supports)."""
+
+    name: str = "default"
+    base_color_factor: tuple = (1.0, 1.0, 1.0, 1.0)  # linear RGBA
+    base_color_texture: TextureRef | None = None
+    metallic_factor: float = 1.0
+    roughness_factor: float = 1.0
+    metallic_roughness_texture: TextureRef | None = None  # G = roughness, B = metallic
+    normal_texture: TextureRef | None = None  # scale in TextureRef.scale
+    occlusion_texture: TextureRef | None = None  # strength in TextureRef.scale
+    emissive_factor: tuple = (0.0, 0.0, 0.0)
+    emissive_texture: TextureRef | None = None
+    emissive_strength: float = 1.0  # KHR_materials_emissive_strength
+    alpha_mode: str = "OPAQUE"  # "OPAQUE" | "MASK" | "BLEND"
+    alpha_cutoff: float = 0.5
+    double_sided: bool = False
+    unlit: bool = False  # KHR_materials_unlit
+
+    def textures(self):
+        """(slot name, TextureRef) for each texture the material uses."""
+        slots = (
+            ("base_color", self.base_color_texture),
+            ("metallic_roughness", self.metallic_roughness_texture),
+            ("normal", self.normal_texture),
+            ("occlusion", self.occlusion_texture),
+            ("emissive", self.emissive_texture),
+        )
+        return [(name, ref) for name, ref in slots if ref is not None]
+
+    def features(self, primitive: Primitive | None = None) -> frozenset:
+        """The shader permutation features this material (drawn on ``primitive``) needs."""
+        f = set()
+        if self.base_color_texture is not None:
+            f.add(FEATURE_BASE_COLOR_MAP)
+        if self.metallic_roughness_texture is not None:
+            f.add(FEATURE_METAL_ROUGH_MAP)
+        if self.normal_texture is not None:
+            f.add(FEATURE_NORMAL_MAP)
+            if primitive is not None and primitive.tangents is not None:
+                f.add(FEATURE_TANGENTS)
+        if self.occlusion_texture is not None:
+            f.add(FEATURE_OCCLUSION_MAP)
+        if self.emissive_texture is not None or any(c > 0 for c in self.emissive_factor):
+            f.add(FEATURE_EMISSIVE)
+        if self.alpha_mode == "MASK":
+            f.add(FEATURE_ALPHA_MASK)
+        if self.double_sided:
+            f.add(FEATURE_DOUBLE_SIDED)
+        if self.unlit:
+            f.add(FEATURE_UNLIT)
+        refs = [r for _, r in self.textures()]
+        if any(r.transform is not None for r in refs):
+            f.add(FEATURE_TEXTURE_TRANSFORM)
+        if any(r.texcoord == 1 for r in refs):
+            f.add(FEATURE_UV1)
+        if primitive is not None and primitive.colors is not None:
+            f.add(FEATURE_VERTEX_COLOR)
+        return frozenset(f)
+
+
+@dataclass
+class Primitive:
+    """One indexed triangle list with one material."""
+
+    positions: np.ndarray  # (N, 3) float32
+    indices: np.ndarray  # (M,) uint32, M % 3 == 0
+    normals: np.ndarray | None = None  # (N, 3) float32 (flat normals are generated when missing)
+    tangents: np.ndarray | None = None  # (N, 4) float32, w = handedness
+    texcoord0: np.ndarray | None = None  # (N, 2) float32
+    texcoord1: np.ndarray | None = None  # (N, 2) float32
+    colors: np.ndarray | None = None  # (N, 4) float32 linear RGBA (COLOR_0)
+    material: int = -1  # index into Model.materials; -1 = the default material
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.indices.shape[0] // 3)
+
+    def bounds(self):
+        return self.positions.min(axis=0).astype(np.float64), self.positions.max(axis=0).astype(np.float64)
+
+
+@dataclass
+class Mesh:
+    name: str
+    primitives: list
+
+
+@dataclass
+class Light:
+    """A KHR_lights_punctual light in glTF units: lux (directional) or candela (point/spot)."""
+
+    type: str  # "directional" | "point" | "spot"
+    color: tuple = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    range: float | None = None  # None = infinite
+    inner_cone_angle: float = 0.0
+    outer_cone_angle: float = np.pi / 4
+    name: str = ""
+
+
+@dataclass
+class CameraDef:
+    """A glTF camera."""
+
+    type: str  # "perspective" | "orthographic"
+    yfov: float = 0.8
+    aspect: float | None = None
+    znear: float = 0.01
+    zfar: float | None = None  # None = infinite
+    xmag: float = 1.0
+    ymag: float = 1.0
+    name: str = ""
+
+
+@dataclass
+class Node:
+    """A node of the flattened hierarchy; ``world`` is its float64 world matrix in the model."""
+
+    name: str
+    parent: int  # -1 for roots
+    local: np.ndarray  # (4, 4) float64
+    world: np.ndarray  # (4, 4) float64
+    mesh: int = -1
+    camera: int = -1
+    light: int = -1
+
+
+@dataclass
+class MeshInstance:
+    """One placement of a mesh (a node, or one EXT_mesh_gpu_instancing instance of a node)."""
+
+    mesh: int
+    world: np.ndarray  # (4, 4) float64, model space
+    node: int = -1
+
+    @property
+    def mirrored(self) -> bool:
+        """True when the transform flips handedness, so front faces wind clockwise."""
+        return bool(np.linalg.det(self.world[:3, :3]) < 0)
+
+
+@dataclass
+class Model:
+    """A loaded file: meshes, materials and the flattened scene graph of its chosen scene."""
+
+    path: str
+    meshes: list = field(default_factory=list)
+    materials: list = field(default_factory=list)
+    images: list = field(default_factory=list)
+    samplers: list = field(default_factory=list)
+    nodes: list = field(default_factory=list)
+    instances: list = field(default_factory=list)
+    lights: list = field(default_factory=list)  # Light
+    light_nodes: list = field(default_factory=list)  # (light index, node index) pairs
+    cameras: list = field(default_factory=list)  # CameraDef
+    camera_nodes: list = field(default_factory=list)  # (camera index, node index) pairs
+    extensions_used: list = field(default_factory=list)
+    scenes: list = field(default_factory=list)  # scene names; the loaded one is `scene`
+    scene: int = 0
+    tangents_generated: int = 0  # primitives whose tangents the importer generated
+
+    @property
+    def triangle_count(self) -> int:
+        """Triangles drawn, counting every instance."""
+        per_mesh = [sum(p.triangle_count for p in m.primitives) for m in self.meshes]
+        return int(sum(per_mesh[i.mesh] for i in self.instances))
+
+    @property
+    def unique_triangle_count(self) -> int:
+        return int(sum(p.triangle_count for m in self.meshes for p in m.primitives))
+
+    def bounds(self):
+        """World-space (min, max) over all instances, float64; ((0,0,0),(0,0,0)) when empty."""
+        lo = np.full(3, np.inf)
+        hi = np.full(3, -np.inf)
+        for inst in self.instances:
+            for p in self.meshes[inst.mesh].primitives:
+                pmin, pmax = p.bounds()
+                corners = np.array([[x, y, z, 1.0] for x in (pmin[0], pmax[0]) for y in (pmin[1], pmax[1]) for z in (pmin[2], pmax[2])])
+                w = corners @ inst.world.T
+                lo = np.minimum(lo, w[:, :3].min(axis=0))
+                hi = np.maximum(hi, w[:, :3].max(axis=0))
+        if not np.all(np.isfinite(lo)):
+            return np.zeros(3), np.zeros(3)
+        return lo, hi
+
+    def srgb_images(self) -> set:
+        """Indices of images used as base colour or emissive (sampled as sRGB)."""
+        out = set()
+        for m in self.materials:
+            for ref in (m.base_color_texture, m.emissive_texture):
+                if ref is not None:
+                    out.add(ref.image)
+        return out
+
+    def material_for(self, primitive: Primitive) -> Material:
+        if 0 <= primitive.material < len(self.materials):
+            return self.materials[primitive.material]
+        return DEFAULT_MATERIAL
+
+
+DEFAULT_MATERIAL = Material(name="default", metallic_factor=1.0, roughness_factor=1.0)

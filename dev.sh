@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Set-up and the two everyday tasks on a fresh Debian machine with python3:
+#   ./dev.sh render [ARGS...]   renders the built-in default scene to benzin-default.png
+#   ./dev.sh test [PYTEST ARGS] runs the test suite (installs Mesa's lavapipe and Xvfb via apt when missing)
+set -euo pipefail
+cd "$(dirname "$0")"
+VENV=${BENZIN_VENV:-.venv}
+
+have_pkg() { dpkg -s "$1" >/dev/null 2>&1; }
+
+system_packages() {
+    # Mesa's software Vulkan (lavapipe) and Xvfb for the window tests; without apt we run on whatever
+    # adapter wgpu finds (OpenGL llvmpipe) and the window tests skip.
+    local want=()
+    have_pkg mesa-vulkan-drivers || want+=(mesa-vulkan-drivers)
+    have_pkg xvfb || want+=(xvfb)
+    have_pkg xauth || want+=(xauth)
+    have_pkg libgl1 || want+=(libgl1)
+    have_pkg libegl1 || want+=(libegl1)
+    if [ ${#want[@]} -gt 0 ]; then
+        if command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+            echo "dev.sh: installing ${want[*]}"
+            apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${want[@]}" >/dev/null \
+                || echo "dev.sh: apt-get failed; continuing with the adapters wgpu finds"
+        else
+            echo "dev.sh: cannot install ${want[*]} (no apt or not root); continuing with the adapters wgpu finds"
+        fi
+    fi
+}
+
+python_env() {
+    [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
+    "$VENV/bin/python" -m pip install -q --upgrade pip >/dev/null
+    "$VENV/bin/python" -m pip install -q -e ".[dev,app]"
+}
+
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/benzin-xdg-$(id -u)}
+mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
+
+case "${1:-}" in
+    render)
+        shift
+        system_packages
+        python_env
+        "$VENV/bin/benzin" info --short
+        "$VENV/bin/benzin" render -o benzin-default.png "$@"
+        ;;
+    test)
+        shift
+        system_packages
+        python_env
+        exec "$VENV/bin/python" -m pytest -q -ra "$@"
+        ;;
+    *)
+        echo "usage: ./dev.sh render [ARGS] | ./dev.sh test [PYTEST ARGS]" >&2
+        exit 2
+        ;;
+esac
