@@ -120,7 +120,8 @@ class PipelineStates:
         key = (tuple(groups), immediate_size)
         layout = self._pipeline_layouts.get(key)
         if layout is None:
-            bgls = [self.bind_group_layout(g) for g in groups]
+            # A group is a tuple of Binding specs, or a ready GPUBindGroupLayout (e.g. the descriptor tables').
+            bgls = [self.bind_group_layout(g) if isinstance(g, tuple) else g for g in groups]
             with self.device.guard("pipeline layout"):
                 layout = self._pipeline_layouts[key] = self.device.wgpu.create_pipeline_layout(
                     bind_group_layouts=bgls, immediate_size=immediate_size)

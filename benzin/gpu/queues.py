@@ -71,8 +71,12 @@ class Fence:
         self._free.append(slot)
 
     def _arm(self, slot: _FenceSlot):
-        # map_async must be called after the submit that used the buffer, or it resolves too early.
-        slot.promise = slot.dst.map_async(wgpu.MapMode.READ)
+        # map_async must come after the submit that used the buffer (wgpu refuses to submit work
+        # touching a buffer with a pending map). "READ_NOSYNC": wgpu-py's plain READ first submits an
+        # empty command buffer (a workaround for wgpu-native#305), and on lavapipe a submit blocks
+        # until the previous submission finished -- signal() would then wait for the GPU itself.
+        # The read-back value check in _retire catches the stale data that workaround is about.
+        slot.promise = slot.dst.map_async("READ_NOSYNC")
         self._pending.append(slot)
 
     def signal(self) -> int:
@@ -231,6 +235,7 @@ class FramesInFlight:
         self.frame_index = 0  # frames begun
         self._values = [0] * count  # fence value of the frame last recorded in each slot
         self._in_frame = False
+        self._begin_value = 0
         self.waits = 0  # how often begin_frame had to block (statistics, tests)
 
     @property
@@ -246,13 +251,20 @@ class FramesInFlight:
             self.waits += 1
             self.queue.fence.wait(value)
         self._in_frame = True
+        self._begin_value = self.queue.fence.signalled_value
         return self.slot
 
     def end_frame(self) -> int:
-        """Finish the frame (after its submits); returns its fence value."""
+        """Finish the frame (after its submits); returns its fence value.
+
+        Every ``Queue.submit`` already signals the fence, so the frame's last submit marks the whole
+        frame; a separate signal submission is made only for a frame that submitted nothing. (An
+        extra submit is not free: on lavapipe a submit blocks until the previous one has finished.)
+        """
         if not self._in_frame:
             raise GpuError("end_frame called without begin_frame")
-        value = self.queue.fence.signal()
+        fence = self.queue.fence
+        value = fence.signalled_value if fence.signalled_value > self._begin_value else fence.signal()
         self._values[self.slot] = value
         self.frame_index += 1
         self._in_frame = False

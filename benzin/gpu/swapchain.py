@@ -155,7 +155,29 @@ class CanvasSwapChain(SwapChain):
                 infos.append(info)
         return infos
 
+    def _check_surface(self):
+        # wgpu-native aborts the whole process (a Rust panic) when a surface is configured for an
+        # adapter that cannot present to it -- e.g. the GL adapter and a glfw X11 window, since GL
+        # adapters only present to the surface they were created with. Ask first, fail cleanly.
+        inner = getattr(self.context, "_wgpu_context", self.context)
+        surface = getattr(inner, "_surface_id", None)
+        if surface is None:
+            return
+        try:
+            from wgpu.backends.wgpu_native._api import ffi, libf, new_struct_p
+        except ImportError:
+            return
+        caps = new_struct_p("WGPUSurfaceCapabilities *")
+        libf.wgpuSurfaceGetCapabilities(surface, self.device.adapter._internal, caps)
+        ok = caps.formats != ffi.NULL and caps.formatCount > 0
+        libf.wgpuSurfaceCapabilitiesFreeMembers(caps[0])
+        if not ok:
+            raise GpuError(f"the window surface cannot be presented by {self.device.name} ({self.device.backend}); "
+                           "on the OpenGL backend wgpu presents only to the surface an adapter was made for: "
+                           "use BENZIN_BACKEND=vulkan for windows")
+
     def _configure(self):
+        self._check_surface()
         with contextlib.suppress(AttributeError):
             self.canvas._vsync = self._vsync
         for info in self._present_infos():

@@ -201,6 +201,7 @@ class Node:
     mesh: int = -1
     camera: int = -1
     light: int = -1
+    source: int = -1  # index of the node in the file (glTF /nodes/N); -1 for synthesized nodes
 
 
 @dataclass
@@ -236,6 +237,8 @@ class Model:
     scenes: list = field(default_factory=list)  # scene names; the loaded one is `scene`
     scene: int = 0
     tangents_generated: int = 0  # primitives whose tangents the importer generated
+    texture_count: int = 0  # glTF /textures entries (for stats; materials reference images)
+    warnings: list = field(default_factory=list)  # messages of warnings raised while loading
 
     @property
     def triangle_count(self) -> int:

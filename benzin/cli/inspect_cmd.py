@@ -1,0 +1,90 @@
+"""``benzin inspect FILE...``: load model files without a GPU and summarise them.
+
+One line per file (``OK`` or ``ERROR``), or one JSON object per line with ``--json``. Exit code 0
+when every file loaded, 2 when any was refused. Large files show a progress bar on stderr, but
+only when stderr is a terminal so that logs and pipes stay clean.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import warnings
+
+from ..errors import AssetError, BenzinError
+
+LARGE_FILE_BYTES = 8 << 20
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("files", nargs="+", metavar="FILE", help="glTF/GLB/OBJ/PLY/STL/OFF files")
+    parser.add_argument("--json", action="store_true", help="print one JSON object per file")
+    parser.add_argument("--scene", type=int, default=None, help="glTF scene index to load (default: the file's)")
+
+
+class _Bar:
+    def __init__(self, name, stream):
+        self.name, self.stream = os.path.basename(name), stream
+
+    def __call__(self, fraction, stage):
+        filled = int(fraction * 30)
+        self.stream.write(f"\r{self.name} [{'#' * filled}{'.' * (30 - filled)}] {fraction * 100:5.1f}% {stage:<10}")
+        if fraction >= 1.0:
+            self.stream.write("\r" + " " * (len(self.name) + 56) + "\r")
+        self.stream.flush()
+
+
+def summarize(path, model) -> dict:
+    return {
+        "file": str(path),
+        "ok": True,
+        "nodes": len(model.nodes),
+        "meshes": len(model.meshes),
+        "primitives": sum(len(m.primitives) for m in model.meshes),
+        "instances": len(model.instances),
+        "triangles": model.triangle_count,
+        "unique_triangles": model.unique_triangle_count,
+        "materials": len(model.materials),
+        "textures": len(model.images),
+        "lights": len(model.lights),
+        "cameras": len(model.cameras),
+        "scenes": len(model.scenes),
+        "extensions": list(model.extensions_used),
+        "tangents_generated": model.tangents_generated,
+        "bounds": [list(map(float, b)) for b in model.bounds()],
+        "warnings": list(getattr(model, "warnings", [])),
+    }
+
+
+def run(args) -> int:
+    from ..scene import load_model  # imported here so `benzin --help` stays fast
+
+    failed = False
+    for f in args.files:
+        bar = None
+        try:
+            if sys.stderr.isatty() and os.path.getsize(f) >= LARGE_FILE_BYTES:
+                bar = _Bar(f, sys.stderr)
+        except OSError:
+            pass
+        try:
+            with warnings.catch_warnings(record=True):
+                warnings.simplefilter("always")  # listed in the summary instead of spamming stderr
+                model = load_model(f, progress=bar, scene=args.scene)
+        except (AssetError, BenzinError) as exc:
+            failed = True
+            if args.json:
+                print(json.dumps({"file": f, "ok": False, "error": str(exc), "where": getattr(exc, "where", ""), "cause": getattr(exc, "cause", str(exc))}))
+            else:
+                print(f"ERROR {f}: {exc}")
+            continue
+        s = summarize(f, model)
+        if args.json:
+            print(json.dumps(s))
+        else:
+            print(f"OK {f}: {s['nodes']} nodes, {s['meshes']} meshes, {s['triangles']} triangles, {s['materials']} materials, "
+                  f"{s['textures']} textures, extensions [{', '.join(s['extensions'])}]")
+            for w in s["warnings"]:
+                print(f"  warning: {w}", file=sys.stderr)
+    return 2 if failed else 0

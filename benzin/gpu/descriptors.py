@@ -1,0 +1,347 @@
+"""DescriptorManager: bindless-style texture tables without binding arrays.
+
+wgpu-py cannot create texture binding arrays, so "any shader can reach any texture by an integer id"
+is emulated: textures of the same (width, height, format, mip count) share one texture-2d-array
+*pool* and occupy one layer (a *slot*) of it. A storage buffer, the *index table*, maps a texture id
+to (pool slot, layer). WGSL cannot index different texture bindings dynamically, so the generated
+helper ``sample_texture(id, uv)`` ``switch``-es over the pool slot.
+
+The bind group layout has a fixed number of pool bindings (``max_pools``), unused ones bound to a
+1x1 dummy, so the layout and the generated WGSL never change while pools come and go: pipelines
+built against them stay valid. Only the bind group is rebuilt, and only when a pool texture is
+created or replaced (growth) or the index table is reallocated (``rebuild_count`` counts them).
+
+Limits: ``max_pools`` <= max-sampled-textures-per-shader-stage minus ``reserve`` (bindings left to
+the pass's own textures; 16 total on GL). Pools are filterable float textures, so uint/depth formats
+and, without float32-filterable, 32-bit float formats are refused. See docs/gpu.md.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numpy as np
+import wgpu
+
+from ..errors import GpuError
+from .buffer import Buffer
+from .formats import format_info, is_depth, is_srgb, mip_count, mip_size
+from .texture import COPY_DST, COPY_SRC, SAMPLED, Texture
+
+INVALID = 0xFFFFFFFF  # table entry of a freed id: the WGSL helper returns magenta for it
+
+# Bindings inside the global group: table, two samplers, then the pools.
+TABLE_BINDING = 0
+LINEAR_SAMPLER_BINDING = 1
+NEAREST_SAMPLER_BINDING = 2
+FIRST_POOL_BINDING = 3
+
+
+@dataclass(frozen=True)
+class TextureHandle:
+    """A texture living in a pool. ``id`` is what shaders index the table with."""
+
+    id: int
+    pool: int  # pool slot (binding FIRST_POOL_BINDING + pool)
+    layer: int
+    width: int
+    height: int
+    format: str
+    mips: int
+    generation: int = 0  # bumps each time the id is reused, so a stale handle never matches
+
+
+class _Pool:
+    """One texture-2d-array of equally shaped textures, with free-layer bookkeeping."""
+
+    def __init__(self, manager, slot: int, key, layers: int):
+        self.manager = manager
+        self.slot = slot
+        self.key = key
+        self.width, self.height, self.format, self.mips = key
+        self.texture = self._make(layers)
+        self.used = 0
+        self._next = 0  # layers below this were handed out at least once
+        self._free: list[int] = []  # min-heap: reuse the lowest freed layer first (compact pools)
+
+    def _make(self, layers: int) -> Texture:
+        return Texture(self.manager.device, self.width, self.height, self.format, usage=SAMPLED | COPY_DST | COPY_SRC,
+                       mips=self.mips, layers=layers, dimension="2d-array",
+                       label=f"descriptor pool {self.slot} {self.width}x{self.height} {self.format}")
+
+    @property
+    def layers(self) -> int:
+        return self.texture.layers
+
+    @property
+    def full(self) -> bool:
+        return not self._free and self._next >= self.layers
+
+    def take_layer(self) -> int:
+        if self._free:
+            layer = heapq.heappop(self._free)
+        else:
+            if self._next >= self.layers:
+                self.grow()
+            layer = self._next
+            self._next += 1
+        self.used += 1
+        return layer
+
+    def give_back(self, layer: int):
+        heapq.heappush(self._free, layer)
+        self.used -= 1
+
+    def can_grow(self) -> bool:
+        return self.layers < self.manager.max_layers
+
+    def grow(self):
+        """Double the layer count: new array texture, old layers copied over on the GPU."""
+        new_layers = min(self.layers * 2, self.manager.max_layers)
+        if new_layers <= self.layers:
+            raise GpuError(f"descriptor pool {self.slot} is full ({self.layers} layers, the device maximum)")
+        old = self.texture
+        new = self._make(new_layers)
+        dev = self.manager.device
+        with dev.guard(f"grow descriptor pool {self.slot}"):
+            enc = dev.wgpu.create_command_encoder(label=f"grow pool {self.slot}")
+            for mip in range(self.mips):
+                w, h = mip_size(self.width, self.height, mip)
+                enc.copy_texture_to_texture(
+                    {"texture": old.wgpu, "mip_level": mip, "origin": (0, 0, 0)},
+                    {"texture": new.wgpu, "mip_level": mip, "origin": (0, 0, 0)},
+                    (w, h, old.layers),
+                )
+            dev.copy_queue.submit([enc.finish()])
+        # The old texture is only dropped (not destroyed): the copy and earlier frames may still
+        # read it; wgpu frees it once the last submission using it has finished.
+        self.texture = new
+        self.manager._dirty = True
+
+
+class DescriptorManager:
+    """Texture pools, the id -> (pool, layer) table and the one global bind group over them."""
+
+    def __init__(self, device, max_pools: int | None = None, reserve: int = 8, initial_layers: int = 4,
+                 table_capacity: int = 256):
+        self.device = device
+        limit = int(device.limits.get("max-sampled-textures-per-shader-stage", 16))
+        allowed = limit - reserve
+        if max_pools is None:
+            max_pools = allowed
+        if max_pools < 1 or max_pools > allowed:
+            raise GpuError(f"descriptor pools: {max_pools} requested, but the device allows {limit} sampled textures "
+                           f"per stage and {reserve} are reserved for other bindings (so 1..{allowed})")
+        self.max_pools = max_pools
+        self.reserve = reserve
+        self.max_layers = int(device.limits.get("max-texture-array-layers", 256))
+        self.initial_layers = max(1, min(initial_layers, self.max_layers))
+        self.pools: list[_Pool] = []
+        self._by_key: dict[tuple, list[_Pool]] = {}
+        self._entries: dict[int, TextureHandle] = {}
+        self._free_ids: list[int] = []
+        self._next_id = 0
+        self._generation = 0
+        self._table_np = np.full((table_capacity, 2), INVALID, dtype=np.uint32)
+        self._table = Buffer.from_array(device, self._table_np, wgpu.BufferUsage.STORAGE, label="descriptor table")
+        self._dummy = Texture(device, 1, 1, "rgba8unorm", usage=SAMPLED | COPY_DST, layers=1, dimension="2d-array",
+                              label="descriptor dummy")
+        self._dummy.upload(np.array([[[255, 0, 255, 255]]], np.uint8))
+        self.linear_sampler = device.wgpu.create_sampler(
+            label="descriptor linear", address_mode_u="repeat", address_mode_v="repeat",
+            mag_filter="linear", min_filter="linear", mipmap_filter="linear")
+        self.nearest_sampler = device.wgpu.create_sampler(
+            label="descriptor nearest", address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge")
+        self._layout = None
+        self._bind_group = None
+        self._dirty = True
+        self.rebuild_count = 0
+
+    @classmethod
+    def for_device(cls, device) -> DescriptorManager:
+        """The device's shared manager (one global table per device)."""
+        return device._manager("descriptors", lambda: cls(device))
+
+    # --- allocation ---------------------------------------------------------------------------
+    def _check_format(self, fmt: str):
+        format_info(fmt)  # unknown formats -> GpuError
+        if is_depth(fmt) or "uint" in fmt or "sint" in fmt:
+            raise GpuError(f"descriptor pools hold filterable float textures; {fmt!r} needs its own binding")
+        if "32float" in fmt and not self.device.has("float32-filterable"):
+            raise GpuError(f"{fmt!r} is not filterable on {self.device.name} (no float32-filterable); "
+                           "bind it directly instead of through the descriptor tables")
+
+    def allocate(self, width: int, height: int, format: str = "rgba8unorm-srgb", mips: int = 1) -> TextureHandle:
+        """Reserve a layer in a pool of this shape (creating or growing a pool if needed)."""
+        self._check_format(format)
+        mips = min(int(mips), mip_count(width, height)) if mips else mip_count(width, height)
+        key = (int(width), int(height), format, mips)
+        pool = next((p for p in self._by_key.get(key, ()) if not p.full or p.can_grow()), None)
+        if pool is None:
+            if len(self.pools) >= self.max_pools:
+                shapes = ", ".join(f"{p.width}x{p.height} {p.format} mips={p.mips}" for p in self.pools)
+                raise GpuError(f"descriptor manager: a pool for {width}x{height} {format} mips={mips} would be pool "
+                               f"{len(self.pools) + 1}, over the limit of {self.max_pools} (existing: {shapes}); "
+                               "resize textures to shared sizes or raise max_pools")
+            pool = _Pool(self, len(self.pools), key, self.initial_layers)
+            self.pools.append(pool)
+            self._by_key.setdefault(key, []).append(pool)
+            self._dirty = True
+        layer = pool.take_layer()
+        tid = heapq.heappop(self._free_ids) if self._free_ids else self._new_id()
+        self._generation += 1
+        handle = TextureHandle(tid, pool.slot, layer, key[0], key[1], format, mips, self._generation)
+        self._entries[tid] = handle
+        self._write_entry(tid, pool.slot, layer)
+        return handle
+
+    def _new_id(self) -> int:
+        tid = self._next_id
+        self._next_id += 1
+        if tid >= len(self._table_np):
+            # Table grows by doubling; a new buffer means a new bind group.
+            grown = np.full((len(self._table_np) * 2, 2), INVALID, dtype=np.uint32)
+            grown[: len(self._table_np)] = self._table_np
+            self._table_np = grown
+            self._table = Buffer.from_array(self.device, grown, wgpu.BufferUsage.STORAGE, label="descriptor table")
+            self._dirty = True
+        return tid
+
+    def _write_entry(self, tid: int, pool: int, layer: int):
+        self._table_np[tid] = (pool, layer)
+        self._table.write(self._table_np[tid], offset=tid * 8)
+
+    def free(self, handle: TextureHandle):
+        """Give the layer and the id back; both are reused by later allocations."""
+        if self._entries.get(handle.id) != handle:
+            raise GpuError(f"descriptor handle {handle} is not allocated (double free?)")
+        del self._entries[handle.id]
+        self.pools[handle.pool].give_back(handle.layer)
+        self._write_entry(handle.id, INVALID, 0)
+        heapq.heappush(self._free_ids, handle.id)
+
+    def upload(self, handle: TextureHandle, array, generate_mips: bool = True):
+        """Write mip 0 from ``array`` (H, W, C) and, by default, the rest of the chain from it."""
+        if self._entries.get(handle.id) != handle:
+            raise GpuError(f"descriptor handle {handle} is not allocated")
+        tex = self.pools[handle.pool].texture
+        data = np.asarray(array)
+        tex.upload(data, layer=handle.layer, mip=0)
+        if generate_mips and handle.mips > 1:
+            # Mips on the CPU, per layer: one layer of a shared pool, no per-format pipeline needed.
+            level = data
+            for mip in range(1, handle.mips):
+                level = _downsample(level, handle.format)
+                tex.upload(level, layer=handle.layer, mip=mip)
+
+    def add(self, array, format: str = "rgba8unorm-srgb", generate_mips: bool = True) -> TextureHandle:
+        """Allocate + upload in one go; with generate_mips, a full mip chain."""
+        data = np.asarray(array)
+        h, w = data.shape[:2]
+        handle = self.allocate(w, h, format, mips=0 if generate_mips else 1)
+        self.upload(handle, data, generate_mips)
+        return handle
+
+    def read(self, handle: TextureHandle, mip: int = 0) -> np.ndarray:
+        return self.pools[handle.pool].texture.read(layer=handle.layer, mip=mip)
+
+    def __len__(self):
+        return len(self._entries)
+
+    # --- binding ------------------------------------------------------------------------------
+    def layout_entries(self) -> list:
+        vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT | wgpu.ShaderStage.COMPUTE
+        entries = [
+            {"binding": TABLE_BINDING, "visibility": vis, "buffer": {"type": "read-only-storage"}},
+            {"binding": LINEAR_SAMPLER_BINDING, "visibility": vis, "sampler": {"type": "filtering"}},
+            {"binding": NEAREST_SAMPLER_BINDING, "visibility": vis, "sampler": {"type": "filtering"}},
+        ]
+        for i in range(self.max_pools):
+            entries.append({"binding": FIRST_POOL_BINDING + i, "visibility": vis,
+                            "texture": {"sample_type": "float", "view_dimension": "2d-array"}})
+        return entries
+
+    @property
+    def layout(self):
+        """The bind group layout of the global group; fixed for the manager's lifetime."""
+        if self._layout is None:
+            with self.device.guard("descriptor bind group layout"):
+                self._layout = self.device.wgpu.create_bind_group_layout(label="descriptors", entries=self.layout_entries())
+        return self._layout
+
+    @property
+    def bind_group(self):
+        """The one global bind group; rebuilt only after pools or the table changed."""
+        if self._dirty or self._bind_group is None:
+            entries = [
+                {"binding": TABLE_BINDING, "resource": self._table.binding()},
+                {"binding": LINEAR_SAMPLER_BINDING, "resource": self.linear_sampler},
+                {"binding": NEAREST_SAMPLER_BINDING, "resource": self.nearest_sampler},
+            ]
+            for i in range(self.max_pools):
+                tex = self.pools[i].texture if i < len(self.pools) else self._dummy
+                entries.append({"binding": FIRST_POOL_BINDING + i, "resource": tex.view(dimension="2d-array")})
+            with self.device.guard("descriptor bind group"):
+                self._bind_group = self.device.wgpu.create_bind_group(label="descriptors", layout=self.layout, entries=entries)
+            self._dirty = False
+            self.rebuild_count += 1
+        return self._bind_group
+
+    def wgsl_declarations(self, group: int) -> str:
+        """WGSL for the global group: bindings plus sample_texture / load_texture helpers."""
+        g = int(group)
+        lines = [
+            f"// benzin descriptor tables: {self.max_pools} pools (generated by DescriptorManager)",
+            f"@group({g}) @binding({TABLE_BINDING}) var<storage, read> bz_texture_table: array<vec2<u32>>;",
+            f"@group({g}) @binding({LINEAR_SAMPLER_BINDING}) var bz_linear: sampler;",
+            f"@group({g}) @binding({NEAREST_SAMPLER_BINDING}) var bz_nearest: sampler;",
+        ]
+        for i in range(self.max_pools):
+            lines.append(f"@group({g}) @binding({FIRST_POOL_BINDING + i}) var bz_pool_{i}: texture_2d_array<f32>;")
+
+        def fn(sig, call, default="vec4<f32>(1.0, 0.0, 1.0, 1.0)", ret="vec4<f32>"):
+            out = [f"fn {sig} -> {ret} {{", "    let e = bz_texture_table[id];", "    let layer = i32(e.y);",
+                   "    switch e.x {"]
+            for i in range(self.max_pools):
+                out.append(f"        case {i}u: {{ return {call.format(pool=f'bz_pool_{i}')}; }}")
+            out += [f"        default: {{ return {default}; }}", "    }", "}"]
+            return out
+
+        # Explicit-LOD / gradient sampling only: textureSample inside a non-uniform switch would
+        # break WGSL's uniformity rules; fragment code passes dpdx/dpdy to sample_texture_grad.
+        lines += fn("sample_texture_level(id: u32, uv: vec2<f32>, lod: f32)",
+                    "textureSampleLevel({pool}, bz_linear, uv, layer, lod)")
+        lines += fn("sample_texture_grad(id: u32, uv: vec2<f32>, ddx: vec2<f32>, ddy: vec2<f32>)",
+                    "textureSampleGrad({pool}, bz_linear, uv, layer, ddx, ddy)")
+        lines += fn("sample_texture_nearest(id: u32, uv: vec2<f32>)",
+                    "textureSampleLevel({pool}, bz_nearest, uv, layer, 0.0)")
+        lines += fn("load_texture(id: u32, texel: vec2<i32>, mip: i32)", "textureLoad({pool}, texel, layer, mip)")
+        lines += fn("texture_size(id: u32)", "textureDimensions({pool})", default="vec2<u32>(0u, 0u)", ret="vec2<u32>")
+        lines.append("fn sample_texture(id: u32, uv: vec2<f32>) -> vec4<f32> { return sample_texture_level(id, uv, 0.0); }")
+        return "\n".join(lines) + "\n"
+
+
+def _downsample(level: np.ndarray, fmt: str) -> np.ndarray:
+    """2x2 box filter (odd edges clamp); sRGB data is averaged in linear space."""
+    h, w = level.shape[:2]
+    nh, nw = max(1, h // 2), max(1, w // 2)
+    src = level.astype(np.float32)
+    if level.dtype == np.uint8:
+        src /= 255.0
+        if is_srgb(fmt):
+            src = np.where(src <= 0.04045, src / 12.92, ((src + 0.055) / 1.055) ** 2.4)
+            if src.ndim == 3 and src.shape[2] == 4:
+                src[..., 3] = level[..., 3] / 255.0  # alpha is linear already
+    ys = np.minimum(np.arange(nh * 2), h - 1)
+    xs = np.minimum(np.arange(nw * 2), w - 1)
+    s = src[ys][:, xs]
+    out = 0.25 * (s[0::2, 0::2] + s[1::2, 0::2] + s[0::2, 1::2] + s[1::2, 1::2])
+    if level.dtype == np.uint8:
+        if is_srgb(fmt):
+            alpha = out[..., 3].copy() if out.ndim == 3 and out.shape[2] == 4 else None
+            out = np.where(out <= 0.0031308, out * 12.92, 1.055 * np.power(out, 1 / 2.4) - 0.055)
+            if alpha is not None:
+                out[..., 3] = alpha
+        return np.clip(np.round(out * 255.0), 0, 255).astype(np.uint8)
+    return out.astype(level.dtype)

@@ -1,0 +1,215 @@
+"""Loading equirectangular environment maps into linear float32 radiance.
+
+imageio 2.38 in benzin's venv has no Radiance (.hdr) reader without downloading freeimage, so .hdr is
+decoded here: the RGBE format of Greg Ward's Radiance ("Real Pixels", Graphics Gems II, 1991; the
+Radiance file format notes). Scanlines are either "new-style" run-length encoded (a 4-byte marker
+2, 2, W>>8, W&255, then each of R, G, B, E as runs: a count byte > 128 repeats the next byte
+count-128 times, a count <= 128 is followed by that many literal bytes) or flat 4-byte pixels.
+Every failure is an AssetError naming the file.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AssetError
+
+_RES = re.compile(rb"^([+-])([XY]) +(\d+) +([+-])([XY]) +(\d+)$")
+
+
+def load_equirect(source, name: str | None = None) -> np.ndarray:
+    """A 2:1 equirect environment as (H, W, 3) float32 linear radiance.
+
+    ``source``: a path to a Radiance .hdr (decoded here), an .exr or other image imageio can read,
+    or an in-memory array (H, W), (H, W, 3) or (H, W, 4) (alpha dropped). NaN/Inf become 0 and
+    negatives 0, each with a warning; a non-2:1 image loads with a warning; an empty one is refused.
+    """
+    if isinstance(source, np.ndarray) or (not isinstance(source, (str, Path)) and hasattr(source, "__array__")):
+        return _finish(np.asarray(source), name or "<array>")
+    path = Path(source)
+    label = str(path)
+    if not path.is_file():
+        raise AssetError(label, None, "file not found" if not path.exists() else "not a file")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise AssetError(label, None, f"cannot read: {exc}") from exc
+    if data[:2] == b"#?" or path.suffix.lower() in (".hdr", ".pic", ".rgbe"):
+        return _finish(decode_rgbe(data, label), label)
+    return _finish(_imageio_read(path, label), label)
+
+
+def _imageio_read(path: Path, label: str) -> np.ndarray:
+    try:
+        import imageio.v3 as iio
+
+        img = iio.imread(path)
+    except Exception as exc:  # imageio raises OSError/ValueError/plugin errors; all mean "can't read"
+        if path.suffix.lower() == ".exr":
+            raise AssetError(label, None, "EXR needs an imageio plugin that reads it (freeimage or opencv); "
+                             "convert to Radiance .hdr or install one") from exc
+        raise AssetError(label, None, f"not an image benzin can read: {exc}") from exc
+    img = np.asarray(img)
+    if np.issubdtype(img.dtype, np.integer):
+        # 8/16-bit images are display-referred sRGB: decode to linear (IEC 61966-2-1), LDR only.
+        warnings.warn(f"{label}: integer image used as an environment; decoded from sRGB, no HDR range", stacklevel=3)
+        x = img.astype(np.float64) / float(np.iinfo(img.dtype).max)
+        img = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
+    return img
+
+
+def _finish(img: np.ndarray, label: str) -> np.ndarray:
+    """Shape to (H, W, 3) float32, validate size and aspect, sanitise values."""
+    if img.dtype == object or not (np.issubdtype(img.dtype, np.floating) or np.issubdtype(img.dtype, np.integer)):
+        raise AssetError(label, None, f"not an image: dtype {img.dtype}")
+    if img.ndim == 2:
+        img = np.repeat(img[:, :, None], 3, axis=2)
+    if img.ndim != 3 or img.shape[2] not in (1, 3, 4):
+        raise AssetError(label, None, f"an environment must be (H, W), (H, W, 3) or (H, W, 4), got shape {img.shape}")
+    if img.shape[0] == 0 or img.shape[1] == 0:
+        raise AssetError(label, None, f"empty image of size {img.shape[1]}x{img.shape[0]}")
+    if img.shape[2] == 1:
+        img = np.repeat(img, 3, axis=2)
+    img = np.array(img[:, :, :3], dtype=np.float32)  # a copy: sanitising never touches the caller's array
+    h, w = img.shape[:2]
+    if w != 2 * h:
+        warnings.warn(f"{label}: equirect is {w}x{h}, not 2:1; it is stretched over the sphere", stacklevel=3)
+    bad = ~np.isfinite(img)
+    if bad.any():
+        warnings.warn(f"{label}: {int(bad.sum())} NaN/Inf values replaced by 0", stacklevel=3)
+        img[bad] = 0.0
+    neg = img < 0
+    if neg.any():
+        warnings.warn(f"{label}: {int(neg.sum())} negative values clamped to 0", stacklevel=3)
+        img[neg] = 0.0
+    return img
+
+
+def decode_rgbe(data: bytes, label: str = "<hdr>") -> np.ndarray:
+    """Radiance RGBE bytes -> (H, W, 3) float32 (top row first, left to right).
+
+    EXPOSURE / COLORCORR header lines are ignored, as most real-time loaders do: the pixel values are
+    taken as the radiance. XYZE files are refused (no colour conversion here).
+    """
+    pos = 0
+    lines = []
+    while True:  # header: text lines up to an empty line
+        end = data.find(b"\n", pos)
+        if end < 0:
+            raise AssetError(label, f"byte {pos}", "truncated header (no resolution line)")
+        line = data[pos:end].rstrip(b"\r")
+        pos = end + 1
+        if not line:
+            break
+        lines.append(line)
+        if len(lines) > 1000:
+            raise AssetError(label, f"byte {pos}", "header too long: not a Radiance file")
+    if not lines or not lines[0].startswith(b"#?"):
+        raise AssetError(label, "byte 0", "not a Radiance .hdr (no '#?' magic)")
+    for line in lines[1:]:
+        if line.startswith(b"FORMAT=") and line.strip() != b"FORMAT=32-bit_rle_rgbe":
+            raise AssetError(label, "header", f"unsupported {line.decode('latin-1')!r} (only 32-bit_rle_rgbe)")
+    end = data.find(b"\n", pos)
+    if end < 0:
+        raise AssetError(label, f"byte {pos}", "truncated: no resolution line")
+    m = _RES.match(data[pos:end].strip())
+    if not m or m.group(2) != b"Y" or m.group(5) != b"X":
+        raise AssetError(label, f"byte {pos}", f"unsupported resolution line {data[pos:end][:40]!r} (need '-Y H +X W')")
+    h, w = int(m.group(3)), int(m.group(6))
+    if h == 0 or w == 0:
+        raise AssetError(label, f"byte {pos}", f"empty image of size {w}x{h}")
+    if h * w > (1 << 28):
+        raise AssetError(label, f"byte {pos}", f"image of {w}x{h} is implausibly large")
+    pos = end + 1
+    rgbe = _scanlines(data, pos, w, h, label)
+    if m.group(1) == b"+":  # +Y: bottom row first
+        rgbe = rgbe[::-1]
+    if m.group(4) == b"-":  # -X: right to left
+        rgbe = rgbe[:, ::-1]
+    return rgbe_to_float(rgbe)
+
+
+def _scanlines(data: bytes, pos: int, w: int, h: int, label: str) -> np.ndarray:
+    buf = np.frombuffer(data, dtype=np.uint8)
+    n = len(data)
+    out = np.empty((h, w, 4), dtype=np.uint8)
+    for y in range(h):
+        if pos + 4 > n:
+            raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
+        b = data[pos:pos + 4]
+        rle = 8 <= w < 32768 and b[0] == 2 and b[1] == 2 and not (b[2] & 0x80)
+        if rle:
+            if (b[2] << 8 | b[3]) != w:
+                raise AssetError(label, f"byte {pos}", f"scanline {y}: run-length width {b[2] << 8 | b[3]} != {w}")
+            pos += 4
+            row = out[y]
+            for c in range(4):
+                x = 0
+                while x < w:
+                    if pos >= n:
+                        raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
+                    count = data[pos]
+                    pos += 1
+                    if count > 128:  # a run of one byte
+                        count -= 128
+                        if x + count > w or pos >= n:
+                            raise AssetError(label, f"byte {pos}", f"scanline {y}: bad run length")
+                        row[x:x + count, c] = data[pos]
+                        pos += 1
+                    else:  # count literal bytes
+                        if count == 0 or x + count > w or pos + count > n:
+                            raise AssetError(label, f"byte {pos}", f"scanline {y}: bad literal run" if count == 0 or x + count > w
+                                             else f"truncated at scanline {y} of {h}")
+                        row[x:x + count, c] = buf[pos:pos + count]
+                        pos += count
+                    x += count
+        else:  # flat scanline; old-style RLE (1,1,1,n repeat markers) is refused, not guessed at
+            if pos + 4 * w > n:
+                raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
+            row = buf[pos:pos + 4 * w].reshape(w, 4)
+            if np.any((row[:, 0] == 1) & (row[:, 1] == 1) & (row[:, 2] == 1)):
+                raise AssetError(label, f"byte {pos}", "old-style RLE scanlines are not supported")
+            out[y] = row
+            pos += 4 * w
+    return out
+
+
+def rgbe_to_float(rgbe: np.ndarray) -> np.ndarray:
+    """(..., 4) uint8 RGBE -> (..., 3) float32. Radiance's colr_color: (m + 0.5) * 2^(e - 136), 0 if e = 0."""
+    e = rgbe[..., 3].astype(np.int32)
+    scale = np.where(e > 0, np.ldexp(1.0, e - 136), 0.0).astype(np.float32)
+    return ((rgbe[..., :3].astype(np.float32) + 0.5) * scale[..., None]).astype(np.float32)
+
+
+def float_to_rgbe(rgb: np.ndarray) -> np.ndarray:
+    """(..., 3) float -> (..., 4) uint8 RGBE (inverse of rgbe_to_float up to quantisation); for tests and tools."""
+    rgb = np.maximum(np.asarray(rgb, dtype=np.float64), 0.0)
+    mx = rgb.max(axis=-1)
+    mant, exp = np.frexp(mx)  # mx = mant * 2^exp, mant in [0.5, 1)
+    scale = np.where(mx > 1e-32, mant * 256.0 / np.where(mx > 0, mx, 1.0), 0.0)
+    out = np.zeros(rgb.shape[:-1] + (4,), dtype=np.uint8)
+    out[..., :3] = np.clip(rgb * scale[..., None], 0, 255).astype(np.uint8)
+    out[..., 3] = np.where(mx > 1e-32, exp + 128, 0).astype(np.uint8)
+    return out
+
+
+def encode_rgbe_file(rgb: np.ndarray, rle: bool = True) -> bytes:
+    """A Radiance .hdr file of ``rgb`` (H, W, 3), flat or with simple literal-only RLE scanlines."""
+    px = float_to_rgbe(rgb)
+    h, w = px.shape[:2]
+    head = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n" + f"-Y {h} +X {w}\n".encode()
+    if not rle or not (8 <= w < 32768):
+        return head + px.tobytes()
+    parts = [head]
+    for y in range(h):
+        parts.append(bytes([2, 2, w >> 8, w & 255]))
+        for c in range(4):
+            chan = px[y, :, c]
+            for x in range(0, w, 128):
+                chunk = chan[x:x + 128]
+                parts.append(bytes([len(chunk)]) + chunk.tobytes())
+    return b"".join(parts)

@@ -1,0 +1,267 @@
+"""Environment lighting: an equirect HDR -> radiance cube, GGX-prefiltered specular cube, L2 SH
+irradiance, and the sky pass that draws the radiance cube behind the scene.
+
+Build order (all recorded into one encoder so a pass graph can own it as "env.cubemap"):
+1. compute ``equirect_to_cube``: equirect (rgba16float, filterable on every backend) -> cube mip 0;
+2. 2x2 box mips of the cube (compute, env_downsample.wgsl), the source of filtered importance sampling;
+3. compute ``prefilter``: one dispatch per specular mip, mip m = perceptual roughness m / (M - 1).
+The SH are computed on the CPU in float64 (cheap, exact, and no readback). See docs/environment.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..gpu.buffer import UNIFORM, Buffer
+from ..gpu.pipelines import COMPUTE, FRAGMENT, VERTEX, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ..gpu.texture import COPY_DST, COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
+from .env_hdr import load_equirect
+from .env_sh import irradiance_sh, pack_sh
+
+__all__ = ["EnvironmentMaps", "SkyPass", "load_equirect", "sky_pipeline_config", "sky_world_from_clip", "SKY_GROUP"]
+
+CUBE_FORMAT = "rgba16float"
+F16_SAFE_MAX = 65000.0  # below f16's 65504: uploads and shader outputs never overflow to Inf
+
+_EQUIRECT_GROUP = (
+    Binding(0, "texture", COMPUTE),
+    Binding(1, "sampler", COMPUTE),
+    Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
+)
+_PREFILTER_GROUP = (
+    Binding(0, "texture", COMPUTE, view_dimension="cube"),
+    Binding(1, "sampler", COMPUTE),
+    Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
+    Binding(3, "uniform", COMPUTE),
+)
+_DOWNSAMPLE_GROUP = (
+    Binding(0, "texture", COMPUTE, view_dimension="cube"),
+    Binding(1, "sampler", COMPUTE),
+    Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
+)
+SKY_GROUP = (
+    Binding(0, "uniform", VERTEX | FRAGMENT),
+    Binding(1, "texture", FRAGMENT, view_dimension="cube"),
+    Binding(2, "sampler", FRAGMENT),
+)
+_UNIFORM_STRIDE = 256  # min-uniform-buffer-offset-alignment everywhere
+
+
+def _groups(n):
+    return (n + 7) // 8
+
+
+class EnvironmentMaps:
+    """GPU environment resources built from an equirect HDR (path or array).
+
+    Attributes: ``cube`` (radiance, ``cube_size``, full mips), ``specular`` (prefiltered, ``specular_mips``
+    levels), ``sh`` (9, 3) float32 E/pi coefficients of the unscaled radiance, ``sh_packed`` (9, 4)
+    float32 with intensity applied (see env_sh.pack_sh), ``intensity``, ``built``, ``nbytes``.
+    """
+
+    def __init__(self, device, equirect, cube_size: int = 256, intensity: float = 1.0,
+                 specular_size: int | None = None, specular_mips: int = 6, prefilter_samples: int = 64,
+                 label: str = "env"):
+        if not isinstance(cube_size, (int, np.integer)) or cube_size < 4 or cube_size & (cube_size - 1):
+            raise ConfigError(f"environment cube_size must be a power of two >= 4, got {cube_size!r}")
+        spec = int(specular_size or min(cube_size, 256))
+        if spec < 1 or spec & (spec - 1) or spec > cube_size:
+            raise ConfigError(f"specular_size must be a power of two <= cube_size, got {specular_size!r}")
+        if prefilter_samples < 1 or not math.isfinite(intensity) or intensity < 0:
+            raise ConfigError(f"bad environment settings: samples={prefilter_samples} intensity={intensity}")
+        self.device = device
+        self.label = label
+        self.intensity = float(intensity)
+        self.cube_size = int(cube_size)
+        self.prefilter_samples = int(prefilter_samples)
+        self.built = False
+        name = equirect if isinstance(equirect, str) else getattr(equirect, "name", None) if not isinstance(equirect, np.ndarray) else None
+        img = load_equirect(equirect, name=str(name) if name else None)
+        self.source_shape = img.shape
+        self.sh = irradiance_sh(img).astype(np.float32)
+
+        h, w = img.shape[:2]
+        rgba = np.empty((h, w, 4), dtype=np.float16)
+        rgba[..., :3] = np.minimum(img, F16_SAFE_MAX)  # sun pixels above f16 range would become Inf
+        rgba[..., 3] = 1.0
+        self.equirect = Texture(device, w, h, "rgba16float", usage=SAMPLED | COPY_DST, mips=1, label=f"{label}.equirect")
+        self.equirect.upload(rgba)
+        usage = STORAGE | SAMPLED | TARGET | COPY_SRC | COPY_DST
+        self.cube = Texture(device, cube_size, cube_size, CUBE_FORMAT, usage=usage, mips=0, dimension="cube", label=f"{label}.cube")
+        self.specular = Texture(device, spec, spec, CUBE_FORMAT, usage=usage, mips=specular_mips, dimension="cube", label=f"{label}.specular")
+        self.specular_mips = self.specular.mips
+        # One 256-byte slot per specular mip: roughness, source size, source mips.
+        params = np.zeros((self.specular_mips, _UNIFORM_STRIDE // 4), dtype=np.float32)
+        for m in range(self.specular_mips):
+            params[m, :3] = (m / max(self.specular_mips - 1, 1), self.cube_size, self.cube.mips)
+        self.params = Buffer.from_array(device, params, usage=UNIFORM, label=f"{label}.prefilter params")
+
+    # --- views and packed data --------------------------------------------------------------
+    @property
+    def cube_view(self):
+        return self.cube.view("cube")
+
+    @property
+    def specular_view(self):
+        return self.specular.view("cube")
+
+    @property
+    def sh_packed(self) -> np.ndarray:
+        return pack_sh(self.sh, self.intensity)
+
+    @property
+    def nbytes(self) -> int:
+        """GPU memory: the equirect source, both cubes with all mips, the parameter buffer."""
+        return self.equirect.nbytes + self.cube.nbytes + self.specular.nbytes + self.params.size
+
+    def irradiance(self, n) -> np.ndarray:
+        """CPU evaluation of the diffuse term for normals n (..., 3): E(n)/pi * intensity."""
+        from .env_sh import eval_sh
+
+        return eval_sh(self.sh, n) * self.intensity
+
+    # --- build ------------------------------------------------------------------------------
+    def record_build(self, encoder):
+        """Record the whole build into ``encoder``; ``built`` is set (the caller submits it)."""
+        dev = self.device
+        ss = max(1, min(4, math.ceil(self.source_shape[1] / 4 / self.cube_size)))
+        cfg = ComputePipelineConfig(shader="env_equirect_to_cube.wgsl", entry="equirect_to_cube",
+                                    defines=defines_tuple({"SS": ss}), groups=(_EQUIRECT_GROUP,), label="env.equirect_to_cube")
+        pipe = dev.pipelines.get(cfg)
+        with dev.guard(f"{self.label}: equirect_to_cube bind group"):
+            bg = dev.wgpu.create_bind_group(layout=dev.pipelines.bind_group_layout(_EQUIRECT_GROUP), entries=[
+                {"binding": 0, "resource": self.equirect.view("2d")},
+                {"binding": 1, "resource": dev.samplers.get("repeat", "clamp-to-edge", mip="nearest")},
+                {"binding": 2, "resource": self.cube.view("2d-array", base_mip=0, mip_count=1)},
+            ])
+        cp = encoder.begin_compute_pass(label="env.equirect_to_cube")
+        cp.set_pipeline(pipe)
+        cp.set_bind_group(0, bg)
+        cp.dispatch_workgroups(_groups(self.cube_size), _groups(self.cube_size), 6)
+        cp.end()
+        self._record_mips(encoder, self.cube)
+        self._record_prefilter(encoder)
+        self.built = True
+
+    def build(self):
+        """Build now: own encoder, one submit. Returns self."""
+        enc = self.device.wgpu.create_command_encoder(label=f"{self.label}.build")
+        self.record_build(enc)
+        with self.device.guard(f"{self.label}: build"):
+            self.device.wgpu.queue.submit([enc.finish()])
+        return self
+
+    def _record_mips(self, encoder, tex):
+        # Box mips by compute (env_downsample.wgsl) rather than Texture.generate_mips: that one
+        # submits its own encoder and binds 2d views of single faces, which wgpu's GL backend cannot.
+        dev = self.device
+        cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample", groups=(_DOWNSAMPLE_GROUP,), label="env.downsample")
+        pipe = dev.pipelines.get(cfg)
+        layout = dev.pipelines.bind_group_layout(_DOWNSAMPLE_GROUP)
+        sampler = dev.samplers.linear_clamp
+        for level in range(1, tex.mips):
+            with dev.guard(f"{self.label}: downsample bind group {level}"):
+                bg = dev.wgpu.create_bind_group(layout=layout, entries=[
+                    {"binding": 0, "resource": tex.view("cube", base_mip=level - 1, mip_count=1)},
+                    {"binding": 1, "resource": sampler},
+                    {"binding": 2, "resource": tex.view("2d-array", base_mip=level, mip_count=1)},
+                ])
+            size = max(1, tex.width >> level)
+            # One pass per level: WebGPU synchronises usage between passes, not between dispatches
+            # of one pass, and level N reads what level N-1 wrote.
+            cp = encoder.begin_compute_pass(label="env.cube mips")
+            cp.set_pipeline(pipe)
+            cp.set_bind_group(0, bg)
+            cp.dispatch_workgroups(_groups(size), _groups(size), 6)
+            cp.end()
+
+    def _record_prefilter(self, encoder):
+        dev = self.device
+        cfg = ComputePipelineConfig(shader="env_prefilter.wgsl", entry="prefilter",
+                                    defines=defines_tuple({"SAMPLES": self.prefilter_samples}),
+                                    groups=(_PREFILTER_GROUP,), label="env.prefilter")
+        pipe = dev.pipelines.get(cfg)
+        layout = dev.pipelines.bind_group_layout(_PREFILTER_GROUP)
+        sampler = dev.samplers.linear_clamp
+        cp = encoder.begin_compute_pass(label="env.prefilter")
+        cp.set_pipeline(pipe)
+        for m in range(self.specular_mips):
+            with dev.guard(f"{self.label}: prefilter bind group {m}"):
+                bg = dev.wgpu.create_bind_group(layout=layout, entries=[
+                    {"binding": 0, "resource": self.cube_view},
+                    {"binding": 1, "resource": sampler},
+                    {"binding": 2, "resource": self.specular.view("2d-array", base_mip=m, mip_count=1)},
+                    {"binding": 3, "resource": self.params.binding(m * _UNIFORM_STRIDE, 16)},
+                ])
+            size = max(1, self.specular.width >> m)
+            cp.set_bind_group(0, bg)
+            cp.dispatch_workgroups(_groups(size), _groups(size), 6)
+        cp.end()
+
+    def destroy(self):
+        for t in (self.equirect, self.cube, self.specular):
+            t.destroy()
+        self.params.destroy()
+        self.built = False
+
+    def __repr__(self):
+        return (f"<EnvironmentMaps {self.label!r} cube={self.cube_size} specular={self.specular.width}x{self.specular_mips} "
+                f"{self.nbytes / 2**20:.1f} MiB built={self.built}>")
+
+
+# --- sky --------------------------------------------------------------------------------------
+
+def sky_pipeline_config(hdr_format: str = "rgba16float", depth_format: str = "depth32float") -> RenderPipelineConfig:
+    """Fullscreen triangle at the far plane (reversed-Z: clip z = 0), depth test "equal" against a
+    depth buffer cleared to 0 and no depth writes, so only pixels no geometry covered get sky."""
+    return RenderPipelineConfig(shader="sky.wgsl", targets=(ColorTarget(hdr_format),), groups=(SKY_GROUP,),
+                                depth_format=depth_format, depth_write=False, depth_compare="equal", label="sky")
+
+
+def sky_world_from_clip(clip_from_view, view_from_world) -> np.ndarray:
+    """inverse(clip_from_view @ rotation part of view_from_world): maps clip positions to world
+    directions with the camera at the origin (the sky is at infinity, so translation is dropped)."""
+    rot = np.eye(4)
+    rot[:3, :3] = np.asarray(view_from_world, dtype=np.float64)[:3, :3]
+    return np.linalg.inv(np.asarray(clip_from_view, dtype=np.float64) @ rot)
+
+
+class SkyPass:
+    """Draws ``env``'s radiance cube into the bound HDR target where depth is still the clear value.
+
+    ``update(world_from_clip_rot, blur=0)`` writes the uniforms (row-major numpy 4x4, e.g. from
+    ``sky_world_from_clip``; ``blur`` is a mip level of the radiance cube); ``draw(render_pass)``
+    records into a render pass whose colour target is ``hdr_format`` and depth ``depth_format``.
+    """
+
+    def __init__(self, device, env: EnvironmentMaps, hdr_format: str = "rgba16float", depth_format: str = "depth32float"):
+        self.device = device
+        self.env = env
+        self.config = sky_pipeline_config(hdr_format, depth_format)
+        self.pipeline = device.pipelines.get(self.config)
+        self.uniforms = Buffer(device, 80, UNIFORM, label="sky uniforms")
+        with device.guard("sky bind group"):
+            self.bind_group = device.wgpu.create_bind_group(layout=device.pipelines.bind_group_layout(SKY_GROUP), entries=[
+                {"binding": 0, "resource": self.uniforms.binding()},
+                {"binding": 1, "resource": env.cube_view},
+                {"binding": 2, "resource": device.samplers.linear_clamp},
+            ])
+        self.update(np.eye(4))
+
+    def update(self, world_from_clip_rot, blur: float = 0.0, intensity: float | None = None):
+        m = np.asarray(world_from_clip_rot, dtype=np.float64)
+        if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+            raise ConfigError(f"sky: world_from_clip_rot must be a finite 4x4 matrix, got shape {m.shape}")
+        data = np.zeros(20, dtype=np.float32)
+        data[:16] = m.T.reshape(-1)  # WGSL mat4x4 is column-major
+        data[16] = self.env.intensity if intensity is None else float(intensity)
+        data[17] = min(max(float(blur), 0.0), self.env.cube.mips - 1)
+        self.uniforms.write(data)
+
+    def draw(self, render_pass):
+        render_pass.set_pipeline(self.pipeline)
+        render_pass.set_bind_group(0, self.bind_group)
+        render_pass.draw(3)

@@ -1,0 +1,108 @@
+"""The geometry pool: every primitive of every model in one vertex and one index storage buffer.
+
+Vertex pulling (the thesis's design): the G-buffer vertex shader reads ``vertices[vertex_index]``;
+indices stay local to their primitive and each draw passes its ``base_vertex``. One pool means one
+bind group for all draws, so the geometry pass binds once and only changes pipelines.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import GpuError
+from ..gpu.buffer import INDEX, STORAGE, Buffer
+from .gpu_structs import VERTEX
+
+
+@dataclass(frozen=True)
+class PrimitiveRange:
+    first_index: int
+    index_count: int
+    base_vertex: int
+    vertex_count: int
+
+
+def pack_vertices(p) -> np.ndarray:
+    """One primitive's attributes in the pool's 64-byte vertex layout."""
+    n = p.vertex_count
+    v = VERTEX.zeros(n)
+    pos = np.asarray(p.positions, dtype=np.float32)
+    v["px"], v["py"], v["pz"] = pos[:, 0], pos[:, 1], pos[:, 2]
+    if p.normals is not None:
+        nrm = np.asarray(p.normals, dtype=np.float32)
+        v["nx"], v["ny"], v["nz"] = nrm[:, 0], nrm[:, 1], nrm[:, 2]
+    else:
+        v["ny"] = 1.0
+    if p.texcoord0 is not None:
+        v["u0"], v["v0"] = p.texcoord0[:, 0], p.texcoord0[:, 1]
+    if p.tangents is not None:
+        t = np.asarray(p.tangents, dtype=np.float32)
+        v["tx"], v["ty"], v["tz"], v["tw"] = t[:, 0], t[:, 1], t[:, 2], t[:, 3]
+    else:
+        v["tx"], v["tw"] = 1.0, 1.0
+    if p.texcoord1 is not None:
+        v["u1"], v["v1"] = p.texcoord1[:, 0], p.texcoord1[:, 1]
+    col = np.ones((n, 4), np.float32) if p.colors is None else np.asarray(p.colors, dtype=np.float32)
+    half = col.astype(np.float16).view(np.uint16).astype(np.uint32)
+    # pack2x16float: first component in the low 16 bits
+    v["color_rg"] = half[:, 0] | (half[:, 1] << 16)
+    v["color_ba"] = half[:, 2] | (half[:, 3] << 16)
+    return v
+
+
+class GeometryPool:
+    """Collects models' primitives; ``upload()`` (re)builds the GPU buffers when models were added."""
+
+    def __init__(self, device):
+        self.device = device
+        self.ranges = {}  # (model uid, mesh index, primitive index) -> PrimitiveRange
+        self._vertex_chunks = []
+        self._index_chunks = []
+        self.vertex_count = 0
+        self.index_count = 0
+        self.vertices = None
+        self.indices = None
+        self.version = 0
+        self._uploaded_version = -1
+        self._models = set()
+
+    def add_model(self, uid, model):
+        """Register all primitives of ``model`` (idempotent per uid)."""
+        if uid in self._models:
+            return
+        self._models.add(uid)
+        for mi, mesh in enumerate(model.meshes):
+            for pi, prim in enumerate(mesh.primitives):
+                verts = pack_vertices(prim)
+                idx = np.asarray(prim.indices, dtype=np.uint32)
+                self.ranges[(uid, mi, pi)] = PrimitiveRange(self.index_count, int(idx.size), self.vertex_count, prim.vertex_count)
+                self._vertex_chunks.append(verts)
+                self._index_chunks.append(idx)
+                self.vertex_count += prim.vertex_count
+                self.index_count += int(idx.size)
+        self.version += 1
+
+    def upload(self) -> bool:
+        """Create the buffers if models changed; returns True when new buffers were made."""
+        if self._uploaded_version == self.version:
+            return False
+        limit = self.device.limits.get("max-storage-buffer-binding-size", 1 << 27)
+        nbytes = self.vertex_count * VERTEX.size
+        if nbytes > limit:
+            raise GpuError(f"geometry pool: {self.vertex_count:,} vertices ({nbytes:,} bytes) exceed this device's "
+                           f"storage binding limit of {limit:,} bytes")
+        verts = np.concatenate(self._vertex_chunks) if self._vertex_chunks else VERTEX.zeros(1)
+        idx = np.concatenate(self._index_chunks) if self._index_chunks else np.zeros(3, np.uint32)
+        for b in (self.vertices, self.indices):
+            if b is not None:
+                b.destroy()
+        self.vertices = Buffer.from_array(self.device, verts, STORAGE, "geometry vertices")
+        self.indices = Buffer.from_array(self.device, idx, INDEX | STORAGE, "geometry indices")
+        self._uploaded_version = self.version
+        return True
+
+    @property
+    def nbytes(self) -> int:
+        return self.vertex_count * VERTEX.size + self.index_count * 4

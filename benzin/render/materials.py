@@ -1,0 +1,135 @@
+"""The material table: every model's materials as GPU records, their textures in the descriptor pools.
+
+Textures are resized to power-of-two sides (at most ``max_texture_size``) before upload so that all
+images of a scene share a handful of pool shapes: the descriptor manager's pool count is bounded by
+the sampled-texture limit (16 on OpenGL), and pools are keyed by exact size. UV-space sampling is
+unchanged by the resize (uv is normalised). Base colour and emissive images go to sRGB pools
+(decoded to linear by the sampler), the rest to linear pools.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PIL import Image as PILImage
+
+from ..gpu.buffer import STORAGE, Buffer
+from ..gpu.descriptors import DescriptorManager
+from ..scene.model import DEFAULT_MATERIAL
+from .gpu_structs import (
+    MATERIAL, MATERIAL_FLAG_BLEND, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_MASK, MATERIAL_FLAG_UNLIT, NO_TEXTURE,
+)
+
+SLOTS = ("base_color", "metallic_roughness", "normal", "occlusion", "emissive")
+
+
+def _pow2(n: int, limit: int) -> int:
+    p = 1 << max(0, int(round(np.log2(max(n, 1)))))
+    return int(min(max(p, 4), limit))
+
+
+def prepare_image(pixels: np.ndarray, limit: int) -> np.ndarray:
+    """RGBA8 image resized to power-of-two sides (Lanczos), contiguous."""
+    h, w = pixels.shape[:2]
+    tw, th = _pow2(w, limit), _pow2(h, limit)
+    if (tw, th) == (w, h):
+        return np.ascontiguousarray(pixels)
+    img = PILImage.fromarray(np.ascontiguousarray(pixels), "RGBA")
+    return np.asarray(img.resize((tw, th), PILImage.LANCZOS))
+
+
+def _uv_rows(ref):
+    """The 2x3 affine uv transform of a texture slot as two vec4 rows."""
+    rows = np.zeros((2, 4), np.float32)
+    m = np.eye(3) if ref is None or ref.transform is None else np.asarray(ref.transform, dtype=np.float64)
+    rows[0, :3] = m[0]
+    rows[1, :3] = m[1]
+    return rows
+
+
+class MaterialTable:
+    def __init__(self, device, max_texture_size: int = 2048):
+        self.device = device
+        self.descriptors = DescriptorManager.for_device(device)
+        self.max_texture_size = min(max_texture_size, device.limits.get("max-texture-dimension-2d", 8192))
+        self._records = [self._record(DEFAULT_MATERIAL, [NO_TEXTURE] * 5)]  # index 0: the default material
+        self.base = {}  # model uid -> index of its first material
+        self.handles = {}  # model uid -> list of descriptor handles (freed with the model)
+        self.buffer = None
+        self._dirty = True
+        self.texture_bytes = 0
+
+    def add_model(self, uid, model):
+        if uid in self.base:
+            return
+        srgb = model.srgb_images()
+        uploaded = {}  # (image index, srgb) -> texture id
+        handles = []
+
+        def texture_id(ref, is_srgb):
+            if ref is None or not (0 <= ref.image < len(model.images)):
+                return NO_TEXTURE
+            key = (ref.image, is_srgb)
+            if key not in uploaded:
+                data = prepare_image(model.images[ref.image].pixels, self.max_texture_size)
+                handle = self.descriptors.add(data, "rgba8unorm-srgb" if is_srgb else "rgba8unorm", generate_mips=True)
+                handles.append(handle)
+                self.texture_bytes += int(data.nbytes * 4 / 3)
+                uploaded[key] = handle.id
+            return uploaded[key]
+
+        self.base[uid] = len(self._records)
+        for mat in model.materials:
+            ids = [
+                texture_id(mat.base_color_texture, True),
+                texture_id(mat.metallic_roughness_texture, False),
+                texture_id(mat.normal_texture, False),
+                texture_id(mat.occlusion_texture, False),
+                texture_id(mat.emissive_texture, True),
+            ]
+            self._records.append(self._record(mat, ids))
+        del srgb
+        self.handles[uid] = handles
+        self._dirty = True
+
+    def index_of(self, uid, material_index: int) -> int:
+        """Row of a model's material in the GPU table (0 = the default material)."""
+        if material_index < 0:
+            return 0
+        return self.base[uid] + material_index
+
+    @staticmethod
+    def _record(mat, ids):
+        r = MATERIAL.zeros()
+        r["base_color"] = mat.base_color_factor
+        r["emissive"] = np.asarray(mat.emissive_factor, np.float64) * mat.emissive_strength
+        r["alpha_cutoff"] = mat.alpha_cutoff
+        r["metallic"] = mat.metallic_factor
+        r["roughness"] = mat.roughness_factor
+        r["normal_scale"] = mat.normal_texture.scale if mat.normal_texture else 1.0
+        r["occlusion_strength"] = mat.occlusion_texture.scale if mat.occlusion_texture else 1.0
+        refs = [mat.base_color_texture, mat.metallic_roughness_texture, mat.normal_texture, mat.occlusion_texture,
+                mat.emissive_texture]
+        uv1_bits = sum(1 << i for i, ref in enumerate(refs) if ref is not None and ref.texcoord == 1)
+        flags = ((MATERIAL_FLAG_DOUBLE_SIDED if mat.double_sided else 0) | (MATERIAL_FLAG_UNLIT if mat.unlit else 0)
+                 | (MATERIAL_FLAG_MASK if mat.alpha_mode == "MASK" else 0) | (MATERIAL_FLAG_BLEND if mat.alpha_mode == "BLEND" else 0))
+        r["textures0"] = ids[:4]
+        r["textures1"] = (ids[4], uv1_bits, flags, 0)
+        for i, ref in enumerate(refs):
+            rows = _uv_rows(ref)
+            r[f"uv{i}_0"] = rows[0]
+            r[f"uv{i}_1"] = rows[1]
+        return r
+
+    def upload(self) -> bool:
+        if not self._dirty:
+            return False
+        table = np.stack(self._records) if len(self._records) > 1 else np.array([self._records[0]])
+        if self.buffer is not None:
+            self.buffer.destroy()
+        self.buffer = Buffer.from_array(self.device, table.view(np.uint8).reshape(-1), STORAGE, "materials")
+        self._dirty = False
+        return True
+
+    @property
+    def count(self) -> int:
+        return len(self._records)

@@ -1,0 +1,67 @@
+"""KHR_lights_punctual lights and glTF cameras -> model.Light / model.CameraDef."""
+
+from __future__ import annotations
+
+import math
+
+from ..model import CameraDef, Light
+from .document import Document
+
+
+def parse_lights(doc: Document) -> list:
+    ext = doc.extensions(doc.json, "").get("KHR_lights_punctual")
+    if not isinstance(ext, dict):
+        return []
+    base = "/extensions/KHR_lights_punctual"
+    lights = doc.get(ext, "lights", base, "list", [])
+    out = []
+    for i, li in enumerate(lights):
+        w = f"{base}/lights/{i}"
+        if not isinstance(li, dict):
+            doc.fail(w, "expected an object")
+        typ = doc.get(li, "type", w, "str")
+        if typ not in ("directional", "point", "spot"):
+            doc.fail(w + "/type", f"unknown light type {typ!r}")
+        light = Light(
+            type=typ,
+            color=doc.numbers(li, "color", w, 3, (1.0, 1.0, 1.0)),
+            intensity=float(doc.get(li, "intensity", w, "num", 1.0)),
+            range=doc.get(li, "range", w, "num", None),
+            name=doc.get(li, "name", w, "str", ""),
+        )
+        if light.range is not None and light.range <= 0:
+            doc.fail(w + "/range", "range must be > 0")
+        if typ == "spot":
+            spot = doc.get(li, "spot", w, "dict", {})
+            light.inner_cone_angle = float(doc.get(spot, "innerConeAngle", w + "/spot", "num", 0.0))
+            light.outer_cone_angle = float(doc.get(spot, "outerConeAngle", w + "/spot", "num", math.pi / 4))
+            if not (0 <= light.inner_cone_angle < light.outer_cone_angle <= math.pi / 2 + 1e-9):
+                doc.fail(w + "/spot", "need 0 <= innerConeAngle < outerConeAngle <= pi/2")
+        out.append(light)
+    return out
+
+
+def parse_cameras(doc: Document) -> list:
+    out = []
+    for i, cam in enumerate(doc.array("cameras")):
+        w = f"/cameras/{i}"
+        typ = doc.get(cam, "type", w, "str")
+        name = doc.get(cam, "name", w, "str", "")
+        if typ == "perspective":
+            p = doc.get(cam, "perspective", w, "dict")
+            pw = w + "/perspective"
+            c = CameraDef(type=typ, name=name, yfov=float(doc.get(p, "yfov", pw, "num")), aspect=doc.get(p, "aspectRatio", pw, "num", None),
+                          znear=float(doc.get(p, "znear", pw, "num")), zfar=doc.get(p, "zfar", pw, "num", None))
+            if not (0 < c.yfov < math.pi) or c.znear <= 0 or (c.zfar is not None and c.zfar <= c.znear):
+                doc.fail(pw, f"invalid perspective camera (yfov={c.yfov}, znear={c.znear}, zfar={c.zfar})")
+        elif typ == "orthographic":
+            o = doc.get(cam, "orthographic", w, "dict")
+            ow = w + "/orthographic"
+            c = CameraDef(type=typ, name=name, xmag=float(doc.get(o, "xmag", ow, "num")), ymag=float(doc.get(o, "ymag", ow, "num")),
+                          znear=float(doc.get(o, "znear", ow, "num")), zfar=float(doc.get(o, "zfar", ow, "num")))
+            if c.znear < 0 or c.zfar <= c.znear or c.xmag == 0 or c.ymag == 0:
+                doc.fail(ow, "invalid orthographic camera")
+        else:
+            doc.fail(w + "/type", f"unknown camera type {typ!r}")
+        out.append(c)
+    return out

@@ -1,0 +1,135 @@
+"""``load_gltf``: the glTF 2.0 importer's entry point, tying the small modules together."""
+
+from __future__ import annotations
+
+import re
+import warnings
+from pathlib import Path
+
+from ...errors import AssetError
+from ..model import Model
+from .container import read_document
+from .document import Document
+from .images import load_image
+from .lights_cameras import parse_cameras, parse_lights
+from .materials import parse_material, parse_sampler
+from .nodes import flatten, mesh_instances, parent_table, scene_roots
+from .primitives import parse_mesh
+
+SUPPORTED_EXTENSIONS = frozenset({
+    "KHR_texture_transform",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_lights_punctual",
+    "KHR_mesh_quantization",
+    "EXT_mesh_gpu_instancing",
+})
+
+
+class Progress:
+    """Wraps the user callback so it only ever sees a monotonic fraction in [0, 1]."""
+
+    def __init__(self, callback):
+        self.callback = callback
+        self.last = -1.0
+
+    def __call__(self, fraction: float, stage: str):
+        if self.callback is None:
+            return
+        f = min(1.0, max(float(fraction), self.last, 0.0))
+        if f == self.last and f == 1.0:
+            return  # report completion once
+        self.last = f
+        self.callback(f, stage)
+
+
+def _check_asset(doc: Document):
+    asset = doc.get(doc.json, "asset", "", "dict")
+    version = doc.get(asset, "version", "/asset", "str")
+    m = re.fullmatch(r"(\d+)\.(\d+)", version)
+    if not m:
+        doc.fail("/asset/version", f"malformed version {version!r} (expected 'major.minor')")
+    if m.group(1) != "2":
+        doc.fail("/asset/version", f"unsupported glTF major version {version} (benzin reads 2.x)")
+    minv = doc.get(asset, "minVersion", "/asset", "str", None)
+    if minv is not None:
+        mm = re.fullmatch(r"(\d+)\.(\d+)", minv)
+        if not mm or (int(mm.group(1)), int(mm.group(2))) > (2, 0):
+            doc.fail("/asset/minVersion", f"file needs glTF {minv}, benzin reads 2.0")
+
+
+def _check_extensions(doc: Document) -> list:
+    used = doc.get(doc.json, "extensionsUsed", "", "list", [])
+    required = doc.get(doc.json, "extensionsRequired", "", "list", [])
+    for i, name in enumerate(required):
+        if not isinstance(name, str):
+            doc.fail(f"/extensionsRequired/{i}", "expected a string")
+        if name not in SUPPORTED_EXTENSIONS:
+            doc.fail(f"/extensionsRequired/{i}", f"required extension {name} is not supported by benzin")
+    for i, name in enumerate(used):
+        if not isinstance(name, str):
+            doc.fail(f"/extensionsUsed/{i}", "expected a string")
+        if name not in SUPPORTED_EXTENSIONS:
+            warnings.warn(f"{doc.path}: optional extension {name} is not supported and will be ignored", stacklevel=3)
+    return list(dict.fromkeys(list(used) + list(required)))
+
+
+def _load(path, scene, report) -> Model:
+    report(0.0, "reading")
+    doc = read_document(path)
+    _check_asset(doc)
+    exts = _check_extensions(doc)
+    report(0.05, "parsing")
+    model = Model(path=str(path), extensions_used=exts)
+    model.samplers = [parse_sampler(doc, i) for i in range(len(doc.array("samplers")))]
+    model.materials = [parse_material(doc, i) for i in range(len(doc.array("materials")))]
+    model.texture_count = len(doc.array("textures"))
+    images = doc.array("images")
+    for i in range(len(images)):
+        model.images.append(load_image(doc, i))
+        report(0.1 + 0.5 * (i + 1) / len(images), "images")
+    meshes = doc.array("meshes")
+    quantized = "KHR_mesh_quantization" in exts
+    for i in range(len(meshes)):
+        mesh, gen = parse_mesh(doc, i, model.materials, quantized)
+        model.meshes.append(mesh)
+        model.tangents_generated += gen
+        report(0.6 + 0.35 * (i + 1) / len(meshes), "meshes")
+    model.lights = parse_lights(doc)
+    model.cameras = parse_cameras(doc)
+    parent = parent_table(doc)
+    model.scene, roots, model.scenes = scene_roots(doc, scene)
+    model.nodes = flatten(doc, roots, parent)
+    model.instances = mesh_instances(doc, model.nodes)
+    model.camera_nodes = [(n.camera, i) for i, n in enumerate(model.nodes) if n.camera >= 0]
+    model.light_nodes = [(n.light, i) for i, n in enumerate(model.nodes) if n.light >= 0]
+    report(1.0, "done")
+    return model
+
+
+def load_gltf(path, scene: int | None = None, progress=None) -> Model:
+    """Load a .gltf or .glb file into a :class:`~benzin.scene.model.Model` (no GPU needed).
+
+    ``scene`` picks one of the file's scenes (default: the file's ``scene``, else 0);
+    ``progress(fraction, stage)`` is called with fractions rising monotonically from 0 to 1.
+    Every failure is an :class:`~benzin.errors.AssetError` naming the file and the JSON pointer or
+    byte offset; unsupported optional features are ``warnings.warn``-ed and also listed in
+    ``Model.warnings``.
+    """
+    path = Path(path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            model = _load(path, scene, Progress(progress))
+        except AssetError:
+            raise
+        except MemoryError:
+            raise AssetError(path, None, "out of memory while loading (file sizes too large?)") from None
+        except RecursionError:
+            raise AssetError(path, None, "structure nested too deeply") from None
+        except Exception as exc:  # the catch-all the error policy promises: never a raw exception
+            raise AssetError(path, None, f"unexpected {type(exc).__name__}: {exc}") from exc
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    model.warnings = [str(w.message) for w in caught]
+    return model

@@ -1,0 +1,145 @@
+"""DescriptorManager: pools, slot reuse, growth, one global bind group, WGSL lookup helpers."""
+
+import numpy as np
+import pytest
+import wgpu
+
+from benzin.errors import GpuError
+from benzin.gpu.descriptors import DescriptorManager
+
+
+def solid(w, h, rgba):
+    return np.broadcast_to(np.array(rgba, np.uint8), (h, w, 4)).copy()
+
+
+def test_freed_slots_are_reused(device):
+    m = DescriptorManager(device, max_pools=2)
+    a, b, c = (m.allocate(4, 4, "rgba8unorm") for _ in range(3))
+    assert (a.pool, b.pool, c.pool) == (0, 0, 0) and [a.layer, b.layer, c.layer] == [0, 1, 2]
+    m.free(b)
+    d = m.allocate(4, 4, "rgba8unorm")
+    assert (d.pool, d.layer, d.id) == (b.pool, b.layer, b.id)
+    with pytest.raises(GpuError, match="not allocated"):
+        m.free(b)  # b's id now belongs to d: b is stale
+    assert len(m) == 3
+
+
+def test_pools_grow_and_keep_their_contents(device):
+    m = DescriptorManager(device, max_pools=2, initial_layers=2)
+    handles = []
+    for k in range(5):
+        h = m.allocate(4, 4, "rgba8unorm")
+        m.upload(h, solid(4, 4, (10 * k, 255 - k, k, 255)))
+        handles.append(h)
+    pool = m.pools[0]
+    assert pool.layers == 8 and len(m.pools) == 1  # 2 -> 4 -> 8
+    for k, h in enumerate(handles):
+        np.testing.assert_array_equal(m.read(h), solid(4, 4, (10 * k, 255 - k, k, 255)))
+
+
+def test_global_bind_group_is_rebuilt_only_when_pools_change(device):
+    m = DescriptorManager(device, max_pools=3, initial_layers=2)
+    first = m.bind_group
+    assert m.rebuild_count == 1
+    h = m.allocate(4, 4, "rgba8unorm")
+    assert m.bind_group is not first and m.rebuild_count == 2  # new pool
+    m.allocate(4, 4, "rgba8unorm")
+    m.free(h)
+    m.allocate(4, 4, "rgba8unorm")
+    assert m.bind_group is m.bind_group and m.rebuild_count == 2  # same pool, free layers
+    m.allocate(4, 4, "rgba8unorm")  # third texture: pool grows 2 -> 4 layers
+    m.bind_group
+    assert m.rebuild_count == 3
+    m.allocate(8, 8, "rgba8unorm")  # new shape: new pool
+    m.bind_group
+    m.bind_group
+    assert m.rebuild_count == 4
+
+
+def test_too_many_pools_is_a_clear_error(device):
+    m = DescriptorManager(device, max_pools=2)
+    m.allocate(4, 4, "rgba8unorm")
+    m.allocate(8, 8, "rgba8unorm")
+    with pytest.raises(GpuError, match="over the limit of 2"):
+        m.allocate(16, 16, "rgba8unorm")
+    limit = device.limits["max-sampled-textures-per-shader-stage"]
+    with pytest.raises(GpuError, match="sampled textures"):
+        DescriptorManager(device, max_pools=limit, reserve=4)
+    assert DescriptorManager(device).max_pools == limit - 8
+
+
+def test_unsupported_formats_are_refused(device):
+    m = DescriptorManager(device, max_pools=1)
+    with pytest.raises(GpuError):
+        m.allocate(4, 4, "r32uint")
+    with pytest.raises(GpuError):
+        m.allocate(4, 4, "depth32float")
+
+
+LOOKUP = """
+@group(1) @binding(0) var<storage, read> ids: array<u32>;
+@group(1) @binding(1) var<storage, read_write> out: array<vec4<f32>>;
+@compute @workgroup_size(1) fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let id = ids[gid.x];
+    let size = vec2<f32>(texture_size(id));
+    let uv = (vec2<f32>(1.0, 2.0) + 0.5) / size;   // centre of texel (1, 2): filtering is exact there
+    out[3u * gid.x] = load_texture(id, vec2<i32>(1, 2), 0);
+    out[3u * gid.x + 1u] = sample_texture(id, uv);
+    out[3u * gid.x + 2u] = vec4<f32>(size, 0.0, 0.0);
+}
+"""
+
+
+def test_shader_finds_textures_through_the_tables(device):
+    m = DescriptorManager(device, max_pools=4, initial_layers=2)
+    handles, expect = [], []
+    for k, (w, h) in enumerate([(4, 4), (8, 8), (4, 4), (8, 8), (4, 4), (16, 8)]):
+        img = solid(w, h, (k * 40, 200 - k * 30, 17 * k, 255))
+        img[2, 1] = (255 - k, k * 3, 128, 255)  # the texel the shader reads
+        hd = m.allocate(w, h, "rgba8unorm")
+        m.upload(hd, img)
+        handles.append(hd)
+        expect.append((img[2, 1] / 255.0, (w, h)))
+    assert {(hd.pool, hd.layer) for hd in handles} == {(0, 0), (1, 0), (0, 1), (1, 1), (0, 2), (2, 0)}
+    freed = m.allocate(4, 4, "rgba8unorm")
+    m.free(freed)  # a freed id reads as magenta (the table entry is invalidated)
+    ids = np.array([hd.id for hd in handles] + [freed.id], np.uint32)
+
+    raw = device.wgpu
+    code = m.wgsl_declarations(0) + LOOKUP
+    own = raw.create_bind_group_layout(entries=[
+        {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "read-only-storage"}},
+        {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "storage"}}])
+    pipe = raw.create_compute_pipeline(layout=raw.create_pipeline_layout(bind_group_layouts=[m.layout, own]),
+                                       compute={"module": raw.create_shader_module(code=code), "entry_point": "main"})
+    id_buf = raw.create_buffer_with_data(data=ids, usage=wgpu.BufferUsage.STORAGE)
+    out = raw.create_buffer(size=len(ids) * 3 * 16, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
+    bg = raw.create_bind_group(layout=own, entries=[{"binding": 0, "resource": {"buffer": id_buf}},
+                                                    {"binding": 1, "resource": {"buffer": out}}])
+    enc = raw.create_command_encoder()
+    cp = enc.begin_compute_pass()
+    cp.set_pipeline(pipe)
+    cp.set_bind_group(0, m.bind_group)
+    cp.set_bind_group(1, bg)
+    cp.dispatch_workgroups(len(ids))
+    cp.end()
+    device.queues.compute.submit([enc.finish()])
+    res = np.frombuffer(raw.queue.read_buffer(out), np.float32).reshape(len(ids), 3, 4)
+    for k, (texel, size) in enumerate(expect):
+        np.testing.assert_allclose(res[k, 0], texel, atol=1e-3, err_msg=f"load, texture {k}")
+        np.testing.assert_allclose(res[k, 1], texel, atol=2e-2, err_msg=f"sample, texture {k}")
+        np.testing.assert_array_equal(res[k, 2, :2], size)
+    np.testing.assert_allclose(res[-1, 0], (1, 0, 1, 1))
+
+
+def test_add_generates_mips(device):
+    m = DescriptorManager(device, max_pools=1)
+    img = np.zeros((8, 8, 4), np.uint8)
+    img[..., 0] = 255
+    img[::2, ::2, 1] = 255  # a quarter of the texels green: linear average 0.25
+    img[..., 3] = 255
+    h = m.add(img, format="rgba8unorm")
+    assert h.mips == 4
+    top = m.read(h, mip=3)
+    assert top.shape == (1, 1, 4)
+    np.testing.assert_allclose(top[0, 0], (255, 64, 0, 255), atol=1)

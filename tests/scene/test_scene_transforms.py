@@ -1,0 +1,112 @@
+import numpy as np
+import pytest
+
+from benzin.scene import DirectionalLight, PointLight, SpotLight, Transform, TransformSystem, World, gather_lights, update
+from benzin.scene.mathutil import compose_trs, quat_to_matrix
+
+
+def rot_y(deg):
+    a = np.radians(deg)
+    return np.array([0, np.sin(a / 2), 0, np.cos(a / 2)])
+
+
+def test_trs_order_and_normal_matrix():
+    w = World()
+    t = Transform(translation=(1, 2, 3), rotation=rot_y(90), scale=(2, 1, 1))
+    e = w.create_entity(t)
+    sys = update(w)
+    T = np.eye(4)
+    T[:3, 3] = (1, 2, 3)
+    R = np.eye(4)
+    R[:3, :3] = quat_to_matrix(rot_y(90))
+    S = np.diag([2.0, 1, 1, 1])
+    M = sys.world_matrix(e)
+    assert np.allclose(M, T @ R @ S)
+    assert not np.allclose(M, T @ S @ R)
+    assert np.allclose(sys.normal_matrix(e), np.linalg.inv(M[:3, :3]).T)
+    assert M.dtype == np.float64
+
+
+def test_hierarchy_and_dirty_subtree_counts():
+    w = World()
+    sys = TransformSystem()
+    w.add_processor(sys)
+    root = w.create_entity(Transform(translation=(1, 0, 0)))
+    child = w.create_entity(Transform(translation=(0, 1, 0), parent=root))
+    grand = w.create_entity(Transform(scale=(2, 2, 2), parent=child))
+    other = w.create_entity(Transform(translation=(5, 5, 5)))
+    # create the child before its parent in id order too: parents must still come first
+    late_parent = w.create_entity(Transform(translation=(0, 0, 7)))
+    w.component_for_entity(other, Transform).parent = late_parent
+    w.process(0.0)
+    assert sys.last_recomputed == 5
+    assert np.allclose(sys.world_matrix(grand)[:3, 3], (1, 1, 0))
+    assert np.allclose(sys.world_matrix(grand)[:3, :3], 2 * np.eye(3))
+    assert np.allclose(sys.world_matrix(other)[:3, 3], (5, 5, 12))
+    v = sys.version
+    w.process(0.0)
+    assert sys.last_recomputed == 0 and sys.version == v  # nothing changed: no work, no version bump
+    w.component_for_entity(child, Transform).translation = (0, 2, 0)
+    w.process(0.0)
+    assert sys.last_recomputed == 2  # child + grandchild only
+    assert sys.version == v + 1
+    assert np.allclose(sys.world_matrix(grand)[:3, 3], (1, 2, 0))
+    tr = w.component_for_entity(root, Transform)
+    tr.translation[0] = 10  # in-place edit needs mark_dirty
+    tr.mark_dirty()
+    w.process(0.0)
+    assert sys.last_recomputed == 3
+    assert np.allclose(sys.world_matrix(grand)[:3, 3], (10, 2, 0))
+
+
+def test_many_entities_vectorised_matches_reference():
+    rng = np.random.default_rng(1)
+    w = World()
+    ents, ts = [], []
+    for i in range(200):
+        q = rng.normal(size=4)
+        t = Transform(translation=rng.normal(size=3), rotation=q / np.linalg.norm(q), scale=rng.uniform(0.5, 2, 3),
+                      parent=ents[rng.integers(len(ents))] if ents and i % 3 else None)
+        ents.append(w.create_entity(t))
+        ts.append(t)
+    sys = update(w)
+    ref = {}
+    for e, t in zip(ents, ts):
+        local = compose_trs(t.translation, t.rotation, t.scale)
+        ref[e] = local if t.parent is None else ref[t.parent] @ local
+        assert np.allclose(sys.world_matrix(e), ref[e])
+
+
+def test_parent_cycle_raises_and_missing_parent_is_root():
+    w = World()
+    a = w.create_entity(Transform())
+    b = w.create_entity(Transform(parent=a))
+    w.component_for_entity(a, Transform).parent = b
+    with pytest.raises(ValueError, match="cycle"):
+        update(w)
+    w2 = World()
+    c = w2.create_entity(Transform(translation=(1, 0, 0), parent=12345))
+    assert np.allclose(update(w2).world_matrix(c)[:3, 3], (1, 0, 0))
+
+
+def test_euler_round_trip():
+    t = Transform.from_euler(0.3, -1.2, 0.4)
+    assert np.allclose(t.to_euler(), (0.3, -1.2, 0.4))
+    t.set_euler(0.0, np.pi / 2, 0.0)
+    # yaw +90° about +Y turns -Z into -X
+    assert np.allclose(quat_to_matrix(t.rotation) @ (0, 0, -1), (-1, 0, 0))
+
+
+def test_light_positions_and_directions():
+    w = World()
+    sys = TransformSystem()
+    w.add_processor(sys)
+    parent = w.create_entity(Transform(translation=(0, 5, 0)))
+    p = w.create_entity(PointLight(intensity=10), Transform(translation=(1, 0, 0), parent=parent))
+    s = w.create_entity(SpotLight(), Transform(rotation=rot_y(90)))
+    d = w.create_entity(DirectionalLight(direction=(0, -1, 0)))
+    w.process(0)
+    lights = {lv.entity: lv for lv in gather_lights(w, sys)}
+    assert np.allclose(lights[p].position, (1, 5, 0))
+    assert np.allclose(lights[s].direction, (-1, 0, 0))
+    assert np.allclose(lights[d].direction, (0, -1, 0))

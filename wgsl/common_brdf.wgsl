@@ -1,0 +1,96 @@
+// The BRDF of the glTF 2.0 specification, Appendix B (metallic-roughness):
+//   c_diff = lerp(base, 0, metallic), f0 = lerp(0.04, base, metallic), alpha = roughness^2
+//   F = f0 + (1 - f0) (1 - |V.H|)^5
+//   f_diffuse = (1 - F) / pi * c_diff
+//   f_specular = F * D(alpha) * Vis(alpha)        (Vis = G / (4 |N.L| |N.V|), height-correlated Smith)
+//   D = alpha^2 / (pi ((N.H)^2 (alpha^2 - 1) + 1)^2)
+//   Vis = 0.5 / (N.L sqrt((N.V)^2 (1 - alpha^2) + alpha^2) + N.V sqrt((N.L)^2 (1 - alpha^2) + alpha^2))
+// Guards (so roughness 0, N.V <= 0 and zero-length normals stay finite):
+//   alpha >= MIN_ALPHA (a perfect mirror's delta lobe becomes a very narrow, finite one);
+//   N.V clamped to >= 1e-4 (grazing and back-facing views); denominators never reach 0.
+
+const PI: f32 = 3.14159265358979;
+const MIN_ALPHA: f32 = 0.002;
+const MIN_DOT: f32 = 1e-4;
+
+struct Surface {
+    base_color: vec3<f32>,
+    metallic: f32,
+    roughness: f32,   // perceptual roughness in [0, 1]
+    occlusion: f32,
+    normal: vec3<f32>, // unit length (safe_normalize'd)
+    emissive: vec3<f32>,
+};
+
+fn safe_normalize(v: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
+    let len2 = dot(v, v);
+    if (len2 > 1e-20 && len2 < 1e30) {
+        return v * inverseSqrt(len2);
+    }
+    return fallback;
+}
+
+fn f_schlick(f0: vec3<f32>, v_dot_h: f32) -> vec3<f32> {
+    let m = clamp(1.0 - v_dot_h, 0.0, 1.0);
+    let m2 = m * m;
+    return f0 + (vec3<f32>(1.0) - f0) * (m2 * m2 * m);
+}
+
+fn d_ggx(n_dot_h: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let f = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    return a2 / (PI * max(f * f, 1e-12));
+}
+
+fn vis_smith_ggx_correlated(n_dot_l: f32, n_dot_v: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let gv = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);
+    let gl = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
+    return 0.5 / max(gv + gl, 1e-12);
+}
+
+// Outgoing radiance towards `v` from one light arriving along `l` (unit, towards the light) with
+// radiance-scale `light` (intensity x colour x attenuation; units per KHR_lights_punctual).
+fn brdf_direct(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> vec3<f32> {
+    let n = s.normal;
+    let n_dot_l = dot(n, l);
+    if (n_dot_l <= 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let n_dot_v = max(dot(n, v), MIN_DOT);
+    let h = safe_normalize(l + v, n);
+    let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
+    let v_dot_h = clamp(dot(v, h), 0.0, 1.0);
+    let alpha = max(s.roughness * s.roughness, MIN_ALPHA);
+    let f0 = mix(vec3<f32>(0.04), s.base_color, s.metallic);
+    let c_diff = mix(s.base_color, vec3<f32>(0.0), s.metallic);
+    let f = f_schlick(f0, v_dot_h);
+    let diffuse = (vec3<f32>(1.0) - f) * (c_diff / PI);
+    let specular = f * (d_ggx(n_dot_h, alpha) * vis_smith_ggx_correlated(n_dot_l, n_dot_v, alpha));
+    return (diffuse + specular) * light * n_dot_l;
+}
+
+// KHR_lights_punctual range falloff (the spec's recommended smooth window) over inverse square:
+//   attenuation = clamp(1 - (d / range)^4, 0, 1) / d^2; range <= 0 means infinite.
+// d^2 is bounded below so a light touching the surface stays finite.
+fn range_attenuation(dist2: f32, range: f32) -> f32 {
+    let d2 = max(dist2, 1e-8);
+    if (range <= 0.0) {
+        return 1.0 / d2;
+    }
+    let r = d2 / (range * range);
+    return clamp(1.0 - r * r, 0.0, 1.0) / d2;
+}
+
+// KHR_lights_punctual spot cone: smooth falloff between the outer and inner cone angles.
+fn spot_attenuation(light_dir: vec3<f32>, to_surface: vec3<f32>, scale: f32, offset: f32) -> f32 {
+    let cd = dot(light_dir, to_surface);
+    let a = clamp(cd * scale + offset, 0.0, 1.0);
+    return a * a;
+}
+
+// Keep HDR values inside rgba16float's range: overflow would turn into +Inf.
+fn clamp_hdr(c: vec3<f32>) -> vec3<f32> {
+    let finite = select(c, vec3<f32>(0.0), c != c);
+    return clamp(finite, vec3<f32>(0.0), vec3<f32>(65000.0));
+}

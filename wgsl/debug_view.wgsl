@@ -1,0 +1,69 @@
+// Debug views of the G-buffer (the thesis's list): albedo, normal, emissive, roughness, metalness,
+// occlusion, depth, reconstructed world position. Reads the G-buffer only, so the lighting pass is
+// culled from the graph while a debug view is shown.
+#include "gen_structs.wgsl"
+#include "common_brdf.wgsl"
+#include "common_normal.wgsl"
+#include "common_output.wgsl"
+#include "common_fullscreen.wgsl"
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(1) @binding(0) var gb_albedo: texture_2d<f32>;
+@group(1) @binding(1) var gb_normal: texture_2d<f32>;
+@group(1) @binding(2) var gb_material: texture_2d<f32>;
+@group(1) @binding(3) var gb_depth: texture_depth_2d;
+#ifdef EMISSIVE_TARGET
+@group(1) @binding(4) var gb_emissive: texture_2d<f32>;
+#endif
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    let p = vec2<i32>(pos.xy);
+    let depth = textureLoad(gb_depth, p, 0);
+    let mode = frame.view_mode;
+    if (depth <= 0.0 && mode != VIEW_DEPTH) {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
+    switch mode {
+        case VIEW_ALBEDO: {
+            // Base colour as authored (sRGB-encoded in the 8-bit image, like the texture).
+            return vec4<f32>(encode_output(textureLoad(gb_albedo, p, 0).rgb), 1.0);
+        }
+        case VIEW_NORMAL: {
+            let e = textureLoad(gb_normal, p, 0);
+#ifdef NORMAL_OCT
+#ifdef NORMAL_UNORM
+            let n = oct_decode(e.xy * 2.0 - vec2<f32>(1.0));
+#else
+            let n = oct_decode(e.xy);
+#endif
+#else
+            let n = safe_normalize(e.xyz, vec3<f32>(0.0, 1.0, 0.0));
+#endif
+            return vec4<f32>(encode_data(n * 0.5 + vec3<f32>(0.5)), 1.0);
+        }
+        case VIEW_EMISSIVE: {
+#ifdef EMISSIVE_TARGET
+            let em = textureLoad(gb_emissive, p, 0).rgb;
+            return vec4<f32>(encode_output(tonemap(em, frame.exposure, frame.tonemap)), 1.0);
+#else
+            return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+#endif
+        }
+        case VIEW_ROUGHNESS: { return vec4<f32>(encode_data(vec3<f32>(textureLoad(gb_material, p, 0).r)), 1.0); }
+        case VIEW_METALNESS: { return vec4<f32>(encode_data(vec3<f32>(textureLoad(gb_material, p, 0).g)), 1.0); }
+        case VIEW_OCCLUSION: { return vec4<f32>(encode_data(vec3<f32>(textureLoad(gb_albedo, p, 0).a)), 1.0); }
+        case VIEW_DEPTH: {
+            // View distance d shown as 1 / (1 + d): white at the eye, 0.5 at one unit, black at infinity.
+            let z = select(frame.near / max(depth, 1e-30), 1e30, depth <= 0.0);
+            return vec4<f32>(encode_data(vec3<f32>(1.0 / (1.0 + z))), 1.0);
+        }
+        case VIEW_POSITION: {
+            // Reconstructed world position, fract() per axis: a 1-unit grid that slides if reconstruction is off.
+            let uv = pos.xy * frame.viewport.zw;
+            let h = frame.world_from_clip * vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
+            return vec4<f32>(encode_data(fract(h.xyz / h.w)), 1.0);
+        }
+        default: { return vec4<f32>(1.0, 0.0, 1.0, 1.0); }
+    }
+}

@@ -1,0 +1,21 @@
+// downsample: cube mip N from mip N-1 by a 2x2 box, per face, as a compute pass recorded with the
+// rest of the build. The source is a *cube* view of the single mip N-1 (the GL backend cannot bind
+// a 2d view of one cube face, and WebGPU forbids sampling the mip being written). The destination
+// texel centre maps to the shared corner of its 4 source texels, so one bilinear sample there is
+// exactly their average (weights 1/4 each) and never crosses a face edge.
+#include "common_ibl.wgsl"
+
+@group(0) @binding(0) var src: texture_cube<f32>;
+@group(0) @binding(1) var src_sampler: sampler;  // linear, clamp
+@group(0) @binding(2) var dst: texture_storage_2d_array<rgba16float, write>;
+
+@compute @workgroup_size(8, 8, 1)
+fn downsample(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = textureDimensions(dst);
+    if (id.x >= size.x || id.y >= size.y || id.z >= 6u) {
+        return;
+    }
+    let d = ibl_cube_dir(id.z, (vec2<f32>(id.xy) + 0.5) / vec2<f32>(size));
+    let c = textureSampleLevel(src, src_sampler, d, 0.0);
+    textureStore(dst, vec2<i32>(id.xy), i32(id.z), c);
+}

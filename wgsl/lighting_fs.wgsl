@@ -1,0 +1,28 @@
+// Deferred lighting as a fullscreen triangle (the thesis's pass): every pixel loops over all lights.
+// Empty pixels (depth 0 with reversed-Z) get the background; the sky pass then fills them when an
+// environment exists.
+#include "common_fullscreen.wgsl"
+#include "lighting_common.wgsl"
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    let p = vec2<i32>(pos.xy);
+    let depth = textureLoad(gb_depth, p, 0);
+    if (depth <= 0.0) {
+        return vec4<f32>(frame.background, 1.0);
+    }
+    let s = read_surface(p);
+    if (textureLoad(gb_material, p, 0).b > 0.5) {  // KHR_materials_unlit
+        return vec4<f32>(clamp_hdr(s.base_color + s.emissive), 1.0);
+    }
+    let vp = view_position(pos.xy - vec2<f32>(0.5), depth);
+    let wp = world_of_view(vp);
+    let v = view_dir_world(vp);
+    var c = shade_base(s, v);
+#ifdef LIGHTS
+    for (var i = 0u; i < frame.light_count; i = i + 1u) {
+        c = c + shade_light(s, wp, v, lights[i]);
+    }
+#endif
+    return vec4<f32>(clamp_hdr(c), 1.0);
+}
