@@ -68,8 +68,9 @@ fn ibl_specular(cube: texture_cube<f32>, samp: sampler, r: vec3<f32>, perceptual
 
 // Analytic fit of the split-sum environment BRDF (DFG) integral: Karis, "Physically Based Shading
 // on Mobile" (2014), after Lazarov 2013. Returns f0 * A + B, the specular reflectance to multiply
-// the prefiltered radiance with. Input is perceptual roughness; finite for roughness 0..1 and
-// n_dot_v 0 (exp2(0) = 1).
+// the prefiltered radiance with, clamped to [0, 1]: the fit overshoots to ~1.04 at grazing
+// angles of smooth surfaces, and a reflectance above 1 would create energy. Input is perceptual
+// roughness; finite for roughness 0..1 and n_dot_v 0 (exp2(0) = 1).
 fn env_brdf_approx(f0: vec3<f32>, perceptual_roughness: f32, n_dot_v: f32) -> vec3<f32> {
     let c0 = vec4<f32>(-1.0, -0.0275, -0.572, 0.022);
     let c1 = vec4<f32>(1.0, 0.0425, 1.04, -0.04);
@@ -77,5 +78,5 @@ fn env_brdf_approx(f0: vec3<f32>, perceptual_roughness: f32, n_dot_v: f32) -> ve
     let nv = clamp(n_dot_v, 0.0, 1.0);
     let a004 = min(r.x * r.x, exp2(-9.28 * nv)) * r.x + r.y;
     let ab = vec2<f32>(-1.04, 1.04) * a004 + r.zw;
-    return f0 * ab.x + vec3<f32>(ab.y);
+    return clamp(f0 * ab.x + vec3<f32>(ab.y), vec3<f32>(0.0), vec3<f32>(1.0));
 }

@@ -18,7 +18,8 @@
 
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
-    let p = vec2<i32>(pos.xy);
+    // G-buffer texel under this output pixel (render_scale may make them differ).
+    let p = vec2<i32>(pos.xy * frame.viewport.xy * frame.output_viewport.zw);
     let depth = textureLoad(gb_depth, p, 0);
     let mode = frame.view_mode;
     if (depth <= 0.0 && mode != VIEW_DEPTH) {
@@ -60,7 +61,7 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         }
         case VIEW_POSITION: {
             // Reconstructed world position, fract() per axis: a 1-unit grid that slides if reconstruction is off.
-            let uv = pos.xy * frame.viewport.zw;
+            let uv = pos.xy * frame.output_viewport.zw;
             let h = frame.world_from_clip * vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
             return vec4<f32>(encode_data(fract(h.xyz / h.w)), 1.0);
         }

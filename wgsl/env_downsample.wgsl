@@ -1,13 +1,16 @@
-// downsample: cube mip N from mip N-1 by a 2x2 box, per face, as a compute pass recorded with the
-// rest of the build. The source is a *cube* view of the single mip N-1 (the GL backend cannot bind
-// a 2d view of one cube face, and WebGPU forbids sampling the mip being written). The destination
-// texel centre maps to the shared corner of its 4 source texels, so one bilinear sample there is
-// exactly their average (weights 1/4 each) and never crosses a face edge.
+// downsample: cube mip N from mip N-1 by a 2x2 box, per face, recorded with the rest of the build.
+// The source is a single-mip scratch cube holding level N-1, not a view of the cube itself: wgpu's
+// GL backend binds sampled mip ranges with GL_TEXTURE_BASE/MAX_LEVEL on the whole texture, which
+// makes later image stores to other levels of it silently fail (and it cannot bind a 2d view of one
+// face). Level N goes to the cube's mip N and to the next scratch cube. The destination texel
+// centre is the shared corner of its 4 source texels, so one bilinear sample there is exactly their
+// average (weights 1/4) and never crosses a face edge.
 #include "common_ibl.wgsl"
 
 @group(0) @binding(0) var src: texture_cube<f32>;
 @group(0) @binding(1) var src_sampler: sampler;  // linear, clamp
 @group(0) @binding(2) var dst: texture_storage_2d_array<rgba16float, write>;
+@group(0) @binding(3) var dst_copy: texture_storage_2d_array<rgba16float, write>;
 
 @compute @workgroup_size(8, 8, 1)
 fn downsample(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -18,4 +21,5 @@ fn downsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let d = ibl_cube_dir(id.z, (vec2<f32>(id.xy) + 0.5) / vec2<f32>(size));
     let c = textureSampleLevel(src, src_sampler, d, 0.0);
     textureStore(dst, vec2<i32>(id.xy), i32(id.z), c);
+    textureStore(dst_copy, vec2<i32>(id.xy), i32(id.z), c);
 }

@@ -1,6 +1,7 @@
 // equirect_to_cube: resample the equirect radiance map into mip 0 of a cube (one invocation per
 // face texel, z = face). Cube views cannot be storage bindings, so the cube is written through a
-// 2d-array view of mip 0 (6 layers). SS x SS stratified samples per texel (a define) keep a small
+// 2d-array view of mip 0 (6 layers). The same texels also go to `dst_copy`, a single-mip scratch
+// cube that the first downsample reads (see env_downsample.wgsl for why). SS x SS stratified samples per texel (a define) keep a small
 // cube from aliasing a large equirect; the box average is what the texel's footprint integrates.
 #include "common_ibl.wgsl"
 
@@ -11,6 +12,7 @@
 @group(0) @binding(0) var src: texture_2d<f32>;
 @group(0) @binding(1) var src_sampler: sampler;  // repeat in u (the 0/1 seam), clamp in v (poles)
 @group(0) @binding(2) var dst: texture_storage_2d_array<rgba16float, write>;
+@group(0) @binding(3) var dst_copy: texture_storage_2d_array<rgba16float, write>;
 
 @compute @workgroup_size(8, 8, 1)
 fn equirect_to_cube(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -29,4 +31,5 @@ fn equirect_to_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let c = clamp(acc / f32(SS * SS), vec3<f32>(0.0), vec3<f32>(IBL_F16_MAX));
     textureStore(dst, vec2<i32>(id.xy), i32(id.z), vec4<f32>(c, 1.0));
+    textureStore(dst_copy, vec2<i32>(id.xy), i32(id.z), vec4<f32>(c, 1.0));
 }

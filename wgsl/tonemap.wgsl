@@ -6,17 +6,22 @@
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(0) var hdr: texture_2d<f32>;
+@group(1) @binding(1) var hdr_sampler: sampler;  // bilinear: upscales when render_scale < 1
+
+fn hdr_at(pixel_centre: vec2<f32>) -> vec3<f32> {
+    return textureSampleLevel(hdr, hdr_sampler, pixel_centre * frame.output_viewport.zw, 0.0).rgb;
+}
 
 #ifdef TONEMAP_CS
-@group(1) @binding(1) var ldr_out: texture_storage_2d<rgba8unorm, write>;
+@group(1) @binding(2) var ldr_out: texture_storage_2d<rgba8unorm, write>;
 
 @compute @workgroup_size(16, 16, 1)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let size = vec2<u32>(frame.viewport.xy);
+    let size = vec2<u32>(frame.output_viewport.xy);
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }
-    let c = textureLoad(hdr, vec2<i32>(gid.xy), 0).rgb;
+    let c = hdr_at(vec2<f32>(gid.xy) + vec2<f32>(0.5));
     textureStore(ldr_out, vec2<i32>(gid.xy), vec4<f32>(encode_output(tonemap(c, frame.exposure, frame.tonemap)), 1.0));
 }
 #else
@@ -24,7 +29,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
-    let c = textureLoad(hdr, vec2<i32>(pos.xy), 0).rgb;
+    let c = hdr_at(pos.xy);
     return vec4<f32>(encode_output(tonemap(c, frame.exposure, frame.tonemap)), 1.0);
 }
 #endif

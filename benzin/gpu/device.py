@@ -144,6 +144,12 @@ class Device:
         return self._manager("samplers", lambda: SamplerCache(self))
 
     @property
+    def descriptors(self):
+        from .descriptors import DescriptorManager
+
+        return DescriptorManager.for_device(self)
+
+    @property
     def queues(self):
         from .queues import Queues
 

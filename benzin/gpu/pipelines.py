@@ -44,8 +44,11 @@ class Binding:
     dynamic: bool = False  # buffers with dynamic offsets
 
     def entry(self) -> dict:
-        e = {"binding": self.binding, "visibility": self.visibility}
         k = self.kind
+        vis = self.visibility
+        if k == "storage" or (k == "storage-texture" and self.access != "read-only"):
+            vis &= ~VERTEX  # writable storage in vertex shaders needs an optional feature benzin does not ask for
+        e = {"binding": self.binding, "visibility": vis}
         if k in ("uniform", "storage", "read-only-storage"):
             e["buffer"] = {"type": k, "has_dynamic_offset": self.dynamic}
         elif k in ("texture", "unfilterable-texture", "depth-texture", "uint-texture"):

@@ -82,7 +82,7 @@ def project_sh(equirect: np.ndarray) -> np.ndarray:
     dirs = equirect_directions(h, w)
     weight = np.broadcast_to(equirect_solid_angles(h, w), (h, w))
     basis = sh_basis(dirs) * weight[..., None]  # (H, W, 9)
-    return np.einsum("hwk,hwc->kc", basis, img)
+    return basis.reshape(-1, 9).T @ img.reshape(-1, img.shape[-1])  # one BLAS matmul, not einsum
 
 
 def irradiance_sh(equirect: np.ndarray) -> np.ndarray:

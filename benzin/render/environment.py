@@ -30,6 +30,7 @@ _EQUIRECT_GROUP = (
     Binding(0, "texture", COMPUTE),
     Binding(1, "sampler", COMPUTE),
     Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
+    Binding(3, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
 )
 _PREFILTER_GROUP = (
     Binding(0, "texture", COMPUTE, view_dimension="cube"),
@@ -41,6 +42,7 @@ _DOWNSAMPLE_GROUP = (
     Binding(0, "texture", COMPUTE, view_dimension="cube"),
     Binding(1, "sampler", COMPUTE),
     Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
+    Binding(3, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
 )
 SKY_GROUP = (
     Binding(0, "uniform", VERTEX | FRAGMENT),
@@ -78,8 +80,8 @@ class EnvironmentMaps:
         self.cube_size = int(cube_size)
         self.prefilter_samples = int(prefilter_samples)
         self.built = False
-        name = equirect if isinstance(equirect, str) else getattr(equirect, "name", None) if not isinstance(equirect, np.ndarray) else None
-        img = load_equirect(equirect, name=str(name) if name else None)
+        self._scratch = []
+        img = load_equirect(equirect)
         self.source_shape = img.shape
         self.sh = irradiance_sh(img).astype(np.float32)
 
@@ -115,7 +117,8 @@ class EnvironmentMaps:
     @property
     def nbytes(self) -> int:
         """GPU memory: the equirect source, both cubes with all mips, the parameter buffer."""
-        return self.equirect.nbytes + self.cube.nbytes + self.specular.nbytes + self.params.size
+        eq = self.equirect.nbytes if self.equirect is not None else 0
+        return eq + self.cube.nbytes + self.specular.nbytes + self.params.size
 
     def irradiance(self, n) -> np.ndarray:
         """CPU evaluation of the diffuse term for normals n (..., 3): E(n)/pi * intensity."""
@@ -127,6 +130,9 @@ class EnvironmentMaps:
     def record_build(self, encoder):
         """Record the whole build into ``encoder``; ``built`` is set (the caller submits it)."""
         dev = self.device
+        if self.equirect is None:
+            raise ConfigError(f"{self.label}: cannot rebuild after release_source()")
+        self._scratch = []
         ss = max(1, min(4, math.ceil(self.source_shape[1] / 4 / self.cube_size)))
         cfg = ComputePipelineConfig(shader="env_equirect_to_cube.wgsl", entry="equirect_to_cube",
                                     defines=defines_tuple({"SS": ss}), groups=(_EQUIRECT_GROUP,), label="env.equirect_to_cube")
@@ -136,14 +142,19 @@ class EnvironmentMaps:
                 {"binding": 0, "resource": self.equirect.view("2d")},
                 {"binding": 1, "resource": dev.samplers.get("repeat", "clamp-to-edge", mip="nearest")},
                 {"binding": 2, "resource": self.cube.view("2d-array", base_mip=0, mip_count=1)},
+                {"binding": 3, "resource": self._scratch_cube(0).view("2d-array")},
             ])
         cp = encoder.begin_compute_pass(label="env.equirect_to_cube")
         cp.set_pipeline(pipe)
         cp.set_bind_group(0, bg)
         cp.dispatch_workgroups(_groups(self.cube_size), _groups(self.cube_size), 6)
         cp.end()
-        self._record_mips(encoder, self.cube)
+        self._record_mips(encoder)
         self._record_prefilter(encoder)
+        # Drop (do not destroy) the scratch cubes: wgpu keeps resources a recorded command buffer
+        # uses alive until it has executed, and destroying them before the caller submits would be
+        # a validation error. Verified on Vulkan and GL.
+        self._scratch = []
         self.built = True
 
     def build(self):
@@ -154,24 +165,40 @@ class EnvironmentMaps:
             self.device.wgpu.queue.submit([enc.finish()])
         return self
 
-    def _record_mips(self, encoder, tex):
-        # Box mips by compute (env_downsample.wgsl) rather than Texture.generate_mips: that one
-        # submits its own encoder and binds 2d views of single faces, which wgpu's GL backend cannot.
+    def release_source(self):
+        """Free the uploaded equirect once built (a rebuild then needs a new EnvironmentMaps)."""
+        if self.equirect is not None:
+            self.equirect.destroy()
+            self.equirect = None
+
+    def _scratch_cube(self, level):
+        # Single-mip copies of each cube level, only ever read by the next downsample (see
+        # env_downsample.wgsl: the GL backend cannot read one level of a texture and store another).
+        size = max(1, self.cube_size >> level)
+        tex = Texture(self.device, size, size, CUBE_FORMAT, usage=STORAGE | SAMPLED, mips=1, dimension="cube",
+                      label=f"{self.label}.scratch{level}")
+        self._scratch.append(tex)
+        return tex
+
+    def _record_mips(self, encoder):
+        # 2x2 box mips by compute, not Texture.generate_mips: that submits its own encoder and binds
+        # 2d views of single faces, which wgpu's GL backend cannot do.
         dev = self.device
         cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample", groups=(_DOWNSAMPLE_GROUP,), label="env.downsample")
         pipe = dev.pipelines.get(cfg)
         layout = dev.pipelines.bind_group_layout(_DOWNSAMPLE_GROUP)
         sampler = dev.samplers.linear_clamp
-        for level in range(1, tex.mips):
+        for level in range(1, self.cube.mips):
+            src = self._scratch[level - 1]
             with dev.guard(f"{self.label}: downsample bind group {level}"):
                 bg = dev.wgpu.create_bind_group(layout=layout, entries=[
-                    {"binding": 0, "resource": tex.view("cube", base_mip=level - 1, mip_count=1)},
+                    {"binding": 0, "resource": src.view("cube")},
                     {"binding": 1, "resource": sampler},
-                    {"binding": 2, "resource": tex.view("2d-array", base_mip=level, mip_count=1)},
+                    {"binding": 2, "resource": self.cube.view("2d-array", base_mip=level, mip_count=1)},
+                    {"binding": 3, "resource": self._scratch_cube(level).view("2d-array")},
                 ])
-            size = max(1, tex.width >> level)
-            # One pass per level: WebGPU synchronises usage between passes, not between dispatches
-            # of one pass, and level N reads what level N-1 wrote.
+            size = max(1, self.cube_size >> level)
+            # One pass per level: WebGPU orders passes, and level N reads what level N-1 wrote.
             cp = encoder.begin_compute_pass(label="env.cube mips")
             cp.set_pipeline(pipe)
             cp.set_bind_group(0, bg)
@@ -202,7 +229,8 @@ class EnvironmentMaps:
         cp.end()
 
     def destroy(self):
-        for t in (self.equirect, self.cube, self.specular):
+        self.release_source()
+        for t in (self.cube, self.specular):
             t.destroy()
         self.params.destroy()
         self.built = False

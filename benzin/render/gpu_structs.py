@@ -18,7 +18,8 @@ FRAME = WgslStruct("Frame", [
     ("world_from_clip_rot", "mat4x4<f32>"),  # rotation-only view: sky directions
     ("camera_position", "vec3<f32>"),
     ("exposure", "f32"),  # linear multiplier = 2^EV
-    ("viewport", "vec4<f32>"),  # width, height, 1/width, 1/height
+    ("viewport", "vec4<f32>"),  # internal (G-buffer) width, height, 1/width, 1/height
+    ("output_viewport", "vec4<f32>"),  # output target width, height, 1/width, 1/height (render_scale)
     ("sun_direction", "vec3<f32>"),  # direction the sun light travels (world)
     ("sun_intensity", "f32"),  # lux
     ("sun_color", "vec3<f32>"),

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import AssetError
 from .camera import OrthographicCamera, PerspectiveCamera, from_gltf
-from .components import Camera, DirectionalLight, Environment, ModelInstance, PointLight, SpotLight, Transform
+from .components import Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform
 from .ecs import MissingComponentError, Processor, UnknownEntityError, World
 from .fly_camera import FlyCameraController, InputState
 from .gltf import SUPPORTED_EXTENSIONS, load_gltf
@@ -40,7 +40,7 @@ def load_model(path, progress=None, scene: int | None = None) -> Model:
 __all__ = [
     "AssetError", "Camera", "DirectionalLight", "Environment", "FlyCameraController", "InputState", "LightView",
     "MESH_EXTENSIONS", "MissingComponentError", "Model", "ModelInstance", "OrthographicCamera", "PerspectiveCamera",
-    "PointLight", "Processor", "SUPPORTED_EXTENSIONS", "SpotLight", "Transform", "TransformSystem", "UnknownEntityError",
+    "PointLight", "PointLightArray", "Processor", "SUPPORTED_EXTENSIONS", "SpotLight", "Transform", "TransformSystem", "UnknownEntityError",
     "World", "cube", "from_gltf", "gather_lights", "load_gltf", "load_mesh_file", "load_model", "quad",
     "sphere_grid_model", "update", "uv_sphere",
 ]

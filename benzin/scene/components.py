@@ -105,6 +105,49 @@ class DirectionalLight:
 
 
 @dataclass(eq=False)
+class PointLightArray:
+    """Many point lights as one component of numpy arrays (e.g. the thesis's 32x6 light grid).
+
+    Positions are in the entity's space (its Transform applies when present). After editing the
+    arrays in place, call ``touch()`` so the renderer re-uploads them; replacing an array via
+    attribute assignment does that by itself. ``ranges`` <= 0 means infinite (KHR_lights_punctual).
+    """
+
+    positions: np.ndarray
+    colors: np.ndarray | None = None
+    intensities: np.ndarray | float = 1.0  # candela
+    ranges: np.ndarray | float = 0.0
+    version: int = 0
+
+    def __post_init__(self):
+        self._normalize()
+
+    def _normalize(self):
+        p = np.asarray(self.positions, dtype=np.float64).reshape(-1, 3)
+        n = len(p)
+        object.__setattr__(self, "positions", p)
+        c = np.ones((n, 3)) if self.colors is None else np.asarray(self.colors, dtype=np.float64).reshape(-1, 3)
+        object.__setattr__(self, "colors", np.broadcast_to(c, (n, 3)).copy())
+        object.__setattr__(self, "intensities", np.broadcast_to(np.asarray(self.intensities, np.float64), (n,)).copy())
+        object.__setattr__(self, "ranges", np.broadcast_to(np.asarray(self.ranges, np.float64), (n,)).copy())
+        for name in ("positions", "colors", "intensities", "ranges"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f"PointLightArray.{name} contains NaN or Inf")
+
+    def __setattr__(self, name, value):
+        object.__setattr__(self, name, value)
+        if name in ("positions", "colors", "intensities", "ranges") and hasattr(self, "version"):
+            self._normalize()
+            self.touch()
+
+    def touch(self):
+        object.__setattr__(self, "version", self.version + 1)
+
+    def __len__(self):
+        return len(self.positions)
+
+
+@dataclass(eq=False)
 class Environment:
     """Image-based lighting: an equirectangular HDR file path or a float32 (H, W, 3|4) array."""
 

@@ -7,7 +7,7 @@ import wgpu
 from benzin.errors import ShaderError
 from benzin.gpu.buffer import Buffer
 from benzin.gpu.layout import WgslStruct
-from benzin.gpu.pipelines import Binding, ComputePipelineConfig, PipelineStates
+from benzin.gpu.pipelines import COMPUTE, Binding, ComputePipelineConfig, PipelineStates
 from benzin.gpu.shaders import ShaderManager
 from benzin.gpu.texture import COPY_DST, COPY_SRC, SAMPLED, Texture
 
@@ -121,12 +121,13 @@ def test_pipeline_configs_are_deduplicated(device):
     device.shaders.register("test_dedup.wgsl", "@group(0) @binding(0) var<storage, read_write> d: array<u32>;\n"
                             "@compute @workgroup_size(1) fn main() { d[0] = D; }\n")
     states = PipelineStates(device)
-    groups = ((Binding(0, "storage"),),)
+    # (COMPUTE visibility: the default ALL_STAGES makes a writable storage binding need vertex-writable-storage)
+    groups = ((Binding(0, "storage", COMPUTE),),)
     a = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "1u"),), groups=groups, label="first")
-    b = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "1u"),), groups=((Binding(0, "storage"),),), label="other label")
+    b = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "1u"),), groups=((Binding(0, "storage", COMPUTE),),), label="other label")
     c = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "2u"),), groups=groups)
     assert a == b and hash(a) == hash(b)
     pa, pb, pc = states.get(a), states.get(b), states.get(c)
     assert pa is pb and pc is not pa
     assert states.created == 2 and states.count == 2
-    assert states.bind_group_layout(groups[0]) is states.bind_group_layout((Binding(0, "storage"),))
+    assert states.bind_group_layout(groups[0]) is states.bind_group_layout((Binding(0, "storage", COMPUTE),))

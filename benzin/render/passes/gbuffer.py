@@ -85,8 +85,8 @@ class GBufferPass:
     def _record_bundle(self, state):
         scene = state.scene
         descriptors = scene.materials.descriptors
-        tex_layout = descriptors.layout()
-        groups = (state.frame_group(False), state.scene_group(), descriptors.bind_group())
+        tex_layout = descriptors.layout
+        groups = (state.frame_group(False), state.scene_group(), descriptors.bind_group)
         key = (scene.structure_version, tuple(id(g) for g in groups), id(scene.geometry.indices.wgpu))
         if key == self._bundle_key:
             return self._bundle

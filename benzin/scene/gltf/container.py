@@ -1,5 +1,19 @@
 """Reading the container: .gltf JSON or .glb (header + JSON chunk + optional BIN chunk), and buffers.
 
+pygltflib is the loader of record: ``GLTF2.from_json`` parses the JSON and builds its typed object
+model, and the GLB BIN chunk is attached with ``GLTF2.set_binary_blob`` (read back through
+``binary_blob()``). benzin keeps three things pygltflib does not do safely (see docs/scene.md):
+
+- the GLB header and chunk table are validated here first (pygltflib's ``load_from_bytes`` trusts
+  the length fields, warns instead of failing, and reports no byte offsets), so the BIN chunk is a
+  zero-copy memoryview of the file and every message names the byte offset;
+- the JSON is type-checked against pygltflib's dataclasses (``schema.check_document``) from inside
+  pygltflib's own ``json.loads`` call, through the ``cls=`` decoder hook ``from_json`` forwards, so
+  nothing is coerced or defaulted and the file is parsed exactly once;
+- buffers and images are read here (file size checked by ``stat`` before reading, data URIs of any
+  media type) rather than with ``GLTF2.get_data_from_buffer_uri``/``decode_data_uri``, which only
+  understand ``data:application/octet-stream`` and read whole files unchecked.
+
 GLB layout (glTF 2.0 spec, section 4.4): a 12-byte header ``magic 'glTF', version 2, total length``
 then chunks of ``length (uint32), type (uint32), data`` with type 0x4E4F534A (JSON) first and
 0x004E4942 (BIN) optionally second. Everything is checked against the real file size before use.
@@ -12,10 +26,14 @@ import binascii
 import json
 import struct
 import urllib.parse
+import warnings
 from pathlib import Path
+
+import pygltflib
 
 from ...errors import AssetError
 from .document import Document
+from .schema import check_document
 
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
@@ -32,12 +50,13 @@ def read_document(path) -> Document:
         return _parse_glb(path, data)
     if path.suffix.lower() == ".glb":
         raise AssetError(path, "byte 0", f"bad GLB magic {data[:4]!r} (expected b'glTF')")
-    return Document(path, _parse_json(path, data, 0), None)
+    return Document(path, _load_json(path, data, 0))
 
 
-def _parse_json(path, raw: bytes, base: int) -> dict:
+def _load_json(path, raw, base: int) -> pygltflib.GLTF2:
+    """``raw`` (bytes of the JSON text, at file offset ``base``) -> pygltflib's checked GLTF2."""
     try:
-        text = raw.decode("utf-8-sig")
+        text = bytes(raw).decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise AssetError(path, f"byte {base + exc.start}", "JSON is not valid UTF-8") from None
     try:
@@ -46,9 +65,26 @@ def _parse_json(path, raw: bytes, base: int) -> dict:
         raise AssetError(path, f"byte {base + exc.pos} (line {exc.lineno} column {exc.colno})", f"invalid JSON: {exc.msg}") from None
     except RecursionError:
         raise AssetError(path, f"byte {base}", "invalid JSON: nested too deeply") from None
-    if not isinstance(obj, dict):
-        raise AssetError(path, "/", "top level of a glTF must be a JSON object")
-    return obj
+    check_document(path, obj)
+    try:
+        with warnings.catch_warnings():  # dataclasses-json warns about None in non-Optional fields
+            warnings.simplefilter("ignore")
+            gltf = _gltf_from_dict(obj)
+    except Exception as exc:  # schema-checked input should never get here; still never a raw error
+        raise AssetError(path, "/", f"pygltflib could not read the document: {type(exc).__name__}: {exc}") from exc
+    gltf._path = Path(path).parent  # what GLTF2.load_json records
+    gltf._name = Path(path).name
+    return gltf
+
+
+def _gltf_from_dict(obj: dict) -> pygltflib.GLTF2:
+    """``GLTF2.from_json`` minus its ``json.loads``: dataclasses-json decoding + Attributes objects."""
+    gltf = pygltflib.GLTF2.from_dict(obj, infer_missing=True)
+    for mesh in gltf.meshes:
+        for prim in mesh.primitives:
+            if isinstance(prim.attributes, dict):
+                prim.attributes = pygltflib.Attributes(**prim.attributes)
+    return gltf
 
 
 def _parse_glb(path, data: bytes) -> Document:
@@ -59,6 +95,7 @@ def _parse_glb(path, data: bytes) -> Document:
         raise AssetError(path, "byte 4", f"unsupported GLB container version {version} (expected 2)")
     if length != len(data):
         raise AssetError(path, "byte 8", f"GLB header length {length} does not match file size {len(data)}")
+    whole = memoryview(data)
     chunks = []
     off = 12
     while off < length:
@@ -67,12 +104,11 @@ def _parse_glb(path, data: bytes) -> Document:
         clen, ctype = struct.unpack_from("<II", data, off)
         if off + 8 + clen > length:
             raise AssetError(path, f"byte {off}", f"GLB chunk length {clen} runs past the end of the file ({length} bytes)")
-        chunks.append((ctype, off + 8, data[off + 8: off + 8 + clen]))
+        chunks.append((ctype, off + 8, whole[off + 8: off + 8 + clen]))
         off += 8 + clen
         off += (-off) % 4  # chunks are 4-byte aligned; tolerate missing padding at the very end
     if not chunks or chunks[0][0] != CHUNK_JSON:
         raise AssetError(path, "byte 12", "first GLB chunk must be JSON (type 0x4E4F534A)")
-    doc_json = _parse_json(path, chunks[0][2].rstrip(b" \x00"), chunks[0][1])
     bin_chunk, bin_off = None, 0
     for i, (ctype, coff, cdata) in enumerate(chunks[1:], start=1):
         if ctype == CHUNK_BIN:
@@ -82,7 +118,11 @@ def _parse_glb(path, data: bytes) -> Document:
         elif ctype == CHUNK_JSON:
             raise AssetError(path, f"byte {coff - 8}", "more than one JSON chunk")
         # unknown chunk types must be ignored (spec 4.4.3.1)
-    return Document(path, doc_json, bin_chunk, bin_off)
+    json_raw = bytes(chunks[0][2]).rstrip(b" \x00")
+    gltf = _load_json(path, json_raw, chunks[0][1])
+    if bin_chunk is not None:
+        gltf.set_binary_blob(bin_chunk)
+    return Document(path, gltf, bin_off)
 
 
 def decode_data_uri(doc: Document, uri: str, where: str) -> bytes:
@@ -110,13 +150,14 @@ def load_buffer(doc: Document, index: int) -> memoryview:
     if key in doc.cache:
         return doc.cache[key]
     where = f"/buffers/{index}"
-    buf = doc.item("buffers", index, where)
+    buf = doc.obj("buffers", index, where)  # pygltflib.Buffer
     need = doc.get(buf, "byteLength", where, "uint")
     uri = doc.get(buf, "uri", where, "str", None)
     if uri is None:
-        if index != 0 or doc.bin_chunk is None:
+        blob = doc.gltf.binary_blob()
+        if index != 0 or blob is None:
             doc.fail(where, "buffer has no uri and there is no GLB BIN chunk for it")
-        data = doc.bin_chunk
+        data = blob
         src = f"GLB BIN chunk at byte {doc.bin_offset}"
     elif uri.startswith("data:"):
         data = decode_data_uri(doc, uri, where + "/uri")
@@ -147,16 +188,15 @@ def load_buffer_view(doc: Document, index: int, where: str):
     key = ("view", index)
     if key in doc.cache:
         return doc.cache[key]
-    doc.item("bufferViews", index, where)
     vw = f"/bufferViews/{index}"
-    bv = doc.array("bufferViews")[index]
+    bv = doc.obj("bufferViews", index, where)  # pygltflib.BufferView
     buf_index = doc.ref(bv, "buffer", vw, "buffers", required=True)
     offset = doc.get(bv, "byteOffset", vw, "uint", 0)
     length = doc.get(bv, "byteLength", vw, "uint")
     stride = doc.get(bv, "byteStride", vw, "uint", None)
     if stride is not None and not (4 <= stride <= 252 and stride % 4 == 0):
         doc.fail(vw + "/byteStride", f"byteStride {stride} must be a multiple of 4 in [4, 252]")
-    declared = doc.get(doc.array("buffers")[buf_index], "byteLength", f"/buffers/{buf_index}", "uint")
+    declared = doc.get(doc.gltf.buffers[buf_index], "byteLength", f"/buffers/{buf_index}", "uint")
     if offset + length > declared:
         doc.fail(vw + "/byteLength", f"bufferView [{offset}, {offset + length}) exceeds buffer {buf_index} byteLength {declared}")
     data = load_buffer(doc, buf_index)[offset: offset + length]

@@ -1,8 +1,10 @@
-"""The parsed glTF JSON plus checked accessors for its properties.
+"""pygltflib's ``GLTF2`` for one file plus checked accessors for its properties.
 
-Every read from the JSON goes through these helpers so that a wrong type, a missing required key
-or an out-of-range index becomes an ``AssetError`` naming the file and the JSON pointer, instead of
-a KeyError/TypeError from deep inside the importer.
+``Document.gltf`` is pygltflib's typed object model; ``Document.json`` is its dict form (what
+``GLTF2.to_json`` serialises: ``gltf_asdict`` with ``delete_empty_keys``, so absent optional
+properties are simply missing). Every read goes through these helpers, on either form, so that a
+wrong type, a missing required key or an out-of-range index becomes an ``AssetError`` naming the
+file and the JSON pointer, instead of a KeyError/TypeError from deep inside the importer.
 """
 
 from __future__ import annotations
@@ -10,17 +12,19 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import pygltflib
+
 from ...errors import AssetError
 
 _MISSING = object()
 
 
 class Document:
-    def __init__(self, path, data: dict, bin_chunk: bytes | None, bin_offset: int = 0):
+    def __init__(self, path, gltf: pygltflib.GLTF2, bin_offset: int = 0):
         self.path = str(path)
         self.base_dir = Path(path).resolve().parent
-        self.json = data
-        self.bin_chunk = bin_chunk
+        self.gltf = gltf
+        self.json = pygltflib.delete_empty_keys(pygltflib.gltf_asdict(gltf))
         self.bin_offset = bin_offset  # file offset of the BIN chunk data, for error messages
         self.cache: dict = {}
 
@@ -45,15 +49,23 @@ class Document:
             self.fail(where, f"reference to /{name}/{index} is out of range ({len(arr)} {name})")
         return arr[index]
 
+    def obj(self, name: str, index, where: str):
+        """pygltflib's typed object for ``/name/index`` (e.g. ``pygltflib.Buffer``), range-checked."""
+        self.item(name, index, where)
+        return getattr(self.gltf, name)[index]
+
     # -- typed property reads ------------------------------------------------------------------
-    def get(self, obj: dict, key: str, where: str, kind, default=_MISSING):
-        """``obj[key]`` checked against ``kind`` ("int", "uint", "num", "str", "bool", "list", "dict")."""
+    def get(self, obj, key: str, where: str, kind, default=_MISSING):
+        """``obj[key]`` checked against ``kind`` ("int", "uint", "num", "str", "bool", "list", "dict").
+
+        ``obj`` is a JSON object (dict) or a pygltflib object, whose ``None`` attributes are absent.
+        """
         ptr = f"{where}/{key}"
-        if key not in obj:
+        v = obj.get(key) if isinstance(obj, dict) else getattr(obj, key, None)
+        if v is None:
             if default is _MISSING:
                 self.fail(ptr, f"required property '{key}' is missing")
             return default
-        v = obj[key]
         ok = {
             "int": isinstance(v, int) and not isinstance(v, bool),
             "uint": isinstance(v, int) and not isinstance(v, bool) and v >= 0,
@@ -84,5 +96,5 @@ class Document:
         self.item(target, v, f"{where}/{key}")
         return v
 
-    def extensions(self, obj: dict, where: str) -> dict:
+    def extensions(self, obj, where: str) -> dict:
         return self.get(obj, "extensions", where, "dict", {})

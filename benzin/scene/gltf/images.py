@@ -56,7 +56,7 @@ def decode_bytes(raw: bytes) -> np.ndarray:
 
 def load_image(doc: Document, index: int) -> Image:
     where = f"/images/{index}"
-    img = doc.array("images")[index]
+    img = doc.obj("images", index, where)  # pygltflib.Image
     name = doc.get(img, "name", where, "str", f"image{index}")
     uri = doc.get(img, "uri", where, "str", None)
     bv = doc.get(img, "bufferView", where, "int", None)

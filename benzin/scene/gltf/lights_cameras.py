@@ -9,7 +9,7 @@ from .document import Document
 
 
 def parse_lights(doc: Document) -> list:
-    ext = doc.extensions(doc.json, "").get("KHR_lights_punctual")
+    ext = doc.extensions(doc.gltf, "").get("KHR_lights_punctual")
     if not isinstance(ext, dict):
         return []
     base = "/extensions/KHR_lights_punctual"

@@ -44,7 +44,7 @@ class Progress:
 
 
 def _check_asset(doc: Document):
-    asset = doc.get(doc.json, "asset", "", "dict")
+    asset = doc.gltf.asset  # pygltflib.Asset; presence and types were checked by schema.py
     version = doc.get(asset, "version", "/asset", "str")
     m = re.fullmatch(r"(\d+)\.(\d+)", version)
     if not m:
@@ -59,8 +59,8 @@ def _check_asset(doc: Document):
 
 
 def _check_extensions(doc: Document) -> list:
-    used = doc.get(doc.json, "extensionsUsed", "", "list", [])
-    required = doc.get(doc.json, "extensionsRequired", "", "list", [])
+    used = doc.get(doc.gltf, "extensionsUsed", "", "list", [])
+    required = doc.get(doc.gltf, "extensionsRequired", "", "list", [])
     for i, name in enumerate(required):
         if not isinstance(name, str):
             doc.fail(f"/extensionsRequired/{i}", "expected a string")

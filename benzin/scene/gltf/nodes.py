@@ -57,10 +57,11 @@ def parent_table(doc: Document) -> list:
 
 def scene_roots(doc: Document, scene: int | None) -> tuple:
     """(scene index, root node indices, scene names) for the requested or default scene."""
-    scenes = doc.array("scenes")
+    doc.array("scenes")  # shape check; the reads below use pygltflib's Scene objects
+    scenes = doc.gltf.scenes
     names = [doc.get(s, "name", f"/scenes/{i}", "str", f"scene{i}") for i, s in enumerate(scenes)]
     if scene is None:
-        scene = doc.get(doc.json, "scene", "", "int", 0 if scenes else None)
+        scene = doc.get(doc.gltf, "scene", "", "int", 0 if scenes else None)
         if scene is not None:
             doc.item("scenes", scene, "/scene")
     elif not (0 <= scene < len(scenes)):
@@ -95,7 +96,8 @@ def flatten(doc: Document, roots: list, parent: list) -> list:
         light_ext = doc.extensions(nd, where).get("KHR_lights_punctual")
         light = -1
         if isinstance(light_ext, dict):
-            lights = doc.json.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights", [])
+            top = doc.extensions(doc.gltf, "").get("KHR_lights_punctual")
+            lights = top.get("lights", []) if isinstance(top, dict) else []
             light = doc.get(light_ext, "light", where + "/extensions/KHR_lights_punctual", "int")
             if not (0 <= light < len(lights) if isinstance(lights, list) else False):
                 doc.fail(where + "/extensions/KHR_lights_punctual/light", f"reference to light {light} is out of range")

@@ -1,0 +1,146 @@
+"""``benzin render [SCENE] -o out.png``: offscreen rendering to PNG (8/16-bit) or EXR."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+
+from ..errors import ConfigError
+
+TONEMAPS = ("none", "reinhard", "aces", "neutral")
+VIEWS = ("final", "albedo", "normal", "emissive", "roughness", "metalness", "occlusion", "depth", "position")
+
+
+def add_arguments(p):
+    p.add_argument("scene", nargs="?", help="a .gltf/.glb/.obj/.ply/.stl/.off file (default: the built-in scene)")
+    p.add_argument("-o", "--output", default="benzin.png", help="output .png or .exr (default benzin.png)")
+    p.add_argument("--size", default=None, help="WxH (default 1280x720)")
+    p.add_argument("--env", default=None, help="equirectangular HDR environment (.hdr/.exr); 'none' to disable")
+    p.add_argument("--camera", default="auto", help="auto, or the name/index of a camera in the file")
+    p.add_argument("--exposure", type=float, default=None, help="exposure in EV")
+    p.add_argument("--tonemap", default=None, choices=TONEMAPS)
+    p.add_argument("--point-lights", type=int, default=None, help="the thesis's light grid with N lights")
+    p.add_argument("--view", default="final", choices=VIEWS)
+    p.add_argument("--lighting", default="auto", choices=("auto", "compute", "fragment"))
+    p.add_argument("--normal-encoding", default=None, choices=("xyz16f", "oct16f", "oct8"))
+    p.add_argument("--bits", type=int, default=8, choices=(8, 16), help="PNG bit depth")
+    p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
+    p.add_argument("--explain", action="store_true", help="print the compiled render plan")
+    p.add_argument("--json", action="store_true", help="with --explain: the plan as JSON")
+
+
+def parse_size(text):
+    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text or "")
+    if not m:
+        raise ConfigError(f"--size must look like 1280x720, got {text!r}")
+    w, h = int(m.group(1)), int(m.group(2))
+    if w < 1 or h < 1:
+        raise ConfigError(f"--size {w}x{h}: both sides must be at least 1")
+    return w, h
+
+
+def _file_camera(model, which, aspect):
+    from ..scene import from_gltf
+
+    if not model.camera_nodes:
+        raise ConfigError(f"--camera {which!r}: the file has no cameras")
+    for k, (ci, ni) in enumerate(model.camera_nodes):
+        cam = model.cameras[ci]
+        if which == str(k) or which == cam.name or which == model.nodes[ni].name:
+            return from_gltf(cam, model.nodes[ni].world, aspect)
+    names = [model.cameras[ci].name or str(k) for k, (ci, _) in enumerate(model.camera_nodes)]
+    raise ConfigError(f"--camera {which!r} not found; the file has: {names}")
+
+
+def build(args):
+    """(world, camera, settings, size, output path) from the command line and the setup file."""
+    from ..render.api import auto_camera, world_from_file
+    from ..render.default_scene import asset_path, default_scene, light_grid, light_markers
+    from ..render.settings import RenderSettings
+    from ..render.setup_file import apply_lights, load_setup, make_camera
+    from ..scene import Environment, ModelInstance, Transform
+
+    setup = load_setup(args.setup) if args.setup else None
+    size = parse_size(args.size) if args.size else (1280, 720)
+    if setup and setup.width and not args.size:
+        size = (setup.width, setup.height or setup.width)
+    settings = RenderSettings(view=args.view, lighting=args.lighting)
+    if args.normal_encoding:
+        settings.normal_encoding = args.normal_encoding
+    env = args.env
+    if args.scene is None:
+        world, camera = default_scene(light_count=192 if args.point_lights is None else args.point_lights,
+                                      env=env is None or env.lower() != "none")
+        if env and env.lower() != "none":
+            for e, _ in list(world.get_component(Environment)):
+                world.remove_component(e, Environment)
+            world.create_entity(Environment(env))
+    else:
+        if not Path(args.scene).exists():
+            raise ConfigError(f"scene file {args.scene} not found")
+        use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
+        world, model = world_from_file(args.scene, env=use_env)
+        camera = None
+        if args.camera != "auto":
+            camera = _file_camera(model, args.camera, size[0] / size[1])
+        if args.point_lights:
+            world.create_entity(Transform(), light_grid(args.point_lights))
+            world.create_entity(Transform(), ModelInstance(light_markers(args.point_lights)))
+    if setup:
+        if setup.camera is not None:
+            camera = make_camera(setup.camera, size[0] / size[1], setup.source)
+        if setup.lights is not None:
+            apply_lights(world, setup.lights)
+        if setup.ambient is not None:
+            settings.ambient = setup.ambient
+        if setup.env_given:
+            for e, _ in list(world.get_component(Environment)):
+                world.remove_component(e, Environment)
+            if setup.env:
+                world.create_entity(Environment(setup.env))
+        if setup.tonemap:
+            settings.tonemap = setup.tonemap
+        if setup.exposure is not None:
+            settings.exposure = setup.exposure
+        if setup.background is not None:
+            settings.background = setup.background
+    if args.tonemap:
+        settings.tonemap = args.tonemap
+    if args.exposure is not None:
+        if not math.isfinite(args.exposure):
+            raise ConfigError("--exposure must be finite")
+        settings.exposure = args.exposure
+    if camera is None:
+        camera = auto_camera(world, size)
+    return world, camera, settings.validated(), size, Path(args.output)
+
+
+def run(args) -> int:
+    import imageio.v3 as iio
+
+    from ..render.renderer import Renderer
+    from ..render.tonemap_cpu import tonemap_to_srgb16
+
+    world, camera, settings, size, out = build(args)
+    if out.suffix.lower() not in (".png", ".exr"):
+        raise ConfigError(f"output {out}: use a .png or .exr file name")
+    renderer = Renderer(None, size, settings)
+    want_hdr = out.suffix.lower() == ".exr" or args.bits == 16
+    tex = renderer.render(world, camera, want_hdr=want_hdr)
+    if out.parent and not out.parent.exists():
+        raise ConfigError(f"output folder {out.parent} does not exist")
+    if out.suffix.lower() == ".exr":
+        try:
+            iio.imwrite(out, renderer.read_hdr()[..., :3])
+        except Exception as exc:
+            raise ConfigError(f"cannot write EXR {out}: {exc}") from None
+    elif args.bits == 16:
+        iio.imwrite(out, tonemap_to_srgb16(renderer.read_hdr()[..., :3], settings))
+    else:
+        iio.imwrite(out, tex.read()[..., :3])
+    if args.explain:
+        print(json.dumps(renderer.plan.to_dict(), indent=2) if args.json else renderer.describe())
+    print(f"wrote {out} ({size[0]}x{size[1]}, {renderer.device.name} {renderer.device.backend})")
+    return 0

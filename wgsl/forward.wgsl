@@ -1,0 +1,37 @@
+// Forward shading of BLEND materials after deferred lighting: same geometry, same material
+// evaluation, same BRDF and lights (every light, no tiles: transparent surfaces are few), blended
+// "over" the HDR target with depth test against the opaque depth and no depth writes.
+#include "geometry_vertex.wgsl"
+#include "geometry_material.wgsl"
+#ifdef LIGHTS
+@group(3) @binding(0) var<storage, read> lights: array<Light>;
+#endif
+#ifdef ENV
+@group(3) @binding(1) var env_cube: texture_cube<f32>;
+@group(3) @binding(2) var env_sampler: sampler;
+@group(3) @binding(3) var<uniform> env_sh: EnvSH;
+#endif
+#include "lighting_shade.wgsl"
+
+@fragment
+fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let ms = evaluate_material(in, front);
+    if (ms.unlit > 0.5) {
+        return vec4<f32>(clamp_hdr(ms.base.rgb + ms.emissive), ms.base.a);
+    }
+    var s: Surface;
+    s.base_color = ms.base.rgb;
+    s.metallic = ms.metallic;
+    s.roughness = ms.roughness;
+    s.occlusion = ms.occlusion;
+    s.normal = ms.normal;
+    s.emissive = ms.emissive;
+    let v = safe_normalize(frame.camera_position - in.world_pos, ms.normal);
+    var c = shade_base(s, v);
+#ifdef LIGHTS
+    for (var i = 0u; i < frame.light_count; i = i + 1u) {
+        c = c + shade_light(s, in.world_pos, v, lights[i]);
+    }
+#endif
+    return vec4<f32>(clamp_hdr(c), clamp(ms.base.a, 0.0, 1.0));
+}

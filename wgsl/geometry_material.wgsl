@@ -1,0 +1,150 @@
+// glTF metallic-roughness material evaluation for one fragment (shared by G-buffer and forward passes).
+// Material permutations (defines, compiled only when a scene's material uses them):
+//   BASE_COLOR_MAP METAL_ROUGH_MAP NORMAL_MAP TANGENTS OCCLUSION_MAP EMISSIVE ALPHA_MASK
+//   VERTEX_COLOR TEXTURE_TRANSFORM UV1 DOUBLE_SIDED UNLIT
+// A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
+// flow, then every sample uses textureSampleGrad (trilinear + anisotropic through the pools).
+struct UvGrad {
+    uv: vec2<f32>,
+    ddx: vec2<f32>,
+    ddy: vec2<f32>,
+};
+
+fn slot_uv(m: Material, slot: u32, uv0: UvGrad, uv1: UvGrad) -> UvGrad {
+    var g = uv0;
+#ifdef UV1
+    if (((m.textures1.y >> slot) & 1u) == 1u) {
+        g = uv1;
+    }
+#endif
+#ifdef TEXTURE_TRANSFORM
+    var r0 = m.uv0_0; var r1 = m.uv0_1;
+    switch slot {
+        case 1u: { r0 = m.uv1_0; r1 = m.uv1_1; }
+        case 2u: { r0 = m.uv2_0; r1 = m.uv2_1; }
+        case 3u: { r0 = m.uv3_0; r1 = m.uv3_1; }
+        case 4u: { r0 = m.uv4_0; r1 = m.uv4_1; }
+        default: {}
+    }
+    g.uv = vec2<f32>(dot(r0.xyz, vec3<f32>(g.uv, 1.0)), dot(r1.xyz, vec3<f32>(g.uv, 1.0)));
+    g.ddx = vec2<f32>(dot(r0.xy, g.ddx), dot(r1.xy, g.ddx));
+    g.ddy = vec2<f32>(dot(r0.xy, g.ddy), dot(r1.xy, g.ddy));
+#endif
+    return g;
+}
+
+fn sample_slot(id: u32, g: UvGrad) -> vec4<f32> {
+    if (id == NO_TEXTURE) {
+        return vec4<f32>(1.0);
+    }
+    return sample_texture_grad(id, g.uv, g.ddx, g.ddy);
+}
+
+struct MaterialSample {
+    base: vec4<f32>,       // linear base colour and alpha
+    roughness: f32,
+    metallic: f32,
+    occlusion: f32,
+    normal: vec3<f32>,     // unit world normal (normal-mapped, flipped on back faces of double-sided)
+    emissive: vec3<f32>,
+    unlit: f32,
+};
+
+// Everything the glTF material says about this fragment (discards below an alpha-MASK cutoff).
+fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
+    let d = draws[in.draw];
+    let m = materials[d.material];
+    // Derivatives first: uniform control flow.
+    let uv0 = UvGrad(in.uv0, dpdx(in.uv0), dpdy(in.uv0));
+#ifdef UV1
+    let uv1 = UvGrad(in.uv1, dpdx(in.uv1), dpdy(in.uv1));
+#else
+    let uv1 = uv0;
+#endif
+    let dp_dx = dpdx(in.world_pos);
+    let dp_dy = dpdy(in.world_pos);
+
+    var base = m.base_color;
+#ifdef BASE_COLOR_MAP
+    base = base * sample_slot(m.textures0.x, slot_uv(m, 0u, uv0, uv1));
+#endif
+#ifdef VERTEX_COLOR
+    base = base * in.color;
+#endif
+#ifdef ALPHA_MASK
+    if (base.a < m.alpha_cutoff) {
+        discard;
+    }
+#endif
+
+    var roughness = m.roughness;
+    var metallic = m.metallic;
+#ifdef METAL_ROUGH_MAP
+    let mr = sample_slot(m.textures0.y, slot_uv(m, 1u, uv0, uv1));
+    roughness = roughness * mr.g;
+    metallic = metallic * mr.b;
+#endif
+
+    var occlusion = 1.0;
+#ifdef OCCLUSION_MAP
+    let ao = sample_slot(m.textures0.w, slot_uv(m, 3u, uv0, uv1)).r;
+    occlusion = 1.0 + m.occlusion_strength * (ao - 1.0);
+#endif
+
+    // Geometric normal: interpolated, re-normalised, never zero-length (fallback: face normal).
+    let face_n = safe_normalize(cross(dp_dx, dp_dy), vec3<f32>(0.0, 1.0, 0.0));
+    var n = safe_normalize(in.normal, face_n);
+    let facing = select(-1.0, 1.0, front);
+#ifdef DOUBLE_SIDED
+    n = n * facing;  // back faces of double-sided materials shade with the flipped normal
+#endif
+
+#ifdef NORMAL_MAP
+    let ng = slot_uv(m, 2u, uv0, uv1);
+    var tn = sample_slot(m.textures0.z, ng).xyz * 2.0 - vec3<f32>(1.0);
+    tn = vec3<f32>(tn.xy * m.normal_scale, tn.z);
+#ifdef TANGENTS
+    var t = safe_normalize(in.tangent.xyz - n * dot(n, in.tangent.xyz), vec3<f32>(1.0, 0.0, 0.0));
+    let mirror = select(1.0, -1.0, (d.flags & 1u) == 1u);
+    var b = cross(n, t) * (in.tangent.w * mirror);
+#ifdef DOUBLE_SIDED
+    t = t * facing;
+    b = b * facing;
+#endif
+#else
+    // Derivative TBN (Schueler 2006): tangent frame from screen-space derivatives of position and uv.
+    let duv_dx = ng.ddx;
+    let duv_dy = ng.ddy;
+    let dp2perp = cross(dp_dy, n);
+    let dp1perp = cross(n, dp_dx);
+    var t = dp2perp * duv_dx.x + dp1perp * duv_dy.x;
+    var b = dp2perp * duv_dx.y + dp1perp * duv_dy.y;
+    let inv_max = inverseSqrt(max(max(dot(t, t), dot(b, b)), 1e-30));
+    t = t * inv_max;
+    b = b * inv_max;
+#endif
+    n = safe_normalize(t * tn.x + b * tn.y + n * tn.z, n);
+#endif
+
+    var ms: MaterialSample;
+    ms.base = base;
+    ms.roughness = clamp(roughness, 0.0, 1.0);
+    ms.metallic = clamp(metallic, 0.0, 1.0);
+    ms.occlusion = clamp(occlusion, 0.0, 1.0);
+    ms.normal = n;
+    var unlit = 0.0;
+#ifdef UNLIT
+    unlit = 1.0;
+#endif
+    ms.unlit = unlit;
+    var emissive = vec3<f32>(0.0);
+#ifdef EMISSIVE
+    emissive = m.emissive;
+    let emissive_tex = m.textures1.x;
+    if (emissive_tex != NO_TEXTURE) {
+        emissive = emissive * sample_slot(emissive_tex, slot_uv(m, 4u, uv0, uv1)).rgb;
+    }
+#endif
+    ms.emissive = clamp_hdr(emissive);
+    return ms;
+}

@@ -1,0 +1,54 @@
+// The geometry shared by the G-buffer and the forward (transparent) passes: bindings, vertex pulling.
+// Vertex pulling (as in the thesis): no vertex buffers; the vertex shader reads the geometry pool by
+// vertex index and the per-draw record by instance index.
+#include "gen_structs.wgsl"
+#include "common_brdf.wgsl"
+#include "common_normal.wgsl"
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(1) @binding(0) var<storage, read> vertices: array<Vertex>;
+@group(1) @binding(1) var<storage, read> draws: array<Draw>;
+@group(1) @binding(2) var<storage, read> materials: array<Material>;
+#include "gen_textures.wgsl"
+
+struct VsOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) world_pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv0: vec2<f32>,
+    @location(3) @interpolate(flat) draw: u32,
+#ifdef TANGENTS
+    @location(4) tangent: vec4<f32>,
+#endif
+#ifdef UV1
+    @location(5) uv1: vec2<f32>,
+#endif
+#ifdef VERTEX_COLOR
+    @location(6) color: vec4<f32>,
+#endif
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
+    let v = vertices[vi];
+    let d = draws[ii];
+    let world = d.world_from_model * vec4<f32>(v.px, v.py, v.pz, 1.0);
+    var out: VsOut;
+    out.position = frame.clip_from_world * world;
+    out.world_pos = world.xyz;
+    out.normal = d.normal_from_model * vec3<f32>(v.nx, v.ny, v.nz);
+    out.uv0 = vec2<f32>(v.u0, v.v0);
+    out.draw = ii;
+#ifdef TANGENTS
+    // Tangents transform with the model matrix (they lie in the surface), bitangent sign in w.
+    out.tangent = vec4<f32>((d.world_from_model * vec4<f32>(v.tx, v.ty, v.tz, 0.0)).xyz, v.tw);
+#endif
+#ifdef UV1
+    out.uv1 = vec2<f32>(v.u1, v.v1);
+#endif
+#ifdef VERTEX_COLOR
+    out.color = vec4<f32>(unpack2x16float(v.color_rg), unpack2x16float(v.color_ba));
+#endif
+    return out;
+}
+
