@@ -162,10 +162,12 @@ class Renderer:
         raise ConfigError(f"render target must be a Texture, a SwapChain or a GPUTexture, got {type(target).__name__}")
 
     # --- a frame -----------------------------------------------------------------------------------
-    def render(self, world, camera=None, target=None, want_hdr: bool = False):
+    def render(self, world, camera=None, target=None, want_hdr: bool = False, present: bool = True):
         """Draw one frame of ``world`` seen by ``camera`` into ``target`` (None: an offscreen texture).
 
-        Returns the output texture (benzin Texture for offscreen), or None when the window was not drawable.
+        ``target`` may be a benzin Texture, a SwapChain (acquired here; presented unless ``present`` is
+        False, e.g. when a UI is drawn on top first) or a GPUTexture. Returns the output texture, or
+        None when the window was not drawable (minimised/occluded: the frame is skipped).
         """
         self.settings.validated()
         camera = camera if camera is not None else self._world_camera(world)
@@ -201,7 +203,7 @@ class Renderer:
         self.frame_index += 1
         if target is None or isinstance(target, Texture):
             return out_obj
-        if hasattr(target, "present"):
+        if present and hasattr(target, "present"):
             target.present()
         return out_obj
 
