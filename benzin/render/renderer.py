@@ -14,6 +14,7 @@ from ..errors import ConfigError
 from ..gpu.buffer import UNIFORM, Buffer
 from ..gpu.device import default_device
 from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture, check_size
+from ..gpu.queues import FramesInFlight
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
 from .environment_cache import EnvironmentCache
@@ -34,7 +35,8 @@ from .lighting_mode import default_lighting_mode
 class Renderer:
     """``Renderer(device_or_none, size)``; ``render(world, camera, target)`` draws one frame."""
 
-    def __init__(self, device=None, size=(1280, 720), settings: RenderSettings | None = None, timers: bool = True):
+    def __init__(self, device=None, size=(1280, 720), settings: RenderSettings | None = None, timers: bool = True,
+                 keep_gbuffer: bool = False):
         self.device = device if device is not None else default_device()
         self.settings = (settings or RenderSettings()).validated()
         self.size = self._check_size(size)
@@ -45,7 +47,10 @@ class Renderer:
         self.frame_buffer = Buffer(self.device, FRAME.size, UNIFORM, "frame")
         self.env_sh_buffer = Buffer(self.device, ENV_SH.size, UNIFORM, "env sh")
         self.timers = GpuTimers(self.device) if timers else None
+        # The CPU may record at most 3 frames ahead of the GPU (the thesis's frames in flight).
+        self.frames = FramesInFlight(self.device.queues.graphics, count=3)
         self.frame_index = 0
+        self.keep_gbuffer = keep_gbuffer  # mark the G-buffer as graph outputs: never aliased, readable after a frame
         self.plan = None
         self._plan_key = None
         self._graph = None
@@ -82,7 +87,7 @@ class Renderer:
         return (
             self.internal_size, self.size, out_format, out_storage, want_hdr, s.view, s.normal_encoding, self.lighting_mode,
             scene.has_emissive, self.lights.count > 0, env is not None and id(env), env is not None and env.built,
-            scene.has_blend, perms,
+            scene.has_blend, perms, self.keep_gbuffer,
         )
 
     @property
@@ -124,6 +129,9 @@ class Renderer:
             passes["debug"] = DebugViewPass(dev, out_format, base_defines, emissive)
             passes["debug"].add_to(g)
         g.mark_output("output")
+        if self.keep_gbuffer:
+            for n in ("gb.albedo", "gb.normal", "gb.material", "depth") + (("gb.emissive",) if emissive else ()):
+                g.mark_output(n)
         self.passes = passes
         self._graph = g
         self.plan = g.compile(dev, screen_size=self.internal_size, pool=self.pool)
@@ -186,18 +194,23 @@ class Renderer:
             self._plan_key = key
         else:
             self.plan.rebind("output", out_obj)
-        state = self._frame_state(world, camera, ts, env)
-        enc = self.device.wgpu.create_command_encoder(label=f"frame {self.frame_index}")
+        self.frames.begin_frame()
         timers = self.timers
-        if timers is not None:
-            timers.begin_frame()
-        with self.device.guard(f"frame {self.frame_index}"):
-            self.plan.execute(enc, extra=state, timers=timers)
+        try:
+            state = self._frame_state(world, camera, ts, env)
+            enc = self.device.wgpu.create_command_encoder(label=f"frame {self.frame_index}")
             if timers is not None:
-                timers.resolve(enc)
-            self.device.queues.graphics.submit([enc.finish()])
-        if timers is not None:
-            timers.end_frame()
+                timers.begin_frame()
+            with self.device.guard(f"frame {self.frame_index}"):
+                self.plan.execute(enc, extra=state, timers=timers)
+                if timers is not None:
+                    timers.resolve(enc)
+                self.device.queues.graphics.submit([enc.finish()])
+        finally:
+            # Close the frame even when a pass failed, so the next frame starts clean.
+            self.frames.end_frame()
+            if timers is not None and timers._current is not None:
+                timers.end_frame()
         if env is not None and env.built and "env.cubemap" in self.plan.live_passes:
             env.release_source()  # the equirect is not needed once the cubes exist
         self.frame_index += 1
