@@ -7,7 +7,6 @@ Generated WGSL (bindings declared in Python) is registered as a virtual file and
 
 from __future__ import annotations
 
-import importlib.resources
 import re
 from pathlib import Path
 
@@ -20,14 +19,13 @@ _WGSL_LOC = re.compile(r"wgsl:(\d+):(\d+)")
 
 
 def shader_root() -> Path:
-    """The folder of benzin's WGSL files: inside the installed wheel, or ``wgsl/`` of a checkout."""
-    try:
-        root = Path(str(importlib.resources.files("benzin.wgsl")))
-        if root.is_dir() and any(root.glob("*.wgsl")):
-            return root
-    except (ModuleNotFoundError, TypeError):
-        pass
-    return Path(__file__).resolve().parents[2] / "wgsl"
+    """The folder of benzin's WGSL files: ``benzin/wgsl`` inside an installed wheel, else ``wgsl/`` of
+    a source checkout (editable installs map the package to the checkout)."""
+    here = Path(__file__).resolve()
+    for candidate in (here.parents[1] / "wgsl", here.parents[2] / "wgsl"):
+        if candidate.is_dir() and any(candidate.glob("*.wgsl")):
+            return candidate
+    raise ShaderError("wgsl", 0, f"benzin's shader folder was not found next to {here.parents[1]}")
 
 
 class ShaderManager:
