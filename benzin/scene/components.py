@@ -9,12 +9,28 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import weakref
+
 import numpy as np
 
 from .mathutil import compose_trs, quat_from_euler, quat_to_euler, quat_to_matrix
 from .model import Model
 
 _TRS_FIELDS = ("translation", "rotation", "scale", "parent")
+
+# Transforms changed since a TransformSystem last looked, so that a frame where nothing moved costs
+# O(1) and one where k transforms moved costs O(k) Python work, not O(all entities).
+_DIRTY_TRANSFORMS: "weakref.WeakSet[Transform]" = weakref.WeakSet()
+_PARENT_CHANGES = [0]  # bumps whenever any Transform's parent is assigned (hierarchy may have changed)
+
+
+def dirty_transforms():
+    """The live set of transforms marked dirty (systems discard the ones they recomputed)."""
+    return _DIRTY_TRANSFORMS
+
+
+def parent_changes() -> int:
+    return _PARENT_CHANGES[0]
 
 
 def _vec(v, n):
@@ -51,6 +67,11 @@ class Transform:
         object.__setattr__(self, name, value)
         if name in _TRS_FIELDS:
             object.__setattr__(self, "dirty", True)
+            _DIRTY_TRANSFORMS.add(self)
+            if name == "parent":
+                _PARENT_CHANGES[0] += 1
+        elif name == "dirty" and value:
+            _DIRTY_TRANSFORMS.add(self)
 
     def mark_dirty(self) -> None:
         self.dirty = True

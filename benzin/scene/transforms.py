@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .components import Transform
+from .components import Transform, dirty_transforms, parent_changes
 from .ecs import Processor, World
 from .mathutil import compose_trs, normal_matrices
 
@@ -34,6 +34,9 @@ class TransformSystem(Processor):
         self._world = np.zeros((0, 4, 4))
         self._normal = np.zeros((0, 3, 3))
         self._structure_key = None
+        self._fast_key = None
+        self._row_of_transform: dict[int, int] = {}
+        self._rows: list = []
 
     def process(self, dt: float) -> None:
         self.update(self.world)
@@ -53,17 +56,39 @@ class TransformSystem(Processor):
 
     # -- update --------------------------------------------------------------------------------
     def update(self, world: World) -> int:
-        """Recompute dirty world matrices; returns how many entities were recomputed."""
-        rows = list(world.get_component(Transform))
-        key = tuple((e, t.parent) for e, t in rows)
-        rebuilt = key != self._structure_key
-        if rebuilt:
-            self._rebuild(rows)
-            self._structure_key = key
+        """Recompute dirty world matrices; returns how many entities were recomputed.
+
+        Cost: O(1) when nothing changed, O(changed) Python work plus vectorised numpy otherwise; a
+        structural change (entities, components, parents) rebuilds the hierarchy order.
+        """
+        fast_key = (id(world), world.version, parent_changes())
+        rebuilt = False
+        if fast_key != self._fast_key:
+            rows = list(world.get_component(Transform))
+            key = tuple((e, t.parent) for e, t in rows)
+            if key != self._structure_key:
+                self._rebuild(rows)
+                self._structure_key = key
+                rebuilt = True
+            self._rows = rows
+            self._row_of_transform = {id(t): i for i, (_, t) in enumerate(rows)}
+            self._fast_key = fast_key
+        rows = self._rows
         n = len(rows)
-        dirty = np.fromiter((t.dirty for _, t in rows), dtype=bool, count=n) if n else np.zeros(0, bool)
+        pending = dirty_transforms()
+        if not rebuilt and not pending:
+            self.last_recomputed = 0
+            return 0
+        dirty = np.zeros(n, dtype=bool)
         if rebuilt:
             dirty[:] = True  # rows moved; cheap enough to recompute all on structural change
+        else:
+            mine = [self._row_of_transform.get(id(t)) for t in list(pending)]
+            mine = [i for i in mine if i is not None and rows[i][1].dirty]
+            if not mine:
+                self.last_recomputed = 0
+                return 0
+            dirty[mine] = True
         # propagate down the hierarchy: level by level, a child is dirty if its parent is
         for level in self._levels[1:]:
             dirty[level] |= dirty[self._parent_row[level]]
@@ -88,7 +113,9 @@ class TransformSystem(Processor):
                 self._world[sel] = np.matmul(self._world[self._parent_row[sel]], local_full[sel])
         self._normal[idx] = normal_matrices(self._world[idx])
         for i in idx:
-            rows[i][1].dirty = False
+            t = rows[i][1]
+            object.__setattr__(t, "dirty", False)
+            pending.discard(t)
         self.version += 1
         return int(idx.size)
 
