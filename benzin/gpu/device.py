@@ -9,6 +9,8 @@ the device-lost callback is recorded so the next guarded call reports it as ``De
 from __future__ import annotations
 
 import contextlib
+import logging
+import weakref
 
 import wgpu
 
@@ -78,14 +80,11 @@ class Device:
         return dev
 
     def _watch_lost(self):
-        # wgpu-py exposes device loss as a promise; record the reason so guarded calls can report it.
-        getter = getattr(self.wgpu, "_get_lost_async", None)
-        promise = None
-        with contextlib.suppress(Exception):
-            promise = getter() if getter else None
-        if promise is not None and hasattr(promise, "then"):
-            with contextlib.suppress(Exception):
-                promise.then(lambda info: setattr(self, "lost_reason", getattr(info, "message", str(info))))
+        # wgpu-py 0.32 reports device loss only by logging "The WGPU device was lost (reason)" on the
+        # "wgpu" logger (its promise API is not implemented); a handler there records it on every live
+        # Device, and the next guarded call raises DeviceLostError.
+        _LIVE_DEVICES.add(self)
+        _install_lost_handler()
 
     # --- capabilities ------------------------------------------------------------------------
     def has(self, feature: str) -> bool:
@@ -176,6 +175,26 @@ class Device:
     def wait_idle(self):
         """Block until the GPU has finished everything submitted so far."""
         self.queues.wait_idle()
+
+
+_LIVE_DEVICES: "weakref.WeakSet[Device]" = weakref.WeakSet()
+_handler_installed = False
+
+
+class _DeviceLostHandler(logging.Handler):
+    def emit(self, record):
+        msg = record.getMessage()
+        if "device was lost" in msg:
+            for dev in list(_LIVE_DEVICES):
+                if dev.lost_reason is None:
+                    dev.lost_reason = msg.strip().splitlines()[0]
+
+
+def _install_lost_handler():
+    global _handler_installed
+    if not _handler_installed:
+        logging.getLogger("wgpu").addHandler(_DeviceLostHandler(level=logging.ERROR))
+        _handler_installed = True
 
 
 _default = None
