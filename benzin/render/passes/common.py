@@ -70,3 +70,41 @@ class FrameState:
 
 def texture_entries(views) -> list:
     return [{"binding": i, "resource": v} for i, v in enumerate(views)]
+
+
+def lights_env_bind_group(ctx, state, bindings, tag, lights: bool, env: bool, with_sh: bool = False):
+    """The bind group of light buffer (binding 0) and environment cube + sampler (1, 2) [+ SH (3)]."""
+    entries, key = [], [tag]
+    if lights:
+        buf = ctx.buffer("lights")
+        entries.append({"binding": 0, "resource": buf.binding()})
+        key.append(id(buf.wgpu))
+    if env:
+        view = ctx.view("env.specular")
+        entries += [{"binding": 1, "resource": view}, {"binding": 2, "resource": state.device.samplers.linear_clamp}]
+        if with_sh:
+            entries.append({"binding": 3, "resource": state.env_sh_buffer.binding()})
+        key.append(id(view))
+    return state.bind_group(tuple(key), bindings, entries)
+
+
+def draw_fullscreen(ctx, label, pipeline, groups, color_attachment, depth_attachment=None):
+    """One render pass drawing the fullscreen triangle (3 vertices from the vertex index)."""
+    rp = ctx.encoder.begin_render_pass(label=label, color_attachments=[color_attachment],
+                                       depth_stencil_attachment=depth_attachment,
+                                       timestamp_writes=ctx.timestamp_writes())
+    rp.set_pipeline(pipeline)
+    for i, g in enumerate(groups):
+        rp.set_bind_group(i, g)
+    rp.draw(3)
+    rp.end()
+
+
+def dispatch_2d(ctx, label, pipeline, groups, size, tile: int = 16):
+    """One compute pass covering ``size`` (w, h) with ``tile`` x ``tile`` workgroups."""
+    cp = ctx.encoder.begin_compute_pass(label=label, timestamp_writes=ctx.timestamp_writes())
+    cp.set_pipeline(pipeline)
+    for i, g in enumerate(groups):
+        cp.set_bind_group(i, g)
+    cp.dispatch_workgroups((size[0] + tile - 1) // tile, (size[1] + tile - 1) // tile, 1)
+    cp.end()

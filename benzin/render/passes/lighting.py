@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from ...gpu.pipelines import ALL_STAGES, COMPUTE, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ..graph import TextureDesc
-from .common import FRAME_ENV_GROUP, FRAME_GROUP, HDR_FORMAT
+from .common import FRAME_ENV_GROUP, FRAME_GROUP, HDR_FORMAT, dispatch_2d, draw_fullscreen, lights_env_bind_group
+
 
 def gbuffer_group(emissive: bool):
     g = [Binding(0, "unfilterable-texture", ALL_STAGES), Binding(1, "unfilterable-texture", ALL_STAGES),
@@ -84,17 +85,8 @@ class LightingPass:
         views = [ctx.view(n) for n in gbuffer_names(self.emissive)]
         gb = state.bind_group(("gb", self.emissive) + tuple(id(v) for v in views), self.groups[1],
                               [{"binding": i, "resource": v} for i, v in enumerate(views)])
-        entries = []
-        key = ["lights-env"]
-        if self.lights:
-            buf = ctx.buffer("lights")
-            entries.append({"binding": 0, "resource": buf.binding()})
-            key.append(id(buf.wgpu))
-        if self.env:
-            view = ctx.view("env.specular")
-            entries += [{"binding": 1, "resource": view}, {"binding": 2, "resource": state.device.samplers.linear_clamp}]
-            key.append(id(view))
-        groups = [state.frame_group(self.env), gb, state.bind_group(tuple(key), self.groups[2], entries)]
+        groups = [state.frame_group(self.env), gb,
+                  lights_env_bind_group(ctx, state, self.groups[2], "lighting", self.lights, self.env)]
         if self.mode == "compute":
             out = ctx.view("hdr")
             groups.append(state.bind_group(("hdr-out", id(out)), OUTPUT_GROUP, [{"binding": 0, "resource": out}]))
@@ -105,18 +97,6 @@ class LightingPass:
         pipe = self.device.pipelines.get(self.config())
         groups = self._bind_groups(ctx, state)
         if self.mode == "compute":
-            w, h = ctx.texture("hdr").size
-            cp = ctx.encoder.begin_compute_pass(label="lighting", timestamp_writes=ctx.timestamp_writes())
-            cp.set_pipeline(pipe)
-            for i, g in enumerate(groups):
-                cp.set_bind_group(i, g)
-            cp.dispatch_workgroups((w + 15) // 16, (h + 15) // 16, 1)
-            cp.end()
+            dispatch_2d(ctx, "lighting", pipe, groups, ctx.texture("hdr").size)
         else:
-            rp = ctx.encoder.begin_render_pass(label="lighting", color_attachments=[ctx.attachment("hdr")],
-                                               timestamp_writes=ctx.timestamp_writes())
-            rp.set_pipeline(pipe)
-            for i, g in enumerate(groups):
-                rp.set_bind_group(i, g)
-            rp.draw(3)
-            rp.end()
+            draw_fullscreen(ctx, "lighting", pipe, groups, ctx.attachment("hdr"))

@@ -10,7 +10,7 @@ from __future__ import annotations
 from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ALL_STAGES, COMPUTE, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ..environment import SkyPass
-from .common import DEPTH_FORMAT, FRAME_GROUP, HDR_FORMAT
+from .common import DEPTH_FORMAT, FRAME_GROUP, HDR_FORMAT, dispatch_2d, draw_fullscreen
 from .lighting import gbuffer_group, gbuffer_names
 
 HDR_GROUP = (Binding(0, "texture", ALL_STAGES), Binding(1, "sampler", ALL_STAGES))
@@ -51,23 +51,11 @@ class TonemapPass:
             g1 = state.bind_group(("tonemap-cs", id(hdr), id(out)), HDR_CS_GROUP,
                                   [{"binding": 0, "resource": hdr}, {"binding": 1, "resource": self.device.samplers.linear_clamp},
                                    {"binding": 2, "resource": out}])
-            w, h = ctx.texture("output").size
-            cp = ctx.encoder.begin_compute_pass(label="tonemap", timestamp_writes=ctx.timestamp_writes())
-            cp.set_pipeline(pipe)
-            cp.set_bind_group(0, state.frame_group(False))
-            cp.set_bind_group(1, g1)
-            cp.dispatch_workgroups((w + 15) // 16, (h + 15) // 16, 1)
-            cp.end()
+            dispatch_2d(ctx, "tonemap", pipe, (state.frame_group(False), g1), ctx.texture("output").size)
             return
         g1 = state.bind_group(("tonemap", id(hdr)), HDR_GROUP, [{"binding": 0, "resource": hdr},
                                                                 {"binding": 1, "resource": self.device.samplers.linear_clamp}])
-        rp = ctx.encoder.begin_render_pass(label="tonemap", color_attachments=[ctx.attachment("output", load_op="clear")],
-                                           timestamp_writes=ctx.timestamp_writes())
-        rp.set_pipeline(pipe)
-        rp.set_bind_group(0, state.frame_group(False))
-        rp.set_bind_group(1, g1)
-        rp.draw(3)
-        rp.end()
+        draw_fullscreen(ctx, "tonemap", pipe, (state.frame_group(False), g1), ctx.attachment("output", load_op="clear"))
 
 
 class DebugViewPass:
@@ -101,13 +89,7 @@ class DebugViewPass:
         views = [ctx.view(n) for n in gbuffer_names(self.emissive)]
         g1 = state.bind_group(("debug",) + tuple(id(v) for v in views), self.group,
                               [{"binding": i, "resource": v} for i, v in enumerate(views)])
-        rp = ctx.encoder.begin_render_pass(label="debug_view", color_attachments=[ctx.attachment("output", load_op="clear")],
-                                           timestamp_writes=ctx.timestamp_writes())
-        rp.set_pipeline(pipe)
-        rp.set_bind_group(0, state.frame_group(False))
-        rp.set_bind_group(1, g1)
-        rp.draw(3)
-        rp.end()
+        draw_fullscreen(ctx, "debug_view", pipe, (state.frame_group(False), g1), ctx.attachment("output", load_op="clear"))
 
 
 class SkyRasterPass:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from ...gpu.pipelines import ALL_STAGES, Binding, ColorTarget, RenderPipelineConfig, defines_tuple
 from ...scene.model import FEATURE_DOUBLE_SIDED
-from .common import DEPTH_FORMAT, FRAME_GROUP, HDR_FORMAT, SCENE_GROUP
+from .common import DEPTH_FORMAT, FRAME_GROUP, HDR_FORMAT, SCENE_GROUP, lights_env_bind_group
 from .gbuffer import SHADER_FEATURES
 
 
@@ -60,17 +60,7 @@ class TransparentPass:
         state = ctx.extra
         scene = state.scene
         descriptors = scene.materials.descriptors
-        entries, key = [], ["forward"]
-        if self.lights:
-            buf = ctx.buffer("lights")
-            entries.append({"binding": 0, "resource": buf.binding()})
-            key.append(id(buf.wgpu))
-        if self.env:
-            view = ctx.view("env.specular")
-            entries += [{"binding": 1, "resource": view}, {"binding": 2, "resource": state.device.samplers.linear_clamp},
-                        {"binding": 3, "resource": state.env_sh_buffer.binding()}]
-            key.append(id(view))
-        g3 = state.bind_group(tuple(key), self.group3, entries)
+        g3 = lights_env_bind_group(ctx, state, self.group3, "forward", self.lights, self.env, with_sh=True)
         rp = ctx.encoder.begin_render_pass(label="transparent", color_attachments=[ctx.attachment("hdr")],
                                            depth_stencil_attachment=ctx.attachment("depth"),
                                            timestamp_writes=ctx.timestamp_writes())
