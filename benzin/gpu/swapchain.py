@@ -36,8 +36,9 @@ class SwapChain:
         return OffscreenSwapChain(device, size, format, frames_in_flight)
 
     @staticmethod
-    def for_canvas(device, canvas, vsync: bool = True, format: str | None = None, frames_in_flight: int = 3) -> CanvasSwapChain:
-        return CanvasSwapChain(device, canvas, vsync=vsync, format=format, frames_in_flight=frames_in_flight)
+    def for_canvas(device, canvas, vsync: bool = True, format: str | None = None, frames_in_flight: int = 3,
+                   usage: str = "RENDER_ATTACHMENT") -> CanvasSwapChain:
+        return CanvasSwapChain(device, canvas, vsync=vsync, format=format, frames_in_flight=frames_in_flight, usage=usage)
 
     # --- common interface ----------------------------------------------------------------------
     @property
@@ -134,7 +135,8 @@ class OffscreenSwapChain(SwapChain):
 class CanvasSwapChain(SwapChain):
     """A window surface through the canvas's wgpu context."""
 
-    def __init__(self, device, canvas, vsync=True, format=None, frames_in_flight=3):
+    def __init__(self, device, canvas, vsync=True, format=None, frames_in_flight=3, usage="RENDER_ATTACHMENT"):
+        # usage: e.g. "RENDER_ATTACHMENT|COPY_SRC" so a viewer can read the shown image back (screenshots)
         if not (hasattr(canvas, "get_context") and hasattr(canvas, "get_physical_size")):
             raise GpuError(f"{type(canvas).__name__} is not a canvas (needs get_context and get_physical_size)")
         self.canvas = canvas
@@ -142,6 +144,7 @@ class CanvasSwapChain(SwapChain):
         fmt = format or self.context.get_preferred_format(device.adapter)
         super().__init__(device, canvas.get_physical_size(), fmt, frames_in_flight)
         self._vsync = bool(vsync)
+        self._usage = usage
         self._current = None
         self._configure()
 
@@ -183,7 +186,7 @@ class CanvasSwapChain(SwapChain):
         for info in self._present_infos():
             info["vsync"] = self._vsync
         with self.device.guard("configure swapchain"):
-            self.context.configure(device=self.device.wgpu, format=self._format, usage="RENDER_ATTACHMENT")
+            self.context.configure(device=self.device.wgpu, format=self._format, usage=self._usage)
 
     def _reconfigure(self):
         self._current = None
