@@ -11,7 +11,7 @@
 @group(1) @binding(0) var gb_albedo: texture_2d<f32>;
 @group(1) @binding(1) var gb_normal: texture_2d<f32>;
 @group(1) @binding(2) var gb_material: texture_2d<f32>;
-@group(1) @binding(3) var gb_depth: texture_depth_2d;
+@group(1) @binding(3) var gb_depth: texture_2d<f32>;  // depth32float as unfilterable float: GLSL (GL backend) cannot textureLoad a depth texture
 #ifdef EMISSIVE_TARGET
 @group(1) @binding(4) var gb_emissive: texture_2d<f32>;
 #endif
@@ -20,7 +20,7 @@
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     // G-buffer texel under this output pixel (render_scale may make them differ).
     let p = vec2<i32>(pos.xy * frame.viewport.xy * frame.output_viewport.zw);
-    let depth = textureLoad(gb_depth, p, 0);
+    let depth = textureLoad(gb_depth, p, 0).r;
     let mode = frame.view_mode;
     if (depth <= 0.0 && mode != VIEW_DEPTH) {
         return vec4<f32>(0.0, 0.0, 0.0, 1.0);

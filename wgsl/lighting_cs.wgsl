@@ -36,7 +36,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
     let size = vec2<u32>(frame.viewport.xy);
     let inside = gid.x < size.x && gid.y < size.y;
     let p = vec2<i32>(min(gid.xy, size - vec2<u32>(1u)));
-    let depth = textureLoad(gb_depth, p, 0);
+    let depth = textureLoad(gb_depth, p, 0).r;
 #ifdef LIGHTS
     if (lid == 0u) {
         atomicStore(&tile_min, 0x7f7fffffu);

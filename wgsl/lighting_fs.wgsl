@@ -7,7 +7,7 @@
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let p = vec2<i32>(pos.xy);
-    let depth = textureLoad(gb_depth, p, 0);
+    let depth = textureLoad(gb_depth, p, 0).r;
     if (depth <= 0.0) {
         return vec4<f32>(frame.background, 1.0);
     }

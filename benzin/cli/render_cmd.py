@@ -121,7 +121,7 @@ def run(args) -> int:
     import imageio.v3 as iio
 
     from ..render.renderer import Renderer
-    from ..render.tonemap_cpu import tonemap_to_srgb16
+    from ..render.tonemap_cpu import tonemap_to_srgb16, write_png16
 
     world, camera, settings, size, out = build(args)
     if out.suffix.lower() not in (".png", ".exr"):
@@ -137,7 +137,7 @@ def run(args) -> int:
         except Exception as exc:
             raise ConfigError(f"cannot write EXR {out}: {exc}") from None
     elif args.bits == 16:
-        iio.imwrite(out, tonemap_to_srgb16(renderer.read_hdr()[..., :3], settings))
+        write_png16(out, tonemap_to_srgb16(renderer.read_hdr()[..., :3], settings))
     else:
         iio.imwrite(out, tex.read()[..., :3])
     if args.explain:

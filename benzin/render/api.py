@@ -90,10 +90,10 @@ def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, t
     img = render_to_array(world, cam, size, settings, renderer=r)
     if bits == 16:
         # 16-bit: tonemap on the CPU from the HDR buffer so the extra precision is real.
-        from .tonemap_cpu import tonemap_to_srgb16
+        from .tonemap_cpu import tonemap_to_srgb16, write_png16
 
         hdr = render_to_array(world, cam, size, settings, hdr=True, renderer=r)
-        iio.imwrite(out, tonemap_to_srgb16(hdr[..., :3], settings))
+        write_png16(out, tonemap_to_srgb16(hdr[..., :3], settings))
         return out
     iio.imwrite(out, img[..., :3])
     return out

@@ -83,7 +83,7 @@ class Renderer:
     def _needs(self, env, out_format, out_storage, want_hdr):
         s = self.settings
         scene = self.scene
-        perms = tuple(sorted({tuple(sorted(b.features)) for b in scene.batches}))
+        perms = scene.permutations
         return (
             self.internal_size, self.size, out_format, out_storage, want_hdr, s.view, s.normal_encoding, self.lighting_mode,
             scene.has_emissive, self.lights.count > 0, env is not None and id(env), env is not None and env.built,

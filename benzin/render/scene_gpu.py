@@ -150,19 +150,28 @@ class SceneGPU:
     def draw_count(self) -> int:
         return len(self._draw_entity_rows)
 
-    def features(self) -> frozenset:
-        out = set()
-        for b in self.batches:
-            out |= b.features
-        return frozenset(out)
+    def _summary(self):
+        """Facts about the batches the renderer asks every frame, computed once per structure change."""
+        cached = getattr(self, "_summary_cache", None)
+        if cached is None or cached[0] != self.structure_version:
+            perms = tuple(sorted({tuple(sorted(b.features)) for b in self.batches}))
+            cached = self._summary_cache = (
+                self.structure_version, perms,
+                any(FEATURE_EMISSIVE in b.features for b in self.batches), any(b.blend for b in self.batches))
+        return cached
+
+    @property
+    def permutations(self) -> tuple:
+        """Sorted tuple of the material feature sets in use (the shader permutations)."""
+        return self._summary()[1]
 
     @property
     def has_emissive(self) -> bool:
-        return any(FEATURE_EMISSIVE in b.features for b in self.batches)
+        return self._summary()[2]
 
     @property
     def has_blend(self) -> bool:
-        return any(b.blend for b in self.batches)
+        return self._summary()[3]
 
     def opaque_batches(self):
         return [b for b in self.batches if not b.blend]

@@ -13,7 +13,7 @@ from .common import FRAME_ENV_GROUP, FRAME_GROUP, HDR_FORMAT, dispatch_2d, draw_
 
 def gbuffer_group(emissive: bool):
     g = [Binding(0, "unfilterable-texture", ALL_STAGES), Binding(1, "unfilterable-texture", ALL_STAGES),
-         Binding(2, "unfilterable-texture", ALL_STAGES), Binding(3, "depth-texture", ALL_STAGES)]
+         Binding(2, "unfilterable-texture", ALL_STAGES), Binding(3, "unfilterable-texture", ALL_STAGES)]
     if emissive:
         g.append(Binding(4, "unfilterable-texture", ALL_STAGES))
     return tuple(g)

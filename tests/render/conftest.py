@@ -1,0 +1,233 @@
+"""Fixtures and float64 numpy references for the renderer tests (tests/render/test_render_*.py).
+
+Everything GPU-side runs on the process-wide device (lavapipe by default, llvmpipe GL with
+``BENZIN_BACKEND=gl``); renderers are cheap to make once the device and its pipeline cache exist.
+The helpers are reached through the ``ref`` fixture (this module), so test files need not import
+``conftest`` (several test folders have one).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
+os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
+
+SHARED = Path(__file__).resolve().parents[2].parent / "shared"
+GLTF_SAMPLES = SHARED / "assets" / "gltf"
+REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
+
+
+@pytest.fixture(scope="session")
+def device():
+    from benzin.gpu.device import default_device
+
+    return default_device()
+
+
+@pytest.fixture(scope="session")
+def backend(device):
+    return str(device.backend).lower()
+
+
+@pytest.fixture(scope="session")
+def ref():
+    """This module: the numpy references and scene helpers below."""
+    return sys.modules[__name__]
+
+
+@pytest.fixture(scope="session")
+def gltf_samples():
+    if not GLTF_SAMPLES.is_dir():
+        pytest.skip(f"shared sample assets not found at {GLTF_SAMPLES} (../shared beside the repo)")
+    return GLTF_SAMPLES
+
+
+# --- scenes -------------------------------------------------------------------------------------
+def material(base=(0.8, 0.3, 0.2), metallic=0.0, roughness=0.5, **kw):
+    from benzin.scene.model import Material
+
+    return Material(base_color_factor=(*base, 1.0), metallic_factor=metallic, roughness_factor=roughness, **kw)
+
+
+def world_of(*items):
+    """A World with one entity per (primitive, material[, Transform]) item."""
+    from benzin.scene import ModelInstance, Transform, World
+    from benzin.scene.primitives import model_from_primitives
+
+    w = World()
+    for it in items:
+        prim, mat = it[0], it[1]
+        tr = it[2] if len(it) > 2 else Transform()
+        prim.material = 0
+        w.create_entity(tr, ModelInstance(model_from_primitives([prim], [mat])))
+    return w
+
+
+def camera(eye, target, yfov=np.radians(40.0), aspect=1.0, znear=1e-3, zfar=None, up=(0.0, 1.0, 0.0)):
+    from benzin.scene import PerspectiveCamera
+
+    c = PerspectiveCamera(yfov=yfov, aspect=aspect, znear=znear, zfar=zfar)
+    c.look_at(eye, target, up)
+    return c
+
+
+def renderer(size, keep_gbuffer=True, **settings):
+    from benzin.render.renderer import Renderer
+    from benzin.render.settings import RenderSettings
+
+    base = dict(tonemap="none", ambient=0.0, cube_size=32)
+    base.update(settings)
+    return Renderer(None, size, RenderSettings(**base), timers=False, keep_gbuffer=keep_gbuffer)
+
+
+# --- depth -> world ------------------------------------------------------------------------------
+def pixel_ndc(w, h):
+    """NDC x, y of every pixel centre, (H, W) each, float64 (y up, row 0 at the top)."""
+    x = (np.arange(w) + 0.5) / w * 2.0 - 1.0
+    y = 1.0 - (np.arange(h) + 0.5) / h * 2.0
+    return np.meshgrid(x, y)
+
+
+def world_from_depth(depth, cam):
+    """World positions (H, W, 3) from a read-back reversed-Z depth buffer, float64 throughout."""
+    h, w = depth.shape
+    x, y = pixel_ndc(w, h)
+    ndc = np.stack([x, y, depth.astype(np.float64), np.ones_like(x)], -1)
+    p = ndc @ np.asarray(cam.world_from_clip, np.float64).T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return p[..., :3] / p[..., 3:4]
+
+
+def pixel_rays(cam, w, h):
+    """(origin (3,), unit directions (H, W, 3)) of the rays through every pixel centre."""
+    x, y = pixel_ndc(w, h)
+    near = np.stack([x, y, np.ones_like(x), np.ones_like(x)], -1) @ np.asarray(cam.world_from_clip, np.float64).T
+    near = near[..., :3] / near[..., 3:4]
+    eye = np.linalg.inv(np.asarray(cam.view_from_world, np.float64))[:3, 3]
+    d = near - eye
+    return eye, d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def erode(mask, n=2):
+    m = mask.copy()
+    for _ in range(n):
+        e = m.copy()
+        e[1:, :] &= m[:-1, :]
+        e[:-1, :] &= m[1:, :]
+        e[:, 1:] &= m[:, :-1]
+        e[:, :-1] &= m[:, 1:]
+        e[0, :] = e[-1, :] = False
+        e[:, 0] = e[:, -1] = False
+        m = e
+    return m
+
+
+# --- the glTF 2.0 Appendix B BRDF in float64 -----------------------------------------------------
+MIN_ALPHA = 0.002  # the renderer's documented guard (common_brdf.wgsl): roughness 0 -> alpha 0.002
+MIN_DOT = 1e-4
+
+
+def srgb8_roundtrip(linear):
+    """What an rgba8unorm-srgb texel gives back for a linear value: the G-buffer's albedo quantisation."""
+    from benzin.render.tonemap_cpu import linear_to_srgb, srgb_to_linear
+
+    return srgb_to_linear(np.round(linear_to_srgb(np.asarray(linear, np.float64)) * 255.0) / 255.0)
+
+
+def unorm8(x):
+    return np.round(np.clip(np.asarray(x, np.float64), 0, 1) * 255.0) / 255.0
+
+
+def _dot(a, b):
+    return np.sum(a * b, axis=-1, keepdims=True)
+
+
+def brdf_direct(base, metallic, roughness, n, v, l, light_rgb):
+    """Outgoing radiance (..., 3) for unit n, v, l (..., 3) and incoming light_rgb (..., 3) x N.L.
+
+    The specification's metallic-roughness BRDF (glTF 2.0 Appendix B): Schlick F, GGX D,
+    height-correlated Smith visibility, Lambert diffuse weighted by (1 - F).
+    """
+    base = np.asarray(base, np.float64)
+    n_dot_l = _dot(n, l)
+    n_dot_v = np.maximum(_dot(n, v), MIN_DOT)
+    hv = l + v
+    h = hv / np.maximum(np.linalg.norm(hv, axis=-1, keepdims=True), 1e-30)
+    n_dot_h = np.clip(_dot(n, h), 0, 1)
+    v_dot_h = np.clip(_dot(v, h), 0, 1)
+    alpha = max(roughness * roughness, MIN_ALPHA)
+    a2 = alpha * alpha
+    f0 = 0.04 * (1 - metallic) + base * metallic
+    c_diff = base * (1 - metallic)
+    f = f0 + (1 - f0) * (1 - v_dot_h) ** 5
+    d = a2 / (np.pi * (n_dot_h ** 2 * (a2 - 1) + 1) ** 2)
+    nl = np.maximum(n_dot_l, 0)
+    vis = 0.5 / (nl * np.sqrt(n_dot_v ** 2 * (1 - a2) + a2) + n_dot_v * np.sqrt(nl ** 2 * (1 - a2) + a2))
+    out = ((1 - f) * c_diff / np.pi + f * d * vis) * np.asarray(light_rgb, np.float64) * nl
+    return np.where(n_dot_l > 0, out, 0.0)
+
+
+def khr_range(dist2, rng):
+    """KHR_lights_punctual: clamp(1 - (d/range)^4, 0, 1) / d^2 (range None/0: 1/d^2)."""
+    if not rng:
+        return 1.0 / dist2
+    r = dist2 / (rng * rng)
+    return np.clip(1 - r * r, 0, 1) / dist2
+
+
+def khr_spot(light_dir, to_surface, inner, outer):
+    """KHR_lights_punctual's recommended smooth cone: (clamp((cd - cos outer)/(cos inner - cos outer)))^2."""
+    cd = _dot(np.asarray(light_dir, np.float64) / np.linalg.norm(light_dir), to_surface)
+    t = np.clip((cd - np.cos(outer)) / max(np.cos(inner) - np.cos(outer), 1e-4), 0, 1)
+    return t * t
+
+
+def shade_point(base, metallic, roughness, p, n, eye, light_pos, color, intensity, rng=None, spot=None):
+    """Radiance at world positions ``p`` from one point (or spot: (direction, inner, outer)) light."""
+    to_l = np.asarray(light_pos, np.float64) - p
+    d2 = _dot(to_l, to_l)
+    l = to_l / np.sqrt(d2)
+    att = khr_range(d2, rng)
+    if spot is not None:
+        att = att * khr_spot(spot[0], -l, spot[1], spot[2])
+    v = eye - p
+    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return brdf_direct(base, metallic, roughness, n, v, l, np.asarray(color, np.float64) * intensity * att)
+
+
+def shade_sun(base, metallic, roughness, p, n, eye, direction, color, intensity):
+    l = -np.asarray(direction, np.float64)
+    l = np.broadcast_to(l / np.linalg.norm(l), p.shape)
+    v = eye - p
+    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return brdf_direct(base, metallic, roughness, n, v, l, np.asarray(color, np.float64) * intensity)
+
+
+def eye_of(cam):
+    return np.linalg.inv(np.asarray(cam.view_from_world, np.float64))[:3, 3]
+
+
+def assert_finite_hdr(hdr, what=""):
+    bad = ~np.isfinite(hdr)
+    assert not bad.any(), f"{what}: {int(bad.sum())} non-finite HDR values"
+    assert hdr.max() <= 65504.0, f"{what}: HDR max {hdr.max()} beyond half-float range"
+    assert hdr.min() >= 0.0, f"{what}: negative HDR {hdr.min()}"
+
+
+def depth_readable(device) -> bool:
+    """wgpu's GL backend lacks DEPTH_TEXTURE_AND_BUFFER_COPIES: depth32float cannot be copied to a buffer."""
+    return "gl" not in str(device.backend).lower() or "vulkan" in str(device.backend).lower()
+
+
+def read_depth(r):
+    """The last frame's depth buffer (float32 (H, W)); skips on GL, where it cannot be read back."""
+    if r is None or not depth_readable(r.device):
+        pytest.skip("GL backend: depth textures cannot be copied to buffers (missing downlevel flag "
+                    "DEPTH_TEXTURE_AND_BUFFER_COPIES), so depth is not read back there")
+    return r.plan.texture("depth").read()

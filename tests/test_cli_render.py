@@ -1,0 +1,159 @@
+"""``benzin render`` through ``benzin.cli.main``: clear errors (exit 2, one line on stderr, no
+traceback), ``--explain``, reproducible ``--setup`` files, 16-bit PNG output.
+
+Renders are tiny (32x24) and use a generated OBJ cube with ``--env none`` so the suite stays fast.
+"""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
+os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
+
+CUBE_OBJ = """\
+v -0.5 -0.5 -0.5\nv 0.5 -0.5 -0.5\nv 0.5 0.5 -0.5\nv -0.5 0.5 -0.5
+v -0.5 -0.5 0.5\nv 0.5 -0.5 0.5\nv 0.5 0.5 0.5\nv -0.5 0.5 0.5
+f 1 4 3\nf 1 3 2\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 4 8 7\nf 4 7 3\nf 1 5 8\nf 1 8 4\nf 2 3 7\nf 2 7 6
+"""
+
+
+@pytest.fixture(scope="module")
+def cube(tmp_path_factory):
+    p = tmp_path_factory.mktemp("cli") / "cube.obj"
+    p.write_text(CUBE_OBJ)
+    return p
+
+
+def run(argv, capsys):
+    from benzin.cli import main
+
+    code = main(["render", *map(str, argv)])
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def assert_clean_error(code, err, *words):
+    assert code == 2, err
+    lines = [l for l in err.strip().splitlines() if l.strip()]
+    assert len(lines) == 1, f"expected one error line, got:\n{err}"
+    assert "Traceback" not in err and lines[0].startswith("benzin render: error:")
+    for w in words:
+        assert w.lower() in lines[0].lower(), lines[0]
+
+
+def test_unknown_scene_file(tmp_path, capsys):
+    """A scene path that does not exist: exit 2, the path named in one line."""
+    code, _, err = run([tmp_path / "nope.glb", "-o", tmp_path / "x.png", "--size", "32x24"], capsys)
+    assert_clean_error(code, err, "nope.glb", "not found")
+    assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.gpu
+def test_unreadable_env(tmp_path, cube, capsys):
+    """--env pointing at a file that is not an HDR image: exit 2, the file named, no traceback."""
+    bad = tmp_path / "garbage.hdr"
+    bad.write_bytes(b"this is not a radiance file\x00\x01\x02" * 10)
+    code, _, err = run([cube, "--env", bad, "-o", tmp_path / "x.png", "--size", "32x24"], capsys)
+    assert_clean_error(code, err, "garbage.hdr")
+
+
+@pytest.mark.parametrize("size", ["0x10", "10x0", "100000x10", "abc"])
+def test_impossible_size(tmp_path, cube, capsys, size):
+    """Sizes below 1 or beyond the adapter's texture limit, or not WxH: exit 2 with one clear line."""
+    code, _, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", size], capsys)
+    assert_clean_error(code, err, "size")
+
+
+@pytest.mark.gpu
+def test_explain_prints_plan(tmp_path, cube, capsys):
+    """--explain prints the compiled plan (passes in order, resources) after writing the image; --json parses."""
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--lighting", "fragment"], capsys)
+    assert code == 0, err
+    assert "passes (in order):" in out and "gbuffer" in out and "lighting" in out and "tonemap" in out
+    assert "env.cubemap" not in out and "sky" not in out.split("resources:")[0]
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--json"], capsys)
+    assert code == 0, err
+    plan = json.loads(out[: out.rindex("}") + 1])
+    assert "gbuffer" in json.dumps(plan)
+
+
+@pytest.mark.gpu
+def test_setup_file_reproduces_image(tmp_path, cube, capsys):
+    """A --setup JSON with camera, lights, ambient, env null and tonemap renders the same bytes
+    twice, and its lights matter (a different intensity changes the image)."""
+    import imageio.v3 as iio
+
+    setup = {"width": 40, "height": 30,
+             "camera": {"eye": [1.5, 1.2, 2.0], "target": [0, 0, 0], "yfov": 0.8, "znear": 0.01},
+             "lights": [{"type": "directional", "direction": [-0.3, -1, -0.5], "intensity": 2.0},
+                        {"type": "point", "position": [1, 1, 1], "intensity": 3.0, "range": 5},
+                        {"type": "spot", "position": [0, 2, 0], "direction": [0, -1, 0], "intensity": 4.0}],
+             "ambient": 0.0, "env": None, "tonemap": "none", "background": [0.1, 0.2, 0.3]}
+    sp = tmp_path / "setup.json"
+    sp.write_text(json.dumps(setup))
+    imgs = []
+    for k in range(2):
+        out = tmp_path / f"s{k}.png"
+        code, _, err = run([cube, "--setup", sp, "-o", out], capsys)
+        assert code == 0, err
+        imgs.append(iio.imread(out))
+    assert imgs[0].shape == (30, 40, 3)
+    assert np.array_equal(imgs[0], imgs[1])
+    assert np.allclose(imgs[0][0, 0] / 255.0, [0.349, 0.484, 0.584], atol=2 / 255)  # background 0.1,0.2,0.3 sRGB-encoded
+    setup["lights"][0]["intensity"] = 0.5
+    sp.write_text(json.dumps(setup))
+    code, _, err = run([cube, "--setup", sp, "-o", tmp_path / "s2.png"], capsys)
+    assert code == 0, err
+    assert not np.array_equal(iio.imread(tmp_path / "s2.png"), imgs[0])
+
+
+def test_bad_setup_file(tmp_path, cube, capsys):
+    """An invalid setup (unknown key) is a clean exit-2 error naming the file."""
+    sp = tmp_path / "bad.json"
+    sp.write_text(json.dumps({"camra": {}}))
+    code, _, err = run([cube, "--setup", sp, "-o", tmp_path / "x.png"], capsys)
+    assert_clean_error(code, err, "bad.json", "camra")
+
+
+def read_png16(path):
+    """Decode a non-interlaced, filter-0 16-bit RGB PNG (as benzin writes; Pillow reads 48-bit PNGs as 8-bit)."""
+    import struct
+    import zlib
+
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, ihdr = 8, b"", None
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            ihdr = struct.unpack(">IIBBBBB", body)
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    w, h, depth, ctype = ihdr[:4]
+    assert depth == 16 and ctype == 2, ihdr
+    raw = np.frombuffer(zlib.decompress(idat), np.uint8).reshape(h, 1 + w * 6)
+    assert (raw[:, 0] == 0).all(), "only filter type 0 is decoded here"
+    return raw[:, 1:].copy().view(">u2").reshape(h, w, 3).astype(np.uint16)
+
+
+@pytest.mark.gpu
+def test_png16(tmp_path, cube, capsys):
+    """--bits 16 writes a 16-bit PNG (IHDR bit depth 16, decoded dtype uint16) whose values agree with
+    the 8-bit output within 1/255 on average."""
+    import imageio.v3 as iio
+
+    o16, o8 = tmp_path / "x16.png", tmp_path / "x8.png"
+    args = [cube, "--env", "none", "--size", "32x24", "--tonemap", "neutral"]
+    code, _, err = run([*args, "-o", o16, "--bits", "16"], capsys)
+    assert code == 0, err
+    code, _, err = run([*args, "-o", o8], capsys)
+    assert code == 0, err
+    a16, a8 = read_png16(o16), iio.imread(o8)
+    assert a16.dtype == np.uint16 and a16.shape == (24, 32, 3)
+    assert a16.max() > 256, "16-bit values must use the 16-bit range"
+    assert np.abs(a16 / 65535.0 * 255.0 - a8).mean() <= 1.0
