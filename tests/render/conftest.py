@@ -35,10 +35,14 @@ def backend(device):
     return str(device.backend).lower()
 
 
+# Captured while this file executes: later, sys.modules["conftest"] may be another folder's conftest.
+_THIS_MODULE = sys.modules[__name__]
+
+
 @pytest.fixture(scope="session")
 def ref():
     """This module: the numpy references and scene helpers below."""
-    return sys.modules[__name__]
+    return _THIS_MODULE
 
 
 @pytest.fixture(scope="session")

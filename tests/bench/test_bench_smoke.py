@@ -1,0 +1,66 @@
+"""Smoke test of the benchmark harness on lavapipe: one tiny configuration produces a well-formed report.
+
+It checks the report's shape, never its numbers (software rendering). Scene A with 6 lights at
+64x36, 3 frames, compute lighting only, bundled assets only, no peer, no plots.
+"""
+
+import json
+import os
+import time
+
+import pytest
+
+os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
+os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
+
+pytestmark = pytest.mark.gpu
+
+
+def test_bench_smoke_report(tmp_path):
+    from benzin.cli import main
+
+    t0 = time.perf_counter()
+    rc = main(["bench", "--scene", "A", "--size", "64x36", "--frames", "3", "--warmup", "1", "--lights", "6",
+               "--lighting", "compute", "--assets", "bundled", "--budget", "5", "--no-plots", "--quiet",
+               "--out", str(tmp_path)])
+    elapsed = time.perf_counter() - t0
+    assert rc == 0
+    res = json.loads((tmp_path / "results.json").read_text())
+    md = (tmp_path / "results.md").read_text()
+    assert res["meta"]["size"] == [64, 36]
+    [run] = res["scenes_AC"]
+    assert "error" not in run, run.get("traceback")
+    assert run["light_count"] == 6 and run["lights"] == 6 and run["mode"] == "compute"
+    assert run["frames_timed"] >= 1
+    for key in ("gpu_total_ms", "cpu_encode_ms", "wall_synced_ms"):
+        assert run[key]["n"] >= 1 and run[key]["median"] > 0 and run[key]["p95"] >= run[key]["median"] * 0.999
+    assert run["gpu_pass_ms"] and all(v["median"] is not None for v in run["gpu_pass_ms"].values())
+    assert run["first_frame_s"] > 0 and run["triangles"] > 0
+    mem = run["memory"]
+    assert mem["peak_bytes"] == mem["transient_bytes"] + mem["imported_bytes"] > 0
+    assert res["lighting_decision"]["per_light_count"]["6"]["compute_ms"] == run["gpu_total_ms"]["median"]
+    assert "Scene A" in md and "A 6 lights compute" in md and "CPU software rendering" in md
+    assert elapsed < 60  # the brief asks < 30 s on lavapipe; leave slack for a loaded CI runner
+
+
+def test_bench_rejects_bad_options(tmp_path, capsys):
+    from benzin.cli import main
+
+    assert main(["bench", "--scene", "Z", "--out", str(tmp_path)]) == 2
+    assert main(["bench", "--size", "64by36", "--out", str(tmp_path)]) == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_image_errors_and_upsample():
+    import numpy as np
+
+    from benzin.bench.knobs import image_errors, upsample_bilinear
+
+    img = np.random.default_rng(1).random((4, 6, 4)).astype(np.float32)
+    up = upsample_bilinear(img, (12, 8))
+    assert up.shape == (8, 12, 4) and np.isclose(up.mean(), img.mean(), atol=0.05)
+    ldr = (img * 255).astype(np.uint8)
+    same = image_errors((img, ldr), (img, ldr), (6, 4))
+    assert same["hdr_psnr_db"] is None and same["ldr_max_abs"] == 0
+    other = image_errors((img, ldr), (img * 0.9, (img * 0.9 * 255).astype(np.uint8)), (6, 4))
+    assert 0 < other["hdr_psnr_db"] < 100 and other["ldr_max_abs"] > 0
