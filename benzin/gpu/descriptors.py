@@ -230,9 +230,7 @@ class DescriptorManager:
         tex.upload(data, layer=handle.layer, mip=0)
         if generate_mips and handle.mips > 1:
             # Mips on the CPU, per layer: one layer of a shared pool, no per-format pipeline needed.
-            level = data
-            for mip in range(1, handle.mips):
-                level = _downsample(level, handle.format)
+            for mip, level in enumerate(_mip_chain(data, handle.format, handle.mips), start=1):
                 tex.upload(level, layer=handle.layer, mip=mip)
 
     def add(self, array, format: str = "rgba8unorm-srgb", generate_mips: bool = True) -> TextureHandle:
@@ -322,26 +320,48 @@ class DescriptorManager:
         return "\n".join(lines) + "\n"
 
 
-def _downsample(level: np.ndarray, fmt: str) -> np.ndarray:
-    """2x2 box filter (odd edges clamp); sRGB data is averaged in linear space."""
-    h, w = level.shape[:2]
+_SRGB_TO_LINEAR = np.where(np.arange(256) / 255.0 <= 0.04045, np.arange(256) / 255.0 / 12.92,
+                           ((np.arange(256) / 255.0 + 0.055) / 1.055) ** 2.4).astype(np.float32)
+
+
+def _to_linear(level: np.ndarray, fmt: str) -> np.ndarray:
+    """float32 values in linear space (uint8 sRGB colour decoded through a table; alpha stays linear)."""
+    if level.dtype != np.uint8:
+        return level.astype(np.float32)
+    if not is_srgb(fmt):
+        return level.astype(np.float32) * (1.0 / 255.0)
+    out = _SRGB_TO_LINEAR[level]
+    if out.ndim == 3 and out.shape[2] == 4:
+        out[..., 3] = level[..., 3] * (1.0 / 255.0)
+    return out
+
+
+def _from_linear(lin: np.ndarray, dtype, fmt: str) -> np.ndarray:
+    if dtype != np.uint8:
+        return lin.astype(dtype)
+    out = lin
+    if is_srgb(fmt):
+        out = lin.copy()
+        rgb = out[..., :3] if out.ndim == 3 and out.shape[2] == 4 else out
+        rgb[...] = np.where(rgb <= 0.0031308, rgb * 12.92, 1.055 * np.power(np.maximum(rgb, 0.0031308), 1 / 2.4) - 0.055)
+    return np.clip(out * 255.0 + 0.5, 0, 255).astype(np.uint8)
+
+
+def _box2x2(src: np.ndarray) -> np.ndarray:
+    """2x2 box filter of a float image (odd edges clamp)."""
+    h, w = src.shape[:2]
     nh, nw = max(1, h // 2), max(1, w // 2)
-    src = level.astype(np.float32)
-    if level.dtype == np.uint8:
-        src /= 255.0
-        if is_srgb(fmt):
-            src = np.where(src <= 0.04045, src / 12.92, ((src + 0.055) / 1.055) ** 2.4)
-            if src.ndim == 3 and src.shape[2] == 4:
-                src[..., 3] = level[..., 3] / 255.0  # alpha is linear already
-    ys = np.minimum(np.arange(nh * 2), h - 1)
-    xs = np.minimum(np.arange(nw * 2), w - 1)
-    s = src[ys][:, xs]
-    out = 0.25 * (s[0::2, 0::2] + s[1::2, 0::2] + s[0::2, 1::2] + s[1::2, 1::2])
-    if level.dtype == np.uint8:
-        if is_srgb(fmt):
-            alpha = out[..., 3].copy() if out.ndim == 3 and out.shape[2] == 4 else None
-            out = np.where(out <= 0.0031308, out * 12.92, 1.055 * np.power(out, 1 / 2.4) - 0.055)
-            if alpha is not None:
-                out[..., 3] = alpha
-        return np.clip(np.round(out * 255.0), 0, 255).astype(np.uint8)
-    return out.astype(level.dtype)
+    if h >= 2 and w >= 2 and h % 2 == 0 and w % 2 == 0:
+        s = src
+    else:
+        s = src[np.minimum(np.arange(nh * 2), h - 1)][:, np.minimum(np.arange(nw * 2), w - 1)]
+    return 0.25 * (s[0::2, 0::2] + s[1::2, 0::2] + s[0::2, 1::2] + s[1::2, 1::2])
+
+
+def _mip_chain(level0: np.ndarray, fmt: str, count: int):
+    """Levels 1..count-1, each filtered from the previous one in linear float (no re-quantising)."""
+    lin = _to_linear(level0, fmt)
+    for _ in range(1, count):
+        lin = _box2x2(lin)
+        yield _from_linear(lin, level0.dtype, fmt)
+
