@@ -109,6 +109,6 @@ def default_scene(light_count: int = 192, env: bool = True):
         world.create_entity(Transform(), ModelInstance(light_markers(light_count)))
     if env:
         world.create_entity(Environment(asset_path("venice_sunset_1k.hdr"), intensity=1.0))
-    camera = PerspectiveCamera(yfov=np.radians(40.0), aspect=16 / 9, znear=0.05)
-    camera.look_at((0.0, 1.6, 5.0), (0.0, 0.95, 0.0))
+    camera = PerspectiveCamera(yfov=np.radians(45.0), aspect=16 / 9, znear=0.05)  # inside the fly camera's 45-120 deg
+    camera.look_at((0.0, 1.55, 4.5), (0.0, 0.95, 0.0))
     return world, camera
