@@ -27,7 +27,7 @@ def test_controller_reproduces_the_scene_camera():
     before = cam.view_from_world.copy(), cam.yfov
     ctrl = controller_for(cam)
     assert np.allclose(cam.view_from_world, before[0], atol=1e-12)
-    assert math.isclose(cam.yfov, before[1]) and math.isclose(ctrl.fov, 40.0)  # not clamped to the wheel's 45
+    assert math.isclose(cam.yfov, before[1]) and math.isclose(ctrl.fov, math.degrees(before[1]))  # FOV kept as given
 
 
 def test_key_names():

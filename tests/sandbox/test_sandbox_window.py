@@ -93,7 +93,9 @@ def scripted(env, tmp_path_factory):
 
 def test_scripted_w_moves_camera_speed_times_one_second(scripted):
     _, r = scripted
-    start = np.array([0.0, 1.6, 5.0])  # the default scene's eye
+    from benzin.render.default_scene import default_scene
+
+    start = default_scene(light_count=0, env=False)[1].position  # the default scene's eye
     assert r["frames"] == 15
     assert np.isclose(np.linalg.norm(np.array(r["position"]) - start), r["speed"] * 1.0, atol=1e-6)
 
