@@ -29,6 +29,7 @@ from .buffer import Buffer
 from .formats import format_info, is_depth, is_srgb, mip_count, mip_size
 from .texture import COPY_DST, COPY_SRC, SAMPLED, Texture
 
+DEFAULT_MAX_POOLS = 24
 INVALID = 0xFFFFFFFF  # table entry of a freed id: the WGSL helper returns magenta for it
 
 # Bindings inside the global group: table, two samplers, then the pools.
@@ -129,7 +130,9 @@ class DescriptorManager:
         limit = int(device.limits.get("max-sampled-textures-per-shader-stage", 16))
         allowed = limit - reserve
         if max_pools is None:
-            max_pools = allowed
+            # Every pool is a binding and a case of the generated WGSL switch: cap them (GPUs report
+            # up to 524,288 sampled textures per stage, and bindings stop at 1000).
+            max_pools = min(allowed, DEFAULT_MAX_POOLS)
         if max_pools < 1 or max_pools > allowed:
             raise GpuError(f"descriptor pools: {max_pools} requested, but the device allows {limit} sampled textures "
                            f"per stage and {reserve} are reserved for other bindings (so 1..{allowed})")
