@@ -1,17 +1,21 @@
 """Which lighting variant an adapter gets by default ("auto"), decided by benchmarks.
 
-Measured with benchmarks/lighting_modes.py (numbers in docs/benchmarks.md): on the H100, whose raster
-units are 2 of 66 TPCs, the compute kernel is many times faster than the fullscreen triangle; on
-lavapipe (CPU) compute is also faster. Adapters not measured default to compute, which is never
-far behind on GPUs with a large share of raster hardware.
+Measured with ``benchmarks/lighting_modes.py`` (scene C; numbers in docs/benchmarks.md):
+- NVIDIA H100 (Vulkan, 1920x1080, GPU timestamps): compute 1.81 / 1.82 / 2.42 / 3.71 / 12.7 ms against
+  fragment 2.92 / 3.56 / 31.2 / 125 / 1021 ms for 0 / 6 / 192 / 1,000 / 10,000 lights: only 2 of its
+  66 TPCs run pixel shaders, so the fullscreen-triangle loop is up to 80x slower.
+- Mesa llvmpipe (lavapipe, 320x180, 2 CPU cores): fragment 97 ms against compute 137 ms at 192 lights
+  (equal at 6): on a CPU the tile kernel's workgroup barriers cost more than the light loop it saves.
+Adapters not measured default to compute, which is never far behind where raster hardware is plentiful
+and far ahead where it is not.
 """
 
 from __future__ import annotations
 
-# (vendor or name substring, mode) — first match wins.
+# (substring of "vendor device-name", mode) — first match wins.
 MEASURED = (
     ("nvidia", "compute"),
-    ("llvmpipe", "compute"),
+    ("llvmpipe", "fragment"),
 )
 
 

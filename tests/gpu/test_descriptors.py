@@ -65,7 +65,9 @@ def test_too_many_pools_is_a_clear_error(device):
     limit = device.limits["max-sampled-textures-per-shader-stage"]
     with pytest.raises(GpuError, match="sampled textures"):
         DescriptorManager(device, max_pools=limit, reserve=4)
-    assert DescriptorManager(device).max_pools == limit - 8
+    from benzin.gpu.descriptors import DEFAULT_MAX_POOLS
+
+    assert DescriptorManager(device).max_pools == min(limit - 8, DEFAULT_MAX_POOLS)
 
 
 def test_unsupported_formats_are_refused(device):

@@ -18,9 +18,18 @@ SCENE_GROUP = (
 
 GBUFFER_ALBEDO = "rgba8unorm-srgb"
 GBUFFER_MATERIAL = "rgba8unorm"
-GBUFFER_EMISSIVE = "rgba16float"
+GBUFFER_EMISSIVE = "rgba16float"  # fallback; see emissive_format()
 DEPTH_FORMAT = "depth32float"
 HDR_FORMAT = "rgba16float"
+
+
+def emissive_format(device) -> str:
+    """rg11b10ufloat (4 B/pixel) where it is renderable, else rgba16float (8 B/pixel).
+
+    Emission is non-negative HDR, so the unsigned 11/11/10-bit floats (max 65000) hold it; on the
+    H100 the G-buffer pass is bound by bytes written per pixel (~0.06 ms per byte at 1080p).
+    """
+    return "rg11b10ufloat" if device.has("rg11b10ufloat-renderable") else GBUFFER_EMISSIVE
 
 
 @dataclass

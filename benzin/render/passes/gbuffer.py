@@ -4,12 +4,13 @@ Per frame this pass costs a begin/execute_bundles/end regardless of the number o
 re-recorded only when the batches, the bind groups or the permutation set change. Transforms and
 material edits reach the GPU as buffer writes, which bundles see without re-recording.
 
-G-buffer layout (bytes per pixel with the default oct16f normals: 4 + 4 + 4 + 4 depth = 16, +8 with
+G-buffer layout (bytes per pixel with the default oct16f normals: 4 + 4 + 4 + 4 depth = 16, +4 with
 emission):
   gb.albedo   rgba8unorm-srgb  base colour (sRGB-encoded), occlusion in alpha
   gb.normal   rg16float        octahedral world normal (or rgba16float xyz / rg8unorm oct: the knob)
   gb.material rgba8unorm       roughness, metallic, unlit flag, coverage
-  gb.emissive rgba16float      linear HDR emission (only when a material emits)
+  gb.emissive rg11b10ufloat    linear HDR emission (only when a material emits; rgba16float where
+                               rg11b10ufloat is not renderable)
   depth       depth32float     reversed-Z (1 near, 0 far), cleared to 0, compare "greater"
 """
 
@@ -18,7 +19,7 @@ from __future__ import annotations
 from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
 from ...scene.model import FEATURE_DOUBLE_SIDED
 from ..graph import TextureDesc
-from .common import DEPTH_FORMAT, FRAME_GROUP, GBUFFER_ALBEDO, GBUFFER_EMISSIVE, GBUFFER_MATERIAL, SCENE_GROUP
+from .common import DEPTH_FORMAT, FRAME_GROUP, GBUFFER_ALBEDO, GBUFFER_MATERIAL, SCENE_GROUP, emissive_format
 from ..settings import NORMAL_ENCODINGS
 
 # Material features that change the G-buffer shader (others, e.g. DOUBLE_SIDED, change pipeline state too).
@@ -26,10 +27,10 @@ SHADER_FEATURES = ("BASE_COLOR_MAP", "METAL_ROUGH_MAP", "NORMAL_MAP", "TANGENTS"
                    "ALPHA_MASK", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1", "DOUBLE_SIDED", "UNLIT")
 
 
-def gbuffer_formats(normal_encoding: str, emissive: bool):
+def gbuffer_formats(normal_encoding: str, emissive_fmt: str | None):
     fmts = [GBUFFER_ALBEDO, NORMAL_ENCODINGS[normal_encoding][0], GBUFFER_MATERIAL]
-    if emissive:
-        fmts.append(GBUFFER_EMISSIVE)
+    if emissive_fmt:
+        fmts.append(emissive_fmt)
     return fmts
 
 
@@ -57,7 +58,7 @@ def batch_pipeline_config(batch, formats, base_defines, texture_layout):
 class GBufferPass:
     def __init__(self, device, normal_encoding: str, emissive: bool):
         self.device = device
-        self.formats = gbuffer_formats(normal_encoding, emissive)
+        self.formats = gbuffer_formats(normal_encoding, emissive_format(device) if emissive else None)
         self.defines = pass_defines(normal_encoding, emissive)
         self.emissive = emissive
         self._bundle = None
@@ -72,7 +73,7 @@ class GBufferPass:
             b.create_texture("depth", TextureDesc(DEPTH_FORMAT, clear=(0.0,)))
             names = ["gb.albedo", "gb.normal", "gb.material"]
             if self.emissive:
-                b.create_texture("gb.emissive", TextureDesc(GBUFFER_EMISSIVE, clear=(0, 0, 0, 0)))
+                b.create_texture("gb.emissive", TextureDesc(self.formats[3], clear=(0, 0, 0, 0)))
                 names.append("gb.emissive")
             for n in names + ["depth"]:
                 b.write(n, "attachment")
