@@ -50,10 +50,9 @@ struct MaterialSample {
     unlit: f32,
 };
 
+#ifndef UBER
 // Everything the glTF material says about this fragment (discards below an alpha-MASK cutoff).
 fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
-    let d = draws[in.draw];
-    let m = materials[d.material];
     // Derivatives first: uniform control flow.
     let uv0 = UvGrad(in.uv0, dpdx(in.uv0), dpdy(in.uv0));
 #ifdef UV1
@@ -61,8 +60,28 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
 #else
     let uv1 = uv0;
 #endif
-    let dp_dx = dpdx(in.world_pos);
-    let dp_dy = dpdy(in.world_pos);
+    return evaluate_material_grad(in, front, uv0, uv1, dpdx(in.world_pos), dpdy(in.world_pos));
+}
+#endif
+
+// The material with explicit screen-space derivatives (the fragment path takes them from dpdx/dpdy,
+// the visibility-buffer resolve computes them analytically from neighbouring pixel rays).
+// UBER (the resolve's single kernel for every material of a scene): the features that change the
+// result for materials that do not use them are decided per material at run time instead.
+fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_dx: vec3<f32>, dp_dy: vec3<f32>) -> MaterialSample {
+    let d = draws[in.draw];
+    let m = materials[d.material];
+#ifdef UBER
+    let double_sided = (m.textures1.z & MATERIAL_FLAG_DOUBLE_SIDED) != 0u;
+    let has_normal_map = m.textures0.z != NO_TEXTURE;
+#else
+#ifdef DOUBLE_SIDED
+    let double_sided = true;
+#else
+    let double_sided = false;
+#endif
+    let has_normal_map = true;
+#endif
 
     var base = m.base_color;
 #ifdef BASE_COLOR_MAP
@@ -72,9 +91,11 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
     base = base * in.color;
 #endif
 #ifdef ALPHA_MASK
+#ifndef UBER
     if (base.a < m.alpha_cutoff) {
         discard;
     }
+#endif
 #endif
 
     var roughness = m.roughness;
@@ -94,12 +115,11 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
     // Geometric normal: interpolated, re-normalised, never zero-length (fallback: face normal).
     let face_n = safe_normalize(cross(dp_dx, dp_dy), vec3<f32>(0.0, 1.0, 0.0));
     var n = safe_normalize(in.normal, face_n);
-    let facing = select(-1.0, 1.0, front);
-#ifdef DOUBLE_SIDED
+    let facing = select(-1.0, 1.0, front || !double_sided);
     n = n * facing;  // back faces of double-sided materials shade with the flipped normal
-#endif
 
 #ifdef NORMAL_MAP
+    if (has_normal_map) {
     let ng = slot_uv(m, 2u, uv0, uv1);
     var tn = sample_slot(m.textures0.z, ng).xyz * 2.0 - vec3<f32>(1.0);
     tn = vec3<f32>(tn.xy * m.normal_scale, tn.z);
@@ -107,10 +127,8 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
     var t = safe_normalize(in.tangent.xyz - n * dot(n, in.tangent.xyz), vec3<f32>(1.0, 0.0, 0.0));
     let mirror = select(1.0, -1.0, (d.flags & 1u) == 1u);
     var b = cross(n, t) * (in.tangent.w * mirror);
-#ifdef DOUBLE_SIDED
     t = t * facing;
     b = b * facing;
-#endif
 #else
     // Derivative TBN (Schueler 2006): tangent frame from screen-space derivatives of position and uv.
     let duv_dx = ng.ddx;
@@ -124,6 +142,7 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
     b = b * inv_max;
 #endif
     n = safe_normalize(t * tn.x + b * tn.y + n * tn.z, n);
+    }
 #endif
 
     var ms: MaterialSample;
@@ -133,8 +152,12 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
     ms.occlusion = clamp(occlusion, 0.0, 1.0);
     ms.normal = n;
     var unlit = 0.0;
+#ifdef UBER
+    unlit = select(0.0, 1.0, (m.textures1.z & MATERIAL_FLAG_UNLIT) != 0u);
+#else
 #ifdef UNLIT
     unlit = 1.0;
+#endif
 #endif
     ms.unlit = unlit;
     var emissive = vec3<f32>(0.0);

@@ -9,6 +9,9 @@
 @group(1) @binding(0) var<storage, read> vertices: array<Vertex>;
 @group(1) @binding(1) var<storage, read> draws: array<Draw>;
 @group(1) @binding(2) var<storage, read> materials: array<Material>;
+#ifdef VISIBILITY
+@group(1) @binding(3) var<storage, read> indices: array<u32>;
+#endif
 #include "gen_textures.wgsl"
 
 struct VsOut {

@@ -55,7 +55,7 @@ DRAW = WgslStruct("Draw", [
     ("normal_from_model", "mat3x3<f32>"),  # inverse-transpose of the upper 3x3
     ("material", "u32"),
     ("flags", "u32"),  # bit 0: mirrored (negative determinant)
-    ("pad0", "u32"),
+    ("base_vertex", "u32"),  # the primitive's first vertex in the pool (visibility-buffer vertex pulling)
     ("pad1", "u32"),
 ])
 

@@ -25,3 +25,15 @@ def default_lighting_mode(device) -> str:
         if key in name:
             return mode
     return "compute"
+
+
+def default_geometry_mode(device) -> str:
+    """raster G-buffer everywhere until a benchmark shows the visibility buffer faster on an adapter."""
+    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    for key, mode in GEOMETRY_MEASURED:
+        if key in name:
+            return mode
+    return "raster"
+
+
+GEOMETRY_MEASURED = ()

@@ -27,9 +27,10 @@ from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
 from .passes.output import DebugViewPass, SkyRasterPass, TonemapPass
 from .passes.transparent import TransparentPass
+from .passes.visibility import ResolvePass, VisibilityPass
 from .scene_gpu import SceneGPU
 from .settings import NORMAL_ENCODINGS, RenderSettings, pack_frame
-from .lighting_mode import default_lighting_mode
+from .lighting_mode import default_geometry_mode, default_lighting_mode
 
 
 class Renderer:
@@ -79,6 +80,11 @@ class Renderer:
         mode = self.settings.lighting
         return default_lighting_mode(self.device) if mode == "auto" else mode
 
+    @property
+    def geometry_mode(self) -> str:
+        mode = self.settings.geometry
+        return default_geometry_mode(self.device) if mode == "auto" else mode
+
     # --- the graph ----------------------------------------------------------------------------
     def _needs(self, env, out_format, out_storage, want_hdr):
         s = self.settings
@@ -86,6 +92,7 @@ class Renderer:
         perms = scene.permutations
         return (
             self.internal_size, self.size, out_format, out_storage, want_hdr, s.view, s.normal_encoding, self.lighting_mode,
+            self.geometry_mode,
             scene.has_emissive, self.lights.count > 0, env is not None and id(env), env is not None and env.built,
             scene.has_blend, perms, self.keep_gbuffer,
         )
@@ -109,8 +116,17 @@ class Renderer:
             if not env.built:
                 EnvBuildPass(env).add_to(g)
         perms = sorted({b.features for b in scene.opaque_batches()}, key=sorted)
-        passes = {"gbuffer": GBufferPass(dev, s.normal_encoding, emissive)}
-        passes["gbuffer"].add_to(g, perms)
+        if self.geometry_mode == "visibility":
+            # Storage G-buffer formats: normals always rgba16float (oct8's rg8unorm is not storable).
+            base_defines = {"NORMAL_OCT": 1} if s.normal_encoding != "xyz16f" else {}
+            passes = {"gbuffer": VisibilityPass(dev)}
+            passes["gbuffer"].add_to(g, perms)
+            features = frozenset().union(*perms) if perms else frozenset()
+            passes["resolve"] = ResolvePass(dev, bool(base_defines), emissive, features)
+            passes["resolve"].add_to(g)
+        else:
+            passes = {"gbuffer": GBufferPass(dev, s.normal_encoding, emissive)}
+            passes["gbuffer"].add_to(g, perms)
         if s.view == "final":
             mode = self.lighting_mode
             passes["lighting"] = LightingPass(dev, mode, base_defines, emissive, lights, env is not None)
@@ -258,7 +274,8 @@ class Renderer:
         if self.plan is None:
             return "(no frame rendered yet: the graph is compiled on the first render)"
         head = (f"benzin renderer on {self.device.name} ({self.device.backend}); output {self.size[0]}x{self.size[1]}, "
-                f"internal {self.internal_size[0]}x{self.internal_size[1]}, lighting {self.lighting_mode}\n"
+                f"internal {self.internal_size[0]}x{self.internal_size[1]}, geometry {self.geometry_mode}, "
+                f"lighting {self.lighting_mode}\n"
                 f"scene: {self.scene.draw_count} draws in {len(self.scene.batches)} batches, {self.scene.triangles:,} triangles, "
                 f"{self.lights.count} punctual lights, {self.scene.materials.count} materials\n")
         return head + self.plan.describe()

@@ -52,6 +52,7 @@ class SceneGPU:
         self._draw_entity_rows = np.zeros(0, np.int64)
         self._draw_local = np.zeros((0, 4, 4))
         self._draw_material = np.zeros(0, np.uint32)
+        self._draw_base_vertex = np.zeros(0, np.uint32)
         self.triangles = 0
         self.vertices = 0
 
@@ -97,7 +98,7 @@ class SceneGPU:
                     mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ mi.world[:3, :3]) < 0)
                     key = (uid, mi.mesh, pi, mirrored)
                     groups.setdefault(key, []).append((row, mi.world, self.materials.index_of(uid, prim.material), mat, prim))
-        batches, rows, locals_, mats = [], [], [], []
+        batches, rows, locals_, mats, bases = [], [], [], [], []
         tris = verts = 0
         for (uid, mesh, pi, mirrored_local), items in groups.items():
             rng = self.geometry.ranges[(uid, mesh, pi)]
@@ -112,12 +113,14 @@ class SceneGPU:
                 rows.append(row)
                 locals_.append(local)
                 mats.append(mrow)
+                bases.append(rng.base_vertex)
             tris += rng.index_count // 3 * len(items)
             verts += rng.vertex_count * len(items)
         self.batches = batches
         self._draw_entity_rows = np.asarray(rows, np.int64)
         self._draw_local = np.asarray(locals_, np.float64).reshape(-1, 4, 4)
         self._draw_material = np.asarray(mats, np.uint32)
+        self._draw_base_vertex = np.asarray(bases, np.uint32)
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(len(rows), 1) * DRAW.size, STORAGE, "draws")
         self.structure_version += 1
@@ -139,6 +142,7 @@ class SceneGPU:
         rec["normal_from_model"][:, :, :3] = np.transpose(normal, (0, 2, 1))
         rec["material"] = self._draw_material
         rec["flags"] = (det < 0).astype(np.uint32)
+        rec["base_vertex"] = self._draw_base_vertex
         self.draw_buffer.write(rec)
         # A transform that started or stopped mirroring changes a draw's winding: regroup next frame.
         mirrored = det < 0

@@ -16,6 +16,7 @@ NORMAL_ENCODINGS = {
     "oct8": ("rg8unorm", {"NORMAL_OCT": 1, "NORMAL_UNORM": 1}),
 }
 LIGHTING_MODES = ("auto", "compute", "fragment")
+GEOMETRY_MODES = ("auto", "raster", "visibility")
 
 
 @dataclass
@@ -38,6 +39,7 @@ class RenderSettings:
     sun: Sun = field(default_factory=Sun)
     normal_encoding: str = "oct16f"
     lighting: str = "auto"  # compute | fragment | auto (per-adapter default, see docs/benchmarks.md)
+    geometry: str = "auto"  # raster G-buffer | visibility buffer + compute resolve | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     cube_size: int = 256  # environment cubemap size (quality knob)
@@ -49,6 +51,8 @@ class RenderSettings:
             raise ConfigError(f"unknown view {self.view!r}; choose one of {', '.join(VIEW_MODES)}")
         if self.normal_encoding not in NORMAL_ENCODINGS:
             raise ConfigError(f"unknown normal encoding {self.normal_encoding!r}; choose one of {', '.join(NORMAL_ENCODINGS)}")
+        if self.geometry not in GEOMETRY_MODES:
+            raise ConfigError(f"unknown geometry mode {self.geometry!r}; choose one of {', '.join(GEOMETRY_MODES)}")
         if self.lighting not in LIGHTING_MODES:
             raise ConfigError(f"unknown lighting mode {self.lighting!r}; choose one of {', '.join(LIGHTING_MODES)}")
         for name in ("exposure", "ambient", "env_intensity", "light_cutoff", "render_scale"):

@@ -14,6 +14,7 @@ SCENE_GROUP = (
     Binding(0, "read-only-storage", ALL_STAGES),
     Binding(1, "read-only-storage", ALL_STAGES),
     Binding(2, "read-only-storage", ALL_STAGES),
+    Binding(3, "read-only-storage", ALL_STAGES),  # indices (visibility-buffer passes pull them)
 )
 
 GBUFFER_ALBEDO = "rgba8unorm-srgb"
@@ -69,11 +70,13 @@ class FrameState:
 
     def scene_group(self):
         s = self.scene
-        key = ("scene", id(s.geometry.vertices.wgpu), id(s.draw_buffer.wgpu), id(s.materials.buffer.wgpu))
+        key = ("scene", id(s.geometry.vertices.wgpu), id(s.draw_buffer.wgpu), id(s.materials.buffer.wgpu),
+               id(s.geometry.indices.wgpu))
         return self.bind_group(key, SCENE_GROUP, [
             {"binding": 0, "resource": s.geometry.vertices.binding()},
             {"binding": 1, "resource": s.draw_buffer.binding()},
             {"binding": 2, "resource": s.materials.buffer.binding()},
+            {"binding": 3, "resource": s.geometry.indices.binding()},
         ])
 
 

@@ -83,6 +83,12 @@ class GBufferPass:
 
         graph.add_pass("gbuffer", setup, self.execute, kind="render")
 
+    def pipeline_config(self, batch, texture_layout):
+        return batch_pipeline_config(batch, self.formats, self.defines, texture_layout)
+
+    def draw(self, enc, batch):
+        enc.draw_indexed(batch.index_count, batch.count, batch.first_index, batch.base_vertex, batch.first_draw)
+
     def _record_bundle(self, state):
         scene = state.scene
         descriptors = scene.materials.descriptors
@@ -98,11 +104,11 @@ class GBufferPass:
         enc.set_index_buffer(scene.geometry.indices.wgpu, "uint32")
         current = None
         for batch in scene.opaque_batches():
-            pipe = self.device.pipelines.get(batch_pipeline_config(batch, self.formats, self.defines, tex_layout))
+            pipe = self.device.pipelines.get(self.pipeline_config(batch, tex_layout))
             if pipe is not current:
                 enc.set_pipeline(pipe)
                 current = pipe
-            enc.draw_indexed(batch.index_count, batch.count, batch.first_index, batch.base_vertex, batch.first_draw)
+            self.draw(enc, batch)
         with self.device.guard("record gbuffer bundle"):
             self._bundle = enc.finish()
         self._bundle_key = key
@@ -113,7 +119,7 @@ class GBufferPass:
         state = ctx.extra
         bundle = self._record_bundle(state)
         rp = ctx.encoder.begin_render_pass(
-            label="gbuffer",
+            label=ctx.pass_name,
             color_attachments=[ctx.attachment(n) for n in names],
             depth_stencil_attachment=ctx.attachment("depth"),
             timestamp_writes=ctx.timestamp_writes(),
