@@ -24,6 +24,8 @@ def add_arguments(p):
     p.add_argument("--point-lights", type=int, default=None, help="the thesis's light grid with N lights")
     p.add_argument("--view", default="final", choices=VIEWS)
     p.add_argument("--lighting", default="auto", choices=("auto", "compute", "fragment"))
+    p.add_argument("--geometry", default="auto", choices=("auto", "raster", "visibility"),
+                   help="G-buffer from the raster pass, or a visibility buffer resolved in compute")
     p.add_argument("--normal-encoding", default=None, choices=("xyz16f", "oct16f", "oct8"))
     p.add_argument("--bits", type=int, default=8, choices=(8, 16), help="PNG bit depth")
     p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
@@ -66,7 +68,7 @@ def build(args):
     size = parse_size(args.size) if args.size else (1280, 720)
     if setup and setup.width and not args.size:
         size = (setup.width, setup.height or setup.width)
-    settings = RenderSettings(view=args.view, lighting=args.lighting)
+    settings = RenderSettings(view=args.view, lighting=args.lighting, geometry=getattr(args, "geometry", "auto"))
     if args.normal_encoding:
         settings.normal_encoding = args.normal_encoding
     env = args.env

@@ -36,4 +36,4 @@ def default_geometry_mode(device) -> str:
     return "raster"
 
 
-GEOMETRY_MEASURED = ()
+GEOMETRY_MEASURED = (("nvidia", "visibility"),)

@@ -68,7 +68,8 @@ def reference(ref, p, n, eye, metallic, light, base, rough):
 
 
 def render_sphere(ref, sphere, mode, metallic, light):
-    r = ref.renderer(SIZE, lighting=mode, sun=SUN if light == "sun" else Sun(intensity=0.0))
+    lighting, _, geometry = mode.partition("+")
+    r = ref.renderer(SIZE, lighting=lighting, geometry=geometry or "raster", sun=SUN if light == "sun" else Sun(intensity=0.0))
     cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
     r.render(build(ref, sphere, metallic, light), cam, want_hdr=True)
     hdr = r.read_hdr()[..., :3].astype(np.float64)
@@ -79,16 +80,18 @@ def render_sphere(ref, sphere, mode, metallic, light):
 @pytest.mark.gpu
 @pytest.mark.parametrize("light", ["sun", "point", "spot"])
 @pytest.mark.parametrize("metallic", [0.0, 1.0])
-@pytest.mark.parametrize("mode", ["compute", "fragment"])
+@pytest.mark.parametrize("mode", ["compute", "fragment", "compute+visibility"])
 def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
     """Per-pixel HDR radiance of the lit sphere equals the float64 glTF BRDF within 2/255 (see module doc).
 
     Proves: G-buffer decode, depth -> position reconstruction, view vector, the BRDF terms (F, D,
     Vis, diffuse), sun direction convention, KHR point range window and spot cone, in both lighting
-    paths (compute with tiled culling, fragment).
+    paths (compute with tiled culling, fragment), and with the visibility-buffer geometry path
+    (compute resolve: ray/triangle barycentrics, attribute interpolation, the same material code).
     """
     r, cam, hdr, depth = render_sphere(ref, sphere, mode, metallic, light)
-    assert r.plan.live_passes[:2] == ["gbuffer", "lighting"]
+    first = ["vis.raster", "vis.resolve"] if mode.endswith("visibility") else ["gbuffer"]
+    assert r.plan.live_passes[:len(first) + 1] == first + ["lighting"]
     eye = ref.eye_of(cam)
     p = ref.world_from_depth(depth, cam)
     covered = depth > 0

@@ -37,3 +37,34 @@ def test_compute_and_fragment_agree_on_default_scene(ref):
           f"sky max {sky.max() if sky.size else 0:.2e} (x max(1, value))")
     assert surf.max() <= 1e-3
     assert sky.size == 0 or sky.max() <= 5e-3
+
+
+@pytest.mark.gpu
+def test_visibility_buffer_matches_raster_gbuffer_on_default_scene(ref):
+    """The visibility-buffer path (raster ids + compute resolve) gives the raster G-buffer's image.
+
+    Same scene as above (textured helmet with normal maps and tangents, emissive markers, sphere grid,
+    192 lights). The paths differ only in storage precision (albedo rgba16float vs sRGB8, normals
+    rgba16float vs rg16float), derivative estimation for texture LOD (analytic rays vs 2x2 quads) and
+    sub-pixel coverage at triangle edges. Bounds on the 8-bit output: mean |diff| <= 0.5/255 and the
+    99th percentile <= 3/255 (measured 0.09 and 1 on lavapipe); and the plan really switched paths.
+    """
+    from benzin.render.default_scene import default_scene
+    from benzin.render.renderer import Renderer
+    from benzin.render.settings import RenderSettings
+
+    world, cam = default_scene(light_count=192)
+    size = (240, 135)
+    cam.aspect = size[0] / size[1]
+    r = Renderer(None, size, RenderSettings(lighting="compute", cube_size=64), timers=False)
+    out = {}
+    for geometry in ("raster", "visibility"):
+        r.settings.geometry = geometry
+        r.render(world, cam)
+        out[geometry] = r.render(world, cam).read()[..., :3].astype(np.int32)
+        assert ("vis.resolve" in r.plan.live_passes) == (geometry == "visibility")
+        assert ("gbuffer" in r.plan.live_passes) == (geometry == "raster")
+    d = np.abs(out["raster"] - out["visibility"])
+    print(f"\nraster vs visibility 8-bit: mean {d.mean():.3f} p99 {np.percentile(d, 99):.1f} max {d.max()}")
+    assert d.mean() <= 0.5
+    assert np.percentile(d, 99) <= 3
