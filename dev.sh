@@ -49,7 +49,14 @@ case "${1:-}" in
         shift
         system_packages
         python_env
-        exec "$VENV/bin/python" -m pytest -q -ra "$@"
+        # Whole suite on the default adapter (lavapipe where installed) ...
+        "$VENV/bin/python" -m pytest -q -ra "$@"
+        # ... then the GPU layer and the renderer again on OpenGL (llvmpipe), the fallback wgpu finds
+        # by itself, when this machine has it: both backends must work.
+        if [ $# -eq 0 ] && "$VENV/bin/python" -c 'import sys, wgpu; sys.exit(0 if any(a.info["backend_type"] == "OpenGL" for a in wgpu.gpu.enumerate_adapters_sync()) else 1)' 2>/dev/null; then
+            echo "dev.sh: again on the OpenGL backend"
+            BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra tests/gpu tests/render tests/test_cli_render.py
+        fi
         ;;
     *)
         echo "usage: ./dev.sh render [ARGS] | ./dev.sh test [PYTEST ARGS]" >&2

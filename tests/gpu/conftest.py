@@ -11,9 +11,11 @@ os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
 
 @pytest.fixture(scope="session")
 def device():
-    from benzin.gpu.device import Device
+    # The process-wide device: on wgpu's GL backend only the most recently created device renders
+    # correctly (they share one GL context), so tests never hold a second one.
+    from benzin.gpu.device import default_device
 
-    return Device.create()
+    return default_device()
 
 
 @pytest.fixture(scope="session")

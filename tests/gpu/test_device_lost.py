@@ -10,11 +10,13 @@ import pytest
 
 from benzin.errors import DeviceLostError
 from benzin.gpu import device as device_module
-from benzin.gpu.device import Device
+from benzin.gpu.device import default_device
 
 
 def test_logged_device_loss_becomes_device_lost_error(monkeypatch):
-    dev = Device.create()
+    # The shared device (a second one would break the first on the GL backend); restored afterwards.
+    dev = default_device()
+    monkeypatch.setattr(dev, "lost_reason", None)
     # The message names no device, so every live one is marked: keep the suite's shared devices out.
     only = weakref.WeakSet([dev])
     monkeypatch.setattr(device_module, "_LIVE_DEVICES", only)

@@ -335,10 +335,10 @@ def test_to_dict_is_json():
 def device():
     os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
     os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
-    from benzin.gpu.device import Device
+    from benzin.gpu.device import default_device
 
     try:
-        return Device.create()
+        return default_device()  # one device per process (GL backend: see tests/gpu/conftest.py)
     except BenzinError as exc:
         pytest.skip(f"no wgpu adapter: {exc}")
 
