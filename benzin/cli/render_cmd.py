@@ -15,7 +15,9 @@ VIEWS = ("final", "albedo", "normal", "emissive", "roughness", "metalness", "occ
 
 def add_arguments(p):
     p.add_argument("scene", nargs="?", help="a .gltf/.glb/.obj/.ply/.stl/.off file (default: the built-in scene)")
-    p.add_argument("-o", "--output", default="benzin.png", help="output .png or .exr (default benzin.png)")
+    p.add_argument("-o", "--output", default="benzin.png",
+                   help="output .png (8/16-bit sRGB), .exr (linear HDR, needs an imageio EXR plugin) or .npy "
+                        "(linear HDR float32 array) (default benzin.png)")
     p.add_argument("--size", default=None, help="WxH (default 1280x720)")
     p.add_argument("--env", default=None, help="equirectangular HDR environment (.hdr/.exr); 'none' to disable")
     p.add_argument("--camera", default="auto", help="auto, or the name/index of a camera in the file")
@@ -126,14 +128,19 @@ def run(args) -> int:
     from ..render.tonemap_cpu import tonemap_to_srgb16, write_png16
 
     world, camera, settings, size, out = build(args)
-    if out.suffix.lower() not in (".png", ".exr"):
-        raise ConfigError(f"output {out}: use a .png or .exr file name")
-    renderer = Renderer(None, size, settings)
-    want_hdr = out.suffix.lower() == ".exr" or args.bits == 16
-    tex = renderer.render(world, camera, want_hdr=want_hdr)
+    ext = out.suffix.lower()
+    if ext not in (".png", ".exr", ".npy"):
+        raise ConfigError(f"output {out}: use a .png, .exr or .npy file name")
     if out.parent and not out.parent.exists():
         raise ConfigError(f"output folder {out.parent} does not exist")
-    if out.suffix.lower() == ".exr":
+    renderer = Renderer(None, size, settings)
+    want_hdr = ext in (".exr", ".npy") or args.bits == 16
+    tex = renderer.render(world, camera, want_hdr=want_hdr)
+    if ext == ".npy":
+        import numpy as np
+
+        np.save(out, renderer.read_hdr()[..., :3])
+    elif ext == ".exr":
         try:
             iio.imwrite(out, renderer.read_hdr()[..., :3])
         except Exception as exc:

@@ -84,14 +84,20 @@ def pack_frame(camera, size, settings: RenderSettings, light_count: int, env_mip
     clip = proj @ view
     rot = view.copy()
     rot[:3, 3] = 0.0
+    try:
+        if not (np.all(np.isfinite(view)) and np.all(np.isfinite(proj))):
+            raise np.linalg.LinAlgError("NaN or Inf")
+        inverses = np.linalg.inv(clip), np.linalg.inv(proj), np.linalg.inv(view), np.linalg.inv(proj @ rot)
+    except np.linalg.LinAlgError as exc:
+        raise ConfigError(f"camera matrices are not invertible ({exc}): check the camera's position, target and lens") from None
     f = FRAME.zeros()
     f["clip_from_world"] = clip.T
-    f["world_from_clip"] = np.linalg.inv(clip).T
-    f["view_from_clip"] = np.linalg.inv(proj).T
-    f["world_from_view"] = np.linalg.inv(view).T
+    f["world_from_clip"] = inverses[0].T
+    f["view_from_clip"] = inverses[1].T
+    f["world_from_view"] = inverses[2].T
     f["view_from_world"] = view.T
-    f["world_from_clip_rot"] = np.linalg.inv(proj @ rot).T
-    f["camera_position"] = np.linalg.inv(view)[:3, 3]
+    f["world_from_clip_rot"] = inverses[3].T
+    f["camera_position"] = inverses[2][:3, 3]
     f["exposure"] = 2.0 ** settings.exposure
     f["viewport"] = (w, h, 1.0 / w, 1.0 / h)
     sun = settings.sun

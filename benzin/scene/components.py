@@ -13,6 +13,7 @@ import weakref
 
 import numpy as np
 
+from ..errors import ConfigError
 from .mathutil import compose_trs, quat_from_euler, quat_to_euler, quat_to_matrix
 from .model import Model
 
@@ -33,10 +34,15 @@ def parent_changes() -> int:
     return _PARENT_CHANGES[0]
 
 
-def _vec(v, n):
-    a = np.array(v, dtype=np.float64).reshape(-1)
+def _vec(v, n, what="value"):
+    try:
+        a = np.array(v, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{what}: expected {n} numbers, got {v!r}") from None
     if a.shape != (n,):
-        raise ValueError(f"expected {n} numbers, got {a.shape}")
+        raise ConfigError(f"{what}: expected {n} numbers, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ConfigError(f"{what}: NaN or Inf in {a.tolist()}")
     return a
 
 
@@ -61,9 +67,9 @@ class Transform:
 
     def __setattr__(self, name, value):
         if name in ("translation", "scale"):
-            value = _vec(value, 3)
+            value = _vec(value, 3, f"Transform.{name}")
         elif name == "rotation":
-            value = _vec(value, 4)
+            value = _vec(value, 4, "Transform.rotation")
         object.__setattr__(self, name, value)
         if name in _TRS_FIELDS:
             object.__setattr__(self, "dirty", True)
@@ -153,7 +159,7 @@ class PointLightArray:
         object.__setattr__(self, "ranges", np.broadcast_to(np.asarray(self.ranges, np.float64), (n,)).copy())
         for name in ("positions", "colors", "intensities", "ranges"):
             if not np.all(np.isfinite(getattr(self, name))):
-                raise ValueError(f"PointLightArray.{name} contains NaN or Inf")
+                raise ConfigError(f"PointLightArray.{name} contains NaN or Inf")
 
     def __setattr__(self, name, value):
         object.__setattr__(self, name, value)
@@ -179,7 +185,7 @@ class Environment:
         if isinstance(self.source, np.ndarray):
             a = self.source
             if a.ndim != 3 or a.shape[2] not in (3, 4) or a.shape[1] != 2 * a.shape[0]:
-                raise ValueError(f"equirect environment must be (H, 2H, 3|4), got {a.shape}")
+                raise ConfigError(f"equirect environment must be (H, 2H, 3|4), got {a.shape}")
             self.source = np.ascontiguousarray(a, dtype=np.float32)
 
     @property
