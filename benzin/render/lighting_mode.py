@@ -4,8 +4,9 @@ Measured with ``benchmarks/lighting_modes.py`` (scene C; numbers in docs/benchma
 - NVIDIA H100 (Vulkan, 1920x1080, GPU timestamps): compute 1.81 / 1.82 / 2.42 / 3.71 / 12.7 ms against
   fragment 2.92 / 3.56 / 31.2 / 125 / 1021 ms for 0 / 6 / 192 / 1,000 / 10,000 lights: only 2 of its
   66 TPCs run pixel shaders, so the fullscreen-triangle loop is up to 80x slower.
-- Mesa llvmpipe (lavapipe, 320x180, 2 CPU cores): fragment 97 ms against compute 137 ms at 192 lights
-  (equal at 6): on a CPU the tile kernel's workgroup barriers cost more than the light loop it saves.
+- Mesa llvmpipe (lavapipe, 2 CPU cores, default scene, 192 lights, GPU timestamps): equal at 320x180
+  (125.8 vs 125.9 ms), compute ahead at 960x540 (798 vs 990 ms). (A first, noisier run of
+  benchmarks/lighting_modes.py at 320x180 with 12 frames had put fragment ahead; a longer run did not.)
 Adapters not measured default to compute, which is never far behind where raster hardware is plentiful
 and far ahead where it is not.
 """
@@ -15,7 +16,7 @@ from __future__ import annotations
 # (substring of "vendor device-name", mode) — first match wins.
 MEASURED = (
     ("nvidia", "compute"),
-    ("llvmpipe", "fragment"),
+    ("llvmpipe", "compute"),
 )
 
 
