@@ -29,7 +29,12 @@ def default_lighting_mode(device) -> str:
 
 
 def default_geometry_mode(device) -> str:
-    """raster G-buffer everywhere until a benchmark shows the visibility buffer faster on an adapter."""
+    """The G-buffer path: visibility buffer where measured faster, raster G-buffer elsewhere.
+
+    H100 (1080p, scene A): G-buffer stage 1.65 ms raster vs 0.92 + 0.06 ms visibility + resolve.
+    lavapipe (960x540, default scene): 93 ms raster vs 29 + 189 ms (the resolve's per-pixel ray
+    work is slow on a CPU), so raster stays.
+    """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     for key, mode in GEOMETRY_MEASURED:
         if key in name:
