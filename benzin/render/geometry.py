@@ -58,31 +58,46 @@ class GeometryPool:
     def __init__(self, device):
         self.device = device
         self.ranges = {}  # (model uid, mesh index, primitive index) -> PrimitiveRange
-        self._vertex_chunks = []
-        self._index_chunks = []
+        self._chunks = {}  # model uid -> [((mesh, primitive), packed vertices, indices)], in pool order
         self.vertex_count = 0
         self.index_count = 0
         self.vertices = None
         self.indices = None
         self.version = 0
         self._uploaded_version = -1
-        self._models = set()
 
     def add_model(self, uid, model):
         """Register all primitives of ``model`` (idempotent per uid)."""
-        if uid in self._models:
+        if uid in self._chunks:
             return
-        self._models.add(uid)
-        for mi, mesh in enumerate(model.meshes):
-            for pi, prim in enumerate(mesh.primitives):
-                verts = pack_vertices(prim)
-                idx = np.asarray(prim.indices, dtype=np.uint32)
-                self.ranges[(uid, mi, pi)] = PrimitiveRange(self.index_count, int(idx.size), self.vertex_count, prim.vertex_count)
-                self._vertex_chunks.append(verts)
-                self._index_chunks.append(idx)
-                self.vertex_count += prim.vertex_count
-                self.index_count += int(idx.size)
+        self._chunks[uid] = [((mi, pi), pack_vertices(prim), np.asarray(prim.indices, dtype=np.uint32))
+                             for mi, mesh in enumerate(model.meshes) for pi, prim in enumerate(mesh.primitives)]
+        self._layout()
+
+    def remove_model(self, uid):
+        """Drop a model's primitives; the pool is re-packed at the next upload."""
+        if self._chunks.pop(uid, None) is not None:
+            self._layout()
+
+    def _layout(self):
+        """Assign every primitive its place in the pool (models in insertion order)."""
+        self.ranges = {}
+        nv = ni = 0
+        for uid, chunks in self._chunks.items():
+            for key, verts, idx in chunks:
+                self.ranges[(uid,) + key] = PrimitiveRange(ni, int(idx.size), nv, len(verts))
+                nv += len(verts)
+                ni += int(idx.size)
+        self.vertex_count, self.index_count = nv, ni
         self.version += 1
+
+    @property
+    def _vertex_chunks(self):
+        return [v for chunks in self._chunks.values() for _, v, _ in chunks]
+
+    @property
+    def _index_chunks(self):
+        return [i for chunks in self._chunks.values() for _, _, i in chunks]
 
     def upload(self) -> bool:
         """Create the buffers if models changed; returns True when new buffers were made."""

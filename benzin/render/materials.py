@@ -51,7 +51,8 @@ class MaterialTable:
         self.device = device
         self.descriptors = DescriptorManager.for_device(device)
         self.max_texture_size = min(max_texture_size, device.limits.get("max-texture-dimension-2d", 8192))
-        self._records = [self._record(DEFAULT_MATERIAL, [NO_TEXTURE] * 5)]  # index 0: the default material
+        self._default = self._record(DEFAULT_MATERIAL, [NO_TEXTURE] * 5)  # row 0: the default material
+        self._model_records = {}  # model uid -> its material records
         self.base = {}  # model uid -> index of its first material
         self.handles = {}  # model uid -> list of descriptor handles (freed with the model)
         self.buffer = None
@@ -59,7 +60,7 @@ class MaterialTable:
         self.texture_bytes = 0
 
     def add_model(self, uid, model):
-        if uid in self.base:
+        if uid in self._model_records:
             return
         srgb = model.srgb_images()
         uploaded = {}  # (image index, srgb) -> texture id
@@ -77,7 +78,7 @@ class MaterialTable:
                 uploaded[key] = handle.id
             return uploaded[key]
 
-        self.base[uid] = len(self._records)
+        records = []
         for mat in model.materials:
             ids = [
                 texture_id(mat.base_color_texture, True),
@@ -86,10 +87,32 @@ class MaterialTable:
                 texture_id(mat.occlusion_texture, False),
                 texture_id(mat.emissive_texture, True),
             ]
-            self._records.append(self._record(mat, ids))
+            records.append(self._record(mat, ids))
         del srgb
+        self._model_records[uid] = records
         self.handles[uid] = handles
+        self._layout()
+
+    def remove_model(self, uid):
+        """Free a model's textures (their pool layers are reused) and drop its material rows."""
+        if uid not in self._model_records:
+            return
+        for h in self.handles.pop(uid, []):
+            self.descriptors.free(h)
+        del self._model_records[uid]
+        self._layout()
+
+    def _layout(self):
+        self.base = {}
+        row = 1
+        for uid, records in self._model_records.items():
+            self.base[uid] = row
+            row += len(records)
         self._dirty = True
+
+    @property
+    def _records(self):
+        return [self._default] + [r for records in self._model_records.values() for r in records]
 
     def index_of(self, uid, material_index: int) -> int:
         """Row of a model's material in the GPU table (0 = the default material)."""

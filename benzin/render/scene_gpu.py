@@ -84,9 +84,11 @@ class SceneGPU:
     def _rebuild(self, world, ts):
         entities, worlds, _ = ts.matrices()
         row_of = {int(e): i for i, e in enumerate(entities)}
-        groups = {}  # batch key -> list of (entity row, local matrix, material row)
+        groups = {}  # batch key -> list of (entity row, local matrix, material index in its model, ...)
+        hidden = set()  # models of invisible entities stay uploaded (toggling visibility is cheap)
         for e, (inst, _t) in world.get_components(ModelInstance, Transform):
             if not inst.visible:
+                hidden.add(id(inst.model))
                 continue
             model = inst.model
             uid = self._ensure_model(model)
@@ -97,7 +99,14 @@ class SceneGPU:
                     # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline.
                     mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ mi.world[:3, :3]) < 0)
                     key = (uid, mi.mesh, pi, mirrored)
-                    groups.setdefault(key, []).append((row, mi.world, self.materials.index_of(uid, prim.material), mat, prim))
+                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim))
+        # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
+        # done before reading the pool ranges below, which a removal re-packs.
+        used = {uid for (uid, _, _, _) in groups} | hidden
+        for uid in [u for u in self.models if u not in used]:
+            self.geometry.remove_model(uid)
+            self.materials.remove_model(uid)
+            del self.models[uid]
         batches, rows, locals_, mats, bases = [], [], [], [], []
         tris = verts = 0
         for (uid, mesh, pi, mirrored_local), items in groups.items():
@@ -109,10 +118,10 @@ class SceneGPU:
                 blend=mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
                 base_vertex=rng.base_vertex, first_draw=len(rows), count=len(items), center=(lo + hi) / 2,
             ))
-            for row, local, mrow, _, _ in items:
+            for row, local, mat_index, _, _ in items:
                 rows.append(row)
                 locals_.append(local)
-                mats.append(mrow)
+                mats.append(self.materials.index_of(uid, mat_index))
                 bases.append(rng.base_vertex)
             tris += rng.index_count // 3 * len(items)
             verts += rng.vertex_count * len(items)

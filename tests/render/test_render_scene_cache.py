@@ -1,0 +1,37 @@
+"""Models that no entity shows any more leave the GPU: their geometry-pool space and descriptor
+texture layers are freed and reused (the sandbox loads dropped files one after another)."""
+
+import numpy as np
+import pytest
+
+from benzin.render.default_scene import asset_path, floor_model
+from benzin.render.renderer import Renderer
+from benzin.scene import ModelInstance, PerspectiveCamera, Transform, World, load_model
+
+
+@pytest.mark.gpu
+def test_replaced_model_is_freed_and_the_rest_still_renders():
+    helmet = load_model(asset_path("DamagedHelmet.glb"))
+    floor = floor_model(4.0)
+    world = World()
+    world.create_entity(Transform(), ModelInstance(floor))
+    e = world.create_entity(Transform(translation=np.array([0.0, 1.0, 0.0])), ModelInstance(helmet))
+    cam = PerspectiveCamera(1.0, 1.0, 0.05)
+    cam.look_at((0.0, 1.5, 4.0), (0.0, 0.8, 0.0))
+    r = Renderer(None, (48, 48), timers=False)
+    with_helmet = r.render(world, cam).read()
+    pool, mats = r.scene.geometry, r.scene.materials
+    assert pool.vertex_count == floor.meshes[0].primitives[0].vertex_count + helmet.meshes[0].primitives[0].vertex_count
+    layers_used = len(mats.descriptors)
+    assert layers_used == 5  # the helmet's five textures
+
+    world.delete_entity(e, immediate=True)
+    floor_only = r.render(world, cam).read()
+    assert pool.vertex_count == floor.meshes[0].primitives[0].vertex_count  # helmet geometry dropped
+    assert len(mats.descriptors) == 0  # its texture layers are free again
+    assert mats.count == 2  # the default material + the floor's
+    assert np.abs(floor_only.astype(int) - with_helmet).max() > 0  # the helmet is really gone ...
+    w2 = World()
+    w2.create_entity(Transform(), ModelInstance(floor))
+    fresh = Renderer(None, (48, 48), timers=False).render(w2, cam).read()
+    assert np.abs(floor_only.astype(int) - fresh).max() <= 1  # ... and what is left renders as from scratch
