@@ -268,6 +268,14 @@ class Renderer:
                 return cam.camera
         raise ConfigError("no camera given and the world has no active Camera component")
 
+    def close(self):
+        """Give the device back what this renderer holds: textures in the shared descriptor tables,
+        transient targets, the scene's buffers. The renderer is unusable afterwards."""
+        self.scene.release()
+        self.pool.clear()
+        self.plan = None
+        self._plan_key = None
+
     # --- introspection ---------------------------------------------------------------------------
     def describe(self) -> str:
         """The compiled plan: passes in order, resources (format, size, bytes), shader permutations."""

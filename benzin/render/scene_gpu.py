@@ -158,6 +158,15 @@ class SceneGPU:
         if any(bool(np.any(mirrored[b.first_draw:b.first_draw + b.count] != b.mirrored)) for b in self.batches):
             self._world_key = None
 
+    def release(self):
+        """Free every model's GPU geometry and texture layers (the renderer is being closed)."""
+        for uid in list(self.models):
+            self.geometry.remove_model(uid)
+            self.materials.remove_model(uid)
+        self.models.clear()
+        self.batches = []
+        self._world_key = None
+
     # --- queries -----------------------------------------------------------------------------------
     @property
     def draw_count(self) -> int:

@@ -19,19 +19,23 @@ def test_replaced_model_is_freed_and_the_rest_still_renders():
     cam = PerspectiveCamera(1.0, 1.0, 0.05)
     cam.look_at((0.0, 1.5, 4.0), (0.0, 0.8, 0.0))
     r = Renderer(None, (48, 48), timers=False)
+    layers_before = len(r.scene.materials.descriptors)  # the device's shared tables may hold other renderers' textures
     with_helmet = r.render(world, cam).read()
     pool, mats = r.scene.geometry, r.scene.materials
     assert pool.vertex_count == floor.meshes[0].primitives[0].vertex_count + helmet.meshes[0].primitives[0].vertex_count
-    layers_used = len(mats.descriptors)
-    assert layers_used == 5  # the helmet's five textures
+    assert len(mats.descriptors) - layers_before == 5  # the helmet's five textures
 
     world.delete_entity(e, immediate=True)
     floor_only = r.render(world, cam).read()
     assert pool.vertex_count == floor.meshes[0].primitives[0].vertex_count  # helmet geometry dropped
-    assert len(mats.descriptors) == 0  # its texture layers are free again
+    assert len(mats.descriptors) == layers_before  # its texture layers are free again
     assert mats.count == 2  # the default material + the floor's
     assert np.abs(floor_only.astype(int) - with_helmet).max() > 0  # the helmet is really gone ...
     w2 = World()
     w2.create_entity(Transform(), ModelInstance(floor))
-    fresh = Renderer(None, (48, 48), timers=False).render(w2, cam).read()
+    r2 = Renderer(None, (48, 48), timers=False)
+    fresh = r2.render(w2, cam).read()
     assert np.abs(floor_only.astype(int) - fresh).max() <= 1  # ... and what is left renders as from scratch
+    r2.close()
+    r.close()
+    assert len(mats.descriptors) == layers_before
