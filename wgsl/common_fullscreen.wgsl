@@ -1,7 +1,9 @@
 // The single fullscreen triangle generated from the vertex index (no vertex buffer), as in the thesis.
 // Vertex i -> clip (-1,-1), (3,-1), (-1,3); uv (0,1), (2,1), (0,-1) with uv.y pointing down.
+// z = 0 is the far plane under reversed-Z; @invariant keeps it bit-identical for the sky's "equal"
+// depth test.
 struct FullscreenOut {
-    @builtin(position) position: vec4<f32>,
+    @invariant @builtin(position) position: vec4<f32>,
     @location(0) uv: vec2<f32>,
 };
 

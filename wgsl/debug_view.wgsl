@@ -8,13 +8,7 @@
 #include "common_fullscreen.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(0) var gb_albedo: texture_2d<f32>;
-@group(1) @binding(1) var gb_normal: texture_2d<f32>;
-@group(1) @binding(2) var gb_material: texture_2d<f32>;
-@group(1) @binding(3) var gb_depth: texture_2d<f32>;  // depth32float as unfilterable float: GLSL (GL backend) cannot textureLoad a depth texture
-#ifdef EMISSIVE_TARGET
-@group(1) @binding(4) var gb_emissive: texture_2d<f32>;
-#endif
+#include "gbuffer_bindings.wgsl"
 
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {

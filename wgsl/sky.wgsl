@@ -2,22 +2,7 @@
 // under benzin's reversed-Z; with depth compare "equal" against a buffer cleared to 0 (and writes
 // off) only pixels no geometry touched get sky, at no overdraw cost.
 #include "common_ibl.wgsl"
-
-// Own copy of common_fullscreen's triangle with an @invariant position: "equal" depth tests need
-// bit-identical depth, and wgpu warns without the attribute. uv.y points down, as there.
-struct SkyVertex {
-    @invariant @builtin(position) position: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-};
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> SkyVertex {
-    let xy = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    var out: SkyVertex;
-    out.position = vec4<f32>(xy * 2.0 - 1.0, 0.0, 1.0);
-    out.uv = vec2<f32>(xy.x, 1.0 - xy.y);
-    return out;
-}
+#include "common_fullscreen.wgsl"
 
 struct SkyUniforms {
     world_from_clip_rot: mat4x4<f32>,  // inverse(clip_from_view * rotation-only view_from_world)
@@ -31,7 +16,7 @@ struct SkyUniforms {
 @group(0) @binding(2) var radiance_sampler: sampler;
 
 @fragment
-fn fs_main(in: SkyVertex) -> @location(0) vec4<f32> {
+fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
     let ndc = vec2<f32>(in.uv.x * 2.0 - 1.0, 1.0 - in.uv.y * 2.0);
     // Two points on the pixel's ray (reversed-Z: z = 1 near plane, z = 0.5 further out). Their
     // difference is the view direction for perspective and orthographic cameras alike, and avoids
