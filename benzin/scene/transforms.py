@@ -96,10 +96,12 @@ class TransformSystem(Processor):
         self.last_recomputed = int(idx.size)
         if idx.size == 0:
             return 0
+        comps = [rows[i][1] for i in idx]
+        # concatenate + reshape: several times faster than np.stack for many small vectors
         local = compose_trs(
-            np.stack([rows[i][1].translation for i in idx]),
-            np.stack([rows[i][1].rotation for i in idx]),
-            np.stack([rows[i][1].scale for i in idx]),
+            np.concatenate([t.translation for t in comps]).reshape(-1, 3),
+            np.concatenate([t.rotation for t in comps]).reshape(-1, 4),
+            np.concatenate([t.scale for t in comps]).reshape(-1, 3),
         )
         local_full = np.empty((n, 4, 4))
         local_full[idx] = local
@@ -112,10 +114,13 @@ class TransformSystem(Processor):
             else:
                 self._world[sel] = np.matmul(self._world[self._parent_row[sel]], local_full[sel])
         self._normal[idx] = normal_matrices(self._world[idx])
-        for i in idx:
-            t = rows[i][1]
+        for t in comps:
             object.__setattr__(t, "dirty", False)
-            pending.discard(t)
+        if len(comps) >= len(pending):
+            pending.clear()  # everything pending was ours (the common case: one world)
+        else:
+            for t in comps:
+                pending.discard(t)
         self.version += 1
         return int(idx.size)
 
