@@ -20,6 +20,7 @@ KNOBS = {
     "light_cutoff": ((0.0, 0.01, 0.05, 0.2), 0.0),  # on lights with NO range
     "light_range": (("none", 4.0), "none"),  # range 4 vs unranged (cutoff 0)
     "cube_size": ((512, 256, 128, 64), 512),
+    "geometry": (("raster", "visibility"), "raster"),  # G-buffer from fragment shading vs compute resolve
 }
 
 
@@ -73,6 +74,8 @@ def _config(knob, value):
         scene["range_"] = 0.0 if value == "none" else float(value)
     else:
         settings[knob] = value
+    if knob == "normal_encoding":
+        settings["geometry"] = "raster"  # the encodings are the raster G-buffer's (the visibility path stores rgba16float)
     return settings, scene
 
 
