@@ -13,7 +13,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..gpu.buffer import UNIFORM, Buffer
 from ..gpu.device import default_device
-from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture, check_size
+from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
 from ..gpu.queues import FramesInFlight
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
@@ -28,9 +28,9 @@ from .passes.lighting import LightingPass
 from .passes.output import DebugViewPass, SkyRasterPass, TonemapPass
 from .passes.transparent import TransparentPass
 from .passes.visibility import ResolvePass, VisibilityPass
+from .lighting_mode import default_geometry_mode, default_lighting_mode
 from .scene_gpu import SceneGPU
 from .settings import NORMAL_ENCODINGS, RenderSettings, pack_frame
-from .lighting_mode import default_geometry_mode, default_lighting_mode
 
 
 class Renderer:
