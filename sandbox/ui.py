@@ -13,6 +13,7 @@ from imgui_bundle import imgui
 from wgpu.utils.imgui import ImguiRenderer
 
 from benzin.render.gpu_structs import TONEMAPS, VIEW_MODES
+from benzin.render.settings import GEOMETRY_MODES, LIGHTING_MODES, NORMAL_ENCODINGS
 
 from .lights import MAX_LIGHTS
 
@@ -132,6 +133,14 @@ class SandboxUI:
         ch, i = imgui.combo("view", VIEW_MODES.index(s.view), list(VIEW_MODES))
         if ch:
             s.view = VIEW_MODES[i]
+        # The speed/quality paths and knobs (docs/rendering.md); "auto" is the per-adapter default.
+        for label, attr, choices in (("geometry", "geometry", GEOMETRY_MODES), ("lighting", "lighting", LIGHTING_MODES),
+                                     ("normals", "normal_encoding", tuple(NORMAL_ENCODINGS))):
+            ch, i = imgui.combo(label, choices.index(getattr(s, attr)), list(choices))
+            if ch:
+                setattr(s, attr, choices[i])
+        _, s.render_scale = imgui.slider_float("render scale", s.render_scale, 0.25, 1.0)
+        _, s.light_cutoff = imgui.slider_float("light cutoff", s.light_cutoff, 0.0, 0.5)
         ch, vs = imgui.checkbox("vsync (V)", app.vsync)
         if ch:
             app.vsync = vs
