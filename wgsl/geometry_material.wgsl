@@ -33,11 +33,47 @@ fn slot_uv(m: Material, slot: u32, uv0: UvGrad, uv1: UvGrad) -> UvGrad {
     return g;
 }
 
-fn sample_slot(id: u32, g: UvGrad) -> vec4<f32> {
+// glTF sampler state per texture slot (Material.textures1.w, 5 bits a slot): wrap S (2 bits), wrap T
+// (2 bits): 0 repeat, 1 clamp-to-edge, 2 mirrored-repeat; bit 4: nearest filtering. The pools are
+// sampled through one repeat/trilinear sampler, so clamp and mirror are applied to the coordinates
+// here (clamp to the outermost texel centres of the sampled mip; mirror by folding), which is exact
+// away from the seams.
+fn slot_sampler(m: Material, slot: u32) -> u32 {
+    return (m.textures1.w >> (slot * 5u)) & 31u;
+}
+
+fn wrap_coord(u: f32, mode: u32, half_texel: f32) -> f32 {
+    if (mode == 1u) {
+        return clamp(u, half_texel, 1.0 - half_texel);
+    }
+    if (mode == 2u) {
+        let t = fract(u * 0.5) * 2.0;
+        return select(t, 2.0 - t, t > 1.0);
+    }
+    return u;
+}
+
+fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     if (id == NO_TEXTURE) {
         return vec4<f32>(1.0);
     }
-    return sample_texture_grad(id, g.uv, g.ddx, g.ddy);
+    var uv = g.uv;
+    if ((sampler_bits & 15u) != 0u) {
+        // Keep the filter footprint off the far edge: one texel of the mip the gradients select
+        // (rho texels of mip 0), at least half a texel of mip 0.
+        let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
+        let rho = max(length(g.ddx * size), length(g.ddy * size));
+        let half = vec2<f32>(max(rho, 0.5)) / size;
+        uv = vec2<f32>(wrap_coord(uv.x, sampler_bits & 3u, half.x), wrap_coord(uv.y, (sampler_bits >> 2u) & 3u, half.y));
+    }
+    if ((sampler_bits & 16u) != 0u) {
+        // Nearest: a texel load (the GL backend forbids one texture with two samplers, so no second
+        // sampler); mip 0, as magFilter NEAREST content (pixel art, masks) wants.
+        let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
+        let texel = clamp(vec2<i32>(floor(fract(uv) * size)), vec2<i32>(0), vec2<i32>(size) - vec2<i32>(1));
+        return load_texture(id, texel, 0);
+    }
+    return sample_texture_grad(id, uv, g.ddx, g.ddy);
 }
 
 struct MaterialSample {
@@ -85,7 +121,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
 
     var base = m.base_color;
 #ifdef BASE_COLOR_MAP
-    base = base * sample_slot(m.textures0.x, slot_uv(m, 0u, uv0, uv1));
+    base = base * sample_slot(m.textures0.x, slot_uv(m, 0u, uv0, uv1), slot_sampler(m, 0u));
 #endif
 #ifdef VERTEX_COLOR
     base = base * in.color;
@@ -101,14 +137,14 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
     var roughness = m.roughness;
     var metallic = m.metallic;
 #ifdef METAL_ROUGH_MAP
-    let mr = sample_slot(m.textures0.y, slot_uv(m, 1u, uv0, uv1));
+    let mr = sample_slot(m.textures0.y, slot_uv(m, 1u, uv0, uv1), slot_sampler(m, 1u));
     roughness = roughness * mr.g;
     metallic = metallic * mr.b;
 #endif
 
     var occlusion = 1.0;
 #ifdef OCCLUSION_MAP
-    let ao = sample_slot(m.textures0.w, slot_uv(m, 3u, uv0, uv1)).r;
+    let ao = sample_slot(m.textures0.w, slot_uv(m, 3u, uv0, uv1), slot_sampler(m, 3u)).r;
     occlusion = 1.0 + m.occlusion_strength * (ao - 1.0);
 #endif
 
@@ -121,7 +157,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
 #ifdef NORMAL_MAP
     if (has_normal_map) {
     let ng = slot_uv(m, 2u, uv0, uv1);
-    var tn = sample_slot(m.textures0.z, ng).xyz * 2.0 - vec3<f32>(1.0);
+    var tn = sample_slot(m.textures0.z, ng, slot_sampler(m, 2u)).xyz * 2.0 - vec3<f32>(1.0);
     tn = vec3<f32>(tn.xy * m.normal_scale, tn.z);
 #ifdef TANGENTS
     var t = safe_normalize(in.tangent.xyz - n * dot(n, in.tangent.xyz), vec3<f32>(1.0, 0.0, 0.0));
@@ -165,7 +201,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
     emissive = m.emissive;
     let emissive_tex = m.textures1.x;
     if (emissive_tex != NO_TEXTURE) {
-        emissive = emissive * sample_slot(emissive_tex, slot_uv(m, 4u, uv0, uv1)).rgb;
+        emissive = emissive * sample_slot(emissive_tex, slot_uv(m, 4u, uv0, uv1), slot_sampler(m, 4u)).rgb;
     }
 #endif
     ms.emissive = clamp_hdr(emissive);

@@ -40,7 +40,7 @@ fn fs_vis(in: VisOut) -> @location(0) vec2<u32> {
     let g1 = UvGrad(in.uv1, dpdx(in.uv1), dpdy(in.uv1));
     var alpha = m.base_color.a * in.color.a;
     if (m.textures0.x != NO_TEXTURE) {
-        alpha = alpha * sample_slot(m.textures0.x, slot_uv(m, 0u, g0, g1)).a;
+        alpha = alpha * sample_slot(m.textures0.x, slot_uv(m, 0u, g0, g1), slot_sampler(m, 0u)).a;
     }
     if (alpha < m.alpha_cutoff) {
         discard;

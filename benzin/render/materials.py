@@ -37,6 +37,22 @@ def prepare_image(pixels: np.ndarray, limit: int) -> np.ndarray:
     return np.asarray(img.resize((tw, th), PILImage.LANCZOS))
 
 
+WRAP_CODES = {"repeat": 0, "clamp-to-edge": 1, "mirror-repeat": 2}
+
+
+def sampler_bits(refs, samplers) -> int:
+    """The glTF sampler of each texture slot packed 5 bits a slot: wrap S, wrap T (2 bits each:
+    repeat / clamp-to-edge / mirrored-repeat) and a nearest-filter bit (magFilter NEAREST)."""
+    bits = 0
+    for slot, ref in enumerate(refs):
+        if ref is None or not (0 <= ref.sampler < len(samplers)):
+            continue  # no sampler: glTF's default (repeat, trilinear)
+        smp = samplers[ref.sampler]
+        code = WRAP_CODES.get(smp.wrap_s, 0) | (WRAP_CODES.get(smp.wrap_t, 0) << 2) | (16 if smp.mag_filter == "nearest" else 0)
+        bits |= code << (5 * slot)
+    return bits
+
+
 def _uv_rows(ref):
     """The 2x3 affine uv transform of a texture slot as two vec4 rows."""
     rows = np.zeros((2, 4), np.float32)
@@ -87,7 +103,7 @@ class MaterialTable:
                 texture_id(mat.occlusion_texture, False),
                 texture_id(mat.emissive_texture, True),
             ]
-            records.append(self._record(mat, ids))
+            records.append(self._record(mat, ids, model.samplers))
         del srgb
         self._model_records[uid] = records
         self.handles[uid] = handles
@@ -121,7 +137,7 @@ class MaterialTable:
         return self.base[uid] + material_index
 
     @staticmethod
-    def _record(mat, ids):
+    def _record(mat, ids, samplers=()):
         r = MATERIAL.zeros()
         r["base_color"] = mat.base_color_factor
         r["emissive"] = np.asarray(mat.emissive_factor, np.float64) * mat.emissive_strength
@@ -136,7 +152,7 @@ class MaterialTable:
         flags = ((MATERIAL_FLAG_DOUBLE_SIDED if mat.double_sided else 0) | (MATERIAL_FLAG_UNLIT if mat.unlit else 0)
                  | (MATERIAL_FLAG_MASK if mat.alpha_mode == "MASK" else 0) | (MATERIAL_FLAG_BLEND if mat.alpha_mode == "BLEND" else 0))
         r["textures0"] = ids[:4]
-        r["textures1"] = (ids[4], uv1_bits, flags, 0)
+        r["textures1"] = (ids[4], uv1_bits, flags, sampler_bits(refs, samplers))
         for i, ref in enumerate(refs):
             rows = _uv_rows(ref)
             r[f"uv{i}_0"] = rows[0]
