@@ -26,7 +26,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     s.occlusion = ms.occlusion;
     s.normal = ms.normal;
     s.emissive = ms.emissive;
-    let v = safe_normalize(frame.camera_position - in.world_pos, ms.normal);
+    let v = view_dir_at_pixel(in.position.xy);
     var c = shade_base(s, v);
 #ifdef LIGHTS
     for (var i = 0u; i < frame.light_count; i = i + 1u) {

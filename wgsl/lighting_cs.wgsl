@@ -101,7 +101,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
     }
     let vp = view_position(vec2<f32>(p), depth);
     let wp = world_of_view(vp);
-    let v = view_dir_world(vp);
+    let v = view_dir_at_pixel(vec2<f32>(p) + vec2<f32>(0.5));
     var c = shade_base(s, v);
 #ifdef LIGHTS
     if (count <= MAX_TILE_LIGHTS) {

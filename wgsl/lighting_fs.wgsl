@@ -17,7 +17,7 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let vp = view_position(pos.xy - vec2<f32>(0.5), depth);
     let wp = world_of_view(vp);
-    let v = view_dir_world(vp);
+    let v = view_dir_at_pixel(pos.xy);
     var c = shade_base(s, v);
 #ifdef LIGHTS
     for (var i = 0u; i < frame.light_count; i = i + 1u) {
