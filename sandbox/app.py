@@ -228,7 +228,7 @@ class SandboxApp:
     def _swap_in(self, model):
         """A new world holding ``model`` (+ its lights), the current environment and light count."""
         from benzin.render.api import auto_camera
-        from benzin.render.default_scene import add_file_lights
+        from benzin.render.api import add_file_lights
 
         world = World()
         world.create_entity(Transform(), ModelInstance(model))

@@ -7,15 +7,38 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AssetError, ConfigError
-from ..scene import Environment, ModelInstance, PerspectiveCamera, Transform, World, load_model
+from ..scene import (
+    DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World, load_model,
+)
+from ..scene.model import Model
 from .renderer import Renderer
 from .settings import RenderSettings
+from .setup_file import rotation_towards
+
+
+def add_file_lights(world: World, model: Model):
+    """Light entities for a model's KHR_lights_punctual lights (the model placed at the world origin).
+
+    Point and spot lights sit at their node's world position; spot and directional lights point
+    along the node's -Z (the extension's convention), as a Transform rotation or a direction.
+    """
+    for light_index, node_index in model.light_nodes:
+        light = model.lights[light_index]
+        m = model.nodes[node_index].world
+        d = m[:3, :3] @ np.array([0.0, 0.0, -1.0])
+        d = d / (np.linalg.norm(d) or 1.0)
+        if light.type == "point":
+            world.create_entity(Transform(translation=m[:3, 3].copy()), PointLight(light.color, light.intensity, light.range))
+        elif light.type == "spot":
+            world.create_entity(Transform(translation=m[:3, 3].copy(), rotation=rotation_towards(d)),
+                                SpotLight(light.color, light.intensity, light.range, light.inner_cone_angle,
+                                          light.outer_cone_angle, tuple(d)))
+        else:
+            world.create_entity(DirectionalLight(light.color, light.intensity, tuple(d)))
 
 
 def world_from_file(path, env=None, lights=None) -> tuple:
     """A World holding one model file (its own lights and cameras included); returns (world, model)."""
-    from .default_scene import add_file_lights
-
     model = load_model(path)
     world = World()
     world.create_entity(Transform(), ModelInstance(model))

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from ..scene import (
-    DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, PointLightArray, SpotLight,
-    Transform, World, load_model, quad, sphere_grid_model, uv_sphere,
+    Environment, ModelInstance, PerspectiveCamera, PointLightArray, Transform, World, load_model, quad,
+    sphere_grid_model, uv_sphere,
 )
 from ..scene.model import Material, Mesh, MeshInstance, Model
 
@@ -73,25 +73,6 @@ def floor_model(size: float = 60.0) -> Model:
     prim.material = 0
     mat = Material(name="floor", base_color_factor=(0.12, 0.12, 0.13, 1.0), metallic_factor=0.0, roughness_factor=0.45)
     return Model(path="floor", meshes=[Mesh("floor", [prim])], materials=[mat], instances=[MeshInstance(0, np.eye(4))])
-
-
-def add_file_lights(world: World, model: Model, transform=None):
-    """Create light entities for a model's KHR_lights_punctual lights (world = model space)."""
-    for light_index, node_index in model.light_nodes:
-        light = model.lights[light_index]
-        m = model.nodes[node_index].world
-        t = Transform(translation=m[:3, 3].copy())
-        d = m[:3, :3] @ np.array([0.0, 0.0, -1.0])
-        d = d / (np.linalg.norm(d) or 1.0)
-        if light.type == "point":
-            world.create_entity(t, PointLight(light.color, light.intensity, light.range))
-        elif light.type == "spot":
-            from .setup_file import rotation_towards
-
-            world.create_entity(Transform(translation=m[:3, 3].copy(), rotation=rotation_towards(d)),
-                                SpotLight(light.color, light.intensity, light.range, light.inner_cone_angle, light.outer_cone_angle, tuple(d)))
-        else:
-            world.create_entity(DirectionalLight(light.color, light.intensity, tuple(d)))
 
 
 def default_scene(light_count: int = 192, env: bool = True):
