@@ -73,13 +73,13 @@ class MaterialTable:
         self.handles = {}  # model uid -> list of descriptor handles (freed with the model)
         self.buffer = None
         self._dirty = True
-        self.texture_bytes = 0
 
     def add_model(self, uid, model):
         if uid in self._model_records:
             return
-        srgb = model.srgb_images()
-        uploaded = {}  # (image index, srgb) -> texture id
+        # (image index, sRGB?) -> texture id: base colour and emissive decode from sRGB, the rest are
+        # linear data (glTF 2.0, 3.9.2), so one image used both ways is uploaded twice.
+        uploaded = {}
         handles = []
 
         def texture_id(ref, is_srgb):
@@ -90,7 +90,6 @@ class MaterialTable:
                 data = prepare_image(model.images[ref.image].pixels, self.max_texture_size)
                 handle = self.descriptors.add(data, "rgba8unorm-srgb" if is_srgb else "rgba8unorm", generate_mips=True)
                 handles.append(handle)
-                self.texture_bytes += int(data.nbytes * 4 / 3)
                 uploaded[key] = handle.id
             return uploaded[key]
 
@@ -104,7 +103,6 @@ class MaterialTable:
                 texture_id(mat.emissive_texture, True),
             ]
             records.append(self._record(mat, ids, model.samplers))
-        del srgb
         self._model_records[uid] = records
         self.handles[uid] = handles
         self._layout()
@@ -168,6 +166,11 @@ class MaterialTable:
         self.buffer = Buffer.from_array(self.device, table.view(np.uint8).reshape(-1), STORAGE, "materials")
         self._dirty = False
         return True
+
+    @property
+    def texture_bytes(self) -> int:
+        """GPU bytes of this table's textures (RGBA8 with a full mip chain: 4/3 of level 0)."""
+        return int(sum(h.width * h.height * 4 * 4 / 3 for hs in self.handles.values() for h in hs))
 
     @property
     def count(self) -> int:
