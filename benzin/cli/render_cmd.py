@@ -16,7 +16,7 @@ VIEWS = ("final", "albedo", "normal", "emissive", "roughness", "metalness", "occ
 def add_arguments(p):
     p.add_argument("scene", nargs="?", help="a .gltf/.glb/.obj/.ply/.stl/.off file (default: the built-in scene)")
     p.add_argument("-o", "--output", default="benzin.png",
-                   help="output .png (8/16-bit sRGB), .exr (linear HDR, needs an imageio EXR plugin) or .npy "
+                   help="output .png (8/16-bit sRGB), .exr (linear HDR, half float) or .npy "
                         "(linear HDR float32 array) (default benzin.png)")
     p.add_argument("--size", default=None, help="WxH (default 1280x720)")
     p.add_argument("--env", default=None, help="equirectangular HDR environment (.hdr/.exr); 'none' to disable")
@@ -141,10 +141,9 @@ def run(args) -> int:
 
         np.save(out, renderer.read_hdr()[..., :3])
     elif ext == ".exr":
-        try:
-            iio.imwrite(out, renderer.read_hdr()[..., :3])
-        except Exception as exc:
-            raise ConfigError(f"cannot write EXR {out}: {exc}") from None
+        from ..render.exr import write_exr
+
+        write_exr(out, renderer.read_hdr()[..., :3])
     elif args.bits == 16:
         write_png16(out, tonemap_to_srgb16(renderer.read_hdr()[..., :3], settings))
     else:

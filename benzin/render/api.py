@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import AssetError, ConfigError
+from ..errors import ConfigError
 from ..scene import (
     DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World, load_model,
 )
@@ -104,12 +104,9 @@ def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, t
     r = Renderer(device, size, settings)
     cam = camera or auto_camera(world, r.size)
     if ext == ".exr":
-        hdr = render_to_array(world, cam, size, settings, hdr=True, renderer=r)
-        try:
-            iio.imwrite(out, hdr[..., :3])
-        except Exception as exc:
-            raise AssetError(out, None, f"cannot write EXR ({exc}); write .png or install an EXR plugin") from None
-        return out
+        from .exr import write_exr
+
+        return write_exr(out, render_to_array(world, cam, size, settings, hdr=True, renderer=r)[..., :3])
     img = render_to_array(world, cam, size, settings, renderer=r)
     if bits == 16:
         # 16-bit: tonemap on the CPU from the HDR buffer so the extra precision is real.
