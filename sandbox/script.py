@@ -18,7 +18,6 @@ moves the camera by exactly speed x 1 s.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -82,14 +81,9 @@ def parse_script(data, source="<script>", base_dir=None) -> list[tuple[float, di
 
 def load_script(path) -> list[tuple[float, dict]]:
     """Read a script file; relative drop paths are resolved against the current directory."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"script file {path} not found") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"script file {path}: not valid JSON ({exc})") from None
-    return parse_script(data, str(path))
+    from benzin.render.setup_file import read_json_file
+
+    return parse_script(read_json_file(path, "script file"), str(path))
 
 
 class ScriptPlayer:

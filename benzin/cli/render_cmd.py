@@ -122,32 +122,14 @@ def build(args):
 
 
 def run(args) -> int:
-    import imageio.v3 as iio
-
+    from ..render.api import check_output, needs_hdr, write_output
     from ..render.renderer import Renderer
-    from ..render.tonemap_cpu import tonemap_to_srgb16, write_png16
 
     world, camera, settings, size, out = build(args)
-    ext = out.suffix.lower()
-    if ext not in (".png", ".exr", ".npy"):
-        raise ConfigError(f"output {out}: use a .png, .exr or .npy file name")
-    if out.parent and not out.parent.exists():
-        raise ConfigError(f"output folder {out.parent} does not exist")
+    check_output(out, args.bits)  # before the (slow) render
     renderer = Renderer(None, size, settings)
-    want_hdr = ext in (".exr", ".npy") or args.bits == 16
-    tex = renderer.render(world, camera, want_hdr=want_hdr)
-    if ext == ".npy":
-        import numpy as np
-
-        np.save(out, renderer.read_hdr()[..., :3])
-    elif ext == ".exr":
-        from ..render.exr import write_exr
-
-        write_exr(out, renderer.read_hdr()[..., :3])
-    elif args.bits == 16:
-        write_png16(out, tonemap_to_srgb16(renderer.read_hdr()[..., :3], settings))
-    else:
-        iio.imwrite(out, tex.read()[..., :3])
+    tex = renderer.render(world, camera, want_hdr=needs_hdr(out, args.bits))
+    write_output(renderer, tex, out, args.bits)
     if args.explain:
         print(json.dumps(renderer.plan.to_dict(), indent=2) if args.json else renderer.describe())
     print(f"wrote {out} ({size[0]}x{size[1]}, {renderer.device.name} {renderer.device.backend})")

@@ -79,41 +79,63 @@ def render_to_array(world, camera=None, size=(1280, 720), settings: RenderSettin
     return out.read()
 
 
+OUTPUT_TYPES = (".png", ".exr", ".npy")
+
+
+def check_output(out, bits: int = 8) -> Path:
+    """Validate an output path before rendering: known type, PNG bit depth, existing folder."""
+    out = Path(out)
+    if out.suffix.lower() not in OUTPUT_TYPES:
+        raise ConfigError(f"output {out}: use a {', '.join(OUTPUT_TYPES)} file name")
+    if bits not in (8, 16):
+        raise ConfigError(f"PNG bit depth must be 8 or 16, got {bits}")
+    if out.parent and not out.parent.exists():
+        raise ConfigError(f"output folder {out.parent} does not exist")
+    return out
+
+
+def needs_hdr(out, bits: int = 8) -> bool:
+    """Whether writing ``out`` needs the HDR buffer (render with ``want_hdr=True``)."""
+    return Path(out).suffix.lower() in (".exr", ".npy") or bits == 16
+
+
+def write_output(renderer: Renderer, texture, out, bits: int = 8) -> Path:
+    """Write the frame just rendered: .png 8-bit (the GPU tonemap), .png 16-bit (the HDR buffer
+    tonemapped on the CPU, so the extra bits are real), .exr (half-float HDR) or .npy (float32 HDR)."""
+    out = check_output(out, bits)
+    ext = out.suffix.lower()
+    if ext == ".npy":
+        np.save(out, renderer.read_hdr()[..., :3])
+    elif ext == ".exr":
+        from .exr import write_exr
+
+        write_exr(out, renderer.read_hdr()[..., :3])
+    elif bits == 16:
+        from .tonemap_cpu import tonemap_to_srgb16, write_png16
+
+        write_png16(out, tonemap_to_srgb16(renderer.read_hdr()[..., :3], renderer.settings))
+    else:
+        import imageio.v3 as iio
+
+        iio.imwrite(out, texture.read()[..., :3])
+    return out
+
+
 def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, tonemap=None, exposure=None,
                   settings: RenderSettings | None = None, bits: int = 8, device=None) -> Path:
-    """Render a model file (or a World) to ``out``: .png (8 or 16 bit) or .exr (HDR, linear float)."""
-    import imageio.v3 as iio
-
+    """Render a model file (or a World) to ``out`` (.png 8/16-bit, .exr or .npy HDR); one frame."""
     settings = (settings or RenderSettings()).copy()
     if tonemap is not None:
         settings.tonemap = tonemap
     if exposure is not None:
         settings.exposure = float(exposure)
+    out = check_output(out, bits)
     if isinstance(path_or_world, World):
         world = path_or_world
         if env is not None:
             world.create_entity(Environment(env))
     else:
         world, _ = world_from_file(path_or_world, env=env)
-    out = Path(out)
-    ext = out.suffix.lower()
-    if ext not in (".png", ".exr"):
-        raise ConfigError(f"output {out}: use a .png or .exr file name")
-    if bits not in (8, 16):
-        raise ConfigError(f"PNG bit depth must be 8 or 16, got {bits}")
     r = Renderer(device, size, settings)
-    cam = camera or auto_camera(world, r.size)
-    if ext == ".exr":
-        from .exr import write_exr
-
-        return write_exr(out, render_to_array(world, cam, size, settings, hdr=True, renderer=r)[..., :3])
-    img = render_to_array(world, cam, size, settings, renderer=r)
-    if bits == 16:
-        # 16-bit: tonemap on the CPU from the HDR buffer so the extra precision is real.
-        from .tonemap_cpu import tonemap_to_srgb16, write_png16
-
-        hdr = render_to_array(world, cam, size, settings, hdr=True, renderer=r)
-        write_png16(out, tonemap_to_srgb16(hdr[..., :3], settings))
-        return out
-    iio.imwrite(out, img[..., :3])
-    return out
+    tex = r.render(world, camera or auto_camera(world, r.size), want_hdr=needs_hdr(out, bits))
+    return write_output(r, tex, out, bits)

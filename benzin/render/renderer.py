@@ -54,7 +54,6 @@ class Renderer:
         self.keep_gbuffer = keep_gbuffer  # mark the G-buffer as graph outputs: never aliased, readable after a frame
         self.plan = None
         self._plan_key = None
-        self._graph = None
         self._offscreen = None
         self.passes = {}
         shaders = self.device.shaders
@@ -149,7 +148,6 @@ class Renderer:
             for n in ("gb.albedo", "gb.normal", "gb.material", "depth") + (("gb.emissive",) if emissive else ()):
                 g.mark_output(n)
         self.passes = passes
-        self._graph = g
         self.plan = g.compile(dev, screen_size=self.internal_size, pool=self.pool)
 
     # --- targets --------------------------------------------------------------------------------
@@ -257,7 +255,7 @@ class Renderer:
             state = self._state = FrameState(self.device, self.scene, self.frame_buffer, self.env_sh_buffer, None, 0, None, s)
         state.lights_buffer, state.light_count, state.env, state.settings = self.lights.buffer, self.lights.count, env, s
         state.transforms = ts
-        state.camera_position = np.linalg.inv(np.asarray(camera.view_from_world, np.float64))[:3, 3]
+        state.camera_position = np.asarray(frame["camera_position"], np.float64)  # pack_frame inverted the view
         state.sky_world_from_clip = np.asarray(frame["world_from_clip_rot"], np.float64).T
         return state
 

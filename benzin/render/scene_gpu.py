@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gpu.buffer import STORAGE, Buffer, grow_buffer
+from ..gpu.buffer import STORAGE, grow_buffer
 from ..scene import transforms as transform_system
 from ..scene.components import ModelInstance, Transform
 from ..scene.model import FEATURE_EMISSIVE
@@ -215,6 +215,3 @@ class SceneGPU:
     def gpu_bytes(self) -> int:
         return self.geometry.nbytes + self.materials.texture_bytes + (self.draw_buffer.size if self.draw_buffer else 0)
 
-
-def upload_buffer(device, data, label):
-    return Buffer.from_array(device, data, STORAGE, label)

@@ -59,15 +59,20 @@ def _num(v, where, file, positive=False):
     return float(v)
 
 
-def load_setup(path) -> Setup:
+def read_json_file(path, what: str):
+    """The parsed JSON of ``path``; a missing or broken file is a ConfigError naming it as ``what``."""
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
+        return json.loads(path.read_text())
     except FileNotFoundError:
-        raise ConfigError(f"setup file {path} not found") from None
+        raise ConfigError(f"{what} {path} not found") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"setup file {path}: not valid JSON ({exc})") from None
-    return parse_setup(data, str(path), base_dir=path.parent)
+        raise ConfigError(f"{what} {path}: not valid JSON ({exc})") from None
+
+
+def load_setup(path) -> Setup:
+    path = Path(path)
+    return parse_setup(read_json_file(path, "setup file"), str(path), base_dir=path.parent)
 
 
 def parse_setup(data, file="<setup>", base_dir=None) -> Setup:

@@ -80,10 +80,6 @@ class FrameState:
         ])
 
 
-def texture_entries(views) -> list:
-    return [{"binding": i, "resource": v} for i, v in enumerate(views)]
-
-
 def lights_env_bind_group(ctx, state, bindings, tag, lights: bool, env: bool, with_sh: bool = False):
     """The bind group of light buffer (binding 0) and environment cube + sampler (1, 2) [+ SH (3)]."""
     entries, key = [], [tag]
