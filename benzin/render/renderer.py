@@ -55,6 +55,7 @@ class Renderer:
         self.plan = None
         self._plan_key = None
         self._offscreen = None
+        self._sh_written_for = None  # the environment whose SH coefficients the uniform holds
         self.passes = {}
         shaders = self.device.shaders
         shaders.register("gen_structs.wgsl", structs_wgsl())
@@ -246,10 +247,11 @@ class Renderer:
                            env_intensity=env_intensity)
         frame["output_viewport"] = (self.size[0], self.size[1], 1.0 / self.size[0], 1.0 / self.size[1])
         self.frame_buffer.write(frame)
-        if env is not None:
-            sh = np.zeros((9, 4), np.float32)
+        if env is not None and self._sh_written_for is not env:
+            sh = np.zeros((9, 4), np.float32)  # unscaled: the shaders multiply by frame.env_intensity
             sh[:, :3] = env.sh
             self.env_sh_buffer.write(sh)
+            self._sh_written_for = env
         state = getattr(self, "_state", None)
         if state is None:
             state = self._state = FrameState(self.device, self.scene, self.frame_buffer, self.env_sh_buffer, None, 0, None, s)
