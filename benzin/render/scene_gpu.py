@@ -16,7 +16,7 @@ import numpy as np
 from ..gpu.buffer import STORAGE, grow_buffer
 from ..scene import transforms as transform_system
 from ..scene.components import ModelInstance, Transform
-from ..scene.model import FEATURE_EMISSIVE
+from ..scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
 from .geometry import GeometryPool
 from .gpu_structs import DRAW
 from .materials import MaterialTable
@@ -95,6 +95,8 @@ class SceneGPU:
             row = row_of[e]
             for mi in model.instances:
                 for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
+                    if prim.mode != MODE_TRIANGLES:
+                        continue  # points and lines are kept in the model but not drawn yet
                     mat = model.material_for(prim)
                     # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline.
                     mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ mi.world[:3, :3]) < 0)

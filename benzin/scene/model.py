@@ -7,7 +7,11 @@ and dataclasses: no GPU objects, so a model can be loaded, inspected and tested 
 Conventions (glTF 2.0):
 - right-handed, +Y up, metres; counter-clockwise front faces;
 - all vertex attributes are float32 arrays, already de-quantized / de-normalized by the importer;
-- every primitive is an indexed triangle list (strips/fans are converted, non-indexed get 0..N-1);
+- every primitive is indexed (non-indexed get 0..N-1) and has a ``mode``: ``"triangles"`` (an index
+  list, 3 per triangle; glTF strips/fans are converted), ``"lines"`` (2 per segment; glTF
+  LINE_STRIP/LINE_LOOP are converted) or ``"points"`` (1 per point). Points and lines keep their
+  positions, colours and optional normals in the same fields as triangles; ``size`` is their on-screen
+  size in pixels. Without normals they are shaded unlit (base colour x vertex colour);
 - colours of images are stored as they are in the file (uint8 RGBA); which images are sRGB is
   decided by use (base colour and emissive are sRGB, everything else linear): see
   ``Model.srgb_images()``.
@@ -32,6 +36,12 @@ FEATURE_UV1 = "UV1"
 FEATURE_TANGENTS = "TANGENTS"
 FEATURE_DOUBLE_SIDED = "DOUBLE_SIDED"
 FEATURE_UNLIT = "UNLIT"
+
+# Primitive.mode values and how many indices make one element of each.
+MODE_TRIANGLES = "triangles"
+MODE_LINES = "lines"
+MODE_POINTS = "points"
+INDICES_PER_ELEMENT = {MODE_TRIANGLES: 3, MODE_LINES: 2, MODE_POINTS: 1}
 
 
 @dataclass
@@ -134,24 +144,33 @@ class Material:
 
 @dataclass
 class Primitive:
-    """One indexed triangle list with one material."""
+    """One indexed triangle, line or point list with one material (see ``mode``)."""
 
     positions: np.ndarray  # (N, 3) float32
-    indices: np.ndarray  # (M,) uint32, M % 3 == 0
-    normals: np.ndarray | None = None  # (N, 3) float32 (flat normals are generated when missing)
+    indices: np.ndarray  # (M,) uint32, M a multiple of INDICES_PER_ELEMENT[mode]
+    normals: np.ndarray | None = None  # (N, 3) float32; triangles always have them (flat when the file has none)
     tangents: np.ndarray | None = None  # (N, 4) float32, w = handedness
     texcoord0: np.ndarray | None = None  # (N, 2) float32
     texcoord1: np.ndarray | None = None  # (N, 2) float32
     colors: np.ndarray | None = None  # (N, 4) float32 linear RGBA (COLOR_0)
     material: int = -1  # index into Model.materials; -1 = the default material
+    mode: str = MODE_TRIANGLES  # MODE_TRIANGLES | MODE_LINES | MODE_POINTS
+    # On-screen size in pixels: point diameter ("points") or line width ("lines"); unused by triangles.
+    # glTF has no such property, so its points and lines are 1 pixel.
+    size: float = 1.0
 
     @property
     def vertex_count(self) -> int:
         return int(self.positions.shape[0])
 
     @property
+    def element_count(self) -> int:
+        """Triangles, line segments or points, by ``mode``."""
+        return int(self.indices.shape[0] // INDICES_PER_ELEMENT[self.mode])
+
+    @property
     def triangle_count(self) -> int:
-        return int(self.indices.shape[0] // 3)
+        return self.element_count if self.mode == MODE_TRIANGLES else 0
 
     def bounds(self):
         return self.positions.min(axis=0).astype(np.float64), self.positions.max(axis=0).astype(np.float64)
@@ -243,8 +262,16 @@ class Model:
     @property
     def triangle_count(self) -> int:
         """Triangles drawn, counting every instance."""
-        per_mesh = [sum(p.triangle_count for p in m.primitives) for m in self.meshes]
-        return int(sum(per_mesh[i.mesh] for i in self.instances))
+        return self.element_counts()[MODE_TRIANGLES]
+
+    def element_counts(self) -> dict:
+        """{mode: triangles / line segments / points drawn}, counting every instance."""
+        uses = np.bincount(np.fromiter((i.mesh for i in self.instances), np.int64), minlength=len(self.meshes))
+        out = dict.fromkeys(INDICES_PER_ELEMENT, 0)
+        for mesh, n in zip(self.meshes, uses):
+            for p in mesh.primitives:
+                out[p.mode] += p.element_count * int(n)
+        return out
 
     @property
     def unique_triangle_count(self) -> int:
@@ -280,4 +307,13 @@ class Model:
         return DEFAULT_MATERIAL
 
 
-DEFAULT_MATERIAL = Material(name="default", metallic_factor=1.0, roughness_factor=1.0)
+DEFAULT_MATERIAL = Material(name="default", metallic_factor=1.0, roughness_factor=1.0)  # glTF's default
+
+
+def plain_material(name: str = "plain", unlit: bool = False) -> Material:
+    """The material of inputs that carry none (arrays, trimesh geometry without visuals).
+
+    A white dielectric of medium roughness: glTF's default material (a rough white metal) would show
+    almost nothing but the environment's reflection. A new instance each call, so edits stay local.
+    """
+    return Material(name=name, metallic_factor=0.0, roughness_factor=0.5, unlit=unlit)

@@ -62,18 +62,29 @@ def test_triangle_without_indices(sample):
 
 
 def test_mesh_primitive_modes(sample):
-    with pytest.warns(UserWarning) as rec:
+    """Every glTF mode is kept with its mode; strips and loops become lists (the file indexes 7 vertices)."""
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
         m = load_model(sample("MeshPrimitiveModes"))
-    msgs = " ".join(str(r.message) for r in rec)
-    for mode in ("POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"):
-        assert mode in msgs
-    counts = {me.name: sum(p.triangle_count for p in me.primitives) for me in m.meshes}
-    assert counts["mesh with POINTS"] == 0 and counts["mesh with LINES"] == 0
-    tri = counts["mesh with TRIANGLES"]
-    assert tri > 0 and counts["mesh with GL_TRIANGLE_STRIP"] > 0 and counts["mesh with GL_TRIANGLE_FAN"] > 0
-    for me in m.meshes:
-        for p in me.primitives:
-            assert p.indices.size % 3 == 0
+    assert not rec and m.warnings == []
+    prims = {me.name: me.primitives[0] for me in m.meshes}
+    assert {name: p.mode for name, p in prims.items()} == {
+        "mesh with POINTS": "points", "mesh with LINES": "lines", "mesh with LINE_LOOP": "lines",
+        "mesh with LINE_STRIP": "lines", "mesh with TRIANGLES": "triangles",
+        "mesh with GL_TRIANGLE_STRIP": "triangles", "mesh with GL_TRIANGLE_FAN": "triangles"}
+    assert prims["mesh with POINTS"].indices.tolist() == list(range(7))
+    assert prims["mesh with LINES"].indices.tolist() == [0, 1, 0, 2, 0, 3, 0, 4, 0, 5, 0, 6]
+    strip = [0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6]
+    assert prims["mesh with LINE_STRIP"].indices.tolist() == strip
+    assert prims["mesh with LINE_LOOP"].indices.tolist() == strip + [6, 0]
+    for name in ("mesh with POINTS", "mesh with LINES", "mesh with LINE_LOOP", "mesh with LINE_STRIP"):
+        assert prims[name].normals is None and prims[name].triangle_count == 0  # drawn unlit
+    counts = {name: p.triangle_count for name, p in prims.items()}
+    assert counts["mesh with TRIANGLES"] > 0 and counts["mesh with GL_TRIANGLE_STRIP"] > 0
+    assert counts["mesh with GL_TRIANGLE_FAN"] > 0
+    assert m.element_counts() == {"triangles": sum(counts.values()), "lines": 6 + 7 + 6, "points": 7}
+    for p in prims.values():
+        assert p.indices.size % {"points": 1, "lines": 2, "triangles": 3}[p.mode] == 0
 
 
 def test_emissive_strength(sample):

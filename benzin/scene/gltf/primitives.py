@@ -1,11 +1,12 @@
-"""glTF mesh primitives -> model.Primitive (indexed triangle lists, float32 attributes).
+"""glTF mesh primitives -> model.Primitive (indexed triangle, line or point lists, float32 attributes).
 
-- modes (spec 3.7.2.1): TRIANGLES (4) as is; TRIANGLE_STRIP (5) triangle i is
-  (v_i, v_{i+1+i%2}, v_{i+2-i%2}); TRIANGLE_FAN (6) triangle i is (v_{i+1}, v_{i+2}, v_0).
-  POINTS/LINES/LINE_LOOP/LINE_STRIP are skipped with a warning: a triangle renderer would mis-draw them.
+- modes (spec 3.7.2.1): TRIANGLES (4), LINES (1) and POINTS (0) as they are; TRIANGLE_STRIP (5) and
+  TRIANGLE_FAN (6) become triangle lists, LINE_STRIP (3) and LINE_LOOP (2) line lists
+  (benzin.scene.topology);
 - non-indexed primitives get indices 0..N-1;
-- missing NORMAL -> flat normals (the spec requires it), which means un-welding the vertices;
-- missing TANGENT with a normal map -> generated (see benzin.scene.tangents).
+- triangles without NORMAL -> flat normals (the spec requires it), which means un-welding the
+  vertices; points and lines without NORMAL keep none (the model contract: drawn unlit);
+- missing TANGENT with a normal map on triangles -> generated (see benzin.scene.tangents).
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ import warnings
 
 import numpy as np
 
-from ..model import Mesh, Primitive
+from ..model import INDICES_PER_ELEMENT, MODE_LINES, MODE_POINTS, MODE_TRIANGLES, Mesh, Primitive
 from ..tangents import generate_tangents
+from ..topology import fan_to_list, flat_normals, loop_to_lines, strip_to_lines, strip_to_list
 from .accessors import normalize_ints, read_accessor, read_float, read_indices
 from .document import Document
 
@@ -23,32 +25,11 @@ FLOAT = (5126,)
 QUANT_SIGNED = (5120, 5122)
 QUANT_ANY = (5120, 5121, 5122, 5123)
 MODE_NAMES = {0: "POINTS", 1: "LINES", 2: "LINE_LOOP", 3: "LINE_STRIP", 4: "TRIANGLES", 5: "TRIANGLE_STRIP", 6: "TRIANGLE_FAN"}
-
-
-def strip_to_list(idx: np.ndarray) -> np.ndarray:
-    n = len(idx) - 2
-    if n <= 0:
-        return np.zeros(0, dtype=np.uint32)
-    i = np.arange(n)
-    odd = i % 2
-    return np.stack([idx[i], idx[i + 1 + odd], idx[i + 2 - odd]], axis=1).reshape(-1).astype(np.uint32)
-
-
-def fan_to_list(idx: np.ndarray) -> np.ndarray:
-    n = len(idx) - 2
-    if n <= 0:
-        return np.zeros(0, dtype=np.uint32)
-    i = np.arange(n)
-    return np.stack([idx[i + 1], idx[i + 2], np.full(n, idx[0])], axis=1).reshape(-1).astype(np.uint32)
-
-
-def flat_normals(pos: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    """Per-triangle normals for an already un-welded list (3 vertices per triangle)."""
-    t = tri.reshape(-1, 3)
-    n = np.cross(pos[t[:, 1]] - pos[t[:, 0]], pos[t[:, 2]] - pos[t[:, 0]]).astype(np.float64)
-    ln = np.linalg.norm(n, axis=1, keepdims=True)
-    n = np.where(ln > 0, n / np.where(ln > 0, ln, 1), np.array([[0.0, 1.0, 0.0]]))
-    return np.repeat(n, 3, axis=0).astype(np.float32)
+# glTF mode -> (model mode, conversion of the index sequence to that mode's list, or None)
+MODE_LISTS = {
+    0: (MODE_POINTS, None), 1: (MODE_LINES, None), 2: (MODE_LINES, loop_to_lines), 3: (MODE_LINES, strip_to_lines),
+    4: (MODE_TRIANGLES, None), 5: (MODE_TRIANGLES, strip_to_list), 6: (MODE_TRIANGLES, fan_to_list),
+}
 
 
 def parse_mesh(doc: Document, index: int, materials: list, quantized: bool) -> tuple:
@@ -81,9 +62,7 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
     mode = doc.get(prim, "mode", pw, "int", 4)
     if mode not in MODE_NAMES:
         doc.fail(pw + "/mode", f"unknown primitive mode {mode}")
-    if mode < 4:
-        warnings.warn(f"{doc.path}: {pw} uses mode {MODE_NAMES[mode]}, which benzin does not draw; skipped", stacklevel=3)
-        return None, 0
+    kind, to_list = MODE_LISTS[mode]
     attrs = doc.get(prim, "attributes", pw, "dict")
     if "POSITION" not in attrs:
         warnings.warn(f"{doc.path}: {pw} has no POSITION attribute; skipped", stacklevel=3)
@@ -122,16 +101,15 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
             doc.fail(f"/accessors/{ind_acc}", f"index {int(idx.max())} is past the vertex count {n} (referenced by {pw}/indices)")
     else:
         idx = np.arange(n, dtype=np.uint32)
-    if mode == 5:
-        idx = strip_to_list(idx)
-    elif mode == 6:
-        idx = fan_to_list(idx)
-    elif len(idx) % 3:
-        warnings.warn(f"{doc.path}: {pw} has {len(idx)} indices, not a multiple of 3; trailing ones dropped", stacklevel=3)
-        idx = idx[: len(idx) - len(idx) % 3]
+    per = INDICES_PER_ELEMENT[kind]
+    if to_list is not None:
+        idx = to_list(idx)
+    elif len(idx) % per:
+        warnings.warn(f"{doc.path}: {pw} has {len(idx)} indices, not a multiple of {per}; trailing ones dropped", stacklevel=3)
+        idx = idx[: len(idx) - len(idx) % per]
     material = doc.ref(prim, "material", pw, "materials")
     material = -1 if material is None else material
-    if normals is None:
+    if normals is None and kind == MODE_TRIANGLES:
         # flat shading needs one vertex per triangle corner: un-weld every attribute
         pos = pos[idx]
         uv0 = None if uv0 is None else uv0[idx]
@@ -142,7 +120,7 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
         normals = flat_normals(pos, idx)
     generated = 0
     mat = materials[material] if material >= 0 else None
-    if tangents is None and mat is not None and mat.normal_texture is not None:
+    if tangents is None and kind == MODE_TRIANGLES and mat is not None and mat.normal_texture is not None:
         uv = uv1 if mat.normal_texture.texcoord == 1 else uv0
         if uv is None:
             warnings.warn(f"{doc.path}: {pw} has a normal map but no texture coordinates; no tangents", stacklevel=3)
@@ -152,11 +130,12 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
     prim_out = Primitive(
         positions=np.ascontiguousarray(pos, dtype=np.float32),
         indices=np.ascontiguousarray(idx, dtype=np.uint32),
-        normals=np.ascontiguousarray(normals, dtype=np.float32),
+        normals=None if normals is None else np.ascontiguousarray(normals, dtype=np.float32),
         tangents=None if tangents is None else np.ascontiguousarray(tangents, dtype=np.float32),
         texcoord0=None if uv0 is None else np.ascontiguousarray(uv0, dtype=np.float32),
         texcoord1=None if uv1 is None else np.ascontiguousarray(uv1, dtype=np.float32),
         colors=None if colors is None else np.ascontiguousarray(colors, dtype=np.float32),
         material=material,
+        mode=kind,
     )
     return prim_out, generated
