@@ -10,7 +10,6 @@ geometry stands in for the rest (said in the report as ``asset_notes``).
 from __future__ import annotations
 
 import time
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,6 +18,7 @@ import numpy as np
 from ..render.default_scene import asset_path, floor_model, light_grid, light_markers, thesis_light_positions
 from ..scene import Environment, Model, ModelInstance, PerspectiveCamera, Transform, World, load_model, uv_sphere
 from ..scene import sphere_grid_model
+from ..scene.diagnostics import quiet
 from ..scene.model import Material, Mesh, MeshInstance
 
 THESIS_INTENSITY = 4.0  # the thesis's light grid: intensity 4, range 4 (cost does not depend on intensity)
@@ -95,11 +95,10 @@ def hdr_path(assets: Path | None) -> Path:
 
 def _load(path, spec: SceneSpec) -> Model:
     """load_model with the loader's warnings (unsupported optional extensions) kept as scene notes."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with quiet():
         model = load_model(path)
-    for w in caught:
-        note = f"{Path(path).name}: {str(w.message).split(': ', 1)[-1]}"
+    for w in model.warnings:
+        note = f"{Path(path).name}: {str(w).split(': ', 1)[-1]}"
         if note not in spec.notes:
             spec.notes.append(note)
     return model

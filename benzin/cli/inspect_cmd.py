@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import os
 import sys
-import warnings
 
 from ..errors import AssetError, BenzinError
 
@@ -36,6 +35,7 @@ class _Bar:
 
 
 def summarize(path, model) -> dict:
+    counts = model.element_counts()
     return {
         "file": str(path),
         "ok": True,
@@ -43,7 +43,9 @@ def summarize(path, model) -> dict:
         "meshes": len(model.meshes),
         "primitives": sum(len(m.primitives) for m in model.meshes),
         "instances": len(model.instances),
-        "triangles": model.triangle_count,
+        "triangles": counts["triangles"],
+        "lines": counts["lines"],
+        "points": counts["points"],
         "unique_triangles": model.unique_triangle_count,
         "materials": len(model.materials),
         "textures": len(model.images),
@@ -59,6 +61,7 @@ def summarize(path, model) -> dict:
 
 def run(args) -> int:
     from ..scene import load_model  # imported here so `benzin --help` stays fast
+    from ..scene.diagnostics import quiet
 
     failed = False
     for f in args.files:
@@ -69,8 +72,7 @@ def run(args) -> int:
         except OSError:
             pass
         try:
-            with warnings.catch_warnings(record=True):
-                warnings.simplefilter("always")  # listed in the summary instead of spamming stderr
+            with quiet():  # the model's warnings are listed in the summary instead
                 model = load_model(f, progress=bar, scene=args.scene)
         except (AssetError, BenzinError) as exc:
             failed = True
@@ -83,8 +85,9 @@ def run(args) -> int:
         if args.json:
             print(json.dumps(s))
         else:
-            print(f"OK {f}: {s['nodes']} nodes, {s['meshes']} meshes, {s['triangles']} triangles, {s['materials']} materials, "
-                  f"{s['textures']} textures, extensions [{', '.join(s['extensions'])}]")
+            extra = "".join(f", {s[k]} {k}" for k in ("lines", "points") if s[k])  # line segments, points
+            print(f"OK {f}: {s['nodes']} nodes, {s['meshes']} meshes, {s['triangles']} triangles{extra}, "
+                  f"{s['materials']} materials, {s['textures']} textures, extensions [{', '.join(s['extensions'])}]")
             for w in s["warnings"]:
                 print(f"  warning: {w}", file=sys.stderr)
     return 2 if failed else 0

@@ -2,6 +2,7 @@
 
 import base64
 import io
+import logging
 import math
 import warnings
 
@@ -265,7 +266,7 @@ def test_lights_and_cameras(builder, tmp_path):
     assert np.allclose(cam.position, (0, 0, 5))
 
 
-def test_extension_policy(triangle_file, tmp_path):
+def test_extension_policy(triangle_file, tmp_path, caplog):
     b, _ = triangle_file()
     b.json["extensionsUsed"] = ["KHR_draco_mesh_compression", "EXT_fancy"]
     b.json["extensionsRequired"] = ["KHR_draco_mesh_compression"]
@@ -274,11 +275,15 @@ def test_extension_policy(triangle_file, tmp_path):
         load_model(p)
     assert "KHR_draco_mesh_compression" in str(e.value) and "/extensionsRequired/0" in str(e.value) and "req.gltf" in str(e.value)
     b.json.pop("extensionsRequired")
-    with warnings.catch_warnings(record=True) as rec:
+    with warnings.catch_warnings(record=True) as rec, caplog.at_level(logging.WARNING, logger="benzin.scene"):
         warnings.simplefilter("always")
         m = load_model(b.write(tmp_path / "opt.gltf"))
-    assert any("EXT_fancy" in str(r.message) and r.category is UserWarning for r in rec)
-    assert any("EXT_fancy" in w for w in m.warnings)
+    assert not rec  # no Python warnings (two lines each on stderr), one log line per unsupported extension
+    lines = [r.getMessage() for r in caplog.records if r.name == "benzin.scene"]
+    assert lines == [f"{tmp_path / 'opt.gltf'}: optional extension {name} is not supported and will be ignored"
+                     for name in ("KHR_draco_mesh_compression", "EXT_fancy")]
+    assert all(r.exc_info is None and r.levelno == logging.WARNING for r in caplog.records)
+    assert m.warnings == lines
 
 
 def _mirror_quad(builder, u_mirrored):

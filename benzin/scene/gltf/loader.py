@@ -7,6 +7,7 @@ import warnings
 from pathlib import Path
 
 from ...errors import AssetError
+from ..diagnostics import one_line, report
 from ..model import Model
 from .container import read_document
 from .document import Document
@@ -113,8 +114,8 @@ def load_gltf(path, scene: int | None = None, progress=None) -> Model:
     ``scene`` picks one of the file's scenes (default: the file's ``scene``, else 0);
     ``progress(fraction, stage)`` is called with fractions rising monotonically from 0 to 1.
     Every failure is an :class:`~benzin.errors.AssetError` naming the file and the JSON pointer or
-    byte offset; unsupported optional features are ``warnings.warn``-ed and also listed in
-    ``Model.warnings``.
+    byte offset; what is tolerated (unsupported optional extensions, skipped primitives) is listed in
+    ``Model.warnings`` and logged one line each (``benzin.scene.diagnostics``).
     """
     path = Path(path)
     with warnings.catch_warnings(record=True) as caught:
@@ -129,7 +130,6 @@ def load_gltf(path, scene: int | None = None, progress=None) -> Model:
             raise AssetError(path, None, "structure nested too deeply") from None
         except Exception as exc:  # the catch-all the error policy promises: never a raw exception
             raise AssetError(path, None, f"unexpected {type(exc).__name__}: {exc}") from exc
-    for w in caught:
-        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    model.warnings = [str(w.message) for w in caught]
+    model.warnings = [one_line(w.message) for w in caught]
+    report(model.warnings)
     return model
