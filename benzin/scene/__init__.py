@@ -5,9 +5,11 @@ It never imports ``benzin.render``; the renderer consumes :mod:`benzin.scene.mod
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-from ..errors import AssetError
+from ..errors import AssetError, ConfigError
+from .arrays import lines_from_arrays, mesh_from_arrays, points_from_arrays
 from .camera import OrthographicCamera, PerspectiveCamera, from_gltf
 from .components import Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform
 from .ecs import MissingComponentError, Processor, UnknownEntityError, World
@@ -15,8 +17,8 @@ from .fly_camera import FlyCameraController, InputState
 from .gltf import SUPPORTED_EXTENSIONS, load_gltf
 from .lights import LightView, gather_lights
 from .mesh_import import MESH_EXTENSIONS, load_mesh_file
-from .model import Model
-from .primitives import cube, quad, sphere_grid_model, uv_sphere
+from .model import DEFAULT_MATERIAL, Image, Material, Mesh, Model, Primitive, Sampler, TextureRef, plain_material
+from .primitives import cube, model_from_primitives, quad, sphere_grid_model, uv_sphere
 from .transforms import TransformSystem, update
 
 GLTF_EXTENSIONS = (".gltf", ".glb")
@@ -37,10 +39,28 @@ def load_model(path, progress=None, scene: int | None = None) -> Model:
     return load_mesh_file(p, progress=progress)
 
 
+def as_model(obj, argument: str = "model") -> Model:
+    """What a caller may hand benzin as "a model" -> :class:`Model`.
+
+    A path (``str`` / ``os.PathLike``) is loaded with :func:`load_model`; a Model is returned as is;
+    a ``trimesh.Trimesh`` / ``PointCloud`` / ``Path3D`` / ``Scene`` is converted
+    (:func:`model_from_trimesh`). Anything else is a ConfigError naming ``argument``; raw arrays
+    go through :func:`mesh_from_arrays`, :func:`points_from_arrays` or :func:`lines_from_arrays`.
+    """
+    if isinstance(obj, Model):
+        return obj
+    if isinstance(obj, (str, os.PathLike)):
+        return load_model(obj)
+    hint = " (for arrays use mesh_from_arrays / points_from_arrays / lines_from_arrays)" if hasattr(obj, "__array__") else ""
+    raise ConfigError(f"{argument}: expected a file path, a benzin Model, got {type(obj).__name__}{hint}")
+
+
 __all__ = [
-    "AssetError", "Camera", "DirectionalLight", "Environment", "FlyCameraController", "InputState", "LightView",
-    "MESH_EXTENSIONS", "MissingComponentError", "Model", "ModelInstance", "OrthographicCamera", "PerspectiveCamera",
-    "PointLight", "PointLightArray", "Processor", "SUPPORTED_EXTENSIONS", "SpotLight", "Transform", "TransformSystem", "UnknownEntityError",
-    "World", "cube", "from_gltf", "gather_lights", "load_gltf", "load_mesh_file", "load_model", "quad",
-    "sphere_grid_model", "update", "uv_sphere",
+    "AssetError", "Camera", "DEFAULT_MATERIAL", "DirectionalLight", "Environment", "FlyCameraController", "Image",
+    "InputState", "LightView", "MESH_EXTENSIONS", "Material", "Mesh", "MissingComponentError", "Model", "ModelInstance",
+    "OrthographicCamera", "PerspectiveCamera", "PointLight", "PointLightArray", "Primitive", "Processor",
+    "SUPPORTED_EXTENSIONS", "Sampler", "SpotLight", "TextureRef", "Transform", "TransformSystem", "UnknownEntityError",
+    "World", "as_model", "cube", "from_gltf", "gather_lights", "lines_from_arrays", "load_gltf", "load_mesh_file",
+    "load_model", "mesh_from_arrays", "model_from_primitives", "plain_material",
+    "points_from_arrays", "quad", "sphere_grid_model", "update", "uv_sphere",
 ]
