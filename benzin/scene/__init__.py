@@ -20,6 +20,7 @@ from .mesh_import import MESH_EXTENSIONS, load_mesh_file
 from .model import DEFAULT_MATERIAL, Image, Material, Mesh, Model, Primitive, Sampler, TextureRef, plain_material
 from .primitives import cube, model_from_primitives, quad, sphere_grid_model, uv_sphere
 from .transforms import TransformSystem, update
+from .trimesh_convert import model_from_trimesh
 
 GLTF_EXTENSIONS = (".gltf", ".glb")
 
@@ -51,8 +52,10 @@ def as_model(obj, argument: str = "model") -> Model:
         return obj
     if isinstance(obj, (str, os.PathLike)):
         return load_model(obj)
+    if type(obj).__module__.split(".")[0] == "trimesh":
+        return model_from_trimesh(obj)
     hint = " (for arrays use mesh_from_arrays / points_from_arrays / lines_from_arrays)" if hasattr(obj, "__array__") else ""
-    raise ConfigError(f"{argument}: expected a file path, a benzin Model, got {type(obj).__name__}{hint}")
+    raise ConfigError(f"{argument}: expected a file path, a benzin Model or a trimesh object, got {type(obj).__name__}{hint}")
 
 
 __all__ = [
@@ -61,6 +64,6 @@ __all__ = [
     "OrthographicCamera", "PerspectiveCamera", "PointLight", "PointLightArray", "Primitive", "Processor",
     "SUPPORTED_EXTENSIONS", "Sampler", "SpotLight", "TextureRef", "Transform", "TransformSystem", "UnknownEntityError",
     "World", "as_model", "cube", "from_gltf", "gather_lights", "lines_from_arrays", "load_gltf", "load_mesh_file",
-    "load_model", "mesh_from_arrays", "model_from_primitives", "plain_material",
+    "load_model", "mesh_from_arrays", "model_from_primitives", "model_from_trimesh", "plain_material",
     "points_from_arrays", "quad", "sphere_grid_model", "update", "uv_sphere",
 ]
