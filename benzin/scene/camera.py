@@ -3,12 +3,17 @@
 View space is right-handed, +Y up, looking down -Z (glTF camera convention). With ``n`` = znear,
 ``f`` = zfar and a view-space point at z (negative in front of the camera):
 
-Perspective, ``c = 1 / tan(yfov / 2)``::
+Perspective, ``c = 1 / tan(yfov / 2)``, ``(ox, oy)`` = ``principal_point_ndc`` (where the optical
+axis meets the image, in NDC; (0, 0) = centred, the usual case)::
 
-    clip_from_view = [[c/aspect, 0, 0,         0        ],
-                      [0,        c, 0,         0        ],
+    clip_from_view = [[c/aspect, 0, -ox,       0        ],
+                      [0,        c, -oy,       0        ],
                       [0,        0, n/(f-n),   n*f/(f-n)],
                       [0,        0, -1,        0        ]]
+
+so NDC x = (c/aspect) x/(-z) + ox: an off-centre principal point shifts the image without changing
+depth. Computer-vision intrinsics (fx, fy, cx, cy) and OpenCV extrinsics convert to and from these
+parameters in :mod:`benzin.scene.camera_cv` (``from_intrinsics``, ``intrinsics``, ``to_dict``...).
     depth = z_clip / w_clip = n*(f + z) / ((f - n) * -z)     (1 at z = -n, 0 at z = -f)
 
 Infinite far plane (``zfar=None``) is the limit f -> inf: row 2 becomes [0, 0, 0, n] and
@@ -31,6 +36,7 @@ import math
 
 import numpy as np
 
+from . import camera_cv as cv
 from .mathutil import normalize
 from .model import CameraDef
 
@@ -113,6 +119,42 @@ class _CameraBase:
         h = np.c_[p, np.ones(len(p))] @ self.clip_from_world.T
         return h[:, :3] / h[:, 3:4]
 
+    # -- computer-vision conventions (benzin.scene.camera_cv) ---------------------------------
+    @property
+    def world_from_camera_opencv(self) -> np.ndarray:
+        """Camera-to-world pose with OpenCV axes (x right, y down, z forward)."""
+        return cv.opencv_pose_from_opengl(self.world_from_view)
+
+    @world_from_camera_opencv.setter
+    def world_from_camera_opencv(self, m):
+        self.world_from_view = cv.opengl_pose_from_opencv(m)
+
+    @property
+    def camera_from_world_opencv(self) -> np.ndarray:
+        """World-to-camera matrix with OpenCV axes: [R | t] for a rigid pose."""
+        return cv.OPENCV_FROM_OPENGL @ self.view_from_world
+
+    @camera_from_world_opencv.setter
+    def camera_from_world_opencv(self, m):
+        self.world_from_camera_opencv = np.linalg.inv(cv.checked_matrix("camera_from_world", m, (4, 4)))
+
+    def opencv_extrinsics(self) -> tuple:
+        """OpenCV (R (3, 3), t (3,)): x_cam = R x_world + t. The pose must be rigid (ConfigError otherwise)."""
+        return cv.extrinsics_from_pose(self.world_from_camera_opencv)
+
+    def set_opencv_extrinsics(self, R, t):
+        """Place the camera from OpenCV extrinsics (world -> camera ``x_cam = R x_world + t``); returns self."""
+        self.world_from_camera_opencv = cv.pose_from_extrinsics(R, t)
+        return self
+
+    def project_pixels(self, points, width: int, height: int) -> np.ndarray:
+        """World points (N, 3) -> (N, 2) OpenCV pixel coordinates (u right, v down, (0, 0) = top-left pixel centre)."""
+        return cv.pixels_from_ndc(self.project(points), width, height)
+
+    def to_dict(self, width: int, height: int) -> dict:
+        """JSON-ready projection, intrinsics and pose in both conventions (see camera_cv.camera_to_dict)."""
+        return cv.camera_to_dict(self, width, height)
+
     def _view_basis(self, direction, up):
         f = normalize(np.asarray(direction, dtype=np.float64))
         up = normalize(np.asarray(up, dtype=np.float64))
@@ -125,11 +167,31 @@ class _CameraBase:
 class PerspectiveCamera(_CameraBase):
     """Reversed-Z perspective camera; ``zfar=None`` gives an infinite far plane."""
 
-    def __init__(self, yfov: float = math.radians(60), aspect: float = 16 / 9, znear: float = 0.05, zfar: float | None = None):
+    def __init__(self, yfov: float = math.radians(60), aspect: float = 16 / 9, znear: float = 0.05, zfar: float | None = None,
+                 principal_point_ndc=(0.0, 0.0)):
         super().__init__()
         if not (0 < yfov < math.pi) or aspect <= 0 or znear <= 0 or (zfar is not None and zfar <= znear):
             raise ValueError(f"bad perspective camera: yfov={yfov} aspect={aspect} znear={znear} zfar={zfar}")
+        pp = np.asarray(principal_point_ndc, dtype=np.float64)
+        if pp.shape != (2,) or not np.all(np.isfinite(pp)):
+            raise ValueError(f"bad perspective camera: principal_point_ndc={principal_point_ndc!r} (two finite numbers)")
         self.yfov, self.aspect, self.znear, self.zfar = float(yfov), float(aspect), float(znear), zfar
+        self.principal_point_ndc = (float(pp[0]), float(pp[1]))
+
+    @classmethod
+    def from_intrinsics(cls, K, width: int, height: int, znear: float = 0.05, zfar: float | None = None):
+        """The camera whose projection at width x height pixels is K (fx, fy, cx, cy; skew 0; OpenCV pixels)."""
+        yfov, aspect, pp = cv.projection_from_intrinsics(*cv.split_intrinsics(K), width, height)
+        return cls(yfov, aspect, znear, zfar, principal_point_ndc=pp)
+
+    @classmethod
+    def from_opencv(cls, K, R, t, width: int, height: int, znear: float = 0.05, zfar: float | None = None):
+        """:meth:`from_intrinsics` placed by OpenCV extrinsics (x_cam = R x_world + t)."""
+        return cls.from_intrinsics(K, width, height, znear, zfar).set_opencv_extrinsics(R, t)
+
+    def intrinsics(self, width: int, height: int) -> np.ndarray:
+        """K (3x3 float64) of this camera rendering width x height pixels (OpenCV pixel convention)."""
+        return cv.intrinsics_matrix(*cv.intrinsics_from_projection(self.yfov, self.aspect, self.principal_point_ndc, width, height))
 
     @property
     def clip_from_view(self) -> np.ndarray:
@@ -138,6 +200,7 @@ class PerspectiveCamera(_CameraBase):
         m = np.zeros((4, 4))
         m[0, 0] = c / self.aspect
         m[1, 1] = c
+        m[0, 2], m[1, 2] = -self.principal_point_ndc[0], -self.principal_point_ndc[1]
         m[3, 2] = -1.0
         if self.zfar is None:
             m[2, 3] = n
@@ -153,7 +216,13 @@ class PerspectiveCamera(_CameraBase):
         For each corner with lateral offsets (x, y) and offset s along the view direction from the
         box centre, the camera distance d must satisfy |x| <= tan(hfov/2)(d+s) and
         |y| <= tan(yfov/2)(d+s), and d+s >= znear; d is the max of those bounds (times ``margin``).
+        With an off-centre principal point (ox, oy) the half-widths are (1 - ox) tan(hfov/2) on the
+        right and (1 + ox) tan(hfov/2) on the left (likewise in y): the box centre stays on the
+        optical axis, not at the image centre.
         """
+        ox, oy = self.principal_point_ndc
+        if max(abs(ox), abs(oy)) >= 1:
+            raise ValueError(f"frame_bounds: the principal point {self.principal_point_ndc} is outside the image")
         corners = _box_corners(lo, hi)
         center = corners.mean(axis=0)
         f, r, u, up = self._view_basis(direction, up)
@@ -161,7 +230,9 @@ class PerspectiveCamera(_CameraBase):
         x, y, s = rel @ r, rel @ u, rel @ f
         ty = math.tan(self.yfov / 2)
         tx = ty * self.aspect
-        d = float(np.max(np.concatenate([np.abs(x) / tx - s, np.abs(y) / ty - s, self.znear * 1.01 - s])))
+        wx = np.where(x > 0, 1 - ox, 1 + ox) * tx  # half-extent of the view on the corner's side
+        wy = np.where(y > 0, 1 - oy, 1 + oy) * ty
+        d = float(np.max(np.concatenate([np.abs(x) / wx - s, np.abs(y) / wy - s, self.znear * 1.01 - s])))
         if self.zfar is not None and d + float(s.max()) > self.zfar:
             self.zfar = (d + float(s.max())) * 1.01  # keep the far corners in front of the far plane
         self.look_at(center - f * d, center, up)
