@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import sys
 
+from .. import __version__
 from ..errors import BenzinError
 
 # sub-command -> (module, one-line help)
@@ -24,6 +26,7 @@ COMMANDS = {
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="benzin", description="benzin: deferred PBR rendering on wgpu")
+    parser.add_argument("--version", action="version", version=f"benzin {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -38,11 +41,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _LogLines(logging.Handler):
+    """benzin's log records (loader warnings) as ``benzin CMD: warning: ...`` lines on stderr, like errors."""
+
+    def __init__(self, command: str):
+        super().__init__(logging.WARNING)
+        self.command = command
+
+    def emit(self, record):
+        print(f"benzin {self.command}: {record.levelname.lower()}: {record.getMessage()}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "_run"):
         parser.error(f"command {args.command!r} is not available")
+    log = logging.getLogger("benzin")
+    handler = _LogLines(args.command)
+    log.addHandler(handler)
     try:
         return int(args._run(args) or 0)
     except BenzinError as exc:
@@ -50,6 +67,8 @@ def main(argv=None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    finally:
+        log.removeHandler(handler)
 
 
 if __name__ == "__main__":
