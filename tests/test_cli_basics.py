@@ -9,6 +9,8 @@ import sys
 import benzin
 from benzin.cli import main
 
+UNSUPPORTED = "optional extension EXT_fancy is not supported and will be ignored"
+
 
 def test_version_is_declared_once():
     assert importlib.metadata.version("benzin") == benzin.__version__
@@ -30,9 +32,11 @@ def _write(tmp_path):
     doc = {
         "asset": {"version": "2.0"}, "extensionsUsed": ["EXT_fancy"], "scene": 0, "scenes": [{"nodes": [0]}],
         "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]}],
         "bufferViews": [{"buffer": 0, "byteLength": len(pos)}],
-        "buffers": [{"byteLength": len(pos), "uri": "data:application/octet-stream;base64," + base64.b64encode(pos).decode()}],
+        "buffers": [{"byteLength": len(pos),
+                     "uri": "data:application/octet-stream;base64," + base64.b64encode(pos).decode()}],
     }
     p = tmp_path / "fancy.gltf"
     p.write_text(json.dumps(doc))
@@ -45,12 +49,13 @@ def test_loader_warning_is_one_prefixed_line(tmp_path, capsys):
     code = main(["render", str(scene), "--camera", "nope", "-o", str(tmp_path / "x.png"), "--size", "8x8"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 2, err
-    assert err[0] == f"benzin render: warning: {scene}: optional extension EXT_fancy is not supported and will be ignored"
+    assert err[0] == f"benzin render: warning: {scene}: {UNSUPPORTED}"
     assert err[1] == "benzin render: error: --camera 'nope': the file has no cameras"
 
 
 def test_inspect_lists_warnings_once(tmp_path):
     scene = _write(tmp_path)
-    r = subprocess.run([sys.executable, "-m", "benzin", "inspect", str(scene)], capture_output=True, text=True, timeout=60)
+    r = subprocess.run([sys.executable, "-m", "benzin", "inspect", str(scene)],
+                       capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.startswith(f"OK {scene}: 1 nodes")
-    assert r.stderr.splitlines() == [f"  warning: {scene}: optional extension EXT_fancy is not supported and will be ignored"]
+    assert r.stderr.splitlines() == [f"  warning: {scene}: {UNSUPPORTED}"]

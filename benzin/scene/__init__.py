@@ -54,8 +54,10 @@ def as_model(obj, argument: str = "model") -> Model:
         return load_model(obj)
     if type(obj).__module__.split(".")[0] == "trimesh":
         return model_from_trimesh(obj)
-    hint = " (for arrays use mesh_from_arrays / points_from_arrays / lines_from_arrays)" if hasattr(obj, "__array__") else ""
-    raise ConfigError(f"{argument}: expected a file path, a benzin Model or a trimesh object, got {type(obj).__name__}{hint}")
+    hint = " (for arrays use mesh_from_arrays / points_from_arrays / lines_from_arrays)"
+    hint = hint if hasattr(obj, "__array__") else ""
+    raise ConfigError(f"{argument}: expected a file path, a benzin Model or a trimesh object, "
+                      f"got {type(obj).__name__}{hint}")
 
 
 __all__ = [

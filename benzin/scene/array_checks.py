@@ -98,7 +98,8 @@ def indices(fn: str, value, n_vertices: int, per: int, arg: str = "indices") -> 
     big = a >= n_vertices
     if big.any():
         i = int(np.argmax(big))
-        _fail(fn, arg, f"index {int(a[i])} out of range for {n_vertices} vertices (in {what} {i // per} of {a.size // per})")
+        _fail(fn, arg, f"index {int(a[i])} out of range for {n_vertices} vertices "
+                       f"(in {what} {i // per} of {a.size // per})")
     return np.ascontiguousarray(a, dtype=np.uint32)
 
 
@@ -126,7 +127,8 @@ def vertex_colors(fn: str, value, n: int, arg: str = "colors") -> np.ndarray:
     """
     a = numeric_array(fn, arg, value)
     if a.dtype.kind in "iu" and a.dtype != np.uint8:
-        _fail(fn, arg, f"integer colours must be uint8 (sRGB 0..255), got dtype {a.dtype}; pass floats for linear [0, 1]")
+        _fail(fn, arg, f"integer colours must be uint8 (sRGB 0..255), got dtype {a.dtype}; "
+                       "pass floats for linear [0, 1]")
     if a.dtype == np.uint8:
         c = float_rows(fn, arg, a, (3, 4), n=n).astype(np.float64) / 255.0
         c[:, :3] = srgb_to_linear(c[:, :3])

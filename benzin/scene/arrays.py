@@ -105,7 +105,9 @@ def mesh_from_arrays(positions, indices=None, normals=None, uvs=None, colors=Non
     if isinstance(normals, str):
         if normals != "flat":
             raise ConfigError(f"{fn}: normals: expected an (N, 3) array, None or 'flat', got {normals!r}")
-        pos, idx, uv, col = pos[idx], np.arange(len(idx), dtype=np.uint32), None if uv is None else uv[idx], None if col is None else col[idx]
+        # one vertex per triangle corner
+        pos, uv, col = pos[idx], None if uv is None else uv[idx], None if col is None else col[idx]
+        idx = np.arange(len(idx), dtype=np.uint32)
         nrm = flat_normals(pos, idx)
     elif normals is None:
         nrm = smooth_normals(pos, idx)

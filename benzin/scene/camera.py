@@ -167,14 +167,14 @@ class _CameraBase:
 class PerspectiveCamera(_CameraBase):
     """Reversed-Z perspective camera; ``zfar=None`` gives an infinite far plane."""
 
-    def __init__(self, yfov: float = math.radians(60), aspect: float = 16 / 9, znear: float = 0.05, zfar: float | None = None,
-                 principal_point_ndc=(0.0, 0.0)):
+    def __init__(self, yfov: float = math.radians(60), aspect: float = 16 / 9, znear: float = 0.05,
+                 zfar: float | None = None, principal_point_ndc=(0.0, 0.0)):
         super().__init__()
         if not (0 < yfov < math.pi) or aspect <= 0 or znear <= 0 or (zfar is not None and zfar <= znear):
             raise ValueError(f"bad perspective camera: yfov={yfov} aspect={aspect} znear={znear} zfar={zfar}")
         pp = np.asarray(principal_point_ndc, dtype=np.float64)
         if pp.shape != (2,) or not np.all(np.isfinite(pp)):
-            raise ValueError(f"bad perspective camera: principal_point_ndc={principal_point_ndc!r} (two finite numbers)")
+            raise ValueError(f"bad perspective camera: principal_point_ndc={principal_point_ndc!r} (2 finite numbers)")
         self.yfov, self.aspect, self.znear, self.zfar = float(yfov), float(aspect), float(znear), zfar
         self.principal_point_ndc = (float(pp[0]), float(pp[1]))
 
@@ -191,7 +191,8 @@ class PerspectiveCamera(_CameraBase):
 
     def intrinsics(self, width: int, height: int) -> np.ndarray:
         """K (3x3 float64) of this camera rendering width x height pixels (OpenCV pixel convention)."""
-        return cv.intrinsics_matrix(*cv.intrinsics_from_projection(self.yfov, self.aspect, self.principal_point_ndc, width, height))
+        f = cv.intrinsics_from_projection(self.yfov, self.aspect, self.principal_point_ndc, width, height)
+        return cv.intrinsics_matrix(*f)
 
     @property
     def clip_from_view(self) -> np.ndarray:

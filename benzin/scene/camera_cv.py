@@ -116,7 +116,7 @@ def check_rotation(R, arg: str = "R") -> np.ndarray:
 
 
 def opencv_pose_from_opengl(world_from_camera_gl) -> np.ndarray:
-    """Camera-to-world pose, OpenGL/glTF axes (x right, y up, -z forward) -> OpenCV axes (x right, y down, z forward)."""
+    """Camera-to-world pose: OpenGL/glTF axes (x right, y up, -z forward) -> OpenCV (x right, y down, z forward)."""
     return checked_matrix("world_from_camera", world_from_camera_gl, (4, 4)) @ OPENCV_FROM_OPENGL
 
 
@@ -179,8 +179,8 @@ def camera_to_dict(camera, width, height) -> dict:
     if out["type"] == "perspective":
         fx, fy, cx, cy = intrinsics_from_projection(camera.yfov, camera.aspect, camera.principal_point_ndc, w, h)
         out.update(yfov=camera.yfov, aspect=camera.aspect, principal_point_ndc=list(camera.principal_point_ndc))
-        out["intrinsics"] = {"fx": fx, "fy": fy, "cx": cx, "cy": cy, "skew": 0.0, "K": _rows(intrinsics_matrix(fx, fy, cx, cy)),
-                             "pixels": PIXEL_CONVENTION}
+        out["intrinsics"] = {"fx": fx, "fy": fy, "cx": cx, "cy": cy, "skew": 0.0,
+                             "K": _rows(intrinsics_matrix(fx, fy, cx, cy)), "pixels": PIXEL_CONVENTION}
     else:
         out.update(xmag=camera.xmag, ymag=camera.ymag)
     return out
@@ -194,7 +194,8 @@ def camera_from_dict(d: dict):
         raise ConfigError("camera: expected a dict with type 'perspective' or 'orthographic'")
     try:
         if d["type"] == "perspective":
-            cam = PerspectiveCamera(d["yfov"], d["aspect"], d["znear"], d["zfar"], principal_point_ndc=d.get("principal_point_ndc", (0, 0)))
+            pp = d.get("principal_point_ndc", (0.0, 0.0))
+            cam = PerspectiveCamera(d["yfov"], d["aspect"], d["znear"], d["zfar"], principal_point_ndc=pp)
         else:
             cam = OrthographicCamera(d["xmag"], d["ymag"], d["znear"], d["zfar"])
         cam.world_from_view = checked_matrix("opengl.world_from_camera", d["opengl"]["world_from_camera"], (4, 4))

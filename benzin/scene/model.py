@@ -307,7 +307,7 @@ class Model:
         return DEFAULT_MATERIAL
 
 
-DEFAULT_MATERIAL = Material(name="default", metallic_factor=1.0, roughness_factor=1.0)  # glTF's default
+DEFAULT_MATERIAL = Material(name="default", metallic_factor=1.0, roughness_factor=1.0)
 
 
 def plain_material(name: str = "plain", unlit: bool = False) -> Material:

@@ -49,9 +49,11 @@ class _Converter:
             try:
                 pixels = np.asarray(pil.convert("RGBA"))
             except Exception as exc:  # PIL raises many types for odd modes
-                raise ConfigError(f"{where}: texture image could not be converted: {type(exc).__name__}: {exc}") from None
+                msg = f"{where}: texture image could not be converted: {type(exc).__name__}: {exc}"
+                raise ConfigError(msg) from None
             self._keep.append(pil)
-            self.model.images.append(Image(name=f"{where} image", pixels=chk.image_rgba8(where, "image", pixels), source=self.model.path))
+            rgba = chk.image_rgba8(where, "image", pixels)
+            self.model.images.append(Image(name=f"{where} image", pixels=rgba, source=self.model.path))
             self._images[id(pil)] = len(self.model.images) - 1
         return self._images[id(pil)]
 
@@ -229,7 +231,8 @@ def model_from_trimesh(obj, name: str | None = None) -> Model:
         scene = tm.Scene()
         scene.add_geometry(obj, geom_name=name or obj.metadata.get("name") or type(obj).__name__.lower())
     else:
-        raise ConfigError(f"model_from_trimesh: expected a trimesh.Trimesh, PointCloud, Path3D or Scene, got {type(obj).__name__}")
+        raise ConfigError("model_from_trimesh: expected a trimesh.Trimesh, PointCloud, Path3D or Scene, "
+                          f"got {type(obj).__name__}")
     model = Model(path=f"<{name or 'trimesh.' + type(obj).__name__}>")
     try:
         return convert_scene(scene, model)

@@ -109,6 +109,8 @@ def test_normal_map_generates_tangents():
     assert np.allclose(p.tangents, (1, 0, 0, 1), atol=1e-6) and m.tangents_generated == 1
 
 
+Q = {"positions": QUAD, "indices": QUAD_IDX}
+NMAP = Material(normal_texture=TextureRef(image=0))
 BAD = [
     ({"positions": [[0, 0]]}, "positions", "shape"),
     ({"positions": np.zeros((4, 3, 1))}, "positions", "shape"),
@@ -134,15 +136,14 @@ BAD = [
     ({"positions": QUAD, "indices": QUAD_IDX, "colors": np.ones((4, 5))}, "colors", "shape"),
     ({"positions": QUAD, "indices": QUAD_IDX, "texture": np.zeros((4, 4, 3))}, "texture", "needs uvs"),
     ({"positions": QUAD, "uvs": QUAD_UV, "indices": QUAD_IDX, "texture": np.zeros((4, 4, 5))}, "texture", "shape"),
-    ({"positions": QUAD, "indices": QUAD_IDX, "material": {"roughness_factor": 2}}, "material.roughness_factor", "outside"),
+    ({**Q, "material": {"roughness_factor": 2}}, "material.roughness_factor", "outside"),
     ({"positions": QUAD, "indices": QUAD_IDX, "material": {"base_color": 1}}, "material", "unknown Material fields"),
-    ({"positions": QUAD, "indices": QUAD_IDX, "material": {"base_color_factor": (1, 1, 1)}}, "material.base_color_factor", "shape"),
+    ({**Q, "material": {"base_color_factor": (1, 1, 1)}}, "material.base_color_factor", "shape"),
     ({"positions": QUAD, "indices": QUAD_IDX, "material": {"alpha_mode": "blend"}}, "material.alpha_mode", "OPAQUE"),
-    ({"positions": QUAD, "indices": QUAD_IDX, "material": {"metallic_factor": float("nan")}}, "material.metallic_factor", "finite"),
+    ({**Q, "material": {"metallic_factor": float("nan")}}, "material.metallic_factor", "finite"),
     ({"positions": QUAD, "indices": QUAD_IDX, "material": "gold"}, "material", "got str"),
-    ({"positions": QUAD, "indices": QUAD_IDX, "material": Material(normal_texture=TextureRef(image=0))}, "material.normal_texture", "image 0 does not exist"),
-    ({"positions": QUAD, "indices": QUAD_IDX, "images": [np.zeros((2, 2, 3))], "material": Material(normal_texture=TextureRef(image=0))},
-     "material.normal_texture", "texture coordinates 0"),
+    ({**Q, "material": NMAP}, "material.normal_texture", "image 0 does not exist"),
+    ({**Q, "images": [np.zeros((2, 2, 3))], "material": NMAP}, "material.normal_texture", "texture coordinates 0"),
     ({"positions": QUAD, "indices": QUAD_IDX, "name": ""}, "name", "non-empty"),
 ]
 

@@ -124,10 +124,12 @@ def test_to_dict_is_json_and_rebuilds_the_camera_exactly():
     np.testing.assert_allclose(d["intrinsics"]["K"], K, rtol=1e-14)
     assert d["intrinsics"]["skew"] == 0 and "pixel centres" in d["intrinsics"]["pixels"]
     assert np.array_equal(d["opencv"]["R"], R) and np.allclose(d["opencv"]["t"], t, rtol=1e-14)
-    assert np.allclose(np.array(d["opencv"]["camera_from_world"]) @ np.array(d["opencv"]["world_from_camera"]), np.eye(4))
-    assert np.array_equal(np.array(d["opengl"]["world_from_camera"]) @ OPENCV_FROM_OPENGL, d["opencv"]["world_from_camera"])
+    ocv, ogl = d["opencv"], d["opengl"]
+    assert np.allclose(np.array(ocv["camera_from_world"]) @ np.array(ocv["world_from_camera"]), np.eye(4))
+    assert np.array_equal(np.array(ogl["world_from_camera"]) @ OPENCV_FROM_OPENGL, ocv["world_from_camera"])
     back = camera_from_dict(d)
-    assert np.array_equal(back.clip_from_world, cam.clip_from_world) and np.array_equal(back.clip_from_view, cam.clip_from_view)
+    assert np.array_equal(back.clip_from_world, cam.clip_from_world)
+    assert np.array_equal(back.clip_from_view, cam.clip_from_view)
     ortho = OrthographicCamera(2.0, 1.0, 0.1, 30.0)
     ortho.look_at((1, 2, 3), (0, 0, 0))
     d = json.loads(json.dumps(ortho.to_dict(64, 32)))

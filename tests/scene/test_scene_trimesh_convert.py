@@ -56,11 +56,13 @@ def test_vertex_and_face_colours():
 
 
 def test_texture_visuals_with_pbr_material():
-    quad = trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], faces=[[0, 1, 2], [0, 2, 3]], process=False)
+    quad = trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], faces=[[0, 1, 2], [0, 2, 3]],
+                           process=False)
     img = PILImage.fromarray(np.full((4, 8, 3), (10, 20, 30), np.uint8))
     nrm = PILImage.fromarray(np.full((2, 2, 3), (128, 128, 255), np.uint8))
-    mat = PBRMaterial(baseColorFactor=[0.5, 0.25, 1.0, 1.0], metallicFactor=0.2, roughnessFactor=0.7, baseColorTexture=img,
-                      normalTexture=nrm, emissiveFactor=[0.1, 0, 0], alphaMode="MASK", alphaCutoff=0.3, doubleSided=True)
+    mat = PBRMaterial(baseColorFactor=[0.5, 0.25, 1.0, 1.0], metallicFactor=0.2, roughnessFactor=0.7,
+                      baseColorTexture=img, normalTexture=nrm, emissiveFactor=[0.1, 0, 0], alphaMode="MASK",
+                      alphaCutoff=0.3, doubleSided=True)
     uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float64)  # trimesh: origin bottom-left
     quad.visual = trimesh.visual.TextureVisuals(uv=uv, material=mat)
     m = model_from_trimesh(quad)
@@ -79,7 +81,8 @@ def test_texture_visuals_with_pbr_material():
 
 def test_simple_material_colour_is_srgb():
     quad = trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces=[[0, 1, 2]], process=False)
-    quad.visual = trimesh.visual.TextureVisuals(uv=np.zeros((3, 2)), material=SimpleMaterial(diffuse=[128, 255, 0, 255]))
+    quad.visual = trimesh.visual.TextureVisuals(uv=np.zeros((3, 2)),
+                                                material=SimpleMaterial(diffuse=[128, 255, 0, 255]))
     m = model_from_trimesh(quad)
     got = m.material_for(only(m))
     assert got.base_color_factor == pytest.approx((float(srgb_to_linear(128 / 255)), 1.0, 0.0, 1.0))
@@ -125,7 +128,8 @@ def test_bad_trimesh_content_is_a_config_error():
     with pytest.raises(ConfigError, match="model_from_trimesh: expected a trimesh"):
         model_from_trimesh(np.zeros((3, 3)))
     bad = trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, np.nan], [0, 1, 0]], faces=[[0, 1, 2]], process=False)
-    with pytest.raises(ConfigError, match=r"model_from_trimesh: geometry 'mesh': vertices: NaN or Inf \(first at row 1\)"):
+    msg = r"model_from_trimesh: geometry 'mesh': vertices: NaN or Inf \(first at row 1\)"
+    with pytest.raises(ConfigError, match=msg):
         model_from_trimesh(bad, name="mesh")
     with pytest.raises(ConfigError, match="contains no mesh"):
         model_from_trimesh(trimesh.Scene())
@@ -139,8 +143,8 @@ def test_as_model_accepts_what_callers_hand_in(tmp_path):
         assert isinstance(as_model(obj), Model) and as_model(obj).triangle_count == 12
     m = load_model(path)
     assert as_model(m) is m
-    with pytest.raises(ConfigError, match=r"^scene: expected a file path, a benzin Model or a trimesh object, got ndarray "
-                                          r"\(for arrays use mesh_from_arrays"):
+    msg = r"^scene: expected a file path, a benzin Model or a trimesh object, got ndarray \(for arrays use mesh_from"
+    with pytest.raises(ConfigError, match=msg):
         as_model(np.zeros((3, 3)), argument="scene")
     with pytest.raises(ConfigError, match="got NoneType"):
         as_model(None)
