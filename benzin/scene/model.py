@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .animation_data import Animation, MorphTargets, Skin  # noqa: F401  (re-exported with the model)
+
 # Shader permutation names a material can turn on (the renderer maps them to WGSL defines).
 FEATURE_BASE_COLOR_MAP = "BASE_COLOR_MAP"
 FEATURE_METAL_ROUGH_MAP = "METAL_ROUGH_MAP"
@@ -158,6 +160,11 @@ class Primitive:
     # On-screen size in pixels: point diameter ("points") or line width ("lines"); unused by triangles.
     # glTF has no such property, so its points and lines are 1 pixel.
     size: float = 1.0
+    # Deformation inputs (benzin.scene.animation_data; contract in docs/animation.md):
+    joints: np.ndarray | None = None  # (N, 4 or 8) uint16, indices into the node's Skin.joints
+    joint_weights: np.ndarray | None = None  # (N, 4 or 8) float32, each row sums to 1
+    morph: MorphTargets | None = None
+    flat_normals: bool = False  # normals were generated flat (no NORMAL): recompute them after deforming
 
     @property
     def vertex_count(self) -> int:
@@ -180,6 +187,7 @@ class Primitive:
 class Mesh:
     name: str
     primitives: list
+    morph_weights: np.ndarray | None = None  # (T,) float64 default weights of its morph targets
 
 
 @dataclass
@@ -221,6 +229,9 @@ class Node:
     camera: int = -1
     light: int = -1
     source: int = -1  # index of the node in the file (glTF /nodes/N); -1 for synthesized nodes
+    skin: int = -1  # index into Model.skins
+    morph_weights: np.ndarray | None = None  # (T,) float64, the node's weights (override the mesh's)
+    trs: tuple | None = None  # rest (translation, rotation xyzw, scale) float64 when the file gives TRS
 
 
 @dataclass
@@ -258,6 +269,8 @@ class Model:
     tangents_generated: int = 0  # primitives whose tangents the importer generated
     texture_count: int = 0  # glTF /textures entries (for stats; materials reference images)
     warnings: list = field(default_factory=list)  # messages of warnings raised while loading
+    skins: list = field(default_factory=list)  # Skin
+    animations: list = field(default_factory=list)  # Animation
 
     @property
     def triangle_count(self) -> int:

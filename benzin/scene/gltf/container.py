@@ -84,6 +84,10 @@ def _gltf_from_dict(obj: dict) -> pygltflib.GLTF2:
         for prim in mesh.primitives:
             if isinstance(prim.attributes, dict):
                 prim.attributes = pygltflib.Attributes(**prim.attributes)
+    # pygltflib's Node has no ``weights`` (morph weights, spec 5.25): keep the raw value on the object
+    # (checked where it is read, gltf/skins.py)
+    for node, raw in zip(gltf.nodes, obj.get("nodes") or []):
+        node.weights = raw.get("weights") if isinstance(raw, dict) else None
     return gltf
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from ...errors import AssetError
 from ..diagnostics import one_line, report
 from ..model import Model
+from .animations import parse_animations
 from .container import read_document
 from .document import Document
 from .images import load_image
@@ -16,6 +17,7 @@ from .lights_cameras import parse_cameras, parse_lights
 from .materials import parse_material, parse_sampler
 from .nodes import flatten, mesh_instances, parent_table, scene_roots
 from .primitives import parse_mesh
+from .skins import attach_node_data, parse_skins
 
 SUPPORTED_EXTENSIONS = frozenset({
     "KHR_texture_transform",
@@ -24,6 +26,7 @@ SUPPORTED_EXTENSIONS = frozenset({
     "KHR_lights_punctual",
     "KHR_mesh_quantization",
     "EXT_mesh_gpu_instancing",
+    "KHR_animation_pointer",
 })
 
 
@@ -104,6 +107,9 @@ def _load(path, scene, report) -> Model:
     model.instances = mesh_instances(doc, model.nodes)
     model.camera_nodes = [(n.camera, i) for i, n in enumerate(model.nodes) if n.camera >= 0]
     model.light_nodes = [(n.light, i) for i, n in enumerate(model.nodes) if n.light >= 0]
+    model.skins = parse_skins(doc, model.nodes)
+    attach_node_data(doc, model)
+    model.animations = parse_animations(doc, model, quantized)
     report(1.0, "done")
     return model
 

@@ -20,6 +20,7 @@ from ..tangents import generate_tangents
 from ..topology import fan_to_list, flat_normals, loop_to_lines, strip_to_lines, strip_to_list
 from .accessors import normalize_ints, read_accessor, read_float, read_indices
 from .document import Document
+from .influences import read_influences, read_morph_targets
 
 FLOAT = (5126,)
 QUANT_SIGNED = (5120, 5122)
@@ -93,6 +94,8 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
     for name, arr in (("NORMAL", normals), ("TANGENT", tangents), ("TEXCOORD_0", uv0), ("TEXCOORD_1", uv1), ("COLOR_0", colors)):
         if arr is not None and len(arr) != n:
             doc.fail(f"{pw}/attributes/{name}", f"{name} has {len(arr)} elements but POSITION has {n}")
+    joints, joint_weights = read_influences(doc, attrs, pw, n)
+    morph = read_morph_targets(doc, prim, pw, n, quantized)
     ind_acc = doc.get(prim, "indices", pw, "int", None)
     if ind_acc is not None:
         doc.item("accessors", ind_acc, pw + "/indices")
@@ -109,13 +112,16 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
         idx = idx[: len(idx) - len(idx) % per]
     material = doc.ref(prim, "material", pw, "materials")
     material = -1 if material is None else material
-    if normals is None and kind == MODE_TRIANGLES:
+    flat = normals is None and kind == MODE_TRIANGLES
+    if flat:
         # flat shading needs one vertex per triangle corner: un-weld every attribute
         pos = pos[idx]
         uv0 = None if uv0 is None else uv0[idx]
         uv1 = None if uv1 is None else uv1[idx]
         colors = None if colors is None else colors[idx]
         tangents = None if tangents is None else tangents[idx]
+        joints, joint_weights = (None, None) if joints is None else (joints[idx], joint_weights[idx])
+        morph = None if morph is None else morph.take(idx)
         idx = np.arange(len(idx), dtype=np.uint32)
         normals = flat_normals(pos, idx)
     generated = 0
@@ -137,5 +143,6 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
         colors=None if colors is None else np.ascontiguousarray(colors, dtype=np.float32),
         material=material,
         mode=kind,
+        joints=joints, joint_weights=joint_weights, morph=morph, flat_normals=flat,
     )
     return prim_out, generated
