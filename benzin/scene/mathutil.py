@@ -115,3 +115,47 @@ def normalize(v, eps=1e-300) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64)
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return v / np.maximum(n, eps)
+
+
+def quat_from_matrix(m) -> np.ndarray:
+    """(..., 3, 3) rotation matrices -> (..., 4) unit xyzw quaternions (w >= 0).
+
+    Shepperd's method: take the largest of (trace, m00, m11, m22) to divide by, which keeps the
+    square root away from zero for every rotation.
+    """
+    m = np.asarray(m, dtype=np.float64)
+    tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    cand = np.stack([tr, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]], axis=-1)
+    pick = np.argmax(cand, axis=-1)
+    q = np.empty(m.shape[:-2] + (4,))
+    r = np.sqrt(np.maximum(1.0 + 2.0 * np.take_along_axis(cand, pick[..., None], -1)[..., 0] - tr, 1e-300))
+    inv = 0.5 / r
+    # case 0: w largest; cases 1..3: x, y, z largest
+    w = np.where(pick == 0, 0.5 * r, (m[..., 2, 1] - m[..., 1, 2]) * inv * (pick == 1)
+                 + (m[..., 0, 2] - m[..., 2, 0]) * inv * (pick == 2) + (m[..., 1, 0] - m[..., 0, 1]) * inv * (pick == 3))
+    x = np.where(pick == 1, 0.5 * r, (m[..., 2, 1] - m[..., 1, 2]) * inv * (pick == 0)
+                 + (m[..., 0, 1] + m[..., 1, 0]) * inv * (pick == 2) + (m[..., 0, 2] + m[..., 2, 0]) * inv * (pick == 3))
+    y = np.where(pick == 2, 0.5 * r, (m[..., 0, 2] - m[..., 2, 0]) * inv * (pick == 0)
+                 + (m[..., 0, 1] + m[..., 1, 0]) * inv * (pick == 1) + (m[..., 1, 2] + m[..., 2, 1]) * inv * (pick == 3))
+    z = np.where(pick == 3, 0.5 * r, (m[..., 1, 0] - m[..., 0, 1]) * inv * (pick == 0)
+                 + (m[..., 0, 2] + m[..., 2, 0]) * inv * (pick == 1) + (m[..., 1, 2] + m[..., 2, 1]) * inv * (pick == 2))
+    q[..., 0], q[..., 1], q[..., 2], q[..., 3] = x, y, z, w
+    q = normalize(q)
+    return np.where(q[..., 3:4] < 0, -q, q)
+
+
+def decompose_trs(m) -> tuple:
+    """(..., 4, 4) affine matrices -> (translation, xyzw rotation, scale), the inverse of compose_trs.
+
+    Exact for matrices built as T·R·S; a negative determinant goes into the x scale. A matrix with
+    shear has no TRS form: callers keep such a matrix as it is unless an animation overrides it.
+    """
+    m = np.asarray(m, dtype=np.float64)
+    t = m[..., :3, 3].copy()
+    a = m[..., :3, :3]
+    s = np.linalg.norm(a, axis=-2)
+    s[..., 0] *= np.where(np.linalg.det(a) < 0, -1.0, 1.0)
+    safe = np.where(np.abs(s) > 1e-300, s, 1.0)
+    rot = a / safe[..., None, :]
+    rot = np.where((np.abs(s) > 1e-300)[..., None, :], rot, np.eye(3))
+    return t, quat_from_matrix(rot), s
