@@ -157,3 +157,77 @@ def test_png16(tmp_path, cube, capsys):
     assert a16.dtype == np.uint16 and a16.shape == (24, 32, 3)
     assert a16.max() > 256, "16-bit values must use the 16-bit range"
     assert np.abs(a16 / 65535.0 * 255.0 - a8).mean() <= 1.0
+
+
+def animated_cube_gltf(path, translation=None):
+    """The OBJ cube as a glTF whose node slides from x = 0 to x = 2 over 1 s ("slide"), or, with
+    ``translation``, the same cube standing still there (no animation)."""
+    import base64
+
+    v = [list(map(float, line.split()[1:])) for line in CUBE_OBJ.split("\n") if line.startswith("v ")]
+    f = [[int(i) - 1 for i in line.split()[1:]] for line in CUBE_OBJ.split("\n") if line.startswith("f ")]
+    pos, idx = np.array(v, np.float32), np.array(f, np.uint16).reshape(-1)
+    times, slide = np.array([0.0, 1.0], np.float32), np.array([[0, 0, 0], [2, 0, 0]], np.float32)
+    blob = pos.tobytes() + idx.tobytes() + times.tobytes() + slide.tobytes()
+    o = [0, pos.nbytes, pos.nbytes + idx.nbytes, pos.nbytes + idx.nbytes + times.nbytes]
+    views = [{"buffer": 0, "byteOffset": o[k], "byteLength": n}
+             for k, n in enumerate((pos.nbytes, idx.nbytes, times.nbytes, slide.nbytes))]
+    node = {"mesh": 0} if translation is None else {"mesh": 0, "translation": list(translation)}
+    js = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [node],
+          "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+          "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+          "bufferViews": views,
+          "accessors": [{"bufferView": 0, "componentType": 5126, "count": 8, "type": "VEC3", "min": [-0.5] * 3, "max": [0.5] * 3},
+                        {"bufferView": 1, "componentType": 5123, "count": len(idx), "type": "SCALAR"},
+                        {"bufferView": 2, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]},
+                        {"bufferView": 3, "componentType": 5126, "count": 2, "type": "VEC3"}]}
+    if translation is None:
+        js["animations"] = [{"name": "slide", "samplers": [{"input": 2, "output": 3}],
+                             "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]
+    path.write_text(json.dumps(js))
+    return path
+
+
+@pytest.mark.gpu
+def test_animation_time_renders_the_pose(tmp_path, capsys):
+    """--animation slide --time 0.5 draws the cube at x = 1: the same image as a static file with the node
+    there (the auto camera frames the posed bounds), and not the image at --time 0."""
+    import imageio.v3 as iio
+
+    anim = animated_cube_gltf(tmp_path / "anim.gltf")
+    still = animated_cube_gltf(tmp_path / "still.gltf", translation=(1.0, 0.0, 0.0))
+    base = ["--env", "none", "--size", "32x24"]
+    shots = {}
+    for name, args in (("half", [anim, "--animation", "slide", "--time", "0.5"]), ("still", [still]),
+                       ("start", [anim, "--time", "0"])):
+        code, _, err = run([*args, *base, "-o", tmp_path / f"{name}.png"], capsys)
+        assert code == 0, err
+        shots[name] = iio.imread(tmp_path / f"{name}.png").astype(int)
+    assert np.abs(shots["half"] - shots["still"]).max() <= 1
+    # the camera frames each pose, so compare where the cube is with the camera fixed by a setup file
+    setup = tmp_path / "cam.json"
+    setup.write_text(json.dumps({"camera": {"eye": [1, 1, 6], "target": [1, 0, 0], "yfov": 0.9}}))
+    cols = []
+    for t in ("0", "1"):
+        code, _, err = run([anim, "--time", t, "--setup", setup, *base, "-o", tmp_path / f"t{t}.png"], capsys)
+        assert code == 0, err
+        img = iio.imread(tmp_path / f"t{t}.png").astype(int)
+        cols.append(np.nonzero((np.abs(img - img[0, 0]).sum(-1) > 30).any(0))[0].mean())
+    assert cols[1] - cols[0] > 5, cols  # the cube moved right on screen
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--animation", "walk"], ("walk", "not found", "slide")),
+    (["--time", "nan"], ("finite",)),
+])
+def test_animation_argument_errors(tmp_path, capsys, args, words):
+    anim = animated_cube_gltf(tmp_path / "anim.gltf")
+    code, _, err = run([anim, *args, "--env", "none", "--size", "32x24", "-o", tmp_path / "x.png"], capsys)
+    assert_clean_error(code, err, *words)
+
+
+def test_animation_needs_a_file_with_animations(tmp_path, cube, capsys):
+    code, _, err = run(["--animation", "0", "-o", tmp_path / "x.png", "--size", "32x24"], capsys)
+    assert_clean_error(code, err, "need a model file")
+    code, _, err = run([cube, "--time", "1", "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24"], capsys)
+    assert_clean_error(code, err, "no animations")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import sys
 from pathlib import Path
 
 from ..errors import ConfigError
@@ -31,6 +32,9 @@ def add_arguments(p):
     p.add_argument("--normal-encoding", default=None, choices=("xyz16f", "oct16f", "oct8"))
     p.add_argument("--bits", type=int, default=8, choices=(8, 16), help="PNG bit depth")
     p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
+    p.add_argument("--animation", default=None,
+                   help="pose the model at --time of this glTF animation (name or index; default the first)")
+    p.add_argument("--time", type=float, default=None, help="seconds into the animation (clamped to its keys)")
     p.add_argument("--explain", action="store_true", help="print the compiled render plan")
     p.add_argument("--json", action="store_true", help="with --explain: the plan as JSON")
 
@@ -58,6 +62,23 @@ def _file_camera(model, which, aspect):
     raise ConfigError(f"--camera {which!r} not found; the file has: {names}")
 
 
+def _pose(world, model, animation, time):
+    """--animation / --time: pose the file's model entity (node animation is drawn; skins and morph
+    targets stay in their bind pose until the GPU deformation pass exists)."""
+    if animation is None and time is None:
+        return
+    from ..scene import ModelInstance
+    from ..scene.animation import Animator
+
+    entity = next(e for e, inst in world.get_component(ModelInstance) if inst.model is model)
+    Animator(world, entity, 0 if animation is None else animation).set_time(0.0 if time is None else time)
+    deformed = any(model.nodes[mi.node].skin >= 0 or any(p.morph is not None for p in model.meshes[mi.mesh].primitives)
+                   for mi in model.instances)
+    if deformed:
+        print("benzin render: note: skinned and morphed meshes are drawn undeformed (no GPU deformation pass yet)",
+              file=sys.stderr)
+
+
 def build(args):
     """(world, camera, settings, size, output path) from the command line and the setup file."""
     from ..render.api import auto_camera, world_from_file
@@ -75,6 +96,8 @@ def build(args):
         settings.normal_encoding = args.normal_encoding
     env = args.env
     if args.scene is None:
+        if getattr(args, "animation", None) is not None or getattr(args, "time", None) is not None:
+            raise ConfigError("--animation/--time need a model file")
         world, camera = default_scene(light_count=192 if args.point_lights is None else args.point_lights,
                                       env=env is None or env.lower() != "none")
         if env and env.lower() != "none":
@@ -86,6 +109,7 @@ def build(args):
             raise ConfigError(f"scene file {args.scene} not found")
         use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
         world, model = world_from_file(args.scene, env=use_env)
+        _pose(world, model, getattr(args, "animation", None), getattr(args, "time", None))
         camera = None
         if args.camera != "auto":
             camera = _file_camera(model, args.camera, size[0] / size[1])

@@ -11,6 +11,8 @@ from ..scene import (
     DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World, load_model,
 )
 from ..scene.model import Model
+from ..scene.pose import Pose
+from ..scene.pose_bounds import posed_bounds
 from .renderer import Renderer
 from .settings import RenderSettings
 from .setup_file import rotation_towards
@@ -55,7 +57,8 @@ def auto_camera(world, size, yfov=np.radians(45.0)):
     ts = transforms.update(world)
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     for e, (inst, _) in world.get_components(ModelInstance, Transform):
-        mlo, mhi = inst.model.bounds()
+        pose = world.try_component(e, Pose)
+        mlo, mhi = posed_bounds(pose) if pose is not None and pose.model is inst.model else inst.model.bounds()
         m = ts.world_matrix(e)
         corners = np.array([[x, y, z, 1.0] for x in (mlo[0], mhi[0]) for y in (mlo[1], mhi[1]) for z in (mlo[2], mhi[2])]) @ m.T
         lo, hi = np.minimum(lo, corners[:, :3].min(0)), np.maximum(hi, corners[:, :3].max(0))

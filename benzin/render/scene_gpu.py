@@ -17,6 +17,7 @@ from ..gpu.buffer import STORAGE, grow_buffer
 from ..scene import transforms as transform_system
 from ..scene.components import ModelInstance, Transform
 from ..scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
+from ..scene.pose import Pose, instance_offset
 from .geometry import GeometryPool
 from .gpu_structs import DRAW
 from .materials import MaterialTable
@@ -53,6 +54,8 @@ class SceneGPU:
         self._draw_local = np.zeros((0, 4, 4))
         self._draw_material = np.zeros(0, np.uint32)
         self._draw_base_vertex = np.zeros(0, np.uint32)
+        self._posed = []  # (Pose, draw indices, node indices, instance offsets or None) per posed entity
+        self._pose_key = ()
         self.triangles = 0
         self.vertices = 0
 
@@ -74,9 +77,10 @@ class SceneGPU:
             self._rebuild(world, ts)
             self._world_key = key
             self._transform_version = -1
-        if ts.version != self._transform_version:
+        pose_key = tuple(p.version for p, _, _, _ in self._posed)
+        if ts.version != self._transform_version or pose_key != self._pose_key:
             self._write_draws(ts)
-            self._transform_version = ts.version
+            self._transform_version, self._pose_key = ts.version, pose_key
         self.geometry.upload()
         self.materials.upload()
         return ts
@@ -93,6 +97,8 @@ class SceneGPU:
             model = inst.model
             uid = self._ensure_model(model)
             row = row_of[e]
+            pose = world.try_component(e, Pose)  # animated: model-space node matrices from the pose
+            pose = pose if pose is not None and pose.model is model else None
             for mi in model.instances:
                 for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
                     if prim.mode != MODE_TRIANGLES:
@@ -101,7 +107,7 @@ class SceneGPU:
                     # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline.
                     mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ mi.world[:3, :3]) < 0)
                     key = (uid, mi.mesh, pi, mirrored)
-                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim))
+                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim, pose, mi, model))
         # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
         # done before reading the pool ranges below, which a removal re-packs.
         used = {uid for (uid, _, _, _) in groups} | hidden
@@ -110,17 +116,20 @@ class SceneGPU:
             self.materials.remove_model(uid)
             del self.models[uid]
         batches, rows, locals_, mats, bases = [], [], [], [], []
+        posed = {}
         tris = verts = 0
         for (uid, mesh, pi, mirrored_local), items in groups.items():
             rng = self.geometry.ranges[(uid, mesh, pi)]
-            _, _, _, mat, prim = items[0]
+            _, _, _, mat, prim = items[0][:5]
             lo, hi = prim.bounds()
             batches.append(Batch(
                 features=mat.features(prim), double_sided=mat.double_sided, mirrored=mirrored_local,
                 blend=mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
                 base_vertex=rng.base_vertex, first_draw=len(rows), count=len(items), center=(lo + hi) / 2,
             ))
-            for row, local, mat_index, _, _ in items:
+            for row, local, mat_index, _, _, pose, mi, model in items:
+                if pose is not None:
+                    posed.setdefault(id(pose), (pose, []))[1].append((len(rows), mi.node, instance_offset(model, mi)))
                 rows.append(row)
                 locals_.append(local)
                 mats.append(self.materials.index_of(uid, mat_index))
@@ -132,6 +141,10 @@ class SceneGPU:
         self._draw_local = np.asarray(locals_, np.float64).reshape(-1, 4, 4)
         self._draw_material = np.asarray(mats, np.uint32)
         self._draw_base_vertex = np.asarray(bases, np.uint32)
+        self._posed = [(pose, np.array([d for d, _, _ in ds]), np.array([n for _, n, _ in ds]),
+                        None if all(np.array_equal(o, np.eye(4)) for _, _, o in ds) else np.array([o for _, _, o in ds]))
+                       for pose, ds in posed.values()]
+        self._pose_key = None
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(len(rows), 1) * DRAW.size, STORAGE, "draws")
         self.structure_version += 1
@@ -141,7 +154,7 @@ class SceneGPU:
         if n == 0:
             return
         _, worlds, _ = ts.matrices()
-        w = np.matmul(worlds[self._draw_entity_rows], self._draw_local)
+        w = np.matmul(worlds[self._draw_entity_rows], self._posed_local())
         m3 = w[:, :3, :3]
         det = np.linalg.det(m3)
         safe = np.abs(det) > 1e-300
@@ -159,6 +172,16 @@ class SceneGPU:
         mirrored = det < 0
         if any(bool(np.any(mirrored[b.first_draw:b.first_draw + b.count] != b.mirrored)) for b in self.batches):
             self._world_key = None
+
+    def _posed_local(self):
+        """Model-space matrix per draw: the file's node matrices, or the entity's Pose where it has one."""
+        if not self._posed:
+            return self._draw_local
+        local = self._draw_local.copy()
+        for pose, draws, nodes, offsets in self._posed:
+            m = pose.node_world[nodes]
+            local[draws] = m if offsets is None else np.matmul(m, offsets)
+        return local
 
     def release(self):
         """Free every model's GPU geometry and texture layers (the renderer is being closed)."""
@@ -207,7 +230,7 @@ class SceneGPU:
         for b in self.batches:
             if not b.blend:
                 continue
-            w = worlds[self._draw_entity_rows[b.first_draw]] @ self._draw_local[b.first_draw]
+            w = worlds[self._draw_entity_rows[b.first_draw]] @ self._posed_local()[b.first_draw]
             c = w[:3, :3] @ b.center + w[:3, 3]
             out.append((float(np.sum((c - camera_position) ** 2)), b))
         out.sort(key=lambda x: -x[0])
