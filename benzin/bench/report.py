@@ -88,6 +88,16 @@ def markdown(res) -> str:
                          f(p(r, "cpu_encode_ms", "p95")), f(p(r, "update_ms", "median")), f(p(r, "gpu_total_ms", "median"))])
         md += ["## CPU encode scaling (instances of a 12-triangle cube, one entity each)\n",
                _table(["instances", "transforms", "CPU encode ms median", "CPU encode p95", "app update ms (dynamic)", "GPU ms"], rows)]
+    if res.get("animation"):
+        rows = []
+        for r in res["animation"]:
+            if "error" in r:
+                rows.append([r["label"], "ERROR " + r["error"][:80]] + ["-"] * 5)
+                continue
+            rows.append([r["label"], f(p(r, "frame_ms", "median")), f(p(r, "frame_ms", "p95")), f(p(r, "frame_cpu_ms", "median")),
+                         f(p(r, "evaluate_ms", "median")), f(p(r, "matrices_ms", "median")), r["frames_timed"]])
+        md += ["## Animation: CPU ms per frame (channels + hierarchy + joint palettes, all instances)\n",
+               _table(["config", "ms median", "ms p95", "CPU ms median", "evaluate ms", "matrices ms", "frames"], rows)]
     if res.get("peer"):
         rows = []
         for r in res["peer"]:

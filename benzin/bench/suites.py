@@ -1,4 +1,4 @@
-"""The benchmark suites (scenes A/B/C, lighting variants, instances) and the one entry point ``run``.
+"""The benchmark suites (scenes A/B/C, lighting variants, instances, animation) and the one entry point ``run``.
 
 Each configuration gets a fresh Device and Renderer, so its first frame really is cold (pipeline
 and shader caches are per device) and no state leaks between configurations.
@@ -22,7 +22,7 @@ A_LIGHTS = (192, 6)
 C_LIGHTS = (0, 6, 192, 1000, 10000)
 INSTANCE_COUNTS = (10, 100, 1000, 10000)
 MODES = ("compute", "fragment")
-ALL = ("A", "B", "C", "knobs", "instances")
+ALL = ("A", "B", "C", "knobs", "instances", "animation")
 
 
 @dataclass
@@ -197,6 +197,11 @@ def run(opts: Options) -> dict:
     if "instances" in opts.scenes:
         say(opts, "instances: CPU encode scaling")
         results["instances"] = run_instances(opts)
+    if "animation" in opts.scenes:
+        from .animation import run_animation
+
+        say(opts, "animation: CPU time per frame to animate skinned characters")
+        results["animation"] = run_animation(opts)
     if opts.peer:
         from .peer import run_peer
 

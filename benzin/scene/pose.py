@@ -211,7 +211,7 @@ class PoseArrays:
             use = rig.trs_nodes
             if len(use):
                 world[:, use] = compose_into(np.empty(world[:, use].shape), t[:, use], r[:, use], s[:, use])
-        chain_in_place(world, rig.level_plan)
+        chain_in_place(world, rig.level_plan, rig.parent)
         if not view:
             self.node_world[rows] = world
         if len(rig.joint_nodes):

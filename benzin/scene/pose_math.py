@@ -49,8 +49,26 @@ def level_plan(parent: np.ndarray, levels: list) -> list:
     return plan
 
 
-def chain_in_place(world: np.ndarray, plan: list) -> None:
-    """(I, Nn, 4, 4) holding local matrices -> world matrices, parents first (``level_plan``)."""
+def chain_in_place(world: np.ndarray, plan: list, parent: np.ndarray | None = None) -> None:
+    """(I, Nn, 4, 4) holding local matrices -> world matrices, parents first (``level_plan``).
+
+    One batched product per depth level costs a numpy call per level, which dominates for deep,
+    narrow hierarchies (a 1,000-joint chain is 1,000 calls). There, with ``parent`` given, pointer
+    jumping is used instead: ``world[i] = world[anc[i]] @ world[i]; anc[i] = anc[anc[i]]`` for all i at
+    once, ceil(log2(depth)) rounds of one product each over every node still below an ancestor.
+    The choice is a cost estimate: ~15 us per numpy call, ~0.2 us per 4x4 product on a 2017 server core.
+    """
+    depth = len(plan)
+    count, n = world.shape[0], world.shape[1]
+    rounds = int(np.ceil(np.log2(depth + 1))) if depth else 0
+    if parent is not None and rounds * (15.0 + 0.3 * count * n) < depth * 15.0 + 0.2 * count * n:
+        anc = parent.copy()
+        while True:
+            below = np.flatnonzero(anc >= 0)
+            if below.size == 0:
+                return
+            world[:, below] = np.matmul(world[:, anc[below]], world[:, below])
+            anc[below] = anc[anc[below]]
     for child, par in plan:
         if isinstance(child, int):
             world[:, child] = world[:, par] @ world[:, child]

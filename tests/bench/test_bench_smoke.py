@@ -64,3 +64,17 @@ def test_image_errors_and_upsample():
     assert same["hdr_psnr_db"] is None and same["ldr_max_abs"] == 0
     other = image_errors((img, ldr), (img * 0.9, (img * 0.9 * 255).astype(np.uint8)), (6, 4))
     assert 0 < other["hdr_psnr_db"] < 100 and other["ldr_max_abs"] > 0
+
+
+def test_animation_bench_config_and_report():
+    """The CPU animation benchmark: one tiny configuration gives well-formed timings and a report table."""
+    from benzin.bench.animation import measure_config
+    from benzin.bench.report import markdown
+
+    r = measure_config("tiny", 3, 200, 5, 2, frames=3, warmup=1, budget_s=5.0)
+    assert r["frames_timed"] == 3 and r["joints"] == 5 and r["channels"] == 5 + 1 + 1
+    for key in ("frame_ms", "frame_cpu_ms", "evaluate_ms", "matrices_ms"):
+        assert r[key]["n"] >= 1 and r[key]["median"] > 0
+    meta = {"device": "x", "backend": "y", "size": [1, 1], "started": "-", "frames": 3, "warmup": 1,
+            "timer_mode": "cpu", "assets": "-"}
+    assert "## Animation: CPU ms per frame" in markdown({"meta": meta, "animation": [r]})

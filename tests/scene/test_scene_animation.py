@@ -227,8 +227,9 @@ def test_batched_system_equals_single_evaluation():
     for a, p in zip(anims, poses):
         single.set_time(a.time)
         q = w2.component_for_entity(e2[0], Pose)
-        assert np.array_equal(p.node_world, q.node_world) and np.array_equal(p.palette, q.palette)
-        assert np.array_equal(p.weights, q.weights)
+        # equal up to rounding: the hierarchy walk may associate products differently for 1 and 100 rows
+        assert np.abs(p.node_world - q.node_world).max() < 1e-13 and np.abs(p.palette - q.palette).max() < 1e-13
+        assert np.array_equal(p.weights, q.weights) and np.array_equal(p.rotation, q.rotation)
     assert anims[7].time == 0.0
 
 
