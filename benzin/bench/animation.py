@@ -81,11 +81,13 @@ def run_animation(opts) -> list:
     out = []
     for label, n, v, j, m in CONFIGS:
         try:
-            res = measure_config(label, n, v, j, m, frames=opts.frames, warmup=min(opts.warmup, 20), budget_s=opts.budget_s)
+            res = measure_config(label, n, v, j, m, frames=opts.frames, warmup=min(opts.warmup, 20),
+                                 budget_s=opts.budget_s)
         except Exception as exc:  # one broken configuration must not end the run
             res = {"label": label, "error": f"{type(exc).__name__}: {exc}"}
         if not opts.quiet:
-            print(f"  {label}: " + (res.get("error") or f"{res['frame_ms']['median']} ms/frame "
-                                    f"(p95 {res['frame_ms']['p95']}), cpu {res['frame_cpu_ms']['median']} ms"), flush=True)
+            line = res.get("error") or (f"{res['frame_ms']['median']} ms/frame (p95 {res['frame_ms']['p95']}), "
+                                        f"cpu {res['frame_cpu_ms']['median']} ms")
+            print(f"  {label}: {line}", flush=True)
         out.append(res)
     return out

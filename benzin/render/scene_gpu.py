@@ -141,9 +141,10 @@ class SceneGPU:
         self._draw_local = np.asarray(locals_, np.float64).reshape(-1, 4, 4)
         self._draw_material = np.asarray(mats, np.uint32)
         self._draw_base_vertex = np.asarray(bases, np.uint32)
-        self._posed = [(pose, np.array([d for d, _, _ in ds]), np.array([n for _, n, _ in ds]),
-                        None if all(np.array_equal(o, np.eye(4)) for _, _, o in ds) else np.array([o for _, _, o in ds]))
-                       for pose, ds in posed.values()]
+        self._posed = []
+        for pose, ds in posed.values():
+            offsets = None if all(np.array_equal(o, np.eye(4)) for _, _, o in ds) else np.array([o for _, _, o in ds])
+            self._posed.append((pose, np.array([d for d, _, _ in ds]), np.array([n for _, n, _ in ds]), offsets))
         self._pose_key = None
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(len(rows), 1) * DRAW.size, STORAGE, "draws")

@@ -197,7 +197,8 @@ class AnimationSystem(Processor):
         self._groups = []
         for rig, members in by_rig.values():
             arrays = members[0][0].arrays
-            same = arrays.count == len(members) and all(p.arrays is arrays and p.row == i for i, (p, _) in enumerate(members))
+            same = arrays.count == len(members) and all(
+                p.arrays is arrays and p.row == i for i, (p, _) in enumerate(members))
             if not same:
                 arrays = rig.new_arrays(len(members))
                 for row, (pose, _) in enumerate(members):
@@ -247,4 +248,5 @@ def update(world: World, dt: float, system: AnimationSystem | None = None) -> An
     return system
 
 
-__all__ = ["AnimationState", "AnimationSystem", "Animator", "advance", "evaluate", "find_animation", "rig_for", "update"]
+__all__ = ["AnimationState", "AnimationSystem", "Animator", "advance", "evaluate", "find_animation", "rig_for",
+           "update"]

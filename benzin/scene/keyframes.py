@@ -99,8 +99,8 @@ class TrackSet:
 
         self.scalar_blocks = self._blocks([(s, timeline(s.times), c, d) for s, c, d in scalar_tracks], quat=False)
         self.quat_blocks = self._blocks([(s, timeline(s.times), None, d) for s, d in quat_tracks], quat=True)
-        self.scalar_dest = np.concatenate([b.dest for b in self.scalar_blocks]) if self.scalar_blocks else np.zeros(0, int)
-        self.quat_dest = np.concatenate([b.dest for b in self.quat_blocks]) if self.quat_blocks else np.zeros(0, int)
+        self.scalar_dest = np.concatenate([b.dest for b in self.scalar_blocks] + [np.zeros(0, np.int64)])
+        self.quat_dest = np.concatenate([b.dest for b in self.quat_blocks] + [np.zeros(0, np.int64)])
 
     @staticmethod
     def _blocks(tracks, quat: bool) -> list:

@@ -120,27 +120,22 @@ def normalize(v, eps=1e-300) -> np.ndarray:
 def quat_from_matrix(m) -> np.ndarray:
     """(..., 3, 3) rotation matrices -> (..., 4) unit xyzw quaternions (w >= 0).
 
-    Shepperd's method: take the largest of (trace, m00, m11, m22) to divide by, which keeps the
-    square root away from zero for every rotation.
+    Shepperd's method: of the four ways to read q off the matrix (each is 4·q_k·q for one
+    component k), take the one whose q_k is largest, so nothing is divided by a small number.
     """
     m = np.asarray(m, dtype=np.float64)
-    tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
-    cand = np.stack([tr, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]], axis=-1)
-    pick = np.argmax(cand, axis=-1)
-    q = np.empty(m.shape[:-2] + (4,))
-    r = np.sqrt(np.maximum(1.0 + 2.0 * np.take_along_axis(cand, pick[..., None], -1)[..., 0] - tr, 1e-300))
-    inv = 0.5 / r
-    # case 0: w largest; cases 1..3: x, y, z largest
-    w = np.where(pick == 0, 0.5 * r, (m[..., 2, 1] - m[..., 1, 2]) * inv * (pick == 1)
-                 + (m[..., 0, 2] - m[..., 2, 0]) * inv * (pick == 2) + (m[..., 1, 0] - m[..., 0, 1]) * inv * (pick == 3))
-    x = np.where(pick == 1, 0.5 * r, (m[..., 2, 1] - m[..., 1, 2]) * inv * (pick == 0)
-                 + (m[..., 0, 1] + m[..., 1, 0]) * inv * (pick == 2) + (m[..., 0, 2] + m[..., 2, 0]) * inv * (pick == 3))
-    y = np.where(pick == 2, 0.5 * r, (m[..., 0, 2] - m[..., 2, 0]) * inv * (pick == 0)
-                 + (m[..., 0, 1] + m[..., 1, 0]) * inv * (pick == 1) + (m[..., 1, 2] + m[..., 2, 1]) * inv * (pick == 3))
-    z = np.where(pick == 3, 0.5 * r, (m[..., 1, 0] - m[..., 0, 1]) * inv * (pick == 0)
-                 + (m[..., 0, 2] + m[..., 2, 0]) * inv * (pick == 1) + (m[..., 1, 2] + m[..., 2, 1]) * inv * (pick == 2))
-    q[..., 0], q[..., 1], q[..., 2], q[..., 3] = x, y, z, w
-    q = normalize(q)
+    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    cands = np.stack([  # (4 candidates, ..., xyzw)
+        np.stack([m21 - m12, m02 - m20, m10 - m01, 1 + m00 + m11 + m22], axis=-1),  # 4w·q
+        np.stack([1 + m00 - m11 - m22, m01 + m10, m02 + m20, m21 - m12], axis=-1),  # 4x·q
+        np.stack([m01 + m10, 1 - m00 + m11 - m22, m12 + m21, m02 - m20], axis=-1),  # 4y·q
+        np.stack([m02 + m20, m12 + m21, 1 - m00 - m11 + m22, m10 - m01], axis=-1),  # 4z·q
+    ])
+    pivots = np.stack([1 + m00 + m11 + m22, 1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22])
+    pick = np.argmax(pivots, axis=0)
+    q = normalize(np.take_along_axis(cands, pick[None, ..., None], axis=0)[0])
     return np.where(q[..., 3:4] < 0, -q, q)
 
 

@@ -79,7 +79,8 @@ class Rig:
         for i, nd in enumerate(nodes):
             if nd.trs is not None:
                 t[i], r[i], s[i] = nd.trs
-        animated = {c.node for a in model.animations for c in a.channels if c.path in ("translation", "rotation", "scale")}
+        animated = {c.node for a in model.animations for c in a.channels
+                    if c.path in ("translation", "rotation", "scale")}
         self.use_trs = np.array([nd.trs is not None or i in animated for i, nd in enumerate(nodes)], bool)
         self.all_trs = bool(self.use_trs.all())
         self.trs_nodes = np.flatnonzero(self.use_trs)
@@ -152,7 +153,8 @@ class Rig:
                 if c.path == "rotation":
                     quat.append((sampler, c.node))
                 else:
-                    scalar.extend((sampler, k, self.scalar_index(c.path, c.node, k, c.pointer)) for k in range(sampler.width))
+                    scalar.extend((sampler, k, self.scalar_index(c.path, c.node, k, c.pointer))
+                                  for k in range(sampler.width))
             self._clips[index] = TrackSet(scalar, quat)
         return self._clips[index]
 

@@ -24,7 +24,8 @@ def _tube(vertices: int, segments: int, height: float, radius: float):
     c, s = np.cos(phi), np.sin(phi)
     pos = np.stack(np.broadcast_arrays(radius * c[None, :], y[:, None], radius * s[None, :]), axis=-1).reshape(-1, 3)
     nrm = np.stack(np.broadcast_arrays(c[None, :], 0.0 * y[:, None], s[None, :]), axis=-1).reshape(-1, 3)
-    tan = np.stack(np.broadcast_arrays(-s[None, :], 0.0 * y[:, None], c[None, :], 1.0 + 0 * y[:, None]), axis=-1).reshape(-1, 4)
+    tan = np.stack(np.broadcast_arrays(-s[None, :], 0.0 * y[:, None], c[None, :], 1.0 + 0 * y[:, None]), axis=-1)
+    tan = tan.reshape(-1, 4)
     r, k = np.meshgrid(np.arange(rings - 1), np.arange(segments), indexing="ij")
     a, b = r * segments + k, r * segments + (k + 1) % segments
     # counter-clockwise seen from outside: (a, a + up, b) and (b, a + up, b + up)
@@ -49,14 +50,15 @@ def skinned_tube(vertices: int = 5000, joints: int = 30, segments: int = 16, hei
     mesh = Mesh(name="tube", primitives=[prim])
     if morph_targets:
         t = np.arange(morph_targets)[:, None]
-        bulge = np.exp(-((pos[None, :, 1] - height * (t + 0.5) / morph_targets) ** 2) / (2 * (height / morph_targets) ** 2))
+        centre = height * (t + 0.5) / morph_targets
+        bulge = np.exp(-((pos[None, :, 1] - centre) ** 2) / (2 * (height / morph_targets) ** 2))
         radial = np.c_[pos[:, 0], 0 * pos[:, 1], pos[:, 2]] / radius
         prim.morph = MorphTargets(positions=(0.5 * radius * bulge[..., None] * radial[None]).astype(np.float32),
                                   normals=np.zeros((morph_targets, len(pos), 3), np.float32))
         mesh.morph_weights = np.zeros(morph_targets)
     eye = np.eye(4)
-    nodes = [Node(name="tube", parent=-1, local=eye, world=eye, mesh=0, skin=0, trs=(np.zeros(3), np.array([0, 0, 0, 1.0]), np.ones(3)))]
     ident = np.array([0.0, 0.0, 0.0, 1.0])
+    nodes = [Node(name="tube", parent=-1, local=eye, world=eye, mesh=0, skin=0, trs=(np.zeros(3), ident, np.ones(3)))]
     for j in range(joints):
         t = np.array([0.0, 0.0 if j == 0 else step, 0.0])
         local = compose_trs(t, ident, np.ones(3))

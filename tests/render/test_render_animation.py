@@ -21,7 +21,8 @@ SHIFT = np.array([0.4, 0.2, 0.0])  # translation at t = 1.0
 def _mesh():
     prim = cube(0.8)
     prim.material = 0
-    return Mesh("box", [prim]), Material(base_color_factor=(0.7, 0.4, 0.2, 1.0), metallic_factor=0.0, roughness_factor=0.5)
+    mat = Material(base_color_factor=(0.7, 0.4, 0.2, 1.0), metallic_factor=0.0, roughness_factor=0.5)
+    return Mesh("box", [prim]), mat
 
 
 def animated_model():

@@ -24,7 +24,8 @@ T_OUT = np.array([-1.0, -1e-9, 0.0, 0.25, 0.5, 0.999, 1.0, 1.5, 2.0, 2.5, 3.0, 1
 
 
 def scalar(times, values, interp):
-    return KeyframeSampler(np.asarray(times, float), np.asarray(values, float).reshape(len(times), *(() if interp != "CUBICSPLINE" else (3,)), -1), interp)
+    shape = (len(times), 3, -1) if interp == "CUBICSPLINE" else (len(times), -1)
+    return KeyframeSampler(np.asarray(times, float), np.asarray(values, float).reshape(shape), interp)
 
 
 def eval_scalar(sampler, t):
@@ -251,4 +252,5 @@ def test_hundred_morph_targets_animated(builder, tmp_path):
 
     p, _, _ = morph(model.meshes[0].primitives[0], pose.morph_weights(0))
     base = model.meshes[0].primitives[0].positions.astype(float)
-    assert np.allclose(p, base + sum(pose.morph_weights(0)[t] * deltas[t].astype(float) for t in range(100)), atol=1e-12)
+    w_now = pose.morph_weights(0)
+    assert np.allclose(p, base + sum(w_now[t] * deltas[t].astype(float) for t in range(100)), atol=1e-12)

@@ -85,3 +85,22 @@ def test_cesium_milk_truck_wheels(sample):
 
     local = compose_trs(pose.translation[ch.node], pose.rotation[ch.node], pose.scale[ch.node])
     assert np.allclose(pose.node_world[ch.node], parent @ local, atol=1e-12)
+
+
+def test_matrix_nodes(builder, tmp_path):
+    """A sheared ``matrix`` node that is not animated keeps its matrix; an animated ``matrix`` node (the spec
+    forbids it, exporters write it) starts from its decomposed TRS: the animated path replaces one part."""
+    from benzin.scene.mathutil import compose_trs
+
+    builder.triangle_mesh(indices=[0, 1, 2])
+    shear = np.eye(4)
+    shear[0, 1] = 0.5
+    trs = compose_trs([1.0, 2.0, 3.0], axis_quat((0, 1, 0), 0.7), [2.0, 2.0, 2.0])
+    builder.node(mesh=0, matrix=shear.T.reshape(-1).tolist())
+    builder.node(mesh=0, matrix=trs.T.reshape(-1).tolist())
+    add_animation(builder, [(1, "rotation", [0.0, 1.0], axis_quat((0, 0, 1), [0.0, 1.0]), "LINEAR")])
+    model = load(builder.write(tmp_path / "matrix.gltf"))
+    pose = posed(model, 1.0)
+    assert np.allclose(pose.node_world[0], shear, atol=1e-15)
+    expect = compose_trs([1.0, 2.0, 3.0], axis_quat((0, 0, 1), 1.0), [2.0, 2.0, 2.0])
+    assert np.allclose(pose.node_world[1], expect, atol=1e-6)

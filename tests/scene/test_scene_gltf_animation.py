@@ -101,7 +101,8 @@ def test_bad_weights_refused(builder, tmp_path, bad, words):
 def test_joint_index_past_the_skin(builder, tmp_path):
     j = np.tile(np.uint8([0, 2, 0, 0]), (10, 1))
     simple_skin(builder, joints=j)
-    refuse(builder.write(tmp_path / "j.gltf"), "/meshes/0/primitives/0/attributes/JOINTS_0", "joint index 2", "2 joints")
+    refuse(builder.write(tmp_path / "j.gltf"), "/meshes/0/primitives/0/attributes/JOINTS_0", "joint index 2",
+           "2 joints")
 
 
 def test_joints_without_weights(builder, tmp_path):
@@ -130,12 +131,14 @@ def test_morph_targets_and_default_weights(builder, tmp_path):
 
 def test_morph_weight_counts_checked(builder, tmp_path):
     d = [np.zeros((4, 3), np.float32)] * 2
-    refuse(morph_square(builder, d, mesh_weights=[0.5]).write(tmp_path / "a.gltf"), "/meshes/0/weights", "1 weights for 2")
+    path = morph_square(builder, d, mesh_weights=[0.5]).write(tmp_path / "a.gltf")
+    refuse(path, "/meshes/0/weights", "1 weights for 2")
 
 
 def test_node_weight_count_checked(builder, tmp_path):
     d = [np.zeros((4, 3), np.float32)] * 2
-    refuse(morph_square(builder, d, node_weights=[0.5, 1, 2]).write(tmp_path / "a.gltf"), "/nodes/0/weights", "3 weights")
+    path = morph_square(builder, d, node_weights=[0.5, 1, 2]).write(tmp_path / "a.gltf")
+    refuse(path, "/nodes/0/weights", "3 weights")
 
 
 def test_primitives_with_different_target_counts(builder, tmp_path):
@@ -249,5 +252,5 @@ def test_animation_pointer_unsupported_and_out_of_range(builder, tmp_path):
     assert m.animations[0].channels == []
     builder.json["animations"][0]["channels"][0]["target"]["extensions"]["KHR_animation_pointer"]["pointer"] = \
         "/materials/4/emissiveFactor"
-    refuse(builder.write(tmp_path / "p.gltf"), "/animations/0/channels/0/target/extensions/KHR_animation_pointer/pointer",
-           "materials 4")
+    where = "/animations/0/channels/0/target/extensions/KHR_animation_pointer/pointer"
+    refuse(builder.write(tmp_path / "p.gltf"), where, "materials 4")

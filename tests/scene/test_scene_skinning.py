@@ -161,7 +161,8 @@ def test_weights_summing_to_zero_move_with_joint_zero(builder, tmp_path):
 
 def test_deform_without_skin_is_the_morph():
     prim = Primitive(positions=np.zeros((2, 3), np.float32), indices=np.zeros(0, np.uint32),
-                     morph=MorphTargets(positions=np.array([[[1, 0, 0], [0, 2, 0]], [[0, 0, 3], [1, 1, 1]]], np.float32)))
+                     morph=MorphTargets(positions=np.array([[[1, 0, 0], [0, 2, 0]], [[0, 0, 3], [1, 1, 1]]],
+                                                           np.float32)))
     d = deform(prim, [0.5, 2.0])
     assert np.allclose(d.positions, [[0.5, 0, 6], [2, 3, 2]], atol=0)
 

@@ -18,7 +18,8 @@ import re
 
 import numpy as np
 
-_TEX = r"(?:pbrMetallicRoughness/(?:baseColorTexture|metallicRoughnessTexture)|normalTexture|occlusionTexture|emissiveTexture)"
+_TEX = (r"(?:pbrMetallicRoughness/(?:baseColorTexture|metallicRoughnessTexture)"
+        r"|normalTexture|occlusionTexture|emissiveTexture)")
 # (regex, top-level array the first group indexes, width, default when the file omits the property)
 _TABLE = (
     (r"/nodes/(\d+)/(translation|scale)", "nodes", 3, None),

@@ -94,7 +94,8 @@ def _channel_target(doc: Document, ch: dict, cw: str, model, flat: dict):
         pointer = doc.get(ext, "pointer", f"{tw}/extensions/KHR_animation_pointer", "str")
         hit = resolve_pointer(doc, pointer, f"{tw}/extensions/KHR_animation_pointer/pointer")
         if hit is None:
-            warnings.warn(f"{doc.path}: {cw} animates {pointer!r}, which benzin does not support; skipped", stacklevel=5)
+            warnings.warn(f"{doc.path}: {cw} animates {pointer!r}, which benzin does not support; skipped",
+                          stacklevel=5)
             return None
         kind, index, width, extra = hit
         if kind != "node":
@@ -112,7 +113,8 @@ def _channel_target(doc: Document, ch: dict, cw: str, model, flat: dict):
         return None  # animates a node outside the loaded scene
     if path == "weights":
         mesh = model.nodes[node].mesh
-        width = len(model.meshes[mesh].morph_weights) if mesh >= 0 and model.meshes[mesh].morph_weights is not None else 0
+        weights = model.meshes[mesh].morph_weights if mesh >= 0 else None
+        width = 0 if weights is None else len(weights)
         if width == 0:
             doc.fail(f"{tw}/node", f"weights animated on node {file_node}, which has no morph targets")
     else:

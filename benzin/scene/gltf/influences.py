@@ -43,7 +43,8 @@ def read_influences(doc: Document, attrs: dict, pw: str, n: int):
         doc.item("accessors", wa, f"{pw}/attributes/{wn}")
         joints, jacc = read_accessor(doc, ja, f"{pw}/attributes/{jn}")
         if jacc["type"] != "VEC4" or jacc["componentType"] not in (5121, 5123):
-            doc.fail(f"/accessors/{ja}", f"{jn} must be VEC4 unsigned byte/short, got {jacc['type']}/{jacc['componentType']}")
+            doc.fail(f"/accessors/{ja}",
+                     f"{jn} must be VEC4 unsigned byte/short, got {jacc['type']}/{jacc['componentType']}")
         wacc = doc.array("accessors")[wa]
         if wacc.get("componentType") != 5126 and not wacc.get("normalized", False):
             doc.fail(f"/accessors/{wa}", f"{wn} must be float or normalized unsigned byte/short")
@@ -52,9 +53,11 @@ def read_influences(doc: Document, attrs: dict, pw: str, n: int):
             if len(arr) != n:
                 doc.fail(f"{pw}/attributes/{name}", f"{name} has {len(arr)} elements but POSITION has {n}")
         if not np.all(np.isfinite(weights)):
-            doc.fail(f"/accessors/{wa}", f"{wn} contains NaN/Inf (first at vertex {int(np.argwhere(~np.isfinite(weights))[0][0])})")
+            first = int(np.argwhere(~np.isfinite(weights))[0][0])
+            doc.fail(f"/accessors/{wa}", f"{wn} contains NaN/Inf (first at vertex {first})")
         if np.any(weights < 0):
-            doc.fail(f"/accessors/{wa}", f"{wn} has negative weights (first at vertex {int(np.argwhere(weights < 0)[0][0])})")
+            first = int(np.argwhere(weights < 0)[0][0])
+            doc.fail(f"/accessors/{wa}", f"{wn} has negative weights (first at vertex {first})")
         j_sets.append(joints.astype(np.int64))
         w_sets.append(weights)
         k += 1

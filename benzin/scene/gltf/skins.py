@@ -128,11 +128,13 @@ def _check_skinned_mesh(doc: Document, model, node, where: str) -> None:
     sk = model.skins[node.skin]
     if np.any(sk.joints < 0):
         slot = int(np.argmax(sk.joints < 0))
-        doc.fail(f"/skins/{node.skin}/joints/{slot}", f"joint of the skin used by node {node.source} is not in the loaded scene")
+        doc.fail(f"/skins/{node.skin}/joints/{slot}",
+                 f"joint of the skin used by node {node.source} is not in the loaded scene")
     for pi, p in enumerate(model.meshes[node.mesh].primitives):
         if p.joints is None:
             continue
         used = p.joints[p.joint_weights > 0]
         if used.size and int(used.max()) >= len(sk.joints):
             doc.fail(f"/meshes/{node.mesh}/primitives/{pi}/attributes/JOINTS_0",
-                     f"joint index {int(used.max())} but skin {node.skin} (used by node {node.source}) has {len(sk.joints)} joints")
+                     f"joint index {int(used.max())} but skin {node.skin} (used by node {node.source}) "
+                     f"has {len(sk.joints)} joints")
