@@ -54,6 +54,9 @@ def summarize(path, model) -> dict:
         "scenes": len(model.scenes),
         "extensions": list(model.extensions_used),
         "tangents_generated": model.tangents_generated,
+        "skins": len(model.skins),
+        "morph_primitives": sum(p.morph is not None for m in model.meshes for p in m.primitives),
+        "animations": [{"name": a.name, "duration": a.duration, "channels": len(a.channels)} for a in model.animations],
         "bounds": [list(map(float, b)) for b in model.bounds()],
         "warnings": list(getattr(model, "warnings", [])),
     }

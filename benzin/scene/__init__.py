@@ -9,6 +9,7 @@ import os
 from pathlib import Path
 
 from ..errors import AssetError, ConfigError
+from .animation import AnimationState, AnimationSystem, Animator
 from .arrays import lines_from_arrays, mesh_from_arrays, points_from_arrays
 from .camera import OrthographicCamera, PerspectiveCamera, from_gltf
 from .components import Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform
@@ -18,6 +19,7 @@ from .gltf import SUPPORTED_EXTENSIONS, load_gltf
 from .lights import LightView, gather_lights
 from .mesh_import import MESH_EXTENSIONS, load_mesh_file
 from .model import DEFAULT_MATERIAL, Image, Material, Mesh, Model, Primitive, Sampler, TextureRef, plain_material
+from .pose import Pose
 from .primitives import cube, model_from_primitives, quad, sphere_grid_model, uv_sphere
 from .transforms import TransformSystem, update
 from .trimesh_convert import model_from_trimesh
@@ -61,6 +63,7 @@ def as_model(obj, argument: str = "model") -> Model:
 
 
 __all__ = [
+    "AnimationState", "AnimationSystem", "Animator", "Pose",
     "AssetError", "Camera", "DEFAULT_MATERIAL", "DirectionalLight", "Environment", "FlyCameraController", "Image",
     "InputState", "LightView", "MESH_EXTENSIONS", "Material", "Mesh", "MissingComponentError", "Model", "ModelInstance",
     "OrthographicCamera", "PerspectiveCamera", "PointLight", "PointLightArray", "Primitive", "Processor",

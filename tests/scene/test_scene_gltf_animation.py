@@ -254,3 +254,14 @@ def test_animation_pointer_unsupported_and_out_of_range(builder, tmp_path):
         "/materials/4/emissiveFactor"
     where = "/animations/0/channels/0/target/extensions/KHR_animation_pointer/pointer"
     refuse(builder.write(tmp_path / "p.gltf"), where, "materials 4")
+
+
+def test_inspect_json_lists_animations(builder, tmp_path, capsys):
+    import json
+
+    from benzin.cli import main
+
+    path = simple_skin(builder).write(tmp_path / "skin.gltf")
+    assert main(["inspect", "--json", str(path)]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["skins"] == 1 and s["animations"] == [{"name": "bend", "duration": 2.0, "channels": 1}]
