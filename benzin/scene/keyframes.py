@@ -38,11 +38,12 @@ class _Block:
     values: np.ndarray  # (total,) scalars or (total, 4) quaternions
     in_tan: np.ndarray | None = None  # CUBICSPLINE only, same shape as values
     out_tan: np.ndarray | None = None
-    # LINEAR rotations, per key pair (k, k+1) stored at k: arc angle, 1/sin(angle) (0 below 1e-6 rad:
-    # use lerp weights) and the sign that takes q_{k+1} to q_k's hemisphere (shortest arc)
-    arc: np.ndarray | None = None
-    inv_sin: np.ndarray | None = None
-    sign: np.ndarray | None = None
+    # LINEAR rotations, per key pair (k, k+1) stored at row k, so one gather serves a segment:
+    # ``pairs`` = (q_k, sign * q_{k+1}) with the sign that puts q_{k+1} in q_k's hemisphere (shortest
+    # arc), ``arcs`` = (angle, 1/sin(angle), or 0 below 1e-6 rad where lerp weights are used)
+    pairs: np.ndarray | None = None  # (total, 8)
+    arcs: np.ndarray | None = None  # (total, 2)
+    any_small: bool = False
 
 
 def _normalize_quats(q: np.ndarray) -> np.ndarray:
@@ -69,6 +70,20 @@ def _slerp_with(q0, q1, s, arc, inv_sin, sign):
     w0 = np.where(small, 1.0 - s, np.sin((1.0 - s) * arc) * inv_sin)
     w1 = np.where(small, s, np.sin(s * arc) * inv_sin) * sign
     return _normalize_quats(w0[..., None] * q0 + w1[..., None] * q1)
+
+
+def _slerp_pairs(pairs, arcs, s, any_small: bool):
+    """slerp from gathered (..., 8) key pairs and (..., 2) arcs (see ``_Block``): the segment's
+    constants are precomputed, so this is a few elementwise operations."""
+    arc, inv_sin = arcs[..., 0], arcs[..., 1]
+    w0 = np.sin((1.0 - s) * arc) * inv_sin
+    w1 = np.sin(s * arc) * inv_sin
+    if any_small:
+        small = inv_sin == 0
+        w0, w1 = np.where(small, 1.0 - s, w0), np.where(small, s, w1)
+    q = w0[..., None] * pairs[..., :4] + w1[..., None] * pairs[..., 4:]
+    # unit keys on one hemisphere: the result has norm >= cos(pi/4), never 0
+    return q * (1.0 / np.sqrt(np.einsum("...i,...i->...", q, q)))[..., None]
 
 
 def hermite(v0, b0, v1, a1, s, td):
@@ -126,8 +141,12 @@ class TrackSet:
                            offset=np.array(offsets, np.int64)[:, None], dest=np.array([r[3] for r in rows], np.int64),
                            values=cat["values"], in_tan=cat["in_tan"], out_tan=cat["out_tan"])
             if quat and mode == "LINEAR":
-                v = block.values  # the pair (k, k+1) at k; at a track's last key the "next" is unused
-                block.arc, block.inv_sin, block.sign = slerp_segments(v, np.concatenate([v[1:], v[-1:]]))
+                v = block.values = _normalize_quats(block.values)
+                nxt = np.concatenate([v[1:], v[-1:]])  # at a track's last key the "next" is never used
+                arc, inv_sin, sign = slerp_segments(v, nxt)
+                block.pairs = np.ascontiguousarray(np.concatenate([v, sign[:, None] * nxt], axis=1))
+                block.arcs = np.ascontiguousarray(np.stack([arc, inv_sin], axis=1))
+                block.any_small = bool(np.any(inv_sin == 0))
             out.append(block)
         return out
 
@@ -166,7 +185,7 @@ class TrackSet:
             return np.where(mask, b.values[i1], b.values[i0])
         if b.mode == "LINEAR":
             if quat:
-                return _slerp_with(b.values[i0], b.values[i1], u, b.arc[i0], b.inv_sin[i0], b.sign[i0])
+                return _slerp_pairs(b.pairs[i0], b.arcs[i0], u, b.any_small)
             return (1.0 - u) * b.values[i0] + u * b.values[i1]  # exact at both keys
         d = td[b.timeline]
         if quat:
