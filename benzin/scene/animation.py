@@ -217,8 +217,10 @@ class AnimationSystem(Processor):
             if not playing.any():
                 continue
             rig = arrays.rig
+            if not rig.durations.size:
+                continue  # a model without animations has nothing to play
             clip = np.fromiter((s.animation for s in states), np.int64, n)
-            durations = np.array([a.duration for a in rig.model.animations])[clip]
+            durations = rig.durations[clip]
             t, still = advance(np.fromiter((s.time for s in states), np.float64, n), dt,
                                np.fromiter((s.speed for s in states), np.float64, n), durations,
                                np.fromiter((s.loop for s in states), bool, n))

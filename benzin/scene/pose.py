@@ -91,6 +91,7 @@ class Rig:
         self.rest_rotation = r
         self._skin_layout(model)
         self._clips: dict = {}
+        self.durations = np.array([a.duration for a in model.animations], np.float64)
         self.joint_box_cache: dict = {}  # (id(primitive), skin) -> per-joint bind boxes (pose_bounds.py)
 
     def _morph_layout(self, model):
