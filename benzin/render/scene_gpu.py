@@ -55,6 +55,7 @@ class SceneGPU:
         self._draw_material = np.zeros(0, np.uint32)
         self._draw_base_vertex = np.zeros(0, np.uint32)
         self._posed = []  # (Pose, draw indices, node indices, instance offsets or None) per posed entity
+        self._local_now = self._draw_local  # model-space matrix per draw as last written (posed or not)
         self._pose_key = ()
         self.triangles = 0
         self.vertices = 0
@@ -155,7 +156,8 @@ class SceneGPU:
         if n == 0:
             return
         _, worlds, _ = ts.matrices()
-        w = np.matmul(worlds[self._draw_entity_rows], self._posed_local())
+        self._local_now = self._posed_local()
+        w = np.matmul(worlds[self._draw_entity_rows], self._local_now)
         m3 = w[:, :3, :3]
         det = np.linalg.det(m3)
         safe = np.abs(det) > 1e-300
@@ -231,7 +233,7 @@ class SceneGPU:
         for b in self.batches:
             if not b.blend:
                 continue
-            w = worlds[self._draw_entity_rows[b.first_draw]] @ self._posed_local()[b.first_draw]
+            w = worlds[self._draw_entity_rows[b.first_draw]] @ self._local_now[b.first_draw]
             c = w[:3, :3] @ b.center + w[:3, 3]
             out.append((float(np.sum((c - camera_position) ** 2)), b))
         out.sort(key=lambda x: -x[0])
