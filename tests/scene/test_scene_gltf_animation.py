@@ -72,8 +72,9 @@ def test_more_than_eight_keep_the_largest(builder, tmp_path):
     for k, w in ((1, [1, 1, 1, 1]), (2, [5, 0, 0.5, 0])):
         attrs[f"JOINTS_{k}"] = builder.accessor(np.tile(np.uint8([1, 0, 1, 0]), (10, 1)))
         attrs[f"WEIGHTS_{k}"] = builder.accessor(np.tile(np.float32(w), (10, 1)))
-    with pytest.warns(UserWarning, match="8 largest"):
-        p = load_model(builder.write(tmp_path / "twelve.gltf")).meshes[0].primitives[0]
+    m = load(builder.write(tmp_path / "twelve.gltf"))
+    assert any("8 largest" in w for w in m.warnings)  # one log line, listed in Model.warnings
+    p = m.meshes[0].primitives[0]
     assert p.joints.shape == (10, 8)
     assert np.isclose(p.joint_weights[0].max(), 5 / 12) and np.isclose(p.joint_weights[0].sum(), 1)
     assert np.count_nonzero(p.joint_weights[0]) == 8  # the 0.5 lost to the 8 ones and the 5
@@ -84,8 +85,9 @@ def test_weights_summing_to_zero_follow_the_first_joint(builder, tmp_path):
     w[:5, 0] = 1
     j = np.tile(np.uint8([1, 0, 0, 0]), (10, 1))
     simple_skin(builder, weights=w, joints=j)
-    with pytest.warns(UserWarning, match="summing to 0"):
-        p = load_model(builder.write(tmp_path / "zero.gltf")).meshes[0].primitives[0]
+    m = load(builder.write(tmp_path / "zero.gltf"))
+    assert any("5 vertices have joint weights summing to 0" in w for w in m.warnings)
+    p = m.meshes[0].primitives[0]
     assert np.all(p.joint_weights[5:] == [1, 0, 0, 0]) and np.all(p.joints[5:, 0] == 1)
 
 
@@ -247,8 +249,8 @@ def test_animation_pointer_unsupported_and_out_of_range(builder, tmp_path):
     builder.triangle_mesh(indices=[0, 1, 2])
     builder.node(mesh=0)
     add_animation(builder, [("/meshes/0/primitives/0/mode", "pointer", [0, 1], [0, 1], "STEP")])
-    with pytest.warns(UserWarning, match="does not support"):
-        m = load_model(builder.write(tmp_path / "p.gltf"))
+    m = load(builder.write(tmp_path / "p.gltf"))
+    assert any("does not support" in w for w in m.warnings)
     assert m.animations[0].channels == []
     builder.json["animations"][0]["channels"][0]["target"]["extensions"]["KHR_animation_pointer"]["pointer"] = \
         "/materials/4/emissiveFactor"
