@@ -231,3 +231,43 @@ def test_animation_needs_a_file_with_animations(tmp_path, cube, capsys):
     assert_clean_error(code, err, "need a model file")
     code, _, err = run([cube, "--time", "1", "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24"], capsys)
     assert_clean_error(code, err, "no animations")
+
+
+def test_skinned_model_note(tmp_path, capsys):
+    """A skinned model posed with --time says, as one warning line, that skins are drawn undeformed (the GPU
+    pass is still to come) -- checked without rendering, on the scene the command builds."""
+    import argparse
+    import logging
+
+    from benzin.cli import render_cmd
+
+    path = animated_cube_gltf(tmp_path / "skinned.gltf")
+    js = json.loads(path.read_text())
+    js["nodes"] = [{"mesh": 0, "skin": 0}, {}]
+    js["scenes"][0]["nodes"] = [0, 1]
+    js["skins"] = [{"joints": [1]}]
+    js["animations"][0]["channels"][0]["target"]["node"] = 1
+    import base64
+
+    blob = base64.b64decode(js["buffers"][0]["uri"].split(",", 1)[1])
+    extra = np.zeros((8, 4), np.uint8).tobytes() + np.tile(np.float32([1, 0, 0, 0]), (8, 1)).tobytes()
+    js["bufferViews"] += [{"buffer": 0, "byteOffset": len(blob), "byteLength": 32},
+                          {"buffer": 0, "byteOffset": len(blob) + 32, "byteLength": 128}]
+    blob += extra
+    uri = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
+    js["buffers"][0] = {"byteLength": len(blob), "uri": uri}
+    js["accessors"] += [{"bufferView": 4, "componentType": 5121, "count": 8, "type": "VEC4"},
+                        {"bufferView": 5, "componentType": 5126, "count": 8, "type": "VEC4"}]
+    js["meshes"][0]["primitives"][0]["attributes"].update({"JOINTS_0": 4, "WEIGHTS_0": 5})
+    path.write_text(json.dumps(js))
+    p = argparse.ArgumentParser()
+    render_cmd.add_arguments(p)
+    records = []
+    handler = logging.Handler()
+    handler.emit = records.append
+    logging.getLogger("benzin").addHandler(handler)
+    try:
+        render_cmd.build(p.parse_args([str(path), "--time", "0.5", "--env", "none", "--size", "32x24"]))
+    finally:
+        logging.getLogger("benzin").removeHandler(handler)
+    assert [r.getMessage() for r in records if "undeformed" in r.getMessage()]

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import json
+import logging
 import math
 import re
-import sys
 from pathlib import Path
 
 from ..errors import ConfigError
@@ -75,8 +75,8 @@ def _pose(world, model, animation, time):
     deformed = any(model.nodes[mi.node].skin >= 0 or any(p.morph is not None for p in model.meshes[mi.mesh].primitives)
                    for mi in model.instances)
     if deformed:
-        print("benzin render: note: skinned and morphed meshes are drawn undeformed (no GPU deformation pass yet)",
-              file=sys.stderr)
+        logging.getLogger("benzin.cli").warning(
+            "skinned and morphed meshes are drawn undeformed (no GPU deformation pass yet)")
 
 
 def build(args):
