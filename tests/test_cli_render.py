@@ -175,9 +175,11 @@ def animated_cube_gltf(path, translation=None):
     node = {"mesh": 0} if translation is None else {"mesh": 0, "translation": list(translation)}
     js = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [node],
           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-          "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+          "buffers": [{"byteLength": len(blob),
+                       "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
           "bufferViews": views,
-          "accessors": [{"bufferView": 0, "componentType": 5126, "count": 8, "type": "VEC3", "min": [-0.5] * 3, "max": [0.5] * 3},
+          "accessors": [{"bufferView": 0, "componentType": 5126, "count": 8, "type": "VEC3",
+                         "min": [-0.5] * 3, "max": [0.5] * 3},
                         {"bufferView": 1, "componentType": 5123, "count": len(idx), "type": "SCALAR"},
                         {"bufferView": 2, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]},
                         {"bufferView": 3, "componentType": 5126, "count": 2, "type": "VEC3"}]}
