@@ -10,7 +10,8 @@ SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "peer", "all"
 
 
 def add_arguments(p, default_scene="all"):
-    p.add_argument("--scene", default=default_scene, help="A, B, C, knobs, instances, animation or all; comma-separated for several")
+    p.add_argument("--scene", default=default_scene,
+                   help="A, B, C, knobs, instances, animation or all; comma-separated for several")
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
     p.add_argument("--frames", type=int, default=200, help="timed frames per configuration (default 200)")
     p.add_argument("--warmup", type=int, default=20, help="warm-up frames before timing (default 20)")

@@ -94,8 +94,9 @@ def markdown(res) -> str:
             if "error" in r:
                 rows.append([r["label"], "ERROR " + r["error"][:80]] + ["-"] * 5)
                 continue
-            rows.append([r["label"], f(p(r, "frame_ms", "median")), f(p(r, "frame_ms", "p95")), f(p(r, "frame_cpu_ms", "median")),
-                         f(p(r, "evaluate_ms", "median")), f(p(r, "matrices_ms", "median")), r["frames_timed"]])
+            rows.append([r["label"], f(p(r, "frame_ms", "median")), f(p(r, "frame_ms", "p95")),
+                         f(p(r, "frame_cpu_ms", "median")), f(p(r, "evaluate_ms", "median")),
+                         f(p(r, "matrices_ms", "median")), r["frames_timed"]])
         md += ["## Animation: CPU ms per frame (channels + hierarchy + joint palettes, all instances)\n",
                _table(["config", "ms median", "ms p95", "CPU ms median", "evaluate ms", "matrices ms", "frames"], rows)]
     if res.get("peer"):
