@@ -21,6 +21,7 @@ COMMANDS = {
     "render": ("render_cmd", "render a scene (or the built-in default scene) to an image"),
     "view": ("view_cmd", "open the interactive sandbox window"),
     "bench": ("bench_cmd", "run the GPU benchmarks"),
+    "batch": ("batch_cmd", "render a dataset: many models x views x lightings, resumable, on Ray too"),
 }
 
 

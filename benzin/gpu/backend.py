@@ -2,7 +2,9 @@
 
 Choice order: ``BENZIN_BACKEND`` (vulkan / gl / metal / dx12) and ``BENZIN_ADAPTER`` (a case-insensitive
 substring of the adapter name) filter the adapters wgpu enumerates; among the rest, the power preference
-decides (discrete GPU > integrated > virtual > CPU for "high-performance").
+decides (discrete GPU > integrated > virtual > CPU for "high-performance"). ``BENZIN_ADAPTER=#N`` takes
+the N-th (from 0, in enumeration order) of the best-ranked adapters instead: on a node with several
+identical GPUs, the one a scheduler assigned (benzin.batch's Ray workers set it).
 """
 
 from __future__ import annotations
@@ -58,7 +60,13 @@ def choose_adapter(backend: str | None = None, adapter: str | None = None, power
         if want is None:
             raise GpuError(f"BENZIN_BACKEND={backend!r} is not one of {sorted(set(BACKEND_NAMES))}")
         candidates = [a for a in candidates if a.info.get("backend_type") == want]
-    if name:
+    index = None
+    if name and name.startswith("#"):
+        try:
+            index = int(name[1:])
+        except ValueError:
+            raise GpuError(f"BENZIN_ADAPTER={name!r}: '#' must be followed by an adapter index") from None
+    elif name:
         candidates = [a for a in candidates if name.lower() in (a.info.get("device", "") or "").lower()]
     if not candidates:
         seen = ", ".join(f"{s['name']} ({s['backend']})" for s in map(adapter_summary, adapters))
@@ -67,7 +75,14 @@ def choose_adapter(backend: str | None = None, adapter: str | None = None, power
     rank = _TYPE_RANK_LOW if power_preference == "low-power" else _TYPE_RANK_HIGH
     # Vulkan before GL on equal type: the GL backend lacks features benzin prefers (float32-filterable).
     backend_rank = {"Vulkan": 0, "Metal": 0, "D3D12": 0, "OpenGL": 1}
-    return min(
-        candidates,
-        key=lambda a: (rank.get(a.info.get("adapter_type", "Unknown"), 4), backend_rank.get(a.info.get("backend_type"), 2)),
-    )
+
+    def key(a):
+        return rank.get(a.info.get("adapter_type", "Unknown"), 4), backend_rank.get(a.info.get("backend_type"), 2)
+
+    if index is not None:
+        best = [a for a in candidates if key(a) == min(map(key, candidates))]
+        if not 0 <= index < len(best):
+            raise GpuError(f"BENZIN_ADAPTER=#{index}: only {len(best)} adapters of the best kind "
+                           f"({', '.join(adapter_summary(a)['name'] for a in best)})")
+        return best[index]
+    return min(candidates, key=key)
