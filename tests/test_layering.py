@@ -47,6 +47,13 @@ def test_scene_does_not_import_render():
     assert _violations("scene", ("benzin.render",)) == []
 
 
+def test_nothing_below_the_batch_imports_it():
+    """benzin.batch is an application layer (over render, scene, gpu), like the CLI."""
+    for layer in ("gpu", "scene", "render"):
+        assert _violations(layer, ("benzin.batch", "benzin.cli", "benzin.bench")) == []
+    assert _violations("batch", ("benzin.cli", "benzin.bench", "sandbox")) == []
+
+
 @pytest.mark.parametrize("source, bad", [
     ("from ..scene import model", True),
     ("from .. import render", True),

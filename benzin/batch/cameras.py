@@ -63,7 +63,8 @@ def _camera(eye, target, up, yfov, aspect, center, radius) -> PerspectiveCamera:
 
 
 def _direction(azimuth, elevation) -> np.ndarray:
-    return np.array([math.cos(elevation) * math.sin(azimuth), math.sin(elevation), math.cos(elevation) * math.cos(azimuth)])
+    ce = math.cos(elevation)
+    return np.array([ce * math.sin(azimuth), math.sin(elevation), ce * math.cos(azimuth)])
 
 
 def make_cameras(spec, key: str, model, size, job_seed: int = 0, path=None) -> list:
@@ -100,7 +101,7 @@ def make_cameras(spec, key: str, model, size, job_seed: int = 0, path=None) -> l
             out.append((cam, {"generator": "list", "index": i}))
     else:  # the file's own cameras
         if not model.camera_nodes:
-            raise AssetError(path or key, None, "the job asks for the file's cameras (cameras.type 'file') but it has none")
+            raise AssetError(path or key, None, "has no cameras, and the job asks for the file's (cameras.type 'file')")
         for k, (ci, ni) in enumerate(model.camera_nodes):
             cam = from_gltf(model.cameras[ci], model.nodes[ni].world, aspect)
             if hasattr(cam, "yfov"):

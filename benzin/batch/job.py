@@ -178,7 +178,8 @@ def _cameras(data: dict, source: str) -> CameraSpec:
         c["elevations_deg"] = tuple(float(e) for e in c["elevations_deg"])
     if "distance" in c:
         d = c["distance"]
-        c["distance"] = _ordered(d, source, where("cameras", "distance")) if isinstance(d, list) else (float(d), float(d))
+        d = d if isinstance(d, list) else [d, d]
+        c["distance"] = _ordered(d, source, where("cameras", "distance"))
     if "cameras" in c:
         for i, cam in enumerate(c["cameras"]):
             eye, target = cam["eye"], cam["target"]
@@ -200,7 +201,7 @@ def _lighting(data, base, source):
                           for i, e in enumerate(r.get("envs", ())))
         r["setups"] = tuple(_setup(s, base, source, where(*p, "setups", i)) for i, s in enumerate(r.get("setups", ())))
         if not r["envs"] and not r["setups"]:
-            fail(source, where(*p), "give 'envs' (HDR files, null for none) and/or 'setups' (setup files) to choose from")
+            fail(source, where(*p), "give 'envs' (HDR files, null for none) and/or 'setups' (setup files)")
         for k in ("env_rotation_deg", "env_intensity", "exposure"):
             if k in r:
                 r[k] = _ordered(r[k], source, where(*p, k))

@@ -11,12 +11,11 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 from ..errors import ConfigError
 from .conventions import intrinsics, opencv_extrinsics, record
-from .lighting import describe
+from .lighting import describe, job_relative
 from .schema import where
 from .writers import write_json
 
@@ -70,7 +69,8 @@ def prepare(job, resume: bool) -> None:
                               f"resume with the job that made it, or choose another folder")
         return
     if any(out.iterdir()):
-        raise ConfigError(f"{job.source}: {where('output')}: {out} is not empty and holds no batch; choose an empty folder")
+        raise ConfigError(f"{job.source}: {where('output')}: {out} is not empty and holds no batch; "
+                          f"choose an empty folder")
     try:
         write_json(stamp, fingerprint, job.fsync)  # also proves the folder is writable
     except OSError as exc:
@@ -89,7 +89,7 @@ def cameras_document(job, entry, cameras, variants) -> dict:
             frames.append({"index": i, "view": v, "lighting": l,
                            "files": {o.name: f"frames/{i:06d}_{o.name}{o.extension}" for o in job.outputs}})
     return {
-        "layout": LAYOUT_VERSION, "model": entry.key, "file": os.path.relpath(entry.path, job.base_dir),
+        "layout": LAYOUT_VERSION, "model": entry.key, "file": job_relative(entry.path, job.base_dir),
         "label": entry.label, "width": job.size[0], "height": job.size[1], "antialias": job.antialias,
         "units": "metres, in the model file's coordinates (glTF scene root)",
         "conventions": {

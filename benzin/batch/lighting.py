@@ -43,10 +43,18 @@ def variants_for(job, key: str) -> tuple:
     return tuple(out)
 
 
+def job_relative(path, base_dir):
+    """``path`` relative to the job's folder when it lies below it, else absolute (no ../../ chains)."""
+    if path is None:
+        return None
+    rel = os.path.relpath(path, base_dir)
+    return str(path) if rel.startswith("..") else rel
+
+
 def describe(variant: Variant, base_dir) -> dict:
     """The variation as cameras.json records it (file paths relative to the job's folder)."""
     def rel(p):
-        return None if p is None else os.path.relpath(p, base_dir)
+        return job_relative(p, base_dir)
 
     return {"name": variant.name, "env": rel(variant.env), "env_intensity": variant.env_intensity,
             "env_rotation_deg": variant.env_rotation_deg, "setup": rel(variant.setup), "exposure": variant.exposure}

@@ -69,7 +69,8 @@ def resolve_models(items: list, base: Path, source: str) -> tuple:
         path = where("models", i) + (".path" if isinstance(item, dict) else "")
         files = _expand(spec["path"], base, source, path)
         if spec.get("name") and len(files) != 1:
-            fail(source, where("models", i, "name"), f"a name needs a single file, but {spec['path']!r} matches {len(files)}")
+            fail(source, where("models", i, "name"),
+                 f"a name needs a single file, but {spec['path']!r} matches {len(files)}")
         for f in files:
             f = f.resolve()
             if f not in seen:

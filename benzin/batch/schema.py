@@ -25,6 +25,7 @@ _VEC3 = {"type": "array", "items": _NUM, "minItems": 3, "maxItems": 3}
 _RANGE = {"type": "array", "items": _NUM, "minItems": 2, "maxItems": 2}
 _YFOV = {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 180}
 _PATH = {"type": "string", "minLength": 1}
+_POSITIVE = {"type": "number", "exclusiveMinimum": 0}
 
 
 def _closed(properties: dict, required=()) -> dict:
@@ -41,11 +42,12 @@ _CAMERAS = {
                                                   "items": {"type": "number", "minimum": -90, "maximum": 90}},
               "distance": {"type": "number", "exclusiveMinimum": 0}, "yfov_deg": _YFOV, "azimuth_offset_deg": _NUM},
     "random": {"count": _INT1, "seed": {"type": "integer", "minimum": 0}, "hemisphere": {"type": "boolean"},
-               "distance": _either(["number", "array"], "array", {**_RANGE, "items": {"type": "number", "exclusiveMinimum": 0}},
-                                   {"exclusiveMinimum": 0}),
+               "distance": _either(["number", "array"], "array",
+                                   {**_RANGE, "items": _POSITIVE}, {"exclusiveMinimum": 0}),
                "yfov_deg": _YFOV},
     "list": {"cameras": {"type": "array", "minItems": 1,
-                         "items": _closed({"eye": _VEC3, "target": _VEC3, "up": _VEC3, "yfov_deg": _YFOV}, ["eye", "target"])}},
+                         "items": _closed({"eye": _VEC3, "target": _VEC3, "up": _VEC3, "yfov_deg": _YFOV},
+                                          ["eye", "target"])}},
     "file": {},
 }
 
@@ -98,7 +100,8 @@ def job_schema() -> dict:
                          "label": {"type": "string"}, "scene": {"type": "integer", "minimum": 0}}, ["path"]),
                 {"minLength": 1})},
             "output": _PATH,
-            "size": _either(["integer", "array"], "array", {"items": _INT1, "minItems": 2, "maxItems": 2}, {"minimum": 1}),
+            "size": _either(["integer", "array"], "array", {"items": _INT1, "minItems": 2, "maxItems": 2},
+                            {"minimum": 1}),
             "antialias": {"enum": list(ANTIALIAS)},
             "cameras": {"type": "object", "required": ["type"], "properties": {"type": {"enum": list(CAMERA_TYPES)}},
                         "allOf": [{"if": {"properties": {"type": {"const": t}}, "required": ["type"]},

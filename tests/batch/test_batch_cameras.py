@@ -18,7 +18,7 @@ from benzin.scene.primitives import model_from_primitives
 
 def _model(scale=(1.0, 0.5, 2.0), offset=(3.0, -1.0, 0.5)):
     prim = cube(0.5)
-    prim.positions = (prim.positions * np.asarray(scale, np.float32) + np.asarray(offset, np.float32)).astype(np.float32)
+    prim.positions = (prim.positions * np.float32(scale) + np.float32(offset)).astype(np.float32)
     return model_from_primitives([prim])
 
 
@@ -75,7 +75,8 @@ def test_orbit_views_frame_the_model():
         np.testing.assert_allclose(cam.forward, (center - cam.position) / d0, atol=1e-12)
         px = project(intrinsics(cam, size), *opencv_extrinsics(cam), corners)
         assert np.all((px[:, 0] > -0.5) & (px[:, 0] < size[0] - 0.5) & (px[:, 1] > -0.5) & (px[:, 1] < size[1] - 0.5))
-        assert info["elevation_deg"] == (0.0 if i < 6 else 45.0) and info["azimuth_deg"] == pytest.approx(60.0 * (i % 6))
+        assert info["elevation_deg"] == (0.0 if i < 6 else 45.0)
+        assert info["azimuth_deg"] == pytest.approx(60.0 * (i % 6))
     front = cams[0][0].position - center
     assert front[2] == pytest.approx(d0)  # azimuth 0 = on +Z, the glTF front
     assert cams[1][0].position[0] > center[0]  # azimuth grows towards +X
@@ -109,7 +110,7 @@ def test_list_and_file_cameras(tmp_path):
     assert cam.yfov == pytest.approx(math.radians(30))
     from benzin.errors import AssetError
 
-    with pytest.raises(AssetError, match="has none"):
+    with pytest.raises(AssetError, match="has no cameras"):
         make_cameras(CameraSpec(type="file"), "m", model, (64, 64))
     from benzin.scene import load_model
 

@@ -18,8 +18,9 @@ def test_encoders_are_deterministic_and_round_trip(tmp_path):
     rng = np.random.default_rng(0)
     hdr = rng.random((8, 6, 3), dtype=np.float32) * 4
     color = rng.integers(0, 256, (8, 6, 3), dtype=np.uint8)
-    for spec, a in ((OutputSpec("hdr", "npz"), hdr), (OutputSpec("hdr", "npy"), hdr), (OutputSpec("color", "png"), color),
-                    (OutputSpec("color", "png16"), color.astype(np.uint16) * 257), (OutputSpec("hdr", "exr"), hdr)):
+    cases = ((OutputSpec("hdr", "npz"), hdr), (OutputSpec("hdr", "npy"), hdr), (OutputSpec("color", "png"), color),
+             (OutputSpec("color", "png16"), color.astype(np.uint16) * 257), (OutputSpec("hdr", "exr"), hdr))
+    for spec, a in cases:
         one, two = tmp_path / f"a{spec.extension}", tmp_path / f"b{spec.extension}"
         write_atomic(one, encode(spec, a))
         write_atomic(two, encode(spec, a.copy()))

@@ -144,7 +144,8 @@ def test_supersampling_box_filters_a_render_at_twice_the_size(models_dir, bt, tm
     assert run(big, output=tmp_path / "big", progress=False).exit_code == 0
     assert run(small, output=tmp_path / "ssaa", progress=False).exit_code == 0
     frames = lambda d: d / "sphere" / "frames"  # noqa: E731
-    hdr_big, hdr = np.load(frames(tmp_path / "big") / "000000_hdr.npy"), np.load(frames(tmp_path / "ssaa") / "000000_hdr.npy")
+    hdr_big = np.load(frames(tmp_path / "big") / "000000_hdr.npy")
+    hdr = np.load(frames(tmp_path / "ssaa") / "000000_hdr.npy")
     want = hdr_big.astype(np.float64).reshape(32, 2, 32, 2, 3).mean(axis=(1, 3))
     np.testing.assert_allclose(hdr, want, rtol=1e-6, atol=1e-7)
     c_big = iio.imread(frames(tmp_path / "big") / "000000_color.png").astype(np.float64) / 255

@@ -1,0 +1,217 @@
+"""Batch throughput: frames/s end to end (files fsync'd on disk) for a dataset job, benzin vs pygfx.
+
+The job (the issue's): 20 models x 50 random views at 512x512 under the bundled sky, outputs
+color PNG + HDR EXR (color + depth + instance once the renderer delivers them). Models: the
+bundled DamagedHelmet + 19 procedural glTF files written here (boxes, spheres, tori, cylinders,
+capsules, cones: 1k-20k triangles each, own PBR colours), or ``--models DIR``.
+
+Rows: benzin with the job's outputs, benzin color only, and pygfx 0.17 color only (``--peer
+none`` drops it) in the loop a pygfx user writes: load a model, set the camera, ``canvas.draw()``,
+write the PNG, in a subprocess (``batch_pygfx.py``), same files and cameras. Each row reports
+``frames_per_s`` over the whole run (model loading and first-frame pipeline compilation included)
+and ``steady_frames_per_s`` after the first model (what a long job converges to). Datasets go to a
+temporary folder and are deleted (``--keep`` keeps them); results.json and results.md go to ``--out``.
+
+    python benchmarks/batch_throughput.py --out DIR [--models 20 --views 50 --size 512] [--peer none]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def make_models(folder: Path, count: int) -> list:
+    """DamagedHelmet + procedural .glb files (deterministic), ``count`` in all."""
+    import numpy as np
+    import trimesh
+    from trimesh.visual import TextureVisuals
+    from trimesh.visual.material import PBRMaterial
+
+    from ..render.default_scene import asset_path
+
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = [folder / "00_helmet.glb"]
+    shutil.copy(asset_path("DamagedHelmet.glb"), paths[0])
+    makers = [lambda: trimesh.creation.icosphere(4, 0.5), lambda: trimesh.creation.torus(0.5, 0.18, 96, 48),
+              lambda: trimesh.creation.box((1.0, 0.5, 0.7)), lambda: trimesh.creation.cylinder(0.4, 1.0, sections=128),
+              lambda: trimesh.creation.capsule(0.8, 0.3, count=[48, 48]), lambda: trimesh.creation.cone(0.5, 1.0, 128)]
+    rng = np.random.default_rng(18)
+    for i in range(1, count):
+        mesh = makers[i % len(makers)]()
+        mesh.apply_transform(trimesh.transformations.random_rotation_matrix(rng.random(3)))
+        mesh.apply_scale(rng.uniform(0.6, 1.6, 3))
+        color = [int(c) for c in rng.integers(40, 255, 3)] + [255]
+        material = PBRMaterial(baseColorFactor=color, metallicFactor=float(rng.random() > 0.5),
+                               roughnessFactor=float(rng.uniform(0.2, 0.9)))
+        mesh.visual = TextureVisuals(material=material)
+        paths.append(folder / f"{i:02d}_{type(mesh).__name__.lower()}{i}.glb")
+        mesh.export(paths[-1])
+    return paths[:count]
+
+
+class _Watch(threading.Thread):
+    """Samples the manifest's frame count over time (for the steady-state rate)."""
+
+    def __init__(self, manifest: Path):
+        super().__init__(daemon=True)
+        self.manifest, self.samples, self.done = manifest, [], threading.Event()
+
+    def run(self):
+        while not self.done.wait(0.02):
+            try:
+                n = self.manifest.read_bytes().count(b'"kind": "frame"')
+            except OSError:
+                n = 0
+            self.samples.append((time.perf_counter(), n))
+
+
+def steady_rate(samples, t_end, total, views) -> float | None:
+    """Frames/s from the moment the first model's frames were all on disk to the end."""
+    first = next(((t, n) for t, n in samples if n >= views), None)
+    if first is None or total <= first[1] or t_end <= first[0]:
+        return None
+    return (total - first[1]) / (t_end - first[0])
+
+
+def run_benzin(models, views: int, size: int, outputs: dict, work: Path, label: str) -> dict:
+    """``benzin batch`` on the job in a fresh process (cold: device, pipelines and caches are its own)."""
+    job = {"name": label, "models": [str(p) for p in models], "output": str(work / label), "size": size,
+           "cameras": {"type": "random", "count": views, "seed": 1, "distance": [1.0, 1.4]}, "outputs": outputs}
+    (work / f"{label}.json").write_text(json.dumps(job))
+    watch = _Watch(work / label / "manifest.jsonl")
+    watch.start()
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "benzin.cli", "batch", str(work / f"{label}.json"), "--json",
+                           "--no-progress"], capture_output=True, text=True, cwd=str(REPO), env=_env())
+    t1 = time.perf_counter()
+    watch.done.set()
+    watch.join()
+    try:
+        res = json.loads(proc.stdout)
+    except json.JSONDecodeError:
+        return {"renderer": "benzin", "label": label, "error": f"exit {proc.returncode}: {proc.stderr.strip()[-400:]}"}
+    files = [p for p in (work / label).rglob("*") if p.is_file()]
+    return {"renderer": "benzin", "label": label, "outputs": list(outputs), "status": res["status"],
+            "frames": res["frames_rendered"], "seconds": round(t1 - t0, 3),
+            "frames_per_s": round(res["frames_rendered"] / (t1 - t0), 2),
+            "steady_frames_per_s": _round(steady_rate(watch.samples, t1, res["frames_rendered"], views)),
+            "bytes": sum(p.stat().st_size for p in files), "failed": res["failed"]}
+
+
+def _env() -> dict:
+    return dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+
+
+def _round(x):
+    return None if x is None else round(x, 2)
+
+
+def run_pygfx(models, views: int, size: int, work: Path, budget_s: float) -> dict:
+    from ..batch.cameras import make_cameras
+    from ..batch.job import CameraSpec
+    from ..render.default_scene import asset_path
+    from ..scene import load_model
+
+    spec = CameraSpec(type="random", count=views, seed=1, distance=(1.0, 1.4))
+    jobs = []
+    for p in models:  # the same views benzin renders (the generator is seeded per model key)
+        cams = make_cameras(spec, Path(p).stem, load_model(p), (size, size))
+        views_ = [{"eye": c.position.tolist(), "target": (c.position + c.forward).tolist(),
+                   "yfov_deg": math.degrees(c.yfov), "znear": c.znear} for c, _ in cams]
+        jobs.append({"path": str(p), "cameras": views_})
+    cfg = {"size": size, "models": jobs, "hdr": str(asset_path("venice_sunset_1k.hdr")), "out": str(work / "pygfx"),
+           "budget_s": budget_s}
+    (work / "pygfx.json").write_text(json.dumps(cfg))
+    try:
+        proc = subprocess.run([sys.executable, "-m", "benzin.bench.batch_pygfx", str(work / "pygfx.json")],
+                              capture_output=True, text=True, timeout=budget_s * 3 + 120, env=_env(), cwd=str(REPO))
+    except subprocess.TimeoutExpired:
+        return {"renderer": "pygfx", "error": "timeout"}
+    for line in reversed(proc.stdout.splitlines()):
+        if line.startswith("BENCH_JSON "):
+            return {"renderer": "pygfx", "label": "pygfx color", "outputs": ["color"], **json.loads(line[11:])}
+    tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
+    return {"renderer": "pygfx", "error": f"exit {proc.returncode}: {' | '.join(tail)[:400]}"}
+
+
+def markdown(res: dict) -> str:
+    m = res["meta"]
+    lines = [f"# Batch throughput: {m['models']} models x {m['views']} views at {m['size']}x{m['size']}",
+             "", f"Adapter: {m['adapter']}; {m['cpus']} CPU cores; frames/s end to end (files on disk).", "",
+             "| renderer | outputs | frames | seconds | frames/s | steady frames/s | MB written |",
+             "|---|---|---|---|---|---|---|"]
+    for r in res["rows"]:
+        if r.get("error"):
+            lines.append(f"| {r['renderer']} | | | | error: {r['error']} | | |")
+            continue
+        lines.append(f"| {r['renderer']} | {'+'.join(r['outputs'])} | {r['frames']} | {r['seconds']} | "
+                     f"{r['frames_per_s']} | {r.get('steady_frames_per_s')} | {r.get('bytes', 0) / 1e6:.1f} |")
+    if res.get("ratio_color"):
+        lines += ["", f"benzin / pygfx, color only, end to end: **{res['ratio_color']}x** "
+                      f"(steady: {res.get('ratio_color_steady')}x)"]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--models", type=int, default=20)
+    p.add_argument("--views", type=int, default=50)
+    p.add_argument("--size", type=int, default=512)
+    p.add_argument("--model-dir", default=None, help="use these model files instead of the generated ones")
+    p.add_argument("--peer", default="pygfx", choices=("pygfx", "none"))
+    p.add_argument("--pygfx-budget", type=float, default=20.0, help="seconds of pygfx frames at most (it stops early)")
+    p.add_argument("--out", default="bench-batch")
+    p.add_argument("--keep", action="store_true", help="keep the rendered datasets (in --out/datasets)")
+    args = p.parse_args(argv)
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
+    os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    work = out / "datasets" if args.keep else Path(tempfile.mkdtemp(prefix="benzin-batch-bench-"))
+    work.mkdir(parents=True, exist_ok=True)
+    try:
+        if args.model_dir:
+            from ..batch.models import MODEL_EXTENSIONS
+
+            found = sorted(q for q in Path(args.model_dir).rglob("*") if q.suffix.lower() in MODEL_EXTENSIONS)
+            models = found[:args.models]
+        else:
+            models = make_models(work / "models", args.models)
+        rows = [run_benzin(models, args.views, args.size, {"color": "png", "hdr": "exr"}, work, "benzin-color-hdr"),
+                run_benzin(models, args.views, args.size, {"color": "png"}, work, "benzin-color")]
+        if args.peer == "pygfx":
+            rows.append(run_pygfx(models, args.views, args.size, work, args.pygfx_budget))
+        from ..gpu.backend import adapter_summary, choose_adapter
+
+        a = adapter_summary(choose_adapter())
+        res = {"meta": {"models": len(models), "views": args.views, "size": args.size, "cpus": os.cpu_count(),
+                        "adapter": f"{a['name']} ({a['backend']}, {a['driver']})",
+                        "started": time.strftime("%Y-%m-%d %H:%M:%S")}, "rows": rows}
+        g = rows[-1] if rows[-1]["renderer"] == "pygfx" and not rows[-1].get("error") else None
+        if g and not rows[1].get("error"):
+            res["ratio_color"] = round(rows[1]["frames_per_s"] / g["frames_per_s"], 2)
+            if rows[1]["steady_frames_per_s"] and g.get("steady_frames_per_s"):
+                res["ratio_color_steady"] = round(rows[1]["steady_frames_per_s"] / g["steady_frames_per_s"], 2)
+        (out / "results.json").write_text(json.dumps(res, indent=1))
+        (out / "results.md").write_text(markdown(res))
+        print(markdown(res))
+    finally:
+        if not args.keep:
+            shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
