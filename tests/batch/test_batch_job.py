@@ -106,3 +106,32 @@ def test_schema_is_printable(capsys):
     assert schema["required"] == ["models", "output"]
     assert set(schema["properties"]["outputs"]["else"]["properties"]) == {
         "color", "hdr", "depth", "normal", "albedo", "instance", "semantic", "alpha"}
+
+
+def test_random_lighting_is_seeded_per_model_and_in_range(small_job, bt, models_dir):
+    from benzin.batch.lighting import variants_for
+    from benzin.render.default_scene import asset_path
+
+    sky = str(asset_path("venice_sunset_1k.hdr"))
+    path = bt.write_job(models_dir, "lit.json", lighting={"random": {
+        "count": 50, "seed": 3, "envs": [sky, None], "env_rotation_deg": [-90, 90], "env_intensity": [0.5, 2.0]}})
+    job = load_job(path)
+    a, b = variants_for(job, "box"), variants_for(job, "sphere")
+    assert a == variants_for(load_job(path), "box") and a != b and len(a) == 50
+    assert {v.env for v in a} == {sky, None}
+    assert all(-90 <= v.env_rotation_deg <= 90 and 0.5 <= v.env_intensity <= 2.0 for v in a + b)
+    assert max(v.env_rotation_deg for v in a) - min(v.env_rotation_deg for v in a) > 90
+
+
+def test_ray_placement_follows_the_cluster(small_job):
+    from benzin.batch.cluster import placement
+
+    job = load_job(small_job)
+    assert placement(job, {"GPU": 8.0, "CPU": 64.0}) == ({"num_gpus": 1.0, "num_cpus": 1.0}, 8)
+    assert placement(job, {"CPU": 2.0}) == ({"num_cpus": 1.0}, 2)
+    from dataclasses import replace
+
+    from benzin.batch.job import Cluster
+
+    wide = replace(job, cluster=Cluster(num_cpus=4.0, workers=None))
+    assert placement(wide, {"CPU": 16.0}) == ({"num_cpus": 4.0}, 4)
