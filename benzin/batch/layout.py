@@ -77,7 +77,7 @@ def prepare(job, resume: bool) -> None:
         raise ConfigError(f"{job.source}: {where('output')}: cannot write to {out}: {exc.strerror or exc}") from None
 
 
-def cameras_document(job, entry, cameras, variants) -> dict:
+def cameras_document(job, entry, cameras, variants, warnings=()) -> dict:
     """cameras.json: conventions, every view's camera, the lightings, and the frame -> files table."""
     views = []
     for v, (cam, info) in enumerate(cameras):
@@ -91,6 +91,7 @@ def cameras_document(job, entry, cameras, variants) -> dict:
     return {
         "layout": LAYOUT_VERSION, "model": entry.key, "file": job_relative(entry.path, job.base_dir),
         "label": entry.label, "width": job.size[0], "height": job.size[1], "antialias": job.antialias,
+        "warnings": list(warnings),  # what the loader noted about the file (skipped extensions, ...)
         "units": "metres, in the model file's coordinates (glTF scene root)",
         "conventions": {
             "opencv": "x right, y down, z forward; x_cam = R @ x_world + t; pixel (0, 0) is the centre of the "
@@ -122,10 +123,10 @@ def bop_documents(job, entry, cameras, variants) -> tuple:
     return scene_camera, scene_gt
 
 
-def write_model_documents(job, entry, cameras, variants) -> None:
+def write_model_documents(job, entry, cameras, variants, warnings=()) -> None:
     folder = model_dir(job, entry.key)
     (folder / "frames").mkdir(parents=True, exist_ok=True)
-    write_json(folder / "cameras.json", cameras_document(job, entry, cameras, variants), job.fsync)
+    write_json(folder / "cameras.json", cameras_document(job, entry, cameras, variants, warnings), job.fsync)
     if job.bop:
         scene_camera, scene_gt = bop_documents(job, entry, cameras, variants)
         write_json(folder / "scene_camera.json", scene_camera, job.fsync)

@@ -223,7 +223,7 @@ class Session:
         entry, cams, variants = item.entry, item.cameras, item.variants
         views = len(cams)
         res.frames_total += views * len(variants)
-        layout.write_model_documents(job, entry, cams, variants)
+        layout.write_model_documents(job, entry, cams, variants, getattr(item.model, "warnings", ()))
         clean_temp_files(layout.model_dir(job, entry.key) / "frames")
         clean_temp_files(layout.model_dir(job, entry.key))
         finished = True
