@@ -16,6 +16,8 @@ def eight_gpus(monkeypatch):
     adapters = ([FakeAdapter("llvmpipe", "CPU")] + [FakeAdapter(f"H100 #{i}") for i in range(8)]
                 + [FakeAdapter("H100 gl", api="OpenGL")])
     monkeypatch.setattr(backend, "enumerate_adapters", lambda: adapters)
+    monkeypatch.delenv("BENZIN_BACKEND", raising=False)  # the suite's GL pass sets it
+    monkeypatch.delenv("BENZIN_ADAPTER", raising=False)
     return adapters
 
 
