@@ -118,9 +118,16 @@ class Job:
             except ValueError:
                 return str(p)
 
+        def rel_all(obj):  # lighting files: relative, so that moving the whole dataset keeps the fingerprint
+            if isinstance(obj, dict):
+                return {k: rel_all(v) for k, v in obj.items()}
+            if isinstance(obj, list):
+                return [rel_all(v) for v in obj]
+            return rel(obj) if isinstance(obj, str) and os.path.isabs(obj) else obj
+
         return {"models": [[m.key, rel(m.path), m.label, m.scene] for m in self.models],
                 "size": list(self.size), "antialias": self.antialias, "cameras": _plain(self.cameras),
-                "lighting": _plain(self.lighting), "outputs": [_plain(o) for o in self.outputs],
+                "lighting": rel_all(_plain(self.lighting)), "outputs": [_plain(o) for o in self.outputs],
                 "render": self.render, "bop": self.bop, "seed": self.seed}
 
     def fingerprint_hash(self) -> str:

@@ -72,7 +72,7 @@ def prepare(job, resume: bool) -> None:
         raise ConfigError(f"{job.source}: {where('output')}: {out} is not empty and holds no batch; "
                           f"choose an empty folder")
     try:
-        write_json(stamp, fingerprint, job.fsync)  # also proves the folder is writable
+        write_json(stamp, fingerprint, job.fsync, indent=1)  # also proves the folder is writable
     except OSError as exc:
         raise ConfigError(f"{job.source}: {where('output')}: cannot write to {out}: {exc.strerror or exc}") from None
 

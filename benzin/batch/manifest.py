@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import json
 import os
+import queue
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -50,6 +52,49 @@ class Manifest:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class LogWriter(threading.Thread):
+    """Appends to a Manifest on its own thread, so the renderer never waits for an fsync.
+
+    Batches ``put`` in order are written in order; whatever queued up while an fsync ran is
+    written with one fsync (group commit). ``close`` waits for the queue and re-raises an error.
+    """
+
+    def __init__(self, log: Manifest):
+        super().__init__(name="benzin-batch-manifest", daemon=True)
+        self.log, self.error = log, None
+        self._queue = queue.SimpleQueue()
+
+    def put(self, records) -> None:
+        if records:
+            self._queue.put(list(records))
+
+    def run(self):
+        done = False
+        while not done:
+            batch = []
+            item = self._queue.get()
+            while True:
+                if item is None:
+                    done = True
+                    break
+                batch += item
+                try:
+                    item = self._queue.get_nowait()
+                except queue.Empty:
+                    break
+            if batch and self.error is None:
+                try:
+                    self.log.append(batch)
+                except BaseException as exc:  # noqa: BLE001 - handed to the thread that closes
+                    self.error = exc
+
+    def close(self) -> None:
+        self._queue.put(None)
+        self.join()
+        if self.error is not None:
+            raise ConfigError(f"cannot append to {self.log.path}: {self.error}") from self.error
 
 
 def _cut_torn_tail(path: Path) -> None:

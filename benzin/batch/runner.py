@@ -24,6 +24,8 @@ from .cameras import make_cameras
 from .frames import check_outputs, make_renderer, render_views, set_settings
 from .interrupt import Stop
 from .lighting import variants_for
+from .manifest import LogWriter
+from .plan import lighting_count
 from .progress import Progress
 from .world import compose, placed
 from .writers import clean_temp_files, encode, write_atomic
@@ -170,14 +172,14 @@ class Session:
                 res.models_done += 1
             else:
                 todo.append(e)
-        known = [job.cameras.fixed_count() for _ in todo]
-        lightings = job.lighting.count if not isinstance(job.lighting, tuple) else len(job.lighting)
-        bar = Progress(res.frames_total + sum(k * lightings for k in known if k is not None), res.frames_skipped,
-                       progress, job.name)
+        fixed = job.cameras.fixed_count()  # None for the files' own cameras: counted as each model loads
+        ahead = fixed * lighting_count(job) * len(todo) if fixed is not None else 0
+        bar = Progress(res.frames_total + ahead, res.frames_skipped, progress, job.name)
         encoders = job.pipeline.encoders or max(1, (os.cpu_count() or 2) - 1)
         self._pending = deque()
         self._limit = job.pipeline.in_flight or 2 * encoders
-        self._log, self._state, self._bar, self._res = log, state, bar, res
+        self._writer, self._state, self._bar, self._res = LogWriter(log), state, bar, res
+        self._writer.start()
         loader = _Loader(job, todo, job.pipeline.prefetch)
         loader.start()
         pool = ThreadPoolExecutor(encoders, thread_name_prefix="benzin-encode")
@@ -212,6 +214,7 @@ class Session:
                 self._drain(final=True)
             finally:
                 pool.shutdown(wait=True)
+                self._writer.close()  # every line written and fsync'd before we return
                 bar.close()
         res.stopped = res.stopped or stop.is_set()
         res.signal = stop.signal
@@ -267,7 +270,7 @@ class Session:
                     record = {**record, "files": future.result()}
                 batch.append(record)
         finally:
-            self._log.append(batch)
+            self._writer.put(batch)
             frames = [r for r in batch if r["kind"] == "frame"]
             for r in batch:
                 if r["kind"] == "frame":

@@ -125,10 +125,12 @@ def write_atomic(path: Path, payload, fsync: bool = True) -> tuple:
     return len(data), hashlib.sha256(data).hexdigest()
 
 
-def write_json(path: Path, obj, fsync: bool = True) -> tuple:
+def write_json(path: Path, obj, fsync: bool = True, indent: int | None = None) -> tuple:
+    """JSON with sorted keys; compact by default (json's C encoder: a model's cameras.json is
+    written on the render thread, and pretty-printing goes through the pure-Python encoder)."""
     import json
 
-    return write_atomic(path, (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode(), fsync)
+    return write_atomic(path, (json.dumps(obj, indent=indent, sort_keys=True) + "\n").encode(), fsync)
 
 
 def clean_temp_files(folder: Path) -> int:

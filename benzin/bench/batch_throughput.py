@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
+ROWS = {"benzin-color-hdr": {"color": "png", "hdr": "exr"}, "benzin-color": {"color": "png"}}  # label -> outputs
 
 
 def make_models(folder: Path, count: int) -> list:
@@ -85,10 +86,11 @@ def steady_rate(samples, t_end, total, views) -> float | None:
     return (total - first[1]) / (t_end - first[0])
 
 
-def run_benzin(models, views: int, size: int, outputs: dict, work: Path, label: str) -> dict:
+def run_benzin(models, views: int, size: int, outputs: dict, work: Path, label: str, fsync: bool = True) -> dict:
     """``benzin batch`` on the job in a fresh process (cold: device, pipelines and caches are its own)."""
     job = {"name": label, "models": [str(p) for p in models], "output": str(work / label), "size": size,
-           "cameras": {"type": "random", "count": views, "seed": 1, "distance": [1.0, 1.4]}, "outputs": outputs}
+           "cameras": {"type": "random", "count": views, "seed": 1, "distance": [1.0, 1.4]}, "outputs": outputs,
+           "fsync": fsync}
     (work / f"{label}.json").write_text(json.dumps(job))
     watch = _Watch(work / label / "manifest.jsonl")
     watch.start()
@@ -167,6 +169,7 @@ def markdown(res: dict) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--models", type=int, default=20)
+    p.add_argument("--quiet", action="store_true", help="print nothing (results.json, results.md only)")
     p.add_argument("--views", type=int, default=50)
     p.add_argument("--size", type=int, default=512)
     p.add_argument("--model-dir", default=None, help="use these model files instead of the generated ones")
@@ -174,6 +177,8 @@ def main(argv=None) -> int:
     p.add_argument("--pygfx-budget", type=float, default=20.0, help="seconds of pygfx frames at most (it stops early)")
     p.add_argument("--out", default="bench-batch")
     p.add_argument("--keep", action="store_true", help="keep the rendered datasets (in --out/datasets)")
+    p.add_argument("--rows", default=",".join(ROWS), help=f"benzin rows, from {', '.join(ROWS)}")
+    p.add_argument("--no-fsync", action="store_true", help="benzin rows without fsync per file (the job's 'fsync')")
     args = p.parse_args(argv)
     os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
     os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
@@ -189,24 +194,27 @@ def main(argv=None) -> int:
             models = found[:args.models]
         else:
             models = make_models(work / "models", args.models)
-        rows = [run_benzin(models, args.views, args.size, {"color": "png", "hdr": "exr"}, work, "benzin-color-hdr"),
-                run_benzin(models, args.views, args.size, {"color": "png"}, work, "benzin-color")]
+        sync = not args.no_fsync
+        rows = [run_benzin(models, args.views, args.size, ROWS[r], work, r, sync) for r in args.rows.split(",")]
         if args.peer == "pygfx":
             rows.append(run_pygfx(models, args.views, args.size, work, args.pygfx_budget))
         from ..gpu.backend import adapter_summary, choose_adapter
 
         a = adapter_summary(choose_adapter())
         res = {"meta": {"models": len(models), "views": args.views, "size": args.size, "cpus": os.cpu_count(),
+                        "fsync": sync,
                         "adapter": f"{a['name']} ({a['backend']}, {a['driver']})",
                         "started": time.strftime("%Y-%m-%d %H:%M:%S")}, "rows": rows}
         g = rows[-1] if rows[-1]["renderer"] == "pygfx" and not rows[-1].get("error") else None
-        if g and not rows[1].get("error"):
-            res["ratio_color"] = round(rows[1]["frames_per_s"] / g["frames_per_s"], 2)
-            if rows[1]["steady_frames_per_s"] and g.get("steady_frames_per_s"):
-                res["ratio_color_steady"] = round(rows[1]["steady_frames_per_s"] / g["steady_frames_per_s"], 2)
+        b = next((r for r in rows if r.get("label") == "benzin-color" and not r.get("error")), None)
+        if g and b:
+            res["ratio_color"] = round(b["frames_per_s"] / g["frames_per_s"], 2)
+            if b["steady_frames_per_s"] and g.get("steady_frames_per_s"):
+                res["ratio_color_steady"] = round(b["steady_frames_per_s"] / g["steady_frames_per_s"], 2)
         (out / "results.json").write_text(json.dumps(res, indent=1))
         (out / "results.md").write_text(markdown(res))
-        print(markdown(res))
+        if not args.quiet:
+            print(markdown(res))
     finally:
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)

@@ -98,3 +98,21 @@ def test_merge_logs_each_frame_once(tmp_path):
     frames = [r["frame"] for r in M.read_records(tmp_path / "manifest.jsonl") if r["kind"] == "frame"]
     assert frames == ["a/000000", "a/000001"]
     assert M.load_state(tmp_path).model_complete("a")
+
+
+def test_log_writer_keeps_order_and_reports_a_failed_append(tmp_path):
+    from benzin.errors import ConfigError
+
+    log = M.Manifest(tmp_path / "manifest.jsonl")
+    writer = M.LogWriter(log)
+    writer.start()
+    for i in range(200):
+        writer.put([{"kind": "model", "model": f"m{i}", "frames": 1}])
+    writer.close()
+    assert [r["model"] for r in M.read_records(tmp_path / "manifest.jsonl")] == [f"m{i}" for i in range(200)]
+    log.close()  # appending to a closed file fails: the error surfaces at close, naming the log
+    writer = M.LogWriter(log)
+    writer.start()
+    writer.put([{"kind": "model", "model": "late", "frames": 1}])
+    with pytest.raises(ConfigError, match="cannot append to .*manifest.jsonl"):
+        writer.close()

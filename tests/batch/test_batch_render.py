@@ -93,13 +93,16 @@ def test_ctrl_c_stops_after_the_frames_in_flight_and_resume_finishes(local_run, 
 
 KILLER = textwrap.dedent("""
     import os, signal, sys
-    real, n = os.replace, [0]
+    from benzin.batch import manifest
+    logged, real_append, real_replace = [0], manifest.Manifest.append, os.replace
+    def append(self, records):
+        real_append(self, records)
+        logged[0] += sum(r["kind"] == "frame" for r in records)
     def replace(src, dst):
-        n[0] += 1
-        if n[0] == int(sys.argv[1]):  # SIGKILL between writing a frame's temp file and renaming it
+        if logged[0] >= int(sys.argv[1]):  # k frames are in the log: die between a temp file and its rename
             os.kill(os.getpid(), signal.SIGKILL)
-        return real(src, dst)
-    os.replace = replace
+        return real_replace(src, dst)
+    manifest.Manifest.append, os.replace = append, replace
     from benzin.cli import main
     sys.exit(main(["batch", sys.argv[2], "-o", sys.argv[3], "--no-progress"]))
 """)
@@ -109,11 +112,11 @@ def test_a_killed_run_resumes_to_the_same_files(local_run, small_job, bt, tmp_pa
     from benzin.batch import run
 
     out = tmp_path / "killed"
-    proc = subprocess.run([sys.executable, "-c", KILLER, "12", str(small_job), str(out)], capture_output=True,
+    proc = subprocess.run([sys.executable, "-c", KILLER, "3", str(small_job), str(out)], capture_output=True,
                           text=True, timeout=120, env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
     assert proc.returncode == -signal.SIGKILL, proc.stderr[-2000:]
     done = bt.frame_records(out)
-    assert 3 <= len(done) <= 5 and list(out.rglob(".*.tmp"))  # the dead writer's temp file is there
+    assert 3 <= len(done) < 12 and list(out.rglob(".*.tmp"))  # the dead writer's temp file is there
     res = run(small_job, output=out, resume=True, progress=False)
     assert res.exit_code == 0 and res.frames_skipped == len(done) and res.frames_rendered == 12 - len(done)
     bt.check_complete(out)
