@@ -1,9 +1,5 @@
 """Writers (deterministic encoders, atomic writes) and the manifest (torn lines, merge, resume state)."""
 
-import io
-import json
-import os
-
 import numpy as np
 import pytest
 
@@ -116,3 +112,20 @@ def test_log_writer_keeps_order_and_reports_a_failed_append(tmp_path):
     writer.put([{"kind": "model", "model": "late", "frames": 1}])
     with pytest.raises(ConfigError, match="cannot append to .*manifest.jsonl"):
         writer.close()
+
+
+def test_sigterm_stops_like_ctrl_c_and_the_exit_code_says_which():
+    import signal
+
+    from benzin.batch.interrupt import Stop, signals_stop
+    from benzin.batch.runner import Result
+
+    stop, before = Stop(), signal.getsignal(signal.SIGTERM)
+    with signals_stop(stop, quiet=True):
+        signal.raise_signal(signal.SIGTERM)
+        assert stop.is_set() and stop.signal == signal.SIGTERM
+        with pytest.raises(KeyboardInterrupt):  # a second signal aborts at once
+            signal.raise_signal(signal.SIGINT)
+    assert signal.getsignal(signal.SIGTERM) is before  # the old handlers are back
+    assert Result(signal=stop.signal).exit_code == 143 and Result(signal=signal.SIGINT).exit_code == 130
+    assert Result(failed={"m": "load: x"}).exit_code == 1 and Result().exit_code == 0

@@ -53,7 +53,7 @@ def test_unwritable_output_folder(models_dir, bt, tmp_path):
     for out, words in ((tmp_path / "a_file" / "dataset", "is not a folder"), (tmp_path / "a_file", "is not a folder"),
                        ("/proc/benzin-batch-test", "cannot write to /proc")):
         message = bad(models_dir, bt, output=str(out))
-        assert f"$.output: " in message and words in message, message
+        assert "$.output: " in message and words in message, message
     if os.geteuid() != 0:  # root may write anywhere: the /proc case above is the one that holds for it
         ro = tmp_path / "ro"
         ro.mkdir(mode=0o500)

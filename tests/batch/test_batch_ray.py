@@ -1,8 +1,6 @@
 """The batch on a local Ray cluster started here (2 CPUs: two lavapipe workers): the small job gives
 the same bytes as the local run, and a worker killed mid-shard costs nothing but a retry."""
 
-import os
-
 import pytest
 
 ray = pytest.importorskip("ray", reason="the [cluster] extra (ray) is not installed")
