@@ -28,6 +28,10 @@ class ConfigError(BenzinError, ValueError):
     """Impossible settings: a zero or too-large size, an unknown tonemapper, a bad setup file."""
 
 
+class OutputError(ConfigError):
+    """Output cannot be written: a full disk, a read-only or vanished folder (the path is named)."""
+
+
 class GpuError(BenzinError):
     """A GPU-side failure: no adapter, a validation error, an out-of-memory, a lost device."""
 

@@ -67,6 +67,14 @@ class RandomLighting:
 
 
 @dataclass(frozen=True)
+class PoseSpec:
+    """Models with glTF animations are drawn posed at ``time`` seconds of ``animation`` (name or index)."""
+
+    time: float
+    animation: str | int | None = None  # None: the file's first animation
+
+
+@dataclass(frozen=True)
 class Pipeline:
     encoders: int = 0  # image-encoding threads (0: the machine's cores less one, at least 1)
     prefetch: int = 1  # models loaded ahead of the one rendering
@@ -94,6 +102,7 @@ class Job:
     lighting: tuple | RandomLighting  # tuple of Variant, or a random generator
     outputs: tuple  # OutputSpec
     render: dict = field(default_factory=dict)
+    pose: PoseSpec | None = None
     bop: bool = False
     seed: int = 0
     fsync: bool = True
@@ -128,7 +137,7 @@ class Job:
         return {"models": [[m.key, rel(m.path), m.label, m.scene] for m in self.models],
                 "size": list(self.size), "antialias": self.antialias, "cameras": _plain(self.cameras),
                 "lighting": rel_all(_plain(self.lighting)), "outputs": [_plain(o) for o in self.outputs],
-                "render": self.render, "bop": self.bop, "seed": self.seed}
+                "render": self.render, "pose": _plain(self.pose), "bop": self.bop, "seed": self.seed}
 
     def fingerprint_hash(self) -> str:
         return hashlib.sha256(json.dumps(self.fingerprint(), sort_keys=True).encode()).hexdigest()
@@ -288,5 +297,6 @@ def parse_job(data, base_dir, source: str = "<job>") -> Job:
         lighting=_lighting(data.get("lighting"), base, source),
         outputs=_outputs(data.get("outputs", ["color"]), source),
         render=_render(data.get("render", {}), source), bop=data.get("layout", {}).get("bop", False),
+        pose=PoseSpec(float(data["pose"]["time"]), data["pose"].get("animation")) if "pose" in data else None,
         seed=data.get("seed", 0), fsync=data.get("fsync", True),
         pipeline=Pipeline(**data.get("pipeline", {})), cluster=Cluster(**data.get("cluster", {})))

@@ -13,10 +13,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..errors import ConfigError
+from ..errors import ConfigError, OutputError
 from .conventions import intrinsics, opencv_extrinsics, record
 from .lighting import describe, job_relative
 from .schema import where
+from .world import pose_record
 from .writers import write_json
 
 LAYOUT_VERSION = "benzin-batch/1"
@@ -77,7 +78,7 @@ def prepare(job, resume: bool) -> None:
         raise ConfigError(f"{job.source}: {where('output')}: cannot write to {out}: {exc.strerror or exc}") from None
 
 
-def cameras_document(job, entry, cameras, variants, warnings=()) -> dict:
+def cameras_document(job, entry, cameras, variants, warnings=(), model=None) -> dict:
     """cameras.json: conventions, every view's camera, the lightings, and the frame -> files table."""
     views = []
     for v, (cam, info) in enumerate(cameras):
@@ -92,6 +93,7 @@ def cameras_document(job, entry, cameras, variants, warnings=()) -> dict:
         "layout": LAYOUT_VERSION, "model": entry.key, "file": job_relative(entry.path, job.base_dir),
         "label": entry.label, "width": job.size[0], "height": job.size[1], "antialias": job.antialias,
         "warnings": list(warnings),  # what the loader noted about the file (skipped extensions, ...)
+        "pose": None if model is None else pose_record(model, job.pose),
         "units": "metres, in the model file's coordinates (glTF scene root)",
         "conventions": {
             "opencv": "x right, y down, z forward; x_cam = R @ x_world + t; pixel (0, 0) is the centre of the "
@@ -123,11 +125,15 @@ def bop_documents(job, entry, cameras, variants) -> tuple:
     return scene_camera, scene_gt
 
 
-def write_model_documents(job, entry, cameras, variants, warnings=()) -> None:
+def write_model_documents(job, entry, cameras, variants, model=None) -> None:
     folder = model_dir(job, entry.key)
-    (folder / "frames").mkdir(parents=True, exist_ok=True)
-    write_json(folder / "cameras.json", cameras_document(job, entry, cameras, variants, warnings), job.fsync)
-    if job.bop:
-        scene_camera, scene_gt = bop_documents(job, entry, cameras, variants)
-        write_json(folder / "scene_camera.json", scene_camera, job.fsync)
-        write_json(folder / "scene_gt.json", scene_gt, job.fsync)
+    try:
+        (folder / "frames").mkdir(parents=True, exist_ok=True)
+        doc = cameras_document(job, entry, cameras, variants, getattr(model, "warnings", ()), model)
+        write_json(folder / "cameras.json", doc, job.fsync)
+        if job.bop:
+            scene_camera, scene_gt = bop_documents(job, entry, cameras, variants)
+            write_json(folder / "scene_camera.json", scene_camera, job.fsync)
+            write_json(folder / "scene_gt.json", scene_gt, job.fsync)
+    except OSError as exc:
+        raise OutputError(f"cannot write {folder}: {exc.strerror or exc}") from None

@@ -22,7 +22,7 @@ import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ConfigError
+from ..errors import ConfigError, OutputError
 
 
 class Manifest:
@@ -94,7 +94,7 @@ class LogWriter(threading.Thread):
         self._queue.put(None)
         self.join()
         if self.error is not None:
-            raise ConfigError(f"cannot append to {self.log.path}: {self.error}") from self.error
+            raise OutputError(f"cannot append to {self.log.path}: {self.error}") from self.error
 
 
 def _cut_torn_tail(path: Path) -> None:

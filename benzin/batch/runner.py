@@ -18,7 +18,7 @@ from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
-from ..errors import ConfigError, DeviceLostError
+from ..errors import DeviceLostError, OutputError
 from . import layout
 from .cameras import make_cameras
 from .frames import check_outputs, make_renderer, render_views, set_settings
@@ -134,7 +134,7 @@ def _write_frame(job, key: str, index: int, arrays: dict) -> dict:
         try:
             nbytes, sha = write_atomic(path, encode(spec, arrays[spec.name]), job.fsync)
         except OSError as exc:
-            raise ConfigError(f"cannot write {path}: {exc.strerror or exc}") from None
+            raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
         files[spec.name] = {"path": layout.relative(job, path), "bytes": nbytes, "sha256": sha}
     return files
 
@@ -193,7 +193,7 @@ class Session:
                 if error is None:
                     try:
                         self._render_model(item, pool, stop)
-                    except (DeviceLostError, ConfigError):
+                    except (DeviceLostError, OutputError):
                         raise  # the device is gone / the output cannot be written: nothing else would work
                     except Exception as exc:  # this model's data broke the render; the others may not
                         error = f"render: {_error_text(exc)}"
@@ -226,7 +226,7 @@ class Session:
         entry, cams, variants = item.entry, item.cameras, item.variants
         views = len(cams)
         res.frames_total += views * len(variants)
-        layout.write_model_documents(job, entry, cams, variants, getattr(item.model, "warnings", ()))
+        layout.write_model_documents(job, entry, cams, variants, item.model)
         clean_temp_files(layout.model_dir(job, entry.key) / "frames")
         clean_temp_files(layout.model_dir(job, entry.key))
         finished = True
@@ -239,7 +239,7 @@ class Session:
             if stop.is_set():
                 finished = False
                 break
-            world, settings, rot = compose(item.model, variant, job.render)
+            world, settings, rot = compose(item.model, variant, job.render, job.pose)
             renderer = self._renderer(settings)
             self._bar.status(entry.key)
             arrays_iter = render_views(renderer, world, [placed(cams[v][0], rot) for v in todo], self.names,

@@ -113,6 +113,8 @@ def job_schema() -> dict:
                                {"minProperties": 1, "properties": {n: _output_schema(n) for n in OUTPUTS},
                                 "additionalProperties": False}),
             "render": _render_schema(),
+            "pose": _closed({"animation": {"type": ["string", "integer"]}, "time": {"type": "number", "minimum": 0}},
+                            ["time"]),
             "layout": _closed({"bop": {"type": "boolean"}}),
             "seed": {"type": "integer", "minimum": 0},
             "fsync": {"type": "boolean"},

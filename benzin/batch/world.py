@@ -33,13 +33,37 @@ def settings_for(render: dict, variant, setup=None) -> RenderSettings:
     return s.validated()
 
 
-def compose(model, variant, render: dict):
-    """(world, settings, root rotation 4x4) for ``model`` lit by ``variant``."""
+def pose_record(model, pose) -> dict | None:
+    """How ``pose`` applies to ``model`` (for cameras.json): None when it has no animations.
+
+    An animation the model lacks is a ConfigError (that model fails, the batch goes on).
+    """
+    if pose is None or not model.animations:
+        return None
+    from ..scene.animation import find_animation
+
+    index = find_animation(model, pose.animation)
+    return {"animation": model.animations[index].name, "index": index, "time": pose.time}
+
+
+def posed(world, entity, model, pose) -> None:
+    """Pose an animated model at ``pose.time``. Node animation is drawn; skins and morph targets stay
+    in their bind pose until the renderer's deformation pass exists."""
+    rec = pose_record(model, pose)
+    if rec is not None:
+        from ..scene.animation import Animator
+
+        Animator(world, entity, rec["index"]).set_time(pose.time)
+
+
+def compose(model, variant, render: dict, pose=None):
+    """(world, settings, root rotation 4x4) for ``model`` lit by ``variant`` (posed by ``pose``)."""
     setup = load_setup(variant.setup) if variant.setup else None
     world = World()
     q = np.asarray(rotation_about_y(-variant.env_rotation_deg))
     root = world.create_entity(Transform(rotation=q))
-    world.create_entity(Transform(parent=root), ModelInstance(model))
+    entity = world.create_entity(Transform(parent=root), ModelInstance(model))
+    posed(world, entity, model, pose)
     before = set(world.entities())
     add_file_lights(world, model)
     for e in set(world.entities()) - before:  # the file's lights turn with the model

@@ -104,3 +104,35 @@ _THIS_MODULE = sys.modules[__name__]
 def bt():
     """This module's helpers (write_job, tree_hashes, check_complete, frame_records)."""
     return _THIS_MODULE
+
+
+def animated_quad_gltf(folder: Path) -> Path:
+    """A 1 m quad facing +Z whose node slides from x = 0 (t = 0) to x = 1 (t = 1): animation "slide"."""
+    import base64
+
+    import numpy as np
+
+    pos = np.array([[-0.5, -0.5, 0], [0.5, -0.5, 0], [0.5, 0.5, 0], [-0.5, 0.5, 0]], np.float32).tobytes()
+    idx = np.array([0, 1, 2, 0, 2, 3], np.uint16).tobytes()
+    times = np.array([0.0, 1.0], np.float32).tobytes()
+    moves = np.array([[0, 0, 0], [1, 0, 0]], np.float32).tobytes()
+    blob = pos + idx + times + moves
+    views = [(0, len(pos)), (len(pos), len(idx)), (len(pos) + len(idx), len(times)),
+             (len(pos) + len(idx) + len(times), len(moves))]
+    doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
+           "materials": [{"doubleSided": True, "pbrMetallicRoughness": {"metallicFactor": 0.0}}],
+           "accessors": [
+               {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-0.5, -0.5, 0],
+                "max": [0.5, 0.5, 0]},
+               {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"},
+               {"bufferView": 2, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0.0], "max": [1.0]},
+               {"bufferView": 3, "componentType": 5126, "count": 2, "type": "VEC3"}],
+           "bufferViews": [{"buffer": 0, "byteOffset": o, "byteLength": n} for o, n in views],
+           "buffers": [{"byteLength": len(blob),
+                        "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+           "animations": [{"name": "slide", "samplers": [{"input": 2, "output": 3, "interpolation": "LINEAR"}],
+                           "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]}
+    path = Path(folder) / "slide.gltf"
+    path.write_text(json.dumps(doc))
+    return path

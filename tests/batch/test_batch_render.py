@@ -220,3 +220,29 @@ def test_intrinsics_match_the_rasterised_edges():
     want[6:31, 21:56] = True
     assert np.array_equal(covered, want), np.argwhere(covered != want)[:8]
     renderer.close()
+
+
+def test_pose_draws_animated_models_at_the_given_time(models_dir, bt, tmp_path):
+    """The quad slides 1 m along +X over one second; seen from 4 m, its image moves fx / 4 pixels."""
+    from benzin.batch import run
+    from benzin.batch.manifest import read_records
+
+    quad = bt.animated_quad_gltf(tmp_path)
+    cams = {"type": "list", "cameras": [{"eye": [0.5, 0, 4], "target": [0.5, 0, 0], "yfov_deg": 45}]}
+    common = dict(models=[str(quad), str(models_dir / "box.glb")], size=48, cameras=cams, outputs={"hdr": "npy"},
+                  lighting=[{"env": None}], render={"background": [0, 0, 0]})
+    centroid = {}
+    for t in (0.0, 1.0):
+        out = tmp_path / f"t{t}"
+        assert run(dict(common, output=str(out), pose={"time": t}), progress=False).exit_code == 0
+        hdr = np.load(out / "slide" / "frames" / "000000_hdr.npy")
+        centroid[t] = np.argwhere(hdr.sum(axis=-1) > 0)[:, 1].mean()
+        doc = json.loads((out / "slide" / "cameras.json").read_text())
+        assert doc["pose"] == {"animation": "slide", "index": 0, "time": t}
+        assert json.loads((out / "box" / "cameras.json").read_text())["pose"] is None  # no animations: as loaded
+    fx = 24 / math.tan(math.radians(22.5))
+    assert centroid[1.0] - centroid[0.0] == pytest.approx(fx / 4, abs=0.75)
+    res = run(dict(common, output=str(tmp_path / "walk"), pose={"animation": "walk", "time": 0.5}), progress=False)
+    assert list(res.failed) == ["slide"] and "animation 'walk' not found" in res.failed["slide"]
+    assert res.exit_code == 1 and [r["model"] for r in read_records(tmp_path / "walk" / "manifest.jsonl")
+                                   if r["kind"] == "frame"] == ["box"]
