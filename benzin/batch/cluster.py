@@ -162,6 +162,8 @@ class _Driver:
         except ray.exceptions.RayError as exc:  # the worker process died (killed, OOM, node lost)
             self._merge(key)
             return self._retry(actor, key, attempt, queue, f"{type(exc).__name__}: {str(exc).splitlines()[0]}")
+        if self.job.cameras.fixed_count() is None:  # the files' own cameras: known once a shard ran
+            self.bar.add_total(out["frames_total"] - out["frames_skipped"])
         self._merge(key)
         res.frames_total += out["frames_total"]
         res.frames_skipped += out["frames_skipped"]
