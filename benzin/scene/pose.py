@@ -46,7 +46,8 @@ def rig_for(model) -> "Rig":
     if hit is not None and hit[0]() is model:
         return hit[1]
     rig = Rig(model)
-    _RIGS[id(model)] = (weakref.ref(model, lambda _, k=id(model): _RIGS.pop(k, None)), rig)
+    # the callback holds the dict itself: at interpreter exit the module global may already be None
+    _RIGS[id(model)] = (weakref.ref(model, lambda _, k=id(model), rigs=_RIGS: rigs.pop(k, None)), rig)
     return rig
 
 
