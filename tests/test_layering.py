@@ -51,7 +51,7 @@ def test_nothing_below_the_batch_imports_it():
     """benzin.batch is an application layer (over render, scene, gpu), like the CLI."""
     for layer in ("gpu", "scene", "render"):
         assert _violations(layer, ("benzin.batch", "benzin.cli", "benzin.bench")) == []
-    assert _violations("batch", ("benzin.cli", "benzin.bench", "sandbox")) == []
+    assert _violations("batch", ("benzin.cli", "benzin.bench", "benzin.sandbox")) == []
 
 
 @pytest.mark.parametrize("source, bad", [

@@ -153,7 +153,7 @@ def _plain(obj):
 
 def load_job(path, output=None) -> Job:
     """Read and validate a job file; ``output`` overrides its output folder."""
-    from ..render.setup_file import read_json_file
+    from ..render.api.setup_file import read_json_file
 
     path = Path(path)
     data = read_json_file(path, "job file")
@@ -177,7 +177,7 @@ def _ordered(rng, source, path):
 
 
 def _setup(value, base, source, path):
-    from ..render.setup_file import load_setup
+    from ..render.api.setup_file import load_setup
 
     p = _file(value, base, source, path, "setup file")
     try:
@@ -207,7 +207,7 @@ def _cameras(data: dict, source: str) -> CameraSpec:
 
 def _lighting(data, base, source):
     if data is None:
-        from ..render.default_scene import asset_path
+        from ..render.api.default_scene import asset_path
 
         return (Variant(name="default", env=str(asset_path("venice_sunset_1k.hdr"))),)
     if isinstance(data, dict):

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..render.api import add_file_lights
 from ..render.settings import RenderSettings
-from ..render.setup_file import apply_lights, load_setup, rotation_towards
+from ..render.api.setup_file import apply_lights, load_setup, rotation_towards
 from ..scene import DirectionalLight, Environment, ModelInstance, Transform, World
 from ..scene.mathutil import quat_to_matrix
 from .lighting import rotation_about_y

@@ -40,7 +40,7 @@ def make_models(folder: Path, count: int) -> list:
     from trimesh.visual import TextureVisuals
     from trimesh.visual.material import PBRMaterial
 
-    from ..render.default_scene import asset_path
+    from ..render.api.default_scene import asset_path
 
     folder.mkdir(parents=True, exist_ok=True)
     paths = [folder / "00_helmet.glb"]
@@ -123,7 +123,7 @@ def _round(x):
 def run_pygfx(models, views: int, size: int, work: Path, budget_s: float) -> dict:
     from ..batch.cameras import make_cameras
     from ..batch.job import CameraSpec
-    from ..render.default_scene import asset_path
+    from ..render.api.default_scene import asset_path
     from ..scene import load_model
 
     spec = CameraSpec(type="random", count=views, seed=1, distance=(1.0, 1.4))

@@ -43,7 +43,7 @@ def equirect_to_cube(eq: np.ndarray, size: int) -> np.ndarray:
 
 
 def load_hdr(path):
-    from benzin.render.env_hdr import load_equirect  # numpy-only RGBE reader
+    from benzin.render.environment.hdr import load_equirect  # numpy-only RGBE reader
 
     return load_equirect(path)
 
@@ -73,7 +73,7 @@ def load_model(gfx, path):
 
 
 def build_scene(gfx, cfg):
-    from benzin.render.default_scene import thesis_light_colors, thesis_light_positions
+    from benzin.render.api.default_scene import thesis_light_colors, thesis_light_positions
 
     scene = gfx.Scene()
     notes = []

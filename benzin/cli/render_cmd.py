@@ -82,9 +82,9 @@ def _pose(world, model, animation, time):
 def build(args):
     """(world, camera, settings, size, output path) from the command line and the setup file."""
     from ..render.api import auto_camera, world_from_file
-    from ..render.default_scene import asset_path, default_scene, light_grid, light_markers
+    from ..render.api.default_scene import asset_path, default_scene, light_grid, light_markers
     from ..render.settings import RenderSettings
-    from ..render.setup_file import apply_lights, load_setup, make_camera
+    from ..render.api.setup_file import apply_lights, load_setup, make_camera
     from ..scene import Environment, ModelInstance, Transform
 
     setup = load_setup(args.setup) if args.setup else None

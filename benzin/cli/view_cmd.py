@@ -59,9 +59,9 @@ def _check(args):
 
 def build_app(args):
     """The SandboxApp for these arguments (no window; used by run and by tests)."""
-    from sandbox.app import SandboxApp
+    from ..sandbox.app import SandboxApp
 
-    from ..render.default_scene import asset_path
+    from ..render.api.default_scene import asset_path
     from .render_cmd import build
 
     _check(args)
@@ -72,8 +72,8 @@ def build_app(args):
 
 
 def run(args) -> int:
-    from sandbox.script import load_script
-    from sandbox.window import SandboxWindow
+    from ..sandbox.script import load_script
+    from ..sandbox.window import SandboxWindow
 
     script = load_script(args.script) if args.script else None
     app = build_app(args)
@@ -100,7 +100,7 @@ def run(args) -> int:
 
 
 def main(argv=None) -> int:
-    """``python -m sandbox``: the same command without the ``benzin`` prefix."""
+    """``python -m benzin.sandbox``: the same command without the ``benzin`` prefix."""
     from . import main as benzin_main
 
     return benzin_main(["view", *(argv if argv is not None else __import__("sys").argv[1:])])

@@ -20,7 +20,6 @@ _EXPORTS = {
     "WgslStruct": "layout",
     "format_info": "formats", "bytes_per_texel": "formats", "mip_count": "formats", "mip_size": "formats",
     "SamplerCache": "samplers",
-    "generate_mips": "mipgen",
     # shaders & pipelines
     "ShaderManager": "shaders", "preprocess": "preprocess",
     "PipelineStates": "pipelines", "RenderPipelineConfig": "pipelines", "ComputePipelineConfig": "pipelines",

@@ -137,12 +137,6 @@ class Texture:
         out = np.ascontiguousarray(rows).view(dtype)
         return out.reshape(h, w) if channels == 1 else out.reshape(h, w, channels)
 
-    def generate_mips(self):
-        """Fill mips 1.. from mip 0 (box filter in linear space) for every layer."""
-        from .mipgen import generate_mips
-
-        generate_mips(self.device, self)
-
     def destroy(self):
         self._views.clear()
         self.wgpu.destroy()

@@ -17,10 +17,10 @@ from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
 from ..gpu.queues import FramesInFlight
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
-from .environment_cache import EnvironmentCache
+from .environment.cache import EnvironmentCache
 from .gpu_structs import ENV_SH, FRAME, structs_wgsl
 from .graph import RenderGraph, TransientPool
-from .lights import LightBuffer
+from .extraction.lights import LightBuffer
 from .passes.common import FrameState
 from .passes.env_build import EnvBuildPass
 from .passes.gbuffer import GBufferPass
@@ -29,7 +29,7 @@ from .passes.output import DebugViewPass, SkyRasterPass, TonemapPass
 from .passes.transparent import TransparentPass
 from .passes.visibility import ResolvePass, VisibilityPass
 from .lighting_mode import default_geometry_mode, default_lighting_mode
-from .scene_gpu import SceneGPU
+from .extraction.scene_gpu import SceneGPU
 from .settings import NORMAL_ENCODINGS, RenderSettings, pack_frame
 
 

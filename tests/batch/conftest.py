@@ -38,7 +38,7 @@ def _glb(mesh, color, path):
 def models_dir(tmp_path_factory):
     import trimesh
 
-    from benzin.render.default_scene import asset_path
+    from benzin.render.api.default_scene import asset_path
 
     d = tmp_path_factory.mktemp("batch-models")
     _glb(trimesh.creation.box((1.0, 0.6, 0.4)), [200, 80, 40, 255], d / "box.glb")

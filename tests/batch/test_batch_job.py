@@ -85,7 +85,7 @@ def test_outputs_the_renderer_lacks_are_refused_before_anything_is_written(model
 def test_models_from_globs_and_folders_get_unique_keys(tmp_path):
     import shutil
 
-    from benzin.render.default_scene import asset_path
+    from benzin.render.api.default_scene import asset_path
 
     for sub in ("a", "b"):
         (tmp_path / sub).mkdir()
@@ -110,7 +110,7 @@ def test_schema_is_printable(capsys):
 
 def test_random_lighting_is_seeded_per_model_and_in_range(small_job, bt, models_dir):
     from benzin.batch.lighting import variants_for
-    from benzin.render.default_scene import asset_path
+    from benzin.render.api.default_scene import asset_path
 
     sky = str(asset_path("venice_sunset_1k.hdr"))
     path = bt.write_job(models_dir, "lit.json", lighting={"random": {

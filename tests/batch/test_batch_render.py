@@ -137,7 +137,7 @@ def test_dry_run_counts_frames_and_disk(small_job, local_run, capsys):
 
 def test_supersampling_box_filters_a_render_at_twice_the_size(models_dir, bt, tmp_path):
     from benzin.batch import run
-    from benzin.render.tonemap_cpu import linear_to_srgb, srgb_to_linear
+    from benzin.render.api.tonemap_cpu import linear_to_srgb, srgb_to_linear
 
     import imageio.v3 as iio
 
@@ -186,7 +186,7 @@ def test_turning_the_environment_equals_turning_the_camera(models_dir, tmp_path)
 
 
 def _sky():
-    from benzin.render.default_scene import asset_path
+    from benzin.render.api.default_scene import asset_path
 
     return str(asset_path("venice_sunset_1k.hdr"))
 

@@ -39,7 +39,7 @@ def model_path(name: str) -> Path | None:
 def build(name: str):
     """(world, camera) of a reference scene; None for a model when ../shared is absent."""
     from benzin.render.api import auto_camera, world_from_file
-    from benzin.render.default_scene import asset_path, default_scene
+    from benzin.render.api.default_scene import asset_path, default_scene
 
     if name == "default_scene":
         world, cam = default_scene(light_count=192)

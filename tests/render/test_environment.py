@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from benzin.errors import AssetError, ConfigError
-from benzin.render.env_hdr import decode_rgbe, encode_rgbe_file, load_equirect
-from benzin.render.env_readback import read_cube
-from benzin.render.env_sh import (cube_directions, cube_solid_angles, equirect_directions, equirect_solid_angles,
+from benzin.render.environment.hdr import decode_rgbe, encode_rgbe_file, load_equirect
+from benzin.render.environment.readback import read_cube
+from benzin.render.environment.sh import (cube_directions, cube_solid_angles, equirect_directions, equirect_solid_angles,
                                   eval_sh, irradiance_sh, sh_basis)
-from benzin.render.environment import EnvironmentMaps, SkyPass, sky_world_from_clip
+from benzin.render.environment.maps import EnvironmentMaps, SkyPass, sky_world_from_clip
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "benzin" / "assets" / "venice_sunset_1k.hdr"

@@ -24,7 +24,7 @@ import pytest
 
 from benzin.render.settings import Sun
 from benzin.scene import SpotLight, PointLight, Transform, uv_sphere
-from benzin.render.setup_file import rotation_towards
+from benzin.render.api.setup_file import rotation_towards
 
 SIZE = (192, 192)
 BASE = (0.8, 0.3, 0.2)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from benzin.errors import ConfigError
-from benzin.render.default_scene import floor_model
+from benzin.render.api.default_scene import floor_model
 from benzin.render.renderer import Renderer
 from benzin.render.settings import RenderSettings
 from benzin.scene import ModelInstance, PerspectiveCamera, PointLightArray, Transform, World

@@ -5,7 +5,7 @@ per-frame CPU cost independent of the draw count."""
 import numpy as np
 import pytest
 
-from benzin.render.default_scene import floor_model
+from benzin.render.api.default_scene import floor_model
 from benzin.render.renderer import Renderer
 from benzin.render.settings import RenderSettings
 from benzin.scene import ModelInstance, PerspectiveCamera, Transform, World, cube

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from benzin.cli import main
-from benzin.render.exr import write_exr
+from benzin.render.api.exr import write_exr
 
 OpenEXR = pytest.importorskip("OpenEXR", reason="the OpenEXR reference reader is a dev extra (pip install OpenEXR)")
 

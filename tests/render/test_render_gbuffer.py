@@ -9,8 +9,8 @@ stored * 0.5 + 0.5). Read back through ``Renderer(keep_gbuffer=True)`` so nothin
 import numpy as np
 import pytest
 
-from benzin.render.setup_file import rotation_towards
-from benzin.render.tonemap_cpu import linear_to_srgb
+from benzin.render.api.setup_file import rotation_towards
+from benzin.render.api.tonemap_cpu import linear_to_srgb
 from benzin.scene import Transform, quad
 
 BASE = (0.8, 0.3, 0.2)

@@ -14,7 +14,7 @@ import pytest
 
 @pytest.mark.gpu
 def test_compute_and_fragment_agree_on_default_scene(ref):
-    from benzin.render.default_scene import default_scene
+    from benzin.render.api.default_scene import default_scene
     from benzin.render.renderer import Renderer
     from benzin.render.settings import RenderSettings
 
@@ -49,7 +49,7 @@ def test_visibility_buffer_matches_raster_gbuffer_on_default_scene(ref):
     sub-pixel coverage at triangle edges. Bounds on the 8-bit output: mean |diff| <= 0.5/255 and the
     99th percentile <= 3/255 (measured 0.09 and 1 on lavapipe); and the plan really switched paths.
     """
-    from benzin.render.default_scene import default_scene
+    from benzin.render.api.default_scene import default_scene
     from benzin.render.renderer import Renderer
     from benzin.render.settings import RenderSettings
 

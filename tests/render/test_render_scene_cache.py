@@ -4,7 +4,7 @@ texture layers are freed and reused (the sandbox loads dropped files one after a
 import numpy as np
 import pytest
 
-from benzin.render.default_scene import asset_path, floor_model
+from benzin.render.api.default_scene import asset_path, floor_model
 from benzin.render.renderer import Renderer
 from benzin.scene import ModelInstance, PerspectiveCamera, Transform, World, load_model
 

@@ -7,8 +7,8 @@ import pytest
 
 from benzin.errors import ConfigError
 from benzin.scene import ModelInstance, PointLightArray, Transform
-from sandbox.app import SandboxApp, controller_for, normalize_key
-from sandbox.script import ScriptPlayer, parse_script
+from benzin.sandbox.app import SandboxApp, controller_for, normalize_key
+from benzin.sandbox.script import ScriptPlayer, parse_script
 
 
 @pytest.fixture
@@ -21,7 +21,7 @@ def key(app, k, down=True):
 
 
 def test_controller_reproduces_the_scene_camera():
-    from benzin.render.default_scene import default_scene
+    from benzin.render.api.default_scene import default_scene
 
     _, cam = default_scene(light_count=0, env=False)
     before = cam.view_from_world.copy(), cam.yfov
@@ -162,7 +162,7 @@ def test_scripted_resize_is_a_request(app):
 
 
 def test_window_skips_undrawable_frames(app):
-    from sandbox.window import DrawCancelled, SandboxWindow
+    from benzin.sandbox.window import DrawCancelled, SandboxWindow
 
     class NoSurface:
         def render(self, *a, **k):

@@ -93,7 +93,7 @@ def scripted(env, tmp_path_factory):
 
 def test_scripted_w_moves_camera_speed_times_one_second(scripted):
     _, r = scripted
-    from benzin.render.default_scene import default_scene
+    from benzin.render.api.default_scene import default_scene
 
     start = default_scene(light_count=0, env=False)[1].position  # the default scene's eye
     assert r["frames"] == 15

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ALL_STAGES, COMPUTE, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
-from ..environment import SkyPass
+from ..environment.maps import SkyPass
 from .common import DEPTH_FORMAT, FRAME_GROUP, HDR_FORMAT, dispatch_2d, draw_fullscreen
 from .lighting import gbuffer_group, gbuffer_names
 

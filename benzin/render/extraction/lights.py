@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gpu.buffer import STORAGE, grow_buffer
-from ..scene.components import PointLightArray, Transform
-from ..scene.lights import gather_lights
-from .gpu_structs import LIGHT
+from ...gpu.buffer import STORAGE, grow_buffer
+from ...scene.components import PointLightArray, Transform
+from ...scene.lights import gather_lights
+from ..gpu_structs import LIGHT
 
 
 def cull_radius(intensity_rgb_max, ranges, cutoff: float):

@@ -13,13 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gpu.buffer import STORAGE, grow_buffer
-from ..scene import transforms as transform_system
-from ..scene.components import ModelInstance, Transform
-from ..scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
-from ..scene.pose import Pose, instance_offset
+from ...gpu.buffer import STORAGE, grow_buffer
+from ...scene import transforms as transform_system
+from ...scene.components import ModelInstance, Transform
+from ...scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
+from ...scene.pose import Pose, instance_offset
 from .geometry import GeometryPool
-from .gpu_structs import DRAW
+from ..gpu_structs import DRAW
 from .materials import MaterialTable
 
 

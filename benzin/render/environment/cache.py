@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..scene.components import Environment
-from .env_hdr import load_equirect
-from .environment import EnvironmentMaps
+from ...scene.components import Environment
+from .hdr import load_equirect
+from .maps import EnvironmentMaps
 
 
 class EnvironmentCache:

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import wgpu
 
-from ..errors import BenzinError
-from ..gpu.formats import bytes_per_texel, format_info, mip_count, mip_size
+from ...errors import BenzinError
+from ...gpu.formats import bytes_per_texel, format_info, mip_count, mip_size
 
 
 class GraphError(BenzinError):

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from .graph_types import GraphError, flag_names
+from .types import GraphError, flag_names
 
 
 class Permutation(NamedTuple):

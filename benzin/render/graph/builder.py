@@ -13,14 +13,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .graph_plan import PassContext, Permutation, Plan, ResourceInfo
-from .graph_types import PASS_KINDS, READ_USAGES, WRITE_USAGES, BufferDesc, GraphError, TextureDesc
+from .plan import Permutation, Plan
 from .transient import MockAllocator, TransientPool
-
-__all__ = [
-    "RenderGraph", "PassBuilder", "TextureDesc", "BufferDesc", "GraphError", "Plan", "ResourceInfo",
-    "PassContext", "Permutation", "TransientPool", "MockAllocator",
-]
+from .types import PASS_KINDS, READ_USAGES, WRITE_USAGES, BufferDesc, GraphError, TextureDesc
 
 
 @dataclass
@@ -164,7 +159,7 @@ class RenderGraph:
         ``pool`` should live as long as the renderer (reuse across compiles); without one a fresh
         ``TransientPool(device)`` (or ``MockAllocator()`` when ``device`` is None) is made each time.
         """
-        from .graph_compile import compile_graph
+        from .compile import compile_graph
 
         if pool is None:
             pool = TransientPool(device) if device is not None else MockAllocator()

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..scene import (
+from ...scene import (
     Environment, ModelInstance, PerspectiveCamera, PointLightArray, Transform, World, load_model, quad,
     sphere_grid_model, uv_sphere,
 )
-from ..scene.model import Material, Mesh, MeshInstance, Model
+from ...scene.model import Material, Mesh, MeshInstance, Model
 
 MARKER_HUES = 8  # light markers share 8 emissive materials (one instanced draw each)
 

@@ -111,13 +111,13 @@ class TransientPool(_Pool):
         self.device = device
 
     def _make_texture(self, desc, usage, size, label):
-        from ..gpu.texture import Texture
+        from ...gpu.texture import Texture
 
         return Texture(self.device, size[0], size[1], desc.format, usage=usage, mips=desc.resolve_mips(size),
                        layers=desc.resolve_layers(), dimension=desc.dimension, label=f"graph {label}")
 
     def _make_buffer(self, desc, usage, label):
-        from ..gpu.buffer import Buffer
+        from ...gpu.buffer import Buffer
 
         return Buffer(self.device, desc.nbytes, usage, label=f"graph {label}")
 

@@ -14,12 +14,12 @@ import math
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..gpu.buffer import UNIFORM, Buffer
-from ..gpu.pipelines import COMPUTE, FRAGMENT, VERTEX, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
-from ..gpu.texture import COPY_DST, COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
-from .env_hdr import load_equirect
-from .env_sh import irradiance_sh, pack_sh
+from ...errors import ConfigError
+from ...gpu.buffer import UNIFORM, Buffer
+from ...gpu.pipelines import COMPUTE, FRAGMENT, VERTEX, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.texture import COPY_DST, COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
+from .hdr import load_equirect
+from .sh import irradiance_sh, pack_sh
 
 __all__ = ["EnvironmentMaps", "SkyPass", "load_equirect", "sky_pipeline_config", "sky_world_from_clip", "SKY_GROUP"]
 
@@ -122,7 +122,7 @@ class EnvironmentMaps:
 
     def irradiance(self, n) -> np.ndarray:
         """CPU evaluation of the diffuse term for normals n (..., 3): E(n)/pi * intensity."""
-        from .env_sh import eval_sh
+        from .sh import eval_sh
 
         return eval_sh(self.sh, n) * self.intensity
 
@@ -181,8 +181,8 @@ class EnvironmentMaps:
         return tex
 
     def _record_mips(self, encoder):
-        # 2x2 box mips by compute, not Texture.generate_mips: that submits its own encoder and binds
-        # 2d views of single faces, which wgpu's GL backend cannot do.
+        # 2x2 box mips by compute, recorded into the caller's encoder: a render pass per face would
+        # bind 2d views of single cube faces, which wgpu's GL backend cannot do.
         dev = self.device
         cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample", groups=(_DOWNSAMPLE_GROUP,), label="env.downsample")
         pipe = dev.pipelines.get(cfg)

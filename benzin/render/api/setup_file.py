@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..scene import DirectionalLight, PerspectiveCamera, PointLight, SpotLight, Transform
+from ...errors import ConfigError
+from ...scene import DirectionalLight, PerspectiveCamera, PointLight, SpotLight, Transform
 
 KNOWN = {"width", "height", "camera", "lights", "ambient", "env", "tonemap", "exposure", "background"}
 LIGHT_KEYS = {"type", "color", "intensity", "direction", "position", "range", "innerConeAngle", "outerConeAngle", "name"}
@@ -177,7 +177,7 @@ def rotation_towards(direction) -> np.ndarray:
 
 def apply_lights(world, lights):
     """Replace every light in ``world`` by the setup's lights."""
-    from ..scene import PointLightArray
+    from ...scene import PointLightArray
 
     for cls in (PointLight, SpotLight, DirectionalLight, PointLightArray):
         for e, _ in list(world.get_component(cls)):

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gpu.buffer import STORAGE, UNIFORM, Buffer
-from ..gpu.pipelines import COMPUTE, Binding, ComputePipelineConfig
+from ...gpu.buffer import STORAGE, UNIFORM, Buffer
+from ...gpu.pipelines import COMPUTE, Binding, ComputePipelineConfig
 
 _GROUP = (
     Binding(0, "texture", COMPUTE, view_dimension="cube"),

@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 from PIL import Image as PILImage
 
-from ..gpu.buffer import STORAGE, Buffer
-from ..gpu.descriptors import DescriptorManager
-from ..scene.model import DEFAULT_MATERIAL
-from .gpu_structs import (
+from ...gpu.buffer import STORAGE, Buffer
+from ...gpu.descriptors import DescriptorManager
+from ...scene.model import DEFAULT_MATERIAL
+from ..gpu_structs import (
     MATERIAL, MATERIAL_FLAG_BLEND, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_MASK, MATERIAL_FLAG_UNLIT, NO_TEXTURE,
 )
 

@@ -1,6 +1,6 @@
 """The point-light grid editor: the count slider (0-10,000) and per-light editing of one light.
 
-The grid is one PointLightArray (the thesis's pattern, ``benzin.render.default_scene``) plus one
+The grid is one PointLightArray (the thesis's pattern, ``benzin.render.api.default_scene``) plus one
 marker model of small emissive spheres. Two costs shape this module:
 
 * A new ``Model`` object is uploaded to the GPU again (the scene keys models by identity and never
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from benzin.render.default_scene import MARKER_HUES, light_grid, light_markers
+from benzin.render.api.default_scene import MARKER_HUES, light_grid, light_markers
 from benzin.scene import ModelInstance, PointLightArray, Transform
 from benzin.scene.model import MeshInstance
 

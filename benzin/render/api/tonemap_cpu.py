@@ -58,23 +58,3 @@ def tonemap_to_srgb8(hdr, settings) -> np.ndarray:
 
 def tonemap_to_srgb16(hdr, settings) -> np.ndarray:
     return np.round(linear_to_srgb(tonemap(hdr, settings.exposure, settings.tonemap)) * 65535).astype(np.uint16)
-
-
-def write_png16(path, rgb) -> None:
-    """Write an (H, W, 3|4) uint16 array as a 16-bit PNG (Pillow cannot write 16-bit RGB PNGs)."""
-    import struct
-    import zlib
-
-    a = np.ascontiguousarray(rgb, dtype=np.uint16)
-    if a.ndim != 3 or a.shape[2] not in (3, 4):
-        raise ValueError(f"write_png16 needs an (H, W, 3|4) array, got {a.shape}")
-    h, w, c = a.shape
-    rows = a.astype(">u2").reshape(h, w * c).view(np.uint8)
-    raw = np.concatenate([np.zeros((h, 1), np.uint8), rows], axis=1).tobytes()  # filter type 0 per row
-
-    def chunk(kind, data):
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
-
-    ihdr = struct.pack(">IIBBBBB", w, h, 16, 2 if c == 3 else 6, 0, 0, 0)
-    with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))

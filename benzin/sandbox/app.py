@@ -2,7 +2,7 @@
 
 It owns the world, the camera and its fly controller, the light-grid editor, the render settings
 (the renderer reads the same mutable object) and the loader; it turns rendercanvas-style event
-dicts into actions. The window layer (``sandbox.window``) only feeds it events and time and draws
+dicts into actions. The window layer (``benzin.sandbox.window``) only feeds it events and time and draws
 what it holds, so everything here is unit-testable without a display.
 """
 
@@ -81,7 +81,7 @@ class SandboxApp:
 
     @classmethod
     def default(cls, light_count: int = 192, env: bool = True, **kwargs) -> SandboxApp:
-        from benzin.render.default_scene import asset_path, default_scene
+        from benzin.render.api.default_scene import asset_path, default_scene
 
         world, camera = default_scene(light_count=light_count, env=env)
         kwargs.setdefault("env_source", str(asset_path("venice_sunset_1k.hdr")))

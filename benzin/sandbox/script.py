@@ -81,7 +81,7 @@ def parse_script(data, source="<script>", base_dir=None) -> list[tuple[float, di
 
 def load_script(path) -> list[tuple[float, dict]]:
     """Read a script file; relative drop paths are resolved against the current directory."""
-    from benzin.render.setup_file import read_json_file
+    from benzin.render.api.setup_file import read_json_file
 
     return parse_script(read_json_file(path, "script file"), str(path))
 

@@ -1,4 +1,4 @@
-"""The simple library API: render a world or a file to a numpy array or a PNG/EXR in one call."""
+"""One-call rendering: a world or a model file to a numpy array or an image file."""
 
 from __future__ import annotations
 
@@ -6,15 +6,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..scene import (
+from ...errors import ConfigError
+from ...scene import (
     DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World, load_model,
 )
-from ..scene.model import Model
-from ..scene.pose import Pose
-from ..scene.pose_bounds import posed_bounds
-from .renderer import Renderer
-from .settings import RenderSettings
+from ...scene.model import Model
+from ...scene.pose import Pose
+from ...scene.pose_bounds import posed_bounds
+from ..renderer import Renderer
+from ..settings import RenderSettings
+from .output import check_output, needs_hdr, write_output
 from .setup_file import rotation_towards
 
 
@@ -52,7 +53,7 @@ def world_from_file(path, env=None, lights=None) -> tuple:
 
 def auto_camera(world, size, yfov=np.radians(45.0)):
     """A perspective camera framing every model in the world (from the front-right, slightly above)."""
-    from ..scene import transforms
+    from ...scene import transforms
 
     ts = transforms.update(world)
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
@@ -80,48 +81,6 @@ def render_to_array(world, camera=None, size=(1280, 720), settings: RenderSettin
     if hdr:
         return r.read_hdr()
     return out.read()
-
-
-OUTPUT_TYPES = (".png", ".exr", ".npy")
-
-
-def check_output(out, bits: int = 8) -> Path:
-    """Validate an output path before rendering: known type, PNG bit depth, existing folder."""
-    out = Path(out)
-    if out.suffix.lower() not in OUTPUT_TYPES:
-        raise ConfigError(f"output {out}: use a {', '.join(OUTPUT_TYPES)} file name")
-    if bits not in (8, 16):
-        raise ConfigError(f"PNG bit depth must be 8 or 16, got {bits}")
-    if out.parent and not out.parent.exists():
-        raise ConfigError(f"output folder {out.parent} does not exist")
-    return out
-
-
-def needs_hdr(out, bits: int = 8) -> bool:
-    """Whether writing ``out`` needs the HDR buffer (render with ``want_hdr=True``)."""
-    return Path(out).suffix.lower() in (".exr", ".npy") or bits == 16
-
-
-def write_output(renderer: Renderer, texture, out, bits: int = 8) -> Path:
-    """Write the frame just rendered: .png 8-bit (the GPU tonemap), .png 16-bit (the HDR buffer
-    tonemapped on the CPU, so the extra bits are real), .exr (half-float HDR) or .npy (float32 HDR)."""
-    out = check_output(out, bits)
-    ext = out.suffix.lower()
-    if ext == ".npy":
-        np.save(out, renderer.read_hdr()[..., :3])
-    elif ext == ".exr":
-        from .exr import write_exr
-
-        write_exr(out, renderer.read_hdr()[..., :3])
-    elif bits == 16:
-        from .tonemap_cpu import tonemap_to_srgb16, write_png16
-
-        write_png16(out, tonemap_to_srgb16(renderer.read_hdr()[..., :3], renderer.settings))
-    else:
-        import imageio.v3 as iio
-
-        iio.imwrite(out, texture.read()[..., :3])
-    return out
 
 
 def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, tonemap=None, exposure=None,

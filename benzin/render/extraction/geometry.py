@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import GpuError
-from ..gpu.buffer import INDEX, STORAGE, Buffer
-from .gpu_structs import VERTEX
+from ...errors import GpuError
+from ...gpu.buffer import INDEX, STORAGE, Buffer
+from ..gpu_structs import VERTEX
 
 
 @dataclass(frozen=True)

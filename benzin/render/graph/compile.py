@@ -7,8 +7,8 @@ the resource, so that ``Plan.execute`` can stay a plain loop.
 
 from __future__ import annotations
 
-from .graph_plan import Plan, ResourceInfo
-from .graph_types import (ALWAYS_BUFFER, ALWAYS_TEXTURE, READ_USAGES, WRITE_USAGES, BufferDesc, GraphError,
+from .plan import Plan, ResourceInfo
+from .types import (ALWAYS_BUFFER, ALWAYS_TEXTURE, READ_USAGES, WRITE_USAGES, BufferDesc, GraphError,
                           TextureDesc, flag_names)
 
 
