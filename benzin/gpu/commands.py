@@ -1,4 +1,4 @@
-"""CommandList (a command encoder with labelled, timed passes) and RootConstants.
+"""CommandList (a command encoder with labelled, timed passes), render bundle encoders, RootConstants.
 
 ``CommandList`` adds what every pass wants and nobody should repeat: a debug group named after the
 pass (visible in RenderDoc and in validation messages), GpuTimers timestamp writes, and
@@ -157,6 +157,13 @@ def _color_attachment(a) -> dict:
     else:
         raise GpuError(f"color attachment {a!r} is not a dict, texture or view")
     return {"view": view, "load_op": "clear", "store_op": "store", "clear_value": (0, 0, 0, 1)}
+
+
+def bundle_encoder(device, label: str, color_formats, depth_format: str | None = None, sample_count: int = 1):
+    """A ``GPURenderBundleEncoder`` for draws into targets of these formats (finish it under ``device.guard``)."""
+    with device.guard(f"render bundle encoder {label!r}"):
+        return device.wgpu.create_render_bundle_encoder(label=label, color_formats=list(color_formats),
+                                                        depth_stencil_format=depth_format, sample_count=sample_count)
 
 
 class CommandList:

@@ -2,7 +2,9 @@
 
 The cache key is the thesis's: (file, entry point, defines). A compile error is re-reported with the
 original file and line (through the preprocessor's line map), not the preprocessed text's line.
-Generated WGSL (bindings declared in Python) is registered as a virtual file and ``#include``d.
+Generated WGSL is ``#include``d like a file: per device through ``register`` (the descriptor tables),
+or for every device through ``bindings.register_generated`` (structs and shader layouts declared in
+Python, see bindings.py).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from pathlib import Path
 import wgpu
 
 from ..errors import ShaderError
+from .bindings import generated_source
 from .preprocess import preprocess
 
 _WGSL_LOC = re.compile(r"wgsl:(\d+):(\d+)")
@@ -49,6 +52,9 @@ class ShaderManager:
     def _read(self, name: str) -> str:
         if name in self.virtual:
             return self.virtual[name]
+        text = generated_source(name)
+        if text is not None:
+            return text
         for root in self.roots:
             path = root / name
             if path.is_file():

@@ -63,6 +63,11 @@ class GpuTimers:
         self.frames_skipped = 0  # slot still in flight: frame went untimed instead of stalling
 
     @property
+    def in_frame(self) -> bool:
+        """Between begin_frame and end_frame."""
+        return self._current is not None
+
+    @property
     def mode(self) -> str:
         return "gpu" if self.gpu else "cpu"
 
@@ -200,3 +205,17 @@ class GpuTimers:
     def reset(self):
         self._latest.clear()
         self._history.clear()
+
+    def destroy(self):
+        """Free the query sets and buffers (timings are unusable afterwards)."""
+        for slot in self._slots:
+            if slot.promise is not None:
+                try:
+                    slot.readback.unmap()
+                except Exception:  # noqa: BLE001  (a map still pending: destroying the buffer cancels it)
+                    pass
+            slot.query_set.destroy()
+            slot.resolve.destroy()
+            slot.readback.destroy()
+        self._slots = []
+        self.gpu = False

@@ -1,9 +1,12 @@
 """RenderGraph: passes declare what they create, read and write; ``compile()`` turns that into a Plan.
 
 The smallest graph that gives ordering, culling, transient lifetimes and a readable plan (see
-docs/render-graph.md). Resources are named by strings. A pass is ``add_pass(name, setup, execute)``:
-``setup(builder)`` runs at once, declares resources and returns the pass's data; ``execute(ctx, data)``
-runs per frame and sees only the resources it declared.
+docs/render-graph.md). Resources are named by strings, which passes hand each other as arguments and
+return values (nothing in a pass names what another pass creates). A pass is
+``add_pass(name, setup, execute, prepare=None)``: ``setup(builder)`` runs at once, declares resources
+and returns the pass's data; ``prepare(ctx, data)`` runs once per compiled plan, before the pass first
+executes, and again only when an imported object it used is rebound (pipelines and bind groups are
+made there); ``execute(ctx, prepared)`` runs per frame and sees only the resources it declared.
 
 The graph is retained: build it once, ``compile()`` when the scene's needs or the screen size change,
 and call ``plan.execute(encoder)`` every frame (no allocation, no validation there).
@@ -26,6 +29,7 @@ class PassNode:
     kind: str
     index: int
     execute: object
+    prepare: object = None
     creates: dict = field(default_factory=dict)  # name -> TextureDesc | BufferDesc
     reads: list = field(default_factory=list)
     writes: list = field(default_factory=list)
@@ -107,13 +111,17 @@ class RenderGraph:
         self.imports: dict[str, Import] = {}
         self.outputs: list[str] = []
 
-    def add_pass(self, name: str, setup, execute, kind: str = "render"):
-        """Run ``setup(builder)`` now; keep ``execute(ctx, data)`` for the plan. Returns setup's data."""
+    def add_pass(self, name: str, setup, execute, kind: str = "render", prepare=None):
+        """Run ``setup(builder)`` now; keep ``execute`` (and ``prepare``) for the plan. Returns setup's data.
+
+        Without ``prepare`` the plan calls ``execute(ctx, data)``; with it, ``execute(ctx, prepare(ctx, data))``
+        where ``prepare`` runs once per plan (and after a rebind of an imported object it looked at).
+        """
         if kind not in PASS_KINDS:
             raise GraphError(f"pass {name!r} has kind {kind!r}; kinds are {', '.join(PASS_KINDS)}")
         if any(p.name == name for p in self.passes):
             raise GraphError(f"pass {name!r} is added twice")
-        node = PassNode(name=name, kind=kind, index=len(self.passes), execute=execute)
+        node = PassNode(name=name, kind=kind, index=len(self.passes), execute=execute, prepare=prepare)
         node.data = setup(PassBuilder(node)) if setup is not None else None
         self.passes.append(node)
         return node.data
@@ -163,4 +171,4 @@ class RenderGraph:
 
         if pool is None:
             pool = TransientPool(device) if device is not None else MockAllocator()
-        return compile_graph(self, screen_size, pool)
+        return compile_graph(self, screen_size, pool, device)

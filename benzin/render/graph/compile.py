@@ -12,7 +12,7 @@ from .types import (ALWAYS_BUFFER, ALWAYS_TEXTURE, READ_USAGES, WRITE_USAGES, Bu
                           TextureDesc, flag_names)
 
 
-def compile_graph(graph, screen_size, pool) -> Plan:
+def compile_graph(graph, screen_size, pool, device=None) -> Plan:
     screen = _check_screen(screen_size)
     kinds = _validate(graph)                                  # names resolve, kinds match usages, outputs exist
     deps, last_writer = _dependencies(graph)                  # each pass -> the earlier writers it needs
@@ -26,7 +26,7 @@ def compile_graph(graph, screen_size, pool) -> Plan:
     for name, slot in slots.items():
         infos[name].slot = slot
     clears = _clears(order, kinds)                            # first live writer of a cleared texture clears it
-    return Plan(order, infos, objects, reasons, clears, kinds, screen, pool)
+    return Plan(order, infos, objects, reasons, clears, kinds, screen, pool, device)
 
 
 def _check_screen(size):

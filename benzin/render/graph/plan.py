@@ -1,7 +1,9 @@
 """Plan: the compiled, per-frame form of a RenderGraph, and the PassContext its passes see.
 
 A Plan is immutable apart from ``rebind`` (swap an imported object, e.g. this frame's swap-chain
-view). ``execute`` is a plain loop over pre-built contexts: no validation, no allocation.
+view). ``execute`` is a plain loop over pre-built contexts: no validation, no allocation. A pass's
+``prepare`` runs before its first execute and again only after a rebind changed an object that
+prepare looked at (the context records which names it asked for).
 """
 
 from __future__ import annotations
@@ -49,15 +51,17 @@ class ResourceInfo:
 class PassContext:
     """What ``execute(ctx, data)`` sees: the encoder, the declared resources, ``extra`` and timers."""
 
-    __slots__ = ("pass_name", "encoder", "extra", "_plan", "_declared", "_timers")
+    __slots__ = ("pass_name", "encoder", "extra", "device", "_plan", "_declared", "_timers", "_seen")
 
     def __init__(self, plan, pass_name, declared):
         self.pass_name = pass_name
         self.encoder = None
         self.extra = None
+        self.device = plan.device  # the device the plan was compiled for (None on the mock pool)
         self._plan = plan
         self._declared = frozenset(declared)
         self._timers = None
+        self._seen = None  # while prepare runs: the names it asks for
 
     def _get(self, name, kind):
         if name not in self._declared:
@@ -65,6 +69,8 @@ class PassContext:
         have = self._plan.resources[name].kind
         if have != kind:
             raise GraphError(f"pass {self.pass_name!r} asks for {have} {name!r} as a {kind}")
+        if self._seen is not None:
+            self._seen.add(name)
         return self._plan._objects[name]
 
     def texture(self, name: str):
@@ -113,11 +119,39 @@ class PassContext:
         fn = getattr(self._timers, "timestamp_writes", None)
         return fn(pass_name or self.pass_name) if fn is not None else None
 
+    def begin_render_pass(self, color_attachments, depth_stencil_attachment=None):
+        """``encoder.begin_render_pass`` labelled with the pass's name and timed with its timestamps."""
+        return self.encoder.begin_render_pass(label=self.pass_name, color_attachments=color_attachments,
+                                              depth_stencil_attachment=depth_stencil_attachment,
+                                              timestamp_writes=self.timestamp_writes())
+
+    def begin_compute_pass(self):
+        """``encoder.begin_compute_pass`` labelled with the pass's name and timed with its timestamps."""
+        return self.encoder.begin_compute_pass(label=self.pass_name, timestamp_writes=self.timestamp_writes())
+
+
+class _Step:
+    """One live pass as the plan runs it: execute, its data or prepared object, and prepare's state."""
+
+    __slots__ = ("execute", "prepare", "data", "ctx", "arg", "stale", "uses", "_prepared")
+
+    def __init__(self, node, ctx):
+        self.execute, self.prepare, self.data, self.ctx = node.execute, node.prepare, node.data, ctx
+        self.arg = node.data  # what execute gets: setup's data, or prepare's result once it ran
+        self.stale = node.prepare is not None
+        self.uses = frozenset()
+        self._prepared = 0
+
+    @property
+    def prepared(self) -> int:
+        return self._prepared
+
 
 class Plan:
     """Live passes in order, resources with lifetimes and flags, culled passes with reasons."""
 
-    def __init__(self, order, infos, objects, reasons, clears, kinds, screen, pool):
+    def __init__(self, order, infos, objects, reasons, clears, kinds, screen, pool, device=None):
+        self.device = device
         self._order = order
         self.resources: dict[str, ResourceInfo] = infos
         self._objects = objects
@@ -129,7 +163,7 @@ class Plan:
         self._generation = getattr(pool, "generation", None)
         self._views: dict = {}
         self._writes = {p.name: {w for w, _ in p.writes} for p in order}
-        self._steps = [(p.execute, p.data, PassContext(self, p.name, p.touches())) for p in order]
+        self._steps = [_Step(p, PassContext(self, p.name, p.touches())) for p in order]
         self.live_passes: list[str] = [p.name for p in order]
         self.culled_passes: list[str] = list(reasons)
         self.permutations: dict[str, list] = {p.name: list(p.shaders) for p in order}
@@ -139,21 +173,43 @@ class Plan:
         """Call each live pass's ``execute(ctx, data)`` in order."""
         if getattr(self._pool, "generation", None) != self._generation:
             raise GraphError("this plan's transients were handed to a later compile() on the same pool; use the new plan")
-        for fn, data, ctx in self._steps:
+        for step in self._steps:
+            ctx = step.ctx
             ctx.encoder, ctx.extra, ctx._timers = encoder, extra, timers
             try:
-                fn(ctx, data)
+                if step.prepare is not None and step.stale:
+                    ctx._seen = set()
+                    try:
+                        step.arg = step.prepare(ctx, step.data)
+                        step._prepared += 1
+                    finally:
+                        step.uses, ctx._seen, step.stale = frozenset(ctx._seen), None, False
+                step.execute(ctx, step.arg)
             except Exception as exc:
                 exc.add_note(f"in render graph pass {ctx.pass_name!r}")
                 raise
 
     def rebind(self, name: str, obj):
-        """Swap the object of an imported resource (same format and size) without compiling."""
+        """Swap the object of an imported resource (same format and size) without compiling.
+
+        Rebinding the object already bound is free; a different object re-runs the ``prepare`` of
+        every pass whose prepare used this name (its bind groups pointed at the old object).
+        """
         info = self.resources.get(name)
         if info is None or not info.imported:
             raise GraphError(f"rebind of {name!r}: only imported resources used by live passes can be rebound")
+        if self._objects[name] is obj:
+            return
         self._objects[name] = obj
         self._views.pop(name, None)
+        for step in self._steps:
+            if name in step.uses:
+                step.stale = True
+
+    @property
+    def prepares(self) -> int:
+        """How many times a pass's prepare has run on this plan (tests: prepare is not per frame)."""
+        return sum(s.prepared for s in self._steps)
 
     # --- access after execute (readback) and from passes -------------------------------------
     def texture(self, name: str):
