@@ -1,19 +1,17 @@
 // Debug views of the G-buffer (the thesis's list): albedo, normal, emissive, roughness, metalness,
 // occlusion, depth, reconstructed world position. Reads the G-buffer only, so the lighting pass is
 // culled from the graph while a debug view is shown.
-#include "gen_structs.wgsl"
+#include "gen_layout_debug_view.wgsl"
 #include "common_brdf.wgsl"
 #include "common_normal.wgsl"
 #include "common_output.wgsl"
 #include "common_fullscreen.wgsl"
 
-@group(0) @binding(0) var<uniform> frame: Frame;
-#include "gbuffer_bindings.wgsl"
 
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     // G-buffer texel under this output pixel (render_scale may make them differ).
-    let p = vec2<i32>(pos.xy * frame.viewport.xy * frame.output_viewport.zw);
+    let p = vec2<i32>(pos.xy * view.viewport.xy * frame.output_viewport.zw);
     let depth = textureLoad(gb_depth, p, 0).r;
     let mode = frame.view_mode;
     if (depth <= 0.0 && mode != VIEW_DEPTH) {
@@ -50,13 +48,13 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         case VIEW_OCCLUSION: { return vec4<f32>(encode_data(vec3<f32>(textureLoad(gb_albedo, p, 0).a)), 1.0); }
         case VIEW_DEPTH: {
             // View distance d shown as 1 / (1 + d): white at the eye, 0.5 at one unit, black at infinity.
-            let z = select(frame.near / max(depth, 1e-30), 1e30, depth <= 0.0);
+            let z = select(view.near / max(depth, 1e-30), 1e30, depth <= 0.0);
             return vec4<f32>(encode_data(vec3<f32>(1.0 / (1.0 + z))), 1.0);
         }
         case VIEW_POSITION: {
             // Reconstructed world position, fract() per axis: a 1-unit grid that slides if reconstruction is off.
             let uv = pos.xy * frame.output_viewport.zw;
-            let h = frame.world_from_clip * vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
+            let h = view.world_from_clip * vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
             return vec4<f32>(encode_data(fract(h.xyz / h.w)), 1.0);
         }
         default: { return vec4<f32>(1.0, 0.0, 1.0, 1.0); }

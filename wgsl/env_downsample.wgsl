@@ -7,10 +7,8 @@
 // average (weights 1/4) and never crosses a face edge.
 #include "common_ibl.wgsl"
 
-@group(0) @binding(0) var src: texture_cube<f32>;
-@group(0) @binding(1) var src_sampler: sampler;  // linear, clamp
-@group(0) @binding(2) var dst: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(3) var dst_copy: texture_storage_2d_array<rgba16float, write>;
+// Bindings: declared in benzin/render/environment/maps.py.
+#include "gen_layout_env_downsample.wgsl"
 
 @compute @workgroup_size(8, 8, 1)
 fn downsample(@builtin(global_invocation_id) id: vec3<u32>) {

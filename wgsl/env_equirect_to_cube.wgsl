@@ -9,10 +9,8 @@
 #define SS 1
 #endif
 
-@group(0) @binding(0) var src: texture_2d<f32>;
-@group(0) @binding(1) var src_sampler: sampler;  // repeat in u (the 0/1 seam), clamp in v (poles)
-@group(0) @binding(2) var dst: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(3) var dst_copy: texture_storage_2d_array<rgba16float, write>;
+// Bindings: declared in benzin/render/environment/maps.py.
+#include "gen_layout_env_equirect.wgsl"
 
 @compute @workgroup_size(8, 8, 1)
 fn equirect_to_cube(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -16,10 +16,8 @@ struct PrefilterParams {
     _pad: f32,
 };
 
-@group(0) @binding(0) var src: texture_cube<f32>;
-@group(0) @binding(1) var src_sampler: sampler;
-@group(0) @binding(2) var dst: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(3) var<uniform> params: PrefilterParams;
+// Bindings: declared in benzin/render/environment/maps.py.
+#include "gen_layout_env_prefilter.wgsl"
 
 // Van der Corput radical inverse in base 2 -> Hammersley point i of n.
 fn hammersley(i: u32, n: u32) -> vec2<f32> {

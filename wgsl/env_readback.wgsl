@@ -9,10 +9,8 @@ struct ReadParams {
     _pad: vec2<u32>,
 };
 
-@group(0) @binding(0) var cube: texture_cube<f32>;
-@group(0) @binding(1) var cube_sampler: sampler;  // nearest min/mag/mip
-@group(0) @binding(2) var<storage, read_write> out: array<vec4<f32>>;
-@group(0) @binding(3) var<uniform> params: ReadParams;
+// Bindings: declared in benzin/render/environment/readback.py.
+#include "gen_layout_env_readback.wgsl"
 
 @compute @workgroup_size(8, 8, 1)
 fn read_cube(@builtin(global_invocation_id) id: vec3<u32>) {

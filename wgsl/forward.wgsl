@@ -1,16 +1,9 @@
 // Forward shading of BLEND materials after deferred lighting: same geometry, same material
 // evaluation, same BRDF and lights (every light, no tiles: transparent surfaces are few), blended
 // "over" the HDR target with depth test against the opaque depth and no depth writes.
+#include "gen_layout_forward.wgsl"
 #include "geometry_vertex.wgsl"
 #include "geometry_material.wgsl"
-#ifdef LIGHTS
-@group(3) @binding(0) var<storage, read> lights: array<Light>;
-#endif
-#ifdef ENV
-@group(3) @binding(1) var env_cube: texture_cube<f32>;
-@group(3) @binding(2) var env_sampler: sampler;
-@group(3) @binding(3) var<uniform> env_sh: EnvSH;
-#endif
 #include "lighting_shade.wgsl"
 
 @fragment

@@ -5,13 +5,6 @@
 #include "common_brdf.wgsl"
 #include "common_normal.wgsl"
 
-@group(0) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(0) var<storage, read> vertices: array<Vertex>;
-@group(1) @binding(1) var<storage, read> draws: array<Draw>;
-@group(1) @binding(2) var<storage, read> materials: array<Material>;
-#ifdef VISIBILITY
-@group(1) @binding(3) var<storage, read> indices: array<u32>;
-#endif
 #include "gen_textures.wgsl"
 
 struct VsOut {
@@ -37,7 +30,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     let d = draws[ii];
     let world = d.world_from_model * vec4<f32>(v.px, v.py, v.pz, 1.0);
     var out: VsOut;
-    out.position = frame.clip_from_world * world;
+    out.position = view.clip_from_world * world;
     out.world_pos = world.xyz;
     out.normal = d.normal_from_model * vec3<f32>(v.nx, v.ny, v.nz);
     out.uv0 = vec2<f32>(v.u0, v.v0);

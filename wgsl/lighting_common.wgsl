@@ -2,30 +2,17 @@
 // reconstruction from depth, the glTF BRDF over the sun and the punctual lights, ambient / IBL, emission.
 //
 // Defines: LIGHTS (a light buffer exists), ENV (environment cubemap + SH), EMISSIVE_TARGET,
-// NORMAL_OCT / NORMAL_UNORM (G-buffer normal encoding), SUN (a directional light is on).
-#include "gen_structs.wgsl"
+// NORMAL_OCT / NORMAL_UNORM (G-buffer normal encoding). The including file includes its generated
+// layout first (frame, view, the G-buffer, lights and environment: benzin/render/bindings.py).
 #include "common_brdf.wgsl"
 #include "common_normal.wgsl"
-
-@group(0) @binding(0) var<uniform> frame: Frame;
-#ifdef ENV
-@group(0) @binding(1) var<uniform> env_sh: EnvSH;
-#endif
-#include "gbuffer_bindings.wgsl"
-#ifdef LIGHTS
-@group(2) @binding(0) var<storage, read> lights: array<Light>;
-#endif
-#ifdef ENV
-@group(2) @binding(1) var env_cube: texture_cube<f32>;
-@group(2) @binding(2) var env_sampler: sampler;
-#endif
 
 // World position from a depth-buffer value (reversed-Z) at pixel centre `pixel`.
 // Reconstructs in view space through view_from_clip (no large translations in that matrix), then to world.
 fn view_position(pixel: vec2<f32>, depth: f32) -> vec3<f32> {
-    let uv = (pixel + vec2<f32>(0.5)) * frame.viewport.zw;
+    let uv = (pixel + vec2<f32>(0.5)) * view.viewport.zw;
     let ndc = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
-    let v = frame.view_from_clip * ndc;
+    let v = view.view_from_clip * ndc;
     return v.xyz / v.w;
 }
 

@@ -7,9 +7,11 @@
 // Compute runs on the whole chip; on GPUs whose raster units are a small part of the chip (the H100:
 // 2 of 66 TPCs) this is far faster than the fullscreen-triangle variant (see docs/benchmarks.md).
 // Empty pixels get the sky (when ENV) or the background here, saving the fullscreen sky pass.
+#include "gen_layout_lighting_cs.wgsl"
 #include "lighting_common.wgsl"
-
-@group(3) @binding(0) var hdr_out: texture_storage_2d<rgba16float, write>;
+#ifdef SKY
+#include "common_sky.wgsl"
+#endif
 
 const TILE: u32 = 16u;
 const MAX_TILE_LIGHTS: u32 = 256u;
@@ -20,11 +22,8 @@ var<workgroup> tile_count: atomic<u32>;
 var<workgroup> tile_lights: array<u32, 256>;
 
 fn sky(pixel: vec2<f32>) -> vec3<f32> {
-#ifdef ENV
-    let uv = (pixel + vec2<f32>(0.5)) * frame.viewport.zw;
-    let h = frame.world_from_clip_rot * vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
-    let dir = select(h.xyz, h.xyz / h.w, abs(h.w) > 1e-6);
-    return clamp_hdr(textureSampleLevel(env_cube, env_sampler, safe_normalize(dir, vec3<f32>(0.0, 0.0, -1.0)), 0.0).rgb * frame.env_intensity);
+#ifdef SKY
+    return sky_radiance(pixel + vec2<f32>(0.5));
 #else
     return frame.background;
 #endif
@@ -33,7 +32,7 @@ fn sky(pixel: vec2<f32>) -> vec3<f32> {
 @compute @workgroup_size(16, 16, 1)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) lid: u32,
         @builtin(workgroup_id) wid: vec3<u32>) {
-    let size = vec2<u32>(frame.viewport.xy);
+    let size = vec2<u32>(view.viewport.xy);
     let inside = gid.x < size.x && gid.y < size.y;
     let p = vec2<i32>(min(gid.xy, size - vec2<u32>(1u)));
     let depth = textureLoad(gb_depth, p, 0).r;
@@ -56,7 +55,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
     if (any_geometry) {
         // View-space box of the tile between its nearest and farthest depth.
         let t0 = vec2<f32>(wid.xy * TILE);
-        let t1 = min(t0 + vec2<f32>(f32(TILE)), frame.viewport.xy) - vec2<f32>(0.5);
+        let t1 = min(t0 + vec2<f32>(f32(TILE)), view.viewport.xy) - vec2<f32>(0.5);
         let dnear = bitcast<f32>(dmax_bits);
         let dfar = bitcast<f32>(dmin_bits);
         var lo = vec3<f32>(1e30);
@@ -73,7 +72,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
             let light = lights[i];
             var hit = light.cull_radius <= 0.0;
             if (!hit) {
-                let c = (frame.view_from_world * vec4<f32>(light.position, 1.0)).xyz;
+                let c = (view.view_from_world * vec4<f32>(light.position, 1.0)).xyz;
                 let d = c - clamp(c, lo, hi);
                 hit = dot(d, d) <= light.cull_radius * light.cull_radius;
             }

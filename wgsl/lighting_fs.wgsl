@@ -1,6 +1,7 @@
 // Deferred lighting as a fullscreen triangle (the thesis's pass): every pixel loops over all lights.
 // Empty pixels (depth 0 with reversed-Z) get the background; the sky pass then fills them when an
 // environment exists.
+#include "gen_layout_lighting_fs.wgsl"
 #include "common_fullscreen.wgsl"
 #include "lighting_common.wgsl"
 

@@ -48,14 +48,14 @@ fn shade_base(s: Surface, v: vec3<f32>) -> vec3<f32> {
 // of the camera ray through it, taken from two points on that ray (reversed-Z depths 1 and 0.5), so
 // it is right for perspective (rays from the eye) and orthographic (parallel rays) cameras alike.
 fn view_dir_at_pixel(pixel_centre: vec2<f32>) -> vec3<f32> {
-    let uv = pixel_centre * frame.viewport.zw;
+    let uv = pixel_centre * view.viewport.zw;
     let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
-    let a = frame.view_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let b = frame.view_from_clip * vec4<f32>(ndc, 0.5, 1.0);
+    let a = view.view_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    let b = view.view_from_clip * vec4<f32>(ndc, 0.5, 1.0);
     let d = b.xyz / b.w - a.xyz / a.w;  // view space: no large translations, precise
-    return safe_normalize((frame.world_from_view * vec4<f32>(-d, 0.0)).xyz, vec3<f32>(0.0, 0.0, 1.0));
+    return safe_normalize((view.world_from_view * vec4<f32>(-d, 0.0)).xyz, vec3<f32>(0.0, 0.0, 1.0));
 }
 
 fn world_of_view(vp: vec3<f32>) -> vec3<f32> {
-    return (frame.world_from_view * vec4<f32>(vp, 1.0)).xyz;
+    return (view.world_from_view * vec4<f32>(vp, 1.0)).xyz;
 }

@@ -1,20 +1,14 @@
 // Tonemap / output: exposure, operator, sRGB encode into the swap-chain or offscreen format.
 // Fragment variant by default; TONEMAP_CS builds the compute variant that writes an rgba8unorm
 // storage texture (sRGB-encoded by hand, MANUAL_SRGB) for offscreen targets.
-#include "gen_structs.wgsl"
+#include "gen_layout_tonemap.wgsl"
 #include "common_output.wgsl"
-
-@group(0) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(0) var hdr: texture_2d<f32>;
-@group(1) @binding(1) var hdr_sampler: sampler;  // bilinear: upscales when render_scale < 1
 
 fn hdr_at(pixel_centre: vec2<f32>) -> vec3<f32> {
     return textureSampleLevel(hdr, hdr_sampler, pixel_centre * frame.output_viewport.zw, 0.0).rgb;
 }
 
 #ifdef TONEMAP_CS
-@group(1) @binding(2) var ldr_out: texture_storage_2d<rgba8unorm, write>;
-
 @compute @workgroup_size(16, 16, 1)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let size = vec2<u32>(frame.output_viewport.xy);

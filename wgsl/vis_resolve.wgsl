@@ -5,16 +5,9 @@
 // UBER kernel for every material of the scene) and written to the same G-buffer names.
 #define VISIBILITY 1
 #define UBER 1
+#include "gen_layout_vis_resolve.wgsl"
 #include "geometry_vertex.wgsl"
 #include "geometry_material.wgsl"
-
-@group(3) @binding(0) var vis: texture_2d<u32>;
-@group(3) @binding(1) var out_albedo: texture_storage_2d<rgba16float, write>;
-@group(3) @binding(2) var out_normal: texture_storage_2d<rgba16float, write>;
-@group(3) @binding(3) var out_material: texture_storage_2d<rgba8unorm, write>;
-#ifdef EMISSIVE_TARGET
-@group(3) @binding(4) var out_emissive: texture_storage_2d<rgba16float, write>;
-#endif
 
 struct Ray {
     origin: vec3<f32>,
@@ -24,10 +17,10 @@ struct Ray {
 // The camera ray through a pixel position (pixel-centre coordinates), for any projection: the points
 // at reversed-Z depth 1 (near plane) and 0.5.
 fn pixel_ray(px: vec2<f32>) -> Ray {
-    let uv = px * frame.viewport.zw;
+    let uv = px * view.viewport.zw;
     let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
-    let a = frame.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let b = frame.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
+    let a = view.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    let b = view.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
     let pa = a.xyz / a.w;
     return Ray(pa, b.xyz / b.w - pa);
 }
@@ -56,7 +49,7 @@ fn mix2(b: vec3<f32>, a0: vec2<f32>, a1: vec2<f32>, a2: vec2<f32>) -> vec2<f32> 
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let size = vec2<u32>(frame.viewport.xy);
+    let size = vec2<u32>(view.viewport.xy);
     if (gid.x >= size.x || gid.y >= size.y) {
         return;
     }

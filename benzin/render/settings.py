@@ -1,4 +1,7 @@
-"""Render settings: every user-visible knob, validated in one place, and the per-frame uniform."""
+"""Render settings: every user-visible knob and its choices, validated in one place.
+
+The CLI, the sandbox UI and the benchmarks take their choice lists from here (``CHOICES``).
+"""
 
 from __future__ import annotations
 
@@ -7,16 +10,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import ConfigError
-from .gpu_structs import FRAME, TONEMAPS, VIEW_MODES
+from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
+from .gpu_structs import TONEMAPS, VIEW_MODES
 
-NORMAL_ENCODINGS = {
-    # name -> (G-buffer format, defines)
-    "xyz16f": ("rgba16float", {}),
-    "oct16f": ("rg16float", {"NORMAL_OCT": 1}),
-    "oct8": ("rg8unorm", {"NORMAL_OCT": 1, "NORMAL_UNORM": 1}),
-}
+NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
 LIGHTING_MODES = ("auto", "compute", "fragment")
 GEOMETRY_MODES = ("auto", "raster", "visibility")
+# setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
+CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
+           "geometry": GEOMETRY_MODES}
 
 
 @dataclass
@@ -45,16 +47,11 @@ class RenderSettings:
     cube_size: int = 256  # environment cubemap size (quality knob)
 
     def validated(self) -> RenderSettings:
-        if self.tonemap not in TONEMAPS:
-            raise ConfigError(f"unknown tonemapper {self.tonemap!r}; choose one of {', '.join(TONEMAPS)}")
-        if self.view not in VIEW_MODES:
-            raise ConfigError(f"unknown view {self.view!r}; choose one of {', '.join(VIEW_MODES)}")
-        if self.normal_encoding not in NORMAL_ENCODINGS:
-            raise ConfigError(f"unknown normal encoding {self.normal_encoding!r}; choose one of {', '.join(NORMAL_ENCODINGS)}")
-        if self.geometry not in GEOMETRY_MODES:
-            raise ConfigError(f"unknown geometry mode {self.geometry!r}; choose one of {', '.join(GEOMETRY_MODES)}")
-        if self.lighting not in LIGHTING_MODES:
-            raise ConfigError(f"unknown lighting mode {self.lighting!r}; choose one of {', '.join(LIGHTING_MODES)}")
+        for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
+                           ("geometry", "geometry mode"), ("lighting", "lighting mode")):
+            value, allowed = getattr(self, name), CHOICES[name]
+            if value not in allowed:
+                raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")
         for name in ("exposure", "ambient", "env_intensity", "light_cutoff", "render_scale"):
             v = getattr(self, name)
             if not np.isfinite(v):
@@ -67,51 +64,3 @@ class RenderSettings:
 
     def copy(self, **changes) -> RenderSettings:
         return replace(self, **changes)
-
-
-def _normalized(v):
-    v = np.asarray(v, dtype=np.float64)
-    n = np.linalg.norm(v)
-    return v / n if n > 0 and np.isfinite(n) else np.array([0.0, -1.0, 0.0])
-
-
-def pack_frame(camera, size, settings: RenderSettings, light_count: int, env_mips: int = 0, frame_index: int = 0,
-               env_intensity: float | None = None) -> np.ndarray:
-    """The Frame uniform for one view. Inverses are taken in float64, then stored as float32."""
-    w, h = size
-    view = np.asarray(camera.view_from_world, dtype=np.float64)
-    proj = np.asarray(camera.clip_from_view, dtype=np.float64)
-    clip = proj @ view
-    rot = view.copy()
-    rot[:3, 3] = 0.0
-    try:
-        if not (np.all(np.isfinite(view)) and np.all(np.isfinite(proj))):
-            raise np.linalg.LinAlgError("NaN or Inf")
-        inverses = np.linalg.inv(clip), np.linalg.inv(proj), np.linalg.inv(view), np.linalg.inv(proj @ rot)
-    except np.linalg.LinAlgError as exc:
-        raise ConfigError(f"camera matrices are not invertible ({exc}): check the camera's position, target and lens") from None
-    f = FRAME.zeros()
-    f["clip_from_world"] = clip.T
-    f["world_from_clip"] = inverses[0].T
-    f["view_from_clip"] = inverses[1].T
-    f["world_from_view"] = inverses[2].T
-    f["view_from_world"] = view.T
-    f["world_from_clip_rot"] = inverses[3].T
-    f["camera_position"] = inverses[2][:3, 3]
-    f["exposure"] = 2.0 ** settings.exposure
-    f["viewport"] = (w, h, 1.0 / w, 1.0 / h)
-    sun = settings.sun
-    f["sun_direction"] = _normalized(sun.direction)
-    f["sun_intensity"] = max(float(sun.intensity), 0.0)
-    f["sun_color"] = sun.color
-    f["ambient"] = settings.ambient
-    f["background"] = settings.background
-    f["light_count"] = light_count
-    f["env_intensity"] = settings.env_intensity if env_intensity is None else env_intensity
-    f["env_mips"] = env_mips
-    f["view_mode"] = VIEW_MODES.index(settings.view)
-    f["tonemap"] = TONEMAPS.index(settings.tonemap)
-    f["light_cutoff"] = settings.light_cutoff
-    f["near"] = getattr(camera, "znear", 0.0)
-    f["frame_index"] = frame_index
-    return f

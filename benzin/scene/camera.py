@@ -196,10 +196,15 @@ class PerspectiveCamera(_CameraBase):
 
     @property
     def clip_from_view(self) -> np.ndarray:
+        return self.projection()
+
+    def projection(self, aspect: float | None = None) -> np.ndarray:
+        """clip_from_view for a viewport of ``aspect`` (default: the camera's own); the camera is unchanged."""
+        aspect = self.aspect if aspect is None else float(aspect)
         c = 1.0 / math.tan(self.yfov / 2)
         n = self.znear
         m = np.zeros((4, 4))
-        m[0, 0] = c / self.aspect
+        m[0, 0] = c / aspect
         m[1, 1] = c
         m[0, 2], m[1, 2] = -self.principal_point_ndc[0], -self.principal_point_ndc[1]
         m[3, 2] = -1.0
@@ -254,6 +259,10 @@ class OrthographicCamera(_CameraBase):
 
     @property
     def clip_from_view(self) -> np.ndarray:
+        return self.projection()
+
+    def projection(self, aspect: float | None = None) -> np.ndarray:
+        """clip_from_view; ``aspect`` is ignored (an orthographic camera's extents are its own)."""
         n, f = self.znear, self.zfar
         m = np.zeros((4, 4))
         m[0, 0] = 1.0 / self.xmag

@@ -1,4 +1,4 @@
-"""Environment maps: HDR loading, cube conventions, prefiltering, SH irradiance, sky pass, WGSL helpers.
+"""Environment maps: HDR loading, cube conventions, prefiltering, SH irradiance, the sky, WGSL helpers.
 
 Runs on lavapipe (default) and OpenGL llvmpipe (BENZIN_BACKEND=gl). Cubes are read back by sampling
 (env_readback.read_cube), which also checks that faces sit where the hardware cube sampler looks.
@@ -18,7 +18,7 @@ from benzin.render.environment.hdr import decode_rgbe, encode_rgbe_file, load_eq
 from benzin.render.environment.readback import read_cube
 from benzin.render.environment.sh import (cube_directions, cube_solid_angles, equirect_directions, equirect_solid_angles,
                                   eval_sh, irradiance_sh, sh_basis)
-from benzin.render.environment.maps import EnvironmentMaps, SkyPass, sky_world_from_clip
+from benzin.render.environment import EnvironmentMaps
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "benzin" / "assets" / "venice_sunset_1k.hdr"
@@ -188,9 +188,23 @@ fn fs_depth(in: FullscreenOut) -> @builtin(frag_depth) f32 {
 """
 
 
+def sky_world_from_clip(clip_from_view, view_from_world) -> np.ndarray:
+    """inverse(clip_from_view @ rotation of view_from_world): clip positions -> world directions."""
+    rot = np.eye(4)
+    rot[:3, :3] = np.asarray(view_from_world, dtype=np.float64)[:3, :3]
+    return np.linalg.inv(np.asarray(clip_from_view, dtype=np.float64) @ rot)
+
+
 def test_sky_only_on_empty_pixels_and_matches_env(device, dir_env):
+    """The sky pass (passes/sky.py, reading Frame and View) fills only pixels where depth is the clear
+    value, with the cube's radiance along each pixel's ray times Frame.env_intensity."""
+    from benzin.gpu.buffer import UNIFORM, Buffer
     from benzin.gpu.pipelines import RenderPipelineConfig
     from benzin.gpu.texture import COPY_SRC, SAMPLED, TARGET, Texture
+    from benzin.render.bindings import FRAME_GROUP
+    from benzin.render.passes.sky import sky_group, sky_pipeline_config
+    from benzin.render.settings import RenderSettings
+    from benzin.render.uniforms import camera_view, pack_frame
     from benzin.scene.camera import PerspectiveCamera
 
     n = 16
@@ -205,10 +219,13 @@ def test_sky_only_on_empty_pixels_and_matches_env(device, dir_env):
     fwd = np.array([0.6, 0.3, -0.5])
     cam.look_at(eye, eye + fwd)
     m = sky_world_from_clip(cam.clip_from_view, cam.view_from_world)
-    sky = SkyPass(device, dir_env)
+    frame_buf = Buffer(device, 256, UNIFORM, "test frame")
+    view_buf = Buffer.from_array(device, camera_view(cam, (n, n)), UNIFORM, "test view")
+    groups = (FRAME_GROUP.bind(device, {"frame": frame_buf, "view": view_buf}), sky_group(device, dir_env.cube_view))
+    pipe = device.pipelines.get(sky_pipeline_config())
 
-    def render(intensity=None):
-        sky.update(m, intensity=intensity)
+    def render(intensity=1.0):
+        frame_buf.write(pack_frame(RenderSettings(), (n, n), 0, env_intensity=intensity))
         enc = device.wgpu.create_command_encoder()
         rp = enc.begin_render_pass(color_attachments=[], depth_stencil_attachment={
             "view": depth.view(), "depth_clear_value": 0.0, "depth_load_op": "clear", "depth_store_op": "store"})
@@ -217,8 +234,11 @@ def test_sky_only_on_empty_pixels_and_matches_env(device, dir_env):
         rp.end()
         rp = enc.begin_render_pass(color_attachments=[{"view": color.view(), "load_op": "clear", "store_op": "store",
                                                        "clear_value": (-7, -7, -7, -7)}],
-                                   depth_stencil_attachment={"view": depth.view(), "depth_load_op": "load", "depth_store_op": "store"})
-        sky.draw(rp)
+                                   depth_stencil_attachment={"view": depth.view(), "depth_read_only": True})
+        rp.set_pipeline(pipe)
+        for i, g in enumerate(groups):
+            rp.set_bind_group(i, g)
+        rp.draw(3)
         rp.end()
         device.wgpu.queue.submit([enc.finish()])
         return color.read().astype(np.float32)
@@ -238,6 +258,8 @@ def test_sky_only_on_empty_pixels_and_matches_env(device, dir_env):
     # Independent of the matrix algebra above: the view direction through the image centre is fwd.
     centre = dirs[n // 2 - 1: n // 2 + 1, n // 2 - 1: n // 2 + 1].mean(axis=(0, 1))
     assert np.dot(centre / np.linalg.norm(centre), fwd / np.linalg.norm(fwd)) > 0.999
+    half = render(intensity=0.5)  # Frame.env_intensity scales the sky
+    assert np.abs(half[:, n // 2:, :3] - 0.5 * want[:, n // 2:]).max() < 0.01
     bright = render(intensity=1e9)  # HDR overflow clamps below f16 max instead of becoming Inf
     assert np.isfinite(bright).all() and bright[:, n // 2:, :3].max() <= 65504
 

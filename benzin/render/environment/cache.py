@@ -1,4 +1,8 @@
-"""One EnvironmentMaps per (source, cube size), kept across frames; the World's Environment picks it."""
+"""One EnvironmentMaps per (source, cube size), kept across frames; the World's Environment picks it.
+
+At most ``capacity`` are kept (the sandbox toggles between a few); the least recently used one is
+destroyed to make room for a new one.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +12,10 @@ from .maps import EnvironmentMaps
 
 
 class EnvironmentCache:
-    def __init__(self, device):
+    def __init__(self, device, capacity: int = 4):
         self.device = device
-        self._maps = {}
+        self.capacity = max(1, int(capacity))
+        self._maps = {}  # key -> EnvironmentMaps, least recently used first
         self.intensity = 1.0
 
     def for_world(self, world, cube_size: int):
@@ -22,11 +27,21 @@ class EnvironmentCache:
 
     def get(self, source, cube_size: int):
         key = (str(source) if not hasattr(source, "shape") else id(source), cube_size)
-        maps = self._maps.get(key)
+        maps = self._maps.pop(key, None)
         if maps is None:
             equirect = load_equirect(source) if not hasattr(source, "shape") else source[..., :3]
-            if len(self._maps) >= 4:  # keep a few (the sandbox toggles between them), free the rest
-                _, old = self._maps.popitem()
-                old.destroy()
-            maps = self._maps[key] = EnvironmentMaps(self.device, equirect, cube_size=cube_size, label="env")
+            while len(self._maps) >= self.capacity:
+                oldest = next(iter(self._maps))
+                self._maps.pop(oldest).destroy()
+            maps = EnvironmentMaps(self.device, equirect, cube_size=cube_size, label="env")
+        self._maps[key] = maps  # (re)inserted last: the most recently used
         return maps
+
+    def __len__(self):
+        return len(self._maps)
+
+    def clear(self):
+        """Destroy every cached environment (the renderer is being closed)."""
+        for maps in self._maps.values():
+            maps.destroy()
+        self._maps.clear()

@@ -1,5 +1,4 @@
-"""Environment lighting: an equirect HDR -> radiance cube, GGX-prefiltered specular cube, L2 SH
-irradiance, and the sky pass that draws the radiance cube behind the scene.
+"""Environment lighting: an equirect HDR -> radiance cube, GGX-prefiltered specular cube, L2 SH irradiance.
 
 Build order (all recorded into one encoder so a pass graph can own it as "env.cubemap"):
 1. compute ``equirect_to_cube``: equirect (rgba16float, filterable on every backend) -> cube mip 0;
@@ -16,39 +15,43 @@ import numpy as np
 
 from ...errors import ConfigError
 from ...gpu.buffer import UNIFORM, Buffer
-from ...gpu.pipelines import COMPUTE, FRAGMENT, VERTEX, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.commands import CommandList
+from ...gpu.bindings import Group, ShaderLayout, Slot
+from ...gpu.pipelines import COMPUTE, ComputePipelineConfig, defines_tuple
 from ...gpu.texture import COPY_DST, COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
 from .hdr import load_equirect
 from .sh import irradiance_sh, pack_sh
 
-__all__ = ["EnvironmentMaps", "SkyPass", "load_equirect", "sky_pipeline_config", "sky_world_from_clip", "SKY_GROUP"]
+__all__ = ["EnvironmentMaps", "load_equirect"]
 
 CUBE_FORMAT = "rgba16float"
 F16_SAFE_MAX = 65000.0  # below f16's 65504: uploads and shader outputs never overflow to Inf
 
-_EQUIRECT_GROUP = (
-    Binding(0, "texture", COMPUTE),
-    Binding(1, "sampler", COMPUTE),
-    Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
-    Binding(3, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
+_CUBE_OUT = dict(view_dimension="2d-array", format=CUBE_FORMAT, visibility=COMPUTE)
+_EQUIRECT_GROUP = Group(
+    "env_equirect",
+    Slot("src", "texture", visibility=COMPUTE),
+    Slot("src_sampler", "sampler", visibility=COMPUTE),  # repeat in u (the 0/1 seam), clamp in v (poles)
+    Slot("dst", "storage-texture", **_CUBE_OUT),
+    Slot("dst_copy", "storage-texture", **_CUBE_OUT),
 )
-_PREFILTER_GROUP = (
-    Binding(0, "texture", COMPUTE, view_dimension="cube"),
-    Binding(1, "sampler", COMPUTE),
-    Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
-    Binding(3, "uniform", COMPUTE),
+_DOWNSAMPLE_GROUP = Group(
+    "env_downsample",
+    Slot("src", "texture", view_dimension="cube", visibility=COMPUTE),
+    Slot("src_sampler", "sampler", visibility=COMPUTE),  # linear, clamp
+    Slot("dst", "storage-texture", **_CUBE_OUT),
+    Slot("dst_copy", "storage-texture", **_CUBE_OUT),
 )
-_DOWNSAMPLE_GROUP = (
-    Binding(0, "texture", COMPUTE, view_dimension="cube"),
-    Binding(1, "sampler", COMPUTE),
-    Binding(2, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
-    Binding(3, "storage-texture", COMPUTE, view_dimension="2d-array", format=CUBE_FORMAT, access="write-only"),
+_PREFILTER_GROUP = Group(
+    "env_prefilter",
+    Slot("src", "texture", view_dimension="cube", visibility=COMPUTE),
+    Slot("src_sampler", "sampler", visibility=COMPUTE),
+    Slot("dst", "storage-texture", **_CUBE_OUT),
+    Slot("params", "uniform", "PrefilterParams", visibility=COMPUTE),
 )
-SKY_GROUP = (
-    Binding(0, "uniform", VERTEX | FRAGMENT),
-    Binding(1, "texture", FRAGMENT, view_dimension="cube"),
-    Binding(2, "sampler", FRAGMENT),
-)
+ShaderLayout("env_equirect", _EQUIRECT_GROUP, includes=())
+ShaderLayout("env_downsample", _DOWNSAMPLE_GROUP, includes=())
+ShaderLayout("env_prefilter", _PREFILTER_GROUP, includes=())
 _UNIFORM_STRIDE = 256  # min-uniform-buffer-offset-alignment everywhere
 
 
@@ -135,15 +138,15 @@ class EnvironmentMaps:
         self._scratch = []
         ss = max(1, min(4, math.ceil(self.source_shape[1] / 4 / self.cube_size)))
         cfg = ComputePipelineConfig(shader="env_equirect_to_cube.wgsl", entry="equirect_to_cube",
-                                    defines=defines_tuple({"SS": ss}), groups=(_EQUIRECT_GROUP,), label="env.equirect_to_cube")
+                                    defines=defines_tuple({"SS": ss}), groups=(_EQUIRECT_GROUP.layout(),),
+                                    label="env.equirect_to_cube")
         pipe = dev.pipelines.get(cfg)
-        with dev.guard(f"{self.label}: equirect_to_cube bind group"):
-            bg = dev.wgpu.create_bind_group(layout=dev.pipelines.bind_group_layout(_EQUIRECT_GROUP), entries=[
-                {"binding": 0, "resource": self.equirect.view("2d")},
-                {"binding": 1, "resource": dev.samplers.get("repeat", "clamp-to-edge", mip="nearest")},
-                {"binding": 2, "resource": self.cube.view("2d-array", base_mip=0, mip_count=1)},
-                {"binding": 3, "resource": self._scratch_cube(0).view("2d-array")},
-            ])
+        bg = _EQUIRECT_GROUP.bind(dev, {
+            "src": self.equirect.view("2d"),
+            "src_sampler": dev.samplers.get("repeat", "clamp-to-edge", mip="nearest"),
+            "dst": self.cube.view("2d-array", base_mip=0, mip_count=1),
+            "dst_copy": self._scratch_cube(0).view("2d-array"),
+        }, label=f"{self.label}: equirect_to_cube")
         cp = encoder.begin_compute_pass(label="env.equirect_to_cube")
         cp.set_pipeline(pipe)
         cp.set_bind_group(0, bg)
@@ -159,10 +162,9 @@ class EnvironmentMaps:
 
     def build(self):
         """Build now: own encoder, one submit. Returns self."""
-        enc = self.device.wgpu.create_command_encoder(label=f"{self.label}.build")
-        self.record_build(enc)
-        with self.device.guard(f"{self.label}: build"):
-            self.device.wgpu.queue.submit([enc.finish()])
+        commands = CommandList(self.device, f"{self.label}.build")
+        self.record_build(commands.encoder)
+        commands.submit()
         return self
 
     def release_source(self):
@@ -184,19 +186,18 @@ class EnvironmentMaps:
         # 2x2 box mips by compute, recorded into the caller's encoder: a render pass per face would
         # bind 2d views of single cube faces, which wgpu's GL backend cannot do.
         dev = self.device
-        cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample", groups=(_DOWNSAMPLE_GROUP,), label="env.downsample")
+        cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample", groups=(_DOWNSAMPLE_GROUP.layout(),),
+                                    label="env.downsample")
         pipe = dev.pipelines.get(cfg)
-        layout = dev.pipelines.bind_group_layout(_DOWNSAMPLE_GROUP)
         sampler = dev.samplers.linear_clamp
         for level in range(1, self.cube.mips):
             src = self._scratch[level - 1]
-            with dev.guard(f"{self.label}: downsample bind group {level}"):
-                bg = dev.wgpu.create_bind_group(layout=layout, entries=[
-                    {"binding": 0, "resource": src.view("cube")},
-                    {"binding": 1, "resource": sampler},
-                    {"binding": 2, "resource": self.cube.view("2d-array", base_mip=level, mip_count=1)},
-                    {"binding": 3, "resource": self._scratch_cube(level).view("2d-array")},
-                ])
+            bg = _DOWNSAMPLE_GROUP.bind(dev, {
+                "src": src.view("cube"),
+                "src_sampler": sampler,
+                "dst": self.cube.view("2d-array", base_mip=level, mip_count=1),
+                "dst_copy": self._scratch_cube(level).view("2d-array"),
+            }, label=f"{self.label}: downsample {level}")
             size = max(1, self.cube_size >> level)
             # One pass per level: WebGPU orders passes, and level N reads what level N-1 wrote.
             cp = encoder.begin_compute_pass(label="env.cube mips")
@@ -209,20 +210,18 @@ class EnvironmentMaps:
         dev = self.device
         cfg = ComputePipelineConfig(shader="env_prefilter.wgsl", entry="prefilter",
                                     defines=defines_tuple({"SAMPLES": self.prefilter_samples}),
-                                    groups=(_PREFILTER_GROUP,), label="env.prefilter")
+                                    groups=(_PREFILTER_GROUP.layout(),), label="env.prefilter")
         pipe = dev.pipelines.get(cfg)
-        layout = dev.pipelines.bind_group_layout(_PREFILTER_GROUP)
         sampler = dev.samplers.linear_clamp
         cp = encoder.begin_compute_pass(label="env.prefilter")
         cp.set_pipeline(pipe)
         for m in range(self.specular_mips):
-            with dev.guard(f"{self.label}: prefilter bind group {m}"):
-                bg = dev.wgpu.create_bind_group(layout=layout, entries=[
-                    {"binding": 0, "resource": self.cube_view},
-                    {"binding": 1, "resource": sampler},
-                    {"binding": 2, "resource": self.specular.view("2d-array", base_mip=m, mip_count=1)},
-                    {"binding": 3, "resource": self.params.binding(m * _UNIFORM_STRIDE, 16)},
-                ])
+            bg = _PREFILTER_GROUP.bind(dev, {
+                "src": self.cube_view,
+                "src_sampler": sampler,
+                "dst": self.specular.view("2d-array", base_mip=m, mip_count=1),
+                "params": self.params.binding(m * _UNIFORM_STRIDE, 16),
+            }, label=f"{self.label}: prefilter {m}")
             size = max(1, self.specular.width >> m)
             cp.set_bind_group(0, bg)
             cp.dispatch_workgroups(_groups(size), _groups(size), 6)
@@ -238,58 +237,3 @@ class EnvironmentMaps:
     def __repr__(self):
         return (f"<EnvironmentMaps {self.label!r} cube={self.cube_size} specular={self.specular.width}x{self.specular_mips} "
                 f"{self.nbytes / 2**20:.1f} MiB built={self.built}>")
-
-
-# --- sky --------------------------------------------------------------------------------------
-
-def sky_pipeline_config(hdr_format: str = "rgba16float", depth_format: str = "depth32float") -> RenderPipelineConfig:
-    """Fullscreen triangle at the far plane (reversed-Z: clip z = 0), depth test "equal" against a
-    depth buffer cleared to 0 and no depth writes, so only pixels no geometry covered get sky."""
-    return RenderPipelineConfig(shader="sky.wgsl", targets=(ColorTarget(hdr_format),), groups=(SKY_GROUP,),
-                                depth_format=depth_format, depth_write=False, depth_compare="equal", label="sky")
-
-
-def sky_world_from_clip(clip_from_view, view_from_world) -> np.ndarray:
-    """inverse(clip_from_view @ rotation part of view_from_world): maps clip positions to world
-    directions with the camera at the origin (the sky is at infinity, so translation is dropped)."""
-    rot = np.eye(4)
-    rot[:3, :3] = np.asarray(view_from_world, dtype=np.float64)[:3, :3]
-    return np.linalg.inv(np.asarray(clip_from_view, dtype=np.float64) @ rot)
-
-
-class SkyPass:
-    """Draws ``env``'s radiance cube into the bound HDR target where depth is still the clear value.
-
-    ``update(world_from_clip_rot, blur=0)`` writes the uniforms (row-major numpy 4x4, e.g. from
-    ``sky_world_from_clip``; ``blur`` is a mip level of the radiance cube); ``draw(render_pass)``
-    records into a render pass whose colour target is ``hdr_format`` and depth ``depth_format``.
-    """
-
-    def __init__(self, device, env: EnvironmentMaps, hdr_format: str = "rgba16float", depth_format: str = "depth32float"):
-        self.device = device
-        self.env = env
-        self.config = sky_pipeline_config(hdr_format, depth_format)
-        self.pipeline = device.pipelines.get(self.config)
-        self.uniforms = Buffer(device, 80, UNIFORM, label="sky uniforms")
-        with device.guard("sky bind group"):
-            self.bind_group = device.wgpu.create_bind_group(layout=device.pipelines.bind_group_layout(SKY_GROUP), entries=[
-                {"binding": 0, "resource": self.uniforms.binding()},
-                {"binding": 1, "resource": env.cube_view},
-                {"binding": 2, "resource": device.samplers.linear_clamp},
-            ])
-        self.update(np.eye(4))
-
-    def update(self, world_from_clip_rot, blur: float = 0.0, intensity: float | None = None):
-        m = np.asarray(world_from_clip_rot, dtype=np.float64)
-        if m.shape != (4, 4) or not np.all(np.isfinite(m)):
-            raise ConfigError(f"sky: world_from_clip_rot must be a finite 4x4 matrix, got shape {m.shape}")
-        data = np.zeros(20, dtype=np.float32)
-        data[:16] = m.T.reshape(-1)  # WGSL mat4x4 is column-major
-        data[16] = self.env.intensity if intensity is None else float(intensity)
-        data[17] = min(max(float(blur), 0.0), self.env.cube.mips - 1)
-        self.uniforms.write(data)
-
-    def draw(self, render_pass):
-        render_pass.set_pipeline(self.pipeline)
-        render_pass.set_bind_group(0, self.bind_group)
-        render_pass.draw(3)

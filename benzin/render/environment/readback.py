@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...gpu.bindings import Group, ShaderLayout, Slot
 from ...gpu.buffer import STORAGE, UNIFORM, Buffer
-from ...gpu.pipelines import COMPUTE, Binding, ComputePipelineConfig
+from ...gpu.commands import CommandList
+from ...gpu.pipelines import COMPUTE, ComputePipelineConfig
 
-_GROUP = (
-    Binding(0, "texture", COMPUTE, view_dimension="cube"),
-    Binding(1, "sampler", COMPUTE),
-    Binding(2, "storage", COMPUTE),
-    Binding(3, "uniform", COMPUTE),
+_GROUP = Group(
+    "env_readback",
+    Slot("cube", "texture", view_dimension="cube", visibility=COMPUTE),
+    Slot("cube_sampler", "sampler", visibility=COMPUTE),  # nearest min/mag/mip
+    Slot("out", "storage", "array<vec4<f32>>", visibility=COMPUTE),
+    Slot("params", "uniform", "ReadParams", visibility=COMPUTE),
 )
+ShaderLayout("env_readback", _GROUP, includes=())
 
 
 def read_cube(device, texture, mip: int = 0) -> np.ndarray:
@@ -22,23 +26,19 @@ def read_cube(device, texture, mip: int = 0) -> np.ndarray:
     stored values *as the cube sampler sees them* (a mis-oriented face would show up here).
     """
     size = max(1, texture.width >> mip)
-    pipe = device.pipelines.get(ComputePipelineConfig(shader="env_readback.wgsl", entry="read_cube", groups=(_GROUP,), label="env.read_cube"))
+    pipe = device.pipelines.get(ComputePipelineConfig(shader="env_readback.wgsl", entry="read_cube",
+                                                      groups=(_GROUP.layout(),), label="env.read_cube"))
     out = Buffer(device, 6 * size * size * 16, STORAGE, label="env readback")
-    params = Buffer.from_array(device, np.array([mip, size, 0, 0], dtype=np.uint32), usage=UNIFORM, label="env readback params")
-    with device.guard(f"read cube {texture.label!r}"):
-        bg = device.wgpu.create_bind_group(layout=device.pipelines.bind_group_layout(_GROUP), entries=[
-            {"binding": 0, "resource": texture.view("cube")},
-            {"binding": 1, "resource": device.samplers.get("clamp-to-edge", "clamp-to-edge", "nearest", "nearest", "nearest")},
-            {"binding": 2, "resource": out.binding()},
-            {"binding": 3, "resource": params.binding()},
-        ])
-        enc = device.wgpu.create_command_encoder(label="env readback")
-        cp = enc.begin_compute_pass()
+    params = Buffer.from_array(device, np.array([mip, size, 0, 0], dtype=np.uint32), usage=UNIFORM,
+                               label="env readback params")
+    bg = _GROUP.bind(device, {"cube": texture.view("cube"), "cube_sampler": device.samplers.nearest_clamp,
+                              "out": out, "params": params}, label=f"read cube {texture.label!r}")
+    commands = CommandList(device, f"read cube {texture.label!r}")
+    with commands.compute_pass("env readback") as cp:
         cp.set_pipeline(pipe)
         cp.set_bind_group(0, bg)
         cp.dispatch_workgroups((size + 7) // 8, (size + 7) // 8, 6)
-        cp.end()
-        device.wgpu.queue.submit([enc.finish()])
+    commands.submit()
     data = out.read(np.float32).reshape(6, size, size, 4).copy()
     out.destroy()
     params.destroy()

@@ -100,3 +100,11 @@ class LightBuffer:
             self.buffer = grow_buffer(self.buffer, self.device, records.nbytes, STORAGE, "lights")
             self.buffer.write(records)
         return self.count
+
+    def release(self):
+        """Free the light buffer (the renderer is being closed)."""
+        if self.buffer is not None:
+            self.buffer.destroy()
+            self.buffer = None
+        self.count = 0
+        self._key = None

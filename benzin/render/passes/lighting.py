@@ -1,102 +1,105 @@
 """Deferred lighting: a compute kernel with tiled light culling, or the thesis's fullscreen triangle.
 
-Both read the same G-buffer and share ``lighting_common.wgsl``; the compute variant also shades the
-sky/background of empty pixels (so no separate raster sky pass runs on that path).
+Both read the same G-buffer (``bindings.GBuffer``) and share ``lighting_common.wgsl``; the compute
+variant also shades the sky/background of empty pixels (so no separate raster sky pass runs on that
+path). Lights and environment come in as graph resources named by the caller.
 """
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ALL_STAGES, COMPUTE, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
+                        LIGHTS_ENV_GROUP)
 from ..graph import TextureDesc
-from .common import FRAME_ENV_GROUP, FRAME_GROUP, HDR_FORMAT, dispatch_2d, draw_fullscreen, lights_env_bind_group
+from .common import dispatch_2d, draw_fullscreen
 
 
-def gbuffer_group(emissive: bool):
-    g = [Binding(0, "unfilterable-texture", ALL_STAGES), Binding(1, "unfilterable-texture", ALL_STAGES),
-         Binding(2, "unfilterable-texture", ALL_STAGES), Binding(3, "unfilterable-texture", ALL_STAGES)]
-    if emissive:
-        g.append(Binding(4, "unfilterable-texture", ALL_STAGES))
-    return tuple(g)
-
-
-def lights_env_group(lights: bool, env: bool):
-    g = []
+def lights_env_defines(lights: bool, env: bool, sky: bool = False) -> dict:
+    d = {}
     if lights:
-        g.append(Binding(0, "read-only-storage", ALL_STAGES))
+        d["LIGHTS"] = 1
     if env:
-        g += [Binding(1, "texture", ALL_STAGES, view_dimension="cube"), Binding(2, "sampler", ALL_STAGES)]
-    return tuple(g)
+        d["ENV"] = 1
+    if sky:
+        d["SKY"] = 1
+    return d
 
 
-OUTPUT_GROUP = (Binding(0, "storage-texture", COMPUTE, format=HDR_FORMAT, access="write-only"),)
+def lights_env_resources(ctx, lights: str | None, env: str | None, sky: str | None = None) -> dict:
+    """LIGHTS_ENV_GROUP's slots from the graph resources ``lights`` (buffer), ``env`` (specular cube)
+    and ``sky`` (radiance cube)."""
+    res = {}
+    if lights:
+        res["lights"] = ctx.buffer(lights)
+    if env:
+        res["env_cube"] = ctx.view(env)
+        res["env_sampler"] = ctx.device.samplers.linear_clamp
+        res["env_sh"] = ctx.extra.env_sh_buffer
+    if sky:
+        res["sky_cube"] = ctx.view(sky)
+    return res
 
 
-def gbuffer_names(emissive: bool):
-    names = ["gb.albedo", "gb.normal", "gb.material", "depth"]
-    return names + ["gb.emissive"] if emissive else names
+def declare_lights_env(b, lights: str | None, env: str | None, sky: str | None = None):
+    if lights:
+        b.read(lights, "storage-buffer")
+    for cube in (env, sky):
+        if cube:
+            b.read(cube, "sampled")
 
 
 class LightingPass:
-    def __init__(self, device, mode: str, base_defines: dict, emissive: bool, lights: bool, env: bool):
-        self.device = device
+    """``gbuffer`` (+ ``lights``, ``env``) -> ``output`` (HDR), by compute or a fullscreen triangle.
+
+    ``sky`` (the radiance cube; compute only) makes the kernel shade empty pixels with the sky.
+    """
+
+    name = "lighting"
+
+    def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
+                 sky: str | None = None):
         self.mode = mode  # "compute" | "fragment"
-        self.emissive, self.lights, self.env = emissive, lights, env
-        d = dict(base_defines)
-        if lights:
-            d["LIGHTS"] = 1
-        if env:
-            d["ENV"] = 1
-        if emissive:
-            d["EMISSIVE_TARGET"] = 1
-        self.defines = d
-        self.groups = [FRAME_ENV_GROUP if env else FRAME_GROUP, gbuffer_group(emissive)]
-        extra = lights_env_group(lights, env)
-        self.groups.append(extra)
-        if mode == "compute":
-            self.groups.append(OUTPUT_GROUP)
-        self.groups = tuple(self.groups)
+        self.gbuffer, self.lights, self.env, self.output = gbuffer, lights, env, output
+        self.sky = sky if mode == "compute" else None
+        self.defines = {**gbuffer.define_dict, **lights_env_defines(bool(lights), bool(env), bool(self.sky))}
 
     @property
     def shader(self):
         return "lighting_cs.wgsl" if self.mode == "compute" else "lighting_fs.wgsl"
 
-    def config(self):
-        if self.mode == "compute":
-            return ComputePipelineConfig(shader=self.shader, entry="main", defines=defines_tuple(self.defines), groups=self.groups, label="lighting")
-        return RenderPipelineConfig(shader=self.shader, targets=(ColorTarget(HDR_FORMAT),), defines=defines_tuple(self.defines),
-                                    groups=self.groups, label="lighting")
-
     def add_to(self, graph):
-        def setup(b):
-            for n in gbuffer_names(self.emissive):
-                b.read(n, "sampled")
-            if self.lights:
-                b.read("lights", "storage-buffer")
-            if self.env:
-                b.read("env.specular", "sampled")
-            b.create_texture("hdr", TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 1)))
-            b.write("hdr", "storage" if self.mode == "compute" else "attachment")
-            b.shader(self.shader, self.defines)
-            return None
+        graph.add_pass(self.name, self.setup, self.execute, kind="compute" if self.mode == "compute" else "render",
+                       prepare=self.prepare)
+        return self
 
-        graph.add_pass("lighting", setup, self.execute, kind=self.mode if self.mode == "compute" else "render")
+    def setup(self, b):
+        for n in self.gbuffer.reads():
+            b.read(n, "sampled")
+        declare_lights_env(b, self.lights, self.env, self.sky)
+        b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 1)))
+        b.write(self.output, "storage" if self.mode == "compute" else "attachment")
+        b.shader(self.shader, self.defines)
 
-    def _bind_groups(self, ctx, state):
-        views = [ctx.view(n) for n in gbuffer_names(self.emissive)]
-        gb = state.bind_group(("gb", self.emissive) + tuple(id(v) for v in views), self.groups[1],
-                              [{"binding": i, "resource": v} for i, v in enumerate(views)])
-        groups = [state.frame_group(self.env), gb,
-                  lights_env_bind_group(ctx, state, self.groups[2], "lighting", self.lights, self.env)]
+    def config(self):
+        d = defines_tuple(self.defines)
         if self.mode == "compute":
-            out = ctx.view("hdr")
-            groups.append(state.bind_group(("hdr-out", id(out)), OUTPUT_GROUP, [{"binding": 0, "resource": out}]))
-        return groups
+            return ComputePipelineConfig(self.shader, "main", d, LIGHTING_CS_LAYOUT.groups(self.defines), label="lighting")
+        return RenderPipelineConfig(self.shader, (ColorTarget(HDR_FORMAT),), defines=d,
+                                    groups=LIGHTING_FS_LAYOUT.groups(self.defines), label="lighting")
 
-    def execute(self, ctx, _data):
-        state = ctx.extra
-        pipe = self.device.pipelines.get(self.config())
-        groups = self._bind_groups(ctx, state)
+    def prepare(self, ctx, _):
+        dev, state = ctx.device, ctx.extra
+        groups = [state.frame_group,
+                  GBUFFER_GROUP.bind(dev, self.gbuffer.resources(ctx), self.defines, label="lighting gbuffer"),
+                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.lights, self.env, self.sky), self.defines,
+                                        label="lighting lights+env")]
         if self.mode == "compute":
-            dispatch_2d(ctx, "lighting", pipe, groups, ctx.texture("hdr").size)
+            groups.append(HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.output)}, label="lighting output"))
+        return dev.pipelines.get(self.config()), groups, ctx.texture(self.output).size
+
+    def execute(self, ctx, prepared):
+        pipe, groups, size = prepared
+        if self.mode == "compute":
+            dispatch_2d(ctx, pipe, groups, size)
         else:
-            draw_fullscreen(ctx, "lighting", pipe, groups, ctx.attachment("hdr"))
+            draw_fullscreen(ctx, pipe, groups, ctx.attachment(self.output))

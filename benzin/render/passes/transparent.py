@@ -6,69 +6,63 @@ recorded directly (transparent surfaces are few, and their order changes with th
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ALL_STAGES, Binding, ColorTarget, RenderPipelineConfig, defines_tuple
-from ...scene.model import FEATURE_DOUBLE_SIDED
-from .common import DEPTH_FORMAT, FRAME_GROUP, HDR_FORMAT, SCENE_GROUP, lights_env_bind_group
-from .gbuffer import SHADER_FEATURES
-
-
-def forward_group(lights: bool, env: bool):
-    g = []
-    if lights:
-        g.append(Binding(0, "read-only-storage", ALL_STAGES))
-    if env:
-        g += [Binding(1, "texture", ALL_STAGES, view_dimension="cube"), Binding(2, "sampler", ALL_STAGES),
-              Binding(3, "uniform", ALL_STAGES)]
-    return tuple(g)
+from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
+from ..bindings import DEPTH_FORMAT, FORWARD_LAYOUT, HDR_FORMAT, LIGHTS_ENV_GROUP, TEXTURE_TABLES
+from .common import draw_indexed
+from .gbuffer import material_defines, raster_state
+from .lighting import declare_lights_env, lights_env_defines, lights_env_resources
 
 
 class TransparentPass:
-    def __init__(self, device, lights: bool, env: bool):
-        self.device = device
-        self.lights, self.env = lights, env
-        self.defines = {}
-        if lights:
-            self.defines["LIGHTS"] = 1
-        if env:
-            self.defines["ENV"] = 1
-        self.group3 = forward_group(lights, env)
+    """BLEND batches over ``target`` (HDR), depth-tested against ``depth`` without writing it."""
+
+    name = "transparent"
+
+    def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
+                 depth: str = "depth"):
+        self.permutations = permutations
+        self.lights, self.env, self.target, self.depth = lights, env, target, depth
+        self.defines = lights_env_defines(bool(lights), bool(env))
+        self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
+
+    def add_to(self, graph):
+        graph.add_pass(self.name, self.setup, self.execute, kind="render", prepare=self.prepare)
+        return self
+
+    def setup(self, b):
+        b.read(self.depth, "attachment-read")
+        declare_lights_env(b, self.lights, self.env)
+        b.write(self.target, "attachment")
+        for perm in self.permutations:
+            b.shader("forward.wgsl", {**self.defines, **material_defines(perm)})
 
     def config(self, batch, texture_layout):
-        defines = dict(self.defines)
-        defines.update({f: 1 for f in batch.features if f in SHADER_FEATURES})
-        double = FEATURE_DOUBLE_SIDED in batch.features
+        defines = {**self.defines, **material_defines(batch.features)}
         return RenderPipelineConfig(
             shader="forward.wgsl", targets=(ColorTarget(HDR_FORMAT, blend="alpha"),), defines=defines_tuple(defines),
-            groups=(FRAME_GROUP, SCENE_GROUP, texture_layout, self.group3), cull_mode="none" if double else "back",
-            front_face="cw" if batch.mirrored else "ccw", depth_format=DEPTH_FORMAT, depth_write=False,
-            depth_compare="greater", label="transparent")
+            groups=FORWARD_LAYOUT.groups(defines, {TEXTURE_TABLES.name: texture_layout}),
+            depth_format=DEPTH_FORMAT, depth_write=False, depth_compare="greater", label="transparent",
+            **raster_state(batch))
 
-    def add_to(self, graph, permutations):
-        def setup(b):
-            b.read("depth", "attachment-read")
-            if self.lights:
-                b.read("lights", "storage-buffer")
-            if self.env:
-                b.read("env.specular", "sampled")
-            b.write("hdr", "attachment")
-            for perm in permutations:
-                b.shader("forward.wgsl", {**self.defines, **{f: 1 for f in perm if f in SHADER_FEATURES}})
+    def prepare(self, ctx, _):
+        return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.lights, self.env), self.defines,
+                                     label="transparent lights+env")
 
-        graph.add_pass("transparent", setup, self.execute, kind="render")
+    def _pipeline(self, device, batch, layout):
+        key = (batch.features, batch.mirrored)
+        pipe = self._configs.get(key)
+        if pipe is None:
+            pipe = self._configs[key] = device.pipelines.get(self.config(batch, layout))
+        return pipe
 
-    def execute(self, ctx, _):
+    def execute(self, ctx, lights_env):
         state = ctx.extra
         scene = state.scene
-        descriptors = scene.materials.descriptors
-        g3 = lights_env_bind_group(ctx, state, self.group3, "forward", self.lights, self.env, with_sh=True)
-        rp = ctx.encoder.begin_render_pass(label="transparent", color_attachments=[ctx.attachment("hdr")],
-                                           depth_stencil_attachment=ctx.attachment("depth"),
-                                           timestamp_writes=ctx.timestamp_writes())
-        for i, g in enumerate((state.frame_group(False), state.scene_group(), descriptors.bind_group, g3)):
+        rp = ctx.begin_render_pass([ctx.attachment(self.target)], ctx.attachment(self.depth))
+        for i, g in enumerate((state.frame_group, state.scene_group, state.textures_group, lights_env)):
             rp.set_bind_group(i, g)
         rp.set_index_buffer(scene.geometry.indices.wgpu, "uint32")
-        layout = descriptors.layout
         for batch in scene.blend_batches_sorted(state.transforms, state.camera_position):
-            rp.set_pipeline(self.device.pipelines.get(self.config(batch, layout)))
-            rp.draw_indexed(batch.index_count, batch.count, batch.first_index, batch.base_vertex, batch.first_draw)
+            rp.set_pipeline(self._pipeline(state.device, batch, state.textures_layout))
+            draw_indexed(rp, batch)
         rp.end()

@@ -5,118 +5,106 @@ bound by the bytes its fragment shader writes per pixel. Here the raster pass wr
 ids) + depth with a trivial fragment shader, and ``vis.resolve`` — a compute kernel on the whole chip —
 re-fetches each pixel's triangle, finds perspective-correct barycentrics and their screen derivatives
 from the pixel's camera ray and its neighbours', evaluates the material with the same WGSL as the
-fragment path (``geometry_material.wgsl``) and writes the same G-buffer names the lighting reads:
-
-  gb.albedo rgba16float (linear base colour, occlusion), gb.normal rgba16float (oct in xy, or xyz),
-  gb.material rgba8unorm, gb.emissive rgba16float (storage-capable formats, unlike rgba8unorm-srgb /
-  rg16float / rg11b10ufloat).
+fragment path (``geometry_material.wgsl``) and writes the G-buffer the lighting reads
+(``bindings.visibility_gbuffer``: storage-capable formats).
 """
 
 from __future__ import annotations
 
-from ...gpu.pipelines import COMPUTE, Binding, ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ...scene.model import FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT
+from ..bindings import DEPTH_FORMAT, GEOMETRY_LAYOUT, TEXTURE_TABLES, VIS_FORMAT, VIS_RESOLVE_GROUP, VIS_RESOLVE_LAYOUT
 from ..graph import TextureDesc
-from .common import DEPTH_FORMAT, FRAME_GROUP, SCENE_GROUP, dispatch_2d
-from .gbuffer import SHADER_FEATURES, GBufferPass
+from .common import SceneDraws, dispatch_2d
+from .gbuffer import SHADER_FEATURES, raster_state
 
-VIS_FORMAT = "rg32uint"
-ALBEDO_FORMAT = "rgba16float"
-NORMAL_FORMAT = "rgba16float"
-MATERIAL_FORMAT = "rgba8unorm"
-EMISSIVE_FORMAT = "rgba16float"
 # Features the resolve's UBER kernel decides per material at run time (or, for MASK, the raster pass did).
 RUNTIME_FEATURES = {FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT}
 # Features that change the vis pass's own shader: only the alpha test.
 MASK_FEATURES = ("ALPHA_MASK", "BASE_COLOR_MAP", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1")
 
 
-def output_group(emissive: bool):
-    g = [Binding(0, "uint-texture", COMPUTE),
-         Binding(1, "storage-texture", COMPUTE, format=ALBEDO_FORMAT),
-         Binding(2, "storage-texture", COMPUTE, format=NORMAL_FORMAT),
-         Binding(3, "storage-texture", COMPUTE, format=MATERIAL_FORMAT)]
-    if emissive:
-        g.append(Binding(4, "storage-texture", COMPUTE, format=EMISSIVE_FORMAT))
-    return tuple(g)
+def mask_defines(features) -> tuple:
+    if FEATURE_ALPHA_MASK not in features:
+        return ()
+    return tuple(sorted((f, "1") for f in features if f in MASK_FEATURES))
 
 
-def gbuffer_names(emissive: bool):
-    return ["gb.albedo", "gb.normal", "gb.material"] + (["gb.emissive"] if emissive else [])
+def draw_non_indexed(encoder, batch):
+    # Non-indexed: vertex_index walks the index buffer (the shader fetches indices itself).
+    encoder.draw(batch.index_count, batch.count, batch.first_index, batch.first_draw)
 
 
-class VisibilityPass(GBufferPass):
-    """The raster half: one render bundle of non-indexed draws over the index buffer."""
+class VisibilityPass:
+    """The raster half: one render bundle of non-indexed draws over the index buffer -> ``vis`` + depth."""
 
-    def __init__(self, device):
-        super().__init__(device, "xyz16f", emissive=False)
-        self.formats = [VIS_FORMAT]
-        self.defines = {}
+    name = "vis.raster"
 
-    def add_to(self, graph, permutations):
-        def setup(b):
-            b.create_texture("vis", TextureDesc(VIS_FORMAT, clear=(0, 0, 0, 0)))
-            b.create_texture("depth", TextureDesc(DEPTH_FORMAT, clear=(0.0,)))
-            b.write("vis", "attachment")
-            b.write("depth", "attachment")
-            for perm in {self._mask_defines(p) for p in permutations}:
-                b.shader("vis.wgsl", dict(perm))
-            return ["vis"]
+    def __init__(self, permutations, vis: str = "vis", depth: str = "depth"):
+        self.permutations = permutations
+        self.vis, self.depth = vis, depth
+        self.draws = SceneDraws("vis.raster", [VIS_FORMAT], DEPTH_FORMAT, self.pipeline_config, draw_non_indexed)
 
-        graph.add_pass("vis.raster", setup, self.execute, kind="render")
-
-    @staticmethod
-    def _mask_defines(features) -> tuple:
-        if FEATURE_ALPHA_MASK not in features:
-            return ()
-        return tuple(sorted((f, "1") for f in features if f in MASK_FEATURES))
-
-    def pipeline_config(self, batch, texture_layout):
-        return RenderPipelineConfig(
-            shader="vis.wgsl", targets=(ColorTarget(VIS_FORMAT),), vertex_entry="vs_vis", fragment_entry="fs_vis",
-            defines=self._mask_defines(batch.features), groups=(FRAME_GROUP, SCENE_GROUP, texture_layout),
-            cull_mode="none" if FEATURE_DOUBLE_SIDED in batch.features else "back",
-            front_face="cw" if batch.mirrored else "ccw", depth_format=DEPTH_FORMAT, depth_write=True,
-            depth_compare="greater", label="vis.raster")
-
-    def draw(self, enc, batch):
-        # Non-indexed: vertex_index walks the index buffer (the shader fetches indices itself).
-        enc.draw(batch.index_count, batch.count, batch.first_index, batch.first_draw)
-
-
-class ResolvePass:
-    """The compute half: visibility -> G-buffer, one UBER permutation for the scene's materials."""
-
-    def __init__(self, device, normal_oct: bool, emissive: bool, features):
-        self.device = device
-        self.emissive = emissive
-        d = {f: 1 for f in features if f in SHADER_FEATURES and f not in RUNTIME_FEATURES}
-        if normal_oct:
-            d["NORMAL_OCT"] = 1
-        if emissive:
-            d["EMISSIVE_TARGET"] = 1
-        self.defines = d
-        self.group3 = output_group(emissive)
+    @property
+    def bundle_recordings(self) -> int:
+        return self.draws.recordings
 
     def add_to(self, graph):
-        def setup(b):
-            b.read("vis", "sampled")
-            fmts = [ALBEDO_FORMAT, NORMAL_FORMAT, MATERIAL_FORMAT] + ([EMISSIVE_FORMAT] if self.emissive else [])
-            for name, fmt in zip(gbuffer_names(self.emissive), fmts):
-                b.create_texture(name, TextureDesc(fmt))
-                b.write(name, "storage")
-            b.shader("vis_resolve.wgsl", self.defines)
+        graph.add_pass(self.name, self.setup, self.execute, kind="render")
+        return self
 
-        graph.add_pass("vis.resolve", setup, self.execute, kind="compute")
+    def setup(self, b):
+        b.write(b.create_texture(self.vis, TextureDesc(VIS_FORMAT, clear=(0, 0, 0, 0))), "attachment")
+        b.write(b.create_texture(self.depth, TextureDesc(DEPTH_FORMAT, clear=(0.0,))), "attachment")
+        for perm in sorted({mask_defines(p) for p in self.permutations}):
+            b.shader("vis.wgsl", dict(perm))
+
+    def pipeline_config(self, batch, texture_layout):
+        defines = mask_defines(batch.features)
+        return RenderPipelineConfig(
+            shader="vis.wgsl", targets=(ColorTarget(VIS_FORMAT),), vertex_entry="vs_vis", fragment_entry="fs_vis",
+            defines=defines, groups=GEOMETRY_LAYOUT.groups(dict(defines), {TEXTURE_TABLES.name: texture_layout}),
+            depth_format=DEPTH_FORMAT, depth_write=True, depth_compare="greater", label="vis.raster",
+            **raster_state(batch))
 
     def execute(self, ctx, _):
         state = ctx.extra
-        descriptors = state.scene.materials.descriptors
-        cfg = ComputePipelineConfig("vis_resolve.wgsl", "main", defines_tuple(self.defines),
-                                    (FRAME_GROUP, SCENE_GROUP, descriptors.layout, self.group3), label="vis.resolve")
-        pipe = self.device.pipelines.get(cfg)
-        views = [ctx.view("vis")] + [ctx.view(n) for n in gbuffer_names(self.emissive)]
-        g3 = state.bind_group(("resolve",) + tuple(id(v) for v in views), self.group3,
-                              [{"binding": i, "resource": v} for i, v in enumerate(views)])
-        groups = (state.frame_group(False), state.scene_group(), descriptors.bind_group, g3)
-        dispatch_2d(ctx, "vis.resolve", pipe, groups, ctx.texture("vis").size, tile=8)
+        groups = (state.frame_group, state.scene_group, state.textures_group)
+        self.draws.execute(ctx, state, groups, [ctx.attachment(self.vis)], ctx.attachment(self.depth))
+
+
+class ResolvePass:
+    """The compute half: ``vis`` -> ``gbuffer``, one UBER permutation for the scene's materials."""
+
+    name = "vis.resolve"
+
+    def __init__(self, gbuffer, features, vis: str = "vis"):
+        self.gbuffer = gbuffer
+        self.vis = vis
+        d = {f: 1 for f in features if f in SHADER_FEATURES and f not in RUNTIME_FEATURES}
+        self.defines = {**d, **gbuffer.define_dict}
+
+    def add_to(self, graph):
+        graph.add_pass(self.name, self.setup, self.execute, kind="compute", prepare=self.prepare)
+        return self
+
+    def setup(self, b):
+        b.read(self.vis, "sampled")
+        for name, fmt in self.gbuffer.formats:
+            b.write(b.create_texture(name, TextureDesc(fmt)), "storage")
+        b.shader("vis_resolve.wgsl", self.defines)
+
+    def prepare(self, ctx, _):
+        state = ctx.extra
+        layout = VIS_RESOLVE_LAYOUT.groups(self.defines, {TEXTURE_TABLES.name: state.textures_layout})
+        pipe = ctx.device.pipelines.get(ComputePipelineConfig("vis_resolve.wgsl", "main", defines_tuple(self.defines),
+                                                              layout, label="vis.resolve"))
+        slots = ["out_albedo", "out_normal", "out_material", "out_emissive"]
+        res = {"vis": ctx.view(self.vis), **{s: ctx.view(n) for s, n in zip(slots, self.gbuffer.colors)}}
+        return pipe, VIS_RESOLVE_GROUP.bind(ctx.device, res, self.defines, label="vis.resolve"), ctx.texture(self.vis).size
+
+    def execute(self, ctx, prepared):
+        pipe, outputs, size = prepared
+        state = ctx.extra
+        groups = (state.frame_group, state.scene_group, state.textures_group, outputs)
+        dispatch_2d(ctx, pipe, groups, size, tile=8)

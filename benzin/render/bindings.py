@@ -1,0 +1,180 @@
+"""Every bind group the renderer's shaders use, declared once, and the G-buffer contract.
+
+The shared groups (``FRAME_GROUP``, ``SCENE_GROUP``, ``GBUFFER_GROUP``, ``LIGHTS_ENV_GROUP``) and each shader's
+``ShaderLayout`` are declared here; the WGSL ``@group/@binding`` lines are generated from them
+(``gen_layout_<shader>.wgsl``, see benzin/gpu/bindings.py), so Python and WGSL cannot drift. A pass
+builds its pipeline config from ``LAYOUT.groups(defines)`` and its bind groups with
+``GROUP.bind(device, {slot: resource}, defines)``.
+
+The G-buffer contract (``GBuffer``): the names, formats and encodings the geometry passes write and
+the passes after them read, for both geometry paths (raster G-buffer, visibility buffer + resolve).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..gpu.bindings import ExternalGroup, Group, ShaderLayout, Slot
+from ..gpu.pipelines import COMPUTE, FRAGMENT
+from . import gpu_structs  # noqa: F401  (registers gen_structs.wgsl, which every layout includes)
+
+# --- shared groups ------------------------------------------------------------------------------
+# Frame constants and the view they are drawn from (a shadow pass binds a light's View instead).
+FRAME_GROUP = Group("frame", Slot("frame", "uniform", "Frame"), Slot("view", "uniform", "View"))
+# The geometry pool, the per-draw records and the materials (vertex pulling; indices for the
+# visibility-buffer passes, which pull them themselves).
+SCENE_GROUP = Group(
+    "scene",
+    Slot("vertices", "read-only-storage", "array<Vertex>"),
+    Slot("draws", "read-only-storage", "array<Draw>"),
+    Slot("materials", "read-only-storage", "array<Material>"),
+    Slot("indices", "read-only-storage", "array<u32>"),
+)
+# The descriptor tables (bindless texture emulation): layout and WGSL come from the DescriptorManager.
+TEXTURE_TABLES = ExternalGroup("textures", "gen_textures.wgsl")
+TEXTURE_TABLES_INDEX = 2  # the group index every layout gives it (the generated WGSL is made for this index)
+# The G-buffer as the passes after the geometry read it: textureLoad only, so any float format works
+# (sRGB targets decode on load); depth as an unfilterable float (GLSL cannot textureLoad a depth texture).
+GBUFFER_GROUP = Group(
+    "gbuffer",
+    Slot("gb_albedo", "unfilterable-texture"),
+    Slot("gb_normal", "unfilterable-texture"),
+    Slot("gb_material", "unfilterable-texture"),
+    Slot("gb_depth", "unfilterable-texture"),
+    Slot("gb_emissive", "unfilterable-texture", when="EMISSIVE_TARGET"),
+)
+# Punctual lights and the environment (specular cube, its sampler, SH irradiance), each only when
+# the frame has them; with SKY also the radiance cube the sky is drawn from (common_sky.wgsl).
+LIGHTS_ENV_GROUP = Group(
+    "lights_env",
+    Slot("lights", "read-only-storage", "array<Light>", when="LIGHTS"),
+    Slot("env_cube", "texture", view_dimension="cube", when="ENV"),
+    Slot("env_sampler", "sampler", when="ENV"),
+    Slot("env_sh", "uniform", "EnvSH", when="ENV"),
+    Slot("sky_cube", "texture", view_dimension="cube", when="SKY"),
+)
+
+# --- pass-private groups --------------------------------------------------------------------------
+HDR_FORMAT = "rgba16float"
+HDR_OUT_GROUP = Group("hdr_out", Slot("hdr_out", "storage-texture", format=HDR_FORMAT, visibility=COMPUTE))
+TONEMAP_GROUP = Group(
+    "tonemap_io",
+    Slot("hdr", "texture"),
+    Slot("hdr_sampler", "sampler"),  # bilinear: upscales when render_scale < 1
+    Slot("ldr_out", "storage-texture", format="rgba8unorm", when="TONEMAP_CS", visibility=COMPUTE),
+)
+SKY_GROUP = Group("sky", Slot("sky_cube", "texture", view_dimension="cube", visibility=FRAGMENT),
+                  Slot("env_sampler", "sampler", visibility=FRAGMENT))
+
+# --- the G-buffer contract ------------------------------------------------------------------------
+GBUFFER_ALBEDO = "rgba8unorm-srgb"  # base colour (sRGB-encoded), occlusion in alpha
+GBUFFER_MATERIAL = "rgba8unorm"  # roughness, metallic, unlit flag, coverage
+GBUFFER_EMISSIVE = "rgba16float"  # fallback; see emissive_format()
+DEPTH_FORMAT = "depth32float"  # reversed-Z (1 near, 0 far), cleared to 0, compare "greater"
+# Normal encodings (a quality/speed knob): name -> (raster G-buffer format, shader defines).
+NORMAL_ENCODINGS = {
+    "xyz16f": ("rgba16float", {}),
+    "oct16f": ("rg16float", {"NORMAL_OCT": 1}),
+    "oct8": ("rg8unorm", {"NORMAL_OCT": 1, "NORMAL_UNORM": 1}),
+}
+# The visibility path writes the G-buffer from compute: storage-capable formats only (rgba8unorm-srgb,
+# rg16float, rg8unorm and rg11b10ufloat are not storable), normals oct in xy or xyz of rgba16float.
+VIS_FORMAT = "rg32uint"  # (draw + 1, triangle) per pixel
+VIS_ALBEDO = "rgba16float"
+VIS_NORMAL = "rgba16float"
+VIS_MATERIAL = "rgba8unorm"
+VIS_EMISSIVE = "rgba16float"
+
+
+def emissive_format(device) -> str:
+    """rg11b10ufloat (4 B/pixel) where it is renderable, else rgba16float (8 B/pixel).
+
+    Emission is non-negative HDR, so the unsigned 11/11/10-bit floats (max 65000) hold it; on the
+    H100 the G-buffer pass is bound by bytes written per pixel (~0.06 ms per byte at 1080p).
+    """
+    return "rg11b10ufloat" if device.has("rg11b10ufloat-renderable") else GBUFFER_EMISSIVE
+
+
+@dataclass(frozen=True)
+class GBuffer:
+    """The G-buffer of one frame: resource names, their formats and the defines that decode them.
+
+    ``formats`` maps each name to its format; ``emissive`` is None when no material emits. The
+    readers bind ``reads()`` in GBUFFER_GROUP's slot order and compile with ``defines``.
+    """
+
+    formats: tuple  # ((name, format), ...) in write order: albedo, normal, material[, emissive]
+    depth: str = "depth"
+    emissive: str | None = None
+    defines: tuple = ()  # sorted (name, value): NORMAL_OCT, NORMAL_UNORM, EMISSIVE_TARGET
+    albedo: str = "gb.albedo"
+    normal: str = "gb.normal"
+    material: str = "gb.material"
+
+    @property
+    def colors(self) -> list:
+        """The colour targets in write order (albedo, normal, material[, emissive])."""
+        return [n for n, _ in self.formats]
+
+    def format(self, name: str) -> str:
+        return dict(self.formats)[name]
+
+    def reads(self) -> list:
+        """Names in GBUFFER_GROUP's slot order: albedo, normal, material, depth[, emissive]."""
+        return [self.albedo, self.normal, self.material, self.depth] + ([self.emissive] if self.emissive else [])
+
+    def resources(self, ctx) -> dict:
+        """GBUFFER_GROUP's slots -> this frame's views (for ``GBUFFER_GROUP.bind``)."""
+        slots = [s.name for _, s in GBUFFER_GROUP.present(dict(self.defines))]
+        return dict(zip(slots, (ctx.view(n) for n in self.reads())))
+
+    @property
+    def define_dict(self) -> dict:
+        return dict(self.defines)
+
+
+def _defines(d: dict) -> tuple:
+    return tuple(sorted((k, str(v)) for k, v in d.items()))
+
+
+def raster_gbuffer(normal_encoding: str, emissive_fmt: str | None) -> GBuffer:
+    """The raster path's G-buffer (bytes per pixel with oct16f normals: 4 + 4 + 4 + 4 depth, +4 emission)."""
+    fmt, defines = NORMAL_ENCODINGS[normal_encoding]
+    formats = [("gb.albedo", GBUFFER_ALBEDO), ("gb.normal", fmt), ("gb.material", GBUFFER_MATERIAL)]
+    d = dict(defines)
+    if emissive_fmt:
+        formats.append(("gb.emissive", emissive_fmt))
+        d["EMISSIVE_TARGET"] = 1
+    return GBuffer(tuple(formats), emissive="gb.emissive" if emissive_fmt else None, defines=_defines(d))
+
+
+def visibility_gbuffer(normal_encoding: str, emissive: bool) -> GBuffer:
+    """The visibility path's G-buffer, written by the resolve kernel (storage formats)."""
+    formats = [("gb.albedo", VIS_ALBEDO), ("gb.normal", VIS_NORMAL), ("gb.material", VIS_MATERIAL)]
+    d = {"NORMAL_OCT": 1} if normal_encoding != "xyz16f" else {}
+    if emissive:
+        formats.append(("gb.emissive", VIS_EMISSIVE))
+        d["EMISSIVE_TARGET"] = 1
+    return GBuffer(tuple(formats), emissive="gb.emissive" if emissive else None, defines=_defines(d))
+
+
+# --- shader layouts (one per entry shader; the WGSL includes gen_layout_<name>.wgsl) --------------
+GEOMETRY_LAYOUT = ShaderLayout("geometry", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES)  # gbuffer.wgsl, vis.wgsl
+FORWARD_LAYOUT = ShaderLayout("forward", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, LIGHTS_ENV_GROUP)
+VIS_RESOLVE_GROUP = Group(
+    "resolve_out",
+    Slot("vis", "uint-texture", visibility=COMPUTE),
+    Slot("out_albedo", "storage-texture", format=VIS_ALBEDO, visibility=COMPUTE),
+    Slot("out_normal", "storage-texture", format=VIS_NORMAL, visibility=COMPUTE),
+    Slot("out_material", "storage-texture", format=VIS_MATERIAL, visibility=COMPUTE),
+    Slot("out_emissive", "storage-texture", format=VIS_EMISSIVE, when="EMISSIVE_TARGET", visibility=COMPUTE),
+)
+VIS_RESOLVE_LAYOUT = ShaderLayout("vis_resolve", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, VIS_RESOLVE_GROUP)
+LIGHTING_FS_LAYOUT = ShaderLayout("lighting_fs", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP)
+LIGHTING_CS_LAYOUT = ShaderLayout("lighting_cs", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP, HDR_OUT_GROUP)
+DEBUG_VIEW_LAYOUT = ShaderLayout("debug_view", FRAME_GROUP, GBUFFER_GROUP)
+TONEMAP_LAYOUT = ShaderLayout("tonemap", FRAME_GROUP, TONEMAP_GROUP)
+SKY_LAYOUT = ShaderLayout("sky", FRAME_GROUP, SKY_GROUP)
+
+for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT):
+    assert _layout.index("textures") == TEXTURE_TABLES_INDEX, _layout.name

@@ -1,0 +1,104 @@
+"""What a frame needs (``FrameFeatures``) and the pass graph built from it (``build_frame_graph``).
+
+``FrameFeatures`` is computed once per frame by the renderer. It is frozen and hashable: it is the
+plan cache key (the graph is rebuilt and compiled only when it changes) and the only input of
+``build_frame_graph``, so "what the frame needs" is written once. A new pass is one line here,
+deciding from a feature (its knob in settings.py, its field below).
+
+External resources are imported into the graph by the renderer under the names below before
+``build_frame_graph`` runs; passes get every name they read or write as an argument.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .bindings import raster_gbuffer, visibility_gbuffer
+from .passes.debug_view import DebugViewPass
+from .passes.env_build import EnvBuildPass
+from .passes.gbuffer import GBufferPass
+from .passes.lighting import LightingPass
+from .passes.sky import SkyPass
+from .passes.tonemap import TonemapPass
+from .passes.transparent import TransparentPass
+from .passes.visibility import ResolvePass, VisibilityPass
+
+# Names of the resources the renderer imports (the plan rebinds them when their objects change).
+OUTPUT = "output"
+LIGHTS = "lights"
+ENV_CUBE = "env.cube"  # radiance cube: the sky (mip 0)
+ENV_SPECULAR = "env.specular"  # GGX-prefiltered cube: specular IBL
+HDR = "hdr"
+
+
+@dataclass(frozen=True)
+class FrameFeatures:
+    """Everything that decides a frame's passes, resources and shader permutations."""
+
+    size: tuple  # internal (G-buffer) size: output size x render_scale
+    output_size: tuple
+    output_format: str
+    output_storage: bool  # the output can be written by a compute pass (rgba8unorm + STORAGE_BINDING)
+    want_hdr: bool  # keep the HDR image readable after the frame
+    view: str  # "final" or a debug view
+    geometry: str  # "raster" | "visibility" (resolved from "auto" per adapter)
+    lighting: str  # "compute" | "fragment" (resolved from "auto" per adapter)
+    normal_encoding: str
+    emissive_format: str | None  # None: no material emits
+    lights: bool  # punctual lights exist
+    env: int | None  # identity of the frame's EnvironmentMaps (a new one is a new plan), None without
+    env_built: bool
+    opaque_permutations: tuple  # sorted material feature sets of the opaque batches
+    blend_permutations: tuple  # ... and of the BLEND batches
+    keep_gbuffer: bool  # mark the G-buffer as outputs (never aliased, readable after the frame)
+
+    @property
+    def blend(self) -> bool:
+        return bool(self.blend_permutations)
+
+    @property
+    def tonemap_compute(self) -> bool:
+        return self.output_storage and self.lighting == "compute"
+
+    def gbuffer(self):
+        """The G-buffer contract of this frame (bindings.GBuffer)."""
+        if self.geometry == "visibility":
+            return visibility_gbuffer(self.normal_encoding, self.emissive_format is not None)
+        return raster_gbuffer(self.normal_encoding, self.emissive_format)
+
+
+def build_frame_graph(graph, f: FrameFeatures) -> dict:
+    """Add the passes ``f`` needs to ``graph`` (whose imports the renderer made); returns name -> pass."""
+    passes = {}
+
+    def add(p):
+        passes[p.name] = p.add_to(graph)
+        return p
+
+    env = ENV_SPECULAR if f.env is not None else None
+    lights = LIGHTS if f.lights else None
+    if f.env is not None and not f.env_built:
+        add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
+    gb = f.gbuffer()
+    if f.geometry == "visibility":
+        add(VisibilityPass(f.opaque_permutations, depth=gb.depth))
+        add(ResolvePass(gb, frozenset().union(*f.opaque_permutations)))
+    else:
+        add(GBufferPass(gb, f.opaque_permutations))
+    if f.view != "final":
+        add(DebugViewPass(gb, OUTPUT, f.output_format))
+    else:
+        sky = ENV_CUBE if env else None
+        add(LightingPass(f.lighting, gb, lights, env, output=HDR, sky=sky))
+        if sky and f.lighting == "fragment":
+            add(SkyPass(sky, HDR, gb.depth))  # the compute lighting shades empty pixels itself
+        if f.blend:
+            add(TransparentPass(f.blend_permutations, lights, env, HDR, gb.depth))
+        add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute))
+        if f.want_hdr:
+            graph.mark_output(HDR)
+    graph.mark_output(OUTPUT)
+    if f.keep_gbuffer:
+        for name in gb.reads():
+            graph.mark_output(name)
+    return passes

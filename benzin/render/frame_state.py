@@ -1,0 +1,65 @@
+"""FrameState: what every pass sees as ``ctx.extra``: the renderer's uniforms and the shared bind groups.
+
+The shared groups (FRAME: Frame + the camera's View; SCENE: geometry pool, draws, materials,
+indices; the descriptor tables) are built here once and rebuilt only when one of their buffers is
+replaced (the geometry pool grew, more draws), so passes read them as attributes and never build
+or look them up per frame. Everything a pass binds from graph resources it builds in its prepare.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..gpu.buffer import UNIFORM, Buffer
+from .bindings import FRAME_GROUP, SCENE_GROUP
+from .gpu_structs import ENV_SH, FRAME, VIEW
+
+
+class FrameState:
+    def __init__(self, device, scene):
+        self.device = device
+        self.scene = scene  # SceneGPU
+        self.frame_buffer = Buffer(device, FRAME.size, UNIFORM, "frame")
+        self.view_buffer = Buffer(device, VIEW.size, UNIFORM, "view")  # the camera's View
+        self.env_sh_buffer = Buffer(device, ENV_SH.size, UNIFORM, "env sh")
+        self.frame_group = FRAME_GROUP.bind(device, {"frame": self.frame_buffer, "view": self.view_buffer}, label="frame")
+        self.scene_group = None
+        self._scene_buffers = None
+        self.settings = None
+        self.env = None  # EnvironmentMaps or None
+        self.transforms = None  # the TransformSystem of this frame's world
+        self.camera_position = np.zeros(3)
+        self.light_count = 0
+        self._sh_written_for = None  # the environment whose SH coefficients the uniform holds
+
+    def update(self, settings, transforms, env, light_count, frame, view):
+        """Write this frame's Frame and View records (and the SH when the environment changed)."""
+        self.settings, self.transforms, self.env, self.light_count = settings, transforms, env, light_count
+        self.frame_buffer.write(frame)
+        self.view_buffer.write(view)
+        self.camera_position = np.asarray(view["position"], np.float64).reshape(3)
+        if env is not None and self._sh_written_for is not env:
+            sh = np.zeros((9, 4), np.float32)  # unscaled: the shaders multiply by frame.env_intensity
+            sh[:, :3] = env.sh
+            self.env_sh_buffer.write(sh)
+            self._sh_written_for = env
+        s = self.scene
+        buffers = (s.geometry.vertices, s.draw_buffer, s.materials.buffer, s.geometry.indices)
+        if self._scene_buffers is None or any(a is not b for a, b in zip(buffers, self._scene_buffers)):
+            self.scene_group = SCENE_GROUP.bind(self.device, dict(zip(("vertices", "draws", "materials", "indices"), buffers)),
+                                          label="scene")
+            self._scene_buffers = buffers
+
+    @property
+    def textures_group(self):
+        """The descriptor tables' bind group (the manager rebuilds it when its pools change)."""
+        return self.scene.materials.descriptors.bind_group
+
+    @property
+    def textures_layout(self):
+        return self.scene.materials.descriptors.layout
+
+    def destroy(self):
+        for b in (self.frame_buffer, self.view_buffer, self.env_sh_buffer):
+            b.destroy()
+        self.frame_group = self.scene_group = self._scene_buffers = None

@@ -1,0 +1,94 @@
+"""The two per-frame uniforms: ``View`` (one per point of view) and ``Frame`` (everything else).
+
+Inverses are taken in float64, then stored as float32. A pass that draws from another point of view
+(a light's shadow map, a jittered TAA view) packs its own View with ``pack_view`` and binds it in
+place of the camera's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConfigError
+from .gpu_structs import FRAME, TONEMAPS, VIEW, VIEW_MODES
+
+
+def camera_projection(camera, aspect: float) -> np.ndarray:
+    """The camera's clip_from_view for a viewport of ``aspect`` (width / height), without changing it.
+
+    Perspective cameras are drawn at the viewport's aspect; orthographic ones keep their own extents.
+    """
+    projection = getattr(camera, "projection", None)
+    return np.asarray(projection(aspect) if projection else camera.clip_from_view, dtype=np.float64)
+
+
+def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(0.0, 0.0)) -> np.ndarray:
+    """A View record for one point of view drawn into targets of ``size`` (width, height).
+
+    ``jitter`` (pixels) is added to the projection as a clip-space offset (TAA); (0, 0) leaves it.
+    """
+    w, h = size
+    view = np.asarray(view_from_world, dtype=np.float64)
+    proj = np.array(clip_from_view, dtype=np.float64)
+    jx, jy = float(jitter[0]), float(jitter[1])
+    if jx or jy:
+        proj[0, 2] += 2.0 * jx / w
+        proj[1, 2] -= 2.0 * jy / h
+    clip = proj @ view
+    rot = view.copy()
+    rot[:3, 3] = 0.0
+    try:
+        if not (np.all(np.isfinite(view)) and np.all(np.isfinite(proj))):
+            raise np.linalg.LinAlgError("NaN or Inf")
+        world_from_clip, view_from_clip = np.linalg.inv(clip), np.linalg.inv(proj)
+        world_from_view, world_from_clip_rot = np.linalg.inv(view), np.linalg.inv(proj @ rot)
+    except np.linalg.LinAlgError as exc:
+        raise ConfigError(f"camera matrices are not invertible ({exc}): check the camera's position, target and lens") from None
+    v = VIEW.zeros()
+    v["clip_from_world"] = clip.T
+    v["world_from_clip"] = world_from_clip.T
+    v["view_from_clip"] = view_from_clip.T
+    v["world_from_view"] = world_from_view.T
+    v["view_from_world"] = view.T
+    v["world_from_clip_rot"] = world_from_clip_rot.T
+    v["position"] = world_from_view[:3, 3]
+    v["near"] = near
+    v["viewport"] = (w, h, 1.0 / w, 1.0 / h)
+    v["jitter"] = (jx, jy)
+    return v
+
+
+def camera_view(camera, size, aspect: float | None = None, jitter=(0.0, 0.0)) -> np.ndarray:
+    """The View of ``camera`` drawn into targets of ``size``; perspective at ``aspect`` (default: size's)."""
+    aspect = size[0] / size[1] if aspect is None else aspect
+    return pack_view(camera.view_from_world, camera_projection(camera, aspect), size,
+                     near=getattr(camera, "znear", 0.0), jitter=jitter)
+
+
+def _normalized(v):
+    v = np.asarray(v, dtype=np.float64)
+    n = np.linalg.norm(v)
+    return v / n if n > 0 and np.isfinite(n) else np.array([0.0, -1.0, 0.0])
+
+
+def pack_frame(settings, output_size, light_count: int, env_mips: int = 0, frame_index: int = 0,
+               env_intensity: float | None = None, sun=None) -> np.ndarray:
+    """The Frame record: exposure, sun (``sun`` or the settings'), ambient, environment, debug view, tonemap."""
+    w, h = output_size
+    sun = settings.sun if sun is None else sun
+    f = FRAME.zeros()
+    f["output_viewport"] = (w, h, 1.0 / w, 1.0 / h)
+    f["sun_direction"] = _normalized(sun.direction)
+    f["sun_intensity"] = max(float(sun.intensity), 0.0)
+    f["sun_color"] = sun.color
+    f["ambient"] = settings.ambient
+    f["background"] = settings.background
+    f["exposure"] = 2.0 ** settings.exposure
+    f["light_count"] = light_count
+    f["env_intensity"] = settings.env_intensity if env_intensity is None else env_intensity
+    f["env_mips"] = env_mips
+    f["view_mode"] = VIEW_MODES.index(settings.view)
+    f["tonemap"] = TONEMAPS.index(settings.tonemap)
+    f["light_cutoff"] = settings.light_cutoff
+    f["frame_index"] = frame_index
+    return f
