@@ -19,19 +19,28 @@ from .model import Model
 
 _TRS_FIELDS = ("translation", "rotation", "scale", "parent")
 
-# Transforms changed since a TransformSystem last looked, so that a frame where nothing moved costs
-# O(1) and one where k transforms moved costs O(k) Python work, not O(all entities).
-_DIRTY_TRANSFORMS: "weakref.WeakSet[Transform]" = weakref.WeakSet()
-_PARENT_CHANGES = [0]  # bumps whenever any Transform's parent is assigned (hierarchy may have changed)
 
 
-def dirty_transforms():
-    """The live set of transforms marked dirty (systems discard the ones they recomputed)."""
-    return _DIRTY_TRANSFORMS
+class DirtyTransforms:
+    """The transforms changed since one TransformSystem last looked (each system has its own, so
+    tracking is per World): a frame where nothing moved costs O(1), one where k moved O(k).
 
+    A system ``watch``-es the transforms of its world; a watched Transform reports every assignment
+    here, and every parent assignment bumps ``parent_changes`` (the hierarchy may have changed).
+    """
 
-def parent_changes() -> int:
-    return _PARENT_CHANGES[0]
+    def __init__(self):
+        self.transforms: "weakref.WeakSet[Transform]" = weakref.WeakSet()
+        self.parent_changes = 0
+        self._ref = weakref.ref(self)
+
+    def watch(self, t: "Transform") -> None:
+        """Have ``t`` report here (idempotent); a transform still marked dirty is pending at once."""
+        watchers = t.__dict__.setdefault("_watchers", [])
+        if self._ref not in watchers:
+            watchers[:] = [w for w in watchers if w() is not None] + [self._ref]
+        if t.dirty:
+            self.transforms.add(t)
 
 
 def _vec(v, n, what="value"):
@@ -73,11 +82,17 @@ class Transform:
         object.__setattr__(self, name, value)
         if name in _TRS_FIELDS:
             object.__setattr__(self, "dirty", True)
-            _DIRTY_TRANSFORMS.add(self)
-            if name == "parent":
-                _PARENT_CHANGES[0] += 1
+            self._report(name == "parent")
         elif name == "dirty" and value:
-            _DIRTY_TRANSFORMS.add(self)
+            self._report(False)
+
+    def _report(self, parent: bool) -> None:
+        for ref in self.__dict__.get("_watchers", ()):
+            sink = ref()
+            if sink is not None:
+                sink.transforms.add(self)
+                if parent:
+                    sink.parent_changes += 1
 
     def mark_dirty(self) -> None:
         self.dirty = True

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .components import Transform, dirty_transforms, parent_changes
+from .components import DirtyTransforms, Transform
 from .ecs import Processor, World
 from .mathutil import compose_trs, normal_matrices
 
@@ -37,6 +37,7 @@ class TransformSystem(Processor):
         self._fast_key = None
         self._row_of_transform: dict[int, int] = {}
         self._rows: list = []
+        self._dirty = DirtyTransforms()  # what changed in this system's world since the last update
 
     def process(self, dt: float) -> None:
         self.update(self.world)
@@ -61,10 +62,13 @@ class TransformSystem(Processor):
         Cost: O(1) when nothing changed, O(changed) Python work plus vectorised numpy otherwise; a
         structural change (entities, components, parents) rebuilds the hierarchy order.
         """
-        fast_key = (id(world), world.version, parent_changes())
+        pending = self._dirty.transforms
+        fast_key = (id(world), world.version, self._dirty.parent_changes)
         rebuilt = False
         if fast_key != self._fast_key:
             rows = list(world.get_component(Transform))
+            for _, t in rows:
+                self._dirty.watch(t)
             key = tuple((e, t.parent) for e, t in rows)
             if key != self._structure_key:
                 self._rebuild(rows)
@@ -75,7 +79,6 @@ class TransformSystem(Processor):
             self._fast_key = fast_key
         rows = self._rows
         n = len(rows)
-        pending = dirty_transforms()
         if not rebuilt and not pending:
             self.last_recomputed = 0
             return 0
@@ -84,8 +87,9 @@ class TransformSystem(Processor):
             dirty[:] = True  # rows moved; cheap enough to recompute all on structural change
         else:
             mine = [self._row_of_transform.get(id(t)) for t in list(pending)]
-            mine = [i for i in mine if i is not None and rows[i][1].dirty]
+            mine = [i for i in mine if i is not None]  # others left this world
             if not mine:
+                pending.clear()
                 self.last_recomputed = 0
                 return 0
             dirty[mine] = True
@@ -95,6 +99,7 @@ class TransformSystem(Processor):
         idx = np.nonzero(dirty)[0]
         self.last_recomputed = int(idx.size)
         if idx.size == 0:
+            pending.clear()
             return 0
         comps = [rows[i][1] for i in idx]
         # concatenate + reshape: several times faster than np.stack for many small vectors
@@ -116,11 +121,7 @@ class TransformSystem(Processor):
         self._normal[idx] = normal_matrices(self._world[idx])
         for t in comps:
             object.__setattr__(t, "dirty", False)
-        if len(comps) >= len(pending):
-            pending.clear()  # everything pending was ours (the common case: one world)
-        else:
-            for t in comps:
-                pending.discard(t)
+        pending.clear()  # all of it was this world's and is recomputed, or has left the world
         self.version += 1
         return int(idx.size)
 

@@ -110,3 +110,24 @@ def test_light_positions_and_directions():
     assert np.allclose(lights[p].position, (1, 5, 0))
     assert np.allclose(lights[s].direction, (-1, 0, 0))
     assert np.allclose(lights[d].direction, (0, -1, 0))
+
+
+def test_dirty_tracking_is_per_world():
+    """Updating World A must not drop World B's pending change (the dirty set was once process-wide:
+    A's update of a parent with 5 children cleared it, and B's moved entity kept its old matrix)."""
+    a, b = World(), World()
+    parent = Transform()
+    a.create_entity(parent)
+    pe = next(e for e, t in a.get_component(Transform) if t is parent)
+    for i in range(5):
+        a.create_entity(Transform(translation=(i, 0, 0), parent=pe))
+    moved = Transform()
+    eb = b.create_entity(moved)
+    update(a)
+    update(b)
+    parent.translation = (0, 1, 0)
+    moved.translation = (0, 0, 7)
+    update(a)
+    sys_b = update(b)
+    assert sys_b.world_matrix(eb)[2, 3] == 7.0
+    assert update(a).last_recomputed == 0 and update(b).last_recomputed == 0  # nothing left pending
