@@ -34,6 +34,13 @@ class DirtyTransforms:
         self.parent_changes = 0
         self._ref = weakref.ref(self)
 
+    def __getstate__(self):
+        return {"parent_changes": self.parent_changes}  # weak references do not travel: watched afresh
+
+    def __setstate__(self, state):
+        self.__init__()
+        self.parent_changes = state["parent_changes"]
+
     def watch(self, t: "Transform") -> None:
         """Have ``t`` report here (idempotent); a transform still marked dirty is pending at once."""
         watchers = t.__dict__.setdefault("_watchers", [])
@@ -85,6 +92,14 @@ class Transform:
             self._report(name == "parent")
         elif name == "dirty" and value:
             self._report(False)
+
+    def __getstate__(self):
+        # Watchers are weak references to one process's systems: a pickled or copied transform starts
+        # unwatched (and dirty, so the system of the world it joins computes it).
+        state = dict(self.__dict__)
+        state.pop("_watchers", None)
+        state["dirty"] = True
+        return state
 
     def _report(self, parent: bool) -> None:
         for ref in self.__dict__.get("_watchers", ()):

@@ -131,3 +131,18 @@ def test_dirty_tracking_is_per_world():
     sys_b = update(b)
     assert sys_b.world_matrix(eb)[2, 3] == 7.0
     assert update(a).last_recomputed == 0 and update(b).last_recomputed == 0  # nothing left pending
+
+
+def test_copied_and_pickled_worlds_track_their_own_changes():
+    """Dirty tracking uses weak references; a deep-copied or pickled World (batch rendering sends
+    worlds to workers) starts watching its own transforms and never touches the original's."""
+    import copy
+    import pickle
+
+    w = World()
+    e = w.create_entity(Transform(translation=(1, 2, 3)))
+    update(w)
+    for clone in (copy.deepcopy(w), pickle.loads(pickle.dumps(w))):
+        clone.component_for_entity(e, Transform).translation = (0, 0, 5)
+        assert update(clone).world_matrix(e)[2, 3] == 5.0
+        assert update(w).world_matrix(e)[2, 3] == 3.0
