@@ -154,10 +154,8 @@ class EnvironmentMaps:
         cp.end()
         self._record_mips(encoder)
         self._record_prefilter(encoder)
-        # Drop (do not destroy) the scratch cubes: wgpu keeps resources a recorded command buffer
-        # uses alive until it has executed, and destroying them before the caller submits would be
-        # a validation error. Verified on Vulkan and GL.
-        self._scratch = []
+        # Keep the scratch cubes until the caller has submitted (destroying a texture a recorded
+        # command buffer uses is a validation error); release_source() destroys them.
         self.built = True
 
     def build(self):
@@ -165,13 +163,21 @@ class EnvironmentMaps:
         commands = CommandList(self.device, f"{self.label}.build")
         self.record_build(commands.encoder)
         commands.submit()
+        self._release_scratch()
         return self
 
     def release_source(self):
-        """Free the uploaded equirect once built (a rebuild then needs a new EnvironmentMaps)."""
+        """Free the uploaded equirect and the build's scratch cubes once the build was submitted
+        (a rebuild then needs a new EnvironmentMaps)."""
         if self.equirect is not None:
             self.equirect.destroy()
             self.equirect = None
+        self._release_scratch()
+
+    def _release_scratch(self):
+        for t in self._scratch:
+            t.destroy()
+        self._scratch = []
 
     def _scratch_cube(self, level):
         # Single-mip copies of each cube level, only ever read by the next downsample (see

@@ -118,6 +118,14 @@ class GeometryPool:
         self._uploaded_version = self.version
         return True
 
+    def release(self):
+        """Destroy the pool's buffers (a later upload makes new ones)."""
+        for b in (self.vertices, self.indices):
+            if b is not None:
+                b.destroy()
+        self.vertices = self.indices = None
+        self._uploaded_version = -1
+
     @property
     def nbytes(self) -> int:
         return self.vertex_count * VERTEX.size + self.index_count * 4

@@ -187,13 +187,18 @@ class SceneGPU:
         return local
 
     def release(self):
-        """Free every model's GPU geometry and texture layers (the renderer is being closed)."""
+        """Free every model's texture layers and this scene's buffers (the renderer is being closed)."""
         for uid in list(self.models):
             self.geometry.remove_model(uid)
             self.materials.remove_model(uid)
         self.models.clear()
         self.batches = []
         self._world_key = None
+        self.geometry.release()
+        for b in (self.draw_buffer, self.materials.buffer):
+            if b is not None:
+                b.destroy()
+        self.draw_buffer = self.materials.buffer = None
 
     # --- queries -----------------------------------------------------------------------------------
     @property
