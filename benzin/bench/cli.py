@@ -35,7 +35,7 @@ def _size(text):
 
 def options_from_args(args):
     from ..errors import ConfigError
-    from .suites import ALL, MODES, Options
+    from .runner import ALL, MODES, Options
 
     try:
         size = _size(args.size)

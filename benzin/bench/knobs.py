@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import scenes as S
+from .runner import run_config
 from .timing import p
 
 # knob -> (values, highest-quality value, settings for a value, scene kwargs for a value)
@@ -80,8 +81,6 @@ def _config(knob, value):
 
 
 def run_knobs(opts, assets, knobs=None) -> dict:
-    from .suites import run_config
-
     lights = opts.lights[0] if opts.lights else 192
     out = {}
     for knob, (values, best) in KNOBS.items():

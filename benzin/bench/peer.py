@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from . import scenes as S
+from .runner import run_config
 from .timing import p
 
 PEER_LIGHTS = (6, 110, 192)  # the brief's bar: 6 and 110 lights render in pygfx 0.17, 192 does not
@@ -37,8 +38,6 @@ def run_pygfx(cfg: dict, timeout_s: float) -> dict:
 
 
 def run_peer(opts, assets, light_runs=()) -> list:
-    from .suites import run_config
-
     if opts.peer != "pygfx":
         return [{"error": f"unknown peer {opts.peer!r} (only 'pygfx')"}]
     helmet = S.find_model(assets, "DamagedHelmet")

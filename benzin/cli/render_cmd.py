@@ -10,28 +10,33 @@ from pathlib import Path
 
 from ..errors import ConfigError
 
-TONEMAPS = ("none", "reinhard", "aces", "neutral")
-VIEWS = ("final", "albedo", "normal", "emissive", "roughness", "metalness", "occlusion", "depth", "position")
 
+def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
+    """The options ``render`` and ``view`` share: what to draw and how (choices from render/settings.py)."""
+    from ..render.settings import CHOICES, RenderSettings
 
-def add_arguments(p):
+    default = RenderSettings()
     p.add_argument("scene", nargs="?", help="a .gltf/.glb/.obj/.ply/.stl/.off file (default: the built-in scene)")
-    p.add_argument("-o", "--output", default="benzin.png",
-                   help="output .png (8/16-bit sRGB), .exr (linear HDR, half float) or .npy "
-                        "(linear HDR float32 array) (default benzin.png)")
-    p.add_argument("--size", default=None, help="WxH (default 1280x720)")
+    p.add_argument("--size", default=None, help=size_help)
     p.add_argument("--env", default=None, help="equirectangular HDR environment (.hdr/.exr); 'none' to disable")
     p.add_argument("--camera", default="auto", help="auto, or the name/index of a camera in the file")
     p.add_argument("--exposure", type=float, default=None, help="exposure in EV")
-    p.add_argument("--tonemap", default=None, choices=TONEMAPS)
-    p.add_argument("--point-lights", type=int, default=None, help="the thesis's light grid with N lights")
-    p.add_argument("--view", default="final", choices=VIEWS)
-    p.add_argument("--lighting", default="auto", choices=("auto", "compute", "fragment"))
-    p.add_argument("--geometry", default="auto", choices=("auto", "raster", "visibility"),
+    p.add_argument("--tonemap", default=None, choices=CHOICES["tonemap"])
+    p.add_argument("--view", default=default.view, choices=CHOICES["view"])
+    p.add_argument("--lighting", default=default.lighting, choices=CHOICES["lighting"])
+    p.add_argument("--geometry", default=default.geometry, choices=CHOICES["geometry"],
                    help="G-buffer from the raster pass, or a visibility buffer resolved in compute")
-    p.add_argument("--normal-encoding", default=None, choices=("xyz16f", "oct16f", "oct8"))
-    p.add_argument("--bits", type=int, default=8, choices=(8, 16), help="PNG bit depth")
+    p.add_argument("--normal-encoding", default=None, choices=CHOICES["normal_encoding"])
     p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
+
+
+def add_arguments(p):
+    add_scene_arguments(p)
+    p.add_argument("-o", "--output", default="benzin.png",
+                   help="output .png (8/16-bit sRGB), .exr (linear HDR, half float) or .npy "
+                        "(linear HDR float32 array) (default benzin.png)")
+    p.add_argument("--point-lights", type=int, default=None, help="the thesis's light grid with N lights")
+    p.add_argument("--bits", type=int, default=8, choices=(8, 16), help="PNG bit depth")
     p.add_argument("--animation", default=None,
                    help="pose the model at --time of this glTF animation (name or index; default the first)")
     p.add_argument("--time", type=float, default=None, help="seconds into the animation (clamped to its keys)")
@@ -91,7 +96,7 @@ def build(args):
     size = parse_size(args.size) if args.size else (1280, 720)
     if setup and setup.width and not args.size:
         size = (setup.width, setup.height or setup.width)
-    settings = RenderSettings(view=args.view, lighting=args.lighting, geometry=getattr(args, "geometry", "auto"))
+    settings = RenderSettings(view=args.view, lighting=args.lighting, geometry=args.geometry)
     if args.normal_encoding:
         settings.normal_encoding = args.normal_encoding
     env = args.env

@@ -13,22 +13,13 @@ import math
 from pathlib import Path
 
 from ..errors import ConfigError
-from .render_cmd import TONEMAPS, VIEWS
+from .render_cmd import add_scene_arguments
 
 
 def add_arguments(p):
-    p.add_argument("scene", nargs="?", help="a .gltf/.glb/.obj/.ply/.stl/.off file (default: the built-in scene)")
-    p.add_argument("--size", default=None, help="window size WxH in pixels (default 1280x720)")
-    p.add_argument("--env", default=None, help="equirectangular HDR environment; 'none' to disable")
-    p.add_argument("--camera", default="auto", help="auto, or the name/index of a camera in the file")
-    p.add_argument("--exposure", type=float, default=None, help="exposure in EV")
-    p.add_argument("--tonemap", default=None, choices=TONEMAPS)
+    add_scene_arguments(p, size_help="window size WxH in pixels (default 1280x720)")
     p.add_argument("--lights", "--point-lights", dest="point_lights", type=int, default=None,
                    help="the thesis's light grid with N lights (default 192 for the built-in scene)")
-    p.add_argument("--view", default="final", choices=VIEWS)
-    p.add_argument("--lighting", default="auto", choices=("auto", "compute", "fragment"))
-    p.add_argument("--normal-encoding", default=None, choices=("xyz16f", "oct16f", "oct8"))
-    p.add_argument("--setup", default=None, help="JSON render setup (camera eye/target/up/yfov, lights...) as for benzin render")
     p.add_argument("--max-fps", type=float, default=0, help="frame-rate cap (default 0: unlimited)")
     p.add_argument("--no-vsync", action="store_true", help="start with vsync off (V toggles it)")
     p.add_argument("--no-ui", action="store_true", help="start with the UI hidden (F1 toggles it)")

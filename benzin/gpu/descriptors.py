@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import wgpu
 
+from ..color import SRGB8_TO_LINEAR, linear_to_srgb
 from ..errors import GpuError
 from .buffer import Buffer
 from .formats import format_info, is_depth, is_srgb, mip_count, mip_size
@@ -323,17 +324,13 @@ class DescriptorManager:
         return "\n".join(lines) + "\n"
 
 
-_SRGB_TO_LINEAR = np.where(np.arange(256) / 255.0 <= 0.04045, np.arange(256) / 255.0 / 12.92,
-                           ((np.arange(256) / 255.0 + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
 def _to_linear(level: np.ndarray, fmt: str) -> np.ndarray:
     """float32 values in linear space (uint8 sRGB colour decoded through a table; alpha stays linear)."""
     if level.dtype != np.uint8:
         return level.astype(np.float32)
     if not is_srgb(fmt):
         return level.astype(np.float32) * (1.0 / 255.0)
-    out = _SRGB_TO_LINEAR[level]
+    out = SRGB8_TO_LINEAR[level]
     if out.ndim == 3 and out.shape[2] == 4:
         out[..., 3] = level[..., 3] * (1.0 / 255.0)
     return out
@@ -346,7 +343,7 @@ def _from_linear(lin: np.ndarray, dtype, fmt: str) -> np.ndarray:
     if is_srgb(fmt):
         out = lin.copy()
         rgb = out[..., :3] if out.ndim == 3 and out.shape[2] == 4 else out
-        rgb[...] = np.where(rgb <= 0.0031308, rgb * 12.92, 1.055 * np.power(np.maximum(rgb, 0.0031308), 1 / 2.4) - 0.055)
+        rgb[...] = linear_to_srgb(rgb)
     return np.clip(out * 255.0 + 0.5, 0, 255).astype(np.uint8)
 
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import GpuError
 from .queues import FramesInFlight
+from .readback import read_rgba8
 from .texture import COPY_SRC, SAMPLED, TARGET, Texture
 
 
@@ -124,12 +125,7 @@ class OffscreenSwapChain(SwapChain):
 
     def read_pixels(self) -> np.ndarray:
         """The image as (H, W, 4) uint8 (blocks until the GPU finished drawing it)."""
-        px = self.texture.read()
-        if px.dtype != np.uint8:
-            raise GpuError(f"read_pixels needs an 8-bit format, the swapchain is {self._format}")
-        if self._format.startswith("bgra"):
-            px = px[..., [2, 1, 0, 3]]
-        return np.ascontiguousarray(px)
+        return read_rgba8(self.device, self.texture.wgpu)
 
 
 class CanvasSwapChain(SwapChain):

@@ -1,8 +1,4 @@
-"""Textures: 2D, 2D arrays and cubes, with mips, a view cache, upload and readback to numpy.
-
-Readback copies into a buffer whose rows are padded to WebGPU's 256-byte ``bytes_per_row`` rule and
-strips the padding on the CPU, so any width works.
-"""
+"""Textures: 2D, 2D arrays and cubes, with mips, a view cache, upload and readback to numpy (readback.py)."""
 
 from __future__ import annotations
 
@@ -13,6 +9,7 @@ import wgpu
 
 from ..errors import GpuError
 from .formats import bytes_per_texel, format_info, is_depth, mip_count, mip_size
+from .readback import read_texture
 
 _ids = itertools.count(1)
 
@@ -116,26 +113,9 @@ class Texture:
 
     def read(self, layer: int = 0, mip: int = 0) -> np.ndarray:
         """Read one mip of one layer back to numpy (blocking), shape (H, W[, C])."""
-        bpp, dtype, channels = format_info(self.format)
-        w, h = mip_size(self.width, self.height, mip)
-        row = w * bpp
-        padded = (row + 255) // 256 * 256
-        dev = self.device.wgpu
-        with self.device.guard(f"read texture {self.label!r}"):
-            staging = dev.create_buffer(size=padded * h, usage=wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.MAP_READ)
-            enc = dev.create_command_encoder(label=f"read {self.label}")
-            src = {"texture": self.wgpu, "mip_level": mip, "origin": (0, 0, layer)}
-            if is_depth(self.format):
-                src["aspect"] = "depth-only"
-            enc.copy_texture_to_buffer(src, {"buffer": staging, "offset": 0, "bytes_per_row": padded, "rows_per_image": h}, (w, h, 1))
-            dev.queue.submit([enc.finish()])
-            staging.map_sync(wgpu.MapMode.READ)
-            raw = np.frombuffer(staging.read_mapped(copy=True), dtype=np.uint8)
-            staging.unmap()
-            staging.destroy()
-        rows = raw.reshape(h, padded)[:, :row]
-        out = np.ascontiguousarray(rows).view(dtype)
-        return out.reshape(h, w) if channels == 1 else out.reshape(h, w, channels)
+        if not (0 <= layer < self.layers and 0 <= mip < self.mips):
+            raise GpuError(f"texture {self.label!r}: layer {layer} / mip {mip} out of range")
+        return read_texture(self.device, self.wgpu, layer, mip)
 
     def destroy(self):
         self._views.clear()

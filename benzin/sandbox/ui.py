@@ -12,8 +12,7 @@ import numpy as np
 from imgui_bundle import imgui
 from wgpu.utils.imgui import ImguiRenderer
 
-from benzin.render.gpu_structs import TONEMAPS, VIEW_MODES
-from benzin.render.settings import GEOMETRY_MODES, LIGHTING_MODES, NORMAL_ENCODINGS
+from benzin.render.settings import CHOICES
 
 from .lights import MAX_LIGHTS
 
@@ -127,15 +126,15 @@ class SandboxUI:
             app.set_env_enabled(on)
         _, s.env_intensity = imgui.slider_float("env intensity", s.env_intensity, 0.0, 4.0)
         _, s.exposure = imgui.slider_float("exposure (EV)", s.exposure, -6.0, 6.0)
-        ch, i = imgui.combo("tonemapper", TONEMAPS.index(s.tonemap), list(TONEMAPS))
+        ch, i = imgui.combo("tonemapper", CHOICES["tonemap"].index(s.tonemap), list(CHOICES["tonemap"]))
         if ch:
-            s.tonemap = TONEMAPS[i]
-        ch, i = imgui.combo("view", VIEW_MODES.index(s.view), list(VIEW_MODES))
+            s.tonemap = CHOICES["tonemap"][i]
+        ch, i = imgui.combo("view", CHOICES["view"].index(s.view), list(CHOICES["view"]))
         if ch:
-            s.view = VIEW_MODES[i]
+            s.view = CHOICES["view"][i]
         # The speed/quality paths and knobs (docs/rendering.md); "auto" is the per-adapter default.
-        for label, attr, choices in (("geometry", "geometry", GEOMETRY_MODES), ("lighting", "lighting", LIGHTING_MODES),
-                                     ("normals", "normal_encoding", tuple(NORMAL_ENCODINGS))):
+        for label, attr in (("geometry", "geometry"), ("lighting", "lighting"), ("normals", "normal_encoding")):
+            choices = CHOICES[attr]
             ch, i = imgui.combo(label, choices.index(getattr(s, attr)), list(choices))
             if ch:
                 setattr(s, attr, choices[i])

@@ -11,6 +11,7 @@ import numbers
 
 import numpy as np
 
+from ..color import srgb_to_linear  # noqa: F401  (trimesh_convert uses it as chk.srgb_to_linear)
 from ..errors import ConfigError
 from .model import Material, TextureRef, plain_material
 
@@ -111,12 +112,6 @@ def unit_normals(fn: str, value, n: int, arg: str = "normals") -> np.ndarray:
     if zero.any():
         _fail(fn, arg, f"zero-length normal (first at row {int(np.argmax(zero))})")
     return (v / length[:, None]).astype(np.float32)
-
-
-def srgb_to_linear(c):
-    """The sRGB EOTF (IEC 61966-2-1) on values in [0, 1]."""
-    c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
 def vertex_colors(fn: str, value, n: int, arg: str = "colors") -> np.ndarray:

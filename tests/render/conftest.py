@@ -139,7 +139,7 @@ MIN_DOT = 1e-4
 
 def srgb8_roundtrip(linear):
     """What an rgba8unorm-srgb texel gives back for a linear value: the G-buffer's albedo quantisation."""
-    from benzin.render.api.tonemap_cpu import linear_to_srgb, srgb_to_linear
+    from benzin.color import linear_to_srgb, srgb_to_linear
 
     return srgb_to_linear(np.round(linear_to_srgb(np.asarray(linear, np.float64)) * 255.0) / 255.0)
 

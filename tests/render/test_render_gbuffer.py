@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from benzin.render.api.setup_file import rotation_towards
-from benzin.render.api.tonemap_cpu import linear_to_srgb
+from benzin.color import linear_to_srgb
 from benzin.scene import Transform, quad
 
 BASE = (0.8, 0.3, 0.2)

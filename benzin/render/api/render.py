@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import ConfigError
 from ...scene import (
     DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World, load_model,
 )

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...color import srgb_to_linear
 from ...errors import AssetError
 
 _RES = re.compile(rb"^([+-])([XY]) +(\d+) +([+-])([XY]) +(\d+)$")
@@ -57,8 +58,7 @@ def _imageio_read(path: Path, label: str) -> np.ndarray:
     if np.issubdtype(img.dtype, np.integer):
         # 8/16-bit images are display-referred sRGB: decode to linear (IEC 61966-2-1), LDR only.
         warnings.warn(f"{label}: integer image used as an environment; decoded from sRGB, no HDR range", stacklevel=3)
-        x = img.astype(np.float64) / float(np.iinfo(img.dtype).max)
-        img = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
+        img = srgb_to_linear(img.astype(np.float64) / float(np.iinfo(img.dtype).max))
     return img
 
 
