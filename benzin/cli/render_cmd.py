@@ -1,33 +1,10 @@
-"""``benzin render [SCENE] -o out.png``: offscreen rendering to PNG (8/16-bit) or EXR."""
+"""``benzin render [SCENE] -o out.png``: offscreen rendering to PNG (8/16-bit), EXR or .npy."""
 
 from __future__ import annotations
 
 import json
-import logging
-import math
-import re
-from pathlib import Path
 
-from ..errors import ConfigError
-
-
-def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
-    """The options ``render`` and ``view`` share: what to draw and how (choices from render/settings.py)."""
-    from ..render.settings import CHOICES, RenderSettings
-
-    default = RenderSettings()
-    p.add_argument("scene", nargs="?", help="a .gltf/.glb/.obj/.ply/.stl/.off file (default: the built-in scene)")
-    p.add_argument("--size", default=None, help=size_help)
-    p.add_argument("--env", default=None, help="equirectangular HDR environment (.hdr/.exr); 'none' to disable")
-    p.add_argument("--camera", default="auto", help="auto, or the name/index of a camera in the file")
-    p.add_argument("--exposure", type=float, default=None, help="exposure in EV")
-    p.add_argument("--tonemap", default=None, choices=CHOICES["tonemap"])
-    p.add_argument("--view", default=default.view, choices=CHOICES["view"])
-    p.add_argument("--lighting", default=default.lighting, choices=CHOICES["lighting"])
-    p.add_argument("--geometry", default=default.geometry, choices=CHOICES["geometry"],
-                   help="G-buffer from the raster pass, or a visibility buffer resolved in compute")
-    p.add_argument("--normal-encoding", default=None, choices=CHOICES["normal_encoding"])
-    p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
+from ..render.api.options import add_scene_arguments
 
 
 def add_arguments(p):
@@ -44,117 +21,12 @@ def add_arguments(p):
     p.add_argument("--json", action="store_true", help="with --explain: the plan as JSON")
 
 
-def parse_size(text):
-    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text or "")
-    if not m:
-        raise ConfigError(f"--size must look like 1280x720, got {text!r}")
-    w, h = int(m.group(1)), int(m.group(2))
-    if w < 1 or h < 1:
-        raise ConfigError(f"--size {w}x{h}: both sides must be at least 1")
-    return w, h
-
-
-def _file_camera(model, which, aspect):
-    from ..scene import from_gltf
-
-    if not model.camera_nodes:
-        raise ConfigError(f"--camera {which!r}: the file has no cameras")
-    for k, (ci, ni) in enumerate(model.camera_nodes):
-        cam = model.cameras[ci]
-        if which == str(k) or which == cam.name or which == model.nodes[ni].name:
-            return from_gltf(cam, model.nodes[ni].world, aspect)
-    names = [model.cameras[ci].name or str(k) for k, (ci, _) in enumerate(model.camera_nodes)]
-    raise ConfigError(f"--camera {which!r} not found; the file has: {names}")
-
-
-def _pose(world, model, animation, time):
-    """--animation / --time: pose the file's model entity (node animation is drawn; skins and morph
-    targets stay in their bind pose until the GPU deformation pass exists)."""
-    if animation is None and time is None:
-        return
-    from ..scene import ModelInstance
-    from ..scene.animation import Animator
-
-    entity = next(e for e, inst in world.get_component(ModelInstance) if inst.model is model)
-    Animator(world, entity, 0 if animation is None else animation).set_time(0.0 if time is None else time)
-    deformed = any(model.nodes[mi.node].skin >= 0 or any(p.morph is not None for p in model.meshes[mi.mesh].primitives)
-                   for mi in model.instances)
-    if deformed:
-        logging.getLogger("benzin.cli").warning(
-            "skinned and morphed meshes are drawn undeformed (no GPU deformation pass yet)")
-
-
-def build(args):
-    """(world, camera, settings, size, output path) from the command line and the setup file."""
-    from ..render.api import auto_camera, world_from_file
-    from ..render.api.default_scene import asset_path, default_scene, light_grid, light_markers
-    from ..render.settings import RenderSettings
-    from ..render.api.setup_file import apply_lights, load_setup, make_camera
-    from ..scene import Environment, ModelInstance, Transform
-
-    setup = load_setup(args.setup) if args.setup else None
-    size = parse_size(args.size) if args.size else (1280, 720)
-    if setup and setup.width and not args.size:
-        size = (setup.width, setup.height or setup.width)
-    settings = RenderSettings(view=args.view, lighting=args.lighting, geometry=args.geometry)
-    if args.normal_encoding:
-        settings.normal_encoding = args.normal_encoding
-    env = args.env
-    if args.scene is None:
-        if getattr(args, "animation", None) is not None or getattr(args, "time", None) is not None:
-            raise ConfigError("--animation/--time need a model file")
-        world, camera = default_scene(light_count=192 if args.point_lights is None else args.point_lights,
-                                      env=env is None or env.lower() != "none")
-        if env and env.lower() != "none":
-            for e, _ in list(world.get_component(Environment)):
-                world.remove_component(e, Environment)
-            world.create_entity(Environment(env))
-    else:
-        if not Path(args.scene).exists():
-            raise ConfigError(f"scene file {args.scene} not found")
-        use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
-        world, model = world_from_file(args.scene, env=use_env)
-        _pose(world, model, getattr(args, "animation", None), getattr(args, "time", None))
-        camera = None
-        if args.camera != "auto":
-            camera = _file_camera(model, args.camera, size[0] / size[1])
-        if args.point_lights:
-            world.create_entity(Transform(), light_grid(args.point_lights))
-            world.create_entity(Transform(), ModelInstance(light_markers(args.point_lights)))
-    if setup:
-        if setup.camera is not None:
-            camera = make_camera(setup.camera, size[0] / size[1], setup.source)
-        if setup.lights is not None:
-            apply_lights(world, setup.lights)
-        if setup.ambient is not None:
-            settings.ambient = setup.ambient
-        if setup.env_given:
-            for e, _ in list(world.get_component(Environment)):
-                world.remove_component(e, Environment)
-            if setup.env:
-                world.create_entity(Environment(setup.env))
-        if setup.tonemap:
-            settings.tonemap = setup.tonemap
-        if setup.exposure is not None:
-            settings.exposure = setup.exposure
-        if setup.background is not None:
-            settings.background = setup.background
-    if args.tonemap:
-        settings.tonemap = args.tonemap
-    if args.exposure is not None:
-        if not math.isfinite(args.exposure):
-            raise ConfigError("--exposure must be finite")
-        settings.exposure = args.exposure
-    if camera is None:
-        camera = auto_camera(world, size)
-    return world, camera, settings.validated(), size, Path(args.output)
-
-
 def run(args) -> int:
     from ..render.api import check_output, needs_hdr, write_output
+    from ..render.api.options import build_scene
     from ..render.renderer import Renderer
 
-    world, camera, settings, size, out = build(args)
+    world, camera, settings, size, out = build_scene(args)
     check_output(out, args.bits)  # before the (slow) render
     renderer = Renderer(None, size, settings)
     tex = renderer.render(world, camera, want_hdr=needs_hdr(out, args.bits))

@@ -2,6 +2,6 @@
 
 import sys
 
-from benzin.cli.view_cmd import main
+from benzin.sandbox.command import main
 
 sys.exit(main())

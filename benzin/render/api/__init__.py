@@ -1,12 +1,33 @@
 """The library surface: one-call rendering, output files, the built-in scene, JSON render setups.
 
 ``render`` (render_to_array, render_to_png, world_from_file, auto_camera, add_file_lights),
-``output`` (check_output, needs_hdr, write_output), ``exr`` (half-float EXR writer), ``tonemap_cpu``
-(the float64 reference tonemappers), ``default_scene``, ``setup_file`` (docs/rendering.md).
+``output`` (check_output, needs_hdr, write_output), ``options`` (the scene options the CLI and the
+sandbox share), ``exr`` (half-float EXR writer), ``tonemap_cpu`` (the float64 reference
+tonemappers), ``default_scene``, ``setup_file`` (docs/rendering.md). Names load lazily, so the CLI
+can declare its options without importing the renderer.
 """
 
-from .output import OUTPUT_TYPES, check_output, needs_hdr, write_output
-from .render import add_file_lights, auto_camera, render_to_array, render_to_png, world_from_file
+from __future__ import annotations
 
-__all__ = ["OUTPUT_TYPES", "add_file_lights", "auto_camera", "check_output", "needs_hdr", "render_to_array",
-           "render_to_png", "world_from_file", "write_output"]
+import importlib
+
+_EXPORTS = {
+    "OUTPUT_TYPES": "output", "check_output": "output", "needs_hdr": "output", "write_output": "output",
+    "add_file_lights": "render", "auto_camera": "render", "render_to_array": "render", "render_to_png": "render",
+    "world_from_file": "render",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
