@@ -70,11 +70,13 @@ def test_impossible_size(tmp_path, cube, capsys, size):
 @pytest.mark.gpu
 def test_explain_prints_plan(tmp_path, cube, capsys):
     """--explain prints the compiled plan (passes in order, resources) after writing the image; --json parses."""
-    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--lighting", "fragment"], capsys)
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--lighting",
+                          "fragment"], capsys)
     assert code == 0, err
     assert "passes (in order):" in out and "gbuffer" in out and "lighting" in out and "tonemap" in out
     assert "env.cubemap" not in out and "sky" not in out.split("resources:")[0]
-    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--json"], capsys)
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--json"],
+                         capsys)
     assert code == 0, err
     plan = json.loads(out[: out.rindex("}") + 1])
     assert "gbuffer" in json.dumps(plan)
@@ -102,7 +104,8 @@ def test_setup_file_reproduces_image(tmp_path, cube, capsys):
         imgs.append(iio.imread(out))
     assert imgs[0].shape == (30, 40, 3)
     assert np.array_equal(imgs[0], imgs[1])
-    assert np.allclose(imgs[0][0, 0] / 255.0, [0.349, 0.484, 0.584], atol=2 / 255)  # background 0.1,0.2,0.3 sRGB-encoded
+    # background 0.1,0.2,0.3 sRGB-encoded
+    assert np.allclose(imgs[0][0, 0] / 255.0, [0.349, 0.484, 0.584], atol=2 / 255)
     setup["lights"][0]["intensity"] = 0.5
     sp.write_text(json.dumps(setup))
     code, _, err = run([cube, "--setup", sp, "-o", tmp_path / "s2.png"], capsys)

@@ -15,10 +15,13 @@ def add_arguments(p, default_scene="all"):
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
     p.add_argument("--frames", type=int, default=200, help="timed frames per configuration (default 200)")
     p.add_argument("--warmup", type=int, default=20, help="warm-up frames before timing (default 20)")
-    p.add_argument("--sync-frames", type=int, default=None, help="frames of the draw+sync phase (default min(frames, 100))")
-    p.add_argument("--budget", type=float, default=15.0, help="seconds of timed frames per configuration at most (default 15)")
+    p.add_argument("--sync-frames", type=int, default=None,
+                   help="frames of the draw+sync phase (default min(frames, 100))")
+    p.add_argument("--budget", type=float, default=15.0,
+                   help="seconds of timed frames per configuration at most (default 15)")
     p.add_argument("--out", default="bench-out", help="output folder (results.json, results.md, *.png)")
-    p.add_argument("--assets", default="auto", help="shared assets folder (gltf/, hdr/); 'bundled' = DamagedHelmet + procedural only")
+    p.add_argument("--assets", default="auto",
+                   help="shared assets folder (gltf/, hdr/); 'bundled' = DamagedHelmet + procedural only")
     p.add_argument("--lights", default=None, help="override light counts of A/C (and B, knobs, peer), e.g. 6 or 6,192")
     p.add_argument("--lighting", default="compute,fragment", help="lighting variants for A/B/C (default both)")
     p.add_argument("--peer", default=None, choices=("pygfx", "none"), help="also run the peer renderer side by side")

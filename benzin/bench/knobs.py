@@ -76,7 +76,8 @@ def _config(knob, value):
     else:
         settings[knob] = value
     if knob == "normal_encoding":
-        settings["geometry"] = "raster"  # the encodings are the raster G-buffer's (the visibility path stores rgba16float)
+        # the encodings are the raster G-buffer's (the visibility path stores rgba16float)
+        settings["geometry"] = "raster"
     return settings, scene
 
 
@@ -95,7 +96,8 @@ def run_knobs(opts, assets, knobs=None) -> dict:
             row = {"value": value, "reference": value == best, "settings": settings,
                    "gpu_median_ms": p(res, "gpu_total_ms", "median"), "gpu_p95_ms": p(res, "gpu_total_ms", "p95"),
                    "cpu_median_ms": p(res, "cpu_encode_ms", "median"), "first_frame_s": res.get("first_frame_s"),
-                   "peak_bytes": p(res, "memory", "peak_bytes"), "gpu_pass_ms": {k: v.get("median") for k, v in res.get("gpu_pass_ms", {}).items()}}
+                   "peak_bytes": p(res, "memory", "peak_bytes"),
+                   "gpu_pass_ms": {k: v.get("median") for k, v in res.get("gpu_pass_ms", {}).items()}}
             if "error" in res:
                 row["error"] = res["error"]
             elif value == best:

@@ -26,7 +26,8 @@ def run_pygfx(cfg: dict, timeout_s: float) -> dict:
     env["PYTHONPATH"] = os.pathsep.join([str(REPO)] + [x for x in env.get("PYTHONPATH", "").split(os.pathsep) if x])
     env.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
     try:
-        proc = subprocess.run([sys.executable, "-m", "benzin.bench.peer_pygfx", json.dumps(cfg)], cwd=str(REPO), env=env,
+        proc = subprocess.run([sys.executable, "-m", "benzin.bench.peer_pygfx", json.dumps(cfg)],
+                              cwd=str(REPO), env=env,
                               capture_output=True, text=True, timeout=timeout_s)
     except subprocess.TimeoutExpired:
         return {"error": f"timeout after {timeout_s:.0f} s"}

@@ -79,7 +79,8 @@ def build_scene(gfx, cfg):
     notes = []
     cube = None
     if cfg.get("hdr"):
-        cube = gfx.Texture(equirect_to_cube(load_hdr(cfg["hdr"]), 256), dim=2, size=(256, 256, 6), generate_mipmaps=True)
+        cube = gfx.Texture(equirect_to_cube(load_hdr(cfg["hdr"]), 256), dim=2, size=(256, 256, 6),
+                           generate_mipmaps=True)
         scene.add(gfx.Background(None, gfx.BackgroundSkyboxMaterial(map=cube)))
     helmet, how = load_model(gfx, cfg["helmet"])
     notes.append(f"models via {how}")
@@ -96,7 +97,8 @@ def build_scene(gfx, cfg):
                 m = gfx.Mesh(geo, gfx.MeshStandardMaterial(color=(0.9, 0.55, 0.3), metalness=c / 4, roughness=r / 4))
                 m.local.position = (1.35 + (c - 2) * 0.42, 1.05 + (r - 2) * 0.42, 0.0)
                 scene.add(m)
-    floor = gfx.Mesh(gfx.plane_geometry(60, 60), gfx.MeshStandardMaterial(color=(0.12, 0.12, 0.13), roughness=0.45, metalness=0.0))
+    floor = gfx.Mesh(gfx.plane_geometry(60, 60),
+                     gfx.MeshStandardMaterial(color=(0.12, 0.12, 0.13), roughness=0.45, metalness=0.0))
     floor.local.rotation = (-0.7071068, 0.0, 0.0, 0.7071068)  # xz plane, facing +y
     scene.add(floor)
     n = int(cfg["lights"])

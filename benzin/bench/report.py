@@ -33,8 +33,10 @@ def scene_rows(runs):
             continue
         passes = ", ".join(f"{k} {v['median']:.3f}" for k, v in r["gpu_pass_ms"].items() if v.get("median") is not None)
         rows.append([r["label"], f(p(r, "gpu_total_ms", "median")), f(p(r, "gpu_total_ms", "p95")),
-                     f(p(r, "cpu_encode_ms", "median")), f(p(r, "wall_synced_ms", "median")), f(r.get("first_frame_s"), 2),
-                     mib(p(r, "memory", "peak_bytes")), f"{r.get('triangles', 0):,}", f"{r.get('frames_timed')}", passes])
+                     f(p(r, "cpu_encode_ms", "median")), f(p(r, "wall_synced_ms", "median")), f(r.get("first_frame_s"),
+                                                                                                2),
+                     mib(p(r, "memory", "peak_bytes")), f"{r.get('triangles', 0):,}",
+                     f"{r.get('frames_timed')}", passes])
     return rows
 
 
@@ -45,7 +47,8 @@ SCENE_HEAD = ["config", "GPU ms median", "GPU ms p95", "CPU encode ms", "wall+sy
 def markdown(res) -> str:
     m = res["meta"]
     md = [f"# benzin benchmark: {m['device']} ({m['backend']}), {m['size'][0]}x{m['size'][1]}\n",
-          f"started {m['started']}, {m['frames']} frames after {m['warmup']} warm-up, GPU timer mode {m['timer_mode']}, "
+          f"started {m['started']}, {m['frames']} frames after {m['warmup']} warm-up, "
+          f"GPU timer mode {m['timer_mode']}, "
           f"assets: {m['assets']}, total {m.get('total_s')} s. {THESIS}.\n"]
     if "llvmpipe" in str(m["device"]).lower() or "lavapipe" in str(m["device"]).lower():
         md.append("**CPU software rendering (lavapipe): these numbers say nothing about GPU performance.**\n")
@@ -57,11 +60,14 @@ def markdown(res) -> str:
         md += ["## Scene C: light scaling (scene A with N lights)\n", _table(SCENE_HEAD, scene_rows(ac))]
     if res.get("lighting_decision"):
         d = res["lighting_decision"]
-        rows = [[n, f(v["compute_ms"]), f(v["fragment_ms"]), v["faster"] or "-", f(v["speedup"], 2)] for n, v in d["per_light_count"].items()]
-        md += ["## Lighting variant (GPU ms median)\n", _table(["lights", "compute", "fragment", "faster", "speed-up"], rows),
+        rows = [[n, f(v["compute_ms"]), f(v["fragment_ms"]), v["faster"] or "-",
+                 f(v["speedup"], 2)] for n, v in d["per_light_count"].items()]
+        md += ["## Lighting variant (GPU ms median)\n",
+               _table(["lights", "compute", "fragment", "faster", "speed-up"], rows),
                f"\nRecommended default for this adapter: **{d['recommended_default']}**\n"]
     if res.get("scene_B"):
-        md += ["## Scene B: heavy geometry (>= 1M triangles) + 192 lights\n", _table(SCENE_HEAD, scene_rows(res["scene_B"]))]
+        md += ["## Scene B: heavy geometry (>= 1M triangles) + 192 lights\n",
+               _table(SCENE_HEAD, scene_rows(res["scene_B"]))]
         notes = [n for r in res["scene_B"] for n in p(r, "scene", "notes", default=[])]
         if notes:
             md.append("Note: " + "; ".join(sorted(set(notes))) + "\n")
@@ -73,8 +79,10 @@ def markdown(res) -> str:
                 e = r.get("errors") or {}
                 psnr_h = "inf" if r.get("errors") and e.get("hdr_psnr_db") is None else f(e.get("hdr_psnr_db"), 2)
                 psnr_l = "inf" if r.get("errors") and e.get("ldr_psnr_db") is None else f(e.get("ldr_psnr_db"), 2)
-                rows.append([f"{r['value']}{' (ref)' if r['reference'] else ''}", f(r["gpu_median_ms"]), f(r["gpu_p95_ms"]),
-                             psnr_h, f(e.get("hdr_max_abs"), 4), psnr_l, f(e.get("ldr_max_abs")), f(e.get("ldr_pixels_differing"), 4),
+                rows.append([f"{r['value']}{' (ref)' if r['reference'] else ''}", f(r["gpu_median_ms"]),
+                             f(r["gpu_p95_ms"]),
+                             psnr_h, f(e.get("hdr_max_abs"),
+                                       4), psnr_l, f(e.get("ldr_max_abs")), f(e.get("ldr_pixels_differing"), 4),
                              mib(r.get("peak_bytes")), r.get("error", "")[:80]])
             md += [f"### {knob}\n", _table(["value", "GPU ms", "GPU p95", "HDR PSNR dB", "HDR max abs", "8-bit PSNR dB",
                                             "8-bit max abs", "pixels differing", "graph MiB", "error"], rows)]
@@ -85,9 +93,11 @@ def markdown(res) -> str:
                 rows.append([r["label"], "ERROR " + r["error"][:80], "-", "-", "-", "-"])
                 continue
             rows.append([r["instances"], "dynamic" if r["dynamic"] else "static", f(p(r, "cpu_encode_ms", "median")),
-                         f(p(r, "cpu_encode_ms", "p95")), f(p(r, "update_ms", "median")), f(p(r, "gpu_total_ms", "median"))])
+                         f(p(r, "cpu_encode_ms", "p95")), f(p(r, "update_ms", "median")),
+                         f(p(r, "gpu_total_ms", "median"))])
         md += ["## CPU encode scaling (instances of a 12-triangle cube, one entity each)\n",
-               _table(["instances", "transforms", "CPU encode ms median", "CPU encode p95", "app update ms (dynamic)", "GPU ms"], rows)]
+               _table(["instances", "transforms", "CPU encode ms median", "CPU encode p95", "app update ms (dynamic)",
+                       "GPU ms"], rows)]
     if res.get("animation"):
         rows = []
         for r in res["animation"]:
@@ -102,9 +112,11 @@ def markdown(res) -> str:
     if res.get("peer"):
         rows = []
         for r in res["peer"]:
-            g = f(r.get("pygfx_wall_synced_ms")) if not r.get("pygfx_error") else "cannot render: " + str(r["pygfx_error"])[:100]
+            g = (f(r.get("pygfx_wall_synced_ms")) if not r.get("pygfx_error")
+                 else "cannot render: " + str(r["pygfx_error"])[:100])
             rows.append([r.get("lights"), f(r.get("benzin_wall_synced_ms")), f(r.get("benzin_gpu_ms")), g,
-                         f(r.get("ratio_pygfx_over_benzin"), 2), f(r.get("benzin_first_frame_s"), 2), f(r.get("pygfx_first_frame_s"), 2)])
+                         f(r.get("ratio_pygfx_over_benzin"), 2), f(r.get("benzin_first_frame_s"), 2),
+                         f(r.get("pygfx_first_frame_s"), 2)])
         md += ["## Peer: pygfx 0.17 (1 spp, ppaa none, pixel_scale 1), wall time of draw + 1-pixel read-back\n",
                _table(["lights", "benzin wall+sync ms", "benzin GPU ms", "pygfx wall+sync ms", "pygfx / benzin",
                        "benzin first frame s", "pygfx first frame s"], rows)]
@@ -173,7 +185,8 @@ def plots(res, out_dir) -> list:
     if inst:
         fig, ax = plt.subplots(figsize=(6, 4))
         for dyn in (False, True):
-            pts = sorted((r["instances"], p(r, "cpu_encode_ms", "median"), p(r, "gpu_total_ms", "median")) for r in inst if r["dynamic"] == dyn)
+            pts = sorted((r["instances"], p(r, "cpu_encode_ms", "median"),
+                          p(r, "gpu_total_ms", "median")) for r in inst if r["dynamic"] == dyn)
             tag = "dynamic" if dyn else "static"
             ax.plot([a for a, _, _ in pts], [b for _, b, _ in pts], "o-", label=f"CPU encode, {tag}")
             ax.plot([a for a, _, _ in pts], [c for _, _, c in pts], "x--", label=f"GPU, {tag}")

@@ -147,7 +147,8 @@ def scene_a(lights: int = 192, assets: Path | None = None, intensity: float = TH
     spec = SceneSpec("A", world, _camera(), lights)
     helmet_path = find_model(assets, "DamagedHelmet")
     helmet = _load(helmet_path, spec)
-    world.create_entity(Transform(translation=np.array([-1.3, 1.05, 0.0]), scale=np.full(3, 0.9)), ModelInstance(helmet))
+    world.create_entity(Transform(translation=np.array([-1.3, 1.05, 0.0]), scale=np.full(3, 0.9)),
+                        ModelInstance(helmet))
     spec.models.append(("DamagedHelmet", str(helmet_path)))
     spec.triangles += model_triangles(helmet)
     box_path = find_model(assets, "BoomBoxWithAxes")
@@ -190,9 +191,11 @@ def scene_b(lights: int = 192, assets: Path | None = None, min_triangles: int = 
     if len(models) < 3:
         # Procedural stand-in: a finely tessellated sphere (256 x 512 -> 262,144 triangles).
         prim = uv_sphere(0.5, 256, 512)
-        mat = Material(name="dense sphere", base_color_factor=(0.8, 0.8, 0.82, 1.0), metallic_factor=0.9, roughness_factor=0.3)
+        mat = Material(name="dense sphere", base_color_factor=(0.8, 0.8, 0.82, 1.0), metallic_factor=0.9,
+                       roughness_factor=0.3)
         models.append(("dense sphere 256x512", "procedural", single_mesh_model(prim, "dense sphere", mat)))
-        spec.notes.append("MetalRoughSpheresNoTextures/ToyCar not found: bundled DamagedHelmet + procedural dense spheres")
+        spec.notes.append("MetalRoughSpheresNoTextures/ToyCar not found: "
+                          "bundled DamagedHelmet + procedural dense spheres")
     tris = [model_triangles(m) for _, _, m in models]
     per_round = sum(tris)
     rounds = max(1, -(-min_triangles // max(per_round, 1)))

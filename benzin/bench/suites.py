@@ -96,7 +96,8 @@ def run(opts: Options) -> dict:
     results = {"meta": {"size": list(opts.size), "frames": opts.frames, "warmup": opts.warmup,
                         "assets": str(assets) if assets else "bundled only (DamagedHelmet + procedural)",
                         "scenes": list(opts.scenes), "started": time.strftime("%Y-%m-%d %H:%M:%S"),
-                        "device": dev.name, "backend": dev.backend, "timer_mode": "gpu" if dev.has("timestamp-query") else "cpu",
+                        "device": dev.name, "backend": dev.backend,
+                        "timer_mode": "gpu" if dev.has("timestamp-query") else "cpu",
                         "env": environment_info(dev)}}
     del dev
     say(opts, f"benzin bench on {results['meta']['device']} ({results['meta']['backend']}), "

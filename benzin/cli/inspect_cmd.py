@@ -80,7 +80,8 @@ def run(args) -> int:
         except (AssetError, BenzinError) as exc:
             failed = True
             if args.json:
-                print(json.dumps({"file": f, "ok": False, "error": str(exc), "where": getattr(exc, "where", ""), "cause": getattr(exc, "cause", str(exc))}))
+                print(json.dumps({"file": f, "ok": False, "error": str(exc), "where": getattr(exc, "where", ""),
+                                  "cause": getattr(exc, "cause", str(exc))}))
             else:
                 print(f"ERROR {f}: {exc}")
             continue

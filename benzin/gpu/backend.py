@@ -16,7 +16,8 @@ import wgpu
 from ..errors import GpuError
 
 # BENZIN_BACKEND value -> wgpu's backend_type string.
-BACKEND_NAMES = {"vulkan": "Vulkan", "gl": "OpenGL", "opengl": "OpenGL", "metal": "Metal", "dx12": "D3D12", "d3d12": "D3D12"}
+BACKEND_NAMES = {"vulkan": "Vulkan", "gl": "OpenGL", "opengl": "OpenGL", "metal": "Metal", "dx12": "D3D12",
+                 "d3d12": "D3D12"}
 
 _TYPE_RANK_HIGH = {"DiscreteGPU": 0, "IntegratedGPU": 1, "VirtualGPU": 2, "CPU": 3, "Unknown": 4}
 _TYPE_RANK_LOW = {"IntegratedGPU": 0, "DiscreteGPU": 1, "VirtualGPU": 2, "CPU": 3, "Unknown": 4}
@@ -70,7 +71,8 @@ def choose_adapter(backend: str | None = None, adapter: str | None = None, power
         candidates = [a for a in candidates if name.lower() in (a.info.get("device", "") or "").lower()]
     if not candidates:
         seen = ", ".join(f"{s['name']} ({s['backend']})" for s in map(adapter_summary, adapters))
-        asked = " and ".join(x for x in (f"backend {backend!r}" if backend else "", f"adapter {name!r}" if name else "") if x)
+        asked = " and ".join(x for x in (f"backend {backend!r}" if backend else "",
+                                         f"adapter {name!r}" if name else "") if x)
         raise GpuError(f"no adapter matches {asked}; adapters found: {seen}")
     rank = _TYPE_RANK_LOW if power_preference == "low-power" else _TYPE_RANK_HIGH
     # Vulkan before GL on equal type: the GL backend lacks features benzin prefers (float32-filterable).

@@ -70,7 +70,8 @@ class Buffer:
         if offset % 4 or offset < 0:
             raise GpuError(f"buffer {self.label!r}: write offset {offset} must be a non-negative multiple of 4")
         if offset + nbytes > self.size:
-            raise GpuError(f"buffer {self.label!r}: write of {nbytes} bytes at {offset} overflows its {self.size} bytes")
+            raise GpuError(f"buffer {self.label!r}: write of {nbytes} bytes "
+                           f"at {offset} overflows its {self.size} bytes")
         if nbytes % 4:
             data = np.frombuffer(data.tobytes() + b"\0" * (4 - nbytes % 4), dtype=np.uint8)
         with self.device.guard(f"write buffer {self.label!r}"):

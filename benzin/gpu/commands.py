@@ -100,7 +100,8 @@ class RootConstants:
             return None
         if self._bgl is None:
             with self.device.guard("root constants layout"):
-                self._bgl = self.device.wgpu.create_bind_group_layout(label="root constants", entries=self.layout_entries())
+                self._bgl = self.device.wgpu.create_bind_group_layout(label="root constants",
+                                                                      entries=self.layout_entries())
         return self._bgl
 
     @property
@@ -112,7 +113,8 @@ class RootConstants:
             with self.device.guard("root constants bind group"):
                 self._bind_group = self.device.wgpu.create_bind_group(
                     label="root constants", layout=self.bind_group_layout,
-                    entries=[{"binding": self.binding, "resource": {"buffer": self._ring, "offset": 0, "size": self.size}}])
+                    entries=[{"binding": self.binding,
+                              "resource": {"buffer": self._ring, "offset": 0, "size": self.size}}])
         return self._bind_group
 
     def pipeline_layout(self, bind_group_layouts=()):

@@ -269,7 +269,8 @@ class DescriptorManager:
         """The bind group layout of the global group; fixed for the manager's lifetime."""
         if self._layout is None:
             with self.device.guard("descriptor bind group layout"):
-                self._layout = self.device.wgpu.create_bind_group_layout(label="descriptors", entries=self.layout_entries())
+                self._layout = self.device.wgpu.create_bind_group_layout(label="descriptors",
+                                                                         entries=self.layout_entries())
         return self._layout
 
     @property
@@ -285,7 +286,8 @@ class DescriptorManager:
                 tex = self.pools[i].texture if i < len(self.pools) else self._dummy
                 entries.append({"binding": FIRST_POOL_BINDING + i, "resource": tex.view(dimension="2d-array")})
             with self.device.guard("descriptor bind group"):
-                self._bind_group = self.device.wgpu.create_bind_group(label="descriptors", layout=self.layout, entries=entries)
+                self._bind_group = self.device.wgpu.create_bind_group(label="descriptors", layout=self.layout,
+                                                                      entries=entries)
             self._dirty = False
             self.rebuild_count += 1
         return self._bind_group
@@ -320,7 +322,8 @@ class DescriptorManager:
                     "textureSampleLevel({pool}, bz_nearest, uv, layer, 0.0)")
         lines += fn("load_texture(id: u32, texel: vec2<i32>, mip: i32)", "textureLoad({pool}, texel, layer, mip)")
         lines += fn("texture_size(id: u32)", "textureDimensions({pool})", default="vec2<u32>(0u, 0u)", ret="vec2<u32>")
-        lines.append("fn sample_texture(id: u32, uv: vec2<f32>) -> vec4<f32> { return sample_texture_level(id, uv, 0.0); }")
+        lines.append("fn sample_texture(id: u32, uv: vec2<f32>) -> vec4<f32> "
+                     "{ return sample_texture_level(id, uv, 0.0); }")
         return "\n".join(lines) + "\n"
 
 

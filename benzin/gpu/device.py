@@ -101,7 +101,8 @@ class Device:
     def describe(self) -> str:
         feats = ", ".join(sorted(self.features)) or "none"
         lim = ", ".join(f"{k}={self.limits.get(k)}" for k in USED_LIMITS if k in self.limits)
-        return f"{self.name} ({self.backend}, {self.info['type']}, driver {self.info['driver']})\n  features: {feats}\n  limits: {lim}"
+        return (f"{self.name} ({self.backend}, {self.info['type']}, driver {self.info['driver']})\n"
+                f"  features: {feats}\n  limits: {lim}")
 
     # --- error handling ----------------------------------------------------------------------
     @contextlib.contextmanager

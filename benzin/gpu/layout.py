@@ -27,7 +27,8 @@ def _type_info(t: str):
         return size, size, base, ()
     for n in (2, 3, 4):
         for s, base in _SCALARS.items():
-            if t == f"vec{n}<{s}>" or (s == "f32" and t == f"vec{n}f") or (s == "u32" and t == f"vec{n}u") or (s == "i32" and t == f"vec{n}i"):
+            short = {"f32": "f", "u32": "u", "i32": "i"}.get(s)  # vec3f, vec4u...
+            if t == f"vec{n}<{s}>" or (short is not None and t == f"vec{n}{short}"):
                 es = np.dtype(base).itemsize
                 align = es * (4 if n == 3 else n)
                 return align, es * n, base, (n,)
@@ -85,7 +86,8 @@ class WgslStruct:
         for fname in dtype.names:
             sub = dtype.fields[fname][0]
             base, shape = (sub.subdtype if sub.subdtype else (sub, ()))
-            scalar = {np.dtype(np.float32): "f32", np.dtype(np.uint32): "u32", np.dtype(np.int32): "i32", np.dtype(np.float16): "f16"}.get(np.dtype(base))
+            scalar = {np.dtype(np.float32): "f32", np.dtype(np.uint32): "u32", np.dtype(np.int32): "i32",
+                      np.dtype(np.float16): "f16"}.get(np.dtype(base))
             if scalar is None:
                 raise GpuError(f"field {fname!r}: dtype {base} has no WGSL equivalent (use float32/uint32/int32)")
             if shape == ():

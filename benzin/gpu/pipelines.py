@@ -52,7 +52,8 @@ class Binding:
         if k in ("uniform", "storage", "read-only-storage"):
             e["buffer"] = {"type": k, "has_dynamic_offset": self.dynamic}
         elif k in ("texture", "unfilterable-texture", "depth-texture", "uint-texture"):
-            sample = {"texture": "float", "unfilterable-texture": "unfilterable-float", "depth-texture": "depth", "uint-texture": "uint"}[k]
+            sample = {"texture": "float", "unfilterable-texture": "unfilterable-float", "depth-texture": "depth",
+                      "uint-texture": "uint"}[k]
             e["texture"] = {"sample_type": sample, "view_dimension": self.view_dimension, "multisampled": False}
         elif k == "storage-texture":
             e["storage_texture"] = {"access": self.access, "format": self.format, "view_dimension": self.view_dimension}
@@ -116,7 +117,8 @@ class PipelineStates:
         layout = self._layouts.get(bindings)
         if layout is None:
             with self.device.guard(f"bind group layout {bindings}"):
-                layout = self._layouts[bindings] = self.device.wgpu.create_bind_group_layout(entries=[b.entry() for b in bindings])
+                entries = [b.entry() for b in bindings]
+                layout = self._layouts[bindings] = self.device.wgpu.create_bind_group_layout(entries=entries)
         return layout
 
     def pipeline_layout(self, groups: tuple, immediate_size: int = 0):
@@ -146,7 +148,8 @@ class PipelineStates:
         if isinstance(c, ComputePipelineConfig):
             module = shaders.module(c.shader, defines)
             with self.device.guard(f"compute pipeline {label!r}"):
-                return self.device.wgpu.create_compute_pipeline(label=label, layout=layout, compute={"module": module, "entry_point": c.entry})
+                return self.device.wgpu.create_compute_pipeline(label=label, layout=layout,
+                                                                compute={"module": module, "entry_point": c.entry})
         module = shaders.module(c.shader, defines)
         depth = None
         if c.depth_format:

@@ -30,8 +30,10 @@ class _FenceSlot:
 
     def __init__(self, device):
         raw = device.wgpu
-        self.src = raw.create_buffer(label="fence-src", size=4, usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
-        self.dst = raw.create_buffer(label="fence-dst", size=4, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
+        self.src = raw.create_buffer(label="fence-src", size=4,
+                                     usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
+        self.dst = raw.create_buffer(label="fence-dst", size=4,
+                                     usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
         self.value = 0
         self.promise = None
 
@@ -125,7 +127,8 @@ class Fence:
         if value <= self._completed:
             return
         if value > self._signalled:
-            raise GpuError(f"fence {self.name}: waiting for {value}, but only {self._signalled} was signalled (would hang)")
+            raise GpuError(f"fence {self.name}: waiting for {value}, but only "
+                           f"{self._signalled} was signalled (would hang)")
         deadline = None if timeout is None else time.perf_counter() + timeout
         with self.device.guard(f"fence {self.name} wait {value}"):
             while self._completed < value:

@@ -39,7 +39,8 @@ class SwapChain:
     @staticmethod
     def for_canvas(device, canvas, vsync: bool = True, format: str | None = None, frames_in_flight: int = 3,
                    usage: str = "RENDER_ATTACHMENT") -> CanvasSwapChain:
-        return CanvasSwapChain(device, canvas, vsync=vsync, format=format, frames_in_flight=frames_in_flight, usage=usage)
+        return CanvasSwapChain(device, canvas, vsync=vsync, format=format,
+                               frames_in_flight=frames_in_flight, usage=usage)
 
     # --- common interface ----------------------------------------------------------------------
     @property
@@ -107,7 +108,8 @@ class OffscreenSwapChain(SwapChain):
         if self.texture is not None:
             self.texture.destroy()
         w, h = self._size
-        self.texture = Texture(self.device, w, h, self._format, usage=TARGET | COPY_SRC | SAMPLED, label="offscreen swapchain")
+        self.texture = Texture(self.device, w, h, self._format, usage=TARGET | COPY_SRC | SAMPLED,
+                               label="offscreen swapchain")
 
     def acquire(self):
         return self.texture.wgpu

@@ -78,13 +78,15 @@ class Texture:
              base_layer: int = 0, layer_count: int | None = None, format: str | None = None):
         """A cached ``GPUTextureView``; one wgpu object per distinct view description."""
         if dimension is None:
-            dimension = {"2d": "2d" if self.layers == 1 else "2d-array", "2d-array": "2d-array", "cube": "cube"}[self.dimension]
+            dimension = {"2d": "2d" if self.layers == 1 else "2d-array", "2d-array": "2d-array",
+                         "cube": "cube"}[self.dimension]
         key = (dimension, base_mip, mip_count, base_layer, layer_count, format)
         v = self._views.get(key)
         if v is None:
             kw = dict(dimension=dimension, base_mip_level=base_mip, base_array_layer=base_layer,
                       mip_level_count=mip_count if mip_count is not None else self.mips - base_mip,
-                      array_layer_count=layer_count if layer_count is not None else (1 if dimension == "2d" else self.layers - base_layer))
+                      array_layer_count=layer_count if layer_count is not None
+                      else (1 if dimension == "2d" else self.layers - base_layer))
             if format is not None:
                 kw["format"] = format
             if is_depth(self.format):

@@ -98,7 +98,8 @@ class GpuTimers:
             raise GpuError(f"GpuTimers: more than {self.max_passes} timed passes in one frame (at {name!r})")
         i = len(slot.names)
         slot.names.append(name)
-        return {"query_set": slot.query_set, "beginning_of_pass_write_index": 2 * i, "end_of_pass_write_index": 2 * i + 1}
+        return {"query_set": slot.query_set, "beginning_of_pass_write_index": 2 * i,
+                "end_of_pass_write_index": 2 * i + 1}
 
     @contextlib.contextmanager
     def scope(self, name: str):

@@ -22,7 +22,8 @@ class FrameState:
         self.frame_buffer = Buffer(device, FRAME.size, UNIFORM, "frame")
         self.view_buffer = Buffer(device, VIEW.size, UNIFORM, "view")  # the camera's View
         self.env_sh_buffer = Buffer(device, ENV_SH.size, UNIFORM, "env sh")
-        self.frame_group = FRAME_GROUP.bind(device, {"frame": self.frame_buffer, "view": self.view_buffer}, label="frame")
+        self.frame_group = FRAME_GROUP.bind(device, {"frame": self.frame_buffer, "view": self.view_buffer},
+                                            label="frame")
         self.scene_group = None
         self._scene_buffers = None
         self.settings = None
@@ -46,7 +47,8 @@ class FrameState:
         s = self.scene
         buffers = (s.geometry.vertices, s.draw_buffer, s.materials.buffer, s.geometry.indices)
         if self._scene_buffers is None or any(a is not b for a, b in zip(buffers, self._scene_buffers)):
-            self.scene_group = SCENE_GROUP.bind(self.device, dict(zip(("vertices", "draws", "materials", "indices"), buffers)),
+            self.scene_group = SCENE_GROUP.bind(self.device,
+                                                dict(zip(("vertices", "draws", "materials", "indices"), buffers)),
                                           label="scene")
             self._scene_buffers = buffers
 

@@ -92,7 +92,8 @@ class Renderer:
         return FrameFeatures(
             size=self.internal_size, output_size=self.size, output_format=out_format, output_storage=out_storage,
             want_hdr=want_hdr, view=s.view, geometry=self.geometry_mode, lighting=self.lighting_mode,
-            normal_encoding=s.normal_encoding, emissive_format=emissive_format(self.device) if scene.has_emissive else None,
+            normal_encoding=s.normal_encoding,
+            emissive_format=emissive_format(self.device) if scene.has_emissive else None,
             lights=self.lights.count > 0, env=id(env) if env is not None else None,
             env_built=env is not None and env.built, opaque_permutations=opaque, blend_permutations=blend,
             keep_gbuffer=self.keep_gbuffer)

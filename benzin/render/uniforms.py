@@ -43,7 +43,8 @@ def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(
         world_from_clip, view_from_clip = np.linalg.inv(clip), np.linalg.inv(proj)
         world_from_view, world_from_clip_rot = np.linalg.inv(view), np.linalg.inv(proj @ rot)
     except np.linalg.LinAlgError as exc:
-        raise ConfigError(f"camera matrices are not invertible ({exc}): check the camera's position, target and lens") from None
+        raise ConfigError(f"camera matrices are not invertible ({exc}): check "
+                          f"the camera's position, target and lens") from None
     v = VIEW.zeros()
     v["clip_from_world"] = clip.T
     v["world_from_clip"] = world_from_clip.T

@@ -2,8 +2,8 @@
 
 The scene, camera and settings come from ``render.api.options.build_scene`` -- the very code
 ``benzin render`` uses -- so ``benzin view --no-ui --pause --frames 1 --screenshot a.png`` and
-``benzin render -o b.png`` with the same arguments produce the same image. Headless flags (--frames, --script, --fixed-dt,
---report) make the window scriptable for tests and CI under Xvfb.
+``benzin render -o b.png`` with the same arguments produce the same image. Headless flags (--frames,
+--script, --fixed-dt, --report) make the window scriptable for tests and CI under Xvfb.
 """
 
 from __future__ import annotations

@@ -37,7 +37,8 @@ class LightGridEditor:
     def __init__(self, world):
         self.world = world
         self.light_entity = next((e for e, _ in world.get_component(PointLightArray)), None)
-        self.marker_entity = next((e for e, inst in world.get_component(ModelInstance) if inst.model.path == MARKERS_PATH), None)
+        self.marker_entity = next((e for e, inst in world.get_component(ModelInstance)
+                                   if inst.model.path == MARKERS_PATH), None)
         # 32 lights cover all 8 hue bins, so the model has every mesh/material a larger grid needs.
         self.markers = light_markers(32)
         self.selected = 0

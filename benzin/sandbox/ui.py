@@ -48,7 +48,9 @@ class SandboxUI:
             for title, panel in (("Camera", self._camera), ("Sun", self._sun), ("Point lights", self._lights),
                                  ("Environment & output", self._output), ("Scene stats", self._scene_stats),
                                  ("Frame stats", self._frame_stats), ("Adapter", self._adapter)):
-                if imgui.collapsing_header(title, imgui.TreeNodeFlags_.default_open if title in ("Camera", "Frame stats") else 0):
+                if imgui.collapsing_header(title,
+                                           imgui.TreeNodeFlags_.default_open if title in ("Camera",
+                                                                                          "Frame stats") else 0):
                     panel()
         imgui.end()
 

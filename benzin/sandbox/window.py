@@ -93,7 +93,8 @@ class SandboxWindow:
         if window is None:
             return
         # rendercanvas has no drop event; glfw calls this from poll_events, on the main thread.
-        glfw.set_drop_callback(window, lambda _w, paths: self.app.handle_event({"event_type": "drop", "paths": list(paths)}))
+        glfw.set_drop_callback(window, lambda _w,
+                               paths: self.app.handle_event({"event_type": "drop", "paths": list(paths)}))
 
     def _on_event(self, ev):
         self.app.handle_event(ev)

@@ -12,7 +12,9 @@ from ..errors import AssetError, ConfigError
 from .animation import AnimationState, AnimationSystem, Animator
 from .arrays import lines_from_arrays, mesh_from_arrays, points_from_arrays
 from .camera import OrthographicCamera, PerspectiveCamera, from_gltf
-from .components import Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform
+from .components import (
+    Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform,
+)
 from .ecs import MissingComponentError, Processor, UnknownEntityError, World
 from .fly_camera import FlyCameraController, InputState
 from .gltf import SUPPORTED_EXTENSIONS, load_gltf
@@ -32,7 +34,8 @@ def load_model(path, progress=None, scene: int | None = None) -> Model:
     p = Path(path)
     ext = p.suffix.lower()
     if ext not in GLTF_EXTENSIONS + MESH_EXTENSIONS:
-        raise AssetError(p, None, f"unknown model file extension {ext or '(none)'!r}; supported: {', '.join(GLTF_EXTENSIONS + MESH_EXTENSIONS)}")
+        raise AssetError(p, None, f"unknown model file extension {ext or '(none)'!r}; "
+                                  f"supported: {', '.join(GLTF_EXTENSIONS + MESH_EXTENSIONS)}")
     if not p.is_file():
         raise AssetError(p, None, "file not found")
     if ext in GLTF_EXTENSIONS:

@@ -114,7 +114,8 @@ class FlyCameraController:
         k = self.keys
         move = np.zeros(3)
         f, r, u = self.forward, self.right, self.world_up
-        for name, vec, sign in (("forward", f, 1), ("back", f, -1), ("right", r, 1), ("left", r, -1), ("up", u, 1), ("down", u, -1)):
+        for name, vec, sign in (("forward", f, 1), ("back", f, -1), ("right", r, 1), ("left", r, -1), ("up", u, 1),
+                                ("down", u, -1)):
             if k[name] in held:
                 move += sign * vec
         norm = np.linalg.norm(move)

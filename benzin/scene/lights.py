@@ -54,7 +54,8 @@ def gather_lights(world: World, transforms=None) -> list:
                 d = normalize(m[:3, :3] @ minus_z)
             else:
                 d = normalize(np.asarray(light.direction, dtype=np.float64))
-            lv = LightView(entity=e, type=typ, color=tuple(light.color), intensity=float(light.intensity), position=pos, direction=d,
+            lv = LightView(entity=e, type=typ, color=tuple(light.color), intensity=float(light.intensity), position=pos,
+                           direction=d,
                            range=getattr(light, "range", None))
             if typ == "spot":
                 lv.inner_cone_angle, lv.outer_cone_angle = light.inner_cone_angle, light.outer_cone_angle

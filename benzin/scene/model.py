@@ -297,7 +297,9 @@ class Model:
         for inst in self.instances:
             for p in self.meshes[inst.mesh].primitives:
                 pmin, pmax = p.bounds()
-                corners = np.array([[x, y, z, 1.0] for x in (pmin[0], pmax[0]) for y in (pmin[1], pmax[1]) for z in (pmin[2], pmax[2])])
+                corners = np.array([[x, y, z, 1.0] for x in (pmin[0], pmax[0]) for y in (pmin[1],
+                                                                                         pmax[1]) for z in (pmin[2],
+                                                                                                            pmax[2])])
                 w = corners @ inst.world.T
                 lo = np.minimum(lo, w[:, :3].min(axis=0))
                 hi = np.maximum(hi, w[:, :3].max(axis=0))

@@ -110,7 +110,8 @@ def model_from_primitives(primitives, materials=None, name: str = "procedural") 
     return m
 
 
-def sphere_grid_model(rows: int = 7, cols: int = 7, spacing: float = 2.5, radius: float = 1.0, base_color=(1.0, 1.0, 1.0, 1.0)) -> Model:
+def sphere_grid_model(rows: int = 7, cols: int = 7, spacing: float = 2.5, radius: float = 1.0,
+                      base_color=(1.0, 1.0, 1.0, 1.0)) -> Model:
     """The material-sphere grid: metallic = col/(cols-1) along +X, roughness = row/(rows-1) along +Y.
 
     One shared sphere mesh per material (primitives are drawn with their own material), one
@@ -125,8 +126,10 @@ def sphere_grid_model(rows: int = 7, cols: int = 7, spacing: float = 2.5, radius
             metallic = c / (cols - 1) if cols > 1 else 0.0
             rough = r / (rows - 1) if rows > 1 else 0.5
             mi = len(model.materials)
-            model.materials.append(Material(name=f"m{metallic:.2f}_r{rough:.2f}", base_color_factor=tuple(base_color), metallic_factor=metallic, roughness_factor=rough))
-            prim = Primitive(positions=base.positions, indices=base.indices, normals=base.normals, tangents=base.tangents, texcoord0=base.texcoord0, material=mi)
+            model.materials.append(Material(name=f"m{metallic:.2f}_r{rough:.2f}", base_color_factor=tuple(base_color),
+                                            metallic_factor=metallic, roughness_factor=rough))
+            prim = Primitive(positions=base.positions, indices=base.indices, normals=base.normals,
+                             tangents=base.tangents, texcoord0=base.texcoord0, material=mi)
             model.meshes.append(Mesh(name=f"sphere_{r}_{c}", primitives=[prim]))
             w = np.eye(4)
             w[:3, 3] = ((c - (cols - 1) / 2) * spacing, (r - (rows - 1) / 2) * spacing, 0.0)

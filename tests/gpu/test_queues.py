@@ -61,7 +61,8 @@ def test_fence_wait_really_waits_for_a_long_job(device):
     readback = raw.create_buffer(size=lanes * 4, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
     module = raw.create_shader_module(code=LONG_JOB.replace("ITERS", str(iters)))
     pipeline = raw.create_compute_pipeline(layout="auto", compute={"module": module, "entry_point": "main"})
-    bg = raw.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=[{"binding": 0, "resource": {"buffer": out}}])
+    bg = raw.create_bind_group(layout=pipeline.get_bind_group_layout(0),
+                               entries=[{"binding": 0, "resource": {"buffer": out}}])
     # Job and copy in ONE submission: on lavapipe a second submit blocks until the first is done,
     # which would hide whether the fence itself waits.
     enc = raw.create_command_encoder()

@@ -30,7 +30,8 @@ def test_texture_upload_readback_round_trip(device, fmt):
 
 
 def test_texture_layers_and_mips_round_trip(device):
-    tex = Texture(device, 8, 4, "rgba8unorm", usage=SAMPLED | COPY_DST | COPY_SRC, mips=2, layers=3, dimension="2d-array")
+    tex = Texture(device, 8, 4, "rgba8unorm", usage=SAMPLED | COPY_DST | COPY_SRC, mips=2, layers=3,
+                  dimension="2d-array")
     levels = {}
     for layer in range(3):
         for mip, (w, h) in enumerate([(8, 4), (4, 2)]):
@@ -108,7 +109,8 @@ def test_shader_cache_hits(device, tmp_path):
 
 def test_bad_wgsl_is_reported_at_its_own_file_and_line(device, tmp_path):
     (tmp_path / "main.wgsl").write_text("// main\n#include \"broken.wgsl\"\n" + GOOD)
-    (tmp_path / "broken.wgsl").write_text("fn ok() -> f32 { return 1.0; }\n\nfn bad() -> f32 { return undefined_name; }\n")
+    (tmp_path / "broken.wgsl").write_text("fn ok() -> f32 { return 1.0; }\n\nfn "
+                                          "bad() -> f32 { return undefined_name; }\n")
     sm = ShaderManager(device, roots=[tmp_path])
     with pytest.raises(ShaderError) as info:
         sm.module("main.wgsl")
@@ -124,7 +126,8 @@ def test_pipeline_configs_are_deduplicated(device):
     # (COMPUTE visibility: the default ALL_STAGES makes a writable storage binding need vertex-writable-storage)
     groups = ((Binding(0, "storage", COMPUTE),),)
     a = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "1u"),), groups=groups, label="first")
-    b = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "1u"),), groups=((Binding(0, "storage", COMPUTE),),), label="other label")
+    b = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "1u"),), groups=((Binding(0, "storage", COMPUTE),),),
+                              label="other label")
     c = ComputePipelineConfig("test_dedup.wgsl", defines=(("D", "2u"),), groups=groups)
     assert a == b and hash(a) == hash(b)
     pa, pb, pc = states.get(a), states.get(b), states.get(c)

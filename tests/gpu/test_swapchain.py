@@ -17,7 +17,8 @@ from benzin.gpu.swapchain import SwapChain
 def _clear(device, sc, colour):
     tex = sc.acquire()
     cl = CommandList(device, "clear")
-    with cl.render_pass("clear", [{"view": tex.create_view(), "load_op": "clear", "store_op": "store", "clear_value": colour}]):
+    with cl.render_pass("clear",
+                        [{"view": tex.create_view(), "load_op": "clear", "store_op": "store", "clear_value": colour}]):
         pass
     cl.submit()
     sc.present()
@@ -136,7 +137,8 @@ def test_window_swapchain_under_xvfb(tmp_path):
     env = dict(os.environ, XDG_RUNTIME_DIR=os.environ.get("XDG_RUNTIME_DIR", "/tmp/xdg"))
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
-    proc = subprocess.run(["xvfb-run", "-a", sys.executable, str(script)], capture_output=True, text=True, timeout=120, env=env)
+    proc = subprocess.run(["xvfb-run", "-a", sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=120, env=env)
     if proc.returncode == 5 and "incompatible" in proc.stdout:
         # The clean refusal is the tested behaviour on GL (instead of wgpu-native aborting).
         pytest.skip(f"adapter cannot present to a glfw window: {proc.stdout.strip()[:200]}")

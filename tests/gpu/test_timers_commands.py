@@ -20,9 +20,11 @@ BUSY = """
 
 def _busy_pipeline(device):
     raw = device.wgpu
-    pipe = raw.create_compute_pipeline(layout="auto", compute={"module": raw.create_shader_module(code=BUSY), "entry_point": "main"})
+    pipe = raw.create_compute_pipeline(layout="auto",
+                                       compute={"module": raw.create_shader_module(code=BUSY), "entry_point": "main"})
     out = raw.create_buffer(size=4096 * 4, usage=wgpu.BufferUsage.STORAGE)
-    bg = raw.create_bind_group(layout=pipe.get_bind_group_layout(0), entries=[{"binding": 0, "resource": {"buffer": out}}])
+    bg = raw.create_bind_group(layout=pipe.get_bind_group_layout(0),
+                               entries=[{"binding": 0, "resource": {"buffer": out}}])
     return pipe, bg
 
 
@@ -44,7 +46,8 @@ def test_timers_report_positive_ms_per_pass(device, force_cpu):
     timers = GpuTimers(device, force_cpu=force_cpu)
     assert timers.mode == ("cpu" if force_cpu or not device.has("timestamp-query") else "gpu")
     pipe, bg = _busy_pipeline(device)
-    target = device.wgpu.create_texture(size=(64, 64, 1), format="rgba8unorm", usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
+    target = device.wgpu.create_texture(size=(64, 64, 1), format="rgba8unorm",
+                                        usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
     for _ in range(3):
         _frame(device, timers, pipe, bg, target)
     device.wait_idle()
@@ -97,7 +100,8 @@ def test_root_constants_reach_the_shader(device, force_ring):
     out_layout = raw.create_bind_group_layout(entries=[
         {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "storage"}}])
     module = raw.create_shader_module(code=ROOT_WGSL.replace("DECL", rc.wgsl_declaration()))
-    pipe = raw.create_compute_pipeline(layout=rc.pipeline_layout([out_layout]), compute={"module": module, "entry_point": "main"})
+    pipe = raw.create_compute_pipeline(layout=rc.pipeline_layout([out_layout]),
+                                       compute={"module": module, "entry_point": "main"})
     # Several sets in one command list: each dispatch must see its own values (ring slices differ).
     outs, values = [], []
     cl = CommandList(device, "root constants")
@@ -105,7 +109,9 @@ def test_root_constants_reach_the_shader(device, force_ring):
         cp.set_pipeline(pipe)
         for k in range(3):
             out = raw.create_buffer(size=16, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-            cp.set_bind_group(0, raw.create_bind_group(layout=out_layout, entries=[{"binding": 0, "resource": {"buffer": out}}]))
+            cp.set_bind_group(0,
+                              raw.create_bind_group(layout=out_layout,
+                                                    entries=[{"binding": 0, "resource": {"buffer": out}}]))
             data = np.zeros(8, np.uint32)
             data[:4] = np.array([1.5 + k, 0, 0, -2.0 * k], np.float32).view(np.uint32)
             data[4:6] = (1000 + k, 77 + k)

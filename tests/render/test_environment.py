@@ -16,7 +16,8 @@ import pytest
 from benzin.errors import AssetError, ConfigError
 from benzin.render.environment.hdr import decode_rgbe, encode_rgbe_file, load_equirect
 from benzin.render.environment.readback import read_cube
-from benzin.render.environment.sh import (cube_directions, cube_solid_angles, equirect_directions, equirect_solid_angles,
+from benzin.render.environment.sh import (cube_directions, cube_solid_angles, equirect_directions,
+                                          equirect_solid_angles,
                                   eval_sh, irradiance_sh, sh_basis)
 from benzin.render.environment import EnvironmentMaps
 

@@ -165,7 +165,8 @@ def test_imported_texture_must_allow_its_uses():
     ran, g = [], RenderGraph()
     g.import_texture("env", Tex())
     add(g, "sky", ran, reads=[("env", "sampled")], side_effect=True)
-    with pytest.raises(GraphError, match="pass 'sky' uses imported 'env' as 'sampled', but its usage lacks TEXTURE_BINDING"):
+    with pytest.raises(GraphError,
+                       match="pass 'sky' uses imported 'env' as 'sampled', but its usage lacks TEXTURE_BINDING"):
         g.compile(None, SCREEN, MockAllocator())
 
 

@@ -53,7 +53,8 @@ def build(ref, sphere, metallic, light):
     elif light == "spot":
         d = -np.asarray(SPOT["position"]) / np.linalg.norm(SPOT["position"])  # aimed at the centre
         world.create_entity(Transform(translation=np.array(SPOT["position"]), rotation=rotation_towards(d)),
-                            SpotLight(SPOT["color"], SPOT["intensity"], SPOT["range"], SPOT["inner"], SPOT["outer"], tuple(d)))
+                            SpotLight(SPOT["color"], SPOT["intensity"], SPOT["range"], SPOT["inner"], SPOT["outer"],
+                                      tuple(d)))
     return world
 
 
@@ -61,15 +62,18 @@ def reference(ref, p, n, eye, metallic, light, base, rough):
     if light == "sun":
         return ref.shade_sun(base, metallic, rough, p, n, eye, SUN.direction, SUN.color, SUN.intensity)
     if light == "point":
-        return ref.shade_point(base, metallic, rough, p, n, eye, POINT["position"], POINT["color"], POINT["intensity"], POINT["range"])
+        return ref.shade_point(base, metallic, rough, p, n, eye, POINT["position"], POINT["color"], POINT["intensity"],
+                               POINT["range"])
     d = -np.asarray(SPOT["position"]) / np.linalg.norm(SPOT["position"])
-    return ref.shade_point(base, metallic, rough, p, n, eye, SPOT["position"], SPOT["color"], SPOT["intensity"], SPOT["range"],
+    return ref.shade_point(base, metallic, rough, p, n, eye, SPOT["position"], SPOT["color"], SPOT["intensity"],
+                           SPOT["range"],
                            spot=(d, SPOT["inner"], SPOT["outer"]))
 
 
 def render_sphere(ref, sphere, mode, metallic, light):
     lighting, _, geometry = mode.partition("+")
-    r = ref.renderer(SIZE, lighting=lighting, geometry=geometry or "raster", sun=SUN if light == "sun" else Sun(intensity=0.0))
+    r = ref.renderer(SIZE, lighting=lighting, geometry=geometry or "raster",
+                     sun=SUN if light == "sun" else Sun(intensity=0.0))
     cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
     r.render(build(ref, sphere, metallic, light), cam, want_hdr=True)
     hdr = r.read_hdr()[..., :3].astype(np.float64)
@@ -110,8 +114,9 @@ def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
     rel = np.abs(got - want) / np.maximum(1.0, want)
     disp_exact = np.abs(np.clip(got, 0, 1) - np.clip(exact, 0, 1))
     ERRORS[(mode, metallic, light)] = (disp.max() * 255, disp.mean() * 255, rel.max() * 255, disp_exact.max() * 255)
-    print(f"\n{mode} metallic={metallic} {light}: display max {disp.max() * 255:.3f}/255 mean {disp.mean() * 255:.4f}/255, "
-          f"HDR max {rel.max() * 255:.3f}/255 (x max(1, ref)); vs unquantised material: max {disp_exact.max() * 255:.3f}/255; "
+    print(f"\n{mode} metallic={metallic} {light}: display max {disp.max() * 255:.3f}/255 "
+          f"mean {disp.mean() * 255:.4f}/255, HDR max {rel.max() * 255:.3f}/255 (x max(1, ref)); "
+          f"vs unquantised material: max {disp_exact.max() * 255:.3f}/255; "
           f"{mask.sum()} px, ref max {want.max():.3f}")
     assert disp.max() <= 2 / 255, f"display error {disp.max() * 255:.3f}/255"
     assert rel.max() <= 2 / 255, f"HDR error {rel.max() * 255:.3f}/255 x max(1, ref)"

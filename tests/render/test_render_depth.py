@@ -52,8 +52,8 @@ def test_depth_reconstruction_matches_ray_intersection(ref):
     only). Sphere: the mesh is uv_sphere(1, 128, 256), whose facets sag inside the true sphere by
     up to SAG = rho^2 / 2 = 1.5e-4, rho = (pi/128) / sqrt(2) the circumradius of a cell's right
     triangle; along the ray that becomes sag / |N.D|, so the bounds are the radial error
-    | |p_rec - c| - 1 | < SAG + 1e-5 and |p_rec - p_true| * |N.D| / distance < SAG. Pixels next to a silhouette or an occlusion boundary (2-pixel erosion of each
-    class, sphere |N.D| > 0.2) are excluded.
+    | |p_rec - c| - 1 | < SAG + 1e-5 and |p_rec - p_true| * |N.D| / distance < SAG. Pixels next to a
+    silhouette or an occlusion boundary (2-pixel erosion of each class, sphere |N.D| > 0.2) are excluded.
     """
     r = ref.renderer(SIZE)
     cam = ref.camera(EYE, TARGET, aspect=SIZE[0] / SIZE[1], znear=1e-3)
@@ -69,7 +69,8 @@ def test_depth_reconstruction_matches_ray_intersection(ref):
     floor = ref.erode(which == 1, 2) & (depth > 0)
     sph = ref.erode(which == 2, 2) & (grazing > 0.2)
     assert floor.sum() > 2000 and sph.sum() > 1000
-    print(f"\nfloor: max rel {err[floor].max():.3g} mean {err[floor].mean():.3g} (distances up to {dist[floor].max():.1f}); "
+    print(f"\nfloor: max rel {err[floor].max():.3g} mean {err[floor].mean():.3g} "
+          f"(distances up to {dist[floor].max():.1f}); "
           f"sphere: max rel {err[sph].max():.3g} mean {err[sph].mean():.3g}, x|N.D| {(err * grazing)[sph].max():.3g}, "
           f"radial {radial[sph].max():.3g}")
     assert err[floor].max() < 2e-5

@@ -20,7 +20,8 @@ from benzin.scene.primitives import quad
 def shot(geometry, eye, double_sided=False, scale=(1.0, 1.0, 1.0)):
     prim = quad(1.5, plane="xy")
     prim.material = 0
-    mat = Material(base_color_factor=(0.2, 0.7, 0.4, 1.0), metallic_factor=0.0, roughness_factor=0.6, double_sided=double_sided)
+    mat = Material(base_color_factor=(0.2, 0.7, 0.4, 1.0), metallic_factor=0.0, roughness_factor=0.6,
+                   double_sided=double_sided)
     model = Model(path="quad", meshes=[Mesh("q", [prim])], materials=[mat], instances=[MeshInstance(0, np.eye(4))])
     world = World()
     world.create_entity(Transform(scale=np.array(scale)), ModelInstance(model))

@@ -27,7 +27,8 @@ def test_texture_encoding_rows_match(gltf_samples, geometry):
     # equal materials give equal pixels (a perspective view would vary the metals' highlights).
     cam = OrthographicCamera(6.8, 5.1, 0.05, 50.0)
     cam.look_at((1.75, -1.0, 17.0), (1.75, -1.0, 0.0))
-    r = Renderer(None, size, RenderSettings(geometry=geometry, ambient=0.3, sun=Sun(direction=(0.0, 0.0, -1.0), intensity=2.0)),
+    r = Renderer(None, size,
+                 RenderSettings(geometry=geometry, ambient=0.3, sun=Sun(direction=(0.0, 0.0, -1.0), intensity=2.0)),
                  timers=False)
     img = r.render(world, cam).read()[..., :3].astype(np.float64)
     spheres = [i for i in model.instances if model.meshes[i.mesh].primitives[0].triangle_count > 100]

@@ -14,12 +14,14 @@ from benzin.scene.primitives import quad
 
 
 @pytest.mark.gpu
-@pytest.mark.parametrize("lighting,geometry", [("compute", "raster"), ("fragment", "raster"), ("compute", "visibility")])
+@pytest.mark.parametrize("lighting,geometry",
+                         [("compute", "raster"), ("fragment", "raster"), ("compute", "visibility")])
 def test_flat_plane_is_uniform_under_orthographic_view(lighting, geometry):
     prim = quad(4.0, plane="xy")
     prim.material = 0
     model = Model(path="plane", meshes=[Mesh("p", [prim])], instances=[MeshInstance(0, np.eye(4))],
-                  materials=[Material(base_color_factor=(0.9, 0.6, 0.3, 1.0), metallic_factor=1.0, roughness_factor=0.35)])
+                  materials=[Material(base_color_factor=(0.9, 0.6, 0.3, 1.0), metallic_factor=1.0,
+                                      roughness_factor=0.35)])
     world = World()
     world.create_entity(Transform(), ModelInstance(model))
     cam = OrthographicCamera(1.0, 1.0, 0.05, 20.0)

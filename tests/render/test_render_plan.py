@@ -29,7 +29,8 @@ def scene(ref, env=False, lights=False, blend=False, sky=None):
 
 def plan_of(ref, world, mode="compute", **settings):
     r = ref.renderer((64, 48), keep_gbuffer=False, lighting=mode, **settings)
-    r.render(world, ref.camera((0, 0.5, 4.0), (0, 0, 0), aspect=64 / 48), want_hdr=settings.get("view", "final") == "final")
+    r.render(world, ref.camera((0, 0.5, 4.0), (0, 0, 0), aspect=64 / 48),
+             want_hdr=settings.get("view", "final") == "final")
     return r
 
 

@@ -46,4 +46,5 @@ def test_regression_image(renderer, name):
     if mean > MEAN_TOL or p99 > P99_TOL:
         out = Path("/tmp") / f"benzin_regression_{name}.png"
         iio.imwrite(out, got.astype(np.uint8))
-        pytest.fail(f"{name}: mean {mean:.3f}/255 (<= {MEAN_TOL}), p99 {p99:.1f}/255 (<= {P99_TOL}); got image in {out}")
+        pytest.fail(f"{name}: mean {mean:.3f}/255 (<= {MEAN_TOL}), p99 "
+                    f"{p99:.1f}/255 (<= {P99_TOL}); got image in {out}")

@@ -95,9 +95,11 @@ def test_grazing_view_roughness_0(ref, mode):
     n = np.broadcast_to(np.array([0.0, 1.0, 0.0]), pn.shape)
     v = (eye - pn) / np.linalg.norm(eye - pn, axis=-1, keepdims=True)
     mask = ref.erode(cov, 1) & (v[..., 1] > 0.01)
-    want = ref.shade_sun(ref.srgb8_roundtrip((0.7, 0.7, 0.7)), 0.0, 0.0, pn, n, eye, sun.direction, sun.color, sun.intensity)
+    want = ref.shade_sun(ref.srgb8_roundtrip((0.7, 0.7, 0.7)), 0.0, 0.0, pn, n, eye, sun.direction, sun.color,
+                         sun.intensity)
     rel = np.abs(hdr[mask] - want[mask]) / np.maximum(1.0, want[mask])
-    print(f"\ngrazing {mode}: {mask.sum()} px, max error {rel.max() * 255:.2f}/255 x max(1, ref), mean {rel.mean() * 255:.3f}")
+    print(f"\ngrazing {mode}: {mask.sum()} px, max error "
+          f"{rel.max() * 255:.2f}/255 x max(1, ref), mean {rel.mean() * 255:.3f}")
     assert mask.sum() > 300
     assert rel.max() <= 4 / 255
 
@@ -108,7 +110,8 @@ def test_lights_on_surface_and_overflow(ref, mode):
     """A point light exactly on the floor (d = 0 at one point), a 1e9 cd light, and both with range:
     HDR finite and <= 65504 (the shader clamps to 65000 instead of overflowing rgba16float)."""
     w = ref.world_of((quad(10.0, plane="xz"), ref.material((0.8, 0.8, 0.8), 0.0, 0.3)),
-                     (uv_sphere(0.5, 16, 32), ref.material((0.8, 0.2, 0.2), 1.0, 0.0), Transform(translation=np.array([1.0, 0.5, 0.0]))))
+                     (uv_sphere(0.5, 16, 32), ref.material((0.8, 0.2, 0.2), 1.0, 0.0),
+                      Transform(translation=np.array([1.0, 0.5, 0.0]))))
     w.create_entity(Transform(translation=np.array([0.0, 0.0, 0.0])), PointLight((1, 1, 1), 5.0))
     w.create_entity(Transform(translation=np.array([-1.0, 0.0, 0.5])), PointLight((1, 1, 1), 5.0, 2.0))
     w.create_entity(Transform(translation=np.array([0.0, 2.0, 1.0])), PointLight((1, 0.5, 0.2), 1e9))
@@ -131,7 +134,8 @@ def test_degenerate_mesh(ref, mode):
                      tangents=np.zeros((9, 4), np.float32), texcoord0=np.zeros((9, 2), np.float32))
     w = ref.world_of((prim, ref.material((0.8, 0.8, 0.8), 0.0, 0.5)),
                      (uv_sphere(1.0, 8, 16), ref.material(), Transform(scale=np.zeros(3))),
-                     (uv_sphere(1.0, 8, 16), ref.material(), Transform(scale=np.array([1.0, 0.0, 1.0]), translation=np.array([0.0, -0.5, 0.5]))))
+                     (uv_sphere(1.0, 8, 16), ref.material(),
+                      Transform(scale=np.array([1.0, 0.0, 1.0]), translation=np.array([0.0, -0.5, 0.5]))))
     w.create_entity(Transform(translation=np.array([0.0, 0.0, 1.0])), PointLight((1, 1, 1), 3.0))
     _, hdr, depth = render(ref, w, ref.camera((0, 0, 3.0), (0, 0, 0)), mode)
     ref.assert_finite_hdr(hdr, "degenerate")
@@ -146,7 +150,8 @@ def test_scene_scale(ref, mode, scale, near):
     image is scale invariant, so it must match numpy within 2/255 (display sense) at every scale."""
     base = (0.8, 0.3, 0.2)
     c = np.array([0.3, -0.2, 0.1]) * scale
-    w = ref.world_of((uv_sphere(1.0, 128, 256), ref.material(base, 0.0, 0.5), Transform(translation=c, scale=np.full(3, scale))))
+    w = ref.world_of((uv_sphere(1.0, 128, 256), ref.material(base, 0.0, 0.5),
+                      Transform(translation=c, scale=np.full(3, scale))))
     w.create_entity(Transform(translation=c + np.array([1.5, 1.5, 1.5]) * scale), PointLight((1, 1, 1), 0.0))
     cam = ref.camera(tuple(c + np.array([0.0, 0.35, 3.5]) * scale), tuple(c), znear=near)
     _, hdr, depth = render(ref, w, cam, mode, size=(96, 96))

@@ -18,7 +18,9 @@ def test_w_for_one_second_moves_speed_units(steps):
     assert np.allclose(fc.camera.forward, (0, 0, -1))
 
 
-@pytest.mark.parametrize("key,expected", [("s", (0, 0, 1)), ("a", (-1, 0, 0)), ("d", (1, 0, 0)), ("space", (0, 1, 0)), ("c", (0, -1, 0))])
+@pytest.mark.parametrize("key,expected",
+                         [("s", (0, 0, 1)), ("a", (-1, 0, 0)), ("d", (1, 0, 0)), ("space", (0, 1, 0)),
+                          ("c", (0, -1, 0))])
 def test_each_key_direction(key, expected):
     fc = FlyCameraController(position=(0, 0, 0), yaw=-90, speed=1.0)
     fc.update(0.5, InputState(keys={key}))
@@ -35,7 +37,9 @@ def test_direction_formula_and_look():
     assert np.allclose(direction_from_euler(0, 0), (1, 0, 0))
     y, p = 30.0, 20.0
     d = direction_from_euler(y, p)
-    assert np.allclose(d, (math.cos(math.radians(y)) * math.cos(math.radians(p)), math.sin(math.radians(p)), math.sin(math.radians(y)) * math.cos(math.radians(p))))
+    assert np.allclose(d,
+                       (math.cos(math.radians(y)) * math.cos(math.radians(p)), math.sin(math.radians(p)),
+                        math.sin(math.radians(y)) * math.cos(math.radians(p))))
     fc = FlyCameraController(yaw=0, pitch=0, sensitivity=0.5)
     s = InputState(left_button=True)
     s.move_mouse(20, -10)

@@ -61,8 +61,11 @@ def test_byte_stride_interleaved(builder, tmp_path):
     nrm = np.tile(np.float32([0, 0, 1]), (3, 1))
     inter = np.hstack([pos, nrm]).astype(np.float32)  # 24-byte stride
     bv = builder.view(inter.tobytes(), stride=24)
-    a_pos = builder.add("accessors", {"bufferView": bv, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]})
-    a_nrm = builder.add("accessors", {"bufferView": bv, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3"})
+    a_pos = builder.add("accessors",
+                        {"bufferView": bv, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0],
+                         "max": [1, 1, 0]})
+    a_nrm = builder.add("accessors",
+                        {"bufferView": bv, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3"})
     builder.add("meshes", {"primitives": [{"attributes": {"POSITION": a_pos, "NORMAL": a_nrm}}]})
     builder.node(mesh=0)
     p = quiet_load(builder.write(tmp_path / "stride.gltf")).meshes[0].primitives[0]
@@ -73,7 +76,8 @@ def test_sparse_and_missing_buffer_view(builder, tmp_path):
     idx = builder.view(np.array([1, 2], np.uint16).tobytes())
     val = builder.view(np.array([[1, 0, 0], [0, 1, 0]], np.float32).tobytes())
     a = builder.add("accessors", {"componentType": 5126, "count": 3, "type": "VEC3",
-                                  "sparse": {"count": 2, "indices": {"bufferView": idx, "componentType": 5123}, "values": {"bufferView": val}}})
+                                  "sparse": {"count": 2, "indices": {"bufferView": idx, "componentType": 5123},
+                                             "values": {"bufferView": val}}})
     zeros = builder.add("accessors", {"componentType": 5126, "count": 3, "type": "VEC2"})
     builder.add("meshes", {"primitives": [{"attributes": {"POSITION": a, "TEXCOORD_0": zeros}}]})
     builder.node(mesh=0)
@@ -148,7 +152,8 @@ def test_ext_mesh_gpu_instancing(builder, tmp_path):
     builder.triangle_mesh()
     t = builder.accessor(np.array([[0, 0, 0], [2, 0, 0], [4, 0, 0]], np.float32))
     s = builder.accessor(np.array([[1, 1, 1], [2, 2, 2], [1, 1, 1]], np.float32))
-    builder.node(mesh=0, translation=[0, 5, 0], extensions={"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": t, "SCALE": s}}})
+    builder.node(mesh=0, translation=[0, 5, 0],
+                 extensions={"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": t, "SCALE": s}}})
     builder.json["extensionsUsed"] = ["EXT_mesh_gpu_instancing"]
     m = quiet_load(builder.write(tmp_path / "inst.gltf"))
     assert len(m.instances) == 3 and m.triangle_count == 3
@@ -186,7 +191,8 @@ def test_materials_images_and_texture_transform(builder, tmp_path):
                                  "baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": tt}},
                                  "metallicRoughnessTexture": {"index": 1, "texCoord": 1}},
         "normalTexture": {"index": 2, "scale": 0.5}, "occlusionTexture": {"index": 1, "strength": 0.3},
-        "emissiveTexture": {"index": 2}, "emissiveFactor": [1, 1, 0], "alphaMode": "MASK", "alphaCutoff": 0.3, "doubleSided": True,
+        "emissiveTexture": {"index": 2}, "emissiveFactor": [1, 1, 0], "alphaMode": "MASK", "alphaCutoff": 0.3,
+        "doubleSided": True,
         "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 5}, "KHR_materials_unlit": {}},
     })
     uv = [[0, 0], [1, 0], [0, 1]]
@@ -196,18 +202,23 @@ def test_materials_images_and_texture_transform(builder, tmp_path):
     m = load_model(builder.write(tmp_path / "mat.gltf"))
     mat = m.materials[0]
     assert [img.pixels.shape for img in m.images] == [(2, 3, 4)] * 3
-    assert m.images[0].source.endswith("tex.png") and m.images[1].source == "data-uri" and m.images[2].source.startswith("bufferView")
+    assert m.images[0].source.endswith("tex.png") and m.images[1].source == "data-uri"
+    assert m.images[2].source.startswith("bufferView")
     assert all(np.all(img.pixels[..., 3] == 255) and np.all(img.pixels[..., 0] == 200) for img in m.images)
-    assert m.samplers[0].mag_filter == "nearest" and m.samplers[0].min_filter == "nearest" and m.samplers[0].mipmap_filter == "linear"
+    assert m.samplers[0].mag_filter == "nearest" and m.samplers[0].min_filter == "nearest"
+    assert m.samplers[0].mipmap_filter == "linear"
     assert m.samplers[0].wrap_s == "clamp-to-edge" and m.samplers[0].wrap_t == "mirror-repeat"
     ref = mat.base_color_texture
     assert ref.texcoord == 1  # the extension's texCoord overrides
     c, s = math.cos(0.3), math.sin(0.3)
-    expect = np.array([[1, 0, 0.25], [0, 1, 0.5], [0, 0, 1]]) @ np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]]) @ np.diag([2, 3, 1])
-    assert np.allclose(ref.transform, expect) and np.allclose(texture_transform_matrix((0.25, 0.5), 0.3, (2, 3)), expect)
+    expect = np.array([[1, 0, 0.25], [0, 1, 0.5], [0, 0, 1]]) @ np.array([[c, s, 0], [-s, c, 0],
+                                                                          [0, 0, 1]]) @ np.diag([2, 3, 1])
+    assert np.allclose(ref.transform,
+                       expect) and np.allclose(texture_transform_matrix((0.25, 0.5), 0.3, (2, 3)), expect)
     assert mat.metallic_roughness_texture.texcoord == 1
     assert mat.normal_texture.scale == 0.5 and mat.occlusion_texture.scale == 0.3
-    assert mat.emissive_strength == 5 and mat.unlit and mat.double_sided and mat.alpha_mode == "MASK" and mat.alpha_cutoff == 0.3
+    assert mat.emissive_strength == 5 and mat.unlit and mat.double_sided
+    assert mat.alpha_mode == "MASK" and mat.alpha_cutoff == 0.3
     assert mat.base_color_factor == (1, 0.5, 0.25, 1) and mat.metallic_factor == 0.2 and mat.roughness_factor == 0.7
     assert m.srgb_images() == {0, 2}
     assert "TEXTURE_TRANSFORM" in mat.features(m.meshes[0].primitives[0])
@@ -273,7 +284,8 @@ def test_extension_policy(triangle_file, tmp_path, caplog):
     p = b.write(tmp_path / "req.gltf")
     with pytest.raises(AssetError) as e:
         load_model(p)
-    assert "KHR_draco_mesh_compression" in str(e.value) and "/extensionsRequired/0" in str(e.value) and "req.gltf" in str(e.value)
+    assert "KHR_draco_mesh_compression" in str(e.value) and "/extensionsRequired/0" in str(e.value)
+    assert "req.gltf" in str(e.value)
     b.json.pop("extensionsRequired")
     with warnings.catch_warnings(record=True) as rec, caplog.at_level(logging.WARNING, logger="benzin.scene"):
         warnings.simplefilter("always")

@@ -71,8 +71,10 @@ def test_no_library_warnings_leak(triangle_file, tmp_path):
         (lambda j: j.update(materials=[{"doubleSided": "no"}]), "/materials/0/doubleSided", "expected bool"),
         (lambda j: j["asset"].pop("version"), "/asset/version", "missing"),  # pygltflib defaults "2.0"
         (lambda j: j["meshes"][0].update(primitives={"0": {}}), "/meshes/0/primitives", "array"),
-        (lambda j: j["meshes"][0]["primitives"][0].update(attributes=[0]), "/meshes/0/primitives/0/attributes", "object"),
-        (lambda j: j["meshes"][0]["primitives"][0]["attributes"].update(self=0), "/meshes/0/primitives/0/attributes/self", "semantic"),
+        (lambda j: j["meshes"][0]["primitives"][0].update(attributes=[0]),
+         "/meshes/0/primitives/0/attributes", "object"),
+        (lambda j: j["meshes"][0]["primitives"][0]["attributes"].update(self=0),
+         "/meshes/0/primitives/0/attributes/self", "semantic"),
         (lambda j: j["nodes"][0].update(extensions=[]), "/nodes/0/extensions", "object"),
         (lambda j: j.update(extensionsUsed="KHR_materials_unlit"), "/extensionsUsed", "array"),
         (lambda j: j.update(extensionsRequired=[7]), "/extensionsRequired/0", "expected str"),

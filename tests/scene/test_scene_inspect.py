@@ -26,7 +26,8 @@ def test_inspect_json(triangle_file, tmp_path, capsys):
 
 
 def test_inspect_samples_subprocess(sample):
-    r = subprocess.run([sys.executable, "-m", "benzin.cli", "inspect", str(sample("DamagedHelmet"))], capture_output=True, text=True, timeout=120)
+    r = subprocess.run([sys.executable, "-m", "benzin.cli", "inspect", str(sample("DamagedHelmet"))],
+                       capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "1 meshes, 15452 triangles, 1 materials, 5 textures" in r.stdout
     assert "[#" not in r.stderr  # no progress bar when stderr is not a terminal

@@ -26,7 +26,8 @@ def test_damaged_helmet(sample):
     assert all(img.pixels.shape == (2048, 2048, 4) and img.pixels.dtype == np.uint8 for img in m.images)
     lo, hi = m.bounds()
     # POSITION min/max from the file, rotated by the node's +90° about X
-    assert np.allclose(lo, (-0.9475, -0.9010, -1.1872), atol=1e-3) and np.allclose(hi, (0.9425, 0.9010, 0.8128), atol=1e-3)
+    assert np.allclose(lo, (-0.9475, -0.9010, -1.1872), atol=1e-3) and np.allclose(hi,
+                                                                                   (0.9425, 0.9010, 0.8128), atol=1e-3)
     p = m.meshes[0].primitives[0]
     assert p.tangents is not None and m.tangents_generated == 1  # the file has no TANGENT
 
@@ -157,7 +158,9 @@ def test_cesium_milk_truck_instances(sample):
     assert m.triangle_count > m.unique_triangle_count  # the wheel mesh is drawn twice
 
 
-@pytest.mark.parametrize("name", ["AlphaBlendModeTest", "BoomBoxWithAxes", "BoxTextured", "Duck", "SimpleMeshes", "Triangle", "TextureEncodingTest"])
+@pytest.mark.parametrize("name",
+                         ["AlphaBlendModeTest", "BoomBoxWithAxes", "BoxTextured", "Duck", "SimpleMeshes", "Triangle",
+                          "TextureEncodingTest"])
 def test_other_samples_load(sample, name):
     m = load(sample(name))
     assert m.triangle_count > 0

@@ -1,7 +1,9 @@
 import numpy as np
 import pytest
 
-from benzin.scene import DirectionalLight, PointLight, SpotLight, Transform, TransformSystem, World, gather_lights, update
+from benzin.scene import (
+    DirectionalLight, PointLight, SpotLight, Transform, TransformSystem, World, gather_lights, update,
+)
 from benzin.scene.mathutil import compose_trs, quat_to_matrix
 
 

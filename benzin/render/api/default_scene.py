@@ -58,7 +58,8 @@ def light_markers(count: int = 192, radius: float = 0.04) -> Model:
         if sel.size == 0:
             continue
         prim = type(sphere)(**{**sphere.__dict__, "material": len(materials)})
-        materials.append(Material(name=f"light {b}", base_color_factor=(0, 0, 0, 1), metallic_factor=0.0, roughness_factor=1.0,
+        materials.append(Material(name=f"light {b}", base_color_factor=(0, 0, 0, 1), metallic_factor=0.0,
+                                  roughness_factor=1.0,
                                   emissive_factor=tuple(cols[sel[0]]), emissive_strength=6.0))
         meshes.append(Mesh(f"marker {b}", [prim]))
         for k in sel:
@@ -79,7 +80,8 @@ def default_scene(light_count: int = 192, env: bool = True):
     """(world, camera): the default scene, framed for a 16:9 view."""
     world = World()
     helmet = load_model(asset_path("DamagedHelmet.glb"))
-    world.create_entity(Transform(translation=np.array([-1.3, 1.05, 0.0]), scale=np.full(3, 0.9)), ModelInstance(helmet))
+    world.create_entity(Transform(translation=np.array([-1.3, 1.05, 0.0]), scale=np.full(3, 0.9)),
+                        ModelInstance(helmet))
     grid = sphere_grid_model(rows=5, cols=5, spacing=0.42, radius=0.17, base_color=(0.9, 0.55, 0.3, 1.0))
     world.create_entity(Transform(translation=np.array([1.35, 1.05, 0.0])), ModelInstance(grid))
     world.create_entity(Transform(), ModelInstance(floor_model()))

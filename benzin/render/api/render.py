@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from ...scene import (
-    DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World, load_model,
+    DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World,
+    load_model,
 )
 from ...scene.model import Model
 from ...scene.pose import Pose
@@ -30,7 +31,8 @@ def add_file_lights(world: World, model: Model):
         d = m[:3, :3] @ np.array([0.0, 0.0, -1.0])
         d = d / (np.linalg.norm(d) or 1.0)
         if light.type == "point":
-            world.create_entity(Transform(translation=m[:3, 3].copy()), PointLight(light.color, light.intensity, light.range))
+            world.create_entity(Transform(translation=m[:3, 3].copy()),
+                                PointLight(light.color, light.intensity, light.range))
         elif light.type == "spot":
             world.create_entity(Transform(translation=m[:3, 3].copy(), rotation=rotation_towards(d)),
                                 SpotLight(light.color, light.intensity, light.range, light.inner_cone_angle,
@@ -60,7 +62,8 @@ def auto_camera(world, size, yfov=np.radians(45.0)):
         pose = world.try_component(e, Pose)
         mlo, mhi = posed_bounds(pose) if pose is not None and pose.model is inst.model else inst.model.bounds()
         m = ts.world_matrix(e)
-        corners = np.array([[x, y, z, 1.0] for x in (mlo[0], mhi[0]) for y in (mlo[1], mhi[1]) for z in (mlo[2], mhi[2])]) @ m.T
+        corners = np.array([[x, y, z, 1.0] for x in (mlo[0], mhi[0]) for y in (mlo[1], mhi[1])
+                            for z in (mlo[2], mhi[2])]) @ m.T
         lo, hi = np.minimum(lo, corners[:, :3].min(0)), np.maximum(hi, corners[:, :3].max(0))
     if not np.all(np.isfinite(lo)):
         lo, hi = -np.ones(3), np.ones(3)

@@ -24,7 +24,8 @@ from ...errors import ConfigError
 from ...scene import DirectionalLight, PerspectiveCamera, PointLight, SpotLight, Transform
 
 KNOWN = {"width", "height", "camera", "lights", "ambient", "env", "tonemap", "exposure", "background"}
-LIGHT_KEYS = {"type", "color", "intensity", "direction", "position", "range", "innerConeAngle", "outerConeAngle", "name"}
+LIGHT_KEYS = {"type", "color", "intensity", "direction", "position", "range", "innerConeAngle",
+              "outerConeAngle", "name"}
 
 
 @dataclass
@@ -135,7 +136,8 @@ def _check_light(light, i, file):
         if "position" not in light:
             raise ConfigError(f"{file}: {where} ({t}) needs a position")
         out["position"] = _vec(light["position"], 3, f"{where}.position", file)
-        out["range"] = _num(light["range"], f"{where}.range", file, positive=True) if light.get("range") is not None else None
+        out["range"] = _num(light["range"], f"{where}.range", file,
+                            positive=True) if light.get("range") is not None else None
     if t == "spot":
         out["direction"] = _vec(light.get("direction", [0, 0, -1]), 3, f"{where}.direction", file)
         out["inner"] = _num(light.get("innerConeAngle", 0.0), f"{where}.innerConeAngle", file)
@@ -186,7 +188,9 @@ def apply_lights(world, lights):
         if l["type"] == "directional":
             world.create_entity(DirectionalLight(l["color"], l["intensity"], tuple(l["direction"])))
         elif l["type"] == "point":
-            world.create_entity(Transform(translation=l["position"]), PointLight(l["color"], l["intensity"], l["range"]))
+            world.create_entity(Transform(translation=l["position"]),
+                                PointLight(l["color"], l["intensity"], l["range"]))
         else:
             world.create_entity(Transform(translation=l["position"], rotation=rotation_towards(l["direction"])),
-                                SpotLight(l["color"], l["intensity"], l["range"], l["inner"], l["outer"], tuple(l["direction"])))
+                                SpotLight(l["color"], l["intensity"], l["range"], l["inner"], l["outer"],
+                                          tuple(l["direction"])))

@@ -162,7 +162,8 @@ def _scanlines(data: bytes, pos: int, w: int, h: int, label: str) -> np.ndarray:
                         pos += 1
                     else:  # count literal bytes
                         if count == 0 or x + count > w or pos + count > n:
-                            raise AssetError(label, f"byte {pos}", f"scanline {y}: bad literal run" if count == 0 or x + count > w
+                            raise AssetError(label, f"byte {pos}",
+                                             f"scanline {y}: bad literal run" if count == 0 or x + count > w
                                              else f"truncated at scanline {y} of {h}")
                         row[x:x + count, c] = buf[pos:pos + count]
                         pos += count

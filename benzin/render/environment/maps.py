@@ -92,11 +92,14 @@ class EnvironmentMaps:
         rgba = np.empty((h, w, 4), dtype=np.float16)
         rgba[..., :3] = np.minimum(img, F16_SAFE_MAX)  # sun pixels above f16 range would become Inf
         rgba[..., 3] = 1.0
-        self.equirect = Texture(device, w, h, "rgba16float", usage=SAMPLED | COPY_DST, mips=1, label=f"{label}.equirect")
+        self.equirect = Texture(device, w, h, "rgba16float", usage=SAMPLED | COPY_DST, mips=1,
+                                label=f"{label}.equirect")
         self.equirect.upload(rgba)
         usage = STORAGE | SAMPLED | TARGET | COPY_SRC | COPY_DST
-        self.cube = Texture(device, cube_size, cube_size, CUBE_FORMAT, usage=usage, mips=0, dimension="cube", label=f"{label}.cube")
-        self.specular = Texture(device, spec, spec, CUBE_FORMAT, usage=usage, mips=specular_mips, dimension="cube", label=f"{label}.specular")
+        self.cube = Texture(device, cube_size, cube_size, CUBE_FORMAT, usage=usage, mips=0, dimension="cube",
+                            label=f"{label}.cube")
+        self.specular = Texture(device, spec, spec, CUBE_FORMAT, usage=usage, mips=specular_mips, dimension="cube",
+                                label=f"{label}.specular")
         self.specular_mips = self.specular.mips
         # One 256-byte slot per specular mip: roughness, source size, source mips.
         params = np.zeros((self.specular_mips, _UNIFORM_STRIDE // 4), dtype=np.float32)
@@ -192,7 +195,8 @@ class EnvironmentMaps:
         # 2x2 box mips by compute, recorded into the caller's encoder: a render pass per face would
         # bind 2d views of single cube faces, which wgpu's GL backend cannot do.
         dev = self.device
-        cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample", groups=(_DOWNSAMPLE_GROUP.layout(),),
+        cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample",
+                                    groups=(_DOWNSAMPLE_GROUP.layout(),),
                                     label="env.downsample")
         pipe = dev.pipelines.get(cfg)
         sampler = dev.samplers.linear_clamp
@@ -241,5 +245,6 @@ class EnvironmentMaps:
         self.built = False
 
     def __repr__(self):
-        return (f"<EnvironmentMaps {self.label!r} cube={self.cube_size} specular={self.specular.width}x{self.specular_mips} "
+        return (f"<EnvironmentMaps {self.label!r} cube={self.cube_size} "
+                f"specular={self.specular.width}x{self.specular_mips} "
                 f"{self.nbytes / 2**20:.1f} MiB built={self.built}>")

@@ -48,7 +48,8 @@ def sampler_bits(refs, samplers) -> int:
         if ref is None or not (0 <= ref.sampler < len(samplers)):
             continue  # no sampler: glTF's default (repeat, trilinear)
         smp = samplers[ref.sampler]
-        code = WRAP_CODES.get(smp.wrap_s, 0) | (WRAP_CODES.get(smp.wrap_t, 0) << 2) | (16 if smp.mag_filter == "nearest" else 0)
+        code = WRAP_CODES.get(smp.wrap_s,
+                              0) | (WRAP_CODES.get(smp.wrap_t, 0) << 2) | (16 if smp.mag_filter == "nearest" else 0)
         bits |= code << (5 * slot)
     return bits
 
@@ -148,7 +149,8 @@ class MaterialTable:
                 mat.emissive_texture]
         uv1_bits = sum(1 << i for i, ref in enumerate(refs) if ref is not None and ref.texcoord == 1)
         flags = ((MATERIAL_FLAG_DOUBLE_SIDED if mat.double_sided else 0) | (MATERIAL_FLAG_UNLIT if mat.unlit else 0)
-                 | (MATERIAL_FLAG_MASK if mat.alpha_mode == "MASK" else 0) | (MATERIAL_FLAG_BLEND if mat.alpha_mode == "BLEND" else 0))
+                 | (MATERIAL_FLAG_MASK if mat.alpha_mode == "MASK" else 0)
+                 | (MATERIAL_FLAG_BLEND if mat.alpha_mode == "BLEND" else 0))
         r["textures0"] = ids[:4]
         r["textures1"] = (ids[4], uv1_bits, flags, sampler_bits(refs, samplers))
         for i, ref in enumerate(refs):

@@ -81,16 +81,19 @@ class PassBuilder:
     def read(self, name: str, usage: str = "sampled") -> str:
         """Declare that this pass reads ``name``; it will run after the last earlier pass writing it."""
         if usage not in READ_USAGES:
-            raise GraphError(f"pass {self._node.name!r} reads {name!r} as {usage!r}; read usages are {sorted(READ_USAGES)}")
+            raise GraphError(f"pass {self._node.name!r} reads {name!r} as "
+                             f"{usage!r}; read usages are {sorted(READ_USAGES)}")
         self._node.reads.append((name, usage))
         return name
 
     def write(self, name: str, usage: str = "attachment") -> str:
         """Declare that this pass writes ``name`` (keeping what earlier writers left: attachments load)."""
         if usage not in WRITE_USAGES:
-            raise GraphError(f"pass {self._node.name!r} writes {name!r} as {usage!r}; write usages are {sorted(WRITE_USAGES)}")
+            raise GraphError(f"pass {self._node.name!r} writes {name!r} as "
+                             f"{usage!r}; write usages are {sorted(WRITE_USAGES)}")
         if usage == "attachment" and self._node.kind != "render":
-            raise GraphError(f"pass {self._node.name!r} is a {self._node.kind} pass and cannot write {name!r} as an attachment")
+            raise GraphError(f"pass {self._node.name!r} is a {self._node.kind} "
+                             f"pass and cannot write {name!r} as an attachment")
         self._node.writes.append((name, usage))
         return name
 
@@ -143,7 +146,8 @@ class RenderGraph:
         except GraphError as exc:
             raise GraphError(f"imported texture {name!r}: {exc}") from None
         # A benzin Texture knows its real footprint (all mips and layers, e.g. a cube map).
-        nbytes = int(getattr(texture, "nbytes", nbytes)) if isinstance(getattr(texture, "nbytes", None), int) else nbytes
+        nbytes = int(getattr(texture, "nbytes", nbytes)) if isinstance(getattr(texture, "nbytes", None),
+                                                                       int) else nbytes
         self._import(Import(name, "texture", texture, fmt, sz, nbytes, read_only))
 
     def import_buffer(self, name: str, buffer, read_only: bool = False):

@@ -158,7 +158,8 @@ def _check_imports(graph, order, kinds):
                 need = int(table[use][0 if imp.kind == "texture" else 1])
                 if need & ~have:
                     missing = ", ".join(flag_names(need & ~have, imp.kind))
-                    raise GraphError(f"pass {p.name!r} uses imported {name!r} as {use!r}, but its usage lacks {missing}")
+                    raise GraphError(f"pass {p.name!r} uses imported {name!r} as "
+                                     f"{use!r}, but its usage lacks {missing}")
 
 
 def _infos(graph, kinds, spans, usage, screen):

@@ -172,7 +172,8 @@ class Plan:
     def execute(self, encoder, extra=None, timers=None):
         """Call each live pass's ``execute(ctx, data)`` in order."""
         if getattr(self._pool, "generation", None) != self._generation:
-            raise GraphError("this plan's transients were handed to a later compile() on the same pool; use the new plan")
+            raise GraphError("this plan's transients were handed to a later "
+                             "compile() on the same pool; use the new plan")
         for step in self._steps:
             ctx = step.ctx
             ctx.encoder, ctx.extra, ctx._timers = encoder, extra, timers

@@ -44,7 +44,8 @@ class TextureDesc:
         if self.size is not None and (len(self.size) != 2 or min(self.size) < 1):
             raise GraphError(f"texture size {self.size!r} must be (width, height) of at least 1x1")
         if not self.scale > 0 or self.mips < 0 or self.layers < 1:
-            raise GraphError(f"texture {self.format}: scale {self.scale}, mips {self.mips}, layers {self.layers} are out of range")
+            raise GraphError(f"texture {self.format}: scale {self.scale}, mips "
+                             f"{self.mips}, layers {self.layers} are out of range")
 
     def resolve_size(self, screen: tuple[int, int]) -> tuple[int, int]:
         """The size in texels for a given screen size (absolute sizes ignore the screen)."""
@@ -130,4 +131,5 @@ ALWAYS_BUFFER = B.COPY_SRC | B.COPY_DST  # benzin.gpu.Buffer adds these anyway
 def flag_names(flags: int, kind: str) -> tuple[str, ...]:
     """Readable names of usage flags, e.g. ('RENDER_ATTACHMENT', 'TEXTURE_BINDING')."""
     enum = T if kind == "texture" else B
-    return tuple(n for n in sorted(dir(enum)) if n.isupper() and int(getattr(enum, n)) and flags & int(getattr(enum, n)))
+    return tuple(n for n in sorted(dir(enum)) if n.isupper() and int(getattr(enum,
+                                                                             n)) and flags & int(getattr(enum, n)))

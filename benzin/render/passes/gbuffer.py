@@ -61,8 +61,10 @@ class GBufferPass:
         defines = {**self.defines, **material_defines(batch.features)}
         return RenderPipelineConfig(
             shader="gbuffer.wgsl", targets=tuple(ColorTarget(f) for f in self.draws.color_formats),
-            defines=defines_tuple(defines), groups=GEOMETRY_LAYOUT.groups(defines, {TEXTURE_TABLES.name: texture_layout}),
-            depth_format=DEPTH_FORMAT, depth_write=True, depth_compare="greater", label="gbuffer", **raster_state(batch))
+            defines=defines_tuple(defines), groups=GEOMETRY_LAYOUT.groups(defines,
+                                                                          {TEXTURE_TABLES.name: texture_layout}),
+            depth_format=DEPTH_FORMAT, depth_write=True, depth_compare="greater", label="gbuffer",
+            **raster_state(batch))
 
     def execute(self, ctx, _):
         state = ctx.extra

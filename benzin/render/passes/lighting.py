@@ -83,7 +83,8 @@ class LightingPass:
     def config(self):
         d = defines_tuple(self.defines)
         if self.mode == "compute":
-            return ComputePipelineConfig(self.shader, "main", d, LIGHTING_CS_LAYOUT.groups(self.defines), label="lighting")
+            return ComputePipelineConfig(self.shader, "main", d, LIGHTING_CS_LAYOUT.groups(self.defines),
+                                         label="lighting")
         return RenderPipelineConfig(self.shader, (ColorTarget(HDR_FORMAT),), defines=d,
                                     groups=LIGHTING_FS_LAYOUT.groups(self.defines), label="lighting")
 

@@ -101,7 +101,8 @@ class ResolvePass:
                                                               layout, label="vis.resolve"))
         slots = ["out_albedo", "out_normal", "out_material", "out_emissive"]
         res = {"vis": ctx.view(self.vis), **{s: ctx.view(n) for s, n in zip(slots, self.gbuffer.colors)}}
-        return pipe, VIS_RESOLVE_GROUP.bind(ctx.device, res, self.defines, label="vis.resolve"), ctx.texture(self.vis).size
+        return pipe, VIS_RESOLVE_GROUP.bind(ctx.device, res, self.defines,
+                                            label="vis.resolve"), ctx.texture(self.vis).size
 
     def execute(self, ctx, prepared):
         pipe, outputs, size = prepared

@@ -56,7 +56,8 @@ def _strided(doc, data, offset, count, stride, ctype, type_name, where):
     elem, pieces = _layout(ctype, type_name)
     stride = stride or elem
     if count and offset + stride * (count - 1) + elem > len(data):
-        doc.fail(where, f"accessor needs {offset + stride * (count - 1) + elem} bytes from its bufferView, which has {len(data)}")
+        doc.fail(where, f"accessor needs {offset + stride * (count - 1) + elem} "
+                        f"bytes from its bufferView, which has {len(data)}")
     dt = COMPONENT_DTYPES[ctype]
     n = TYPE_SIZES[type_name]
     out = np.empty((count, n), dtype=dt)
@@ -101,7 +102,8 @@ def read_accessor(doc: Document, index: int, where: str):
         # size check first: count comes from the file and may be absurd
         span = offset + (stride or elem) * (count - 1) + elem
         if span > len(data):
-            doc.fail(ap + "/count", f"count {count} needs {span} bytes but bufferView {bv} has {len(data)} (accessor out of bounds)")
+            doc.fail(ap + "/count",
+                     f"count {count} needs {span} bytes but bufferView {bv} has {len(data)} (accessor out of bounds)")
         arr = _strided(doc, data, offset, count, stride, ctype, type_name, ap)
     else:
         if count * elem > MAX_VIRTUAL_BYTES:
@@ -125,12 +127,14 @@ def _apply_sparse(doc, arr, sparse, sp, ctype, type_name, count):
         doc.fail(sp + "/indices/componentType", f"sparse indices componentType {itype} must be 5121, 5123 or 5125")
     ibv = doc.get(ind, "bufferView", sp + "/indices", "int")
     idata, _ = load_buffer_view(doc, ibv, sp + "/indices/bufferView")
-    idx = _strided(doc, idata, doc.get(ind, "byteOffset", sp + "/indices", "uint", 0), n, None, itype, "SCALAR", sp + "/indices")[:, 0]
+    idx = _strided(doc, idata, doc.get(ind, "byteOffset", sp + "/indices", "uint", 0), n, None, itype, "SCALAR",
+                   sp + "/indices")[:, 0]
     if idx.max() >= count:
         doc.fail(sp + "/indices", f"sparse index {int(idx.max())} >= accessor count {count}")
     vbv = doc.get(val, "bufferView", sp + "/values", "int")
     vdata, _ = load_buffer_view(doc, vbv, sp + "/values/bufferView")
-    vals = _strided(doc, vdata, doc.get(val, "byteOffset", sp + "/values", "uint", 0), n, None, ctype, type_name, sp + "/values")
+    vals = _strided(doc, vdata, doc.get(val, "byteOffset", sp + "/values", "uint", 0), n, None, ctype, type_name,
+                    sp + "/values")
     out = arr.copy()  # the base may be a cached array shared with another accessor's view
     out[idx.astype(np.int64)] = vals
     return out

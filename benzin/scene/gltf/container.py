@@ -62,7 +62,8 @@ def _load_json(path, raw, base: int) -> pygltflib.GLTF2:
     try:
         obj = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise AssetError(path, f"byte {base + exc.pos} (line {exc.lineno} column {exc.colno})", f"invalid JSON: {exc.msg}") from None
+        raise AssetError(path, f"byte {base + exc.pos} (line {exc.lineno} column {exc.colno})",
+                         f"invalid JSON: {exc.msg}") from None
     except RecursionError:
         raise AssetError(path, f"byte {base}", "invalid JSON: nested too deeply") from None
     check_document(path, obj)
@@ -107,7 +108,8 @@ def _parse_glb(path, data: bytes) -> Document:
             raise AssetError(path, f"byte {off}", "truncated GLB chunk header")
         clen, ctype = struct.unpack_from("<II", data, off)
         if off + 8 + clen > length:
-            raise AssetError(path, f"byte {off}", f"GLB chunk length {clen} runs past the end of the file ({length} bytes)")
+            raise AssetError(path, f"byte {off}",
+                             f"GLB chunk length {clen} runs past the end of the file ({length} bytes)")
         chunks.append((ctype, off + 8, whole[off + 8: off + 8 + clen]))
         off += 8 + clen
         off += (-off) % 4  # chunks are 4-byte aligned; tolerate missing padding at the very end
@@ -202,7 +204,8 @@ def load_buffer_view(doc: Document, index: int, where: str):
         doc.fail(vw + "/byteStride", f"byteStride {stride} must be a multiple of 4 in [4, 252]")
     declared = doc.get(doc.gltf.buffers[buf_index], "byteLength", f"/buffers/{buf_index}", "uint")
     if offset + length > declared:
-        doc.fail(vw + "/byteLength", f"bufferView [{offset}, {offset + length}) exceeds buffer {buf_index} byteLength {declared}")
+        doc.fail(vw + "/byteLength",
+                 f"bufferView [{offset}, {offset + length}) exceeds buffer {buf_index} byteLength {declared}")
     data = load_buffer(doc, buf_index)[offset: offset + length]
     doc.cache[key] = (data, stride)
     return data, stride

@@ -84,7 +84,8 @@ class Document:
         v = self.get(obj, key, where, "list", None)
         if v is None:
             return default
-        if len(v) != n or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v):
+        if len(v) != n or not all(isinstance(x, (int, float)) and not isinstance(x,
+                                                                                 bool) and math.isfinite(x) for x in v):
             self.fail(f"{where}/{key}", f"expected {n} finite numbers, got {v!r:.80}")
         return tuple(float(x) for x in v)
 

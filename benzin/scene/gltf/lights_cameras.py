@@ -50,14 +50,16 @@ def parse_cameras(doc: Document) -> list:
         if typ == "perspective":
             p = doc.get(cam, "perspective", w, "dict")
             pw = w + "/perspective"
-            c = CameraDef(type=typ, name=name, yfov=float(doc.get(p, "yfov", pw, "num")), aspect=doc.get(p, "aspectRatio", pw, "num", None),
+            c = CameraDef(type=typ, name=name, yfov=float(doc.get(p, "yfov", pw, "num")),
+                          aspect=doc.get(p, "aspectRatio", pw, "num", None),
                           znear=float(doc.get(p, "znear", pw, "num")), zfar=doc.get(p, "zfar", pw, "num", None))
             if not (0 < c.yfov < math.pi) or c.znear <= 0 or (c.zfar is not None and c.zfar <= c.znear):
                 doc.fail(pw, f"invalid perspective camera (yfov={c.yfov}, znear={c.znear}, zfar={c.zfar})")
         elif typ == "orthographic":
             o = doc.get(cam, "orthographic", w, "dict")
             ow = w + "/orthographic"
-            c = CameraDef(type=typ, name=name, xmag=float(doc.get(o, "xmag", ow, "num")), ymag=float(doc.get(o, "ymag", ow, "num")),
+            c = CameraDef(type=typ, name=name, xmag=float(doc.get(o, "xmag", ow, "num")),
+                          ymag=float(doc.get(o, "ymag", ow, "num")),
                           znear=float(doc.get(o, "znear", ow, "num")), zfar=float(doc.get(o, "zfar", ow, "num")))
             if c.znear < 0 or c.zfar <= c.znear or c.xmag == 0 or c.ymag == 0:
                 doc.fail(ow, "invalid orthographic camera")

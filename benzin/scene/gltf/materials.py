@@ -48,7 +48,8 @@ def parse_sampler(doc: Document, index: int) -> Sampler:
             doc.fail(f"{where}/{key}", f"unknown {key} value {v}")
         return table[v]
 
-    out = Sampler(wrap_s=enum("wrapS", WRAP, "repeat"), wrap_t=enum("wrapT", WRAP, "repeat"), mag_filter=enum("magFilter", MAG, "linear"))
+    out = Sampler(wrap_s=enum("wrapS", WRAP, "repeat"), wrap_t=enum("wrapT", WRAP, "repeat"),
+                  mag_filter=enum("magFilter", MAG, "linear"))
     out.min_filter, out.mipmap_filter, out.use_mipmaps = enum("minFilter", MIN, ("linear", "linear", True))
     return out
 
@@ -59,7 +60,8 @@ def _texture_ref(doc: Document, info: dict, where: str, scale_key: str | None) -
     tex = doc.array("textures")[tex_index]
     source = doc.ref(tex, "source", tp, "images")
     if source is None:
-        warnings.warn(f"{doc.path}: {tp} has no core 'source' image (only extension images?); texture ignored", stacklevel=2)
+        warnings.warn(f"{doc.path}: {tp} has no core 'source' image (only extension images?); texture ignored",
+                      stacklevel=2)
         return None
     sampler = doc.ref(tex, "sampler", tp, "samplers")
     texcoord = doc.get(info, "texCoord", where, "uint", 0)
@@ -75,7 +77,8 @@ def _texture_ref(doc: Document, info: dict, where: str, scale_key: str | None) -
         ref.transform = texture_transform_matrix(off, rot, sc)
         ref.texcoord = doc.get(ext, "texCoord", ep, "uint", ref.texcoord)
     if ref.texcoord > 1:
-        warnings.warn(f"{doc.path}: {where} uses TEXCOORD_{ref.texcoord}; only 0 and 1 are supported, using 0", stacklevel=2)
+        warnings.warn(f"{doc.path}: {where} uses TEXCOORD_{ref.texcoord}; only 0 and 1 are supported, using 0",
+                      stacklevel=2)
         ref.texcoord = 0
     return ref
 
@@ -109,7 +112,8 @@ def parse_material(doc: Document, index: int) -> Material:
     ext = doc.extensions(m, where)
     es = ext.get("KHR_materials_emissive_strength")
     if isinstance(es, dict):
-        out.emissive_strength = float(doc.get(es, "emissiveStrength", where + "/extensions/KHR_materials_emissive_strength", "num", 1.0))
+        out.emissive_strength = float(doc.get(es, "emissiveStrength",
+                                              where + "/extensions/KHR_materials_emissive_strength", "num", 1.0))
     if "KHR_materials_unlit" in ext:
         out.unlit = True
     return out

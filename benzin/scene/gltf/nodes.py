@@ -132,10 +132,12 @@ def mesh_instances(doc: Document, nodes: list) -> list:
         ep = where + "/extensions/EXT_mesh_gpu_instancing"
         attrs = doc.get(ext, "attributes", ep, "dict")
         cols = {}
-        for name, typ, default in (("TRANSLATION", "VEC3", (0, 0, 0)), ("ROTATION", "VEC4", (0, 0, 0, 1)), ("SCALE", "VEC3", (1, 1, 1))):
+        for name, typ, default in (("TRANSLATION", "VEC3", (0, 0, 0)), ("ROTATION", "VEC4", (0, 0, 0, 1)),
+                                   ("SCALE", "VEC3", (1, 1, 1))):
             if name in attrs:
                 acc = doc.ref(attrs, name, ep + "/attributes", "accessors", required=True)
-                cols[name] = read_float(doc, acc, f"{ep}/attributes/{name}", (typ,), (5126, 5120, 5121, 5122, 5123)).astype(np.float64)
+                cols[name] = read_float(doc, acc, f"{ep}/attributes/{name}", (typ,),
+                                        (5126, 5120, 5121, 5122, 5123)).astype(np.float64)
         counts = {len(v) for v in cols.values()}
         if len(counts) > 1:
             doc.fail(ep + "/attributes", f"instance attribute counts differ: { {k: len(v) for k, v in cols.items()} }")

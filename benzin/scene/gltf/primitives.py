@@ -25,7 +25,8 @@ from .influences import read_influences, read_morph_targets
 FLOAT = (5126,)
 QUANT_SIGNED = (5120, 5122)
 QUANT_ANY = (5120, 5121, 5122, 5123)
-MODE_NAMES = {0: "POINTS", 1: "LINES", 2: "LINE_LOOP", 3: "LINE_STRIP", 4: "TRIANGLES", 5: "TRIANGLE_STRIP", 6: "TRIANGLE_FAN"}
+MODE_NAMES = {0: "POINTS", 1: "LINES", 2: "LINE_LOOP", 3: "LINE_STRIP", 4: "TRIANGLES", 5: "TRIANGLE_STRIP",
+              6: "TRIANGLE_FAN"}
 # glTF mode -> (model mode, conversion of the index sequence to that mode's list, or None)
 MODE_LISTS = {
     0: (MODE_POINTS, None), 1: (MODE_LINES, None), 2: (MODE_LINES, loop_to_lines), 3: (MODE_LINES, strip_to_lines),
@@ -91,7 +92,8 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
             colors = normalize_ints(read_accessor(doc, attrs["COLOR_0"], pw)[0], ca["componentType"])
         if colors.shape[1] == 3:
             colors = np.c_[colors, np.ones((len(colors), 1), np.float32)]
-    for name, arr in (("NORMAL", normals), ("TANGENT", tangents), ("TEXCOORD_0", uv0), ("TEXCOORD_1", uv1), ("COLOR_0", colors)):
+    for name, arr in (("NORMAL", normals), ("TANGENT", tangents), ("TEXCOORD_0", uv0), ("TEXCOORD_1", uv1),
+                      ("COLOR_0", colors)):
         if arr is not None and len(arr) != n:
             doc.fail(f"{pw}/attributes/{name}", f"{name} has {len(arr)} elements but POSITION has {n}")
     joints, joint_weights = read_influences(doc, attrs, pw, n)
@@ -101,14 +103,16 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
         doc.item("accessors", ind_acc, pw + "/indices")
         idx = read_indices(doc, ind_acc, pw + "/indices")
         if idx.size and int(idx.max()) >= n:
-            doc.fail(f"/accessors/{ind_acc}", f"index {int(idx.max())} is past the vertex count {n} (referenced by {pw}/indices)")
+            doc.fail(f"/accessors/{ind_acc}",
+                     f"index {int(idx.max())} is past the vertex count {n} (referenced by {pw}/indices)")
     else:
         idx = np.arange(n, dtype=np.uint32)
     per = INDICES_PER_ELEMENT[kind]
     if to_list is not None:
         idx = to_list(idx)
     elif len(idx) % per:
-        warnings.warn(f"{doc.path}: {pw} has {len(idx)} indices, not a multiple of {per}; trailing ones dropped", stacklevel=3)
+        warnings.warn(f"{doc.path}: {pw} has {len(idx)} indices, not a multiple of {per}; trailing ones dropped",
+                      stacklevel=3)
         idx = idx[: len(idx) - len(idx) % per]
     material = doc.ref(prim, "material", pw, "materials")
     material = -1 if material is None else material
