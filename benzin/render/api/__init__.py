@@ -9,7 +9,7 @@ can declare its options without importing the renderer.
 
 from __future__ import annotations
 
-import importlib
+from ...lazy_exports import lazy_exports
 
 _EXPORTS = {
     "OUTPUT_TYPES": "output", "check_output": "output", "needs_hdr": "output", "write_output": "output",
@@ -20,14 +20,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS)

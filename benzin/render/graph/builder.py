@@ -146,8 +146,8 @@ class RenderGraph:
         except GraphError as exc:
             raise GraphError(f"imported texture {name!r}: {exc}") from None
         # A benzin Texture knows its real footprint (all mips and layers, e.g. a cube map).
-        nbytes = int(getattr(texture, "nbytes", nbytes)) if isinstance(getattr(texture, "nbytes", None),
-                                                                       int) else nbytes
+        own = getattr(texture, "nbytes", None)
+        nbytes = int(own) if isinstance(own, int) else nbytes
         self._import(Import(name, "texture", texture, fmt, sz, nbytes, read_only))
 
     def import_buffer(self, name: str, buffer, read_only: bool = False):

@@ -9,6 +9,9 @@ the visibility pass and (later) shadow passes drawing from a light's View all us
 from __future__ import annotations
 
 from ...gpu.commands import bundle_encoder
+from ...gpu.pipelines import ColorTarget, RenderPipelineConfig
+from ...scene.model import FEATURE_DOUBLE_SIDED
+from ..bindings import DEPTH_FORMAT, GEOMETRY_LAYOUT, TEXTURE_TABLES
 
 
 def draw_fullscreen(ctx, pipeline, groups, color_attachment, depth_attachment=None):
@@ -29,6 +32,21 @@ def dispatch_2d(ctx, pipeline, groups, size, tile: int = 16):
         cp.set_bind_group(i, g)
     cp.dispatch_workgroups((size[0] + tile - 1) // tile, (size[1] + tile - 1) // tile, 1)
     cp.end()
+
+
+def scene_draw_config(batch, texture_layout, shader: str, color_formats, defines=(), label: str = "",
+                      layout=GEOMETRY_LAYOUT, **kw) -> RenderPipelineConfig:
+    """The pipeline of one opaque batch drawn with reversed-Z depth (test "greater", write): culling
+    from the material (double-sided draws both faces), winding from the instance (mirrored: clockwise).
+    ``defines`` are sorted (name, value) pairs; ``kw`` overrides any other field (entry points...)."""
+    fields = dict(
+        shader=shader, targets=tuple(ColorTarget(f) for f in color_formats), defines=tuple(defines),
+        groups=layout.groups(dict(defines), {TEXTURE_TABLES.name: texture_layout}),
+        cull_mode="none" if FEATURE_DOUBLE_SIDED in batch.features else "back",
+        front_face="cw" if batch.mirrored else "ccw",
+        depth_format=DEPTH_FORMAT, depth_write=True, depth_compare="greater", label=label or shader)
+    fields.update(kw)
+    return RenderPipelineConfig(**fields)
 
 
 def draw_indexed(encoder, batch):

@@ -8,11 +8,10 @@ of the targets (names, formats, encodings) is the contract ``bindings.GBuffer``.
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
-from ...scene.model import FEATURE_DOUBLE_SIDED
-from ..bindings import DEPTH_FORMAT, GEOMETRY_LAYOUT, TEXTURE_TABLES
+from ...gpu.pipelines import defines_tuple
+from ..bindings import DEPTH_FORMAT
 from ..graph import TextureDesc
-from .common import SceneDraws
+from .common import SceneDraws, scene_draw_config
 
 # Material features that change the G-buffer shader (others, e.g. DOUBLE_SIDED, change pipeline state too).
 SHADER_FEATURES = ("BASE_COLOR_MAP", "METAL_ROUGH_MAP", "NORMAL_MAP", "TANGENTS", "OCCLUSION_MAP", "EMISSIVE",
@@ -22,12 +21,6 @@ SHADER_FEATURES = ("BASE_COLOR_MAP", "METAL_ROUGH_MAP", "NORMAL_MAP", "TANGENTS"
 def material_defines(features) -> dict:
     """The shader defines of a batch's material features."""
     return {f: 1 for f in features if f in SHADER_FEATURES}
-
-
-def raster_state(batch) -> dict:
-    """Culling and winding of a batch: double-sided draws both faces, mirrored instances wind clockwise."""
-    return {"cull_mode": "none" if FEATURE_DOUBLE_SIDED in batch.features else "back",
-            "front_face": "cw" if batch.mirrored else "ccw"}
 
 
 class GBufferPass:
@@ -58,13 +51,8 @@ class GBufferPass:
             b.shader("gbuffer.wgsl", {**self.defines, **material_defines(perm)})
 
     def pipeline_config(self, batch, texture_layout):
-        defines = {**self.defines, **material_defines(batch.features)}
-        return RenderPipelineConfig(
-            shader="gbuffer.wgsl", targets=tuple(ColorTarget(f) for f in self.draws.color_formats),
-            defines=defines_tuple(defines), groups=GEOMETRY_LAYOUT.groups(defines,
-                                                                          {TEXTURE_TABLES.name: texture_layout}),
-            depth_format=DEPTH_FORMAT, depth_write=True, depth_compare="greater", label="gbuffer",
-            **raster_state(batch))
+        defines = defines_tuple({**self.defines, **material_defines(batch.features)})
+        return scene_draw_config(batch, texture_layout, "gbuffer.wgsl", self.draws.color_formats, defines, "gbuffer")
 
     def execute(self, ctx, _):
         state = ctx.extra

@@ -6,10 +6,10 @@ recorded directly (transparent surfaces are few, and their order changes with th
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
-from ..bindings import DEPTH_FORMAT, FORWARD_LAYOUT, HDR_FORMAT, LIGHTS_ENV_GROUP, TEXTURE_TABLES
-from .common import draw_indexed
-from .gbuffer import material_defines, raster_state
+from ...gpu.pipelines import ColorTarget, defines_tuple
+from ..bindings import FORWARD_LAYOUT, HDR_FORMAT, LIGHTS_ENV_GROUP
+from .common import draw_indexed, scene_draw_config
+from .gbuffer import material_defines
 from .lighting import declare_lights_env, lights_env_defines, lights_env_resources
 
 
@@ -37,12 +37,9 @@ class TransparentPass:
             b.shader("forward.wgsl", {**self.defines, **material_defines(perm)})
 
     def config(self, batch, texture_layout):
-        defines = {**self.defines, **material_defines(batch.features)}
-        return RenderPipelineConfig(
-            shader="forward.wgsl", targets=(ColorTarget(HDR_FORMAT, blend="alpha"),), defines=defines_tuple(defines),
-            groups=FORWARD_LAYOUT.groups(defines, {TEXTURE_TABLES.name: texture_layout}),
-            depth_format=DEPTH_FORMAT, depth_write=False, depth_compare="greater", label="transparent",
-            **raster_state(batch))
+        defines = defines_tuple({**self.defines, **material_defines(batch.features)})
+        return scene_draw_config(batch, texture_layout, "forward.wgsl", (), defines, "transparent", layout=FORWARD_LAYOUT,
+                                 targets=(ColorTarget(HDR_FORMAT, blend="alpha"),), depth_write=False)
 
     def prepare(self, ctx, _):
         return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.lights, self.env), self.defines,

@@ -11,12 +11,12 @@ fragment path (``geometry_material.wgsl``) and writes the G-buffer the lighting 
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from ...scene.model import FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT
-from ..bindings import DEPTH_FORMAT, GEOMETRY_LAYOUT, TEXTURE_TABLES, VIS_FORMAT, VIS_RESOLVE_GROUP, VIS_RESOLVE_LAYOUT
+from ..bindings import DEPTH_FORMAT, TEXTURE_TABLES, VIS_FORMAT, VIS_RESOLVE_GROUP, VIS_RESOLVE_LAYOUT
 from ..graph import TextureDesc
-from .common import SceneDraws, dispatch_2d
-from .gbuffer import SHADER_FEATURES, raster_state
+from .common import SceneDraws, dispatch_2d, scene_draw_config
+from .gbuffer import SHADER_FEATURES
 
 # Features the resolve's UBER kernel decides per material at run time (or, for MASK, the raster pass did).
 RUNTIME_FEATURES = {FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT}
@@ -45,10 +45,6 @@ class VisibilityPass:
         self.vis, self.depth = vis, depth
         self.draws = SceneDraws("vis.raster", [VIS_FORMAT], DEPTH_FORMAT, self.pipeline_config, draw_non_indexed)
 
-    @property
-    def bundle_recordings(self) -> int:
-        return self.draws.recordings
-
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="render")
         return self
@@ -60,12 +56,8 @@ class VisibilityPass:
             b.shader("vis.wgsl", dict(perm))
 
     def pipeline_config(self, batch, texture_layout):
-        defines = mask_defines(batch.features)
-        return RenderPipelineConfig(
-            shader="vis.wgsl", targets=(ColorTarget(VIS_FORMAT),), vertex_entry="vs_vis", fragment_entry="fs_vis",
-            defines=defines, groups=GEOMETRY_LAYOUT.groups(dict(defines), {TEXTURE_TABLES.name: texture_layout}),
-            depth_format=DEPTH_FORMAT, depth_write=True, depth_compare="greater", label="vis.raster",
-            **raster_state(batch))
+        return scene_draw_config(batch, texture_layout, "vis.wgsl", [VIS_FORMAT], mask_defines(batch.features),
+                                 "vis.raster", vertex_entry="vs_vis", fragment_entry="fs_vis")
 
     def execute(self, ctx, _):
         state = ctx.extra

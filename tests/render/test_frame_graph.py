@@ -1,0 +1,86 @@
+"""FrameFeatures -> build_frame_graph: the one place a frame's passes are decided, a pure function of
+the features (compiled here on the mock pool, no GPU), and passes prepared once per plan."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from benzin.render.frame_graph import ENV_CUBE, ENV_SPECULAR, LIGHTS, OUTPUT, FrameFeatures, build_frame_graph
+from benzin.render.graph import MockAllocator, RenderGraph
+
+BASE = FrameFeatures(
+    size=(64, 48), output_size=(64, 48), output_format="rgba8unorm", output_storage=True, want_hdr=False,
+    view="final", geometry="raster", lighting="compute", normal_encoding="oct16f", emissive_format=None,
+    lights=False, env=None, env_built=False, opaque_permutations=(frozenset(),), blend_permutations=(),
+    keep_gbuffer=False)
+
+
+class Fake:
+    """An imported object: the mock graph needs only a format, a size and bytes."""
+
+    def __init__(self, fmt="rgba16float", size=(8, 8)):
+        self.format, self.size, self.nbytes = fmt, size, 64
+
+
+def plan_for(f: FrameFeatures):
+    g = RenderGraph()
+    g.import_texture(OUTPUT, Fake(f.output_format, f.output_size))
+    g.import_buffer(LIGHTS, type("FakeBuffer", (), {"size": 256})(), read_only=True)
+    g.import_texture(ENV_CUBE, Fake())
+    g.import_texture(ENV_SPECULAR, Fake())
+    passes = build_frame_graph(g, f)
+    return passes, g.compile(None, screen_size=f.size, pool=MockAllocator())
+
+
+@pytest.mark.parametrize("changes, live", [
+    ({}, ["gbuffer", "lighting", "tonemap"]),
+    ({"geometry": "visibility"}, ["vis.raster", "vis.resolve", "lighting", "tonemap"]),
+    ({"env": 1, "lighting": "fragment"}, ["env.cubemap", "gbuffer", "lighting", "sky", "tonemap"]),
+    ({"env": 1, "env_built": True}, ["gbuffer", "lighting", "tonemap"]),
+    ({"blend_permutations": (frozenset({"ALPHA_BLEND"}),)}, ["gbuffer", "lighting", "transparent", "tonemap"]),
+    ({"view": "normal"}, ["gbuffer", "debug_view"]),
+])
+def test_features_decide_the_passes(changes, live):
+    passes, plan = plan_for(dataclasses.replace(BASE, **changes))
+    assert plan.live_passes == live and list(passes) == live
+
+
+def test_features_decide_resources_and_permutations():
+    _, plain = plan_for(BASE)
+    assert LIGHTS not in plain.resources and ENV_SPECULAR not in plain.resources
+    _, lit = plan_for(dataclasses.replace(BASE, lights=True, env=1, env_built=True, emissive_format="rg11b10ufloat"))
+    assert {LIGHTS, ENV_SPECULAR, ENV_CUBE, "gb.emissive"} <= set(lit.resources)
+    (perm,) = lit.permutations["lighting"]
+    assert {"LIGHTS", "ENV", "SKY", "EMISSIVE_TARGET", "NORMAL_OCT"} <= set(perm.defines)
+    assert plain.resources["gb.normal"].format == "rg16float"  # the G-buffer contract of oct16f
+    _, xyz = plan_for(dataclasses.replace(BASE, normal_encoding="xyz16f", geometry="visibility"))
+    assert xyz.resources["gb.albedo"].format == "rgba16float"  # the visibility path's storage formats
+
+
+def test_features_are_the_cache_key():
+    a = dataclasses.replace(BASE)
+    assert a == BASE and hash(a) == hash(BASE) and dataclasses.replace(BASE, lights=True) != BASE
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        BASE.lights = True
+
+
+@pytest.mark.gpu
+def test_prepare_runs_once_per_plan_and_again_only_for_a_swapped_import(ref):
+    from benzin.gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
+    from benzin.scene import uv_sphere
+
+    world = ref.world_of((uv_sphere(1.0, 8, 16), ref.material()))
+    cam = ref.camera((0, 0.5, 4.0), (0, 0, 0), aspect=32 / 24)
+    r = ref.renderer((32, 24), keep_gbuffer=False, lighting="compute", ambient=0.5)
+    targets = [Texture(r.device, 32, 24, "rgba8unorm", TARGET | SAMPLED | COPY_SRC | STORAGE) for _ in range(2)]
+    r.render(world, cam, targets[0])
+    plan, prepared = r.plan, r.plan.prepares
+    assert prepared == 2  # lighting and the compute tonemap (the G-buffer pass records a bundle instead)
+    for _ in range(3):
+        r.render(world, cam, targets[0])
+    assert r.plan is plan and plan.prepares == prepared  # nothing is prepared per frame
+    images = [r.render(world, cam, t).read() for t in targets]  # a new target: only the tonemap re-prepares
+    assert r.plan is plan and plan.prepares == prepared + 1
+    assert np.array_equal(images[0], images[1]) and images[0][..., :3].max() > 0
+    r.close()
