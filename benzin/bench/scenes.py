@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..render.api.default_scene import asset_path, floor_model, light_grid, light_markers, thesis_light_positions
+from ..render.api.default_scene import asset_path, floor_model, light_grid, light_markers
 from ..scene import Environment, Model, ModelInstance, PerspectiveCamera, Transform, World, load_model, uv_sphere
 from ..scene import sphere_grid_model
 from ..scene.diagnostics import quiet
@@ -258,6 +258,3 @@ def animate_transforms(world: World, frame: int) -> int:
             n += 1
     return n
 
-
-def light_positions(count: int) -> np.ndarray:
-    return thesis_light_positions(count)

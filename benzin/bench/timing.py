@@ -16,7 +16,6 @@ Phases, in order, on one renderer:
 from __future__ import annotations
 
 import gc
-import statistics
 import time
 
 import numpy as np
@@ -158,7 +157,3 @@ def p(d, *keys, default=None):
         d = d[k]
     return d
 
-
-def median_or_none(values):
-    v = [x for x in values if x is not None]
-    return statistics.median(v) if v else None

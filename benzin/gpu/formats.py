@@ -51,10 +51,6 @@ def is_depth(fmt: str) -> bool:
     return fmt.startswith("depth")
 
 
-def is_float(fmt: str) -> bool:
-    return "float" in fmt
-
-
 def mip_count(width: int, height: int) -> int:
     """Full mip chain length for a width x height texture."""
     return int(np.floor(np.log2(max(width, height, 1)))) + 1

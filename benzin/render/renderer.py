@@ -87,15 +87,14 @@ class Renderer:
     # --- what the frame needs -----------------------------------------------------------------
     def frame_features(self, env, out_format, out_storage, want_hdr) -> FrameFeatures:
         s, scene = self.settings, self.scene
-        opaque = tuple(sorted({b.features for b in scene.batches if not b.blend}, key=sorted))
-        blend = tuple(sorted({b.features for b in scene.batches if b.blend}, key=sorted))
         return FrameFeatures(
             size=self.internal_size, output_size=self.size, output_format=out_format, output_storage=out_storage,
             want_hdr=want_hdr, view=s.view, geometry=self.geometry_mode, lighting=self.lighting_mode,
             normal_encoding=s.normal_encoding,
             emissive_format=emissive_format(self.device) if scene.has_emissive else None,
             lights=self.lights.count > 0, env=id(env) if env is not None else None,
-            env_built=env is not None and env.built, opaque_permutations=opaque, blend_permutations=blend,
+            env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
+            blend_permutations=scene.blend_permutations,
             keep_gbuffer=self.keep_gbuffer)
 
     def _imports(self, env, out_obj):
@@ -215,6 +214,10 @@ class Renderer:
                            frame_index=self.frame_index, env_intensity=env_intensity, sun=sun)
         view = camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1])
         self.state.update(s, ts, env, self.lights.count, frame, view)
+
+    def invalidate_lights(self):
+        """Rewrite the light buffer next frame (after light components were edited in place)."""
+        self.lights.invalidate()
 
     @staticmethod
     def _world_camera(world):

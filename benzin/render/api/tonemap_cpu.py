@@ -44,9 +44,5 @@ def tonemap(hdr, exposure_ev: float = 0.0, op: str = "none"):
     return np.clip(c, 0.0, 1.0)
 
 
-def tonemap_to_srgb8(hdr, settings) -> np.ndarray:
-    return np.round(linear_to_srgb(tonemap(hdr, settings.exposure, settings.tonemap)) * 255).astype(np.uint8)
-
-
 def tonemap_to_srgb16(hdr, settings) -> np.ndarray:
     return np.round(linear_to_srgb(tonemap(hdr, settings.exposure, settings.tonemap)) * 65535).astype(np.uint16)

@@ -43,15 +43,6 @@ def equirect_solid_angles(h: int, w: int) -> np.ndarray:
     return ((edges[:-1] - edges[1:]) * (2 * np.pi / w))[:, None]
 
 
-def direction_to_equirect_uv(d: np.ndarray) -> np.ndarray:
-    """(..., 3) directions -> (..., 2) equirect uv (same formula as ibl_equirect_uv)."""
-    d = np.asarray(d, dtype=np.float64)
-    d = d / np.linalg.norm(d, axis=-1, keepdims=True)
-    u = 0.5 + np.arctan2(d[..., 0], -d[..., 2]) / (2 * np.pi)
-    v = np.arccos(np.clip(d[..., 1], -1, 1)) / np.pi
-    return np.stack([u, v], axis=-1)
-
-
 def cube_directions(size: int) -> np.ndarray:
     """(6, size, size, 3) unit directions of cube texel centres, [face, row, column] (as ibl_cube_dir)."""
     c = (np.arange(size) + 0.5) / size * 2 - 1

@@ -209,27 +209,31 @@ class SceneGPU:
         """Facts about the batches the renderer asks every frame, computed once per structure change."""
         cached = getattr(self, "_summary_cache", None)
         if cached is None or cached[0] != self.structure_version:
-            perms = tuple(sorted({tuple(sorted(b.features)) for b in self.batches}))
-            cached = self._summary_cache = (
-                self.structure_version, perms,
-                any(FEATURE_EMISSIVE in b.features for b in self.batches), any(b.blend for b in self.batches))
+
+            def perms(blend):
+                return tuple(sorted({b.features for b in self.batches if b.blend == blend}, key=sorted))
+
+            cached = self._summary_cache = (self.structure_version, perms(False), perms(True),
+                                            any(FEATURE_EMISSIVE in b.features for b in self.batches),
+                                            [b for b in self.batches if not b.blend])
         return cached
 
     @property
-    def permutations(self) -> tuple:
-        """Sorted tuple of the material feature sets in use (the shader permutations)."""
+    def opaque_permutations(self) -> tuple:
+        """The material feature sets (frozensets, sorted) of the opaque batches: their shader permutations."""
         return self._summary()[1]
 
     @property
-    def has_emissive(self) -> bool:
+    def blend_permutations(self) -> tuple:
+        """The same for the BLEND batches (the transparent pass's permutations)."""
         return self._summary()[2]
 
     @property
-    def has_blend(self) -> bool:
+    def has_emissive(self) -> bool:
         return self._summary()[3]
 
     def opaque_batches(self):
-        return [b for b in self.batches if not b.blend]
+        return self._summary()[4]
 
     def blend_batches_sorted(self, ts, camera_position):
         """Transparent batches far to near (by the first instance's world-space centre)."""
