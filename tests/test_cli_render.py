@@ -245,6 +245,7 @@ def test_skinned_model_note(tmp_path, capsys):
     import logging
 
     from benzin.cli import render_cmd
+    from benzin.render.api.options import build_scene
 
     path = animated_cube_gltf(tmp_path / "skinned.gltf")
     js = json.loads(path.read_text())
@@ -272,7 +273,7 @@ def test_skinned_model_note(tmp_path, capsys):
     handler.emit = records.append
     logging.getLogger("benzin").addHandler(handler)
     try:
-        render_cmd.build(p.parse_args([str(path), "--time", "0.5", "--env", "none", "--size", "32x24"]))
+        build_scene(p.parse_args([str(path), "--time", "0.5", "--env", "none", "--size", "32x24"]))
     finally:
         logging.getLogger("benzin").removeHandler(handler)
     assert [r.getMessage() for r in records if "undeformed" in r.getMessage()]

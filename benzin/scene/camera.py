@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from ..errors import ConfigError
 from . import camera_cv as cv
 from .mathutil import normalize
 from .model import CameraDef
@@ -302,6 +303,22 @@ def from_gltf(camera: CameraDef, world_matrix, aspect: float | None = None):
     m[:3, :3] = normalize(w[:3, :3].T).T
     m[:3, 3] = w[:3, 3]
     cam.world_from_view = m
+    return cam
+
+
+def camera_from_dict(d: dict):
+    """The camera a :func:`camera_cv.camera_to_dict` dict describes (projection and OpenGL pose taken as written)."""
+    if not isinstance(d, dict) or d.get("type") not in ("perspective", "orthographic"):
+        raise ConfigError("camera: expected a dict with type 'perspective' or 'orthographic'")
+    try:
+        if d["type"] == "perspective":
+            pp = d.get("principal_point_ndc", (0.0, 0.0))
+            cam = PerspectiveCamera(d["yfov"], d["aspect"], d["znear"], d["zfar"], principal_point_ndc=pp)
+        else:
+            cam = OrthographicCamera(d["xmag"], d["ymag"], d["znear"], d["zfar"])
+        cam.world_from_view = cv.checked_matrix("opengl.world_from_camera", d["opengl"]["world_from_camera"], (4, 4))
+    except (KeyError, TypeError) as exc:
+        raise ConfigError(f"camera: missing or malformed entry {exc}") from None
     return cam
 
 

@@ -184,21 +184,3 @@ def camera_to_dict(camera, width, height) -> dict:
     else:
         out.update(xmag=camera.xmag, ymag=camera.ymag)
     return out
-
-
-def camera_from_dict(d: dict):
-    """The camera a :func:`camera_to_dict` dict describes (projection and OpenGL pose taken as written)."""
-    from .camera import OrthographicCamera, PerspectiveCamera
-
-    if not isinstance(d, dict) or d.get("type") not in ("perspective", "orthographic"):
-        raise ConfigError("camera: expected a dict with type 'perspective' or 'orthographic'")
-    try:
-        if d["type"] == "perspective":
-            pp = d.get("principal_point_ndc", (0.0, 0.0))
-            cam = PerspectiveCamera(d["yfov"], d["aspect"], d["znear"], d["zfar"], principal_point_ndc=pp)
-        else:
-            cam = OrthographicCamera(d["xmag"], d["ymag"], d["znear"], d["zfar"])
-        cam.world_from_view = checked_matrix("opengl.world_from_camera", d["opengl"]["world_from_camera"], (4, 4))
-    except (KeyError, TypeError) as exc:
-        raise ConfigError(f"camera: missing or malformed entry {exc}") from None
-    return cam

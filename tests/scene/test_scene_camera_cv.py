@@ -9,8 +9,9 @@ import pytest
 
 from benzin.errors import ConfigError
 from benzin.scene import OrthographicCamera, PerspectiveCamera
+from benzin.scene.camera import camera_from_dict
 from benzin.scene.camera_cv import (
-    OPENCV_FROM_OPENGL, camera_from_dict, ndc_from_pixels, opencv_pose_from_opengl, opengl_pose_from_opencv,
+    OPENCV_FROM_OPENGL, ndc_from_pixels, opencv_pose_from_opengl, opengl_pose_from_opencv,
     pixels_from_ndc,
 )
 from benzin.scene.mathutil import quat_to_matrix

@@ -38,8 +38,9 @@ class TransparentPass:
 
     def config(self, batch, texture_layout):
         defines = defines_tuple({**self.defines, **material_defines(batch.features)})
-        return scene_draw_config(batch, texture_layout, "forward.wgsl", (), defines, "transparent", layout=FORWARD_LAYOUT,
-                                 targets=(ColorTarget(HDR_FORMAT, blend="alpha"),), depth_write=False)
+        return scene_draw_config(batch, texture_layout, "forward.wgsl", (), defines, "transparent",
+                                 layout=FORWARD_LAYOUT, targets=(ColorTarget(HDR_FORMAT, blend="alpha"),),
+                                 depth_write=False)
 
     def prepare(self, ctx, _):
         return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.lights, self.env), self.defines,
