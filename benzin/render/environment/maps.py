@@ -64,7 +64,7 @@ class EnvironmentMaps:
 
     Attributes: ``cube`` (radiance, ``cube_size``, full mips), ``specular`` (prefiltered, ``specular_mips``
     levels), ``sh`` (9, 3) float32 E/pi coefficients of the unscaled radiance, ``sh_packed`` (9, 4)
-    float32 with intensity applied (see env_sh.pack_sh), ``intensity``, ``built``, ``nbytes``.
+    float32 with intensity applied (see sh.pack_sh), ``intensity``, ``built``, ``nbytes``.
     """
 
     def __init__(self, device, equirect, cube_size: int = 256, intensity: float = 1.0,

@@ -166,7 +166,7 @@ class RenderGraph:
             self.outputs.append(name)
 
     def compile(self, device=None, screen_size=(1, 1), pool=None) -> Plan:
-        """Validate, cull, order, derive usages, allocate transients; see ``graph_compile``.
+        """Validate, cull, order, derive usages, allocate transients; see ``graph.compile``.
 
         ``pool`` should live as long as the renderer (reuse across compiles); without one a fresh
         ``TransientPool(device)`` (or ``MockAllocator()`` when ``device`` is None) is made each time.
