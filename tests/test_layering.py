@@ -1,7 +1,7 @@
 """Layers depend downward only, and no module imports itself in a circle.
 
 benzin.gpu -> (nothing of benzin but errors/color); benzin.scene -> gpu; benzin.render -> scene, gpu;
-the applications (benzin.cli, benzin.bench, benzin.sandbox) -> render and below, never the other
+the applications (benzin.cli, benzin.bench, benzin.sandbox, benzin.batch) -> render and below, never the other
 way. Function-level (lazy) imports count: a cycle through one is still a cycle.
 """
 
@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent / "benzin"
-APPS = ("benzin.cli", "benzin.bench", "benzin.sandbox")
+APPS = ("benzin.cli", "benzin.bench", "benzin.sandbox", "benzin.batch")
 
 
 def imported_modules(path: Path) -> set[str]:
@@ -149,7 +149,7 @@ _CREATE = re.compile(r"\.create_(bind_group|bind_group_layout|buffer|texture|sam
 
 def test_only_the_gpu_layer_makes_wgpu_objects():
     bad = []
-    for layer in ("scene", "render", "cli", "sandbox"):
+    for layer in ("scene", "render", "cli", "sandbox", "batch"):
         for path in sorted((ROOT / layer).rglob("*.py")):
             for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
                 if _CREATE.search(line) and "b.create_" not in line:  # b.create_texture: a graph declaration

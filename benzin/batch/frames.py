@@ -54,7 +54,8 @@ def _box(a: np.ndarray, s: int) -> np.ndarray:
 
 
 def _color(renderer, texture, hdr, bits: int, s: int) -> np.ndarray:
-    from ..render.api.tonemap_cpu import linear_to_srgb, srgb_to_linear, tonemap_to_srgb16
+    from ..color import linear_to_srgb, srgb_to_linear
+    from ..render.api.tonemap_cpu import tonemap_to_srgb16
 
     if bits == 16:  # tonemapped on the CPU from the float buffer, so the extra bits are real
         srgb = tonemap_to_srgb16(hdr, renderer.settings).astype(np.float64) / 65535.0

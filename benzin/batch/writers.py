@@ -26,7 +26,7 @@ _ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # the zip format's epoch: no wall-clock time 
 def _png8(name: str, a: np.ndarray) -> np.ndarray:
     if a.dtype == np.uint8:
         return a
-    from ..render.api.tonemap_cpu import linear_to_srgb
+    from ..color import linear_to_srgb
 
     a = np.asarray(a, np.float64)
     v = a * 0.5 + 0.5 if name == "normal" else linear_to_srgb(a)  # normals mapped, colours sRGB-encoded
@@ -40,7 +40,7 @@ def _png16(spec, a: np.ndarray) -> np.ndarray:
         units = np.asarray(a, np.float64) / spec.scale
         ok = np.isfinite(units) & (units >= 0) & (units <= 65535)
         return np.where(ok, np.round(np.where(ok, units, 0)), 0).astype(np.uint16)
-    from ..render.api.tonemap_cpu import linear_to_srgb
+    from ..color import linear_to_srgb
 
     return np.round(np.clip(linear_to_srgb(np.asarray(a, np.float64)), 0, 1) * 65535).astype(np.uint16)
 

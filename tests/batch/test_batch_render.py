@@ -137,7 +137,7 @@ def test_dry_run_counts_frames_and_disk(small_job, local_run, capsys):
 
 def test_supersampling_box_filters_a_render_at_twice_the_size(models_dir, bt, tmp_path):
     from benzin.batch import run
-    from benzin.render.api.tonemap_cpu import linear_to_srgb, srgb_to_linear
+    from benzin.color import linear_to_srgb, srgb_to_linear
 
     import imageio.v3 as iio
 
