@@ -18,7 +18,8 @@ import pytest
 os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
 os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
 
-SHARED = Path(__file__).resolve().parents[2].parent / "shared"
+# ../shared beside the repository; BENZIN_SHARED points elsewhere (a git worktree has no ../shared).
+SHARED = Path(os.environ.get("BENZIN_SHARED") or Path(__file__).resolve().parents[2].parent / "shared")
 GLTF_SAMPLES = SHARED / "assets" / "gltf"
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 

@@ -17,7 +17,9 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 REFERENCE_DIR = HERE / "reference"
-SHARED_GLTF = Path(__file__).resolve().parents[2].parent / "shared" / "assets" / "gltf"
+# ../shared beside the repository; BENZIN_SHARED points elsewhere (a git worktree has no ../shared).
+SHARED = Path(os.environ.get("BENZIN_SHARED") or Path(__file__).resolve().parents[2].parent / "shared")
+SHARED_GLTF = SHARED / "assets" / "gltf"
 SIZE = (160, 90)
 MODELS = ("DamagedHelmet", "MetalRoughSpheresNoTextures", "AlphaBlendModeTest", "NormalTangentTest")
 SCENES = ("default_scene",) + MODELS

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 import struct
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-SHARED_ASSETS = Path(__file__).resolve().parents[2].parent / "shared" / "assets"
+# ../shared beside the repository; BENZIN_SHARED points elsewhere (a git worktree has no ../shared).
+SHARED_ASSETS = Path(os.environ.get("BENZIN_SHARED") or Path(__file__).resolve().parents[2].parent / "shared")
+SHARED_ASSETS = SHARED_ASSETS / "assets"
 
 CTYPE = {np.int8: 5120, np.uint8: 5121, np.int16: 5122, np.uint16: 5123, np.uint32: 5125, np.float32: 5126}
 TYPES = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4", 16: "MAT4"}
