@@ -1,16 +1,19 @@
-// The BRDF of the glTF 2.0 specification, Appendix B (metallic-roughness):
-//   c_diff = lerp(base, 0, metallic), f0 = lerp(0.04, base, metallic), alpha = roughness^2
-//   F = f0 + (1 - f0) (1 - |V.H|)^5
-//   f_diffuse = (1 - F) / pi * c_diff
-//   f_specular = F * D(alpha) * Vis(alpha)        (Vis = G / (4 |N.L| |N.V|), height-correlated Smith)
+// The BRDF of the glTF 2.0 specification, Appendix B (metallic-roughness), as the Khronos Sample
+// Viewer evaluates it: material = mix(dielectric_brdf, metal_brdf, metallic) with
+//   dielectric_brdf = mix(f_diffuse, f_specular, F(0.04)),  metal_brdf = F(base) * f_specular
+//   F(f0) = f0 + (1 - f0) (1 - |V.H|)^5,  f_diffuse = base / pi,  alpha = roughness^2
+//   f_specular = D(alpha) * Vis(alpha)        (Vis = G / (4 |N.L| |N.V|), height-correlated Smith)
 //   D = alpha^2 / (pi ((N.H)^2 (alpha^2 - 1) + 1)^2)
 //   Vis = 0.5 / (N.L sqrt((N.V)^2 (1 - alpha^2) + alpha^2) + N.V sqrt((N.L)^2 (1 - alpha^2) + alpha^2))
-// Guards (so roughness 0, N.V <= 0 and zero-length normals stay finite):
-//   alpha >= MIN_ALPHA (a perfect mirror's delta lobe becomes a very narrow, finite one);
-//   N.V clamped to >= 1e-4 (grazing and back-facing views); denominators never reach 0.
+// The two Fresnel-weighted specular terms add up to F(mix(0.04, base, metallic)) exactly; the diffuse
+// weight is (1 - metallic)(1 - F(0.04)), not the appendix's shortcut (1 - F(mix(..))) (c_diff), which
+// darkens partly metallic materials (by 29 % at metallic 0.5, base 0.6).
+// Roughness 0 is a perfect mirror: its lobe is a delta that a punctual light (itself a delta) hits on
+// a set of measure zero, so D is 0 there, as in the reference renderer (no "minimum alpha" floor,
+// whose long GGX tail lit whole smooth-metal surfaces and their rims).
+// Guards: N.V clamped to >= 1e-4 (grazing and back-facing views); denominators never reach 0.
 
 const PI: f32 = 3.14159265358979;
-const MIN_ALPHA: f32 = 0.002;
 const MIN_DOT: f32 = 1e-4;
 
 struct Surface {
@@ -36,10 +39,13 @@ fn f_schlick(f0: vec3<f32>, v_dot_h: f32) -> vec3<f32> {
     return f0 + (vec3<f32>(1.0) - f0) * (m2 * m2 * m);
 }
 
-fn d_ggx(n_dot_h: f32, alpha: f32) -> f32 {
+// GGX D with 1 - (N.H)^2 taken as |N x H|^2 (Filament's form): in float32 the direct formula loses
+// alpha^2 next to 1 for alpha below ~2e-4 and then divides by a cancelled difference.
+fn d_ggx(n: vec3<f32>, h: vec3<f32>, n_dot_h: f32, alpha: f32) -> f32 {
     let a2 = alpha * alpha;
-    let f = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
-    return a2 / (PI * max(f * f, 1e-12));
+    let nxh = cross(n, h);
+    let f = dot(nxh, nxh) + n_dot_h * n_dot_h * a2;
+    return a2 / (PI * max(f * f, 1e-30));
 }
 
 fn vis_smith_ggx_correlated(n_dot_l: f32, n_dot_v: f32, alpha: f32) -> f32 {
@@ -61,12 +67,12 @@ fn brdf_direct(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> vec3
     let h = safe_normalize(l + v, n);
     let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
     let v_dot_h = clamp(dot(v, h), 0.0, 1.0);
-    let alpha = max(s.roughness * s.roughness, MIN_ALPHA);
+    let alpha = s.roughness * s.roughness;
     let f0 = mix(vec3<f32>(0.04), s.base_color, s.metallic);
-    let c_diff = mix(s.base_color, vec3<f32>(0.0), s.metallic);
     let f = f_schlick(f0, v_dot_h);
-    let diffuse = (vec3<f32>(1.0) - f) * (c_diff / PI);
-    let specular = f * (d_ggx(n_dot_h, alpha) * vis_smith_ggx_correlated(n_dot_l, n_dot_v, alpha));
+    let f_dielectric = f_schlick(vec3<f32>(0.04), v_dot_h).x;
+    let diffuse = s.base_color * ((1.0 - s.metallic) * (1.0 - f_dielectric) / PI);
+    let specular = f * (d_ggx(n, h, n_dot_h, alpha) * vis_smith_ggx_correlated(n_dot_l, n_dot_v, alpha));
     return (diffuse + specular) * light * n_dot_l;
 }
 

@@ -134,7 +134,6 @@ def erode(mask, n=2):
 
 
 # --- the glTF 2.0 Appendix B BRDF in float64 -----------------------------------------------------
-MIN_ALPHA = 0.002  # the renderer's documented guard (common_brdf.wgsl): roughness 0 -> alpha 0.002
 MIN_DOT = 1e-4
 
 
@@ -153,11 +152,20 @@ def _dot(a, b):
     return np.sum(a * b, axis=-1, keepdims=True)
 
 
+def d_ggx(n_dot_h, alpha):
+    """GGX D; alpha 0 (a perfect mirror's delta lobe) gives 0 everywhere, as in the reference renderer."""
+    a2 = alpha * alpha
+    f = n_dot_h ** 2 * (a2 - 1) + 1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(a2 > 0, a2 / (np.pi * f * f), 0.0)
+
+
 def brdf_direct(base, metallic, roughness, n, v, l, light_rgb):
     """Outgoing radiance (..., 3) for unit n, v, l (..., 3) and incoming light_rgb (..., 3) x N.L.
 
-    The specification's metallic-roughness BRDF (glTF 2.0 Appendix B): Schlick F, GGX D,
-    height-correlated Smith visibility, Lambert diffuse weighted by (1 - F).
+    The specification's metallic-roughness BRDF (glTF 2.0 Appendix B) in its mix form, as the Khronos
+    Sample Viewer evaluates it: mix(dielectric, metal, metallic) with dielectric = mix(Lambert,
+    GGX, F(0.04)) and metal = F(base) GGX; Schlick F, GGX D, height-correlated Smith visibility.
     """
     base = np.asarray(base, np.float64)
     n_dot_l = _dot(n, l)
@@ -166,15 +174,17 @@ def brdf_direct(base, metallic, roughness, n, v, l, light_rgb):
     h = hv / np.maximum(np.linalg.norm(hv, axis=-1, keepdims=True), 1e-30)
     n_dot_h = np.clip(_dot(n, h), 0, 1)
     v_dot_h = np.clip(_dot(v, h), 0, 1)
-    alpha = max(roughness * roughness, MIN_ALPHA)
+    alpha = roughness * roughness
     a2 = alpha * alpha
-    f0 = 0.04 * (1 - metallic) + base * metallic
-    c_diff = base * (1 - metallic)
-    f = f0 + (1 - f0) * (1 - v_dot_h) ** 5
-    d = a2 / (np.pi * (n_dot_h ** 2 * (a2 - 1) + 1) ** 2)
+    schlick = (1 - v_dot_h) ** 5
+    f_dielectric = 0.04 + 0.96 * schlick
+    f_metal = base + (1 - base) * schlick
     nl = np.maximum(n_dot_l, 0)
-    vis = 0.5 / (nl * np.sqrt(n_dot_v ** 2 * (1 - a2) + a2) + n_dot_v * np.sqrt(nl ** 2 * (1 - a2) + a2))
-    out = ((1 - f) * c_diff / np.pi + f * d * vis) * np.asarray(light_rgb, np.float64) * nl
+    with np.errstate(divide="ignore", invalid="ignore"):  # N.L = 0 with alpha 0: masked below
+        vis = 0.5 / (nl * np.sqrt(n_dot_v ** 2 * (1 - a2) + a2) + n_dot_v * np.sqrt(nl ** 2 * (1 - a2) + a2))
+        spec = d_ggx(n_dot_h, alpha) * vis
+    dielectric = (1 - f_dielectric) * base / np.pi + f_dielectric * spec
+    out = ((1 - metallic) * dielectric + metallic * f_metal * spec) * np.asarray(light_rgb, np.float64) * nl
     return np.where(n_dot_l > 0, out, 0.0)
 
 

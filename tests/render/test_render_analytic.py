@@ -83,14 +83,15 @@ def render_sphere(ref, sphere, mode, metallic, light):
 
 @pytest.mark.gpu
 @pytest.mark.parametrize("light", ["sun", "point", "spot"])
-@pytest.mark.parametrize("metallic", [0.0, 1.0])
+@pytest.mark.parametrize("metallic", [0.0, 0.5, 1.0])
 @pytest.mark.parametrize("mode", ["compute", "fragment", "compute+visibility"])
 def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
     """Per-pixel HDR radiance of the lit sphere equals the float64 glTF BRDF within 2/255 (see module doc).
 
     Proves: G-buffer decode, depth -> position reconstruction, view vector, the BRDF terms (F, D,
-    Vis, diffuse), sun direction convention, KHR point range window and spot cone, in both lighting
-    paths (compute with tiled culling, fragment), and with the visibility-buffer geometry path
+    Vis, diffuse; metallic 0.5 tells the spec's mix of the dielectric and metal BRDFs from the
+    c_diff shortcut, 29 % darker there), sun direction convention, KHR point range window and spot
+    cone, in both lighting paths (compute with tiled culling, fragment), and with the visibility-buffer geometry path
     (compute resolve: ray/triangle barycentrics, attribute interpolation, the same material code).
     """
     r, cam, hdr, depth = render_sphere(ref, sphere, mode, metallic, light)

@@ -30,9 +30,8 @@ def need_depth(ref, depth):
         ref.read_depth(None)
 
 
-def sphere_error(ref, hdr, depth, cam, center, radius, base, metallic, rough, highlight_cos=None):
-    """Max display-sense error (1/255 units) of a sun-lit sphere against numpy, silhouettes masked
-    (and, with ``highlight_cos``, the pixels whose N.H exceeds it: a mirror's highlight)."""
+def sphere_error(ref, hdr, depth, cam, center, radius, base, metallic, rough):
+    """Max display-sense error (1/255 units) of a sun-lit sphere against numpy, silhouettes masked."""
     eye = ref.eye_of(cam)
     p = ref.world_from_depth(depth, cam)
     cov = depth > 0
@@ -40,10 +39,6 @@ def sphere_error(ref, hdr, depth, cam, center, radius, base, metallic, rough, hi
     n = (pn - center) / np.linalg.norm(pn - center, axis=-1, keepdims=True)
     v = (eye - pn) / np.linalg.norm(eye - pn, axis=-1, keepdims=True)
     mask = ref.erode(cov & (np.sum(n * v, -1) > 0.2), 2)
-    if highlight_cos is not None:
-        l = -np.asarray(SUN.direction) / np.linalg.norm(SUN.direction)
-        h = (v + l) / np.linalg.norm(v + l, axis=-1, keepdims=True)
-        mask &= np.sum(n * h, -1) < highlight_cos
     want = ref.shade_sun(ref.srgb8_roundtrip(base), float(ref.unorm8(metallic)), float(ref.unorm8(rough)), pn, n, eye,
                          SUN.direction, SUN.color, SUN.intensity)
     assert mask.sum() > 200
@@ -56,9 +51,9 @@ def sphere_error(ref, hdr, depth, cam, center, radius, base, metallic, rough, hi
 @pytest.mark.parametrize("metallic", [0.0, 1.0])
 def test_extreme_materials_finite(ref, mode, rough, metallic):
     """Roughness 0/1 x metalness 0/1 under sun + point light + environment: finite HDR; the sun-only
-    render matches numpy within 2/255 (display sense); for roughness 0 the delta-like lobe (alpha
-    clamped to 0.002, so the highlight is a few pixels whose value hinges on the 16-bit normal) is
-    masked out (N.H > 0.999) and the rest compared within 2/255 as well."""
+    render matches numpy within 2/255 (display sense) on every pixel, the roughness-0 mirror's
+    highlight direction included (its delta lobe gives the punctual sun nothing, as in the reference
+    renderer; a floor on alpha used to light the whole sphere with the GGX tail)."""
     base = (0.9, 0.6, 0.3)
     w = ref.world_of((uv_sphere(1.0, 64, 128), ref.material(base, metallic, rough)))
     w.create_entity(Transform(translation=np.array([0.8, 0.9, 1.6])), PointLight((1, 1, 1), 20.0))
@@ -70,8 +65,7 @@ def test_extreme_materials_finite(ref, mode, rough, metallic):
     _, hdr, depth = render(ref, w, cam, mode, size=(96, 96))
     ref.assert_finite_hdr(hdr)
     need_depth(ref, depth)
-    err = sphere_error(ref, hdr, depth, cam, np.zeros(3), 1.0, np.asarray(base), metallic, rough,
-                       highlight_cos=0.999 if rough == 0 else None)
+    err = sphere_error(ref, hdr, depth, cam, np.zeros(3), 1.0, np.asarray(base), metallic, rough)
     print(f"\n{mode} metallic={metallic} roughness={rough}: sun-only max error {err:.2f}/255")
     assert err <= 2.0
 
