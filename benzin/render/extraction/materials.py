@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from PIL import Image as PILImage
 
+from ...color import linear_to_srgb, srgb_to_linear
 from ...gpu.buffer import STORAGE, Buffer
 from ...gpu.descriptors import DescriptorManager
 from ...scene.model import DEFAULT_MATERIAL
@@ -27,14 +28,40 @@ def _pow2(n: int, limit: int) -> int:
     return int(min(max(p, 4), limit))
 
 
-def prepare_image(pixels: np.ndarray, limit: int) -> np.ndarray:
-    """RGBA8 image resized to power-of-two sides (Lanczos), contiguous."""
+_SRGB_DECODE = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
+
+
+def prepare_image(pixels: np.ndarray, limit: int, srgb: bool = False) -> np.ndarray:
+    """RGBA8 image resized to power-of-two sides, contiguous.
+
+    Resampling is a weighted average, so it is done on linear values: sRGB-encoded colour (base
+    colour, emissive) is decoded first and encoded again after (averaging encoded values darkens
+    every mixed texel: a black/white checkerboard would average to 0.21 instead of 0.5). Each axis
+    that shrinks uses Lanczos (anti-aliasing); an axis that grows uses the triangle filter, whose
+    samples are the GPU's bilinear interpolation of the original texels (Lanczos would ring).
+    """
     h, w = pixels.shape[:2]
     tw, th = _pow2(w, limit), _pow2(h, limit)
     if (tw, th) == (w, h):
         return np.ascontiguousarray(pixels)
-    img = PILImage.fromarray(np.ascontiguousarray(pixels), "RGBA")
-    return np.asarray(img.resize((tw, th), PILImage.LANCZOS))
+    values = pixels.astype(np.float32) * np.float32(1 / 255)
+    if srgb:
+        values[..., :3] = np.take(_SRGB_DECODE, pixels[..., :3])
+    fx, fy = (PILImage.LANCZOS if new < old else PILImage.BILINEAR for old, new in ((w, tw), (h, th)))
+    if fx == fy or h == th or w == tw:
+        values = _resample(values, (tw, th), fx if w != tw else fy)
+    else:
+        values = _resample(_resample(values, (tw, h), fx), (tw, th), fy)
+    if srgb:
+        values[..., :3] = linear_to_srgb(values[..., :3])
+    return np.ascontiguousarray(np.clip(np.round(values * 255.0), 0, 255).astype(np.uint8))
+
+
+def _resample(values: np.ndarray, size, resample) -> np.ndarray:
+    """Resize float (H, W, C) values to ``size`` (w, h), per channel in PIL's float mode (no 8-bit steps)."""
+    chans = [np.asarray(PILImage.fromarray(np.ascontiguousarray(values[..., c]), "F").resize(size, resample))
+             for c in range(values.shape[2])]
+    return np.stack(chans, -1)
 
 
 WRAP_CODES = {"repeat": 0, "clamp-to-edge": 1, "mirror-repeat": 2}
@@ -88,7 +115,7 @@ class MaterialTable:
                 return NO_TEXTURE
             key = (ref.image, is_srgb)
             if key not in uploaded:
-                data = prepare_image(model.images[ref.image].pixels, self.max_texture_size)
+                data = prepare_image(model.images[ref.image].pixels, self.max_texture_size, is_srgb)
                 handle = self.descriptors.add(data, "rgba8unorm-srgb" if is_srgb else "rgba8unorm", generate_mips=True)
                 handles.append(handle)
                 uploaded[key] = handle.id
