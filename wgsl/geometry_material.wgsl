@@ -33,13 +33,14 @@ fn slot_uv(m: Material, slot: u32, uv0: UvGrad, uv1: UvGrad) -> UvGrad {
     return g;
 }
 
-// glTF sampler state per texture slot (Material.textures1.w, 5 bits a slot): wrap S (2 bits), wrap T
-// (2 bits): 0 repeat, 1 clamp-to-edge, 2 mirrored-repeat; bit 4: nearest filtering. The pools are
-// sampled through one repeat/trilinear sampler, so clamp and mirror are applied to the coordinates
-// here (clamp to the outermost texel centres of the sampled mip; mirror by folding), which is exact
-// away from the seams.
+// glTF sampler state per texture slot (Material.textures1.w, 6 bits a slot): wrap S (2 bits), wrap T
+// (2 bits): 0 repeat, 1 clamp-to-edge, 2 mirrored-repeat; bit 4: magFilter NEAREST; bit 5: a minFilter
+// without mipmaps (NEAREST or LINEAR). The pools are sampled through one repeat/trilinear sampler, so
+// clamp and mirror are applied to the coordinates here (clamp to the outermost texel centres of the
+// sampled mip; mirror by folding), which is exact away from the seams, and the filters are chosen here
+// as a GPU sampler would: magnified (rho <= 1 texel per pixel) uses magFilter, minified minFilter.
 fn slot_sampler(m: Material, slot: u32) -> u32 {
-    return (m.textures1.w >> (slot * 5u)) & 31u;
+    return (m.textures1.w >> (slot * 6u)) & 63u;
 }
 
 fn wrap_coord(u: f32, mode: u32, half_texel: f32) -> f32 {
@@ -57,21 +58,26 @@ fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     if (id == NO_TEXTURE) {
         return vec4<f32>(1.0);
     }
-    var uv = g.uv;
-    if ((sampler_bits & 15u) != 0u) {
-        // Keep the filter footprint off the far edge: one texel of the mip the gradients select
-        // (rho texels of mip 0), at least half a texel of mip 0.
-        let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
-        let rho = max(length(g.ddx * size), length(g.ddy * size));
-        let half = vec2<f32>(max(rho, 0.5)) / size;
-        uv = vec2<f32>(wrap_coord(uv.x, sampler_bits & 3u, half.x), wrap_coord(uv.y, (sampler_bits >> 2u) & 3u, half.y));
+    if (sampler_bits == 0u) {
+        return sample_texture_grad(id, g.uv, g.ddx, g.ddy);  // repeat, trilinear: the pools' own sampler
     }
-    if ((sampler_bits & 16u) != 0u) {
+    let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
+    let rho = max(length(g.ddx * size), length(g.ddy * size));  // mip-0 texels per pixel
+    let no_mips = (sampler_bits & 32u) != 0u;
+    // Keep the filter footprint off the far edge: one texel of the mip the gradients select
+    // (rho texels of mip 0; half a texel of mip 0 when only mip 0 is sampled).
+    let half = vec2<f32>(select(max(rho, 0.5), 0.5, no_mips)) / size;
+    let uv = vec2<f32>(wrap_coord(g.uv.x, sampler_bits & 3u, half.x),
+                       wrap_coord(g.uv.y, (sampler_bits >> 2u) & 3u, half.y));
+    let magnified = rho <= 1.0;
+    if ((sampler_bits & 16u) != 0u && (magnified || no_mips)) {
         // Nearest: a texel load (the GL backend forbids one texture with two samplers, so no second
-        // sampler); mip 0, as magFilter NEAREST content (pixel art, masks) wants.
-        let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
+        // sampler) from mip 0. Minified without mipmaps this stands for minFilter NEAREST and LINEAR alike.
         let texel = clamp(vec2<i32>(floor(fract(uv) * size)), vec2<i32>(0), vec2<i32>(size) - vec2<i32>(1));
         return load_texture(id, texel, 0);
+    }
+    if (no_mips) {
+        return sample_texture_grad(id, uv, vec2<f32>(0.0), vec2<f32>(0.0));  // bilinear from mip 0
     }
     return sample_texture_grad(id, uv, g.ddx, g.ddy);
 }

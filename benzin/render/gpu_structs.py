@@ -79,7 +79,7 @@ MATERIAL = WgslStruct("Material", [
     ("occlusion_strength", "f32"),
     ("textures0", "vec4<u32>"),  # base colour, metallic-roughness, normal, occlusion (texture ids)
     ("textures1", "vec4<u32>"),  # emissive, texcoord-set bits (bit i: texture i uses TEXCOORD_1), flags,
-                                 # glTF sampler bits (5 per slot: wrap S, wrap T, nearest; see geometry_material.wgsl)
+                                 # glTF sampler bits (6 a slot: wraps, mag nearest, no mips; geometry_material.wgsl)
     # KHR_texture_transform per texture slot, as the two rows of a 2x3 affine matrix.
     *[(f"uv{i}_{r}", "vec4<f32>") for i in range(5) for r in (0, 1)],
 ])

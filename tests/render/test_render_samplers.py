@@ -52,3 +52,61 @@ def test_wrap_modes(wrap, geometry, mag):
     got = [tuple(img[16, 8 + 16 * k]) for k in range(6)]
     for g, want in zip(got, EXPECT[wrap]):
         assert np.abs(np.array(g) - want).max() <= 2, (wrap, geometry, got)
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+@pytest.mark.parametrize("mag", ["linear", "nearest", "nearest+mipmaps"])
+def test_minified_filters(geometry, mag):
+    """minFilter LINEAR/NEAREST (no mipmaps; KHR_texture_transform's test assets use them): a random
+    128x128 texture minified 4x onto a 32x32 view samples mip 0 only. The quad's uv starts 0.37 texel
+    in, so pixel i's centre is at texel coordinate 4i + 2.37 (no ties between texels): magFilter
+    LINEAR gives the bilinear mix of texels 4i+1 and 4i+2 (weights 0.13, 0.87 in each axis, of the
+    sRGB-decoded values, float64 here), NEAREST texel 4i+2. The albedo view must match within 2/255;
+    the mip chain (2 levels down: a 4x4 box) misses by up to ~140/255. With mipmaps (minFilter
+    LINEAR_MIPMAP_LINEAR) magFilter NEAREST does not apply to a minified texture: the trilinear
+    sample at LOD 2 is the bilinear mix of mip 2 (4x4 boxes of linear values) at coordinate i + 0.59
+    (3/255: the adapter's LOD and 8-bit mip texels)."""
+    from benzin.render.tonemap_cpu import linear_to_srgb, srgb_to_linear
+
+    rng = np.random.default_rng(7)
+    tex = np.concatenate([rng.integers(0, 256, (128, 128, 3), dtype=np.uint8), np.full((128, 128, 1), 255, np.uint8)], -1)
+    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
+    o = 0.37 / 128
+    uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)
+    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
+                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)), texcoord0=uv, material=0)
+    mat = Material(base_color_texture=TextureRef(image=0, sampler=0), metallic_factor=0.0, roughness_factor=1.0)
+    smp = Sampler(mag_filter=mag.split("+")[0], min_filter=mag.split("+")[0])
+    smp.use_mipmaps = mag.endswith("mipmaps")
+    model = Model(path=f"minified-{mag}", meshes=[Mesh("q", [prim])], materials=[mat], images=[Image("t", tex)],
+                  samplers=[smp], instances=[MeshInstance(0, np.eye(4))])
+    world = World()
+    world.create_entity(Transform(), ModelInstance(model))
+    cam = OrthographicCamera(1.0, 1.0, 0.01, 10.0)
+    cam.look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0))
+    r = Renderer(None, (32, 32), RenderSettings(view="albedo", geometry=geometry), timers=False)
+    got = r.render(world, cam).read()[..., :3].astype(np.float64)
+    lin = srgb_to_linear(tex[..., :3] / 255.0)
+    t = ((np.arange(32) + 0.5) / 32 + o) * 128  # texel coordinate of each pixel centre (both axes)
+    tol = 2.0
+    if mag == "nearest":
+        k = np.floor(t).astype(int)
+        want = lin[k][:, k]
+    elif mag == "nearest+mipmaps":
+        mip2 = lin.reshape(32, 4, 32, 4, 3).mean((1, 3))
+        t2 = t / 4
+        k = np.floor(t2 - 0.5).astype(int)
+        w = (t2 - 0.5 - k)[:, None, None]
+        kk = (k + 1) % 32  # repeat wrap
+        rows = mip2[k] * (1 - w) + mip2[kk] * w
+        want = rows[:, k] * (1 - w.transpose(1, 0, 2)) + rows[:, kk] * w.transpose(1, 0, 2)
+        tol = 3.0
+    else:
+        k = np.floor(t - 0.5).astype(int)
+        w = (t - 0.5 - k)[:, None, None]
+        rows = lin[k] * (1 - w) + lin[k + 1] * w  # along v (image rows)
+        want = rows[:, k] * (1 - w.transpose(1, 0, 2)) + rows[:, k + 1] * w.transpose(1, 0, 2)
+    err = np.abs(got - linear_to_srgb(want) * 255.0)
+    print(f"\n{geometry} {mag}: max {err.max():.2f}/255, mean {err.mean():.3f}/255")
+    assert err.max() <= tol

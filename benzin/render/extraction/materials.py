@@ -68,16 +68,16 @@ WRAP_CODES = {"repeat": 0, "clamp-to-edge": 1, "mirror-repeat": 2}
 
 
 def sampler_bits(refs, samplers) -> int:
-    """The glTF sampler of each texture slot packed 5 bits a slot: wrap S, wrap T (2 bits each:
-    repeat / clamp-to-edge / mirrored-repeat) and a nearest-filter bit (magFilter NEAREST)."""
+    """The glTF sampler of each texture slot packed 6 bits a slot: wrap S, wrap T (2 bits each:
+    repeat / clamp-to-edge / mirrored-repeat), magFilter NEAREST, a minFilter without mipmaps."""
     bits = 0
     for slot, ref in enumerate(refs):
         if ref is None or not (0 <= ref.sampler < len(samplers)):
             continue  # no sampler: glTF's default (repeat, trilinear)
         smp = samplers[ref.sampler]
-        code = WRAP_CODES.get(smp.wrap_s,
-                              0) | (WRAP_CODES.get(smp.wrap_t, 0) << 2) | (16 if smp.mag_filter == "nearest" else 0)
-        bits |= code << (5 * slot)
+        code = (WRAP_CODES.get(smp.wrap_s, 0) | (WRAP_CODES.get(smp.wrap_t, 0) << 2)
+                | (16 if smp.mag_filter == "nearest" else 0) | (0 if smp.use_mipmaps else 32))
+        bits |= code << (6 * slot)
     return bits
 
 
