@@ -55,8 +55,15 @@ def framing(path) -> dict:
     direction = (0.0, 0.0, -1.0) if flat else (-0.5, -0.35, -1.0)
     cam = PerspectiveCamera(yfov=YFOV, aspect=1.0, znear=radius * 1e-3)
     cam.frame_bounds(lo, hi, direction=direction, margin=1.1)
-    eye = np.linalg.inv(np.asarray(cam.view_from_world))[:3, 3]
+    world_from_view = np.linalg.inv(np.asarray(cam.view_from_world))
+    eye = world_from_view[:3, 3]
     dist = float(np.linalg.norm(eye - center))
+    # Test boards are symmetric with round sizes, so centred framing puts edges exactly on pixel
+    # centres, where the two rasterisers' tie rules differ (top-left in Vulkan's y-down window, in
+    # GL's y-up one). A shift by an odd fraction of the view (0.33 x 0.23 pixels at 256^2) avoids it.
+    view_h = 2 * dist * math.tan(YFOV / 2)
+    shift = world_from_view[:3, :3] @ np.array([0.0013, 0.0009, 0.0]) * view_h
+    eye, center = eye + shift, center + shift
     point = center + POINT_OFFSET * radius
     d2 = float(np.sum((point - center) ** 2))
     r6 = lambda v: [round(float(x), 6) for x in v]  # noqa: E731 (readable JSON)
@@ -167,15 +174,17 @@ def _erode(mask: np.ndarray) -> np.ndarray:
 
 
 def errors(ours: np.ndarray, ref: np.ndarray) -> dict:
-    """PSNR over the whole image and over the "inner" pixels: covered by both renderers and not next
-    to an edge of either's coverage (silhouette pixels flip on sub-pixel rasterisation ties), so the
-    second number measures shading alone."""
+    """PSNR over the whole image and over the "inner" pixels: lit in either image and more than a
+    pixel from every edge of either image's lit area (silhouette pixels flip on sub-pixel
+    rasterisation ties between the two rasterisers), so the second number measures shading alone.
+    "Lit" is non-black: a surface one renderer shades black and the other lit counts, its edges not."""
     a, b = ours.max(-1) > 0, ref.max(-1) > 0
-    inner = _erode(a & b)
+    steady = lambda m: _erode(m) | _erode(~m)  # noqa: E731 (no edge of m in the 3x3 neighbourhood)
+    inner = (a | b) & steady(a) & steady(b)
     diff = np.abs(ours.astype(np.int32) - ref.astype(np.int32))
     return {"psnr_db": psnr(ours, ref), "psnr_inner_db": psnr(ours, ref, inner),
             "mean_abs": round(float(diff.mean()), 3), "max_abs": int(diff.max()),
-            "coverage_mismatch": round(float((a != b).mean()), 5)}
+            "lit_mismatch": round(float((a != b).mean()), 5)}
 
 
 def side_by_side(ours, ref) -> np.ndarray:

@@ -134,6 +134,8 @@ def normal_tangent_mirror_uv(path, source) -> Path | None:
             uv = np.frombuffer(blob, np.float32, acc.count * 2, start).reshape(-1, 2).copy()
             uv[:, 0] = 1.0 - uv[:, 0]
             blob[start:start + uv.nbytes] = uv.tobytes()
+            if acc.min is not None and acc.max is not None:
+                acc.min, acc.max = uv.min(0).tolist(), uv.max(0).tolist()
     g.set_binary_blob(bytes(blob))
     path = Path(path).with_suffix(".glb")
     g.save_binary(str(path))

@@ -1,0 +1,72 @@
+"""Regenerate the reference renderer's images in tests/render/oracle/ (128x128, no Chromium needed later).
+
+    BENZIN_SHARED=/work/shared .venv/bin/python tests/render/make_oracle_references.py [--oracle /tmp/oracle] [NAME ...]
+
+Needs the Khronos glTF Sample Renderer set up per ../shared/oracle/README.md (copy, apt chromium,
+npm ci). For each model it writes NAME.png (the oracle's image) and NAME.setup.json (the benzin
+setup it was rendered with: camera, lights, exposure), which test_render_oracle.py renders benzin with.
+LOOK at every PNG before committing it. Generated models (benzin/bench/oracle_models.py) are rebuilt
+from their generator, so changing a generator means regenerating its reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+OUT = HERE / "oracle"
+SIZE = 128
+SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures")
+GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV")
+NAMES = SHARED_MODELS + GENERATED
+
+
+def model_paths(folder, shared_gltf) -> dict:
+    """{name: model file} of every reference model (generated ones written under ``folder``)."""
+    from benzin.bench.oracle_cli import shared_cases
+    from benzin.bench.oracle_models import write_all
+
+    paths = {c.name: c.path for c in shared_cases(shared_gltf) if c.name in SHARED_MODELS} if shared_gltf else {}
+    paths.update({k: v for k, v in write_all(folder, shared_gltf).items() if k in GENERATED})
+    return paths
+
+
+def main(argv=None) -> int:
+    sys.path.insert(0, str(HERE.parents[1]))
+    from benzin.bench.oracle import framing, oracle_config, render_oracle
+    from benzin.bench.oracle_cli import SHARED_GLTF
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("names", nargs="*", default=list(NAMES))
+    p.add_argument("--oracle", default="/tmp/oracle")
+    args = p.parse_args(argv)
+    OUT.mkdir(exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = model_paths(Path(tmp) / "models", SHARED_GLTF)
+        jobs, setups = [], {}
+        for name in args.names:
+            if name not in paths:
+                print(f"skip {name}: not available (shared models at {SHARED_GLTF}?)")
+                continue
+            setups[name] = dict(framing(paths[name]), width=SIZE, height=SIZE)
+            jobs.append(dict(oracle_config(setups[name], str(paths[name]), SIZE), path=str(paths[name]),
+                             out=str(Path(tmp) / f"{name}.png")))
+        render_oracle(args.oracle, jobs)
+        for name, setup in setups.items():
+            png = Path(tmp) / f"{name}.png"
+            if not png.exists():
+                print(f"{name}: the oracle rendered nothing (see {png.with_suffix('.meta.json')})")
+                continue
+            shutil.copy(png, OUT / f"{name}.png")
+            (OUT / f"{name}.setup.json").write_text(json.dumps(setup, indent=1) + "\n")
+            print(f"wrote {OUT / name}.png + .setup.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
