@@ -3,7 +3,8 @@
 //   BASE_COLOR_MAP METAL_ROUGH_MAP NORMAL_MAP TANGENTS OCCLUSION_MAP EMISSIVE ALPHA_MASK
 //   VERTEX_COLOR TEXTURE_TRANSFORM UV1 DOUBLE_SIDED UNLIT
 // A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
-// flow, then every sample uses textureSampleGrad (trilinear + anisotropic through the pools).
+// flow, then every sample uses textureSampleGrad (trilinear through the pools; no anisotropic
+// filtering, which the reference renderer uses: 16x made lavapipe take minutes on ToyCar).
 struct UvGrad {
     uv: vec2<f32>,
     ddx: vec2<f32>,
