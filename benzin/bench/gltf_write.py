@@ -36,7 +36,8 @@ class GltfBuilder:
     def _accessor(self, data: np.ndarray, target: int) -> int:
         data = np.ascontiguousarray(data)
         self.blob += bytes(-len(self.blob) % 4)
-        self.g.bufferViews.append(G.BufferView(buffer=0, byteOffset=len(self.blob), byteLength=data.nbytes, target=target))
+        view = G.BufferView(buffer=0, byteOffset=len(self.blob), byteLength=data.nbytes, target=target)
+        self.g.bufferViews.append(view)
         self.blob += data.tobytes()
         comps = 1 if data.ndim == 1 else data.shape[1]
         acc = G.Accessor(bufferView=len(self.g.bufferViews) - 1, count=int(data.shape[0]), type=TYPES[comps],

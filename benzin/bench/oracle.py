@@ -92,7 +92,7 @@ def to_oracle_space(linear) -> np.ndarray:
 def render_benzin(path, setup: dict, renderer) -> np.ndarray:
     """benzin's image of one model under ``setup``, in the oracle's space, (H, W, 3) uint8."""
     from ..render.api import world_from_file
-    from ..render.setup_file import apply_lights, make_camera, parse_setup
+    from ..render.api.setup_file import apply_lights, make_camera, parse_setup
 
     s = parse_setup(setup, f"setup of {path}")
     world, _ = world_from_file(path)

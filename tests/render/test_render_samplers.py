@@ -67,10 +67,11 @@ def test_minified_filters(geometry, mag):
     LINEAR_MIPMAP_LINEAR) magFilter NEAREST does not apply to a minified texture: the trilinear
     sample at LOD 2 is the bilinear mix of mip 2 (4x4 boxes of linear values) at coordinate i + 0.59
     (3/255: the adapter's LOD and 8-bit mip texels)."""
-    from benzin.render.tonemap_cpu import linear_to_srgb, srgb_to_linear
+    from benzin.color import linear_to_srgb, srgb_to_linear
 
     rng = np.random.default_rng(7)
-    tex = np.concatenate([rng.integers(0, 256, (128, 128, 3), dtype=np.uint8), np.full((128, 128, 1), 255, np.uint8)], -1)
+    rgb = rng.integers(0, 256, (128, 128, 3), dtype=np.uint8)
+    tex = np.concatenate([rgb, np.full((128, 128, 1), 255, np.uint8)], -1)
     pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
     o = 0.37 / 128
     uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)

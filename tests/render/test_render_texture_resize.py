@@ -6,8 +6,8 @@ values darkens every mix (Khronos' TextureLinearInterpolationTest). References a
 
 import numpy as np
 
-from benzin.render.materials import prepare_image
-from benzin.render.tonemap_cpu import srgb_to_linear
+from benzin.render.extraction.materials import prepare_image
+from benzin.color import srgb_to_linear
 
 
 def _linear(img):
