@@ -63,6 +63,17 @@ TONEMAP_GROUP = Group(
     Slot("hdr_sampler", "sampler"),  # bilinear: upscales when render_scale < 1
     Slot("ldr_out", "storage-texture", format="rgba8unorm", when="TONEMAP_CS", visibility=COMPUTE),
 )
+# The deformation pass (passes/deform.py, wgsl/deform.wgsl): the geometry pool it writes, the jobs, this
+# frame's list of jobs to redo, the static influences and morph deltas, the palettes and morph weights.
+DEFORM_GROUP = Group(
+    "deform",
+    Slot("vertices", "storage", "array<Vertex>", visibility=COMPUTE),
+    Slot("deform_jobs", "read-only-storage", "array<DeformJob>", visibility=COMPUTE),
+    Slot("deform_dirty", "read-only-storage", "array<vec2<u32>>", visibility=COMPUTE),
+    Slot("deform_influences", "read-only-storage", "array<u32>", visibility=COMPUTE),
+    Slot("deform_deltas", "read-only-storage", "array<f32>", visibility=COMPUTE),
+    Slot("deform_pose", "read-only-storage", "array<vec4<f32>>", visibility=COMPUTE),
+)
 SKY_GROUP = Group("sky", Slot("sky_cube", "texture", view_dimension="cube", visibility=FRAGMENT),
                   Slot("env_sampler", "sampler", visibility=FRAGMENT))
 
@@ -175,6 +186,7 @@ LIGHTING_CS_LAYOUT = ShaderLayout("lighting_cs", FRAME_GROUP, GBUFFER_GROUP, LIG
 DEBUG_VIEW_LAYOUT = ShaderLayout("debug_view", FRAME_GROUP, GBUFFER_GROUP)
 TONEMAP_LAYOUT = ShaderLayout("tonemap", FRAME_GROUP, TONEMAP_GROUP)
 SKY_LAYOUT = ShaderLayout("sky", FRAME_GROUP, SKY_GROUP)
+DEFORM_LAYOUT = ShaderLayout("deform", DEFORM_GROUP)
 
 for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT):
     assert _layout.index("textures") == TEXTURE_TABLES_INDEX, _layout.name

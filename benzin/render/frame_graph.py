@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from .bindings import raster_gbuffer, visibility_gbuffer
 from .passes.debug_view import DebugViewPass
+from .passes.deform import DeformPass
 from .passes.env_build import EnvBuildPass
 from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
@@ -29,6 +30,7 @@ LIGHTS = "lights"
 ENV_CUBE = "env.cube"  # radiance cube: the sky (mip 0)
 ENV_SPECULAR = "env.specular"  # GGX-prefiltered cube: specular IBL
 HDR = "hdr"
+VERTICES = "scene.vertices"  # the geometry pool's vertex buffer (the deformation pass writes its deformed region)
 
 
 @dataclass(frozen=True)
@@ -51,6 +53,7 @@ class FrameFeatures:
     opaque_permutations: tuple  # sorted material feature sets of the opaque batches
     blend_permutations: tuple  # ... and of the BLEND batches
     keep_gbuffer: bool  # mark the G-buffer as outputs (never aliased, readable after the frame)
+    deform: bool = False  # skinned / morphed draws: their vertices are deformed in compute first
 
     @property
     def blend(self) -> bool:
@@ -77,6 +80,8 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
 
     env = ENV_SPECULAR if f.env is not None else None
     lights = LIGHTS if f.lights else None
+    if f.deform:
+        add(DeformPass(VERTICES))
     if f.env is not None and not f.env_built:
         add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
     gb = f.gbuffer()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ConfigError
+from ..gpu.buffer import Buffer
 from ..gpu.commands import CommandList
 from ..gpu.device import default_device
 from ..gpu.queues import FramesInFlight
@@ -21,9 +22,10 @@ from ..scene.components import Camera as CameraComponent
 from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
-from .frame_graph import ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, FrameFeatures, build_frame_graph
+from .frame_graph import ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, VERTICES, FrameFeatures, build_frame_graph
 from .frame_state import FrameState
 from .graph import RenderGraph, TransientPool
+from .passes.deform import DEFORM_INPUTS
 from .passes.env_build import EnvBuildPass
 from .lighting_mode import default_geometry_mode, default_lighting_mode
 from .settings import RenderSettings
@@ -95,7 +97,7 @@ class Renderer:
             lights=self.lights.count > 0, env=id(env) if env is not None else None,
             env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
             blend_permutations=scene.blend_permutations,
-            keep_gbuffer=self.keep_gbuffer)
+            keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active)
 
     def _imports(self, env, out_obj):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""
@@ -104,6 +106,10 @@ class Renderer:
             objs[LIGHTS] = self.lights.buffer
         if env is not None:
             objs[ENV_CUBE], objs[ENV_SPECULAR] = env.cube, env.specular
+        if self.scene.deformer.active:
+            objs[VERTICES] = self.scene.geometry.vertices
+            deform = self.scene.deformer.buffers()
+            objs.update({name: deform[slot] for slot, name in DEFORM_INPUTS.items()})
         return objs
 
     def _plan_for(self, features, imports, out_format):
@@ -116,8 +122,8 @@ class Renderer:
         for name, obj in imports.items():
             if name == OUTPUT:
                 g.import_texture(name, obj, format=out_format, size=self.size)
-            elif name == LIGHTS:
-                g.import_buffer(name, obj, read_only=True)
+            elif isinstance(obj, Buffer):
+                g.import_buffer(name, obj, read_only=name != VERTICES)  # the deformation pass writes the pool
             else:
                 g.import_texture(name, obj)
         self.passes = build_frame_graph(g, features)

@@ -92,6 +92,7 @@ class Rig:
         self.rest_rotation = r
         self._skin_layout(model)
         self._clips: dict = {}
+        self.adoptions = 0  # Pose.adopt calls: poses moved between blocks (a renderer re-reads their layout)
         self.durations = np.array([a.duration for a in model.animations], np.float64)
         self.joint_box_cache: dict = {}  # (id(primitive), skin) -> per-joint bind boxes (pose_bounds.py)
 
@@ -294,3 +295,4 @@ class Pose:
         """Move this pose into row ``row`` of ``arrays`` (batching), keeping its values."""
         arrays.copy_row(self.arrays, self.row, row)
         self.arrays, self.row = arrays, row
+        self.rig.adoptions += 1

@@ -3,6 +3,11 @@
 Vertex pulling (the thesis's design): the G-buffer vertex shader reads ``vertices[vertex_index]``;
 indices stay local to their primitive and each draw passes its ``base_vertex``. One pool means one
 bind group for all draws, so the geometry pass binds once and only changes pipelines.
+
+After the models' vertices the buffer holds the **deformed region** (``reserve_deformed``): the
+skinned / morphed copies the deformation pass writes each frame (extraction/deform.py). Its capacity
+grows by 1.5x, so adding a character rarely re-creates the buffer; a scene without deformed draws has
+none.
 """
 
 from __future__ import annotations
@@ -59,7 +64,9 @@ class GeometryPool:
         self.device = device
         self.ranges = {}  # (model uid, mesh index, primitive index) -> PrimitiveRange
         self._chunks = {}  # model uid -> [((mesh, primitive), packed vertices, indices)], in pool order
-        self.vertex_count = 0
+        self.vertex_count = 0  # the models' (rest) vertices
+        self.deformed_count = 0  # vertices of the deformed region, right after them
+        self._deformed_capacity = 0
         self.index_count = 0
         self.vertices = None
         self.indices = None
@@ -91,6 +98,14 @@ class GeometryPool:
         self.vertex_count, self.index_count = nv, ni
         self.version += 1
 
+    def reserve_deformed(self, count: int) -> int:
+        """Make room for ``count`` deformed vertices after the models' ones; returns the region's first vertex."""
+        self.deformed_count = int(count)
+        if count > self._deformed_capacity or (count == 0 and self._deformed_capacity):
+            self._deformed_capacity = max(int(count), int(self._deformed_capacity * 1.5)) if count else 0
+            self.version += 1
+        return self.vertex_count
+
     @property
     def _vertex_chunks(self):
         return [v for chunks in self._chunks.values() for _, v, _ in chunks]
@@ -104,16 +119,19 @@ class GeometryPool:
         if self._uploaded_version == self.version:
             return False
         limit = self.device.limits.get("max-storage-buffer-binding-size", 1 << 27)
-        nbytes = self.vertex_count * VERTEX.size
+        total = self.vertex_count + self._deformed_capacity
+        nbytes = total * VERTEX.size
         if nbytes > limit:
-            raise GpuError(f"geometry pool: {self.vertex_count:,} vertices ({nbytes:,} bytes) exceed this device's "
+            deformed = f" ({self._deformed_capacity:,} of them deformed copies)" if self._deformed_capacity else ""
+            raise GpuError(f"geometry pool: {total:,} vertices{deformed} ({nbytes:,} bytes) exceed this device's "
                            f"storage binding limit of {limit:,} bytes")
         verts = np.concatenate(self._vertex_chunks) if self._vertex_chunks else VERTEX.zeros(1)
         idx = np.concatenate(self._index_chunks) if self._index_chunks else np.zeros(3, np.uint32)
         for b in (self.vertices, self.indices):
             if b is not None:
                 b.destroy()
-        self.vertices = Buffer.from_array(self.device, verts, STORAGE, "geometry vertices")
+        # the deformed region starts zeroed (new buffers are); the deformation pass fills it
+        self.vertices = Buffer.from_array(self.device, verts, STORAGE, "geometry vertices", min_size=nbytes)
         self.indices = Buffer.from_array(self.device, idx, INDEX | STORAGE, "geometry indices")
         self._uploaded_version = self.version
         return True
@@ -128,4 +146,4 @@ class GeometryPool:
 
     @property
     def nbytes(self) -> int:
-        return self.vertex_count * VERTEX.size + self.index_count * 4
+        return (self.vertex_count + self._deformed_capacity) * VERTEX.size + self.index_count * 4

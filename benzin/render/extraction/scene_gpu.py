@@ -5,6 +5,12 @@ components) changes, and per-draw matrices are rewritten (one vectorised numpy p
 only when the transform system's version moved. Instances of one primitive with one pipeline form one
 batch = one instanced draw (``first_instance`` selects their consecutive records), so 10,000 copies of
 a mesh cost one draw call.
+
+Posed entities (a ``Pose`` component; models with skins or non-zero default morph weights get a shared
+rest pose without one) take their draw matrices from the pose (``posed_draws.py``). Their skinned and
+morphed primitives are deformed on the GPU (``deform.py``, passes/deform.py): each (Pose, mesh
+instance, primitive) is its own batch whose base vertex is its copy in the pool's deformed region, so
+entities sharing a Pose still draw instanced.
 """
 
 from __future__ import annotations
@@ -18,7 +24,10 @@ from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
 from ...scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
 from ...scene.pose import Pose, instance_offset
+from .deform import Deformer
+from .deform_data import DeformTarget, deform_of, needs_rest_deform
 from .geometry import GeometryPool
+from .posed_draws import PosedDraws
 from ..gpu_structs import DRAW
 from .materials import MaterialTable
 
@@ -54,9 +63,10 @@ class SceneGPU:
         self._draw_local = np.zeros((0, 4, 4))
         self._draw_material = np.zeros(0, np.uint32)
         self._draw_base_vertex = np.zeros(0, np.uint32)
-        self._posed = []  # (Pose, draw indices, node indices, instance offsets or None) per posed entity
+        self.deformer = Deformer(device)  # skinned / morphed copies (nothing for a static scene)
+        self._posed = PosedDraws()  # the draws whose matrices come from a Pose
+        self._rest_poses = {}  # id(model) -> (model, its shared rest Pose when drawn without one, or None)
         self._local_now = self._draw_local  # model-space matrix per draw as last written (posed or not)
-        self._pose_key = ()
         self.triangles = 0
         self.vertices = 0
 
@@ -74,17 +84,32 @@ class SceneGPU:
         """Bring GPU state up to date with ``world``; returns the transform system used."""
         ts = transform_system.update(world)
         key = (id(world), world.version)
-        if key != self._world_key:
+        if key != self._world_key or self._posed.relayout():
             self._rebuild(world, ts)
             self._world_key = key
             self._transform_version = -1
-        pose_key = tuple(p.version for p, _, _, _ in self._posed)
-        if ts.version != self._transform_version or pose_key != self._pose_key:
+        if ts.version != self._transform_version or self._posed.moved():
             self._write_draws(ts)
-            self._transform_version, self._pose_key = ts.version, pose_key
-        self.geometry.upload()
+            self._transform_version = ts.version
+        if self.geometry.upload():
+            self.deformer.redo_all()  # a new pool buffer: every deformed copy is written again
+        self.deformer.update()
         self.materials.upload()
         return ts
+
+    def _pose_of(self, world, entity, model):
+        """The entity's Pose for ``model``, else the model's shared rest pose when it needs deforming, else None."""
+        pose = world.try_component(entity, Pose)  # animated: model-space node matrices from the pose
+        if pose is not None and pose.model is model:
+            return pose
+        hit = self._rest_poses.get(id(model))
+        if hit is None or hit[0] is not model:
+            rest = None
+            if model.skins or any(p.morph is not None for m in model.meshes for p in m.primitives):
+                rest = Pose(model)
+                rest = rest if needs_rest_deform(model, rest.rig) else None
+            hit = self._rest_poses[id(model)] = (model, rest)
+        return hit[1]
 
     def _rebuild(self, world, ts):
         entities, worlds, _ = ts.matrices()
@@ -98,43 +123,52 @@ class SceneGPU:
             model = inst.model
             uid = self._ensure_model(model)
             row = row_of[e]
-            pose = world.try_component(e, Pose)  # animated: model-space node matrices from the pose
-            pose = pose if pose is not None and pose.model is model else None
-            for mi in model.instances:
+            pose = self._pose_of(world, e, model)
+            for ii, mi in enumerate(model.instances):
                 for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
                     if prim.mode != MODE_TRIANGLES:
                         continue  # points and lines are kept in the model but not drawn yet
                     mat = model.material_for(prim)
+                    deform = deform_of(pose, model, mi, prim) if pose is not None else None
+                    local = mi.world if pose is None else pose.node_world[mi.node] @ instance_offset(model, mi)
+                    local = np.eye(4) if deform is not None and deform[0] >= 0 else local  # skinned: the anchor
                     # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline.
-                    mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ mi.world[:3, :3]) < 0)
-                    key = (uid, mi.mesh, pi, mirrored)
-                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim, pose, mi, model))
+                    mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ local[:3, :3]) < 0)
+                    # a deformed primitive draws its pose's own copy: one batch per (pose, instance, primitive)
+                    key = (uid, mi.mesh, pi, mirrored) + ((id(pose), ii) if deform is not None else ())
+                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim, pose, mi, model,
+                                                       deform))
         # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
         # done before reading the pool ranges below, which a removal re-packs.
-        used = {uid for (uid, _, _, _) in groups} | hidden
+        used = {key[0] for key in groups} | hidden
         for uid in [u for u in self.models if u not in used]:
             self.geometry.remove_model(uid)
             self.materials.remove_model(uid)
             del self.models[uid]
+        base_of = self._layout_deformed(groups)
         batches, rows, locals_, mats, bases = [], [], [], [], []
-        posed = {}
+        posed = []
         tris = verts = 0
-        for (uid, mesh, pi, mirrored_local), items in groups.items():
+        for key, items in groups.items():
+            uid, mesh, pi, mirrored_local = key[:4]
             rng = self.geometry.ranges[(uid, mesh, pi)]
             _, _, _, mat, prim = items[0][:5]
             lo, hi = prim.bounds()
+            base = base_of.get(key, rng.base_vertex)
             batches.append(Batch(
                 features=mat.features(prim), double_sided=mat.double_sided, mirrored=mirrored_local,
                 blend=mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
-                base_vertex=rng.base_vertex, first_draw=len(rows), count=len(items), center=(lo + hi) / 2,
+                base_vertex=base, first_draw=len(rows), count=len(items), center=(lo + hi) / 2,
             ))
-            for row, local, mat_index, _, _, pose, mi, model in items:
+            for row, local, mat_index, _, _, pose, mi, model, deform in items:
                 if pose is not None:
-                    posed.setdefault(id(pose), (pose, []))[1].append((len(rows), mi.node, instance_offset(model, mi)))
+                    skinned = deform is not None and deform[0] >= 0
+                    anchor = pose.rig.skin_slot[deform[0]] if skinned else -1
+                    posed.append((pose, len(rows), mi.node, None if skinned else instance_offset(model, mi), anchor))
                 rows.append(row)
                 locals_.append(local)
                 mats.append(self.materials.index_of(uid, mat_index))
-                bases.append(rng.base_vertex)
+                bases.append(base)
             tris += rng.index_count // 3 * len(items)
             verts += rng.vertex_count * len(items)
         self.batches = batches
@@ -142,11 +176,7 @@ class SceneGPU:
         self._draw_local = np.asarray(locals_, np.float64).reshape(-1, 4, 4)
         self._draw_material = np.asarray(mats, np.uint32)
         self._draw_base_vertex = np.asarray(bases, np.uint32)
-        self._posed = []
-        for pose, ds in posed.values():
-            offsets = None if all(np.array_equal(o, np.eye(4)) for _, _, o in ds) else np.array([o for _, _, o in ds])
-            self._posed.append((pose, np.array([d for d, _, _ in ds]), np.array([n for _, n, _ in ds]), offsets))
-        self._pose_key = None
+        self._posed = PosedDraws(posed)
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(len(rows), 1) * DRAW.size, STORAGE, "draws")
         self.structure_version += 1
@@ -180,11 +210,20 @@ class SceneGPU:
         """Model-space matrix per draw: the file's node matrices, or the entity's Pose where it has one."""
         if not self._posed:
             return self._draw_local
-        local = self._draw_local.copy()
-        for pose, draws, nodes, offsets in self._posed:
-            m = pose.node_world[nodes]
-            local[draws] = m if offsets is None else np.matmul(m, offsets)
-        return local
+        return self._posed.apply(self._draw_local.copy())
+
+    def _layout_deformed(self, groups) -> dict:
+        """Deformed groups -> the first vertex of their copy in the pool's deformed region (after the models')."""
+        keys, targets = [], []
+        for key, items in groups.items():
+            if len(key) == 4:
+                continue
+            uid, mesh, pi = key[:3]
+            _, _, _, _, prim, pose, mi, _, (skin, t) = items[0]
+            keys.append(key)
+            targets.append(DeformTarget(pose, mi.node, prim, self.geometry.ranges[(uid, mesh, pi)].base_vertex, skin, t))
+        first = self.geometry.reserve_deformed(sum(t.prim.vertex_count for t in targets))
+        return dict(zip(keys, self.deformer.rebuild(targets, first)))
 
     def release(self):
         """Free every model's texture layers and this scene's buffers (the renderer is being closed)."""
@@ -195,6 +234,7 @@ class SceneGPU:
         self.batches = []
         self._world_key = None
         self.geometry.release()
+        self.deformer.release()
         for b in (self.draw_buffer, self.materials.buffer):
             if b is not None:
                 b.destroy()
@@ -250,5 +290,6 @@ class SceneGPU:
 
     @property
     def gpu_bytes(self) -> int:
-        return self.geometry.nbytes + self.materials.texture_bytes + (self.draw_buffer.size if self.draw_buffer else 0)
+        return (self.geometry.nbytes + self.materials.texture_bytes + self.deformer.nbytes
+                + (self.draw_buffer.size if self.draw_buffer else 0))
 
