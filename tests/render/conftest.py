@@ -8,6 +8,8 @@ The helpers are reached through the ``ref`` fixture (this module), so test files
 
 from __future__ import annotations
 
+import functools
+import importlib.util
 import os
 import sys
 from pathlib import Path
@@ -44,6 +46,29 @@ _THIS_MODULE = sys.modules[__name__]
 def ref():
     """This module: the numpy references and scene helpers below."""
     return _THIS_MODULE
+
+
+@functools.lru_cache(maxsize=None)
+def _module(name, path):
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+SCENE_TESTS = Path(__file__).resolve().parents[1] / "scene"
+
+
+@pytest.fixture(scope="session")
+def rigs():
+    """tests/scene/gltf_rigs.py: small skinned / morphed glTF files written from the specification."""
+    return _module("benzin_test_gltf_rigs", SCENE_TESTS / "gltf_rigs.py")
+
+
+@pytest.fixture
+def builder():
+    """A fresh GltfBuilder (the scene tests' tiny glTF writer, tests/scene/conftest.py)."""
+    return _module("benzin_test_scene_conftest", SCENE_TESTS / "conftest.py").GltfBuilder()
 
 
 @pytest.fixture(scope="session")

@@ -36,6 +36,8 @@ def deform_of(pose, model, mesh_instance, prim):
     """(skin or -1, morph target count) of ``prim`` drawn by ``mesh_instance`` under ``pose``; None when
     nothing deforms it (no usable skin or JOINTS, no morph targets)."""
     rig = pose.rig
+    if mesh_instance.node < 0:
+        return None  # a mesh placed without a node (a model made from arrays): nothing to pose
     skin = model.nodes[mesh_instance.node].skin
     skin = skin if skin in rig.skin_offsets and prim.joints is not None else -1
     t = int(rig.morph_counts[mesh_instance.node]) if prim.morph is not None else 0
@@ -47,6 +49,8 @@ def needs_rest_deform(model, rig) -> bool:
     """A model drawn without a Pose still needs the pass when it is skinned (its rest pose is not its bind
     pose in general) or a morph target has a non-zero default weight."""
     for mi in model.instances:
+        if mi.node < 0:
+            continue
         node = model.nodes[mi.node]
         for prim in model.meshes[mi.mesh].primitives:
             if node.skin in rig.skin_offsets and prim.joints is not None:

@@ -129,15 +129,16 @@ class SceneGPU:
                     if prim.mode != MODE_TRIANGLES:
                         continue  # points and lines are kept in the model but not drawn yet
                     mat = model.material_for(prim)
-                    deform = deform_of(pose, model, mi, prim) if pose is not None else None
-                    local = mi.world if pose is None else pose.node_world[mi.node] @ instance_offset(model, mi)
+                    node_pose = pose if pose is not None and mi.node >= 0 else None
+                    deform = deform_of(pose, model, mi, prim) if node_pose is not None else None
+                    local = mi.world if node_pose is None else pose.node_world[mi.node] @ instance_offset(model, mi)
                     local = np.eye(4) if deform is not None and deform[0] >= 0 else local  # skinned: the anchor
                     # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline.
                     mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ local[:3, :3]) < 0)
                     # a deformed primitive draws its pose's own copy: one batch per (pose, instance, primitive)
                     key = (uid, mi.mesh, pi, mirrored) + ((id(pose), ii) if deform is not None else ())
-                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim, pose, mi, model,
-                                                       deform))
+                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim, node_pose, mi,
+                                                       model, deform))
         # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
         # done before reading the pool ranges below, which a removal re-packs.
         used = {key[0] for key in groups} | hidden
@@ -221,7 +222,8 @@ class SceneGPU:
             uid, mesh, pi = key[:3]
             _, _, _, _, prim, pose, mi, _, (skin, t) = items[0]
             keys.append(key)
-            targets.append(DeformTarget(pose, mi.node, prim, self.geometry.ranges[(uid, mesh, pi)].base_vertex, skin, t))
+            src = self.geometry.ranges[(uid, mesh, pi)].base_vertex
+            targets.append(DeformTarget(pose, mi.node, prim, src, skin, t))
         first = self.geometry.reserve_deformed(sum(t.prim.vertex_count for t in targets))
         return dict(zip(keys, self.deformer.rebuild(targets, first)))
 
