@@ -238,23 +238,16 @@ def test_animation_needs_a_file_with_animations(tmp_path, cube, capsys):
     assert_clean_error(code, err, "no animations")
 
 
-def test_skinned_model_note(tmp_path, capsys):
-    """A skinned model posed with --time says, as one warning line, that skins are drawn undeformed (the GPU
-    pass is still to come) -- checked without rendering, on the scene the command builds."""
-    import argparse
-    import logging
+def skinned_cube_gltf(path):
+    """The sliding cube, skinned: the mesh node follows joint node 1 (weight 1), which "slide" moves."""
+    import base64
 
-    from benzin.cli import render_cmd
-    from benzin.render.api.options import build_scene
-
-    path = animated_cube_gltf(tmp_path / "skinned.gltf")
+    path = animated_cube_gltf(path)
     js = json.loads(path.read_text())
     js["nodes"] = [{"mesh": 0, "skin": 0}, {}]
     js["scenes"][0]["nodes"] = [0, 1]
     js["skins"] = [{"joints": [1]}]
     js["animations"][0]["channels"][0]["target"]["node"] = 1
-    import base64
-
     blob = base64.b64decode(js["buffers"][0]["uri"].split(",", 1)[1])
     extra = np.zeros((8, 4), np.uint8).tobytes() + np.tile(np.float32([1, 0, 0, 0]), (8, 1)).tobytes()
     js["bufferViews"] += [{"buffer": 0, "byteOffset": len(blob), "byteLength": 32},
@@ -266,14 +259,86 @@ def test_skinned_model_note(tmp_path, capsys):
                         {"bufferView": 5, "componentType": 5126, "count": 8, "type": "VEC4"}]
     js["meshes"][0]["primitives"][0]["attributes"].update({"JOINTS_0": 4, "WEIGHTS_0": 5})
     path.write_text(json.dumps(js))
-    p = argparse.ArgumentParser()
-    render_cmd.add_arguments(p)
-    records = []
-    handler = logging.Handler()
-    handler.emit = records.append
-    logging.getLogger("benzin").addHandler(handler)
-    try:
-        build_scene(p.parse_args([str(path), "--time", "0.5", "--env", "none", "--size", "32x24"]))
-    finally:
-        logging.getLogger("benzin").removeHandler(handler)
-    assert [r.getMessage() for r in records if "undeformed" in r.getMessage()]
+    return path
+
+
+def fixed_camera(tmp_path):
+    setup = tmp_path / "cam.json"
+    setup.write_text(json.dumps({"camera": {"eye": [1, 1, 6], "target": [1, 0, 0], "yfov": 0.9}}))
+    return ["--setup", setup, "--env", "none", "--size", "32x24"]
+
+
+def cube_column(img):
+    return np.nonzero((np.abs(img - img[0, 0]).sum(-1) > 30).any(0))[0].mean()
+
+
+@pytest.mark.gpu
+def test_skinned_model_renders_deformed(tmp_path, capsys):
+    """--time moves the skinned cube with its joint (GPU skinning), with no warning on stderr."""
+    import imageio.v3 as iio
+
+    path = skinned_cube_gltf(tmp_path / "skinned.gltf")
+    cols = []
+    for t in ("0", "1"):
+        code, _, err = run([path, "--time", t, *fixed_camera(tmp_path), "-o", tmp_path / f"t{t}.png"], capsys)
+        assert code == 0 and "undeformed" not in err and not err.strip(), err
+        cols.append(cube_column(iio.imread(tmp_path / f"t{t}.png").astype(int)))
+    assert cols[1] - cols[0] > 5, cols
+
+
+@pytest.mark.gpu
+def test_frames_over_an_animation(tmp_path, capsys):
+    """--frames 3 --fps 2: files at t = 0.25, 0.75, 1.25 (clamped to 1), frame 1 the same image as --time 0.75."""
+    import imageio.v3 as iio
+
+    path = skinned_cube_gltf(tmp_path / "skinned.gltf")
+    code, out, err = run([path, "--animation", "slide", "--time", "0.25", "--frames", "3", "--fps", "2",
+                          *fixed_camera(tmp_path), "-o", tmp_path / "f_%02d.png"], capsys)
+    assert code == 0, err
+    assert "3 frames" in out
+    frames = [iio.imread(tmp_path / f"f_{i:02d}.png").astype(int) for i in range(3)]
+    code, _, err = run([path, "--time", "0.75", *fixed_camera(tmp_path), "-o", tmp_path / "one.png"], capsys)
+    assert code == 0, err
+    assert np.abs(frames[1] - iio.imread(tmp_path / "one.png").astype(int)).max() <= 1
+    cols = [cube_column(f) for f in frames]
+    assert cols[0] < cols[1] < cols[2], cols
+
+
+@pytest.mark.gpu
+def test_frames_to_a_video(tmp_path, capsys):
+    pytest.importorskip("imageio_ffmpeg", reason="the video extra (imageio-ffmpeg) is not installed")
+    import imageio.v2 as imageio
+
+    path = skinned_cube_gltf(tmp_path / "skinned.gltf")
+    code, _, err = run([path, "--frames", "4", "--fps", "3", *fixed_camera(tmp_path), "-o", tmp_path / "a.mp4"],
+                       capsys)
+    assert code == 0, err
+    reader = imageio.get_reader(tmp_path / "a.mp4", format="FFMPEG")
+    frames = [f.astype(float).sum(-1) for f in reader]
+    reader.close()
+    assert len(frames) == 4 and frames[0].shape == (24, 32)
+    centre = [(f.sum(0) * np.arange(32)).sum() / f.sum() for f in frames]  # brightness centroid, x
+    assert centre[3] - centre[0] > 3, centre  # the cube moved right (t = 0 to 1)
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--frames", "3", "-o", "{tmp}/single.png"], ("numbered", "%04d")),
+    (["--frames", "0", "-o", "{tmp}/f_%02d.png"], ("--frames",)),
+    (["--frames", "2", "--fps", "0", "-o", "{tmp}/f_%02d.png"], ("--fps", "positive")),
+    (["--frames", "2", "-o", "{tmp}/f_%02d.gif"], ("output",)),
+])
+def test_frame_argument_errors(tmp_path, capsys, args, words):
+    anim = animated_cube_gltf(tmp_path / "anim.gltf")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    code, _, err = run([anim, *args, "--env", "none", "--size", "32x24"], capsys)
+    assert_clean_error(code, err, *words)
+
+
+def test_video_needs_the_extra(tmp_path, capsys, monkeypatch):
+    from benzin.render.api import sequence
+
+    monkeypatch.setattr(sequence, "video_available", lambda: False)
+    anim = animated_cube_gltf(tmp_path / "anim.gltf")
+    code, _, err = run([anim, "--frames", "2", "--env", "none", "-o", tmp_path / "a.mp4"], capsys)
+    assert_clean_error(code, err, "video extra", "imageio-ffmpeg")
+    assert not (tmp_path / "a.mp4").exists()

@@ -7,7 +7,6 @@ output path): the very same scene for the offscreen command and the window.
 
 from __future__ import annotations
 
-import logging
 import math
 import re
 from pathlib import Path
@@ -44,34 +43,56 @@ def parse_size(text):
     return w, h
 
 
-def _file_camera(model, which, aspect):
+def _file_camera(model, which, aspect, pose=None):
+    """Camera ``which`` of the file, placed by its node's (posed) matrix, its projection with the pose's
+    KHR_animation_pointer values."""
     from ...scene import from_gltf
+    from ...scene.pose_pointers import posed_camera
 
     if not model.camera_nodes:
         raise ConfigError(f"--camera {which!r}: the file has no cameras")
     for k, (ci, ni) in enumerate(model.camera_nodes):
         cam = model.cameras[ci]
         if which == str(k) or which == cam.name or which == model.nodes[ni].name:
-            return from_gltf(cam, model.nodes[ni].world, aspect)
+            if pose is None:
+                return from_gltf(cam, model.nodes[ni].world, aspect)
+            return from_gltf(posed_camera(cam, ci, pose.pointers), pose.node_world[ni], aspect)
     names = [model.cameras[ci].name or str(k) for k, (ci, _) in enumerate(model.camera_nodes)]
     raise ConfigError(f"--camera {which!r} not found; the file has: {names}")
 
 
 def _pose(world, model, animation, time):
-    """--animation / --time: pose the file's model entity (node animation is drawn; skins and morph
-    targets stay in their bind pose until the GPU deformation pass exists)."""
+    """--animation / --time (and --frames): pose the file's model entity; skins and morph targets are
+    deformed by the renderer's deformation pass."""
     if animation is None and time is None:
-        return
+        return None
     from ...scene import ModelInstance
     from ...scene.animation import Animator
 
     entity = next(e for e, inst in world.get_component(ModelInstance) if inst.model is model)
-    Animator(world, entity, 0 if animation is None else animation).set_time(0.0 if time is None else time)
-    deformed = any(model.nodes[mi.node].skin >= 0 or any(p.morph is not None for p in model.meshes[mi.mesh].primitives)
-                   for mi in model.instances)
-    if deformed:
-        logging.getLogger(__name__).warning(
-            "skinned and morphed meshes are drawn undeformed (no GPU deformation pass yet)")
+    return Animator(world, entity, 0 if animation is None else animation).set_time(0.0 if time is None else time)
+
+
+def scene_animator(world):
+    """The Animator of the file model's entity that ``build_scene`` posed, or None."""
+    from ...scene.animation import AnimationState, Animator
+
+    for e, _ in world.get_component(AnimationState):
+        return Animator(world, e)
+    return None
+
+
+def file_camera(world, which, aspect):
+    """The file camera ``which`` of the posed model in ``world`` (at its current pose), for frame sequences."""
+    from ...scene import ModelInstance
+    from ...scene.pose import Pose
+
+    for e, inst in world.get_component(ModelInstance):
+        pose = world.try_component(e, Pose)
+        if inst.model.camera_nodes:
+            return _file_camera(inst.model, which, aspect, pose if pose is not None and pose.model is inst.model
+                                else None)
+    raise ConfigError(f"--camera {which!r}: the file has no cameras")
 
 
 def build_scene(args):
@@ -91,8 +112,8 @@ def build_scene(args):
         settings.normal_encoding = args.normal_encoding
     env = args.env
     if args.scene is None:
-        if getattr(args, "animation", None) is not None or getattr(args, "time", None) is not None:
-            raise ConfigError("--animation/--time need a model file")
+        if any(getattr(args, k, None) is not None for k in ("animation", "time", "frames")):
+            raise ConfigError("--animation/--time/--frames need a model file")
         world, camera = default_scene(light_count=192 if args.point_lights is None else args.point_lights,
                                       env=env is None or env.lower() != "none")
         if env and env.lower() != "none":
@@ -104,10 +125,12 @@ def build_scene(args):
             raise ConfigError(f"scene file {args.scene} not found")
         use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
         world, model = world_from_file(args.scene, env=use_env)
-        _pose(world, model, getattr(args, "animation", None), getattr(args, "time", None))
+        time = getattr(args, "time", None)
+        time = 0.0 if time is None and getattr(args, "frames", None) is not None else time
+        anim = _pose(world, model, getattr(args, "animation", None), time)
         camera = None
         if args.camera != "auto":
-            camera = _file_camera(model, args.camera, size[0] / size[1])
+            camera = _file_camera(model, args.camera, size[0] / size[1], anim.pose if anim else None)
         if args.point_lights:
             world.create_entity(Transform(), light_grid(args.point_lights))
             world.create_entity(Transform(), ModelInstance(light_markers(args.point_lights)))
