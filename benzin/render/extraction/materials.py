@@ -5,6 +5,11 @@ images of a scene share a handful of pool shapes: the descriptor manager's pool 
 the sampled-texture limit (16 on OpenGL), and pools are keyed by exact size. UV-space sampling is
 unchanged by the resize (uv is normalised). Base colour and emissive images go to sRGB pools
 (decoded to linear by the sampler), the rest to linear pools.
+
+KHR_animation_pointer: an entity whose Pose animates material properties gets its own rows (copies of
+its model's animated materials, after all models' rows; ``begin_poses``/``add_pose``/``end_poses`` at
+each scene rebuild), rewritten by ``update_poses()`` (one buffer write per moved pose) with the pose's
+values (scene/pose_pointers.py); its draws index them instead of the model's.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from ...color import linear_to_srgb, srgb_to_linear
 from ...gpu.buffer import STORAGE, Buffer
 from ...gpu.descriptors import DescriptorManager
 from ...scene.model import DEFAULT_MATERIAL
+from ...scene.pose_pointers import animated_materials, posed_material
 from ..gpu_structs import (
     MATERIAL, MATERIAL_FLAG_BLEND, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_MASK, MATERIAL_FLAG_UNLIT, NO_TEXTURE,
 )
@@ -101,6 +107,10 @@ class MaterialTable:
         self.handles = {}  # model uid -> list of descriptor handles (freed with the model)
         self.buffer = None
         self._dirty = True
+        self._models = {}  # model uid -> Model (the posed rows copy its materials)
+        self._poses = {}  # id(pose) -> [pose, model uid, {material index: row offset in its block}, version]
+        self._pose_base = {}  # id(pose) -> first row of its block
+        self._next_poses = None
 
     def add_model(self, uid, model):
         if uid in self._model_records:
@@ -132,6 +142,7 @@ class MaterialTable:
             ]
             records.append(self._record(mat, ids, model.samplers))
         self._model_records[uid] = records
+        self._models[uid] = model
         self.handles[uid] = handles
         self._layout()
 
@@ -142,6 +153,8 @@ class MaterialTable:
         for h in self.handles.pop(uid, []):
             self.descriptors.free(h)
         del self._model_records[uid]
+        del self._models[uid]
+        self._poses = {k: v for k, v in self._poses.items() if v[1] != uid}
         self._layout()
 
     def _layout(self):
@@ -150,17 +163,65 @@ class MaterialTable:
         for uid, records in self._model_records.items():
             self.base[uid] = row
             row += len(records)
+        self._pose_base = {}
+        for key, (_, _, rows, _) in self._poses.items():
+            self._pose_base[key] = row
+            row += len(rows)
         self._dirty = True
 
     @property
     def _records(self):
-        return [self._default] + [r for records in self._model_records.values() for r in records]
+        model_rows = [r for records in self._model_records.values() for r in records]
+        return [self._default] + model_rows + [r for key in self._poses for r in self._pose_records(key)]
 
-    def index_of(self, uid, material_index: int) -> int:
-        """Row of a model's material in the GPU table (0 = the default material)."""
+    def index_of(self, uid, material_index: int, pose=None) -> int:
+        """Row of a model's material in the GPU table (0 = the default material); ``pose``'s own row when
+        it animates that material."""
         if material_index < 0:
             return 0
+        entry = self._poses.get(id(pose)) if pose is not None else None
+        if entry is not None and material_index in entry[2]:
+            return self._pose_base[id(pose)] + entry[2][material_index]
         return self.base[uid] + material_index
+
+    # --- per-pose rows (KHR_animation_pointer) --------------------------------------------------------
+    def begin_poses(self):
+        self._next_poses = {}
+
+    def add_pose(self, pose, uid):
+        """Give ``pose`` rows for the materials its model's animations drive (none: nothing happens)."""
+        animated = sorted(animated_materials(pose.rig))
+        if animated and id(pose) not in self._next_poses:
+            self._next_poses[id(pose)] = [pose, uid, {m: i for i, m in enumerate(animated)}, -1]
+
+    def end_poses(self):
+        nxt, self._next_poses = self._next_poses, None
+        if [(k, v[1]) for k, v in nxt.items()] != [(k, v[1]) for k, v in self._poses.items()]:
+            self._poses = nxt
+            self._layout()
+
+    def _pose_records(self, key):
+        pose, uid, rows, _ = self._poses[key]
+        model, records = self._models[uid], self._model_records[uid]
+        out = []
+        for m in rows:
+            r = records[m]
+            ids = [int(x) for x in r["textures0"]] + [int(r["textures1"][0])]
+            out.append(self._record(posed_material(model.materials[m], m, pose.pointers), ids, model.samplers))
+        self._poses[key][3] = pose.version
+        return out
+
+    def update_poses(self) -> int:
+        """Rewrite the rows of the poses that moved; returns how many poses were written."""
+        if self._dirty or self.buffer is None:
+            return 0
+        written = 0
+        for key, entry in self._poses.items():
+            if entry[0].version != entry[3]:
+                rec = np.stack(self._pose_records(key))
+                self.buffer.write(rec.view(np.uint8).reshape(-1), self._pose_base[key] * MATERIAL.size)
+                written += 1
+        return written
 
     @staticmethod
     def _record(mat, ids, samplers=()):

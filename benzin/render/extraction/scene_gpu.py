@@ -24,6 +24,7 @@ from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
 from ...scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
 from ...scene.pose import Pose, instance_offset
+from ...scene.pose_pointers import animated_features
 from .deform import Deformer
 from .deform_data import DeformTarget, deform_of, needs_rest_deform
 from .geometry import GeometryPool
@@ -95,6 +96,7 @@ class SceneGPU:
             self.deformer.redo_all()  # a new pool buffer: every deformed copy is written again
         self.deformer.update()
         self.materials.upload()
+        self.materials.update_poses()  # KHR_animation_pointer material values of the poses that moved
         return ts
 
     def _pose_of(self, world, entity, model):
@@ -115,6 +117,7 @@ class SceneGPU:
         entities, worlds, _ = ts.matrices()
         row_of = {int(e): i for i, e in enumerate(entities)}
         groups = {}  # batch key -> list of (entity row, local matrix, material index in its model, ...)
+        self.materials.begin_poses()
         hidden = set()  # models of invisible entities stay uploaded (toggling visibility is cheap)
         for e, (inst, _t) in world.get_components(ModelInstance, Transform):
             if not inst.visible:
@@ -124,6 +127,8 @@ class SceneGPU:
             uid = self._ensure_model(model)
             row = row_of[e]
             pose = self._pose_of(world, e, model)
+            if pose is not None:
+                self.materials.add_pose(pose, uid)
             for ii, mi in enumerate(model.instances):
                 for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
                     if prim.mode != MODE_TRIANGLES:
@@ -146,6 +151,7 @@ class SceneGPU:
             self.geometry.remove_model(uid)
             self.materials.remove_model(uid)
             del self.models[uid]
+        self.materials.end_poses()
         base_of = self._layout_deformed(groups)
         batches, rows, locals_, mats, bases = [], [], [], [], []
         posed = []
@@ -153,11 +159,14 @@ class SceneGPU:
         for key, items in groups.items():
             uid, mesh, pi, mirrored_local = key[:4]
             rng = self.geometry.ranges[(uid, mesh, pi)]
-            _, _, _, mat, prim = items[0][:5]
+            _, _, _, mat, prim, pose = items[0][:6]
             lo, hi = prim.bounds()
             base = base_of.get(key, rng.base_vertex)
+            features = mat.features(prim)
+            if pose is not None and prim.material >= 0:  # values a pointer animates may need more features
+                features = features | animated_features(mat, prim.material, pose.rig)
             batches.append(Batch(
-                features=mat.features(prim), double_sided=mat.double_sided, mirrored=mirrored_local,
+                features=features, double_sided=mat.double_sided, mirrored=mirrored_local,
                 blend=mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
                 base_vertex=base, first_draw=len(rows), count=len(items), center=(lo + hi) / 2,
             ))
@@ -168,7 +177,7 @@ class SceneGPU:
                     posed.append((pose, len(rows), mi.node, None if skinned else instance_offset(model, mi), anchor))
                 rows.append(row)
                 locals_.append(local)
-                mats.append(self.materials.index_of(uid, mat_index))
+                mats.append(self.materials.index_of(uid, mat_index, pose))
                 bases.append(base)
             tris += rng.index_count // 3 * len(items)
             verts += rng.vertex_count * len(items)

@@ -1,0 +1,73 @@
+"""KHR_animation_pointer material values reach the screen: a quad whose baseColorFactor and emissiveFactor
+are animated renders, at t = 0.5, the same image (+-1/255) as the static quad with those factors set to
+the interpolated values; two entities at different times get their own material rows."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from benzin.scene import ModelInstance, OrthographicCamera, Transform, World, load_model
+from benzin.scene.animation import Animator
+
+pytestmark = pytest.mark.gpu
+QUAD = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
+RED, BLUE = [0.9, 0.1, 0.1, 1.0], [0.1, 0.2, 0.9, 1.0]
+
+
+def quad_file(b, path, rigs, animated=True, base=RED, emissive=(0.0, 0.0, 0.0)):
+    b.triangle_mesh(positions=QUAD, indices=[0, 1, 2, 0, 2, 3], NORMAL=np.tile(np.float32([0, 0, 1]), (4, 1)),
+                    material=0)
+    b.add("materials", {"pbrMetallicRoughness": {"baseColorFactor": list(base), "metallicFactor": 0.0,
+                                                 "roughnessFactor": 0.6},
+                        "emissiveFactor": list(emissive)})
+    b.node(mesh=0)
+    if animated:
+        rigs.add_animation(b, [
+            ("/materials/0/pbrMetallicRoughness/baseColorFactor", "pointer", [0.0, 1.0], [RED, BLUE], "LINEAR"),
+            ("/materials/0/emissiveFactor", "pointer", [0.0, 1.0], [[0, 0, 0], [0.0, 0.4, 0.2]], "LINEAR"),
+        ], name="tint")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_model(b.write(path))
+
+
+def camera():
+    cam = OrthographicCamera(2.4, 1.2, 0.05, 20.0)
+    cam.look_at((0.0, 0.0, 5.0), (0.0, 0.0, 0.0))
+    return cam
+
+
+def shoot(world, ref, r=None):
+    r = r or ref.renderer((24, 24), keep_gbuffer=False, ambient=0.3, background=(0.0, 0.0, 0.0))
+    return r.render(world, camera()).read()[..., :3].astype(int), r
+
+
+def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path):
+    model = quad_file(builder, tmp_path / "anim.gltf", rigs)
+    world = World()
+    left = world.create_entity(Transform(translation=np.array([-1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
+                               ModelInstance(model))
+    right = world.create_entity(Transform(translation=np.array([1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
+                                ModelInstance(model))
+    Animator(world, left).set_time(0.5)
+    Animator(world, right).set_time(0.0)
+    got, r = shoot(world, ref)
+
+    half = [(a + b) / 2 for a, b in zip(RED, BLUE)]
+    still_half = quad_file(type(builder)(), tmp_path / "half.gltf", rigs, animated=False, base=half,
+                           emissive=(0.0, 0.2, 0.1))
+    still_red = quad_file(type(builder)(), tmp_path / "red.gltf", rigs, animated=False, base=RED)
+    expect_world = World()
+    expect_world.create_entity(Transform(translation=np.array([-1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
+                               ModelInstance(still_half))
+    expect_world.create_entity(Transform(translation=np.array([1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
+                               ModelInstance(still_red))
+    expected, _ = shoot(expect_world, ref)
+    assert (expected.sum(-1) > 0).sum() > 60
+    assert np.abs(got - expected).max() <= 1
+    assert np.abs(expected[:, :12] - expected[:, 12:][:, ::-1]).max() > 20  # the two halves differ
+
+    Animator(world, right).set_time(1.0)  # one pose moved: only its rows are rewritten
+    later, _ = shoot(world, ref, r)
+    assert np.abs(later[:, :12] - got[:, :12]).max() <= 1 and np.abs(later[:, 12:] - got[:, 12:]).max() > 20
