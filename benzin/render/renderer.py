@@ -19,6 +19,7 @@ from ..gpu.queues import FramesInFlight
 from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
+from ..scene.model_lights import update_model_lights
 from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
@@ -176,6 +177,8 @@ class Renderer:
         """
         self.settings.validated()
         camera = camera if camera is not None else self._world_camera(world)
+        if update_model_lights(world):  # a file's lights follow their model's pose (before the transforms)
+            self.lights.invalidate()
         ts = self.scene.sync(world)
         env = self.envs.for_world(world, self.settings.cube_size)
         self.lights.update(world, ts, self.settings.light_cutoff)

@@ -231,9 +231,9 @@ class SandboxApp:
         from benzin.render.api import add_file_lights
 
         world = World()
-        world.create_entity(Transform(), ModelInstance(model))
+        owner = world.create_entity(Transform(), ModelInstance(model))
         camera = auto_camera(world, self.size if min(self.size) > 0 else (16, 9))  # frame the model, not the light grid
-        add_file_lights(world, model)
+        add_file_lights(world, model, owner)
         count = self.lights.count
         env_on = self.env_enabled
         env = self._env

@@ -71,3 +71,36 @@ def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path):
     Animator(world, right).set_time(1.0)  # one pose moved: only its rows are rewritten
     later, _ = shoot(world, ref, r)
     assert np.abs(later[:, :12] - got[:, :12]).max() <= 1 and np.abs(later[:, 12:] - got[:, 12:]).max() > 20
+
+
+def test_file_light_follows_its_node_and_pointers(ref, rigs, builder, tmp_path):
+    """A point light on an animated node, its intensity animated by a pointer: at t = 0.5 the frame equals the
+    quad lit by a PointLight placed at the interpolated position with the interpolated intensity."""
+    from benzin.render.api.render import world_from_file
+    from benzin.scene import PointLight
+
+    builder.triangle_mesh(positions=QUAD, indices=[0, 1, 2, 0, 2, 3],
+                          NORMAL=np.tile(np.float32([0, 0, 1]), (4, 1)), material=0)
+    builder.add("materials", {"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1.0], "metallicFactor": 0.0,
+                                                       "roughnessFactor": 0.7}})
+    builder.json["extensions"] = {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 2.0}]}}
+    builder.json["extensionsUsed"] = ["KHR_lights_punctual", "KHR_animation_pointer"]
+    builder.node(mesh=0)
+    builder.node(translation=[-0.5, 0.0, 0.6], extensions={"KHR_lights_punctual": {"light": 0}})
+    rigs.add_animation(builder, [
+        (1, "translation", [0.0, 1.0], [[-0.5, 0.0, 0.6], [0.5, 0.2, 0.6]], "LINEAR"),
+        ("/extensions/KHR_lights_punctual/lights/0/intensity", "pointer", [0.0, 1.0], [[2.0], [6.0]], "LINEAR"),
+    ])
+    world, model = world_from_file(builder.write(tmp_path / "light.gltf"))
+    owner = next(e for e, _ in world.get_component(ModelInstance))
+    rest, r = shoot(world, ref)
+    Animator(world, owner).set_time(0.5)
+    got, _ = shoot(world, ref, r)
+
+    static = World()
+    static.create_entity(Transform(), ModelInstance(model))
+    static.create_entity(Transform(translation=np.array([0.0, 0.1, 0.6])), PointLight(intensity=4.0))
+    expected, _ = shoot(static, ref)
+    assert (expected.sum(-1) > 30).sum() > 60
+    assert np.abs(got - expected).max() <= 1
+    assert np.abs(got - rest).max() > 20

@@ -11,6 +11,7 @@ from ...scene import (
     load_model,
 )
 from ...scene.model import Model
+from ...scene.model_lights import add_model_lights
 from ...scene.pose import Pose
 from ...scene.pose_bounds import posed_bounds
 from ..renderer import Renderer
@@ -19,12 +20,18 @@ from .output import check_output, needs_hdr, write_output
 from .setup_file import rotation_towards
 
 
-def add_file_lights(world: World, model: Model):
-    """Light entities for a model's KHR_lights_punctual lights (the model placed at the world origin).
+def add_file_lights(world: World, model: Model, owner: int | None = None):
+    """Light entities for a model's KHR_lights_punctual lights.
 
-    Point and spot lights sit at their node's world position; spot and directional lights point
-    along the node's -Z (the extension's convention), as a Transform rotation or a direction.
+    With ``owner`` (the model's entity) they are its children and follow its transform, its node
+    animation and the KHR_animation_pointer values of its Pose (scene/model_lights.py). Without, the
+    model is taken as placed at the world origin: point and spot lights sit at their node's world
+    position; spot and directional lights point along the node's -Z (the extension's convention), as
+    a Transform rotation or a direction.
     """
+    if owner is not None:
+        add_model_lights(world, model, owner)
+        return
     for light_index, node_index in model.light_nodes:
         light = model.lights[light_index]
         m = model.nodes[node_index].world
@@ -45,8 +52,7 @@ def world_from_file(path, env=None, lights=None) -> tuple:
     """A World holding one model file (its own lights and cameras included); returns (world, model)."""
     model = load_model(path)
     world = World()
-    world.create_entity(Transform(), ModelInstance(model))
-    add_file_lights(world, model)
+    add_file_lights(world, model, world.create_entity(Transform(), ModelInstance(model)))
     if env is not None:
         world.create_entity(Environment(env))
     return world, model
