@@ -87,3 +87,36 @@ def posed_bounds(pose):
     lo, hi = np.min(los, axis=0), np.max(his, axis=0)
     pad = 1e-6 * max(float(np.abs(lo).max()), float(np.abs(hi).max()))
     return lo - pad, hi + pad
+
+
+def _margins(prim, weights):
+    """(below, above) (R, 3) morph margins for weights (R, T), vectorised over rows."""
+    d = prim.morph.positions
+    dmin, dmax = d.min(axis=1).astype(np.float64), d.max(axis=1).astype(np.float64)  # (T, 3)
+    wp, wn = np.clip(weights, 0, None), np.clip(weights, None, 0)
+    return wp @ dmin + wn @ dmax, wp @ dmax + wn @ dmin
+
+
+def copy_bounds(arrays, rows, node: int, prim, skin: int = -1, targets: int = 0):
+    """(lo, hi), each (R, 3): boxes of the deformed copies of ``prim`` for ``rows`` of a PoseArrays block,
+    in the space the copies are in (a skinned copy: its skin's anchor space; else the mesh's), by the
+    rules of the module doc and padded like ``posed_bounds``. Vectorised over rows (no loop per pose)."""
+    rig, rows = arrays.rig, np.asarray(rows, np.int64)
+    below = above = np.zeros((len(rows), 3))
+    if targets:
+        below, above = _margins(prim, arrays.weights[rows, node, :targets])
+    if skin >= 0:
+        first, count = rig.skin_offsets[skin]
+        key = (id(prim), skin)
+        if key not in rig.joint_box_cache:
+            rig.joint_box_cache[key] = joint_boxes(prim, count)
+        jlo, jhi = rig.joint_box_cache[key]
+        ok = np.flatnonzero(np.isfinite(jlo[:, 0]))
+        pal = arrays.palette[rows][:, first + ok]  # (R, J', 4, 4)
+        lo, hi = _through(pal, jlo[ok][None] + below[:, None], jhi[ok][None] + above[:, None])
+        lo, hi = lo.min(axis=1), hi.max(axis=1)
+    else:
+        plo, phi = prim.bounds()
+        lo, hi = plo + below, phi + above
+    pad = 1e-6 * np.maximum(np.abs(lo).max(axis=1), np.abs(hi).max(axis=1))[:, None]
+    return lo - pad, hi + pad

@@ -111,6 +111,11 @@ def test_skin_and_morph_many_instances_playing(ref):
         animation.update(world, 0.07)  # the first update moves the poses into one block: a re-layout
         draw(world, ref, r)
         assert_matches_reference(r, expect=5)
+        lo, hi = r.scene.draw_bounds()  # the posed boxes (culling, sorting) hold every deformed vertex
+        for t, p, _, _ in copies(r):
+            d = next(first for tt, first, _ in r.scene._copy_draws if tt is t)
+            assert np.all(p >= lo[d]) and np.all(p <= hi[d])
+            assert np.all(hi[d] - lo[d] <= (p.max(0) - p.min(0)) * 1.5 + 0.05)  # and not absurdly large
     assert r.scene.deformer.threads == 5 * model.meshes[0].primitives[0].vertex_count
 
 

@@ -24,6 +24,7 @@ from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
 from ...scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
 from ...scene.pose import Pose, instance_offset
+from ...scene.pose_bounds import copy_bounds
 from ...scene.pose_pointers import animated_features
 from .deform import Deformer
 from .deform_data import DeformTarget, deform_of, needs_rest_deform
@@ -68,6 +69,9 @@ class SceneGPU:
         self._posed = PosedDraws()  # the draws whose matrices come from a Pose
         self._rest_poses = {}  # id(model) -> (model, its shared rest Pose when drawn without one, or None)
         self._local_now = self._draw_local  # model-space matrix per draw as last written (posed or not)
+        self._draw_box = np.zeros((0, 2, 3))  # per draw: its primitive's box (lo, hi) in the draw's model space
+        self._copy_draws = []  # (DeformTarget, first draw, draw count) of the deformed batches
+        self._bounds = (None, None)
         self.triangles = 0
         self.vertices = 0
 
@@ -153,15 +157,17 @@ class SceneGPU:
             del self.models[uid]
         self.materials.end_poses()
         base_of = self._layout_deformed(groups)
-        batches, rows, locals_, mats, bases = [], [], [], [], []
-        posed = []
+        batches, rows, locals_, mats, bases, boxes = [], [], [], [], [], []
+        posed, self._copy_draws = [], []
         tris = verts = 0
         for key, items in groups.items():
             uid, mesh, pi, mirrored_local = key[:4]
             rng = self.geometry.ranges[(uid, mesh, pi)]
             _, _, _, mat, prim, pose = items[0][:6]
             lo, hi = prim.bounds()
-            base = base_of.get(key, rng.base_vertex)
+            base, target = base_of.get(key, (rng.base_vertex, None))
+            if target is not None:
+                self._copy_draws.append((target, len(rows), len(items)))
             features = mat.features(prim)
             if pose is not None and prim.material >= 0:  # values a pointer animates may need more features
                 features = features | animated_features(mat, prim.material, pose.rig)
@@ -179,6 +185,7 @@ class SceneGPU:
                 locals_.append(local)
                 mats.append(self.materials.index_of(uid, mat_index, pose))
                 bases.append(base)
+                boxes.append((lo, hi))
             tris += rng.index_count // 3 * len(items)
             verts += rng.vertex_count * len(items)
         self.batches = batches
@@ -186,6 +193,7 @@ class SceneGPU:
         self._draw_local = np.asarray(locals_, np.float64).reshape(-1, 4, 4)
         self._draw_material = np.asarray(mats, np.uint32)
         self._draw_base_vertex = np.asarray(bases, np.uint32)
+        self._draw_box = np.asarray(boxes, np.float64).reshape(-1, 2, 3)
         self._posed = PosedDraws(posed)
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(len(rows), 1) * DRAW.size, STORAGE, "draws")
@@ -234,7 +242,27 @@ class SceneGPU:
             src = self.geometry.ranges[(uid, mesh, pi)].base_vertex
             targets.append(DeformTarget(pose, mi.node, prim, src, skin, t))
         first = self.geometry.reserve_deformed(sum(t.prim.vertex_count for t in targets))
-        return dict(zip(keys, self.deformer.rebuild(targets, first)))
+        return dict(zip(keys, zip(self.deformer.rebuild(targets, first), targets)))
+
+    def draw_bounds(self):
+        """(lo, hi), each (D, 3): every draw record's box in the space its matrix maps from -- its primitive's,
+        for a deformed draw the posed box of its copy (pose_bounds.copy_bounds: through the joint palette,
+        morph deltas by their weights). For culling and sorting; recomputed only when a pose moved."""
+        blocks = {id(t.pose.arrays): t.pose.arrays for t, _, _ in self._copy_draws}
+        key = (self.structure_version, tuple(a.version.tobytes() for a in blocks.values()))
+        if self._bounds[0] != key:
+            box = self._draw_box.copy()
+            groups = {}
+            for t, first, count in self._copy_draws:  # one vectorised call per (block, primitive, node, skin)
+                k = (id(t.pose.arrays), id(t.prim), t.node, t.skin, t.targets)
+                groups.setdefault(k, (t, []))[1].append((t.pose.row, first, count))
+            for t, entries in groups.values():
+                lo, hi = copy_bounds(t.pose.arrays, [r for r, _, _ in entries], t.node, t.prim, t.skin, t.targets)
+                for i, (_, first, count) in enumerate(entries):
+                    box[first: first + count, 0], box[first: first + count, 1] = lo[i], hi[i]
+            self._bounds = (key, box)
+        b = self._bounds[1]
+        return b[:, 0], b[:, 1]
 
     def release(self):
         """Free every model's texture layers and this scene's buffers (the renderer is being closed)."""
@@ -289,12 +317,14 @@ class SceneGPU:
     def blend_batches_sorted(self, ts, camera_position):
         """Transparent batches far to near (by the first instance's world-space centre)."""
         _, worlds, _ = ts.matrices()
+        lo, hi = self.draw_bounds() if self._copy_draws else (None, None)
         out = []
         for b in self.batches:
             if not b.blend:
                 continue
             w = worlds[self._draw_entity_rows[b.first_draw]] @ self._local_now[b.first_draw]
-            c = w[:3, :3] @ b.center + w[:3, 3]
+            centre = b.center if lo is None else (lo[b.first_draw] + hi[b.first_draw]) / 2  # posed when deformed
+            c = w[:3, :3] @ centre + w[:3, 3]
             out.append((float(np.sum((c - camera_position) ** 2)), b))
         out.sort(key=lambda x: -x[0])
         return [b for _, b in out]
