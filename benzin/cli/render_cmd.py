@@ -20,7 +20,7 @@ def add_arguments(p):
                    help="pose the model at --time of this glTF animation (name or index; default the first)")
     p.add_argument("--time", type=float, default=None,
                    help="seconds into the animation (clamped to its keys); with --frames the first frame's time")
-    p.add_argument("--frames", type=int, default=None,
+    p.add_argument("--frames", type=int, default=None, dest="animation_frames",
                    help="render N frames of the animation, 1/--fps apart, into -o (a pattern or a video)")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second of --frames (default 30)")
     p.add_argument("--explain", action="store_true", help="print the compiled render plan")
@@ -32,13 +32,13 @@ def run(args) -> int:
     from ..render.api.options import build_scene
     from ..render.renderer import Renderer
 
-    if args.frames is not None:
+    if args.animation_frames is not None:
         from ..render.api.sequence import FrameSequence
 
-        FrameSequence(args.output, args.frames, args.fps, args.bits)  # refuse a bad -o before loading
+        FrameSequence(args.output, args.animation_frames, args.fps, args.bits)  # refuse a bad -o before loading
     world, camera, settings, size, out = build_scene(args)
     renderer = Renderer(None, size, settings)
-    if args.frames is not None:
+    if args.animation_frames is not None:
         _frames(args, world, camera, renderer, out)
     else:
         check_output(out, args.bits)  # before the (slow) render
@@ -46,7 +46,7 @@ def run(args) -> int:
         write_output(renderer, tex, out, args.bits)
     if args.explain:
         print(json.dumps(renderer.plan.to_dict(), indent=2) if args.json else renderer.describe())
-    what = f"{args.frames} frames to {out}" if args.frames is not None else str(out)
+    what = f"{args.animation_frames} frames to {out}" if args.animation_frames is not None else str(out)
     print(f"wrote {what} ({size[0]}x{size[1]}, {renderer.device.name} {renderer.device.backend})")
     return 0
 
@@ -58,7 +58,7 @@ def _frames(args, world, camera, renderer, out):
     from ..render.api.options import file_camera, scene_animator
     from ..render.api.sequence import FrameSequence
 
-    seq = FrameSequence(out, args.frames, args.fps, args.bits)
+    seq = FrameSequence(out, args.animation_frames, args.fps, args.bits)
     anim = scene_animator(world)
     start = args.time or 0.0
     hdr = not seq.video and needs_hdr(seq.path(0), args.bits)

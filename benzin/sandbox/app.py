@@ -21,6 +21,7 @@ from benzin.scene.mathutil import quat_mul
 
 from .lights import LightGridEditor
 from .loader import LoadJob, pick_loadable
+from .playback import Playback
 
 SPIN_RATE = 0.25  # rad/s about +Y: "slowly", one turn in ~25 s
 NOT_SPUN = ("floor", "light markers")  # default-scene models that stay put (Model.path)
@@ -94,6 +95,7 @@ class SandboxApp:
         self.controller = controller_for(camera)
         self._scene_fov = self.controller.fov
         self.lights = LightGridEditor(world)
+        self.playback = Playback(world)  # the glTF animations of the scene's models (play on load)
         self.spin_base = {}
         if spin:
             for e, inst in world.get_component(ModelInstance):
@@ -168,6 +170,16 @@ class SandboxApp:
             self.size = (max(0, round(ev["width"] * ratio)), max(0, round(ev["height"] * ratio)))
         elif kind == "drop":
             self.drop(ev.get("paths", []))
+        elif kind == "animation":  # scripts: {"clip", "speed", "time", "play"}, each optional
+            pb = self.playback
+            if ev.get("clip") is not None:
+                pb.select(ev["clip"])
+            if ev.get("speed") is not None:
+                pb.set_speed(ev["speed"])
+            if ev.get("time") is not None:
+                pb.scrub(ev["time"])
+            if ev.get("play") is not None:
+                pb.set_playing(ev["play"])
         elif kind == "close":
             self.quit = True
 
@@ -187,6 +199,8 @@ class SandboxApp:
             self.request_screenshot()
         elif key == "v":
             self.vsync = not self.vsync
+        elif key == "k":
+            self.playback.toggle()
         elif key == "Escape":
             self.quit = True
         elif key in MOVE_KEYS:
@@ -260,6 +274,7 @@ class SandboxApp:
         if not self.paused and dt > 0:
             self.anim_time += dt
             self._apply_spin()
+        self.playback.step(dt)
         self.controller.update(dt, self.input)
         if self._release_left:
             self.input.left_button = self._release_left = False
@@ -282,6 +297,8 @@ class SandboxApp:
             "size": list(self.size), "time": self.time, "paused": self.paused, "vsync": self.vsync,
             "light_count": self.lights.count, "models": self.model_paths, "errors": list(self.errors),
             "screenshots": list(self.screenshots), "env": self.env_enabled,
+            "animation": {"clip": self.playback.clip, "time": self.playback.time, "playing": self.playback.playing,
+                          "speed": self.playback.speed} if self.playback.available else None,
         }
 
 

@@ -7,7 +7,8 @@
      {"t": 1.3, "type": "pointer_up", "x": 60, "y": 10, "button": 1},
      {"t": 1.4, "type": "wheel", "dy": -100},
      {"t": 1.5, "type": "resize", "size": [320, 200]},
-     {"t": 1.6, "type": "drop", "paths": ["broken.glb"]}]
+     {"t": 1.6, "type": "drop", "paths": ["broken.glb"]},
+     {"t": 1.7, "type": "animation", "clip": 0, "time": 0.5, "speed": 2.0, "play": false}]
 
 Events become the same dicts rendercanvas emits (``event_type`` plus its fields), so a script takes
 exactly the path a real key press takes. ``t`` is seconds of app time; with ``--fixed-dt`` that is
@@ -33,6 +34,7 @@ EVENT_FIELDS = {
     "wheel": ((), {"dx": 0.0, "dy": 0.0}),
     "resize": (("size",), {}),
     "drop": (("paths",), {}),
+    "animation": ((), {"clip": None, "speed": None, "time": None, "play": None}),  # sandbox/playback.py
     "close": ((), {}),
 }
 

@@ -17,7 +17,7 @@ from benzin.render.settings import CHOICES
 from .lights import MAX_LIGHTS
 
 HELP = ("W/S A/D Space/C move, left-drag look, wheel FOV\n"
-        "F1 UI, F2 pause spin, P screenshot, V vsync, Esc quit\n"
+        "F1 UI, F2 pause spin, K play/pause animation, P screenshot, V vsync, Esc quit\n"
         "drop a .gltf/.glb/.obj file to load it")
 ERROR_RED = (1.0, 0.4, 0.35, 1.0)
 
@@ -45,7 +45,8 @@ class SandboxUI:
         expanded, _ = imgui.begin("benzin sandbox")
         if expanded:
             self._status()
-            for title, panel in (("Camera", self._camera), ("Sun", self._sun), ("Point lights", self._lights),
+            for title, panel in (("Camera", self._camera), ("Animation", self._animation), ("Sun", self._sun),
+                                 ("Point lights", self._lights),
                                  ("Environment & output", self._output), ("Scene stats", self._scene_stats),
                                  ("Frame stats", self._frame_stats), ("Adapter", self._adapter)):
                 if imgui.collapsing_header(title,
@@ -80,6 +81,31 @@ class SandboxUI:
         _, c.sensitivity = imgui.slider_float("sensitivity (deg/px)", c.sensitivity, 0.01, 1.0)
         _, c.fov = imgui.slider_float("FOV (deg)", c.fov, 20.0, 120.0)
         c.apply()
+
+    def _animation(self):
+        pb = self.app.playback
+        if not pb.available:
+            imgui.text_disabled("no glTF animations in this scene")
+            return
+        names = [f"{name or f'animation {i}'} ({d:.2f} s)" for i, (name, d) in enumerate(pb.clips)]
+        ch, i = imgui.combo("clip", pb.clip, names)
+        if ch:
+            pb.select(i)
+        if imgui.button("pause (K)" if pb.playing else "play (K)"):
+            pb.toggle()
+        imgui.same_line()
+        ch, loop = imgui.checkbox("loop", pb.loop)
+        if ch:
+            pb.loop = loop
+            pb.set_playing(pb.playing)
+        ch, t = imgui.slider_float("time (s)", float(pb.time), 0.0, max(float(pb.duration), 1e-3))
+        if ch:
+            pb.scrub(t)
+        ch, speed = imgui.slider_float("speed", float(pb.speed), -2.0, 4.0)
+        if ch:
+            pb.set_speed(speed)
+        d = self.window.renderer.scene.deformer
+        imgui.text(f"deformed {d.job_count} primitives, {d.vertex_count:,} vertices ({d.threads:,} this frame)")
 
     def _sun(self):
         sun = self.app.settings.sun

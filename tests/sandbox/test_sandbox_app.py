@@ -177,3 +177,66 @@ def test_window_skips_undrawable_frames(app):
     with pytest.raises(DrawCancelled):
         win._draw()
     assert app.skipped_frames == 1 and app.frames == 0 and win.failure is None
+
+
+def animated_app(**kw):
+    """An app showing two instances of the procedural skinned character (one clip, "swing", 1 s)."""
+    from benzin.scene import World
+    from benzin.scene.camera import PerspectiveCamera
+    from benzin.scene.procedural_rig import skinned_tube
+
+    model = skinned_tube(vertices=160, joints=4, morph_targets=1)
+    world = World()
+    for x in (0.0, 1.0):
+        world.create_entity(Transform(translation=np.array([x, 0.0, 0.0])), ModelInstance(model))
+    cam = PerspectiveCamera()
+    cam.look_at((0.0, 1.0, 5.0), (0.0, 1.0, 0.0))
+    return SandboxApp(world, cam, spin=False, fixed_dt=0.1, **kw)
+
+
+def test_animation_plays_pauses_scrubs_and_changes_speed():
+    from benzin.scene.pose import Pose
+
+    app = animated_app()
+    pb = app.playback
+    assert pb.available and pb.playing and pb.clips == [("swing", 1.0)]
+    poses = [app.world.component_for_entity(a.entity, Pose) for a in pb.animators]
+    app.step(0.25)
+    assert math.isclose(pb.time, 0.25) and all(math.isclose(a.time, 0.25) for a in pb.animators)
+    v = poses[0].version
+    key(app, "k")  # pause
+    app.step(0.25)
+    assert not pb.playing and math.isclose(pb.time, 0.25) and poses[0].version == v
+    app.handle_event({"event_type": "animation", "time": 0.6, "speed": -1.0})  # scrub while paused
+    assert math.isclose(pb.time, 0.6) and poses[0].version > v
+    key(app, "k")
+    app.step(0.2)  # speed -1 runs backwards
+    assert math.isclose(pb.time, 0.4) and app.report()["animation"]["speed"] == -1.0
+    app.handle_event({"event_type": "animation", "time": 5.0})
+    assert math.isclose(pb.time, 1.0)  # clamped to the clip
+    app.handle_event({"event_type": "animation", "clip": 3, "play": False})
+    assert pb.clip == 0 and not pb.playing and math.isclose(pb.time, 0.0)
+
+
+def test_scene_without_animations_has_no_playback(app):
+    assert not app.playback.available and app.report()["animation"] is None
+    key(app, "k")
+    app.step(0.1)
+    assert not app.playback.playing
+
+
+def test_animation_script_event():
+    events = parse_script([{"t": 0.5, "type": "animation", "time": 0.3, "play": False}])
+    assert events[0][1] == {"event_type": "animation", "clip": None, "speed": None, "time": 0.3, "play": False}
+
+
+def test_a_posed_scene_starts_paused_at_its_pose():
+    from benzin.scene.animation import Animator
+
+    app = animated_app()
+    world, cam = app.world, app.camera
+    for a in app.playback.animators:
+        Animator(world, a.entity).set_time(0.7)
+        a.pause()
+    again = SandboxApp(world, cam, spin=False, fixed_dt=0.1)
+    assert not again.playback.playing and math.isclose(again.playback.time, 0.7)

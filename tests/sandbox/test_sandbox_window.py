@@ -112,3 +112,24 @@ def test_broken_drop_keeps_scene_and_reports_error(scripted):
     _, r = scripted
     assert any("broken.glb" in e and "kept the current scene" in e for e in r["errors"]), r["errors"]
     assert any(m.endswith("DamagedHelmet.glb") for m in r["models"]) and "<sphere-grid>" in r["models"]
+
+
+def test_animated_file_plays_and_scrubs_in_the_window(env, tmp_path):
+    """A skinned file (the tutorial's Simple Skin) plays on load; a scripted scrub + pause sticks; the
+    Animation panel is drawn (UI on)."""
+    import importlib.util
+
+    def module(name):
+        path = Path(__file__).resolve().parents[1] / "scene" / name
+        spec = importlib.util.spec_from_file_location(f"benzin_window_test_{path.stem}", path)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        return mod
+
+    builder = module("conftest.py").GltfBuilder()
+    module("gltf_rigs.py").simple_skin(builder).write(tmp_path / "skin.gltf")
+    (tmp_path / "events.json").write_text(json.dumps([{"t": 0.2, "type": "animation", "time": 0.5, "play": False}]))
+    view(env, tmp_path, "skin.gltf", "--frames", "5", "--fixed-dt", "0.1", "--script", "events.json",
+         "--report", "report.json")
+    r = json.loads((tmp_path / "report.json").read_text())
+    assert r["animation"] == {"clip": 0, "time": 0.5, "playing": False, "speed": 1.0}, r["animation"]

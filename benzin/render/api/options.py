@@ -112,7 +112,7 @@ def build_scene(args):
         settings.normal_encoding = args.normal_encoding
     env = args.env
     if args.scene is None:
-        if any(getattr(args, k, None) is not None for k in ("animation", "time", "frames")):
+        if any(getattr(args, k, None) is not None for k in ("animation", "time", "animation_frames")):
             raise ConfigError("--animation/--time/--frames need a model file")
         world, camera = default_scene(light_count=192 if args.point_lights is None else args.point_lights,
                                       env=env is None or env.lower() != "none")
@@ -126,7 +126,7 @@ def build_scene(args):
         use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
         world, model = world_from_file(args.scene, env=use_env)
         time = getattr(args, "time", None)
-        time = 0.0 if time is None and getattr(args, "frames", None) is not None else time
+        time = 0.0 if time is None and getattr(args, "animation_frames", None) is not None else time
         anim = _pose(world, model, getattr(args, "animation", None), time)
         camera = None
         if args.camera != "auto":
