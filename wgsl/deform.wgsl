@@ -26,9 +26,15 @@ fn delta(base: u32, target_: u32, count: u32, v: u32) -> vec3<f32> {
 }
 
 // Morph targets of vertex v of ``job`` (positions only when ``full`` is false: flat-normal corners).
+// Only the fields deformation changes are read and written (uvs, colours and the tangent sign were
+// copied into the deformed region once, GeometryPool.write_copies): 36 + 36 bytes a vertex, not 64 + 64.
 fn morph(job: DeformJob, v: u32, full: bool) -> Morphed {
-    let s = vertices[job.src + v];
-    var m = Morphed(vec3<f32>(s.px, s.py, s.pz), vec3<f32>(s.nx, s.ny, s.nz), vec3<f32>(s.tx, s.ty, s.tz));
+    let i = job.src + v;
+    var m = Morphed(vec3<f32>(vertices[i].px, vertices[i].py, vertices[i].pz), vec3<f32>(0.0), vec3<f32>(0.0));
+    if (full) {
+        m.n = vec3<f32>(vertices[i].nx, vertices[i].ny, vertices[i].nz);
+        m.t = vec3<f32>(vertices[i].tx, vertices[i].ty, vertices[i].tz);
+    }
     for (var t = 0u; t < job.targets; t = t + 1u) {
         let w = weight(job.weights + t);
         if (w == 0.0) {
@@ -157,17 +163,16 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: v
         }
         n = cross(q[1] - q[0], q[2] - q[0]);
     }
-    var out = vertices[job.src + v];
-    out.px = p.x;
-    out.py = p.y;
-    out.pz = p.z;
+    let o = job.dst + v;
+    vertices[o].px = p.x;
+    vertices[o].py = p.y;
+    vertices[o].pz = p.z;
     n = unit(n);
-    out.nx = n.x;
-    out.ny = n.y;
-    out.nz = n.z;
+    vertices[o].nx = n.x;
+    vertices[o].ny = n.y;
+    vertices[o].nz = n.z;
     t = unit(t);
-    out.tx = t.x;
-    out.ty = t.y;
-    out.tz = t.z;
-    vertices[job.dst + v] = out;
+    vertices[o].tx = t.x;
+    vertices[o].ty = t.y;
+    vertices[o].tz = t.z;
 }

@@ -62,8 +62,14 @@ def reference(t, prim=None):
 
 
 def assert_matches_reference(r, prim_for=None, expect=None) -> dict:
-    """Every deformed copy against the reference; returns the worst errors (and checks their count)."""
+    """Every deformed copy against the reference; returns the worst errors (and checks their count).
+    The attributes deformation leaves alone (uvs, colours, tangent sign) are the rest vertex's, bit for bit."""
     got = copies(r)
+    v = r.scene.geometry.vertices.read(VERTEX.dtype)
+    for t, first in r.scene.deformer.copies:
+        n = t.prim.vertex_count
+        for f in ("u0", "v0", "u1", "v1", "tw", "color_rg", "color_ba"):
+            assert np.array_equal(v[f][first: first + n], v[f][t.src: t.src + n]), f
     assert got and (expect is None or len(got) == expect), len(got)
     worst = {"positions": 0.0, "normals": 0.0, "tangents": 0.0}
     for t, p, n, tan in got:

@@ -106,6 +106,15 @@ class GeometryPool:
             self.version += 1
         return self.vertex_count
 
+    def write_copies(self, sources, first: int) -> None:
+        """Fill the deformed region from vertex ``first`` with the rest vertices of ``sources`` ((model uid,
+        mesh, primitive) each, in region order): the attributes the deformation pass leaves alone (uvs,
+        colours, tangent sign) come from here; it rewrites positions, normals and tangent directions."""
+        if not sources:
+            return
+        chunk = {(uid,) + key: verts for uid, chunks in self._chunks.items() for key, verts, _ in chunks}
+        self.vertices.write(np.concatenate([chunk[s] for s in sources]), first * VERTEX.size)
+
     @property
     def _vertex_chunks(self):
         return [v for chunks in self._chunks.values() for _, v, _ in chunks]
@@ -130,7 +139,7 @@ class GeometryPool:
         for b in (self.vertices, self.indices):
             if b is not None:
                 b.destroy()
-        # the deformed region starts zeroed (new buffers are); the deformation pass fills it
+        # the deformed region starts zeroed (new buffers are): see write_copies
         self.vertices = Buffer.from_array(self.device, verts, STORAGE, "geometry vertices", min_size=nbytes)
         self.indices = Buffer.from_array(self.device, idx, INDEX | STORAGE, "geometry indices")
         self._uploaded_version = self.version

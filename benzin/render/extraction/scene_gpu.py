@@ -71,6 +71,7 @@ class SceneGPU:
         self._local_now = self._draw_local  # model-space matrix per draw as last written (posed or not)
         self._draw_box = np.zeros((0, 2, 3))  # per draw: its primitive's box (lo, hi) in the draw's model space
         self._copy_draws = []  # (DeformTarget, first draw, draw count) of the deformed batches
+        self._copy_sources = []  # (model uid, mesh, primitive) of each deformed copy, in pool order
         self._bounds = (None, None)
         self.triangles = 0
         self.vertices = 0
@@ -89,15 +90,17 @@ class SceneGPU:
         """Bring GPU state up to date with ``world``; returns the transform system used."""
         ts = transform_system.update(world)
         key = (id(world), world.version)
-        if key != self._world_key or self._posed.relayout():
+        rebuilt = key != self._world_key or self._posed.relayout()
+        if rebuilt:
             self._rebuild(world, ts)
             self._world_key = key
             self._transform_version = -1
         if ts.version != self._transform_version or self._posed.moved():
             self._write_draws(ts)
             self._transform_version = ts.version
-        if self.geometry.upload():
-            self.deformer.redo_all()  # a new pool buffer: every deformed copy is written again
+        if self.geometry.upload() or rebuilt:  # a new layout or pool buffer: every deformed copy afresh
+            self.geometry.write_copies(self._copy_sources, self.geometry.vertex_count)
+            self.deformer.redo_all()
         self.deformer.update()
         self.materials.upload()
         self.materials.update_poses()  # KHR_animation_pointer material values of the poses that moved
@@ -194,6 +197,7 @@ class SceneGPU:
         self._draw_material = np.asarray(mats, np.uint32)
         self._draw_base_vertex = np.asarray(bases, np.uint32)
         self._draw_box = np.asarray(boxes, np.float64).reshape(-1, 2, 3)
+        self._draw_mirrored = np.repeat([b.mirrored for b in batches], [b.count for b in batches]).astype(bool)
         self._posed = PosedDraws(posed)
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(len(rows), 1) * DRAW.size, STORAGE, "draws")
@@ -220,8 +224,7 @@ class SceneGPU:
         rec["base_vertex"] = self._draw_base_vertex
         self.draw_buffer.write(rec)
         # A transform that started or stopped mirroring changes a draw's winding: regroup next frame.
-        mirrored = det < 0
-        if any(bool(np.any(mirrored[b.first_draw:b.first_draw + b.count] != b.mirrored)) for b in self.batches):
+        if np.any((det < 0) != self._draw_mirrored):  # one comparison, not a loop over batches
             self._world_key = None
 
     def _posed_local(self):
@@ -232,13 +235,14 @@ class SceneGPU:
 
     def _layout_deformed(self, groups) -> dict:
         """Deformed groups -> the first vertex of their copy in the pool's deformed region (after the models')."""
-        keys, targets = [], []
+        keys, targets, self._copy_sources = [], [], []
         for key, items in groups.items():
             if len(key) == 4:
                 continue
             uid, mesh, pi = key[:3]
             _, _, _, _, prim, pose, mi, _, (skin, t) = items[0]
             keys.append(key)
+            self._copy_sources.append((uid, mesh, pi))
             src = self.geometry.ranges[(uid, mesh, pi)].base_vertex
             targets.append(DeformTarget(pose, mi.node, prim, src, skin, t))
         first = self.geometry.reserve_deformed(sum(t.prim.vertex_count for t in targets))
