@@ -47,8 +47,8 @@ def pose_record(model, pose) -> dict | None:
 
 
 def posed(world, entity, model, pose) -> None:
-    """Pose an animated model at ``pose.time``. Node animation is drawn; skins and morph targets stay
-    in their bind pose until the renderer's deformation pass exists."""
+    """Pose an animated model at ``pose.time`` (node animation, skins and morph targets: the renderer
+    deforms on the GPU)."""
     rec = pose_record(model, pose)
     if rec is not None:
         from ..scene.animation import Animator

@@ -109,6 +109,21 @@ def markdown(res) -> str:
                          f(p(r, "matrices_ms", "median")), r["frames_timed"]])
         md += ["## Animation: CPU ms per frame (channels + hierarchy + joint palettes, all instances)\n",
                _table(["config", "ms median", "ms p95", "CPU ms median", "evaluate ms", "matrices ms", "frames"], rows)]
+    if res.get("animation_gpu"):
+        rows = []
+        for r in res["animation_gpu"]:
+            if "error" in r:
+                rows.append([r["label"], "ERROR " + r["error"][:80]] + ["-"] * 7)
+                continue
+            met = ", ".join(f"{k} {'yes' if t['met'] else 'no'}" for k, t in r["targets"].items())
+            rows.append([r["label"], f"{r['deformed_vertices_per_frame']:,}", f(p(r, "deform_gpu_ms", "median")),
+                         f(p(r, "deform_gpu_ms", "p95")), f(p(r, "gpu_total_ms", "median")), f(p(r, "cpu_ms", "median")),
+                         f(p(r, "cpu_ms", "p95")), f(p(r, "render_cpu_ms", "median")), met])
+        size = next((r["size"] for r in res["animation_gpu"] if "size" in r), ["?", "?"])
+        md += [f"## Animation on the GPU: the deformation pass, every vertex re-deformed each frame "
+               f"({size[0]}x{size[1]})\n",
+               _table(["config", "vertices/frame", "deform GPU ms", "deform p95", "GPU frame ms", "CPU animate+sync ms",
+                       "CPU p95", "render() CPU ms", "targets (<= 1 ms GPU, <= 2 ms CPU) met"], rows)]
     if res.get("peer"):
         rows = []
         for r in res["peer"]:

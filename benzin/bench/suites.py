@@ -124,9 +124,12 @@ def run(opts: Options) -> dict:
         results["instances"] = run_instances(opts)
     if "animation" in opts.scenes:
         from .animation import run_animation
+        from .animation_gpu import run_animation_gpu
 
         say(opts, "animation: CPU time per frame to animate skinned characters")
         results["animation"] = run_animation(opts)
+        say(opts, "animation: the GPU deformation pass and the CPU per frame, characters drawn")
+        results["animation_gpu"] = run_animation_gpu(opts)
     if opts.peer:
         say(opts, f"peer: {opts.peer}")
         results["peer"] = run_peer(opts, assets, light_runs)

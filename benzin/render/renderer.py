@@ -265,7 +265,9 @@ class Renderer:
                 f"lighting {self.lighting_mode}\n"
                 f"scene: {self.scene.draw_count} draws in {len(self.scene.batches)} batches, "
                 f"{self.scene.triangles:,} triangles, {self.lights.count} punctual lights, "
-                f"{self.scene.materials.count} materials\n")
+                f"{self.scene.materials.count} materials"
+                + (f", {self.scene.deformer.job_count} deformed copies ({self.scene.deformer.vertex_count:,} vertices)"
+                   if self.scene.deformer.active else "") + "\n")
         return head + self.plan.describe()
 
     def gpu_timings(self) -> dict:

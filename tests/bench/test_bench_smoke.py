@@ -78,3 +78,19 @@ def test_animation_bench_config_and_report():
     meta = {"device": "x", "backend": "y", "size": [1, 1], "started": "-", "frames": 3, "warmup": 1,
             "timer_mode": "cpu", "assets": "-"}
     assert "## Animation: CPU ms per frame" in markdown({"meta": meta, "animation": [r]})
+
+
+@pytest.mark.gpu
+def test_animation_gpu_bench_config_and_report():
+    """The GPU half of the animation benchmark: 3 tiny characters, every vertex deformed each frame, the
+    deformation pass timed on the GPU; the report gets its table."""
+    from benzin.bench.animation_gpu import measure_gpu_config
+    from benzin.bench.report import markdown
+
+    r = measure_gpu_config("tiny", 3, 200, 5, 2, frames=3, warmup=1, budget_s=20.0)
+    assert r["frames_timed"] == 3 and r["deformed_vertices_per_frame"] == 3 * r["vertices"]
+    assert "deform" in r["passes"] and r["deform_gpu_ms"]["n"] >= 1 and r["deform_gpu_ms"]["median"] > 0
+    assert r["cpu_ms"]["median"] > 0 and set(r["targets"]) == {"deform_gpu_ms", "cpu_ms"}
+    meta = {"device": "x", "backend": "y", "size": [1, 1], "started": "-", "frames": 3, "warmup": 1,
+            "timer_mode": "gpu", "assets": "-"}
+    assert "## Animation on the GPU" in markdown({"meta": meta, "animation_gpu": [r]})
