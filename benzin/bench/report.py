@@ -118,7 +118,8 @@ def markdown(res) -> str:
             met = ", ".join(f"{k} {'yes' if t['met'] else 'no'}" for k, t in r["targets"].items())
             rows.append([r["label"], f"{r['deformed_vertices_per_frame']:,}", f(p(r, "deform_gpu_ms", "median")),
                          f(p(r, "deform_gpu_ms", "p95")), f(p(r, "gpu_total_ms", "median")),
-                         f(p(r, "cpu_ms", "median")), f(p(r, "cpu_ms", "p95")), f(p(r, "render_cpu_ms", "median")), met])
+                         f(p(r, "cpu_ms", "median")), f(p(r, "cpu_ms", "p95")),
+                         f(p(r, "render_cpu_ms", "median")), met])
         size = next((r["size"] for r in res["animation_gpu"] if "size" in r), ["?", "?"])
         md += [f"## Animation on the GPU: the deformation pass, every vertex re-deformed each frame "
                f"({size[0]}x{size[1]})\n",
