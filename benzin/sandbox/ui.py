@@ -50,7 +50,7 @@ class SandboxUI:
                                  ("Environment & output", self._output), ("Scene stats", self._scene_stats),
                                  ("Frame stats", self._frame_stats), ("Adapter", self._adapter)):
                 if imgui.collapsing_header(title,
-                                           imgui.TreeNodeFlags_.default_open if title in ("Camera",
+                                           imgui.TreeNodeFlags_.default_open if title in ("Camera", "Animation",
                                                                                           "Frame stats") else 0):
                     panel()
         imgui.end()
