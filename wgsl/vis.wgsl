@@ -6,6 +6,7 @@
 #define VISIBILITY 1
 #include "gen_layout_geometry.wgsl"
 #include "geometry_vertex.wgsl"
+#include "geometry_transform.wgsl"
 #include "geometry_material.wgsl"
 
 struct VisOut {
@@ -23,7 +24,7 @@ fn vs_vis(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> V
     let d = draws[ii];
     let v = vertices[indices[vi] + d.base_vertex];
     var out: VisOut;
-    out.position = view.clip_from_world * (d.world_from_model * vec4<f32>(v.px, v.py, v.pz, 1.0));
+    out.position = clip_position(d, vec3<f32>(v.px, v.py, v.pz));
     out.ids = vec2<u32>(ii + 1u, vi / 3u);
 #ifdef ALPHA_MASK
     out.uv0 = vec2<f32>(v.u0, v.v0);

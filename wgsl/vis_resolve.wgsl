@@ -5,9 +5,16 @@
 // UBER kernel for every material of the scene) and written to the same G-buffer names.
 #define VISIBILITY 1
 #define UBER 1
+#ifdef VIS_BUFFER
+#include "gen_layout_vis_resolve_cells.wgsl"
+#else
 #include "gen_layout_vis_resolve.wgsl"
+#endif
 #include "geometry_vertex.wgsl"
 #include "geometry_material.wgsl"
+#ifdef VIS_BUFFER
+#include "vis_cells.wgsl"
+#endif
 
 struct Ray {
     origin: vec3<f32>,
@@ -54,7 +61,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let p = vec2<i32>(gid.xy);
+#ifdef VIS_BUFFER
+    let ids = cell_ids(p);  // the compute rasterizer's cell (and its depth, written there)
+#else
     let ids = textureLoad(vis, p, 0).xy;
+#endif
     if (ids.x == 0u) {
         textureStore(out_albedo, p, vec4<f32>(0.0));
         textureStore(out_normal, p, vec4<f32>(0.0));

@@ -29,6 +29,8 @@ OPTIONAL_FEATURES = (
     "multi-draw-indirect-count",
     "texture-adapter-specific-format-features",
     "rg11b10ufloat-renderable",
+    "shader-int64",  # with the next: the compute rasterizer's one-pass 64-bit atomic max
+    "shader-int64-atomic-min-max",
 )
 
 # Limits benzin reads; all requested at the adapter's maximum.

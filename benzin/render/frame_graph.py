@@ -13,7 +13,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..scene.model import FEATURE_ALPHA_MASK
 from .bindings import raster_gbuffer, visibility_gbuffer
+from .passes.compute_raster import CellsResolvePass, ComputeVisPass, DepthAttachmentPass, hardware_masked
 from .passes.debug_view import DebugViewPass
 from .passes.deform import DeformPass
 from .passes.env_build import EnvBuildPass
@@ -43,7 +45,7 @@ class FrameFeatures:
     output_storage: bool  # the output can be written by a compute pass (rgba8unorm + STORAGE_BINDING)
     want_hdr: bool  # keep the HDR image readable after the frame
     view: str  # "final" or a debug view
-    geometry: str  # "raster" | "visibility" (resolved from "auto" per adapter)
+    geometry: str  # "raster" | "visibility" | "compute" (resolved from "auto" per adapter)
     lighting: str  # "compute" | "fragment" (resolved from "auto" per adapter)
     normal_encoding: str
     emissive_format: str | None  # None: no material emits
@@ -54,6 +56,7 @@ class FrameFeatures:
     blend_permutations: tuple  # ... and of the BLEND batches
     keep_gbuffer: bool  # mark the G-buffer as outputs (never aliased, readable after the frame)
     deform: bool = False  # skinned / morphed draws: their vertices are deformed in compute first
+    raster_mode: str = "atomic64"  # geometry "compute": "atomic64" or "two-pass" (no 64-bit atomics)
 
     @property
     def blend(self) -> bool:
@@ -65,7 +68,7 @@ class FrameFeatures:
 
     def gbuffer(self):
         """The G-buffer contract of this frame (bindings.GBuffer)."""
-        if self.geometry == "visibility":
+        if self.geometry in ("visibility", "compute"):
             return visibility_gbuffer(self.normal_encoding, self.emissive_format is not None)
         return raster_gbuffer(self.normal_encoding, self.emissive_format)
 
@@ -85,20 +88,30 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
     if f.env is not None and not f.env_built:
         add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
     gb = f.gbuffer()
+    depth_attachment = gb.depth  # what hardware depth tests (BLEND, the fragment path's sky) use
+    sky = ENV_CUBE if env else None
     if f.geometry == "visibility":
         add(VisibilityPass(f.opaque_permutations, depth=gb.depth))
         add(ResolvePass(gb, frozenset().union(*f.opaque_permutations)))
+    elif f.geometry == "compute":
+        raster = add(ComputeVisPass(f.size, mode=f.raster_mode))
+        masked = tuple(p for p in f.opaque_permutations if FEATURE_ALPHA_MASK in p)
+        if masked:
+            add(VisibilityPass(masked, vis="vis.hw", depth="depth.hw", select=hardware_masked, name="vis.masked"))
+        add(CellsResolvePass(gb, frozenset().union(*f.opaque_permutations), raster,
+                             *(("vis.hw", "depth.hw") if masked else ())))
+        if f.view == "final" and (f.blend or (sky and f.lighting == "fragment")):
+            depth_attachment = add(DepthAttachmentPass(gb.depth, "depth.attachment")).target
     else:
         add(GBufferPass(gb, f.opaque_permutations))
     if f.view != "final":
         add(DebugViewPass(gb, OUTPUT, f.output_format))
     else:
-        sky = ENV_CUBE if env else None
         add(LightingPass(f.lighting, gb, lights, env, output=HDR, sky=sky))
         if sky and f.lighting == "fragment":
-            add(SkyPass(sky, HDR, gb.depth))  # the compute lighting shades empty pixels itself
+            add(SkyPass(sky, HDR, depth_attachment))  # the compute lighting shades empty pixels itself
         if f.blend:
-            add(TransparentPass(f.blend_permutations, lights, env, HDR, gb.depth))
+            add(TransparentPass(f.blend_permutations, lights, env, HDR, depth_attachment))
         add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute))
         if f.want_hdr:
             graph.mark_output(HDR)

@@ -29,6 +29,7 @@ from .graph import RenderGraph, TransientPool
 from .passes.deform import DEFORM_INPUTS
 from .passes.env_build import EnvBuildPass
 from .lighting_mode import default_geometry_mode, default_lighting_mode
+from .raster import raster_mode
 from .settings import RenderSettings
 from .uniforms import camera_view, pack_frame
 
@@ -98,7 +99,7 @@ class Renderer:
             lights=self.lights.count > 0, env=id(env) if env is not None else None,
             env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
             blend_permutations=scene.blend_permutations,
-            keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active)
+            keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device))
 
     def _imports(self, env, out_obj):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""

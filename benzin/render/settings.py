@@ -15,7 +15,7 @@ from .gpu_structs import TONEMAPS, VIEW_MODES
 
 NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
 LIGHTING_MODES = ("auto", "compute", "fragment")
-GEOMETRY_MODES = ("auto", "raster", "visibility")
+GEOMETRY_MODES = ("auto", "raster", "visibility", "compute")
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
            "geometry": GEOMETRY_MODES}
@@ -41,7 +41,8 @@ class RenderSettings:
     sun: Sun = field(default_factory=Sun)
     normal_encoding: str = "oct16f"
     lighting: str = "auto"  # compute | fragment | auto (per-adapter default, see docs/benchmarks.md)
-    geometry: str = "auto"  # raster G-buffer | visibility buffer + compute resolve | auto (per adapter)
+    geometry: str = "auto"  # raster G-buffer | visibility (hardware ids + resolve) | compute (ids rasterized in
+    #                         compute + resolve) | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     cube_size: int = 256  # environment cubemap size (quality knob)

@@ -62,8 +62,9 @@ class SceneDraws:
     ``groups`` changed; transforms and material edits are buffer writes the bundle sees as they are.
     """
 
-    def __init__(self, label: str, color_formats, depth_format: str, config, draw=draw_indexed):
+    def __init__(self, label: str, color_formats, depth_format: str, config, draw=draw_indexed, select=None):
         self.label = label
+        self.select = select  # None: every opaque batch; else a predicate (the compute path's masked batches)
         self.color_formats = list(color_formats)
         self.depth_format = depth_format
         self.config = config
@@ -84,6 +85,8 @@ class SceneDraws:
         enc.set_index_buffer(scene.geometry.indices.wgpu, "uint32")
         layout, current = state.textures_layout, None
         for batch in scene.opaque_batches():
+            if self.select is not None and not self.select(batch):
+                continue
             pipe = device.pipelines.get(self.config(batch, layout))
             if pipe is not current:
                 enc.set_pipeline(pipe)

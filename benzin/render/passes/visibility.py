@@ -40,10 +40,11 @@ class VisibilityPass:
 
     name = "vis.raster"
 
-    def __init__(self, permutations, vis: str = "vis", depth: str = "depth"):
+    def __init__(self, permutations, vis: str = "vis", depth: str = "depth", select=None, name: str = "vis.raster"):
         self.permutations = permutations
         self.vis, self.depth = vis, depth
-        self.draws = SceneDraws("vis.raster", [VIS_FORMAT], DEPTH_FORMAT, self.pipeline_config, draw_non_indexed)
+        self.name = name
+        self.draws = SceneDraws(name, [VIS_FORMAT], DEPTH_FORMAT, self.pipeline_config, draw_non_indexed, select)
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="render")
