@@ -32,10 +32,6 @@ fn wsub(x: vec2<i32>, y: vec2<i32>) -> vec2<i32> {
     return vec2<i32>(x.x - y.x + (lo >> 24u), lo & 0xFFFFFF);
 }
 
-fn wfloat(x: vec2<i32>) -> f32 {
-    return f32(x.x) * 16777216.0 + f32(x.y);
-}
-
 // x > 0, or x >= 0 where the edge is top-left.
 fn winside(x: vec2<i32>, top_left: bool) -> bool {
     return select(x.x > 0 || (x.x == 0 && x.y > 0), x.x >= 0, top_left);
@@ -54,22 +50,28 @@ fn edge_wide(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> vec2<i32> {
 
 // --- setup -------------------------------------------------------------------------------------
 // A triangle in fixed-point framebuffer coordinates, oriented to positive area, with its pixel box
-// (inclusive, clamped to the target) and its vertices' depths.
+// (inclusive, clamped to the target) and its depth plane: depth = z0 + dz . (p - p0), p in pixels,
+// set up from the unsnapped framebuffer positions (as the hardware interpolates attributes).
 struct ScreenTri {
     v0: vec2<i32>,
     v1: vec2<i32>,
     v2: vec2<i32>,
-    z: vec3<f32>,
+    p0: vec2<f32>,
+    z0: f32,
+    dz: vec2<f32>,
     lo: vec2<i32>,
     hi: vec2<i32>,
     visible: bool,
 };
 
-// Sub-pixel framebuffer position of a clip-space point with w > 0 inside the guard band.
-fn snap(c: vec4<f32>, size: vec2<f32>) -> vec2<i32> {
+// Framebuffer position (pixels, y down) of a clip-space point with w > 0 inside the guard band.
+fn framebuffer(c: vec4<f32>, size: vec2<f32>) -> vec2<f32> {
     let ndc = c.xy / c.w;
-    let fb = vec2<f32>((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y);
-    return vec2<i32>(round(fb * f32(SUB)));
+    return vec2<f32>((ndc.x * 0.5 + 0.5) * size.x, (0.5 - ndc.y * 0.5) * size.y);
+}
+
+fn snap(p: vec2<f32>) -> vec2<i32> {
+    return vec2<i32>(round(p * f32(SUB)));
 }
 
 // Snap, cull back faces (front = counter-clockwise in NDC, clockwise when ``mirrored``; both sides
@@ -78,9 +80,12 @@ fn setup_triangle(c0: vec4<f32>, c1: vec4<f32>, c2: vec4<f32>, flags: u32, size:
     var t: ScreenTri;
     t.visible = false;
     let fs = vec2<f32>(size);
-    var a = snap(c0, fs);
-    var b = snap(c1, fs);
-    var c = snap(c2, fs);
+    let f0 = framebuffer(c0, fs);
+    var f1 = framebuffer(c1, fs);
+    var f2 = framebuffer(c2, fs);
+    let a = snap(f0);
+    var b = snap(f1);
+    var c = snap(f2);
     let area = wsub(wmul(b.x - a.x, c.y - a.y), wmul(c.x - a.x, b.y - a.y));
     if (area.x == 0 && area.y == 0) {
         return t;  // degenerate after snapping: the hardware draws nothing either
@@ -95,6 +100,9 @@ fn setup_triangle(c0: vec4<f32>, c1: vec4<f32>, c2: vec4<f32>, flags: u32, size:
         let s = b;
         b = c;
         c = s;
+        let sf = f1;
+        f1 = f2;
+        f2 = sf;
         z = z.xzy;
     }
     let mn = min(min(a, b), c);
@@ -105,14 +113,27 @@ fn setup_triangle(c0: vec4<f32>, c1: vec4<f32>, c2: vec4<f32>, flags: u32, size:
     if (any(lo > hi)) {
         return t;  // no pixel centre: zero coverage
     }
+    let e1 = f1 - f0;
+    let e2 = f2 - f0;
+    let det = e1.x * e2.y - e2.x * e1.y;
+    let dz1 = z.y - z.x;
+    let dz2 = z.z - z.x;
     t.v0 = a;
     t.v1 = b;
     t.v2 = c;
-    t.z = z;
+    t.p0 = f0;
+    t.z0 = z.x;
+    t.dz = select(vec2<f32>(0.0), vec2<f32>(dz1 * e2.y - dz2 * e1.y, dz2 * e1.x - dz1 * e2.x) / det, det != 0.0);
     t.lo = lo;
     t.hi = hi;
     t.visible = true;
     return t;
+}
+
+// The depth plane at a pixel's centre.
+fn depth_at(t: ScreenTri, x: i32, y: i32) -> f32 {
+    let d = vec2<f32>(f32(x) + 0.5, f32(y) + 0.5) - t.p0;
+    return t.z0 + t.dz.x * d.x + t.dz.y * d.y;
 }
 
 fn is_small(t: ScreenTri) -> bool {
@@ -120,12 +141,6 @@ fn is_small(t: ScreenTri) -> bool {
     let mx = max(max(t.v0, t.v1), t.v2);
     let n = (t.hi - t.lo) + vec2<i32>(1);
     return all(mx - mn <= vec2<i32>(SMALL_SIDE)) && n.x * n.y <= SMALL_PIXELS;
-}
-
-// Depth at a pixel from its three edge values (each the weight of the opposite vertex x area).
-fn interpolate_depth(z: vec3<f32>, e12: f32, e20: f32, e01: f32) -> f32 {
-    let area = e12 + e20 + e01;
-    return z.x + ((z.y - z.x) * e20 + (z.z - z.x) * e01) / area;
 }
 
 // --- clipping -------------------------------------------------------------------------------------

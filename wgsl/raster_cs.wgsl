@@ -67,8 +67,7 @@ fn raster_small(t: ScreenTri, element: u32) {
         var e = row;
         for (var i = 0; i <= n.x; i++) {
             if (all(e + bias >= vec3<i32>(0))) {
-                let w = vec3<f32>(e);
-                write_pixel(t.lo.x + i, t.lo.y + j, interpolate_depth(t.z, w.x, w.y, w.z), element);
+                write_pixel(t.lo.x + i, t.lo.y + j, depth_at(t, t.lo.x + i, t.lo.y + j), element);
             }
             e += dx;
         }
@@ -82,7 +81,9 @@ fn big_tri(r: BigTri) -> ScreenTri {
     t.v0 = vec2<i32>(r.x0, r.y0);
     t.v1 = vec2<i32>(r.x1, r.y1);
     t.v2 = vec2<i32>(r.x2, r.y2);
-    t.z = vec3<f32>(r.z0, r.z1, r.z2);
+    t.p0 = vec2<f32>(r.p0x, r.p0y);
+    t.z0 = r.z0;
+    t.dz = vec2<f32>(r.dzdx, r.dzdy);
     t.lo = vec2<i32>(i32(r.box_lo & 0xFFFFu), i32(r.box_lo >> 16u));
     t.hi = vec2<i32>(i32(r.box_hi & 0xFFFFu), i32(r.box_hi >> 16u));
     t.visible = true;
@@ -96,7 +97,7 @@ fn raster_big_pixel(t: ScreenTri, x: i32, y: i32, element: u32) {
     let e01 = edge_wide(t.v0, t.v1, p);
     if (winside(e12, top_left(t.v1, t.v2)) && winside(e20, top_left(t.v2, t.v0)) &&
         winside(e01, top_left(t.v0, t.v1))) {
-        write_pixel(x, y, interpolate_depth(t.z, wfloat(e12), wfloat(e20), wfloat(e01)), element);
+        write_pixel(x, y, depth_at(t, x, y), element);
     }
 }
 
@@ -139,9 +140,11 @@ fn store_big(t: ScreenTri, element: u32) -> bool {
     r.y1 = t.v1.y;
     r.x2 = t.v2.x;
     r.y2 = t.v2.y;
-    r.z0 = t.z.x;
-    r.z1 = t.z.y;
-    r.z2 = t.z.z;
+    r.p0x = t.p0.x;
+    r.p0y = t.p0.y;
+    r.z0 = t.z0;
+    r.dzdx = t.dz.x;
+    r.dzdy = t.dz.y;
     r.element = element;
     r.box_lo = u32(t.lo.x) | (u32(t.lo.y) << 16u);
     r.box_hi = u32(t.hi.x) | (u32(t.hi.y) << 16u);

@@ -53,6 +53,7 @@ class RasterBatches:
         self.label = label
         self.buffer = None
         self.element_count = 0
+        self.records = None
         self._key = None
 
     def update(self, scene, select=compute_rasterized, two_sided=None) -> bool:
@@ -61,6 +62,7 @@ class RasterBatches:
         if key == self._key:
             return False
         recs, self.element_count = batch_records([b for b in scene.batches if select(b)], two_sided)
+        self.records = recs  # the CPU copy (raster/compare.py decodes read-back cells with it)
         self._key = key
         if self.buffer is not None and self.buffer.size == recs.nbytes:
             self.buffer.write(recs)

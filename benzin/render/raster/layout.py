@@ -30,13 +30,15 @@ RASTER_PARAMS = WgslStruct("RasterParams", [
     ("tile_capacity", "u32"),
     ("pad0", "u32"), ("pad1", "u32"), ("pad2", "u32"),
 ])
-# A big triangle after setup: fixed-point vertices (positive area), depths, element, pixel box.
+# A big triangle after setup: fixed-point vertices (positive area), depth plane, element, pixel box.
 BIG_TRI = WgslStruct("BigTri", [
     ("x0", "i32"), ("y0", "i32"), ("x1", "i32"), ("y1", "i32"), ("x2", "i32"), ("y2", "i32"),
-    ("z0", "f32"), ("z1", "f32"), ("z2", "f32"),
+    ("p0x", "f32"), ("p0y", "f32"),  # the plane's origin: vertex 0 unsnapped (pixels)
+    ("z0", "f32"), ("dzdx", "f32"), ("dzdy", "f32"),  # depth there and its screen gradient
     ("element", "u32"),
     ("box_lo", "u32"),  # x | y << 16, inclusive, clamped to the target
     ("box_hi", "u32"),
+    ("pad0", "u32"), ("pad1", "u32"),
 ])
 RASTER_TWO_SIDED = 1  # double-sided material: no back-face culling
 RASTER_MIRRORED = 2  # negative determinant: clockwise (in NDC) is the front
