@@ -6,12 +6,12 @@ import os
 import re
 from pathlib import Path
 
-SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "peer", "all")  # "peer": only the side-by-side
+SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "geometry", "peer", "all")  # "peer": only the side-by-side
 
 
 def add_arguments(p, default_scene="all"):
     p.add_argument("--scene", default=default_scene,
-                   help="A, B, C, knobs, instances, animation or all; comma-separated for several")
+                   help="A, B, C, knobs, instances, animation, geometry or all; comma-separated for several")
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
     p.add_argument("--frames", type=int, default=200, help="timed frames per configuration (default 200)")
     p.add_argument("--warmup", type=int, default=20, help="warm-up frames before timing (default 20)")
@@ -25,6 +25,8 @@ def add_arguments(p, default_scene="all"):
     p.add_argument("--lights", default=None, help="override light counts of A/C (and B, knobs, peer), e.g. 6 or 6,192")
     p.add_argument("--lighting", default="compute,fragment", help="lighting variants for A/B/C (default both)")
     p.add_argument("--peer", default=None, choices=("pygfx", "none"), help="also run the peer renderer side by side")
+    p.add_argument("--geometry-scale", type=float, default=1.0,
+                   help="geometry suite: scale the 10M-triangle field and the 50,000 instances (e.g. 0.01 on a CPU)")
     p.add_argument("--no-plots", action="store_true", help="skip the matplotlib plots")
     p.add_argument("--quiet", action="store_true")
 
@@ -61,7 +63,8 @@ def options_from_args(args):
         raise ConfigError("--frames must be >= 1 and --warmup >= 0")
     return Options(scenes=scenes, size=size, frames=args.frames, warmup=args.warmup, sync_frames=args.sync_frames,
                    budget_s=args.budget, assets=args.assets, lights=lights, modes=modes, peer=peer,
-                   out=Path(args.out), plots=not args.no_plots, quiet=args.quiet)
+                   out=Path(args.out), plots=not args.no_plots, quiet=args.quiet,
+                   geometry_scale=getattr(args, "geometry_scale", 1.0))
 
 
 def run_from_args(args) -> int:

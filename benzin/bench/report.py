@@ -125,6 +125,10 @@ def markdown(res) -> str:
                f"({size[0]}x{size[1]})\n",
                _table(["config", "vertices/frame", "deform GPU ms", "deform p95", "GPU frame ms", "CPU animate+sync ms",
                        "CPU p95", "render() CPU ms", "targets (<= 1 ms GPU, <= 2 ms CPU) met"], rows)]
+    if res.get("geometry"):
+        from .geometry import markdown as geometry_markdown
+
+        md += geometry_markdown(res["geometry"])
     if res.get("peer"):
         rows = []
         for r in res["peer"]:

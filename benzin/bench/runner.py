@@ -34,6 +34,7 @@ class Options:
     out: Path = Path("bench-out")
     plots: bool = True
     quiet: bool = False
+    geometry_scale: float = 1.0  # the geometry suite's field and instance counts (CPU smoke runs: 0.01)
     log: list = field(default_factory=list)
 
 

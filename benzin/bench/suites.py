@@ -122,6 +122,11 @@ def run(opts: Options) -> dict:
     if "instances" in opts.scenes:
         say(opts, "instances: CPU encode scaling")
         results["instances"] = run_instances(opts)
+    if "geometry" in opts.scenes:
+        from .geometry import run_geometry
+
+        say(opts, "geometry: raster / visibility / compute geometry stage")
+        results["geometry"] = run_geometry(opts, assets)
     if "animation" in opts.scenes:
         from .animation import run_animation
         from .animation_gpu import run_animation_gpu
