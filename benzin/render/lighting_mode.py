@@ -34,6 +34,10 @@ def default_geometry_mode(device) -> str:
     H100 (1080p, scene A): G-buffer stage 1.65 ms raster vs 0.92 + 0.06 ms visibility + resolve.
     lavapipe (960x540, default scene): 93 ms raster vs 29 + 189 ms (the resolve's per-pixel ray
     work is slow on a CPU), so raster stays.
+    Geometry "compute" (benchmarks: ``benzin bench --scene geometry``, docs/benchmarks.md): on lavapipe
+    (2 cores, shared) the compute rasterizer's stage beats raster on scene A (75 vs 123 ms at 160x90,
+    97 vs 139 ms at 320x180) and small instances, and loses from about 1M triangles (scene B: 2440 vs
+    1760 ms), so raster stays there; an adapter gets "compute" only once the H100 numbers show it faster.
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     for key, mode in GEOMETRY_MEASURED:
