@@ -6,7 +6,8 @@ import os
 import re
 from pathlib import Path
 
-SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "geometry", "peer", "all")  # "peer": only the side-by-side
+# "peer": only the side-by-side
+SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "geometry", "peer", "all")
 
 
 def add_arguments(p, default_scene="all"):

@@ -52,7 +52,8 @@ def scene_field(min_triangles: int = FIELD_TRIANGLES) -> S.SceneSpec:
 
 def scene_builders(assets, scale: float = 1.0):
     tris, inst = max(1, int(FIELD_TRIANGLES * scale)), max(1, int(MANY_INSTANCES * scale))
-    return {"A": lambda: S.scene_a(6, assets), "B": lambda: S.scene_b(6, assets, min_triangles=int(1e6 * min(scale, 1))),
+    b_tris = int(S.B_MIN_TRIANGLES * min(scale, 1.0))
+    return {"A": lambda: S.scene_a(6, assets), "B": lambda: S.scene_b(6, assets, min_triangles=b_tris),
             f"field {tris:,} tris": lambda: scene_field(tris), f"{inst:,} instances": lambda: S.scene_instances(inst)}
 
 
@@ -101,20 +102,3 @@ def run_geometry(opts, assets) -> list:
                 f"{m} {v['stage_ms']}" for m, v in row["modes"].items()) + f" ms; pixels {row['pixels']}")
             out.append(row)
     return out
-
-
-def markdown(rows) -> list:
-    from .report import _table, f
-
-    table = []
-    for r in rows:
-        m = r["modes"]
-        px = r.get("pixels", {})
-        c, v = m["compute"]["stage_ms"], m["visibility"]["stage_ms"]
-        table.append([r["scene_id"], f"{r['size'][0]}x{r['size'][1]}", f"{m['raster'].get('triangles') or 0:,}",
-                      f(m["raster"]["stage_ms"]), f(v), f(c), f(v / c, 2) if c and v else "-",
-                      f(px.get("differ_share", None), 5) if "differ_share" in px else px.get("error", "-")[:60],
-                      px.get("unexplained", "-")])
-    return ["## Geometry stage: raster / visibility / compute (GPU ms, median)\n",
-            _table(["scene", "size", "triangles", "raster", "visibility", "compute", "vis / compute",
-                    "pixels differing (compute vs hardware ids)", "not edge or tie"], table)]

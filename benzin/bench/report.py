@@ -126,8 +126,6 @@ def markdown(res) -> str:
                _table(["config", "vertices/frame", "deform GPU ms", "deform p95", "GPU frame ms", "CPU animate+sync ms",
                        "CPU p95", "render() CPU ms", "targets (<= 1 ms GPU, <= 2 ms CPU) met"], rows)]
     if res.get("geometry"):
-        from .geometry import markdown as geometry_markdown
-
         md += geometry_markdown(res["geometry"])
     if res.get("peer"):
         rows = []
@@ -230,3 +228,19 @@ def plots(res, out_dir) -> list:
         ax.legend()
         save(fig, "peer.png")
     return notes
+
+
+def geometry_markdown(rows) -> list:
+    """The geometry suite's table (benzin/bench/geometry.py)."""
+    table = []
+    for r in rows:
+        m = r["modes"]
+        px = r.get("pixels", {})
+        c, v = m["compute"]["stage_ms"], m["visibility"]["stage_ms"]
+        table.append([r["scene_id"], f"{r['size'][0]}x{r['size'][1]}", f"{m['raster'].get('triangles') or 0:,}",
+                      f(m["raster"]["stage_ms"]), f(v), f(c), f(v / c, 2) if c and v else "-",
+                      f(px.get("differ_share", None), 5) if "differ_share" in px else px.get("error", "-")[:60],
+                      px.get("unexplained", "-")])
+    return ["## Geometry stage: raster / visibility / compute (GPU ms, median)\n",
+            _table(["scene", "size", "triangles", "raster", "visibility", "compute", "vis / compute",
+                    "pixels differing (compute vs hardware ids)", "not edge or tie"], table)]

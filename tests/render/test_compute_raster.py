@@ -6,7 +6,8 @@ and bounds their difference: at most 0.1 % of the pixels may differ, and every d
 lie on a triangle edge (an 8-neighbour holds other ids) or be a depth tie (depths equal to 1e-5
 relative); depths of pixels with equal ids agree to 1e-4 relative (lavapipe; GL cannot read the
 hardware depth back; measured 3.6e-6 on the default scene, 6.4e-5 on the near-clipped ground at the
-horizon, where two float32 depth planes of differently clipped vertices meet depths near 0). On lavapipe the 64-bit path runs, on GL llvmpipe the 32-bit two-pass one.
+horizon, where two float32 depth planes of differently clipped vertices meet depths near 0). On
+lavapipe the 64-bit path runs, on GL llvmpipe the 32-bit two-pass one.
 """
 
 import numpy as np
@@ -156,14 +157,10 @@ def test_reversed_z_precision_at_depth_1e7(ref):
     cam = ref.camera((0.0, 0.0, 0.0), (0.0, 0.0, -1.0), znear=0.05)
     r, out = render_both(ref, world, cam, (96, 96))
     ids, depth = out["compute"]
-    near_draw = 1 + [i for i, e in enumerate(r.scene._draw_entity_rows)][-1]  # the quad at -far: the last entity
-    both = ids[..., 0] > 0
-    assert both.all()
-    assert np.all(ids[..., 0] == near_draw)
-    eye, dirs = ref.pixel_rays(cam, 96, 96)
-    dist_z = far  # the plane z = -far: view depth is far at every pixel
-    expected = 0.05 / dist_z
-    assert abs(depth.mean() / expected - 1.0) < 1e-4
+    near_draw = 2  # draws in entity order: the far quad is draw 0 (id 1), the near one draw 1 (id 2)
+    assert np.all(ids[..., 0] == near_draw)  # every pixel covered, by the nearer quad
+    expected = 0.05 / far  # reversed-Z infinite projection: depth = znear / view depth, the plane z = -far
+    assert np.max(np.abs(depth / expected - 1.0)) < 1e-4
 
 
 @pytest.mark.gpu
@@ -258,7 +255,8 @@ def test_blend_and_fragment_sky_get_a_depth_attachment(ref):
     from benzin.scene.primitives import model_from_primitives
 
     world, cam = default_scene(light_count=6)
-    glass = model_from_primitives([quad(1.0, "xy", material=0)], [ref.material(base=(0.2, 0.4, 0.9), alpha_mode="BLEND")])
+    glass = model_from_primitives([quad(1.0, "xy", material=0)],
+                                  [ref.material(base=(0.2, 0.4, 0.9), alpha_mode="BLEND")])
     glass.materials[0].base_color_factor = (0.2, 0.4, 0.9, 0.5)
     world.create_entity(Transform(translation=np.array([0.0, 1.0, 1.0])), ModelInstance(glass))
     size = (128, 72)

@@ -142,9 +142,9 @@ class DepthAttachmentPass:
         b.shader("depth_copy.wgsl", {})
 
     def prepare(self, ctx, _):
-        cfg = RenderPipelineConfig(shader="depth_copy.wgsl", fragment_entry="fs_main", groups=DEPTH_COPY_LAYOUT.groups(),
-                                   depth_format=DEPTH_FORMAT, depth_write=True, depth_compare="always",
-                                   label=self.name)
+        cfg = RenderPipelineConfig(shader="depth_copy.wgsl", fragment_entry="fs_main",
+                                   groups=DEPTH_COPY_LAYOUT.groups(), depth_format=DEPTH_FORMAT, depth_write=True,
+                                   depth_compare="always", label=self.name)
         group = DEPTH_COPY_GROUP.bind(ctx.device, {"src_depth": ctx.view(self.src)}, label=self.name)
         return ctx.device.pipelines.get(cfg), group
 
