@@ -7,7 +7,9 @@ raster G-buffer (``gbuffer``), the hardware visibility pass + resolve (``vis.ras
 or the compute rasterizer + resolve (``vis.compute`` [+ ``vis.masked``] + ``vis.resolve``). For each
 scene and size the compute path's ids are compared with the hardware visibility pass's
 (raster/compare.py): the share of pixels that differ, and how many of those are neither on an edge
-nor a depth tie. Results: ``geometry`` in results.json, a table in results.md.
+nor a depth tie. The 1e7-instance case (a 12-triangle cube) bypasses the ECS (geometry_direct.py) and
+times the hardware vis pass and the compute rasterizer alone. Results: ``geometry`` in results.json,
+a table in results.md.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ MODES = ("raster", "visibility", "compute")
 STAGE_PASSES = ("gbuffer", "vis.raster", "vis.compute", "vis.masked", "vis.resolve")
 FIELD_TRIANGLES = 10_000_000
 MANY_INSTANCES = 50_000
+DIRECT_INSTANCES = 10_000_000  # geometry_direct.py: draw records from numpy, no ECS
 
 
 def scene_field(min_triangles: int = FIELD_TRIANGLES) -> S.SceneSpec:
@@ -101,4 +104,27 @@ def run_geometry(opts, assets) -> list:
             say(opts, f"  geometry {name} {size[0]}x{size[1]}: " + ", ".join(
                 f"{m} {v['stage_ms']}" for m, v in row["modes"].items()) + f" ms; pixels {row['pixels']}")
             out.append(row)
+    count = max(1, int(DIRECT_INSTANCES * opts.geometry_scale))
+    for size in sizes:
+        out.append(direct_row(opts, count, size))
     return out
+
+
+def direct_row(opts, count, size) -> dict:
+    """The 1e7-instance row: hardware vis pass and compute rasterizer alone (no resolve, no lighting)."""
+    from .geometry_direct import run_direct_instances
+
+    row = {"scene_id": f"{count:,} instances (direct)", "size": list(size), "modes": {}}
+    try:
+        res = run_direct_instances(new_device(), count, size, frames=min(opts.frames, 30))
+        for mode, name in (("visibility", "vis.raster"), ("compute", "vis.compute")):
+            row["modes"][mode] = {"stage_ms": p(res, "gpu_pass_ms", name, "median"), "triangles": res["triangles"],
+                                  "passes": {name: p(res, "gpu_pass_ms", name, "median")}}
+        row["modes"]["raster"] = {"stage_ms": None, "triangles": res["triangles"]}
+        row["pixels"] = res["pixels"]
+    except Exception as exc:  # noqa: BLE001
+        row["modes"] = {m: {"stage_ms": None, "error": f"{type(exc).__name__}: {exc}"} for m in MODES}
+        row["pixels"] = {"error": f"{type(exc).__name__}: {exc}"}
+    say(opts, f"  geometry {row['scene_id']} {size[0]}x{size[1]}: " + ", ".join(
+        f"{m} {v['stage_ms']}" for m, v in row["modes"].items()) + f" ms; pixels {row['pixels']}")
+    return row
