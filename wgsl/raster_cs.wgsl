@@ -211,6 +211,11 @@ fn clip_and_raster(c0: vec4<f32>, c1: vec4<f32>, c2: vec4<f32>, flags: u32, elem
     }
 }
 
+// Only the position of a pooled vertex (12 of its 64 bytes).
+fn vertex_position(i: u32) -> vec3<f32> {
+    return vec3<f32>(vertices[i].px, vertices[i].py, vertices[i].pz);
+}
+
 // --- entry points -----------------------------------------------------------------------------------
 @compute @workgroup_size(16, 16, 1)
 fn clear(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -243,12 +248,9 @@ fn triangles(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     let instance = local / b.triangle_count;
     let triangle = b.first_triangle + (local - instance * b.triangle_count);
     let d = draws[b.first_draw + instance];
-    let v0 = vertices[indices[3u * triangle] + d.base_vertex];
-    let v1 = vertices[indices[3u * triangle + 1u] + d.base_vertex];
-    let v2 = vertices[indices[3u * triangle + 2u] + d.base_vertex];
-    let c0 = clip_position(d, vec3<f32>(v0.px, v0.py, v0.pz));
-    let c1 = clip_position(d, vec3<f32>(v1.px, v1.py, v1.pz));
-    let c2 = clip_position(d, vec3<f32>(v2.px, v2.py, v2.pz));
+    let c0 = clip_position(d, vertex_position(indices[3u * triangle] + d.base_vertex));
+    let c1 = clip_position(d, vertex_position(indices[3u * triangle + 1u] + d.base_vertex));
+    let c2 = clip_position(d, vertex_position(indices[3u * triangle + 2u] + d.base_vertex));
     if ((outcode(c0) & outcode(c1) & outcode(c2)) != 0u) {
         return;  // outside the view volume
     }
