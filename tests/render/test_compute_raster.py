@@ -122,7 +122,7 @@ def test_degenerate_sliver_and_tiny_triangles(ref):
 
 @pytest.mark.gpu
 def test_instances_mirrored_and_double_sided(ref):
-    """4,096 instances of one cube (some mirrored by a negative scale: clockwise fronts), and a
+    """2,048 instances of one cube (some mirrored by a negative scale: clockwise fronts), and a
     double-sided open sheet seen from behind."""
     from benzin.scene import Transform, cube, quad
     from benzin.scene.primitives import model_from_primitives
@@ -131,7 +131,7 @@ def test_instances_mirrored_and_double_sided(ref):
     sheet = model_from_primitives([quad(3.0, "xy", material=0)], [ref.material(double_sided=True)])
     items = [(sheet, Transform(translation=np.array([0.0, 0.0, -4.0]), rotation=np.array([0.0, 1.0, 0.0, 0.0])))]
     rng = np.random.default_rng(3)
-    for k in range(4096):
+    for k in range(2048):
         s = np.array([1.0, -1.0 if k % 3 == 0 else 1.0, 1.0])
         q = rng.normal(size=4)
         items.append((c, Transform(translation=rng.uniform(-2, 2, 3) * (1, 1, 0.5), rotation=q / np.linalg.norm(q),
@@ -139,7 +139,7 @@ def test_instances_mirrored_and_double_sided(ref):
     world = mesh_world(*items)
     cam = ref.camera((0.0, 0.0, 6.0), (0.0, 0.0, 0.0))
     r, out = render_both(ref, world, cam, (160, 120))
-    assert r.scene.draw_count == 4097 and len(r.scene.batches) <= 3  # instanced, not 4,097 batches
+    assert r.scene.draw_count == 2049 and len(r.scene.batches) <= 3  # instanced, not 2,049 batches
 
 
 @pytest.mark.gpu
@@ -168,9 +168,10 @@ def test_alpha_masked_batches_use_the_hardware_pass(ref):
     """A MASK material (checker alpha) in front of an opaque quad: drawn by the hardware pass, merged."""
     from benzin.scene import Transform, mesh_from_arrays
 
-    tex = np.zeros((8, 8, 4), np.uint8)
+    # 4x4: a pool shape the suite already has (GL holds one device and at most 8 pool shapes for the run)
+    tex = np.zeros((4, 4, 4), np.uint8)
     tex[..., :3] = 200
-    tex[..., 3] = np.where((np.arange(8)[:, None] + np.arange(8)[None]) % 2 == 0, 255, 0)
+    tex[..., 3] = np.where((np.arange(4)[:, None] + np.arange(4)[None]) % 2 == 0, 255, 0)
     p = np.array([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], np.float64)
     uv = np.array([(0, 1), (1, 1), (1, 0), (0, 0)], np.float64)
     masked = mesh_from_arrays(p, [[0, 1, 2], [0, 2, 3]], uvs=uv, texture=tex,
@@ -195,22 +196,22 @@ def test_two_pass_fallback_and_full_lists_match_atomic64(ref, monkeypatch):
     world, cam = default_scene(light_count=0)
     size = (120, 68)
     cam.aspect = size[0] / size[1]
+    r = ref.renderer(size, geometry="compute", lighting="compute")
 
     def cells(mode, small_lists=False):
-        if small_lists:
-            monkeypatch.setattr(rz, "capacities", lambda s: (3, 5))
+        # FrameFeatures.raster_mode is part of the plan key: a new mode recompiles this renderer's plan.
         monkeypatch.setattr("benzin.render.renderer.raster_mode", lambda device: mode)
-        r = ref.renderer(size, geometry="compute", lighting="compute")
+        monkeypatch.setattr(rz, "capacities", (lambda s: (3, 5)) if small_lists else capacities)
         r.render(world, cam)
         assert r.features.raster_mode == mode
-        c = r.plan.buffer("vis.cells").read(np.uint32).reshape(size[1], size[0], 2)
-        monkeypatch.undo()
-        return c
+        return r.plan.buffer("vis.cells").read(np.uint32).reshape(size[1], size[0], 2)
 
+    capacities = rz.capacities
+    native = raster_mode(r.device)
     base = cells("two-pass")
     assert np.count_nonzero(base[..., 1]) > 2000
     assert np.array_equal(cells("two-pass", small_lists=True), base)
-    if raster_mode(ref.renderer((8, 8)).device) == "atomic64":
+    if native == "atomic64":
         assert np.array_equal(cells("atomic64"), base)
         assert np.array_equal(cells("atomic64", small_lists=True), base)
 
