@@ -237,10 +237,15 @@ def geometry_markdown(rows) -> list:
         m = r["modes"]
         px = r.get("pixels", {})
         c, v = m["compute"]["stage_ms"], m["visibility"]["stage_ms"]
+        frame = " / ".join(f(m[k].get("gpu_total_ms"), 1) for k in ("raster", "visibility", "compute"))
         table.append([r["scene_id"], f"{r['size'][0]}x{r['size'][1]}", f"{m['raster'].get('triangles') or 0:,}",
-                      f(m["raster"]["stage_ms"]), f(v), f(c), f(v / c, 2) if c and v else "-",
+                      f(m["raster"]["stage_ms"]), f(v), f(c), f(v / c, 2) if c and v else "-", frame,
                       f(px.get("differ_share", None), 5) if "differ_share" in px else px.get("error", "-")[:60],
                       px.get("unexplained", "-")])
     return ["## Geometry stage: raster / visibility / compute (GPU ms, median)\n",
             _table(["scene", "size", "triangles", "raster", "visibility", "compute", "vis / compute",
-                    "pixels differing (compute vs hardware ids)", "not edge or tie"], table)]
+                    "frame: raster / vis / compute", "pixels differing (compute vs hardware ids)",
+                    "not edge or tie"], table),
+            "\nStage = the passes before the lighting; frame = every pass. (lavapipe defers a render pass's "
+            "rasterization to the next flush, so there a render pass's time partly lands in the pass after it: "
+            "compare frames there.)\n"]

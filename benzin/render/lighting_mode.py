@@ -35,9 +35,10 @@ def default_geometry_mode(device) -> str:
     lavapipe (960x540, default scene): 93 ms raster vs 29 + 189 ms (the resolve's per-pixel ray
     work is slow on a CPU), so raster stays.
     Geometry "compute" (benchmarks: ``benzin bench --scene geometry``, docs/benchmarks.md): on lavapipe
-    (2 cores, shared) the compute rasterizer's stage beats raster on scene A (75 vs 123 ms at 160x90,
-    97 vs 139 ms at 320x180) and small instances, and loses from about 1M triangles (scene B: 2440 vs
-    1760 ms), so raster stays there; an adapter gets "compute" only once the H100 numbers show it faster.
+    (2 cores, shared; whole frames, since lavapipe bills a render pass partly to the next pass) the
+    compute path beats raster on scene A (84 vs 131 ms at 160x90, 108 vs 192 ms at 320x180) and small
+    instances, and loses from about 1M triangles (scene B: 2440 vs 1770 ms), so raster stays there; an
+    adapter gets "compute" only where its numbers show it faster (the H100's are pending).
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     for key, mode in GEOMETRY_MEASURED:
