@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...errors import ConfigError
 from ...gpu.buffer import INDIRECT, STORAGE, UNIFORM, Buffer
 from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from .layout import (
@@ -89,8 +90,6 @@ class ComputeRasterizer:
         self.device = device
         self.mode = mode or raster_mode(device)
         if self.mode == "atomic64" and raster_mode(device) != "atomic64":
-            from ...errors import ConfigError
-
             raise ConfigError(f"compute rasterizer mode 'atomic64' needs 64-bit atomics, which {device.name} lacks")
         self.depth_only = depth_only
         self.label = label
@@ -139,7 +138,7 @@ class ComputeRasterizer:
     def record(self, cp, frame_group, scene_group, targets, batches):
         """Dispatch the rasterization of ``batches`` (a ``RasterBatches``) into ``targets``."""
         self.write_params(targets, batches.element_count)
-        groups = self._bind(targets, batches.buffer.wgpu if hasattr(batches.buffer, "wgpu") else batches.buffer)
+        groups = self._bind(targets, batches.buffer)
         w, h = targets.size
         n_groups = -(-batches.element_count // ELEMENTS_PER_GROUP)
         gx = min(n_groups, MAX_GROUPS)
