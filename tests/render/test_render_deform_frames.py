@@ -1,5 +1,5 @@
 """The deformation pass in frames: a skinned + morphed model renders like the same mesh deformed on the
-CPU (float64 reference) and drawn static (+-1/255, both geometry paths); only poses that moved are
+CPU (float64 reference) and drawn static (+-1/255, every geometry path); only poses that moved are
 re-deformed; static scenes have no pass, buffer or permutation; describe() shows the pass."""
 
 import numpy as np
@@ -46,7 +46,7 @@ def baked(model, pose):
                  instances=[MeshInstance(0, np.eye(4))])
 
 
-@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+@pytest.mark.parametrize("geometry", ["raster", "visibility", "compute"])
 def test_deformed_model_renders_like_the_cpu_deformed_mesh(ref, geometry):
     model = tube()
     world = World()
