@@ -64,7 +64,7 @@ def test_no_library_warnings_leak(triangle_file, tmp_path):
 @pytest.mark.parametrize(
     "mutate, where, cause",
     [
-        (lambda j: j["accessors"][0].update(count=3.0), "/accessors/0/count", "expected int"),  # int(3.0)
+        (lambda j: j["accessors"][0].update(count=3.5), "/accessors/0/count", "expected int"),  # int(3.5) = 3
         (lambda j: j["accessors"][0].update(count=True), "/accessors/0/count", "expected int"),
         (lambda j: j["accessors"][0].update(type=3), "/accessors/0/type", "expected str"),  # str(3)
         (lambda j: j.update(images=[{"uri": 5}]), "/images/0/uri", "expected str"),
@@ -79,7 +79,7 @@ def test_no_library_warnings_leak(triangle_file, tmp_path):
         (lambda j: j.update(extensionsUsed="KHR_materials_unlit"), "/extensionsUsed", "array"),
         (lambda j: j.update(extensionsRequired=[7]), "/extensionsRequired/0", "expected str"),
         (lambda j: j.update(scene="0"), "/scene", "expected int"),
-        (lambda j: j.update(scenes=[{"nodes": [0.0]}]), "/scenes/0/nodes/0", "expected int"),
+        (lambda j: j.update(scenes=[{"nodes": [0.25]}]), "/scenes/0/nodes/0", "expected int"),
     ],
 )
 def test_pygltflib_coercions_refused(triangle_file, tmp_path, mutate, where, cause):
@@ -97,3 +97,17 @@ def test_glb_unknown_chunk_ignored_silently(triangle_file, tmp_path):
         warnings.simplefilter("always")
         model = load_model(p)
     assert not caught and len(model.meshes) == 1
+
+
+def test_integer_written_as_float_read_with_one_warning(triangle_file, tmp_path):
+    """The glTF validator only warns about ``1.0`` where an integer is due: read it, say so once."""
+    b, _ = triangle_file()
+    b.json["accessors"][0]["count"] = 3.0
+    b.json["scenes"][0]["nodes"] = [0.0]
+    b.json["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 0.0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = load_model(b.write(tmp_path / "floatint.gltf"))
+    assert len(caught) == 1 and "3 integer properties are written as floats" in str(caught[0].message)
+    assert "/accessors/0/count = 3.0" in str(caught[0].message)
+    assert model.meshes[0].primitives[0].vertex_count == 3 and len(model.instances) == 1

@@ -7,9 +7,9 @@ model, and the GLB BIN chunk is attached with ``GLTF2.set_binary_blob`` (read ba
 - the GLB header and chunk table are validated here first (pygltflib's ``load_from_bytes`` trusts
   the length fields, warns instead of failing, and reports no byte offsets), so the BIN chunk is a
   zero-copy memoryview of the file and every message names the byte offset;
-- the JSON is type-checked against pygltflib's dataclasses (``schema.check_document``) from inside
-  pygltflib's own ``json.loads`` call, through the ``cls=`` decoder hook ``from_json`` forwards, so
-  nothing is coerced or defaulted and the file is parsed exactly once;
+- the JSON is type-checked against pygltflib's dataclasses and pygltflib's objects are built in the
+  same walk (``schema.build_document``), so nothing is coerced or defaulted, and a 100k-node file
+  loads in seconds (dataclasses-json's decoder takes ~1 ms per node);
 - buffers and images are read here (file size checked by ``stat`` before reading, data URIs of any
   media type) rather than with ``GLTF2.get_data_from_buffer_uri``/``decode_data_uri``, which only
   understand ``data:application/octet-stream`` and read whole files unchecked.
@@ -33,7 +33,7 @@ import pygltflib
 
 from ...errors import AssetError
 from .document import Document
-from .schema import check_document
+from .schema import build_document
 
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
@@ -66,29 +66,18 @@ def _load_json(path, raw, base: int) -> pygltflib.GLTF2:
                          f"invalid JSON: {exc.msg}") from None
     except RecursionError:
         raise AssetError(path, f"byte {base}", "invalid JSON: nested too deeply") from None
-    check_document(path, obj)
-    try:
-        with warnings.catch_warnings():  # dataclasses-json warns about None in non-Optional fields
-            warnings.simplefilter("ignore")
-            gltf = _gltf_from_dict(obj)
-    except Exception as exc:  # schema-checked input should never get here; still never a raw error
-        raise AssetError(path, "/", f"pygltflib could not read the document: {type(exc).__name__}: {exc}") from exc
-    gltf._path = Path(path).parent  # what GLTF2.load_json records
-    gltf._name = Path(path).name
-    return gltf
-
-
-def _gltf_from_dict(obj: dict) -> pygltflib.GLTF2:
-    """``GLTF2.from_json`` minus its ``json.loads``: dataclasses-json decoding + Attributes objects."""
-    gltf = pygltflib.GLTF2.from_dict(obj, infer_missing=True)
-    for mesh in gltf.meshes:
-        for prim in mesh.primitives:
-            if isinstance(prim.attributes, dict):
-                prim.attributes = pygltflib.Attributes(**prim.attributes)
+    except ValueError as exc:  # e.g. an integer literal of more than 4300 digits
+        raise AssetError(path, f"byte {base}", f"invalid JSON: {exc}") from None
+    gltf, float_ints, examples = build_document(path, obj)
+    if float_ints:
+        warnings.warn(f"{path}: {float_ints} integer properties are written as floats ({', '.join(examples)}"
+                      f"{', ...' if float_ints > len(examples) else ''}); read as integers", stacklevel=4)
     # pygltflib's Node has no ``weights`` (morph weights, spec 5.25): keep the raw value on the object
     # (checked where it is read, gltf/skins.py)
     for node, raw in zip(gltf.nodes, obj.get("nodes") or []):
         node.weights = raw.get("weights") if isinstance(raw, dict) else None
+    gltf._path = Path(path).parent  # what GLTF2.load_json records
+    gltf._name = Path(path).name
     return gltf
 
 

@@ -1,7 +1,7 @@
 """pygltflib's ``GLTF2`` for one file plus checked accessors for its properties.
 
 ``Document.gltf`` is pygltflib's typed object model; ``Document.json`` is its dict form (what
-``GLTF2.to_json`` serialises: ``gltf_asdict`` with ``delete_empty_keys``, so absent optional
+``GLTF2.to_json`` serialises: ``gltf_asdict`` (here the faster ``schema.as_dict``) with ``delete_empty_keys``, so absent optional
 properties are simply missing). Every read goes through these helpers, on either form, so that a
 wrong type, a missing required key or an out-of-range index becomes an ``AssetError`` naming the
 file and the JSON pointer, instead of a KeyError/TypeError from deep inside the importer.
@@ -15,6 +15,7 @@ from pathlib import Path
 import pygltflib
 
 from ...errors import AssetError
+from .schema import as_dict
 
 _MISSING = object()
 
@@ -24,22 +25,31 @@ class Document:
         self.path = str(path)
         self.base_dir = Path(path).resolve().parent
         self.gltf = gltf
-        self.json = pygltflib.delete_empty_keys(pygltflib.gltf_asdict(gltf))
+        self.json = pygltflib.delete_empty_keys(as_dict(gltf))
         self.bin_offset = bin_offset  # file offset of the BIN chunk data, for error messages
         self.cache: dict = {}
+        self._arrays: dict = {}  # top-level arrays already shape-checked (each is checked once, not per reference)
 
     def fail(self, where, cause):
         raise AssetError(self.path, where, cause)
 
     # -- top-level arrays ----------------------------------------------------------------------
     def array(self, name: str) -> list:
-        """The top-level array ``name`` (empty if absent), checked to be a list of objects."""
+        """The top-level array ``name`` (empty if absent), checked to be a list of objects.
+
+        Checked on the first call only: every reference resolves through here, so re-walking the
+        array per reference made loading quadratic in its length (10k nodes took half a minute).
+        """
+        arr = self._arrays.get(name)
+        if arr is not None:
+            return arr
         arr = self.json.get(name, [])
         if not isinstance(arr, list):
             self.fail(f"/{name}", f"expected an array, got {type(arr).__name__}")
         for i, item in enumerate(arr):
             if not isinstance(item, dict):
                 self.fail(f"/{name}/{i}", f"expected an object, got {type(item).__name__}")
+        self._arrays[name] = arr
         return arr
 
     def item(self, name: str, index, where: str) -> dict:

@@ -15,14 +15,43 @@ from .accessors import read_float
 from .document import Document
 
 
-def local_matrix(doc: Document, node: dict, where: str) -> np.ndarray:
+def _local_spec(doc: Document, node: dict, where: str):
+    """("matrix", 4x4) for a node with ``matrix`` (16 numbers, column-major), else ("trs", t, r, s)."""
     if "matrix" in node:
         m = doc.numbers(node, "matrix", where, 16, None)
-        return np.array(m, dtype=np.float64).reshape(4, 4).T  # column-major in the file
-    t = doc.numbers(node, "translation", where, 3, (0.0, 0.0, 0.0))
-    r = doc.numbers(node, "rotation", where, 4, (0.0, 0.0, 0.0, 1.0))
-    s = doc.numbers(node, "scale", where, 3, (1.0, 1.0, 1.0))
-    return compose_trs(t, r, s)
+        return ("matrix", np.array(m, dtype=np.float64).reshape(4, 4).T)
+    return ("trs", doc.numbers(node, "translation", where, 3, (0.0, 0.0, 0.0)),
+            doc.numbers(node, "rotation", where, 4, (0.0, 0.0, 0.0, 1.0)), doc.numbers(node, "scale", where, 3, (1.0, 1.0, 1.0)))
+
+
+def _local_matrices(specs: list) -> np.ndarray:
+    """(N, 4, 4) local matrices, every T·R·S composed in one vectorised call."""
+    out = np.empty((len(specs), 4, 4))
+    trs = [k for k, sp in enumerate(specs) if sp[0] == "trs"]
+    if trs:
+        out[trs] = compose_trs(np.array([specs[k][1] for k in trs]), np.array([specs[k][2] for k in trs]),
+                               np.array([specs[k][3] for k in trs]))
+    for k, sp in enumerate(specs):
+        if sp[0] == "matrix":
+            out[k] = sp[1]
+    return out
+
+
+def _world_matrices(local: np.ndarray, parent: list) -> np.ndarray:
+    """world = parent world · local, one batched matmul per depth (``parent`` lists parents first)."""
+    n = len(parent)
+    depth = np.zeros(n, dtype=np.int64)
+    for k, p in enumerate(parent):
+        if p >= 0:
+            depth[k] = depth[p] + 1
+    world = local.copy()
+    par = np.asarray(parent, dtype=np.int64)
+    order = np.argsort(depth, kind="stable")
+    bounds = np.searchsorted(depth[order], np.arange(1, int(depth.max(initial=0)) + 2))
+    for lo, hi in zip(bounds[:-1], bounds[1:]):
+        sel = order[lo:hi]
+        world[sel] = np.matmul(world[par[sel]], local[sel])
+    return world
 
 
 def parent_table(doc: Document) -> list:
@@ -77,9 +106,16 @@ def scene_roots(doc: Document, scene: int | None) -> tuple:
 
 
 def flatten(doc: Document, roots: list, parent: list) -> list:
-    """Model.Node list in depth-first order (parents first); Node.source is the glTF index."""
+    """Model.Node list in depth-first order (parents first); Node.source is the glTF index.
+
+    Two passes so that the matrix work is vectorised (a 100k-node file loads in seconds): the walk
+    checks each node and collects its local transform, then all locals and worlds are computed at once.
+    """
     nodes = doc.array("nodes")
-    out = []
+    top = doc.extensions(doc.gltf, "").get("KHR_lights_punctual")
+    lights = top.get("lights", []) if isinstance(top, dict) else []
+    light_count = len(lights) if isinstance(lights, list) else 0
+    out, specs, parents = [], [], []
     stack = [(r, -1) for r in reversed(roots)]
     seen = set()
     while stack:
@@ -89,32 +125,26 @@ def flatten(doc: Document, roots: list, parent: list) -> list:
             doc.fail(where, f"node {gi} is reachable twice (listed as a scene root and as a child?)")
         seen.add(gi)
         nd = nodes[gi]
-        local = local_matrix(doc, nd, where)
-        world = local if pout == -1 else out[pout].world @ local
+        specs.append(_local_spec(doc, nd, where))
+        parents.append(pout)
         mesh = doc.ref(nd, "mesh", where, "meshes")
         cam = doc.ref(nd, "camera", where, "cameras")
         light_ext = doc.extensions(nd, where).get("KHR_lights_punctual")
         light = -1
         if isinstance(light_ext, dict):
-            top = doc.extensions(doc.gltf, "").get("KHR_lights_punctual")
-            lights = top.get("lights", []) if isinstance(top, dict) else []
             light = doc.get(light_ext, "light", where + "/extensions/KHR_lights_punctual", "int")
-            if not (0 <= light < len(lights) if isinstance(lights, list) else False):
+            if not 0 <= light < light_count:
                 doc.fail(where + "/extensions/KHR_lights_punctual/light", f"reference to light {light} is out of range")
-        node = Node(
-            name=doc.get(nd, "name", where, "str", f"node{gi}"),
-            parent=pout,
-            local=local,
-            world=world,
-            mesh=-1 if mesh is None else mesh,
-            camera=-1 if cam is None else cam,
-            light=light,
-        )
-        node.source = gi
+        node = Node(name=doc.get(nd, "name", where, "str", f"node{gi}"), parent=pout, local=None, world=None,
+                    mesh=-1 if mesh is None else mesh, camera=-1 if cam is None else cam, light=light, source=gi)
         me = len(out)
         out.append(node)
         for c in reversed(doc.get(nd, "children", where, "list", [])):
             stack.append((c, me))
+    local = _local_matrices(specs)
+    world = _world_matrices(local, parents)
+    for k, node in enumerate(out):
+        node.local, node.world = local[k], world[k]
     return out
 
 
