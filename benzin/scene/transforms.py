@@ -135,13 +135,14 @@ class TransformSystem(Processor):
                 parent[i] = self._row[t.parent]
         depth = np.full(n, -1, dtype=np.int64)
         for i in range(n):  # iterative depth resolution with cycle detection
-            path = []
+            path, on_path = [], set()  # the set: a list's `in` made a 100k-deep chain quadratic
             j = i
             while j != -1 and depth[j] < 0:
-                if j in path:
+                if j in on_path:
                     raise ValueError(f"transform parent cycle through entity {int(self._entities[j])}")
                 path.append(j)
-                j = parent[j]
+                on_path.add(j)
+                j = int(parent[j])
             d = -1 if j == -1 else depth[j]
             for k in reversed(path):
                 d += 1

@@ -148,3 +148,23 @@ def test_copied_and_pickled_worlds_track_their_own_changes():
         clone.component_for_entity(e, Transform).translation = (0, 0, 5)
         assert update(clone).world_matrix(e)[2, 3] == 5.0
         assert update(w).world_matrix(e)[2, 3] == 3.0
+
+
+def test_deep_chain_created_children_first_is_linear():
+    """A 100k-deep parent chain listed child before parent: the depth walk used ``j in path`` on a
+    list, so the first walk was quadratic (~5e9 comparisons, minutes). The hierarchy order alone is
+    rebuilt here (the rows _rebuild reads: entity and parent) in a child process that must finish."""
+    import subprocess
+    import sys
+
+    code = (
+        "from types import SimpleNamespace as N\n"
+        "from benzin.scene.transforms import TransformSystem\n"
+        "n = 100_000\n"
+        "rows = [(i, N(parent=i + 1 if i + 1 < n else None)) for i in range(n)]\n"
+        "s = TransformSystem(); s._rebuild(rows)\n"
+        "assert len(s._levels) == n and s._levels[-1].tolist() == [0]\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
