@@ -12,9 +12,8 @@ from ..errors import AssetError, ConfigError
 from .animation import AnimationState, AnimationSystem, Animator
 from .arrays import lines_from_arrays, mesh_from_arrays, points_from_arrays
 from .camera import OrthographicCamera, PerspectiveCamera, from_gltf
-from .components import (
-    Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform,
-)
+from .components import Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform
+from .files import check_input_file
 from .ecs import MissingComponentError, Processor, UnknownEntityError, World
 from .fly_camera import FlyCameraController, InputState
 from .gltf import SUPPORTED_EXTENSIONS, load_gltf
@@ -29,20 +28,23 @@ from .trimesh_convert import model_from_trimesh
 GLTF_EXTENSIONS = (".gltf", ".glb")
 
 
-def load_model(path, progress=None, scene: int | None = None) -> Model:
-    """Load any supported model file by extension (.gltf/.glb via glTF, .obj/.ply/.stl/.off via trimesh)."""
+def load_model(path, progress=None, scene: int | None = None, allow_outside: bool = False,
+               max_decoded_bytes: int | None = None) -> Model:
+    """Load any supported model file by extension (.gltf/.glb via glTF, .obj/.ply/.stl/.off via trimesh).
+
+    ``allow_outside``: let a glTF's URIs name files outside its folder (refused by default).
+    ``max_decoded_bytes``: the loading memory budget for this file (see benzin.scene.budget).
+    """
     p = Path(path)
     ext = p.suffix.lower()
     if ext not in GLTF_EXTENSIONS + MESH_EXTENSIONS:
-        raise AssetError(p, None, f"unknown model file extension {ext or '(none)'!r}; "
-                                  f"supported: {', '.join(GLTF_EXTENSIONS + MESH_EXTENSIONS)}")
-    if not p.is_file():
-        raise AssetError(p, None, "file not found")
+        raise AssetError(p, None, f"unknown model file extension {ext or '(none)'!r}; supported: {', '.join(GLTF_EXTENSIONS + MESH_EXTENSIONS)}")
+    check_input_file(p)
     if ext in GLTF_EXTENSIONS:
-        return load_gltf(p, scene=scene, progress=progress)
+        return load_gltf(p, scene=scene, progress=progress, allow_outside=allow_outside, max_decoded_bytes=max_decoded_bytes)
     if scene not in (None, 0):
         raise AssetError(p, None, f"scene {scene} requested but {ext} files have one scene")
-    return load_mesh_file(p, progress=progress)
+    return load_mesh_file(p, progress=progress, max_decoded_bytes=max_decoded_bytes)
 
 
 def as_model(obj, argument: str = "model") -> Model:

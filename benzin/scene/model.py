@@ -255,7 +255,7 @@ class Model:
     path: str
     meshes: list = field(default_factory=list)
     materials: list = field(default_factory=list)
-    images: list = field(default_factory=list)
+    images: list = field(default_factory=list)  # Image, or None where a file's image could not be decoded
     samplers: list = field(default_factory=list)
     nodes: list = field(default_factory=list)
     instances: list = field(default_factory=list)

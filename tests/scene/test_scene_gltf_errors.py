@@ -147,9 +147,17 @@ def test_unresolved_references(triangle_file, tmp_path, kind):
 
 
 def test_undecodable_image(triangle_file, tmp_path):
+    """The validator only warns about an image that does not decode: the model loads with one
+    warning line and renders without that texture. A missing file is still refused."""
+    import warnings
+
     b, _ = triangle_file()
     _with_texture(b, "data:image/png;base64,AAAA")
-    refuse(b.write(tmp_path / "img.gltf"), "/images/0", "could not decode image")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = load_model(b.write(tmp_path / "img.gltf"))
+    assert len(caught) == 1 and "/images/0 could not be decoded" in str(caught[0].message), [str(w.message) for w in caught]
+    assert model.images == [None] and model.materials[0].base_color_texture is None
     b.json["images"] = [{"uri": "missing.png"}]
     refuse(b.write(tmp_path / "img2.gltf"), "/images/0/uri", "not found")
 

@@ -93,6 +93,7 @@ def read_accessor(doc: Document, index: int, where: str):
     offset = doc.get(acc, "byteOffset", ap, "uint", 0)
     elem, _ = _layout(ctype, type_name)
     bv = doc.get(acc, "bufferView", ap, "int", None)
+    nbytes = count * TYPE_SIZES[type_name] * COMPONENT_DTYPES[ctype].itemsize
     if bv is not None:
         data, stride = load_buffer_view(doc, bv, ap + "/bufferView")
         if stride is not None and stride < elem:
@@ -102,12 +103,14 @@ def read_accessor(doc: Document, index: int, where: str):
         # size check first: count comes from the file and may be absurd
         span = offset + (stride or elem) * (count - 1) + elem
         if span > len(data):
-            doc.fail(ap + "/count",
-                     f"count {count} needs {span} bytes but bufferView {bv} has {len(data)} (accessor out of bounds)")
+            doc.fail(ap + "/count", f"count {count} needs {span} bytes but bufferView {bv} has {len(data)} (accessor out of bounds)")
+        doc.budget.charge(nbytes, ap, f"accessor {index} ({count} x {type_name})")
         arr = _strided(doc, data, offset, count, stride, ctype, type_name, ap)
     else:
         if count * elem > MAX_VIRTUAL_BYTES:
             doc.fail(ap + "/count", f"count {count} without a bufferView would need {count * elem} bytes of zeros")
+        # the cap above is per accessor; the budget bounds their sum (219 bytes of JSON once asked for > 3 GB)
+        doc.budget.charge(nbytes, ap, f"accessor {index} ({count} x {type_name} zeros, no bufferView)")
         arr = np.zeros((count, TYPE_SIZES[type_name]), dtype=COMPONENT_DTYPES[ctype])
     sparse = doc.get(acc, "sparse", ap, "dict", None)
     if sparse is not None:
@@ -133,24 +136,32 @@ def _apply_sparse(doc, arr, sparse, sp, ctype, type_name, count):
         doc.fail(sp + "/indices", f"sparse index {int(idx.max())} >= accessor count {count}")
     vbv = doc.get(val, "bufferView", sp + "/values", "int")
     vdata, _ = load_buffer_view(doc, vbv, sp + "/values/bufferView")
-    vals = _strided(doc, vdata, doc.get(val, "byteOffset", sp + "/values", "uint", 0), n, None, ctype, type_name,
-                    sp + "/values")
+    vals = _strided(doc, vdata, doc.get(val, "byteOffset", sp + "/values", "uint", 0), n, None, ctype, type_name, sp + "/values")
+    doc.budget.charge(arr.nbytes, sp, "the sparse accessor's copy")
     out = arr.copy()  # the base may be a cached array shared with another accessor's view
     out[idx.astype(np.int64)] = vals
     return out
 
 
 def read_float(doc: Document, index: int, where: str, types: tuple, ctypes: tuple = (5126,)) -> np.ndarray:
-    """An attribute as float32 (count, n): normalized ints scaled, plain (quantized) ints cast."""
+    """An attribute as float32 (count, n): normalized ints scaled, plain (quantized) ints cast.
+
+    Converted once per accessor and shared by every primitive using it (callers never write into
+    it): a 1 GiB accessor referenced by many primitives used to be copied for each of them.
+    """
     arr, acc = read_accessor(doc, index, where)
     ap = f"/accessors/{index}"
     if acc["type"] not in types:
         doc.fail(ap + "/type", f"{where} must be {' or '.join(types)}, accessor is {acc['type']}")
     if acc["componentType"] not in ctypes:
         doc.fail(ap + "/componentType", f"componentType {acc['componentType']} not allowed for {where}")
-    if acc.get("normalized", False):
-        return normalize_ints(arr, acc["componentType"])
-    return arr.astype(np.float32)
+    key = ("float", index)
+    if key not in doc.cache:
+        if arr.dtype != np.float32 or acc.get("normalized", False):
+            doc.budget.charge(arr.size * 4, ap, f"accessor {index} as float32")
+        out = normalize_ints(arr, acc["componentType"]) if acc.get("normalized", False) else arr.astype(np.float32, copy=False)
+        doc.cache[key] = out
+    return doc.cache[key]
 
 
 def read_indices(doc: Document, index: int, where: str) -> np.ndarray:
@@ -158,4 +169,9 @@ def read_indices(doc: Document, index: int, where: str) -> np.ndarray:
     ap = f"/accessors/{index}"
     if acc["type"] != "SCALAR" or acc["componentType"] not in (5121, 5123, 5125):
         doc.fail(ap, f"indices must be SCALAR unsigned byte/short/int, got {acc['type']}/{acc['componentType']}")
-    return arr[:, 0].astype(np.uint32)
+    key = ("indices", index)
+    if key not in doc.cache:
+        if arr.dtype != np.uint32:
+            doc.budget.charge(arr.shape[0] * 4, ap, f"accessor {index} as uint32 indices")
+        doc.cache[key] = np.ascontiguousarray(arr[:, 0], dtype=np.uint32)
+    return doc.cache[key]

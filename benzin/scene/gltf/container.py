@@ -10,9 +10,10 @@ model, and the GLB BIN chunk is attached with ``GLTF2.set_binary_blob`` (read ba
 - the JSON is type-checked against pygltflib's dataclasses and pygltflib's objects are built in the
   same walk (``schema.build_document``), so nothing is coerced or defaulted, and a 100k-node file
   loads in seconds (dataclasses-json's decoder takes ~1 ms per node);
-- buffers and images are read here (file size checked by ``stat`` before reading, data URIs of any
-  media type) rather than with ``GLTF2.get_data_from_buffer_uri``/``decode_data_uri``, which only
-  understand ``data:application/octet-stream`` and read whole files unchecked.
+- buffers and images are read here (regular files inside the model's folder only, size checked
+  and charged to the decode budget before reading, data URIs of any media type) rather than with
+  ``GLTF2.get_data_from_buffer_uri``/``decode_data_uri``, which only understand
+  ``data:application/octet-stream`` and read any path, FIFO or device unchecked.
 
 GLB layout (glTF 2.0 spec, section 4.4): a 12-byte header ``magic 'glTF', version 2, total length``
 then chunks of ``length (uint32), type (uint32), data`` with type 0x4E4F534A (JSON) first and
@@ -24,6 +25,7 @@ from __future__ import annotations
 import base64
 import binascii
 import json
+import os
 import struct
 import urllib.parse
 import warnings
@@ -32,6 +34,8 @@ from pathlib import Path
 import pygltflib
 
 from ...errors import AssetError
+from ..budget import DecodeBudget
+from ..files import file_problem, read_input_file
 from .document import Document
 from .schema import build_document
 
@@ -40,17 +44,20 @@ CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
 
 
-def read_document(path) -> Document:
+def read_document(path, budget: DecodeBudget | None = None, allow_outside: bool = False) -> Document:
+    """The checked Document of a .gltf/.glb file. ``budget`` caps the bytes decoded for it (the
+    file itself included); ``allow_outside`` lets its URIs reach files outside its folder."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise AssetError(path, None, f"cannot read file: {exc.strerror or exc}") from None
+    budget = budget if budget is not None else DecodeBudget(path)
+    data = read_input_file(path, budget=budget)
     if data[:4] == GLB_MAGIC:
-        return _parse_glb(path, data)
-    if path.suffix.lower() == ".glb":
+        doc = _parse_glb(path, data)
+    elif path.suffix.lower() == ".glb":
         raise AssetError(path, "byte 0", f"bad GLB magic {data[:4]!r} (expected b'glTF')")
-    return Document(path, _load_json(path, data, 0))
+    else:
+        doc = Document(path, _load_json(path, data, 0))
+    doc.budget, doc.allow_outside = budget, allow_outside
+    return doc
 
 
 def _load_json(path, raw, base: int) -> pygltflib.GLTF2:
@@ -87,8 +94,10 @@ def _parse_glb(path, data: bytes) -> Document:
     _, version, length = struct.unpack_from("<4sII", data, 0)
     if version != 2:
         raise AssetError(path, "byte 4", f"unsupported GLB container version {version} (expected 2)")
-    if length != len(data):
-        raise AssetError(path, "byte 8", f"GLB header length {length} does not match file size {len(data)}")
+    if length > len(data):
+        raise AssetError(path, "byte 8", f"GLB header length {length} is more than the file size {len(data)} (truncated file?)")
+    if length < len(data):  # the glTF validator warns (GLB_LENGTH_MISMATCH); the declared part is complete
+        warnings.warn(f"{path}: {len(data) - length} bytes after the GLB's declared length {length} are ignored", stacklevel=4)
     whole = memoryview(data)
     chunks = []
     off = 12
@@ -125,7 +134,9 @@ def decode_data_uri(doc: Document, uri: str, where: str) -> bytes:
     if not sep:
         doc.fail(where, "malformed data URI (no ',')")
     if not head.endswith(";base64"):
+        doc.budget.charge(len(payload), where, "the data URI")
         return urllib.parse.unquote_to_bytes(payload)
+    doc.budget.charge(len(payload) * 3 // 4, where, "the data URI")
     try:
         return base64.b64decode(payload, validate=False)
     except (binascii.Error, ValueError) as exc:
@@ -133,10 +144,50 @@ def decode_data_uri(doc: Document, uri: str, where: str) -> bytes:
 
 
 def resolve_uri(doc: Document, uri: str, where: str) -> Path:
+    """The file a relative URI names, after percent-decoding and resolving symlinks.
+
+    It must lie inside the model's folder (``../``, ``..%2F``, absolute paths and symlinks leading
+    out are refused) unless the document was opened with ``allow_outside``: a model file must not
+    be able to read ``/etc/passwd`` into a render or ``inspect --json`` output.
+    """
+    if "://" in uri or uri.lower().startswith(("file:", "http:", "https:")):
+        doc.fail(where, f"URI {uri[:80]!r} is not supported (only relative file names and data URIs)")
     rel = urllib.parse.unquote(uri)
-    if "://" in rel:
-        doc.fail(where, f"remote URI {uri!r} is not supported (only relative files and data URIs)")
-    return doc.base_dir / rel
+    if "\0" in rel:
+        doc.fail(where, "URI contains a NUL character")
+    target = Path(rel)
+    if target.is_absolute() and not doc.allow_outside:
+        doc.fail(where, f"absolute URI {rel[:80]!r} refused: files must be inside the model's folder "
+                        "(allow_outside=True / --allow-outside-assets to read it)")
+    try:
+        resolved = (doc.base_dir / target).resolve()
+    except (OSError, RuntimeError):  # RuntimeError: a symlink loop (Python 3.11)
+        doc.fail(where, f"URI {rel[:80]!r}: symlink loop")
+    if not doc.allow_outside and not resolved.is_relative_to(doc.base_dir):
+        doc.fail(where, f"URI {rel[:80]!r} resolves outside the model's folder {doc.base_dir} "
+                        "(allow_outside=True / --allow-outside-assets to read it)")
+    return resolved
+
+
+def read_uri_file(doc: Document, uri: str, where: str, length: int | None = None) -> bytes:
+    """The bytes of the regular file a URI names (at most ``length`` of them), charged to the budget."""
+    file = resolve_uri(doc, uri, where)
+    label = f"{doc.path}: file {uri[:80]!r}"
+    problem = file_problem(file)
+    if problem:
+        doc.fail(where, f"file {uri[:80]!r} {'not found' if problem == 'file not found' else problem}")
+    if length is None:
+        return read_input_file(file, where, budget=doc.budget, label=label)
+    size = os.stat(file).st_size
+    if size < length:
+        doc.fail(where.rsplit("/", 1)[0] + "/byteLength", f"buffer file {uri!r} has {size} bytes, byteLength says {length}")
+    doc.budget.charge(length, where, f"buffer file {uri[:80]!r}")
+    try:
+        fd = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            return fh.read(length)
+    except OSError as exc:
+        doc.fail(where, f"cannot read file {uri[:80]!r}: {exc.strerror or type(exc).__name__}")
 
 
 def load_buffer(doc: Document, index: int) -> memoryview:
@@ -158,18 +209,7 @@ def load_buffer(doc: Document, index: int) -> memoryview:
         data = decode_data_uri(doc, uri, where + "/uri")
         src = "data URI"
     else:
-        file = resolve_uri(doc, uri, where + "/uri")
-        try:
-            size = file.stat().st_size
-        except OSError:
-            doc.fail(where + "/uri", f"buffer file {uri!r} not found")
-        if size < need:
-            doc.fail(where + "/byteLength", f"buffer file {uri!r} has {size} bytes, byteLength says {need}")
-        try:
-            with open(file, "rb") as fh:
-                data = fh.read(need)
-        except OSError as exc:
-            doc.fail(where + "/uri", f"cannot read buffer {uri!r}: {exc}")
+        data = read_uri_file(doc, uri, where + "/uri", length=need)
         src = uri
     if len(data) < need:
         doc.fail(where + "/byteLength", f"buffer ({src}) has {len(data)} bytes, byteLength says {need}")

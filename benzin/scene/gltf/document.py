@@ -15,6 +15,7 @@ from pathlib import Path
 import pygltflib
 
 from ...errors import AssetError
+from ..budget import DecodeBudget
 from .schema import as_dict
 
 _MISSING = object()
@@ -27,6 +28,8 @@ class Document:
         self.gltf = gltf
         self.json = pygltflib.delete_empty_keys(as_dict(gltf))
         self.bin_offset = bin_offset  # file offset of the BIN chunk data, for error messages
+        self.budget = DecodeBudget(path)  # bytes decoded for this file (read_document sets the caller's)
+        self.allow_outside = False  # whether URIs may name files outside base_dir
         self.cache: dict = {}
         self._arrays: dict = {}  # top-level arrays already shape-checked (each is checked once, not per reference)
 

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
+from ...errors import AssetError
 from ..model import Image
-from .container import decode_data_uri, load_buffer_view, resolve_uri
+from .container import decode_data_uri, load_buffer_view, read_uri_file, resolve_uri
 from .document import Document
 
 MAX_PIXELS = 1 << 28  # 16k x 16k; larger is refused rather than risking an enormous allocation
@@ -43,40 +46,74 @@ def to_rgba8(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def decode_bytes(raw: bytes) -> np.ndarray:
+def image_shape(raw) -> tuple:
+    """(height, width) of the first frame, read from the header only (nothing is decoded)."""
     import imageio.v3 as iio
 
-    a = iio.imread(bytes(raw))
-    if a.ndim == 4:  # animated GIF / multi-page: first frame
+    with warnings.catch_warnings():  # imageio's plugin probing warns about its own deprecations
+        warnings.simplefilter("ignore")
+        props = iio.improps(raw, index=0)
+    if len(props.shape) < 2:
+        raise ValueError(f"not a 2D image (shape {props.shape})")
+    return int(props.shape[0]), int(props.shape[1])
+
+
+def decode_bytes(raw, budget=None, where=None) -> np.ndarray:
+    """First frame of an encoded image -> (H, W, 4) uint8; the size is checked before decoding.
+
+    The canvas is read from the header and refused above ``MAX_PIXELS`` or the decode budget
+    *before* any pixel is decoded, and only the first frame is decoded: an animated GIF used to be
+    expanded frame by frame at full canvas size first (62 kB of file -> 96 GB).
+    """
+    import imageio.v3 as iio
+
+    raw = bytes(raw)
+    h, w = image_shape(raw)
+    if h * w > MAX_PIXELS:
+        raise ImageTooLarge(f"image of {w}x{h} pixels is larger than the {MAX_PIXELS} pixels benzin decodes")
+    if budget is not None:
+        # the decoder's array (up to 16-bit RGBA) plus the RGBA8 copy kept
+        budget.charge(h * w * (8 + 4), where, f"decoding a {w}x{h} image")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = iio.imread(raw, index=0)
+    if a.ndim == 4:  # a multi-frame reader that ignored index=0
         a = a[0]
-    if a.shape[0] * a.shape[1] > MAX_PIXELS:
-        raise ValueError(f"image of {a.shape[1]}x{a.shape[0]} pixels is too large")
     return to_rgba8(a)
 
 
+class ImageTooLarge(ValueError):
+    """A header declares more pixels than benzin will decode (refused, not tolerated)."""
+
+
 def load_image(doc: Document, index: int) -> Image:
+    """``/images/index`` decoded; an undecodable image loads as ``None`` with one warning (the glTF
+    validator only warns; the material renders without that texture). The same URI or bufferView
+    listed by several images is read and decoded once (the Image objects share the pixels)."""
     where = f"/images/{index}"
     img = doc.obj("images", index, where)  # pygltflib.Image
     name = doc.get(img, "name", where, "str", f"image{index}")
     uri = doc.get(img, "uri", where, "str", None)
     bv = doc.get(img, "bufferView", where, "int", None)
-    if uri is not None:
-        if uri.startswith("data:"):
-            raw, source = decode_data_uri(doc, uri, where + "/uri"), "data-uri"
-        else:
-            file = resolve_uri(doc, uri, where + "/uri")
-            try:
-                raw = file.read_bytes()
-            except OSError:
-                doc.fail(where + "/uri", f"image file {uri!r} not found")
-            source = str(file)
-    elif bv is not None:
-        data, _ = load_buffer_view(doc, bv, where + "/bufferView")
-        raw, source = bytes(data), f"bufferView {bv}"
-    else:
+    if uri is None and bv is None:
         doc.fail(where, "image has neither uri nor bufferView")
-    try:
-        pixels = decode_bytes(raw)
-    except Exception as exc:  # imageio raises many types for bad data; all mean "undecodable"
-        doc.fail(where, f"could not decode image ({source}): {type(exc).__name__}: {exc}")
-    return Image(name=name, pixels=pixels, source=source)
+    key = ("image", uri if uri is not None else bv)
+    if key not in doc.cache:
+        if uri is not None and uri.startswith("data:"):
+            raw, source = decode_data_uri(doc, uri, where + "/uri"), "data-uri"
+        elif uri is not None:
+            raw, source = read_uri_file(doc, uri, where + "/uri"), str(resolve_uri(doc, uri, where + "/uri"))
+        else:
+            data, _ = load_buffer_view(doc, bv, where + "/bufferView")
+            raw, source = data, f"bufferView {bv}"
+        try:
+            pixels = decode_bytes(raw, doc.budget, where)
+        except (AssetError, ImageTooLarge) as exc:
+            doc.fail(where, str(exc.cause if isinstance(exc, AssetError) else exc))
+        except Exception as exc:  # imageio raises many types for bad data; all mean "undecodable"
+            warnings.warn(f"{doc.path}: {where} could not be decoded ({source}: {type(exc).__name__}: {str(exc)[:120]}); "
+                          "textures using it are left out", stacklevel=3)
+            pixels = None
+        doc.cache[key] = (pixels, source)
+    pixels, source = doc.cache[key]
+    return None if pixels is None else Image(name=name, pixels=pixels, source=source)

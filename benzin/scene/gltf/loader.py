@@ -7,6 +7,7 @@ import warnings
 from pathlib import Path
 
 from ...errors import AssetError
+from ..budget import DecodeBudget
 from ..diagnostics import one_line, report
 from ..model import Model
 from .animations import parse_animations
@@ -78,11 +79,31 @@ def _check_extensions(doc: Document) -> list:
     return list(dict.fromkeys(list(used) + list(required)))
 
 
-def _load(path, scene, report) -> Model:
+def _check_buffers(doc: Document):
+    """Warn about buffers with no data that no bufferView uses (the validator only warns); a used
+    one is refused when it is read."""
+    used = {bv.buffer for bv in doc.gltf.bufferViews if isinstance(bv.buffer, int)}
+    blob = doc.gltf.binary_blob()
+    for i, buf in enumerate(doc.gltf.buffers):
+        if buf.uri is None and not (i == 0 and blob is not None) and i not in used:
+            warnings.warn(f"{doc.path}: /buffers/{i} has neither a uri nor a GLB BIN chunk and is unused; ignored", stacklevel=3)
+
+
+def _drop_undecodable(model: Model):
+    """Texture references to images that could not be decoded are removed (rendered without)."""
+    for mat in model.materials:
+        for slot in ("base_color_texture", "metallic_roughness_texture", "normal_texture", "occlusion_texture", "emissive_texture"):
+            ref = getattr(mat, slot)
+            if ref is not None and 0 <= ref.image < len(model.images) and model.images[ref.image] is None:
+                setattr(mat, slot, None)
+
+
+def _load(path, scene, report, budget, allow_outside) -> Model:
     report(0.0, "reading")
-    doc = read_document(path)
+    doc = read_document(path, budget, allow_outside)
     _check_asset(doc)
     exts = _check_extensions(doc)
+    _check_buffers(doc)
     report(0.05, "parsing")
     model = Model(path=str(path), extensions_used=exts)
     model.samplers = [parse_sampler(doc, i) for i in range(len(doc.array("samplers")))]
@@ -92,6 +113,7 @@ def _load(path, scene, report) -> Model:
     for i in range(len(images)):
         model.images.append(load_image(doc, i))
         report(0.1 + 0.5 * (i + 1) / len(images), "images")
+    _drop_undecodable(model)
     meshes = doc.array("meshes")
     quantized = "KHR_mesh_quantization" in exts
     for i in range(len(meshes)):
@@ -114,20 +136,24 @@ def _load(path, scene, report) -> Model:
     return model
 
 
-def load_gltf(path, scene: int | None = None, progress=None) -> Model:
+def load_gltf(path, scene: int | None = None, progress=None, allow_outside: bool = False,
+              max_decoded_bytes: int | None = None) -> Model:
     """Load a .gltf or .glb file into a :class:`~benzin.scene.model.Model` (no GPU needed).
 
     ``scene`` picks one of the file's scenes (default: the file's ``scene``, else 0);
     ``progress(fraction, stage)`` is called with fractions rising monotonically from 0 to 1.
+    Buffer and image URIs must resolve inside the file's folder unless ``allow_outside``; at most
+    ``max_decoded_bytes`` (default: benzin.scene.budget's limit, 2 GiB) are decoded for the file.
     Every failure is an :class:`~benzin.errors.AssetError` naming the file and the JSON pointer or
     byte offset; what is tolerated (unsupported optional extensions, skipped primitives) is listed in
     ``Model.warnings`` and logged one line each (``benzin.scene.diagnostics``).
     """
     path = Path(path)
+    budget = DecodeBudget(path, max_decoded_bytes)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            model = _load(path, scene, Progress(progress))
+            model = _load(path, scene, Progress(progress), budget, allow_outside)
         except AssetError:
             raise
         except MemoryError:

@@ -25,6 +25,7 @@ from .influences import read_influences, read_morph_targets
 FLOAT = (5126,)
 QUANT_SIGNED = (5120, 5122)
 QUANT_ANY = (5120, 5121, 5122, 5123)
+ELEMENT_NAMES = {MODE_POINTS: "point", MODE_LINES: "line", MODE_TRIANGLES: "triangle"}
 MODE_NAMES = {0: "POINTS", 1: "LINES", 2: "LINE_LOOP", 3: "LINE_STRIP", 4: "TRIANGLES", 5: "TRIANGLE_STRIP",
               6: "TRIANGLE_FAN"}
 # glTF mode -> (model mode, conversion of the index sequence to that mode's list, or None)
@@ -106,19 +107,26 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
             doc.fail(f"/accessors/{ind_acc}",
                      f"index {int(idx.max())} is past the vertex count {n} (referenced by {pw}/indices)")
     else:
+        doc.budget.charge(n * 4, pw, "indices of a non-indexed primitive")
         idx = np.arange(n, dtype=np.uint32)
     per = INDICES_PER_ELEMENT[kind]
     if to_list is not None:
+        doc.budget.charge(max(len(idx) - 1, 0) * 12 * 3, pw, "converting a strip, fan or loop to a list")
         idx = to_list(idx)
     elif len(idx) % per:
         warnings.warn(f"{doc.path}: {pw} has {len(idx)} indices, not a multiple of {per}; trailing ones dropped",
                       stacklevel=3)
         idx = idx[: len(idx) - len(idx) % per]
+    if len(idx) == 0:  # e.g. triangles from fewer than 3 vertices: nothing to draw (and no bounds to take)
+        warnings.warn(f"{doc.path}: {pw} has no complete {ELEMENT_NAMES[kind]}; skipped", stacklevel=3)
+        return None, 0
     material = doc.ref(prim, "material", pw, "materials")
     material = -1 if material is None else material
     flat = normals is None and kind == MODE_TRIANGLES
     if flat:
         # flat shading needs one vertex per triangle corner: un-weld every attribute
+        per_vertex = sum(a.shape[1] * 4 for a in (pos, uv0, uv1, colors, tangents) if a is not None) + 12 + 4
+        doc.budget.charge(len(idx) * per_vertex, pw, f"un-welding {len(idx)} vertices for flat normals")
         pos = pos[idx]
         uv0 = None if uv0 is None else uv0[idx]
         uv1 = None if uv1 is None else uv1[idx]
@@ -135,6 +143,7 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
         if uv is None:
             warnings.warn(f"{doc.path}: {pw} has a normal map but no texture coordinates; no tangents", stacklevel=3)
         elif len(idx):
+            doc.budget.charge(len(pos) * 16 + len(idx) * 32, pw, "generating tangents")
             tangents = generate_tangents(pos, normals, uv, idx)
             generated = 1
     prim_out = Primitive(

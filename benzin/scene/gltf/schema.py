@@ -142,7 +142,7 @@ class _Walker:
             return int(v)
         if not ok:
             self.fail(where, f"expected {_KIND[typ]}, got {v!r:.60}")
-        return v
+        return float(v) if typ is float else v  # dataclasses-json stores a JSON integer as float there
 
     def attributes(self, v, where, as_object):
         """{semantic: accessor index}; pygltflib builds ``Attributes(**d)`` (for non-empty d)."""
