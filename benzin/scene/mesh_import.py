@@ -11,17 +11,21 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import AssetError, ConfigError
+from .budget import DecodeBudget
 from .diagnostics import capture_log, report
+from .files import check_input_file
 from .model import Model
 from .trimesh_convert import convert_scene
 
 MESH_EXTENSIONS = (".obj", ".ply", ".stl", ".off")
 
 
-def load_mesh_file(path, progress=None) -> Model:
+def load_mesh_file(path, progress=None, max_decoded_bytes: int | None = None) -> Model:
     path = Path(path)
     if progress:
         progress(0.0, "reading")
+    # trimesh's arrays grow with the file, which must fit the decode budget (benzin.scene.budget)
+    DecodeBudget(path, max_decoded_bytes).charge(check_input_file(path), None, "reading the file")
     with capture_log("trimesh", prefix=f"{path}: trimesh: ") as lines:
         try:
             import trimesh

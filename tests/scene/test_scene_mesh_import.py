@@ -39,3 +39,23 @@ def test_bad_mesh_files(tmp_path):
     e.write_text("# nothing\n")
     with pytest.raises(AssetError, match="empty.obj"):
         load_model(e)
+
+
+def test_obj_with_latin1_comment_and_no_logged_tracebacks(tmp_path, capfd):
+    """A valid OBJ with a Latin-1 comment needs trimesh's charset detection (now a dependency);
+    trimesh's logged tracebacks (scipy missing for sparse normals) become no output at all."""
+    import logging
+    import warnings
+
+    p = tmp_path / "latin1.obj"
+    p.write_bytes(b"# caf\xe9 mod\xe8le\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    stl = tmp_path / "t.stl"
+    trimesh.creation.box().export(stl)
+    logging.basicConfig()  # a root handler, as an application would have
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = load_model(p)
+        load_model(stl)
+    assert m.triangle_count == 1 and np.allclose(m.meshes[0].primitives[0].normals, [0, 0, 1])
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and not caught, (err, [str(w.message) for w in caught])
