@@ -105,7 +105,7 @@ def _load(path, spec: SceneSpec) -> Model:
 
 
 def model_triangles(model: Model) -> int:
-    return sum(p.triangle_count if hasattr(p, "triangle_count") else len(p.indices) // 3
+    return sum((p.triangle_count if hasattr(p, "triangle_count") else len(p.indices) // 3) * mi.count
                for mi in model.instances for p in model.meshes[mi.mesh].primitives)
 
 

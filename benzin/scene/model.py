@@ -236,15 +236,29 @@ class Node:
 
 @dataclass
 class MeshInstance:
-    """One placement of a mesh (a node, or one EXT_mesh_gpu_instancing instance of a node)."""
+    """Placements of a mesh: one node, or all EXT_mesh_gpu_instancing instances of a node at once.
+
+    ``worlds`` holds the instances' (N, 4, 4) model-space matrices as one array (None for a plain
+    node, placed by ``world``): a file may declare millions of instances, and one Python object per
+    instance made a 397-byte file take minutes.
+    """
 
     mesh: int
-    world: np.ndarray  # (4, 4) float64, model space
+    world: np.ndarray  # (4, 4) float64, model space (the node's)
     node: int = -1
+    worlds: np.ndarray | None = None  # (N, 4, 4) float64 instance matrices, model space; None = [world]
+
+    @property
+    def count(self) -> int:
+        return 1 if self.worlds is None else int(self.worlds.shape[0])
+
+    def matrices(self) -> np.ndarray:
+        """(count, 4, 4) model-space matrices of every placement."""
+        return self.world[None] if self.worlds is None else self.worlds
 
     @property
     def mirrored(self) -> bool:
-        """True when the transform flips handedness, so front faces wind clockwise."""
+        """True when the (node) transform flips handedness, so front faces wind clockwise."""
         return bool(np.linalg.det(self.world[:3, :3]) < 0)
 
 
@@ -278,8 +292,10 @@ class Model:
         return self.element_counts()[MODE_TRIANGLES]
 
     def element_counts(self) -> dict:
-        """{mode: triangles / line segments / points drawn}, counting every instance."""
-        uses = np.bincount(np.fromiter((i.mesh for i in self.instances), np.int64), minlength=len(self.meshes))
+        """{mode: triangles / line segments / points drawn}, counting every instance (an
+        EXT_mesh_gpu_instancing MeshInstance counts its ``count`` placements)."""
+        uses = np.bincount(np.fromiter((i.mesh for i in self.instances), np.int64),
+                           weights=np.fromiter((i.count for i in self.instances), np.float64), minlength=len(self.meshes))
         out = dict.fromkeys(INDICES_PER_ELEMENT, 0)
         for mesh, n in zip(self.meshes, uses):
             for p in mesh.primitives:
@@ -287,23 +303,40 @@ class Model:
         return out
 
     @property
+    def instance_count(self) -> int:
+        """Placements of meshes (EXT_mesh_gpu_instancing instances counted one by one)."""
+        return int(sum(i.count for i in self.instances))
+
+    @property
     def unique_triangle_count(self) -> int:
         return int(sum(p.triangle_count for m in self.meshes for p in m.primitives))
 
     def bounds(self):
-        """World-space (min, max) over all instances, float64; ((0,0,0),(0,0,0)) when empty."""
+        """World-space (min, max) over all instances, float64; ((0,0,0),(0,0,0)) when empty.
+
+        Vectorised per mesh: the box (centre c, half extent e) moved by M is centred at M·c with half
+        extent |M3|·e, so 100k placements cost a few numpy calls, not 100k Python iterations.
+        """
         lo = np.full(3, np.inf)
         hi = np.full(3, -np.inf)
+        mesh_boxes = {}
         for inst in self.instances:
-            for p in self.meshes[inst.mesh].primitives:
-                pmin, pmax = p.bounds()
-                corners = np.array([[x, y, z, 1.0] for x in (pmin[0], pmax[0]) for y in (pmin[1],
-                                                                                         pmax[1]) for z in (pmin[2],
-                                                                                                            pmax[2])])
-                w = corners @ inst.world.T
-                lo = np.minimum(lo, w[:, :3].min(axis=0))
-                hi = np.maximum(hi, w[:, :3].max(axis=0))
-        if not np.all(np.isfinite(lo)):
+            if inst.mesh not in mesh_boxes:
+                prims = self.meshes[inst.mesh].primitives
+                boxes = [p.bounds() for p in prims if p.vertex_count]
+                mesh_boxes[inst.mesh] = (np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)) if boxes else None
+            box = mesh_boxes[inst.mesh]
+            if box is None:
+                continue
+            c, e = (box[0] + box[1]) / 2, (box[1] - box[0]) / 2
+            mats = inst.matrices()
+            for start in range(0, len(mats), 1 << 16):  # bounded temporaries for millions of instances
+                m = mats[start:start + (1 << 16)]
+                center = m[:, :3, :3] @ c + m[:, :3, 3]
+                half = np.abs(m[:, :3, :3]) @ e
+                lo = np.minimum(lo, (center - half).min(axis=0))
+                hi = np.maximum(hi, (center + half).max(axis=0))
+        if not np.all(np.isfinite(lo)) or not np.all(np.isfinite(hi)):
             return np.zeros(3), np.zeros(3)
         return lo, hi
 

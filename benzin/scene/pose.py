@@ -51,15 +51,24 @@ def rig_for(model) -> "Rig":
     return rig
 
 
-def instance_offset(model, mesh_instance) -> np.ndarray:
-    """The (4, 4) matrix between a MeshInstance's node and the instance (EXT_mesh_gpu_instancing's
-    per-instance TRS; the identity for a plain mesh node), so a posed draw is node_world @ offset."""
+def instance_offsets(model, mesh_instance) -> np.ndarray:
+    """(count, 4, 4) matrices between a MeshInstance's node and each of its placements (EXT_mesh_gpu_instancing's
+    per-instance TRS; the identity for a plain mesh node), so a posed placement is node_world @ offset. Vectorised:
+    an instanced node's placements are one (N, 4, 4) array (``MeshInstance.worlds``)."""
     rest = model.nodes[mesh_instance.node].world
-    if mesh_instance.world is rest or np.array_equal(mesh_instance.world, rest):
-        return np.eye(4)
+    n = mesh_instance.count
+    if mesh_instance.worlds is None and (mesh_instance.world is rest or np.array_equal(mesh_instance.world, rest)):
+        return np.broadcast_to(np.eye(4), (n, 4, 4))
     if abs(np.linalg.det(rest)) < 1e-300:
-        return np.eye(4)
-    return np.linalg.solve(rest, mesh_instance.world)
+        return np.broadcast_to(np.eye(4), (n, 4, 4))
+    return np.matmul(np.linalg.inv(rest), mesh_instance.matrices())
+
+
+def instance_offset(model, mesh_instance) -> np.ndarray:
+    """The (4, 4) offset of a MeshInstance with one placement (``instance_offsets`` for any count)."""
+    if mesh_instance.count != 1:
+        raise ValueError(f"mesh instance of node {mesh_instance.node} has {mesh_instance.count} placements")
+    return instance_offsets(model, mesh_instance)[0]
 
 
 class Rig:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .pose import instance_offset
+from .pose import instance_offsets
 
 _CORNERS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], np.float64)
 
@@ -78,10 +78,14 @@ def posed_bounds(pose):
                 his.append(bhi.max(axis=0) + anchor)
             else:
                 plo, phi = prim.bounds()
-                m = pose.node_world[mi.node] @ instance_offset(model, mi)
-                blo, bhi = _through(m, plo + below, phi + above)
-                los.append(blo)
-                his.append(bhi)
+                # every placement (EXT_mesh_gpu_instancing: one array): the box about its centre c with
+                # half extent e lands at M c with half extent |M3| e, as Model.bounds moves it
+                m = np.matmul(pose.node_world[mi.node], instance_offsets(model, mi))
+                c, e = (plo + below + phi + above) / 2, (phi + above - plo - below) / 2
+                centre = m[:, :3, :3] @ c + m[:, :3, 3]
+                half = np.abs(m[:, :3, :3]) @ e
+                los.append((centre - half).min(axis=0))
+                his.append((centre + half).max(axis=0))
     if not los:
         return np.zeros(3), np.zeros(3)
     lo, hi = np.min(los, axis=0), np.max(his, axis=0)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .pose import instance_offset
+from .pose import instance_offsets
 
 
 @dataclass
@@ -87,8 +87,9 @@ def deform(prim, morph_weights=None, palette=None, normal_palette=None) -> Defor
     return Deformed(positions=p, normals=None if n is None else _unit(n), tangents=tangents)
 
 
-def deform_instance(pose, mesh_instance) -> list:
-    """[Deformed] per primitive of one ``Model.instances`` entry of a posed model, in model space.
+def deform_instance(pose, mesh_instance, placement: int = 0) -> list:
+    """[Deformed] per primitive of one ``Model.instances`` entry of a posed model, in model space (its
+    ``placement``-th EXT_mesh_gpu_instancing instance when it has several).
 
     Skinned (the node has a usable skin and the primitive JOINTS_0): anchor + palette-space result,
     the node's own transform ignored (spec 3.7.3.2). Otherwise the morphed mesh placed by the node's
@@ -105,7 +106,7 @@ def deform_instance(pose, mesh_instance) -> list:
             d.positions = d.positions + pose.anchors[pose.rig.skin_slot[node.skin]]
         else:
             d = deform(prim, weights)
-            w = pose.node_world[mesh_instance.node] @ instance_offset(model, mesh_instance)
+            w = pose.node_world[mesh_instance.node] @ instance_offsets(model, mesh_instance)[placement]
             d.positions = d.positions @ w[:3, :3].T + w[:3, 3]
             inv_t = np.linalg.inv(w[:3, :3]).T if abs(np.linalg.det(w[:3, :3])) > 1e-300 else w[:3, :3]
             if d.normals is not None:

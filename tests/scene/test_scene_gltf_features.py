@@ -156,9 +156,13 @@ def test_ext_mesh_gpu_instancing(builder, tmp_path):
                  extensions={"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": t, "SCALE": s}}})
     builder.json["extensionsUsed"] = ["EXT_mesh_gpu_instancing"]
     m = quiet_load(builder.write(tmp_path / "inst.gltf"))
-    assert len(m.instances) == 3 and m.triangle_count == 3
-    assert np.allclose([i.world[:3, 3] for i in m.instances], [[0, 5, 0], [2, 5, 0], [4, 5, 0]])
-    assert np.allclose(m.instances[1].world[:3, :3], 2 * np.eye(3))
+    assert len(m.instances) == 1 and m.instance_count == 3 and m.triangle_count == 3  # one array, not 3 objects
+    mats = m.instances[0].matrices()
+    assert np.allclose(mats[:, :3, 3], [[0, 5, 0], [2, 5, 0], [4, 5, 0]])
+    assert np.allclose(mats[1, :3, :3], 2 * np.eye(3))
+    lo, hi = m.bounds()
+    # the unit triangle at x 0..1, scaled 2 at x 2..4 (y 5..7), at x 4..5; all lifted by the node's y = 5
+    assert np.allclose(lo, [0, 5, 0]) and np.allclose(hi, [5, 7, 0])
 
 
 def test_negative_determinant_is_mirrored(builder, tmp_path):

@@ -209,3 +209,26 @@ def test_primitive_with_fewer_than_three_vertices_is_skipped(builder, tmp_path, 
     assert model.meshes[0].primitives == [] and model.triangle_count == 0
     lo, hi = model.bounds()
     assert np.all(lo == 0) and np.all(hi == 0)
+
+
+def _instanced(builder, tmp_path, count):
+    """A few hundred bytes: one triangle, one node with ``count`` EXT_mesh_gpu_instancing instances
+    whose TRANSLATION accessor has no bufferView (zeros)."""
+    builder.triangle_mesh()
+    acc = builder.add("accessors", {"componentType": 5126, "count": count, "type": "VEC3"})
+    builder.node(mesh=0, extensions={"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": acc}}})
+    builder.json["extensionsUsed"] = ["EXT_mesh_gpu_instancing"]
+    return builder.write(tmp_path / f"inst{count}.gltf")
+
+
+def test_gpu_instancing_is_one_array_not_an_object_per_instance(builder, tmp_path):
+    """2M instances made 2M Python objects (> 120 s for a 397-byte file); now one (N, 4, 4) array,
+    and the decode budget bounds N."""
+    p = _instanced(builder, tmp_path, 200_000)
+    model = load_model(p)
+    assert len(model.instances) == 1 and model.instance_count == 200_000 and model.triangle_count == 200_000
+    assert model.instances[0].matrices().shape == (200_000, 4, 4)
+    lo, hi = model.bounds()
+    assert np.allclose(lo, 0) and np.allclose(hi, [1, 1, 0])
+    refuse(_instanced(type(builder)(), tmp_path, 2_000_000), "/nodes/0/extensions/EXT_mesh_gpu_instancing",
+           "2000000 instance matrices", max_decoded_bytes=256 << 20)

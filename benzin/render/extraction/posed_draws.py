@@ -21,22 +21,27 @@ class _Block:
 
 
 class PosedDraws:
-    """``entries``: (pose, draw index, node, instance offset (4, 4) or None, anchor row or -1) per posed draw."""
+    """``entries``: (pose, first draw, draw count, node, instance offsets (count, 4, 4) or None, anchor row or
+    -1) per run of consecutive posed draws of one mesh instance (an EXT_mesh_gpu_instancing node's placements
+    are one run: one entry, not one per placement)."""
 
     def __init__(self, entries=()):
         blocks = {}
-        for pose, draw, node, offset, anchor in entries:
+        for pose, first, count, node, offsets, anchor in entries:
             b = blocks.setdefault(id(pose.arrays), _Block(pose.arrays))
-            b.draws.append(draw)
-            b.rows.append(pose.row)
-            b.nodes.append(node)
-            b.offsets.append(np.eye(4) if offset is None else offset)
-            b.anchors.append(anchor)
+            b.draws.append(np.arange(first, first + count, dtype=np.int64))
+            b.rows.append(np.full(count, pose.row, np.int64))
+            b.nodes.append(np.full(count, node, np.int64))
+            plain = offsets is None or np.array_equal(offsets, np.broadcast_to(np.eye(4), offsets.shape))
+            b.offsets.append((count, None if plain else offsets))
+            b.anchors.append(np.full(count, anchor, np.int64))
         for b in blocks.values():
-            b.draws, b.rows, b.nodes, b.anchors = (np.array(x, np.int64) for x in (b.draws, b.rows, b.nodes,
-                                                                                   b.anchors))
-            offsets = np.array(b.offsets, np.float64)
-            b.offsets = None if np.array_equal(offsets, np.broadcast_to(np.eye(4), offsets.shape)) else offsets
+            b.draws, b.rows, b.nodes, b.anchors = (np.concatenate(x) for x in (b.draws, b.rows, b.nodes, b.anchors))
+            if all(o is None for _, o in b.offsets):
+                b.offsets = None  # plain mesh nodes: the posed node matrix as it is
+            else:
+                b.offsets = np.concatenate([np.broadcast_to(np.eye(4), (n, 4, 4)) if o is None else o
+                                            for n, o in b.offsets]).astype(np.float64, copy=False)
             b.skinned = np.flatnonzero(b.anchors >= 0)
         self.blocks = list(blocks.values())
         self._rigs = list({id(b.arrays.rig): b.arrays.rig for b in self.blocks}.values())

@@ -4,7 +4,8 @@ Per frame the cost is a version check: batches are rebuilt only when the world's
 components) changes, and per-draw matrices are rewritten (one vectorised numpy pass + one buffer write)
 only when the transform system's version moved. Instances of one primitive with one pipeline form one
 batch = one instanced draw (``first_instance`` selects their consecutive records), so 10,000 copies of
-a mesh cost one draw call.
+a mesh cost one draw call. An EXT_mesh_gpu_instancing node's placements come as one (N, 4, 4) array
+(``MeshInstance.matrices()``) and stay arrays here: grouping a million instances is a few numpy calls.
 
 Posed entities (a ``Pose`` component; models with skins or non-zero default morph weights get a shared
 rest pose without one) take their draw matrices from the pose (``posed_draws.py``). Their skinned and
@@ -23,7 +24,7 @@ from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
 from ...scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
-from ...scene.pose import Pose, instance_offset
+from ...scene.pose import Pose, instance_offsets
 from ...scene.pose_bounds import copy_bounds
 from ...scene.pose_pointers import animated_features
 from .deform import Deformer
@@ -123,7 +124,7 @@ class SceneGPU:
     def _rebuild(self, world, ts):
         entities, worlds, _ = ts.matrices()
         row_of = {int(e): i for i, e in enumerate(entities)}
-        groups = {}  # batch key -> list of (entity row, local matrix, material index in its model, ...)
+        groups = {}  # batch key -> list of (entity row, (k, 4, 4) rest matrices of k placements, material, ...)
         self.materials.begin_poses()
         hidden = set()  # models of invisible entities stay uploaded (toggling visibility is cheap)
         for e, (inst, _t) in world.get_components(ModelInstance, Transform):
@@ -137,20 +138,7 @@ class SceneGPU:
             if pose is not None:
                 self.materials.add_pose(pose, uid)
             for ii, mi in enumerate(model.instances):
-                for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
-                    if prim.mode != MODE_TRIANGLES:
-                        continue  # points and lines are kept in the model but not drawn yet
-                    mat = model.material_for(prim)
-                    node_pose = pose if pose is not None and mi.node >= 0 else None
-                    deform = deform_of(pose, model, mi, prim) if node_pose is not None else None
-                    local = mi.world if node_pose is None else pose.node_world[mi.node] @ instance_offset(model, mi)
-                    local = np.eye(4) if deform is not None and deform[0] >= 0 else local  # skinned: the anchor
-                    # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline.
-                    mirrored = bool(np.linalg.det(worlds[row][:3, :3] @ local[:3, :3]) < 0)
-                    # a deformed primitive draws its pose's own copy: one batch per (pose, instance, primitive)
-                    key = (uid, mi.mesh, pi, mirrored) + ((id(pose), ii) if deform is not None else ())
-                    groups.setdefault(key, []).append((row, mi.world, prim.material, mat, prim, node_pose, mi,
-                                                       model, deform))
+                self._group_instance(groups, uid, ii, mi, model, worlds[row], row, pose)
         # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
         # done before reading the pool ranges below, which a removal re-packs.
         used = {key[0] for key in groups} | hidden
@@ -162,46 +150,88 @@ class SceneGPU:
         base_of = self._layout_deformed(groups)
         batches, rows, locals_, mats, bases, boxes = [], [], [], [], [], []
         posed, self._copy_draws = [], []
-        tris = verts = 0
+        tris = verts = total = 0
         for key, items in groups.items():
             uid, mesh, pi, mirrored_local = key[:4]
             rng = self.geometry.ranges[(uid, mesh, pi)]
             _, _, _, mat, prim, pose = items[0][:6]
             lo, hi = prim.bounds()
+            count = sum(len(item[1]) for item in items)
             base, target = base_of.get(key, (rng.base_vertex, None))
             if target is not None:
-                self._copy_draws.append((target, len(rows), len(items)))
+                self._copy_draws.append((target, total, count))
             features = mat.features(prim)
             if pose is not None and prim.material >= 0:  # values a pointer animates may need more features
                 features = features | animated_features(mat, prim.material, pose.rig)
             batches.append(Batch(
                 features=features, double_sided=mat.double_sided, mirrored=mirrored_local,
                 blend=mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
-                base_vertex=base, first_draw=len(rows), count=len(items), center=(lo + hi) / 2,
+                base_vertex=base, first_draw=total, count=count, center=(lo + hi) / 2,
             ))
-            for row, local, mat_index, _, _, pose, mi, model, deform in items:
+            box = np.array([lo, hi], np.float64)
+            for row, local, mat_index, _, _, pose, mi, model, deform, offsets in items:  # arrays per placement run
+                k = len(local)
                 if pose is not None:
                     skinned = deform is not None and deform[0] >= 0
                     anchor = pose.rig.skin_slot[deform[0]] if skinned else -1
-                    posed.append((pose, len(rows), mi.node, None if skinned else instance_offset(model, mi), anchor))
-                rows.append(row)
+                    posed.append((pose, total, k, mi.node, None if skinned else offsets, anchor))
+                rows.append(np.full(k, row, np.int64))
                 locals_.append(local)
-                mats.append(self.materials.index_of(uid, mat_index, pose))
-                bases.append(base)
-                boxes.append((lo, hi))
-            tris += rng.index_count // 3 * len(items)
-            verts += rng.vertex_count * len(items)
+                mats.append(np.full(k, self.materials.index_of(uid, mat_index, pose), np.uint32))
+                bases.append(np.full(k, base, np.uint32))
+                boxes.append(np.broadcast_to(box, (k, 2, 3)))
+                total += k
+            tris += rng.index_count // 3 * count
+            verts += rng.vertex_count * count
         self.batches = batches
-        self._draw_entity_rows = np.asarray(rows, np.int64)
-        self._draw_local = np.asarray(locals_, np.float64).reshape(-1, 4, 4)
-        self._draw_material = np.asarray(mats, np.uint32)
-        self._draw_base_vertex = np.asarray(bases, np.uint32)
-        self._draw_box = np.asarray(boxes, np.float64).reshape(-1, 2, 3)
+
+        def joined(parts, empty):
+            return np.concatenate(parts) if parts else empty
+
+        self._draw_entity_rows = joined(rows, np.zeros(0, np.int64))
+        self._draw_local = joined(locals_, np.zeros((0, 4, 4))).astype(np.float64, copy=False)
+        self._draw_material = joined(mats, np.zeros(0, np.uint32))
+        self._draw_base_vertex = joined(bases, np.zeros(0, np.uint32))
+        self._draw_box = joined(boxes, np.zeros((0, 2, 3)))
         self._draw_mirrored = np.repeat([b.mirrored for b in batches], [b.count for b in batches]).astype(bool)
         self._posed = PosedDraws(posed)
         self.triangles, self.vertices = tris, verts
-        self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(len(rows), 1) * DRAW.size, STORAGE, "draws")
+        self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(total, 1) * DRAW.size, STORAGE, "draws")
         self.structure_version += 1
+
+    def _group_instance(self, groups, uid, ii, mi, model, entity_world, row, pose):
+        """Add one mesh instance's placements (one node, or an EXT_mesh_gpu_instancing node's (N, 4, 4) array
+        at once: millions of them must not be a Python loop) to the batch ``groups``, split by winding."""
+        rest = mi.matrices()  # model-space placements as the file has them
+        node_pose = pose if pose is not None and mi.node >= 0 else None
+        offsets = instance_offsets(model, mi) if node_pose is not None else None
+        # where the placements are at the pose of this rebuild (the draw matrices follow it every frame)
+        now = rest if node_pose is None else np.matmul(pose.node_world[mi.node], offsets)
+        flips = None
+        for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
+            if prim.mode != MODE_TRIANGLES:
+                continue  # points and lines are kept in the model but not drawn yet
+            mat = model.material_for(prim)
+            deform = deform_of(pose, model, mi, prim) if node_pose is not None else None
+            skinned = deform is not None and deform[0] >= 0
+            # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline. A skinned
+            # draw is placed by its anchor (a translation), so only the entity's matrix can mirror it.
+            if skinned:
+                mirrored = np.full(len(rest), np.linalg.det(entity_world[:3, :3]) < 0)
+            else:
+                if flips is None:
+                    flips = np.linalg.det(entity_world[:3, :3] @ now[:, :3, :3]) < 0
+                mirrored = flips
+            for side in (False, True):
+                mask = mirrored == side
+                if not mask.any():
+                    continue
+                whole = bool(mask.all())
+                # a deformed primitive draws its pose's own copy: one batch per (pose, instance, primitive)
+                key = (uid, mi.mesh, pi, side) + ((id(pose), ii) if deform is not None else ())
+                groups.setdefault(key, []).append((
+                    row, rest if whole else rest[mask], prim.material, mat, prim, node_pose, mi, model, deform,
+                    None if offsets is None else (offsets if whole else offsets[mask])))
 
     def _write_draws(self, ts):
         n = len(self._draw_entity_rows)
@@ -240,7 +270,7 @@ class SceneGPU:
             if len(key) == 4:
                 continue
             uid, mesh, pi = key[:3]
-            _, _, _, _, prim, pose, mi, _, (skin, t) = items[0]
+            _, _, _, _, prim, pose, mi, _, (skin, t), _ = items[0]
             keys.append(key)
             self._copy_sources.append((uid, mesh, pi))
             src = self.geometry.ranges[(uid, mesh, pi)].base_vertex

@@ -149,7 +149,7 @@ def flatten(doc: Document, roots: list, parent: list) -> list:
 
 
 def mesh_instances(doc: Document, nodes: list) -> list:
-    """One MeshInstance per mesh node, or one per EXT_mesh_gpu_instancing instance."""
+    """One MeshInstance per mesh node; an EXT_mesh_gpu_instancing node's instances in one array."""
     out = []
     for ni, node in enumerate(nodes):
         if node.mesh < 0:
@@ -175,9 +175,11 @@ def mesh_instances(doc: Document, nodes: list) -> list:
             out.append(MeshInstance(mesh=node.mesh, world=node.world, node=ni))
             continue
         n = counts.pop()
+        # the matrices and compose_trs's temporaries (about 6 (N, 4, 4)-sized float64 arrays)
+        doc.budget.charge(n * 768, ep, f"{n} instance matrices")
         t = cols.get("TRANSLATION", np.zeros((n, 3)))
         r = cols.get("ROTATION", np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
         s = cols.get("SCALE", np.ones((n, 3)))
         mats = node.world @ compose_trs(t, r, s)  # instance transforms apply in the node's space
-        out.extend(MeshInstance(mesh=node.mesh, world=mats[i], node=ni) for i in range(n))
+        out.append(MeshInstance(mesh=node.mesh, world=node.world, node=ni, worlds=mats))
     return out
