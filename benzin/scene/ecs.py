@@ -17,6 +17,8 @@ Design choices (why):
 
 from __future__ import annotations
 
+import weakref
+
 from typing import Any, Iterator
 
 
@@ -29,10 +31,23 @@ class MissingComponentError(KeyError):
 
 
 class Processor:
-    """Base class of systems; :attr:`world` is set by :meth:`World.add_processor`."""
+    """Base class of systems; :attr:`world` is set by :meth:`World.add_processor`.
+
+    The processor refers to its world weakly: the world owns its processors, and a strong link
+    back made every World a reference cycle, freed only by the cyclic GC's rare full collections
+    (a new model in a new World per frame kept every model's arrays alive: +80 MB a frame).
+    """
 
     priority: int = 0
-    world: "World | None" = None
+    _world_ref = None
+
+    @property
+    def world(self) -> "World | None":
+        return self._world_ref() if self._world_ref is not None else None
+
+    @world.setter
+    def world(self, world: "World | None") -> None:
+        self._world_ref = weakref.ref(world) if world is not None else None
 
     def process(self, dt: float) -> None:  # pragma: no cover - interface
         raise NotImplementedError
