@@ -141,7 +141,7 @@ class DescriptorManager:
         self.reserve = reserve
         self.max_layers = int(device.limits.get("max-texture-array-layers", 256))
         self.initial_layers = max(1, min(initial_layers, self.max_layers))
-        self.pools: list[_Pool] = []
+        self.pools: list[_Pool | None] = []  # index = slot; None = a slot whose pool was emptied and dropped
         self._by_key: dict[tuple, list[_Pool]] = {}
         self._entries: dict[int, TextureHandle] = {}
         self._free_ids: list[int] = []
@@ -183,13 +183,17 @@ class DescriptorManager:
         key = (int(width), int(height), format, mips)
         pool = next((p for p in self._by_key.get(key, ()) if not p.full or p.can_grow()), None)
         if pool is None:
-            if len(self.pools) >= self.max_pools:
-                shapes = ", ".join(f"{p.width}x{p.height} {p.format} mips={p.mips}" for p in self.pools)
+            slot = next((i for i, p in enumerate(self.pools) if p is None), len(self.pools))
+            if slot >= self.max_pools:
+                shapes = ", ".join(f"{p.width}x{p.height} {p.format} mips={p.mips}" for p in self.pools if p is not None)
                 raise GpuError(f"descriptor manager: a pool for {width}x{height} {format} mips={mips} would be pool "
                                f"{len(self.pools) + 1}, over the limit of {self.max_pools} (existing: {shapes}); "
                                "resize textures to shared sizes or raise max_pools")
-            pool = _Pool(self, len(self.pools), key, self.initial_layers)
-            self.pools.append(pool)
+            pool = _Pool(self, slot, key, self.initial_layers)
+            if slot == len(self.pools):
+                self.pools.append(pool)
+            else:
+                self.pools[slot] = pool
             self._by_key.setdefault(key, []).append(pool)
             self._dirty = True
         layer = pool.take_layer()
@@ -221,9 +225,17 @@ class DescriptorManager:
         if self._entries.get(handle.id) != handle:
             raise GpuError(f"descriptor handle {handle} is not allocated (double free?)")
         del self._entries[handle.id]
-        self.pools[handle.pool].give_back(handle.layer)
+        pool = self.pools[handle.pool]
+        pool.give_back(handle.layer)
         self._write_entry(handle.id, INVALID, 0)
         heapq.heappush(self._free_ids, handle.id)
+        if pool.used == 0:
+            # An empty pool gives its texture back and its slot to any shape: kept, every model ever
+            # shown stayed in GPU memory (+118..245 MB per one-call render) and 24 distinct texture
+            # shapes over a process's life exhausted the slots even with nothing loaded.
+            self.pools[pool.slot] = None
+            self._by_key[pool.key].remove(pool)
+            self._dirty = True
 
     def upload(self, handle: TextureHandle, array, generate_mips: bool = True):
         """Write mip 0 from ``array`` (H, W, C) and, by default, the rest of the chain from it."""
@@ -283,7 +295,8 @@ class DescriptorManager:
                 {"binding": NEAREST_SAMPLER_BINDING, "resource": self.nearest_sampler},
             ]
             for i in range(self.max_pools):
-                tex = self.pools[i].texture if i < len(self.pools) else self._dummy
+                pool = self.pools[i] if i < len(self.pools) else None
+                tex = pool.texture if pool is not None else self._dummy
                 entries.append({"binding": FIRST_POOL_BINDING + i, "resource": tex.view(dimension="2d-array")})
             with self.device.guard("descriptor bind group"):
                 self._bind_group = self.device.wgpu.create_bind_group(label="descriptors", layout=self.layout,

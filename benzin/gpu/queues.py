@@ -55,6 +55,9 @@ class Fence:
     # --- signalling ----------------------------------------------------------------------------
     def _fence_commands(self):
         """Next value and the command buffer that makes it observable (submitted by the caller)."""
+        # Retire what finished first (non-blocking): a renderer dropped without close() never waits,
+        # and its slots would pile up on this device-wide fence, 2 buffers per frame, for ever.
+        self.completed_value()
         slot = self._free.pop() if self._free else _FenceSlot(self.device)
         self._signalled += 1
         slot.value = self._signalled

@@ -16,6 +16,7 @@ import collections
 import contextlib
 import statistics
 import time
+import weakref
 
 import numpy as np
 import wgpu
@@ -44,6 +45,17 @@ class _FrameSlot:
         return self.promise is not None
 
 
+def _settle(slots):
+    for slot in slots:
+        if slot.promise is not None:
+            try:
+                slot.promise.sync_wait()
+                slot.readback.unmap()
+            except Exception:  # device lost or already unmapped: nothing left to release
+                pass
+            slot.promise = None
+
+
 class GpuTimers:
     """Per-pass timings in ms: ``timestamp_writes(name)`` / ``scope(name)``, then ``results()``."""
 
@@ -54,6 +66,9 @@ class GpuTimers:
         self.enabled = enabled
         self.gpu = device.has("timestamp-query") and not force_cpu
         self._slots = [_FrameSlot(device, max_passes, i) for i in range(ring)] if self.gpu else []
+        # A read-back still mapping when the timers are dropped keeps its promise, and through it the
+        # buffer, alive in wgpu for good: settle them then (not at interpreter exit).
+        weakref.finalize(self, _settle, self._slots).atexit = False
         self._frame = 0
         self._current: _FrameSlot | None = None
         self._cpu_frame: dict[str, float] = {}

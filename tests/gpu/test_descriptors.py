@@ -145,3 +145,24 @@ def test_add_generates_mips(device):
     top = m.read(h, mip=3)
     assert top.shape == (1, 1, 4)
     np.testing.assert_allclose(top[0, 0], (255, 64, 0, 255), atol=1)
+
+
+def test_emptied_pool_gives_back_its_texture_and_slot(device):
+    """A pool whose last layer is freed is dropped: its GPU memory goes back, and the slot serves
+    any shape. Kept, every texture shape a process ever showed held a slot and its memory (the
+    one-call API leaked its layers; 24 shapes over a long run exhausted the pools)."""
+    import gc
+
+    import wgpu
+
+    gc.collect()
+    m = DescriptorManager(device, max_pools=1)
+    base = wgpu.diagnostics.object_counts.get_dict()["Texture"]["count"]
+    for size in (4, 8, 16, 32):
+        h = m.allocate(size, size, "rgba8unorm")
+        m.upload(h, solid(size, size, (size, 0, 0, 255)))
+        np.testing.assert_array_equal(m.read(h), solid(size, size, (size, 0, 0, 255)))
+        m.free(h)
+        m.bind_group  # rebound to the dummy
+        assert m.pools == [None]
+    assert wgpu.diagnostics.object_counts.get_dict()["Texture"]["count"] == base

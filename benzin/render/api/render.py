@@ -81,14 +81,20 @@ def auto_camera(world, size, yfov=np.radians(45.0)):
 
 def render_to_array(world, camera=None, size=(1280, 720), settings: RenderSettings | None = None, device=None,
                     hdr: bool = False, renderer: Renderer | None = None) -> np.ndarray:
-    """Render one frame; (H, W, 4) uint8 sRGB, or with ``hdr=True`` the linear float32 HDR buffer."""
+    """Render one frame; (H, W, 4) uint8 sRGB, or with ``hdr=True`` the linear float32 HDR buffer.
+
+    A renderer made here is closed before returning (its textures leave the device's shared
+    descriptor pools): one left open per call kept 118-245 MB each. Pass ``renderer`` to reuse one.
+    """
     r = renderer or Renderer(device, size, settings)
-    if camera is None:
-        camera = auto_camera(world, r.size)
-    out = r.render(world, camera, want_hdr=hdr)
-    if hdr:
-        return r.read_hdr()
-    return out.read()
+    try:
+        if camera is None:
+            camera = auto_camera(world, r.size)
+        out = r.render(world, camera, want_hdr=hdr)
+        return r.read_hdr() if hdr else out.read()
+    finally:
+        if renderer is None:
+            r.close()
 
 
 def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, tonemap=None, exposure=None,
@@ -107,5 +113,8 @@ def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, t
     else:
         world, _ = world_from_file(path_or_world, env=env)
     r = Renderer(device, size, settings)
-    tex = r.render(world, camera or auto_camera(world, r.size), want_hdr=needs_hdr(out, bits))
-    return write_output(r, tex, out, bits)
+    try:
+        tex = r.render(world, camera or auto_camera(world, r.size), want_hdr=needs_hdr(out, bits))
+        return write_output(r, tex, out, bits)
+    finally:
+        r.close()  # see render_to_array

@@ -8,6 +8,7 @@ prepare looked at (the context records which names it asked for).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -58,7 +59,9 @@ class PassContext:
         self.encoder = None
         self.extra = None
         self.device = plan.device  # the device the plan was compiled for (None on the mock pool)
-        self._plan = plan
+        # a proxy: the plan holds its contexts, and a strong link back made every compiled plan (with
+        # its transient targets, timers and the renderer's scene) a cycle only the cyclic GC frees
+        self._plan = weakref.proxy(plan)
         self._declared = frozenset(declared)
         self._timers = None
         self._seen = None  # while prepare runs: the names it asks for
