@@ -97,3 +97,16 @@ def test_renderer_dropped_without_close_leaves_nothing_pending(no_cyclic_gc):
         one_frame()
     after = gpu_objects()[0]
     assert after["Buffer"] <= before["Buffer"] and after["QuerySet"] <= before["QuerySet"], (before, after)
+
+
+@pytest.mark.gpu
+def test_shared_image_is_uploaded_once():
+    """A file listing one image URI 20 times shares the decoded pixels; the GPU gets one layer."""
+    model = textured_model()
+    model.images = [model.images[0]] * 20
+    model.materials = [Material(base_color_texture=TextureRef(image=k), metallic_factor=0.0) for k in range(20)]
+    model.meshes[0].primitives[0].material = 19
+    r = Renderer(None, (16, 16), timers=False)
+    r.render(world_with(model), camera()).read()
+    assert len(r.scene.materials.handles[id(model)]) == 1
+    r.close()

@@ -115,15 +115,16 @@ class MaterialTable:
     def add_model(self, uid, model):
         if uid in self._model_records:
             return
-        # (image index, sRGB?) -> texture id: base colour and emissive decode from sRGB, the rest are
+        # (pixels, sRGB?) -> texture id: base colour and emissive decode from sRGB, the rest are
         # linear data (glTF 2.0, 3.9.2), so one image used both ways is uploaded twice.
         uploaded = {}
         handles = []
 
         def texture_id(ref, is_srgb):
-            if ref is None or not (0 <= ref.image < len(model.images)):
+            if ref is None or not (0 <= ref.image < len(model.images)) or model.images[ref.image] is None:
                 return NO_TEXTURE
-            key = (ref.image, is_srgb)
+            # by pixel array: images of one file listing the same source share it (uploaded once)
+            key = (id(model.images[ref.image].pixels), is_srgb)
             if key not in uploaded:
                 data = prepare_image(model.images[ref.image].pixels, self.max_texture_size, is_srgb)
                 handle = self.descriptors.add(data, "rgba8unorm-srgb" if is_srgb else "rgba8unorm", generate_mips=True)
