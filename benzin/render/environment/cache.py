@@ -7,8 +7,8 @@ destroyed to make room for a new one.
 from __future__ import annotations
 
 from ...scene.components import Environment
-from .hdr import load_equirect
 from .maps import EnvironmentMaps
+from .prepare import prepare_equirect
 
 
 class EnvironmentCache:
@@ -29,7 +29,8 @@ class EnvironmentCache:
         key = (str(source) if not hasattr(source, "shape") else id(source), cube_size)
         maps = self._maps.pop(key, None)
         if maps is None:
-            equirect = load_equirect(source) if not hasattr(source, "shape") else source[..., :3]
+            # streamed: downsampled and SH-projected in strips, never the whole source in float64
+            equirect = prepare_equirect(source, max_width=EnvironmentMaps.max_width(self.device))
             while len(self._maps) >= self.capacity:
                 oldest = next(iter(self._maps))
                 self._maps.pop(oldest).destroy()

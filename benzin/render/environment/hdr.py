@@ -5,7 +5,8 @@ decoded here: the RGBE format of Greg Ward's Radiance ("Real Pixels", Graphics G
 Radiance file format notes). Scanlines are either "new-style" run-length encoded (a 4-byte marker
 2, 2, W>>8, W&255, then each of R, G, B, E as runs: a count byte > 128 repeats the next byte
 count-128 times, a count <= 128 is followed by that many literal bytes) or flat 4-byte pixels.
-Every failure is an AssetError naming the file.
+Every failure is an AssetError naming the file. Files are streamed (env_prepare): the header and
+scanlines are read from an ``mmap``, a block of rows at a time.
 """
 
 from __future__ import annotations
@@ -16,89 +17,52 @@ from pathlib import Path
 
 import numpy as np
 
-from ...color import srgb_to_linear
 from ...errors import AssetError
 
 _RES = re.compile(rb"^([+-])([XY]) +(\d+) +([+-])([XY]) +(\d+)$")
+MAX_PIXELS = 1 << 28  # 16k x 16k: streamed, so this bounds time, not memory
 
 
-def load_equirect(source, name: str | None = None) -> np.ndarray:
+def load_equirect(source, name: str | None = None, max_width: int | None = None) -> np.ndarray:
     """A 2:1 equirect environment as (H, W, 3) float32 linear radiance.
 
     ``source``: a path to a Radiance .hdr (decoded here), an .exr or other image imageio can read,
     or an in-memory array (H, W), (H, W, 3) or (H, W, 4) (alpha dropped). NaN/Inf become 0 and
     negatives 0, each with a warning; a non-2:1 image loads with a warning; an empty one is refused.
+    ``max_width`` box-filters wider sources down (see env_prepare, which the renderer uses: it also
+    projects the SH while streaming).
     """
-    if isinstance(source, np.ndarray) or (not isinstance(source, (str, Path)) and hasattr(source, "__array__")):
-        return _finish(np.asarray(source), name or "<array>")
-    path = Path(source)
-    label = str(path)
-    if not path.is_file():
-        raise AssetError(label, None, "file not found" if not path.exists() else "not a file")
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise AssetError(label, None, f"cannot read: {exc}") from exc
-    if data[:2] == b"#?" or path.suffix.lower() in (".hdr", ".pic", ".rgbe"):
-        return _finish(decode_rgbe(data, label), label)
-    return _finish(_imageio_read(path, label), label)
+    from .prepare import prepare_equirect
+
+    return prepare_equirect(source, max_width, name).image
 
 
-def _imageio_read(path: Path, label: str) -> np.ndarray:
+def imageio_read(path: Path, label: str) -> np.ndarray:
+    """A non-Radiance environment image, as imageio decodes it (integers are sRGB-decoded later)."""
     try:
         import imageio.v3 as iio
 
-        img = iio.imread(path)
+        with warnings.catch_warnings():  # imageio's plugin probing warns about its own deprecations
+            warnings.simplefilter("ignore")
+            img = iio.imread(path)
     except Exception as exc:  # imageio raises OSError/ValueError/plugin errors; all mean "can't read"
         if path.suffix.lower() == ".exr":
             raise AssetError(label, None, "EXR needs an imageio plugin that reads it (freeimage or opencv); "
                              "convert to Radiance .hdr or install one") from exc
-        raise AssetError(label, None, f"not an image benzin can read: {exc}") from exc
-    img = np.asarray(img)
-    if np.issubdtype(img.dtype, np.integer):
-        # 8/16-bit images are display-referred sRGB: decode to linear (IEC 61966-2-1), LDR only.
-        warnings.warn(f"{label}: integer image used as an environment; decoded from sRGB, no HDR range", stacklevel=3)
-        img = srgb_to_linear(img.astype(np.float64) / float(np.iinfo(img.dtype).max))
-    return img
+        raise AssetError(label, None, f"not an image benzin can read: {str(exc)[:200]}") from None
+    return np.asarray(img)
 
 
-def _finish(img: np.ndarray, label: str) -> np.ndarray:
-    """Shape to (H, W, 3) float32, validate size and aspect, sanitise values."""
-    if img.dtype == object or not (np.issubdtype(img.dtype, np.floating) or np.issubdtype(img.dtype, np.integer)):
-        raise AssetError(label, None, f"not an image: dtype {img.dtype}")
-    if img.ndim == 2:
-        img = np.repeat(img[:, :, None], 3, axis=2)
-    if img.ndim != 3 or img.shape[2] not in (1, 3, 4):
-        raise AssetError(label, None, f"an environment must be (H, W), (H, W, 3) or (H, W, 4), got shape {img.shape}")
-    if img.shape[0] == 0 or img.shape[1] == 0:
-        raise AssetError(label, None, f"empty image of size {img.shape[1]}x{img.shape[0]}")
-    if img.shape[2] == 1:
-        img = np.repeat(img, 3, axis=2)
-    img = np.array(img[:, :, :3], dtype=np.float32)  # a copy: sanitising never touches the caller's array
-    h, w = img.shape[:2]
-    if w != 2 * h:
-        warnings.warn(f"{label}: equirect is {w}x{h}, not 2:1; it is stretched over the sphere", stacklevel=3)
-    bad = ~np.isfinite(img)
-    if bad.any():
-        warnings.warn(f"{label}: {int(bad.sum())} NaN/Inf values replaced by 0", stacklevel=3)
-        img[bad] = 0.0
-    neg = img < 0
-    if neg.any():
-        warnings.warn(f"{label}: {int(neg.sum())} negative values clamped to 0", stacklevel=3)
-        img[neg] = 0.0
-    return img
+def parse_rgbe_header(data, label: str = "<hdr>") -> tuple:
+    """-> (height, width, byte offset of the first scanline, bottom-up?, right-to-left?).
 
-
-def decode_rgbe(data: bytes, label: str = "<hdr>") -> np.ndarray:
-    """Radiance RGBE bytes -> (H, W, 3) float32 (top row first, left to right).
-
-    EXPOSURE / COLORCORR header lines are ignored, as most real-time loaders do: the pixel values are
-    taken as the radiance. XYZE files are refused (no colour conversion here).
+    EXPOSURE / COLORCORR header lines are ignored, as most real-time loaders do: the pixel values
+    are taken as the radiance. XYZE files are refused (no colour conversion here).
     """
     pos = 0
     lines = []
     while True:  # header: text lines up to an empty line
-        end = data.find(b"\n", pos)
+        end = data.find(b"\n", pos, pos + 4096)
         if end < 0:
             raise AssetError(label, f"byte {pos}", "truncated header (no resolution line)")
         line = data[pos:end].rstrip(b"\r")
@@ -113,7 +77,7 @@ def decode_rgbe(data: bytes, label: str = "<hdr>") -> np.ndarray:
     for line in lines[1:]:
         if line.startswith(b"FORMAT=") and line.strip() != b"FORMAT=32-bit_rle_rgbe":
             raise AssetError(label, "header", f"unsupported {line.decode('latin-1')!r} (only 32-bit_rle_rgbe)")
-    end = data.find(b"\n", pos)
+    end = data.find(b"\n", pos, pos + 256)
     if end < 0:
         raise AssetError(label, f"byte {pos}", "truncated: no resolution line")
     m = _RES.match(data[pos:end].strip())
@@ -122,61 +86,72 @@ def decode_rgbe(data: bytes, label: str = "<hdr>") -> np.ndarray:
     h, w = int(m.group(3)), int(m.group(6))
     if h == 0 or w == 0:
         raise AssetError(label, f"byte {pos}", f"empty image of size {w}x{h}")
-    if h * w > (1 << 28):
-        raise AssetError(label, f"byte {pos}", f"image of {w}x{h} is implausibly large")
-    pos = end + 1
-    rgbe = _scanlines(data, pos, w, h, label)
-    if m.group(1) == b"+":  # +Y: bottom row first
+    if h * w > MAX_PIXELS:
+        raise AssetError(label, f"byte {pos}", f"image of {w}x{h} is larger than the {MAX_PIXELS} pixels benzin reads")
+    return h, w, end + 1, m.group(1) == b"+", m.group(4) == b"-"
+
+
+def decode_rgbe(data: bytes, label: str = "<hdr>") -> np.ndarray:
+    """Radiance RGBE bytes -> (H, W, 3) float32 (top row first, left to right), the whole image."""
+    h, w, pos, flip_y, flip_x = parse_rgbe_header(data, label)
+    rgbe = np.concatenate([block for _, block, _ in rgbe_scanlines(data, pos, w, h, label, h)])
+    if flip_y:  # +Y: bottom row first
         rgbe = rgbe[::-1]
-    if m.group(4) == b"-":  # -X: right to left
+    if flip_x:  # -X: right to left
         rgbe = rgbe[:, ::-1]
     return rgbe_to_float(rgbe)
 
 
-def _scanlines(data: bytes, pos: int, w: int, h: int, label: str) -> np.ndarray:
+def rgbe_scanlines(data, pos: int, w: int, h: int, label: str, rows: int):
+    """Yield (first file row, (n, W, 4) uint8 RGBE, byte offset after it) blocks of at most ``rows``
+    scanlines, in file order."""
     buf = np.frombuffer(data, dtype=np.uint8)
     n = len(data)
-    out = np.empty((h, w, 4), dtype=np.uint8)
-    for y in range(h):
-        if pos + 4 > n:
-            raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
-        b = data[pos:pos + 4]
-        rle = 8 <= w < 32768 and b[0] == 2 and b[1] == 2 and not (b[2] & 0x80)
-        if rle:
-            if (b[2] << 8 | b[3]) != w:
-                raise AssetError(label, f"byte {pos}", f"scanline {y}: run-length width {b[2] << 8 | b[3]} != {w}")
-            pos += 4
-            row = out[y]
-            for c in range(4):
-                x = 0
-                while x < w:
-                    if pos >= n:
-                        raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
-                    count = data[pos]
+    for y0 in range(0, h, rows):
+        out = np.empty((min(rows, h - y0), w, 4), dtype=np.uint8)
+        for y in range(y0, y0 + len(out)):
+            pos = _scanline(data, buf, n, pos, w, h, y, out[y - y0], label)
+        yield y0, out, pos
+
+
+def _scanline(data, buf, n, pos, w, h, y, row, label) -> int:
+    """Decode scanline ``y`` at byte ``pos`` into ``row`` (W, 4); returns the next scanline's offset."""
+    if pos + 4 > n:
+        raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
+    b = data[pos:pos + 4]
+    if 8 <= w < 32768 and b[0] == 2 and b[1] == 2 and not (b[2] & 0x80):
+        if (b[2] << 8 | b[3]) != w:
+            raise AssetError(label, f"byte {pos}", f"scanline {y}: run-length width {b[2] << 8 | b[3]} != {w}")
+        pos += 4
+        for c in range(4):
+            x = 0
+            while x < w:
+                if pos >= n:
+                    raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
+                count = data[pos]
+                pos += 1
+                if count > 128:  # a run of one byte
+                    count -= 128
+                    if x + count > w or pos >= n:
+                        raise AssetError(label, f"byte {pos}", f"scanline {y}: bad run length")
+                    row[x:x + count, c] = data[pos]
                     pos += 1
-                    if count > 128:  # a run of one byte
-                        count -= 128
-                        if x + count > w or pos >= n:
-                            raise AssetError(label, f"byte {pos}", f"scanline {y}: bad run length")
-                        row[x:x + count, c] = data[pos]
-                        pos += 1
-                    else:  # count literal bytes
-                        if count == 0 or x + count > w or pos + count > n:
-                            raise AssetError(label, f"byte {pos}",
-                                             f"scanline {y}: bad literal run" if count == 0 or x + count > w
-                                             else f"truncated at scanline {y} of {h}")
-                        row[x:x + count, c] = buf[pos:pos + count]
-                        pos += count
-                    x += count
-        else:  # flat scanline; old-style RLE (1,1,1,n repeat markers) is refused, not guessed at
-            if pos + 4 * w > n:
-                raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
-            row = buf[pos:pos + 4 * w].reshape(w, 4)
-            if np.any((row[:, 0] == 1) & (row[:, 1] == 1) & (row[:, 2] == 1)):
-                raise AssetError(label, f"byte {pos}", "old-style RLE scanlines are not supported")
-            out[y] = row
-            pos += 4 * w
-    return out
+                else:  # count literal bytes
+                    if count == 0 or x + count > w or pos + count > n:
+                        raise AssetError(label, f"byte {pos}", f"scanline {y}: bad literal run" if count == 0 or x + count > w
+                                         else f"truncated at scanline {y} of {h}")
+                    row[x:x + count, c] = buf[pos:pos + count]
+                    pos += count
+                x += count
+        return pos
+    # flat scanline; old-style RLE (1,1,1,n repeat markers) is refused, not guessed at
+    if pos + 4 * w > n:
+        raise AssetError(label, f"byte {pos}", f"truncated at scanline {y} of {h}")
+    flat = buf[pos:pos + 4 * w].reshape(w, 4)
+    if np.any((flat[:, 0] == 1) & (flat[:, 1] == 1) & (flat[:, 2] == 1)):
+        raise AssetError(label, f"byte {pos}", "old-style RLE scanlines are not supported")
+    row[:] = flat
+    return pos + 4 * w
 
 
 def rgbe_to_float(rgbe: np.ndarray) -> np.ndarray:

@@ -4,7 +4,8 @@ Build order (all recorded into one encoder so a pass graph can own it as "env.cu
 1. compute ``equirect_to_cube``: equirect (rgba16float, filterable on every backend) -> cube mip 0;
 2. 2x2 box mips of the cube (compute, env_downsample.wgsl), the source of filtered importance sampling;
 3. compute ``prefilter``: one dispatch per specular mip, mip m = perceptual roughness m / (M - 1).
-The SH are computed on the CPU in float64 (cheap, exact, and no readback). See docs/environment.md.
+The SH are computed on the CPU in float64 while the source is streamed at full resolution (exact,
+no readback); the kept equirect is at most EQUIRECT_MAX_WIDTH wide (prepare.py). See docs/environment.md.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from ...gpu.bindings import Group, ShaderLayout, Slot
 from ...gpu.pipelines import COMPUTE, ComputePipelineConfig, defines_tuple
 from ...gpu.texture import COPY_DST, COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
 from .hdr import load_equirect
-from .sh import irradiance_sh, pack_sh
+from .prepare import EQUIRECT_MAX_WIDTH, Equirect, prepare_equirect
+from .sh import pack_sh
 
 __all__ = ["EnvironmentMaps", "load_equirect"]
 
@@ -84,9 +86,10 @@ class EnvironmentMaps:
         self.prefilter_samples = int(prefilter_samples)
         self.built = False
         self._scratch = []
-        img = load_equirect(equirect)
-        self.source_shape = img.shape
-        self.sh = irradiance_sh(img).astype(np.float32)
+        prepared = equirect if isinstance(equirect, Equirect) else prepare_equirect(equirect, max_width=self.max_width(device))
+        img = prepared.image
+        self.source_shape = prepared.source_shape
+        self.sh = prepared.sh.astype(np.float32)
 
         h, w = img.shape[:2]
         rgba = np.empty((h, w, 4), dtype=np.float16)
@@ -106,6 +109,11 @@ class EnvironmentMaps:
         for m in range(self.specular_mips):
             params[m, :3] = (m / max(self.specular_mips - 1, 1), self.cube_size, self.cube.mips)
         self.params = Buffer.from_array(device, params, usage=UNIFORM, label=f"{label}.prefilter params")
+
+    @staticmethod
+    def max_width(device) -> int:
+        """Widest equirect kept on the GPU: EQUIRECT_MAX_WIDTH within the device's texture limit."""
+        return min(EQUIRECT_MAX_WIDTH, int(device.limits.get("max-texture-dimension-2d", 8192)))
 
     # --- views and packed data --------------------------------------------------------------
     @property

@@ -16,16 +16,20 @@ SH_BANDS = np.array([0, 1, 1, 1, 2, 2, 2, 2, 2])
 SH_COSINE_KERNEL = np.array([np.pi, 2 * np.pi / 3, np.pi / 4])  # A_l
 
 
+# Normalisation constants of the real basis (Ramamoorthi & Hanrahan 2001, eq. 3).
+SH_C0, SH_C1, SH_C2, SH_C20, SH_C22 = 0.282095, 0.488603, 1.092548, 0.315392, 0.546274
+
+
 def sh_basis(d: np.ndarray) -> np.ndarray:
     """(..., 3) unit directions -> (..., 9) real SH basis values, order
     Y00, Y1-1(y), Y10(z), Y11(x), Y2-2(xy), Y2-1(yz), Y20(3z^2-1), Y21(xz), Y22(x^2-y^2)."""
     d = np.asarray(d, dtype=np.float64)
     x, y, z = d[..., 0], d[..., 1], d[..., 2]
     return np.stack([
-        np.full_like(x, 0.282095),
-        0.488603 * y, 0.488603 * z, 0.488603 * x,
-        1.092548 * x * y, 1.092548 * y * z, 0.315392 * (3 * z * z - 1), 1.092548 * x * z,
-        0.546274 * (x * x - y * y),
+        np.full_like(x, SH_C0),
+        SH_C1 * y, SH_C1 * z, SH_C1 * x,
+        SH_C2 * x * y, SH_C2 * y * z, SH_C20 * (3 * z * z - 1), SH_C2 * x * z,
+        SH_C22 * (x * x - y * y),
     ], axis=-1)
 
 
@@ -65,15 +69,46 @@ def cube_solid_angles(size: int) -> np.ndarray:
     return f[1:, 1:] - f[:-1, 1:] - f[1:, :-1] + f[:-1, :-1]
 
 
+def project_sh_rows(rows: np.ndarray, y0: int, h: int) -> np.ndarray:
+    """(9, 3) float64 contribution of equirect rows y0..y0+n-1 (of ``h``) to the radiance SH L_lm.
+
+    Separable, so no (H, W, 9) array is ever built: with d = (sin t sin p, cos t, -sin t cos p)
+    every basis function is a function of the row (t) times one of 1, sin p, cos p, sin^2 p,
+    sin p cos p, cos^2 p, so each row needs only its sums of radiance times those six (one BLAS
+    matmul per strip), then a per-row combination, all in float64 with exact solid angles.
+    """
+    rows = np.asarray(rows)
+    n, w = rows.shape[:2]
+    phi = ((np.arange(w) + 0.5) / w - 0.5) * 2 * np.pi
+    sp, cp = np.sin(phi), np.cos(phi)
+    funcs = np.stack([np.ones(w), sp, cp, sp * sp, sp * cp, cp * cp], axis=1)  # (W, 6)
+    p = np.matmul(np.transpose(rows, (0, 2, 1)).astype(np.float64), funcs)  # (n, 3, 6): sums per row
+    one, s_, c_, ss, sc, cc = (p[:, :, k] for k in range(6))  # each (n, 3)
+    theta = (np.arange(y0, y0 + n) + 0.5) / h * np.pi
+    st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
+    weight = equirect_solid_angles(h, w)[y0:y0 + n]  # (n, 1) solid angle of one texel in each row
+    terms = [
+        SH_C0 * one,
+        SH_C1 * ct * one,  # y
+        -SH_C1 * st * c_,  # z
+        SH_C1 * st * s_,  # x
+        SH_C2 * st * ct * s_,  # x y
+        -SH_C2 * ct * st * c_,  # y z
+        SH_C20 * (3 * st * st * cc - one),  # 3 z^2 - 1
+        -SH_C2 * st * st * sc,  # x z
+        SH_C22 * (st * st * ss - ct * ct * one),  # x^2 - y^2
+    ]
+    return np.stack([(t * weight).sum(axis=0) for t in terms])
+
+
 def project_sh(equirect: np.ndarray) -> np.ndarray:
     """(9, 3) float64 radiance SH coefficients L_lm of an (H, W, 3) equirect, integrated in float64
-    over exact per-texel solid angles (so a constant map projects exactly to L * sqrt(4 pi) Y00)."""
-    img = np.asarray(equirect, dtype=np.float64)
+    over exact per-texel solid angles (so a constant map projects exactly to L * sqrt(4 pi) Y00).
+    Streams over blocks of rows (``project_sh_rows``): memory stays a few rows' worth."""
+    img = np.asarray(equirect)
     h, w = img.shape[:2]
-    dirs = equirect_directions(h, w)
-    weight = np.broadcast_to(equirect_solid_angles(h, w), (h, w))
-    basis = sh_basis(dirs) * weight[..., None]  # (H, W, 9)
-    return basis.reshape(-1, 9).T @ img.reshape(-1, img.shape[-1])  # one BLAS matmul, not einsum
+    step = max(1, (4 << 20) // max(w * img.shape[-1], 1))
+    return sum(project_sh_rows(img[y:y + step, :, :3], y, h) for y in range(0, h, step))
 
 
 def irradiance_sh(equirect: np.ndarray) -> np.ndarray:
