@@ -19,6 +19,7 @@ from ..gpu.queues import FramesInFlight
 from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
+from ..scene.ecs import World
 from ..scene.model_lights import update_model_lights
 from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
@@ -60,6 +61,9 @@ class Renderer:
                                      self.scene.materials.descriptors.wgsl_declarations(TEXTURE_TABLES_INDEX))
 
     def _check_size(self, size):
+        # a string indexes as characters: "64x64" was read as 6 x 4
+        if isinstance(size, (str, bytes)) or not hasattr(size, "__len__") or len(size) != 2:
+            raise ConfigError(f"size must be (width, height), got {size!r}")
         try:
             w, h = int(size[0]), int(size[1])
         except (TypeError, ValueError, IndexError):
@@ -177,7 +181,11 @@ class Renderer:
         is only read: a perspective camera is drawn at the output's aspect ratio.
         """
         self.settings.validated()
+        if not isinstance(world, World):
+            raise ConfigError(f"render: world must be a benzin World, got {type(world).__name__}")
         camera = camera if camera is not None else self._world_camera(world)
+        if not (hasattr(camera, "view_from_world") and hasattr(camera, "clip_from_view")):
+            raise ConfigError(f"render: camera must be a PerspectiveCamera or OrthographicCamera, got {camera!r:.60}")
         if update_model_lights(world):  # a file's lights follow their model's pose (before the transforms)
             self.lights.invalidate()
         ts = self.scene.sync(world)

@@ -7,9 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-import numpy as np
-
 from ..errors import ConfigError
+from ..scene import limits
 from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
 from .gpu_structs import TONEMAPS, VIEW_MODES
 
@@ -53,10 +52,15 @@ class RenderSettings:
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")
-        for name in ("exposure", "ambient", "env_intensity", "light_cutoff", "render_scale"):
-            v = getattr(self, name)
-            if not np.isfinite(v):
-                raise ConfigError(f"setting {name} must be finite, got {v}")
+        # ranges whose uniforms are finite float32 (benzin.scene.limits); 2 ** exposure overflowed
+        limits.number(self.exposure, "setting exposure (EV)", -limits.MAX_EXPOSURE_EV, limits.MAX_EXPOSURE_EV)
+        for name in ("ambient", "env_intensity", "light_cutoff"):
+            limits.number(getattr(self, name), f"setting {name}", lo=0.0)
+        limits.number(self.render_scale, "setting render_scale")
+        limits.vector(self.background, 3, "setting background", lo=0.0)
+        limits.vector(self.sun.direction, 3, "setting sun.direction", nonzero=True)
+        limits.color(self.sun.color, "setting sun.color")
+        limits.intensity(self.sun.intensity, "setting sun.intensity")
         if not (0.05 <= self.render_scale <= 4.0):
             raise ConfigError(f"render_scale {self.render_scale} outside 0.05..4")
         if self.cube_size < 8 or self.cube_size & (self.cube_size - 1):

@@ -22,6 +22,16 @@ def camera_projection(camera, aspect: float) -> np.ndarray:
     return np.asarray(projection(aspect) if projection else camera.clip_from_view, dtype=np.float64)
 
 
+def finite_in_float32(record, what: str) -> np.ndarray:
+    """``record`` after checking every float field is finite as stored (float32): the last line of
+    defence for a value assembled past the components' checks (benzin.scene.limits)."""
+    for name in record.dtype.names:
+        if record.dtype[name].base.kind == "f" and not np.all(np.isfinite(record[name])):
+            raise ConfigError(f"the {what} uniform's {name} is not finite in float32: check the camera and the settings")
+    return record
+
+
+@np.errstate(over="ignore", invalid="ignore")  # casts that overflow float32 are caught by finite_in_float32
 def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(0.0, 0.0)) -> np.ndarray:
     """A View record for one point of view drawn into targets of ``size`` (width, height).
 
@@ -56,7 +66,7 @@ def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(
     v["near"] = near
     v["viewport"] = (w, h, 1.0 / w, 1.0 / h)
     v["jitter"] = (jx, jy)
-    return v
+    return finite_in_float32(v, "view")
 
 
 def camera_view(camera, size, aspect: float | None = None, jitter=(0.0, 0.0)) -> np.ndarray:
@@ -72,6 +82,7 @@ def _normalized(v):
     return v / n if n > 0 and np.isfinite(n) else np.array([0.0, -1.0, 0.0])
 
 
+@np.errstate(over="ignore", invalid="ignore")
 def pack_frame(settings, output_size, light_count: int, env_mips: int = 0, frame_index: int = 0,
                env_intensity: float | None = None, sun=None) -> np.ndarray:
     """The Frame record: exposure, sun (``sun`` or the settings'), ambient, environment, debug view, tonemap."""
@@ -92,4 +103,4 @@ def pack_frame(settings, output_size, light_count: int, env_mips: int = 0, frame
     f["tonemap"] = TONEMAPS.index(settings.tonemap)
     f["light_cutoff"] = settings.light_cutoff
     f["frame_index"] = frame_index
-    return f
+    return finite_in_float32(f, "frame")

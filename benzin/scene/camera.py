@@ -38,6 +38,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from . import camera_cv as cv
+from . import limits
 from .mathutil import normalize
 from .model import CameraDef
 
@@ -67,7 +68,7 @@ class _CameraBase:
 
     @position.setter
     def position(self, p):
-        self.world_from_view[:3, 3] = np.asarray(p, dtype=np.float64)
+        self.world_from_view[:3, 3] = limits.vector(p, 3, "camera position", limits.MAX_COORDINATE)
 
     @property
     def forward(self) -> np.ndarray:
@@ -87,8 +88,9 @@ class _CameraBase:
 
         If ``up`` is parallel to the view direction another axis is used, so it never NaNs.
         """
-        eye = np.asarray(eye, dtype=np.float64)
-        f = np.asarray(target, dtype=np.float64) - eye
+        eye = np.asarray(limits.vector(eye, 3, "look_at eye", limits.MAX_COORDINATE), dtype=np.float64)
+        f = np.asarray(limits.vector(target, 3, "look_at target", limits.MAX_COORDINATE), dtype=np.float64) - eye
+        up = limits.vector(up, 3, "look_at up", nonzero=True)
         if np.linalg.norm(f) < 1e-12:
             f = -self.world_from_view[:3, 2]
         f = normalize(f)
@@ -171,12 +173,13 @@ class PerspectiveCamera(_CameraBase):
     def __init__(self, yfov: float = math.radians(60), aspect: float = 16 / 9, znear: float = 0.05,
                  zfar: float | None = None, principal_point_ndc=(0.0, 0.0)):
         super().__init__()
-        if not (0 < yfov < math.pi) or aspect <= 0 or znear <= 0 or (zfar is not None and zfar <= znear):
-            raise ValueError(f"bad perspective camera: yfov={yfov} aspect={aspect} znear={znear} zfar={zfar}")
-        pp = np.asarray(principal_point_ndc, dtype=np.float64)
-        if pp.shape != (2,) or not np.all(np.isfinite(pp)):
-            raise ValueError(f"bad perspective camera: principal_point_ndc={principal_point_ndc!r} (2 finite numbers)")
-        self.yfov, self.aspect, self.znear, self.zfar = float(yfov), float(aspect), float(znear), zfar
+        # ranges whose projection matrix is finite and precise in float32 (benzin.scene.limits)
+        self.yfov = limits.number(yfov, "PerspectiveCamera.yfov", limits.MIN_FOV, math.pi - limits.MIN_FOV)
+        self.aspect = limits.number(aspect, "PerspectiveCamera.aspect", limits.MIN_ASPECT, limits.MAX_ASPECT)
+        self.znear = limits.number(znear, "PerspectiveCamera.znear", limits.MIN_ZNEAR, limits.MAX_COORDINATE)
+        self.zfar = None if zfar is None else limits.number(zfar, "PerspectiveCamera.zfar", self.znear,
+                                                             limits.MAX_COORDINATE, lo_open=True)
+        pp = limits.vector(principal_point_ndc, 2, "PerspectiveCamera.principal_point_ndc")
         self.principal_point_ndc = (float(pp[0]), float(pp[1]))
 
     @classmethod
@@ -250,9 +253,12 @@ class OrthographicCamera(_CameraBase):
 
     def __init__(self, xmag: float = 1.0, ymag: float = 1.0, znear: float = 0.0, zfar: float = 100.0):
         super().__init__()
-        if xmag == 0 or ymag == 0 or znear < 0 or zfar <= znear:
-            raise ValueError(f"bad orthographic camera: xmag={xmag} ymag={ymag} znear={znear} zfar={zfar}")
-        self.xmag, self.ymag, self.znear, self.zfar = float(xmag), float(ymag), float(znear), float(zfar)
+        for name, v in (("xmag", xmag), ("ymag", ymag)):  # 1/mag must be finite in float32
+            if abs(limits.number(v, f"OrthographicCamera.{name}", -limits.MAX_COORDINATE, limits.MAX_COORDINATE)) < 1e-30:
+                raise ConfigError(f"OrthographicCamera.{name} must not be (nearly) zero, got {v!r}")
+        self.xmag, self.ymag = float(xmag), float(ymag)
+        self.znear = limits.number(znear, "OrthographicCamera.znear", 0.0, limits.MAX_COORDINATE)
+        self.zfar = limits.number(zfar, "OrthographicCamera.zfar", self.znear, limits.MAX_COORDINATE, lo_open=True)
 
     @property
     def aspect(self) -> float:

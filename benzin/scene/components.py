@@ -14,6 +14,7 @@ import weakref
 import numpy as np
 
 from ..errors import ConfigError
+from . import limits
 from .mathutil import compose_trs, quat_from_euler, quat_to_euler, quat_to_matrix
 from .model import Model
 
@@ -59,6 +60,8 @@ def _vec(v, n, what="value"):
         raise ConfigError(f"{what}: expected {n} numbers, got shape {a.shape}")
     if not np.all(np.isfinite(a)):
         raise ConfigError(f"{what}: NaN or Inf in {a.tolist()}")
+    if np.abs(a).max() > limits.MAX_COORDINATE:  # world matrices must stay finite in float32
+        raise ConfigError(f"{what}: components must be within +-{limits.MAX_COORDINATE:g}, got {a.tolist()}")
     return a
 
 
@@ -136,16 +139,48 @@ class ModelInstance:
     model: Model
     visible: bool = True
 
+    def __post_init__(self):
+        if not isinstance(self.model, Model):
+            hint = " (load it first: ModelInstance(load_model(path)))" if isinstance(self.model, (str, Path)) else ""
+            raise ConfigError(f"ModelInstance.model must be a benzin Model{hint}, got {type(self.model).__name__} "
+                              f"{limits.show(self.model)}")
+
+
+class _Checked:
+    """Every assignment to a listed field is validated (construction included), so a NaN or a
+    string can never reach the light buffer; see benzin.scene.limits for the ranges."""
+
+    _checks: dict = {}
+
+    def __setattr__(self, name, value):
+        check = self._checks.get(name)
+        if check is not None:
+            value = check(value, f"{type(self).__name__}.{name}")
+        object.__setattr__(self, name, value)
+        self._relations()
+
+    def _relations(self):
+        pass
+
+
+def _direction(value, what):
+    return limits.vector(value, 3, what, nonzero=True)
+
+
+_LIGHT_CHECKS = {"color": limits.color, "intensity": limits.intensity, "range": limits.light_range, "direction": _direction}
+
 
 @dataclass
-class PointLight:
+class PointLight(_Checked):
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0  # candela
     range: float | None = None  # None = infinite (inverse-square falloff only)
 
+    _checks = _LIGHT_CHECKS
+
 
 @dataclass
-class SpotLight:
+class SpotLight(_Checked):
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0  # candela
     range: float | None = None
@@ -153,12 +188,20 @@ class SpotLight:
     outer_cone_angle: float = np.pi / 4
     direction: tuple = (0.0, 0.0, -1.0)  # used only when the entity has no Transform
 
+    _checks = {**_LIGHT_CHECKS, "inner_cone_angle": limits.number, "outer_cone_angle": limits.number}
+
+    def _relations(self):
+        if "outer_cone_angle" in self.__dict__:  # both cones set (the constructor sets inner first)
+            limits.cone_angles(self.inner_cone_angle, self.outer_cone_angle, "SpotLight")
+
 
 @dataclass
-class DirectionalLight:
+class DirectionalLight(_Checked):
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0  # lux
     direction: tuple = (0.0, -1.0, 0.0)  # direction light travels; replaced by Transform's -Z
+
+    _checks = _LIGHT_CHECKS
 
 
 @dataclass(eq=False)
@@ -188,8 +231,13 @@ class PointLightArray:
         object.__setattr__(self, "intensities", np.broadcast_to(np.asarray(self.intensities, np.float64), (n,)).copy())
         object.__setattr__(self, "ranges", np.broadcast_to(np.asarray(self.ranges, np.float64), (n,)).copy())
         for name in ("positions", "colors", "intensities", "ranges"):
-            if not np.all(np.isfinite(getattr(self, name))):
-                raise ConfigError(f"PointLightArray.{name} contains NaN or Inf")
+            a = getattr(self, name)
+            if not np.all(np.isfinite(a)) or (a.size and np.abs(a).max() > limits.FLOAT32_MAX):
+                raise ConfigError(f"PointLightArray.{name} contains NaN, Inf or values beyond float32")
+        if n and self.intensities.min() < 0:
+            raise ConfigError(f"PointLightArray.intensities must be >= 0, got {self.intensities.min():g}")
+        if n and (self.colors.min() < 0 or self.colors.max() > 1):
+            raise ConfigError("PointLightArray.colors must be in [0, 1] (brightness belongs in the intensities)")
 
     def __setattr__(self, name, value):
         object.__setattr__(self, name, value)
@@ -211,7 +259,15 @@ class Environment:
     source: str | Path | np.ndarray
     intensity: float = 1.0
 
+    def __setattr__(self, name, value):
+        if name == "intensity":
+            value = limits.intensity(value, "Environment.intensity")
+        object.__setattr__(self, name, value)
+
     def __post_init__(self):
+        if not isinstance(self.source, (str, Path, np.ndarray)):
+            raise ConfigError(f"Environment.source must be an image file path or an (H, 2H, 3|4) array, "
+                              f"got {type(self.source).__name__}")
         if isinstance(self.source, np.ndarray):
             a = self.source
             if a.ndim != 3 or a.shape[2] not in (3, 4) or a.shape[1] != 2 * a.shape[0]:
@@ -229,6 +285,10 @@ class Camera:
 
     camera: object
     active: bool = True
+
+    def __post_init__(self):
+        if not (hasattr(self.camera, "view_from_world") and hasattr(self.camera, "clip_from_view")):
+            raise ConfigError(f"Camera.camera must be a PerspectiveCamera or OrthographicCamera, got {type(self.camera).__name__}")
 
 
 def light_direction(rotation_xyzw) -> np.ndarray:

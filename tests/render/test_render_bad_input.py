@@ -56,3 +56,31 @@ def test_impossible_sizes(size):
 def test_unknown_settings(kw):
     with pytest.raises(ConfigError):
         RenderSettings(**kw).validated()
+
+
+@pytest.mark.gpu
+def test_api_misuse_is_a_config_error_naming_the_argument():
+    """``Renderer(None, "64x64")`` rendered 6x4 (a string indexes as characters); a string camera or
+    world raised AttributeError deep inside a frame."""
+    with pytest.raises(ConfigError, match="size must be .width, height., got '64x64'"):
+        Renderer(None, "64x64")
+    r = Renderer(None, (16, 16), timers=False)
+    w, cam = scene()
+    with pytest.raises(ConfigError, match="camera must be a PerspectiveCamera"):
+        r.render(w, "front")
+    with pytest.raises(ConfigError, match="world must be a benzin World"):
+        r.render("scene.glb", cam)
+    assert r.render(w, cam).read().shape == (16, 16, 4)  # still usable
+    r.close()
+
+
+@pytest.mark.gpu
+def test_frame_uniform_is_checked_finite_in_float32():
+    """A camera assembled by hand past the component checks still cannot upload an Inf."""
+    from benzin.render.settings import pack_frame
+
+    w, cam = scene()
+    cam.world_from_view = cam.world_from_view.copy()
+    cam.world_from_view[:3, 3] = (1e39, 0.0, 0.0)  # finite in float64, Inf in float32
+    with pytest.raises(ConfigError, match="not finite in float32"):
+        pack_frame(cam, (16, 16), RenderSettings(), 0)
