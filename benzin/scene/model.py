@@ -275,7 +275,7 @@ class Model:
     instances: list = field(default_factory=list)
     lights: list = field(default_factory=list)  # Light
     light_nodes: list = field(default_factory=list)  # (light index, node index) pairs
-    cameras: list = field(default_factory=list)  # CameraDef
+    cameras: list = field(default_factory=list)  # CameraDef, or None for a camera ignored as unusable
     camera_nodes: list = field(default_factory=list)  # (camera index, node index) pairs
     extensions_used: list = field(default_factory=list)
     scenes: list = field(default_factory=list)  # scene names; the loaded one is `scene`

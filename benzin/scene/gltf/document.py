@@ -10,12 +10,14 @@ file and the JSON pointer, instead of a KeyError/TypeError from deep inside the 
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import pygltflib
 
 from ...errors import AssetError
 from ..budget import DecodeBudget
+from ..limits import FLOAT32_MAX
 from .schema import as_dict
 
 _MISSING = object()
@@ -82,7 +84,8 @@ class Document:
         ok = {
             "int": isinstance(v, int) and not isinstance(v, bool),
             "uint": isinstance(v, int) and not isinstance(v, bool) and v >= 0,
-            "num": isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v),
+            # glTF floats are 32-bit: a larger finite JSON number would become Inf on the GPU
+            "num": isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and abs(v) <= FLOAT32_MAX,
             "str": isinstance(v, str),
             "bool": isinstance(v, bool),
             "list": isinstance(v, list),
@@ -97,10 +100,19 @@ class Document:
         v = self.get(obj, key, where, "list", None)
         if v is None:
             return default
-        if len(v) != n or not all(isinstance(x, (int, float)) and not isinstance(x,
-                                                                                 bool) and math.isfinite(x) for x in v):
-            self.fail(f"{where}/{key}", f"expected {n} finite numbers, got {v!r:.80}")
+        if len(v) != n or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                                  and abs(x) <= FLOAT32_MAX for x in v):
+            self.fail(f"{where}/{key}", f"expected {n} finite numbers (float32 range), got {v!r:.80}")
         return tuple(float(x) for x in v)
+
+    def clamped(self, value: float, lo: float, hi: float, where: str, rule: str = ""):
+        """``value`` clamped to [lo, hi]; outside it, one warning naming the pointer (the glTF
+        validator reports VALUE_NOT_IN_RANGE, and the Sample Viewer renders with the clamped value)."""
+        if lo <= value <= hi:
+            return value
+        out = min(max(value, lo), hi)
+        warnings.warn(f"{self.path}: {where} = {value:g} is outside [{lo:g}, {hi:g}]{rule}; clamped to {out:g}", stacklevel=3)
+        return out
 
     def ref(self, obj: dict, key: str, where: str, target: str, required=False):
         """An index property referring into top-level array ``target``; None when absent."""

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+import warnings
 
+from ..limits import FLOAT32_MAX, MAX_ASPECT, MAX_COORDINATE, MIN_ASPECT, MIN_FOV, MIN_ZNEAR
 from ..model import CameraDef, Light
 from .document import Document
 
@@ -22,10 +24,11 @@ def parse_lights(doc: Document) -> list:
         typ = doc.get(li, "type", w, "str")
         if typ not in ("directional", "point", "spot"):
             doc.fail(w + "/type", f"unknown light type {typ!r}")
+        color = doc.numbers(li, "color", w, 3, (1.0, 1.0, 1.0))
         light = Light(
             type=typ,
-            color=doc.numbers(li, "color", w, 3, (1.0, 1.0, 1.0)),
-            intensity=float(doc.get(li, "intensity", w, "num", 1.0)),
+            color=tuple(doc.clamped(c, 0.0, 1.0, f"{w}/color/{k}") for k, c in enumerate(color)),
+            intensity=doc.clamped(float(doc.get(li, "intensity", w, "num", 1.0)), 0.0, FLOAT32_MAX, w + "/intensity"),
             range=doc.get(li, "range", w, "num", None),
             name=doc.get(li, "name", w, "str", ""),
         )
@@ -42,6 +45,8 @@ def parse_lights(doc: Document) -> list:
 
 
 def parse_cameras(doc: Document) -> list:
+    """model.CameraDef per /cameras entry; one with unusable values is None (ignored, one warning:
+    the validator only reports it, and the rest of the file renders without that camera)."""
     out = []
     for i, cam in enumerate(doc.array("cameras")):
         w = f"/cameras/{i}"
@@ -53,17 +58,27 @@ def parse_cameras(doc: Document) -> list:
             c = CameraDef(type=typ, name=name, yfov=float(doc.get(p, "yfov", pw, "num")),
                           aspect=doc.get(p, "aspectRatio", pw, "num", None),
                           znear=float(doc.get(p, "znear", pw, "num")), zfar=doc.get(p, "zfar", pw, "num", None))
-            if not (0 < c.yfov < math.pi) or c.znear <= 0 or (c.zfar is not None and c.zfar <= c.znear):
-                doc.fail(pw, f"invalid perspective camera (yfov={c.yfov}, znear={c.znear}, zfar={c.zfar})")
+            if c.aspect is not None and not (MIN_ASPECT <= c.aspect <= MAX_ASPECT):
+                warnings.warn(f"{doc.path}: {pw}/aspectRatio = {c.aspect:g} is not a positive aspect; the viewport's is used", stacklevel=3)
+                c.aspect = None
+            problem = None
+            if not (MIN_FOV <= c.yfov <= math.pi - MIN_FOV):
+                problem = f"yfov {c.yfov:g} is not inside (0, pi)"
+            elif not (MIN_ZNEAR <= c.znear <= MAX_COORDINATE) or (c.zfar is not None and not c.znear < c.zfar <= MAX_COORDINATE):
+                problem = f"znear {c.znear:g} / zfar {c.zfar} are not 0 < znear < zfar"
         elif typ == "orthographic":
             o = doc.get(cam, "orthographic", w, "dict")
             ow = w + "/orthographic"
             c = CameraDef(type=typ, name=name, xmag=float(doc.get(o, "xmag", ow, "num")),
                           ymag=float(doc.get(o, "ymag", ow, "num")),
                           znear=float(doc.get(o, "znear", ow, "num")), zfar=float(doc.get(o, "zfar", ow, "num")))
-            if c.znear < 0 or c.zfar <= c.znear or c.xmag == 0 or c.ymag == 0:
-                doc.fail(ow, "invalid orthographic camera")
+            problem = None
+            if abs(c.xmag) < 1e-30 or abs(c.ymag) < 1e-30 or c.znear < 0 or not c.znear < c.zfar <= MAX_COORDINATE:
+                problem = f"needs xmag, ymag != 0 and 0 <= znear < zfar (xmag={c.xmag:g} ymag={c.ymag:g} znear={c.znear:g} zfar={c.zfar:g})"
         else:
             doc.fail(w + "/type", f"unknown camera type {typ!r}")
+        if problem:
+            warnings.warn(f"{doc.path}: {w}: {problem}; camera ignored", stacklevel=3)
+            c = None
         out.append(c)
     return out

@@ -127,7 +127,7 @@ def _load(path, scene, report, budget, allow_outside) -> Model:
     model.scene, roots, model.scenes = scene_roots(doc, scene)
     model.nodes = flatten(doc, roots, parent)
     model.instances = mesh_instances(doc, model.nodes)
-    model.camera_nodes = [(n.camera, i) for i, n in enumerate(model.nodes) if n.camera >= 0]
+    model.camera_nodes = [(n.camera, i) for i, n in enumerate(model.nodes) if n.camera >= 0 and model.cameras[n.camera] is not None]
     model.light_nodes = [(n.light, i) for i, n in enumerate(model.nodes) if n.light >= 0]
     model.skins = parse_skins(doc, model.nodes)
     attach_node_data(doc, model)

@@ -12,6 +12,7 @@ import warnings
 
 import numpy as np
 
+from ..limits import FLOAT32_MAX
 from ..model import Material, Sampler, TextureRef
 from .document import Document
 
@@ -68,6 +69,8 @@ def _texture_ref(doc: Document, info: dict, where: str, scale_key: str | None) -
     ref = TextureRef(image=source, sampler=-1 if sampler is None else sampler, texcoord=texcoord)
     if scale_key:
         ref.scale = float(doc.get(info, scale_key, where, "num", 1.0))
+        if scale_key == "strength":  # occlusionTexture.strength is in [0, 1]; normalTexture.scale is free
+            ref.scale = doc.clamped(ref.scale, 0.0, 1.0, f"{where}/strength")
     ext = doc.extensions(info, where).get("KHR_texture_transform")
     if isinstance(ext, dict):
         ep = f"{where}/extensions/KHR_texture_transform"
@@ -89,9 +92,10 @@ def parse_material(doc: Document, index: int) -> Material:
     out = Material(name=doc.get(m, "name", where, "str", f"material{index}"))
     pbr = doc.get(m, "pbrMetallicRoughness", where, "dict", {})
     pp = where + "/pbrMetallicRoughness"
-    out.base_color_factor = doc.numbers(pbr, "baseColorFactor", pp, 4, (1.0, 1.0, 1.0, 1.0))
-    out.metallic_factor = float(doc.get(pbr, "metallicFactor", pp, "num", 1.0))
-    out.roughness_factor = float(doc.get(pbr, "roughnessFactor", pp, "num", 1.0))
+    bc = doc.numbers(pbr, "baseColorFactor", pp, 4, (1.0, 1.0, 1.0, 1.0))
+    out.base_color_factor = tuple(doc.clamped(c, 0.0, 1.0, f"{pp}/baseColorFactor/{i}") for i, c in enumerate(bc))
+    out.metallic_factor = doc.clamped(float(doc.get(pbr, "metallicFactor", pp, "num", 1.0)), 0.0, 1.0, pp + "/metallicFactor")
+    out.roughness_factor = doc.clamped(float(doc.get(pbr, "roughnessFactor", pp, "num", 1.0)), 0.0, 1.0, pp + "/roughnessFactor")
 
     def tex(obj, key, base, scale_key=None):
         info = doc.get(obj, key, base, "dict", None)
@@ -102,18 +106,20 @@ def parse_material(doc: Document, index: int) -> Material:
     out.normal_texture = tex(m, "normalTexture", where, "scale")
     out.occlusion_texture = tex(m, "occlusionTexture", where, "strength")
     out.emissive_texture = tex(m, "emissiveTexture", where)
-    out.emissive_factor = doc.numbers(m, "emissiveFactor", where, 3, (0.0, 0.0, 0.0))
+    ef = doc.numbers(m, "emissiveFactor", where, 3, (0.0, 0.0, 0.0))
+    out.emissive_factor = tuple(doc.clamped(c, 0.0, 1.0, f"{where}/emissiveFactor/{i}") for i, c in enumerate(ef))
     mode = doc.get(m, "alphaMode", where, "str", "OPAQUE")
     if mode not in ("OPAQUE", "MASK", "BLEND"):
         doc.fail(where + "/alphaMode", f"unknown alphaMode {mode!r}")
     out.alpha_mode = mode
-    out.alpha_cutoff = float(doc.get(m, "alphaCutoff", where, "num", 0.5))
+    out.alpha_cutoff = doc.clamped(float(doc.get(m, "alphaCutoff", where, "num", 0.5)), 0.0, FLOAT32_MAX, where + "/alphaCutoff")
     out.double_sided = doc.get(m, "doubleSided", where, "bool", False)
     ext = doc.extensions(m, where)
     es = ext.get("KHR_materials_emissive_strength")
     if isinstance(es, dict):
-        out.emissive_strength = float(doc.get(es, "emissiveStrength",
-                                              where + "/extensions/KHR_materials_emissive_strength", "num", 1.0))
+        ep = where + "/extensions/KHR_materials_emissive_strength"
+        out.emissive_strength = doc.clamped(float(doc.get(es, "emissiveStrength", ep, "num", 1.0)), 0.0, FLOAT32_MAX,
+                                            ep + "/emissiveStrength")
     if "KHR_materials_unlit" in ext:
         out.unlit = True
     return out

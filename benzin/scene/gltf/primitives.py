@@ -58,7 +58,14 @@ def _attr(doc, attrs, name, pw, types, ctypes):
     if acc is None:
         return None
     doc.item("accessors", acc, f"{pw}/attributes/{name}")
-    return read_float(doc, acc, f"{pw}/attributes/{name}", types, ctypes)
+    a = read_float(doc, acc, f"{pw}/attributes/{name}", types, ctypes)
+    key = ("finite", acc)
+    if key not in doc.cache:  # NaN/Inf in any attribute would spread through shading (black or NaN pixels)
+        bad = ~np.isfinite(a)
+        if bad.any():
+            doc.fail(f"/accessors/{acc}", f"{name} contains NaN/Inf (first at vertex {int(np.argwhere(bad)[0][0])})")
+        doc.cache[key] = True
+    return a
 
 
 def _parse_primitive(doc, prim, pw, materials, quantized):
@@ -76,10 +83,6 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
     nrm_ct = FLOAT + (QUANT_SIGNED if quantized else ())
     uv_ct = FLOAT + (5121, 5123) + (QUANT_ANY if quantized else ())
     pos = _attr(doc, attrs, "POSITION", pw, ("VEC3",), pos_ct)
-    acc_pos = attrs["POSITION"]
-    if not np.all(np.isfinite(pos)):
-        bad = int(np.argwhere(~np.isfinite(pos))[0][0])
-        doc.fail(f"/accessors/{acc_pos}", f"POSITION contains NaN/Inf (first at vertex {bad})")
     n = len(pos)
     normals = _attr(doc, attrs, "NORMAL", pw, ("VEC3",), nrm_ct)
     tangents = _attr(doc, attrs, "TANGENT", pw, ("VEC4",), nrm_ct)
