@@ -1,7 +1,8 @@
 """The ``benzin`` console script: one sub-command per module in this package.
 
 Each command module exposes ``add_arguments(parser)`` and ``run(args) -> int``. A ``BenzinError``
-becomes one clear line on stderr and exit code 2, never a traceback.
+becomes one clear line on stderr and exit code 2, never a traceback; a warning is one line too; an
+unexpected exception (a bug) is one line and exit code 1 (``BENZIN_DEBUG=1`` re-raises it).
 """
 
 from __future__ import annotations
@@ -9,7 +10,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import os
+import re
 import sys
+import tempfile
+import warnings
+from pathlib import Path
 
 from .. import __version__
 from ..errors import BenzinError
@@ -50,7 +56,28 @@ class _LogLines(logging.Handler):
         self.command = command
 
     def emit(self, record):
-        print(f"benzin {self.command}: {record.levelname.lower()}: {record.getMessage()}", file=sys.stderr)
+        print(f"benzin {self.command}: {record.levelname.lower()}: {one_line(record.getMessage())}", file=sys.stderr)
+
+
+def one_line(text) -> str:
+    """``text`` on one line: control characters (a newline in a file name...) shown escaped."""
+    return _CONTROL.sub(lambda m: repr(m.group())[1:-1], str(text))
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def _quiet_environment():
+    """Keep driver chatter off stderr: Mesa's Wayland probe prints "XDG_RUNTIME_DIR is invalid" per
+    adapter when the variable is unset, and lavapipe warns that it is not a conformant driver."""
+    if not os.environ.get("XDG_RUNTIME_DIR"):
+        runtime = Path(tempfile.gettempdir()) / f"benzin-xdg-{os.getuid() if hasattr(os, 'getuid') else 0}"
+        try:
+            runtime.mkdir(mode=0o700, exist_ok=True)
+            os.environ["XDG_RUNTIME_DIR"] = str(runtime)
+        except OSError:
+            pass
+    os.environ.setdefault("MESA_VK_IGNORE_CONFORMANCE_WARNING", "1")
 
 
 def main(argv=None) -> int:
@@ -58,17 +85,32 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if not hasattr(args, "_run"):
         parser.error(f"command {args.command!r} is not available")
+    _quiet_environment()
+    prefix = f"benzin {args.command}"
     log = logging.getLogger("benzin")
     handler = _LogLines(args.command)
     log.addHandler(handler)
+
+    def show_warning(message, category, filename, lineno, file=None, line=None):
+        print(f"{prefix}: warning: {one_line(message)}", file=sys.stderr)
+
+    saved = warnings.showwarning
+    warnings.showwarning = show_warning  # one line per warning, without the source line Python adds
     try:
         return int(args._run(args) or 0)
     except BenzinError as exc:
-        print(f"benzin {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{prefix}: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
+    except Exception as exc:  # a bug, not bad input: still one line (BENZIN_DEBUG=1 shows the traceback)
+        if os.environ.get("BENZIN_DEBUG"):
+            raise
+        print(f"{prefix}: internal error: {type(exc).__name__}: {one_line(exc)} (BENZIN_DEBUG=1 shows where)",
+              file=sys.stderr)
+        return 1
     finally:
+        warnings.showwarning = saved
         log.removeHandler(handler)
 
 

@@ -12,6 +12,7 @@ import os
 import sys
 
 from ..errors import AssetError, BenzinError
+from . import one_line
 
 LARGE_FILE_BYTES = 8 << 20
 
@@ -20,6 +21,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("files", nargs="+", metavar="FILE", help="glTF/GLB/OBJ/PLY/STL/OFF files")
     parser.add_argument("--json", action="store_true", help="print one JSON object per file")
     parser.add_argument("--scene", type=int, default=None, help="glTF scene index to load (default: the file's)")
+    parser.add_argument("--allow-outside-assets", action="store_true",
+                        help="let buffer/image URIs name files outside the model's folder (refused by default)")
 
 
 class _Bar:
@@ -42,7 +45,7 @@ def summarize(path, model) -> dict:
         "nodes": len(model.nodes),
         "meshes": len(model.meshes),
         "primitives": sum(len(m.primitives) for m in model.meshes),
-        "instances": len(model.instances),
+        "instances": model.instance_count,
         "triangles": counts["triangles"],
         "lines": counts["lines"],
         "points": counts["points"],
@@ -50,7 +53,7 @@ def summarize(path, model) -> dict:
         "materials": len(model.materials),
         "textures": len(model.images),
         "lights": len(model.lights),
-        "cameras": len(model.cameras),
+        "cameras": sum(c is not None for c in model.cameras),
         "scenes": len(model.scenes),
         "extensions": list(model.extensions_used),
         "tangents_generated": model.tangents_generated,
@@ -76,22 +79,26 @@ def run(args) -> int:
             pass
         try:
             with quiet():  # the model's warnings are listed in the summary instead
-                model = load_model(f, progress=bar, scene=args.scene)
+                model = load_model(f, progress=bar, scene=args.scene, allow_outside=args.allow_outside_assets)
         except (AssetError, BenzinError) as exc:
             failed = True
             if args.json:
                 print(json.dumps({"file": f, "ok": False, "error": str(exc), "where": getattr(exc, "where", ""),
                                   "cause": getattr(exc, "cause", str(exc))}))
             else:
-                print(f"ERROR {f}: {exc}")
+                # the file name once: an AssetError's message starts with it already
+                detail = str(exc)
+                if isinstance(exc, AssetError) and exc.file == str(f):
+                    detail = f"{exc.where}: {exc.cause}" if exc.where else exc.cause
+                print(f"ERROR {one_line(f)}: {one_line(detail)}")
             continue
         s = summarize(f, model)
         if args.json:
             print(json.dumps(s))
         else:
             extra = "".join(f", {s[k]} {k}" for k in ("lines", "points") if s[k])  # line segments, points
-            print(f"OK {f}: {s['nodes']} nodes, {s['meshes']} meshes, {s['triangles']} triangles{extra}, "
+            print(f"OK {one_line(f)}: {s['nodes']} nodes, {s['meshes']} meshes, {s['triangles']} triangles{extra}, "
                   f"{s['materials']} materials, {s['textures']} textures, extensions [{', '.join(s['extensions'])}]")
             for w in s["warnings"]:
-                print(f"  warning: {w}", file=sys.stderr)
+                print(f"  warning: {one_line(w)}", file=sys.stderr)
     return 2 if failed else 0

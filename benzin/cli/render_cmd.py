@@ -36,6 +36,8 @@ def run(args) -> int:
         from ..render.api.sequence import FrameSequence
 
         FrameSequence(args.output, args.animation_frames, args.fps, args.bits)  # refuse a bad -o before loading
+    else:
+        check_output(args.output, args.bits)  # before loading and rendering: a bad path fails in milliseconds
     world, camera, settings, size, out = build_scene(args)
     renderer = Renderer(None, size, settings)
     if args.animation_frames is not None:

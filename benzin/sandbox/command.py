@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import sys
+import warnings
 from pathlib import Path
 
 from ..errors import BenzinError, ConfigError
@@ -45,8 +48,10 @@ def _check(args):
         raise ConfigError(f"--fixed-dt must be a positive number of seconds, got {args.fixed_dt}")
     if not (math.isfinite(args.max_fps) and args.max_fps >= 0):
         raise ConfigError(f"--max-fps must be >= 0, got {args.max_fps}")
-    if args.point_lights is not None and not (0 <= args.point_lights <= 10_000):
-        raise ConfigError(f"--lights must be 0..10000, got {args.point_lights}")
+    if args.point_lights is not None:
+        from ..render.api.default_scene import check_light_count
+
+        check_light_count(args.point_lights, "--lights")
 
 
 def build_app(args):
@@ -62,7 +67,24 @@ def build_app(args):
                       show_ui=not args.no_ui, vsync=not args.no_vsync, fixed_dt=args.fixed_dt, env_source=env)
 
 
+def check_display():
+    """A ConfigError unless a window can be opened: GLFW aborts the whole process (SIGABRT) when
+    a window is asked for without a display, after printing an assertion of its own."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise ConfigError("a window needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set "
+                          "(use benzin render, or run under xvfb-run)")
+    import glfw
+
+    with warnings.catch_warnings():  # GLFWError warnings say the same as the message below
+        warnings.simplefilter("ignore")
+        ok = glfw.init()
+    if not ok:
+        shown = os.environ.get("WAYLAND_DISPLAY") or os.environ.get("DISPLAY")
+        raise ConfigError(f"cannot open a window: no usable display at {shown!r}")
+
+
 def run(args) -> int:
+    check_display()  # before anything is loaded
     from .script import load_script
     from .window import SandboxWindow
 

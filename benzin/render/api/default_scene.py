@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...errors import ConfigError
 from ...scene import (
     Environment, ModelInstance, PerspectiveCamera, PointLightArray, Transform, World, load_model, quad,
     sphere_grid_model, uv_sphere,
@@ -20,6 +21,15 @@ from ...scene import (
 from ...scene.model import Material, Mesh, MeshInstance, Model
 
 MARKER_HUES = 8  # light markers share 8 emissive materials (one instanced draw each)
+# --point-lights / --lights upper bound: 10,000 is the largest count the benchmarks measure; 10^7
+# lights took > 3 GB and 40 s before the first frame.
+MAX_GRID_LIGHTS = 10_000
+
+
+def check_light_count(count, what: str = "light count") -> int:
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 0 <= count <= MAX_GRID_LIGHTS:
+        raise ConfigError(f"{what} must be an integer in 0..{MAX_GRID_LIGHTS}, got {count!r}")
+    return int(count)
 
 
 def asset_path(name: str) -> Path:
@@ -28,6 +38,8 @@ def asset_path(name: str) -> Path:
 
 def thesis_light_positions(count: int = 192) -> np.ndarray:
     """The thesis's grid, 32 lights per row, rows added symmetrically as ``count`` grows."""
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 0:
+        raise ConfigError(f"light count must be a non-negative integer, got {count!r}")
     rows = max(1, -(-count // 32))
     i = np.arange(count)
     x = (i % 32 - 16) * 0.5

@@ -31,6 +31,8 @@ def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
                    help="G-buffer from the raster pass, or a visibility buffer resolved in compute")
     p.add_argument("--normal-encoding", default=None, choices=CHOICES["normal_encoding"])
     p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
+    p.add_argument("--allow-outside-assets", action="store_true",
+                   help="let the model's buffer/image URIs name files outside its folder (refused by default)")
 
 
 def parse_size(text):
@@ -99,10 +101,12 @@ def build_scene(args):
     """(world, camera, settings, size, output path) from the command line and the setup file."""
     from ...scene import Environment, ModelInstance, Transform
     from ..settings import RenderSettings
-    from .default_scene import asset_path, default_scene, light_grid, light_markers
+    from .default_scene import asset_path, check_light_count, default_scene, light_grid, light_markers
     from .render import auto_camera, world_from_file
     from .setup_file import apply_lights, load_setup, make_camera
 
+    if getattr(args, "point_lights", None) is not None:
+        check_light_count(args.point_lights, "--point-lights")
     setup = load_setup(args.setup) if args.setup else None
     size = parse_size(args.size) if args.size else (1280, 720)
     if setup and setup.width and not args.size:
@@ -121,10 +125,9 @@ def build_scene(args):
                 world.remove_component(e, Environment)
             world.create_entity(Environment(env))
     else:
-        if not Path(args.scene).exists():
-            raise ConfigError(f"scene file {args.scene} not found")
         use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
-        world, model = world_from_file(args.scene, env=use_env)
+        world, model = world_from_file(args.scene, env=use_env,
+                                       allow_outside=getattr(args, "allow_outside_assets", False))
         time = getattr(args, "time", None)
         time = 0.0 if time is None and getattr(args, "animation_frames", None) is not None else time
         anim = _pose(world, model, getattr(args, "animation", None), time)

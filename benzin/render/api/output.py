@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -12,14 +14,30 @@ OUTPUT_TYPES = (".png", ".exr", ".npy")
 
 
 def check_output(out, bits: int = 8) -> Path:
-    """Validate an output path before rendering: known type, PNG bit depth, existing folder."""
+    """Validate an output path before rendering: known type, PNG bit depth, and that the file can be
+    written (not a folder, a folder that exists and takes new files: a file is created and removed
+    there). A bad path used to surface only after the whole render."""
     out = Path(out)
     if out.suffix.lower() not in OUTPUT_TYPES:
         raise ConfigError(f"output {out}: use a {', '.join(OUTPUT_TYPES)} file name")
     if bits not in (8, 16):
         raise ConfigError(f"PNG bit depth must be 8 or 16, got {bits}")
-    if out.parent and not out.parent.exists():
-        raise ConfigError(f"output folder {out.parent} does not exist")
+    folder = out.parent if str(out.parent) else Path(".")
+    if out.is_dir():
+        raise ConfigError(f"output {out} is a folder")
+    if not folder.exists():
+        raise ConfigError(f"output folder {folder} does not exist")
+    if not folder.is_dir():
+        raise ConfigError(f"output folder {folder} is not a folder")
+    if out.exists() and not out.is_file():
+        raise ConfigError(f"output {out} exists and is not a regular file")
+    try:
+        probe = tempfile.NamedTemporaryFile(dir=folder, prefix=".benzin-", delete=True)
+        probe.close()
+        if out.exists() and not os.access(out, os.W_OK):
+            raise PermissionError(f"{out} is read-only")
+    except OSError as exc:
+        raise ConfigError(f"output {out} cannot be written: {exc.strerror or exc}") from None
     return out
 
 
@@ -32,6 +50,14 @@ def write_output(renderer, texture, out, bits: int = 8) -> Path:
     """Write the frame just rendered: .png 8-bit (the GPU tonemap), .png 16-bit (the HDR buffer
     tonemapped on the CPU, so the extra bits are real), .exr (half-float HDR) or .npy (float32 HDR)."""
     out = check_output(out, bits)
+    try:
+        _write(renderer, texture, out, bits)
+    except OSError as exc:  # the disk filled up, the folder went away...: one line, not a traceback
+        raise ConfigError(f"could not write {out}: {exc.strerror or exc}") from None
+    return out
+
+
+def _write(renderer, texture, out, bits):
     ext = out.suffix.lower()
     if ext == ".npy":
         np.save(out, renderer.read_hdr()[..., :3])
@@ -47,7 +73,6 @@ def write_output(renderer, texture, out, bits: int = 8) -> Path:
         import imageio.v3 as iio
 
         iio.imwrite(out, texture.read()[..., :3])
-    return out
 
 
 def write_png16(path, rgb) -> None:

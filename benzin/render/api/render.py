@@ -48,9 +48,10 @@ def add_file_lights(world: World, model: Model, owner: int | None = None):
             world.create_entity(DirectionalLight(light.color, light.intensity, tuple(d)))
 
 
-def world_from_file(path, env=None, lights=None) -> tuple:
-    """A World holding one model file (its own lights and cameras included); returns (world, model)."""
-    model = load_model(path)
+def world_from_file(path, env=None, lights=None, allow_outside: bool = False) -> tuple:
+    """A World holding one model file (its own lights and cameras included); returns (world, model).
+    ``allow_outside``: let the file's URIs name files outside its folder (see load_model)."""
+    model = load_model(path, allow_outside=allow_outside)
     world = World()
     add_file_lights(world, model, world.create_entity(Transform(), ModelInstance(model)))
     if env is not None:

@@ -21,9 +21,12 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ConfigError
-from ...scene import DirectionalLight, PerspectiveCamera, PointLight, SpotLight, Transform
+from ...scene import DirectionalLight, PerspectiveCamera, PointLight, SpotLight, Transform, limits
+from ...scene.files import file_problem
 
 KNOWN = {"width", "height", "camera", "lights", "ambient", "env", "tonemap", "exposure", "background"}
+MAX_JSON_BYTES = 16 << 20
+CAMERA_KEYS = {"eye", "target", "up", "yfov", "znear", "zfar"}
 LIGHT_KEYS = {"type", "color", "intensity", "direction", "position", "range", "innerConeAngle",
               "outerConeAngle", "name"}
 
@@ -44,31 +47,35 @@ class Setup:
     extra: dict = field(default_factory=dict)
 
 
-def _vec(v, n, where, file):
+def _vec(v, n, where, file, **ranges):
+    """``n`` numbers in the ranges of benzin.scene.limits (float32-safe); ConfigError naming file and key."""
     try:
-        a = np.asarray(v, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{file}: {where} must be a list of {n} numbers, got {v!r}") from None
-    if a.size != n or not np.all(np.isfinite(a)):
-        raise ConfigError(f"{file}: {where} must be {n} finite numbers, got {v!r}")
-    return a
+        return np.asarray(limits.vector(v, n, where, **ranges), dtype=np.float64)
+    except ConfigError as exc:
+        raise ConfigError(f"{file}: {exc}") from None
 
 
-def _num(v, where, file, positive=False):
-    if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or (positive and v <= 0):
-        raise ConfigError(f"{file}: {where} must be a {'positive ' if positive else ''}finite number, got {v!r}")
-    return float(v)
+def _num(v, where, file, positive=False, **ranges):
+    try:
+        return limits.number(v, where, **({"lo": 0.0, "lo_open": True} if positive else {}), **ranges)
+    except ConfigError as exc:
+        raise ConfigError(f"{file}: {exc}") from None
 
 
 def read_json_file(path, what: str):
     """The parsed JSON of ``path``; a missing or broken file is a ConfigError naming it as ``what``."""
     path = Path(path)
+    problem = file_problem(path)  # a FIFO would block read_text() forever, /dev/zero never end
+    if problem:
+        raise ConfigError(f"{what} {path}: {problem}")
+    if path.stat().st_size > MAX_JSON_BYTES:
+        raise ConfigError(f"{what} {path}: {path.stat().st_size} bytes is more than a setup file needs ({MAX_JSON_BYTES})")
     try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{what} {path} not found") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"{what} {path}: not valid JSON ({exc})") from None
+        return json.loads(path.read_bytes().decode("utf-8-sig"))
+    except OSError as exc:
+        raise ConfigError(f"{what} {path}: cannot read it ({exc.strerror or exc})") from None
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:  # JSONDecodeError is a ValueError
+        raise ConfigError(f"{what} {path}: not valid JSON ({str(exc)[:120]})") from None
 
 
 def load_setup(path) -> Setup:
@@ -100,7 +107,7 @@ def parse_setup(data, file="<setup>", base_dir=None) -> Setup:
             raise ConfigError(f"{file}: lights must be a list")
         s.lights = [_check_light(l, i, file) for i, l in enumerate(data["lights"])]
     if "ambient" in data:
-        s.ambient = _num(data["ambient"], "ambient", file)
+        s.ambient = _num(data["ambient"], "ambient", file, lo=0.0)
     if "env" in data:
         s.env_given = True
         env = data["env"]
@@ -111,10 +118,10 @@ def parse_setup(data, file="<setup>", base_dir=None) -> Setup:
         s.env = env
     if "tonemap" in data:
         s.tonemap = str(data["tonemap"])
-    if "exposure" in data:
-        s.exposure = _num(data["exposure"], "exposure", file)
+    if "exposure" in data:  # EV: 2 ** exposure must be a normal float32
+        s.exposure = _num(data["exposure"], "exposure", file, lo=-limits.MAX_EXPOSURE_EV, hi=limits.MAX_EXPOSURE_EV)
     if "background" in data:
-        s.background = tuple(_vec(data["background"], 3, "background", file))
+        s.background = tuple(_vec(data["background"], 3, "background", file, lo=0.0))
     return s
 
 
@@ -128,18 +135,18 @@ def _check_light(light, i, file):
     t = light.get("type")
     if t not in ("directional", "point", "spot"):
         raise ConfigError(f"{file}: {where}.type must be directional, point or spot, got {t!r}")
-    out = {"type": t, "color": tuple(_vec(light.get("color", [1, 1, 1]), 3, f"{where}.color", file)),
-           "intensity": _num(light.get("intensity", 1.0), f"{where}.intensity", file)}
+    out = {"type": t, "color": tuple(_vec(light.get("color", [1, 1, 1]), 3, f"{where}.color", file, lo=0.0, hi=1.0)),
+           "intensity": _num(light.get("intensity", 1.0), f"{where}.intensity", file, lo=0.0)}
     if t == "directional":
-        out["direction"] = _vec(light.get("direction", [0, -1, 0]), 3, f"{where}.direction", file)
+        out["direction"] = _vec(light.get("direction", [0, -1, 0]), 3, f"{where}.direction", file, nonzero=True)
     else:
         if "position" not in light:
             raise ConfigError(f"{file}: {where} ({t}) needs a position")
-        out["position"] = _vec(light["position"], 3, f"{where}.position", file)
+        out["position"] = _vec(light["position"], 3, f"{where}.position", file, limit=limits.MAX_COORDINATE)
         out["range"] = _num(light["range"], f"{where}.range", file,
                             positive=True) if light.get("range") is not None else None
     if t == "spot":
-        out["direction"] = _vec(light.get("direction", [0, 0, -1]), 3, f"{where}.direction", file)
+        out["direction"] = _vec(light.get("direction", [0, 0, -1]), 3, f"{where}.direction", file, nonzero=True)
         out["inner"] = _num(light.get("innerConeAngle", 0.0), f"{where}.innerConeAngle", file)
         out["outer"] = _num(light.get("outerConeAngle", math.pi / 4), f"{where}.outerConeAngle", file)
         if not (0 <= out["inner"] < out["outer"] <= math.pi / 2):
@@ -148,18 +155,22 @@ def _check_light(light, i, file):
 
 
 def make_camera(cam: dict, aspect: float, file="<setup>") -> PerspectiveCamera:
-    eye = _vec(cam.get("eye", [0, 0, 3]), 3, "camera.eye", file)
-    target = _vec(cam.get("target", [0, 0, 0]), 3, "camera.target", file)
-    up = _vec(cam.get("up", [0, 1, 0]), 3, "camera.up", file)
+    unknown = set(cam) - CAMERA_KEYS
+    if unknown:
+        raise ConfigError(f"{file}: camera has unknown keys {sorted(unknown)}; known: {sorted(CAMERA_KEYS)}")
+    eye = _vec(cam.get("eye", [0, 0, 3]), 3, "camera.eye", file, limit=limits.MAX_COORDINATE)
+    target = _vec(cam.get("target", [0, 0, 0]), 3, "camera.target", file, limit=limits.MAX_COORDINATE)
+    up = _vec(cam.get("up", [0, 1, 0]), 3, "camera.up", file, nonzero=True)
     yfov = _num(cam.get("yfov", math.radians(45)), "camera.yfov", file, positive=True)
     znear = _num(cam.get("znear", 0.05), "camera.znear", file, positive=True)
     zfar = cam.get("zfar")
     zfar = None if zfar is None else _num(zfar, "camera.zfar", file, positive=True)
-    if np.linalg.norm(target - eye) == 0 or np.linalg.norm(np.cross(target - eye, up)) < 1e-12:
+    if np.linalg.norm(target - eye) == 0 or np.linalg.norm(np.cross(target - eye, up)) < 1e-12 * np.linalg.norm(target - eye):
         raise ConfigError(f"{file}: camera eye, target and up must not be degenerate")
-    if yfov >= math.pi or (zfar is not None and zfar <= znear):
-        raise ConfigError(f"{file}: camera needs yfov < pi and zfar > znear")
-    c = PerspectiveCamera(yfov=yfov, aspect=aspect, znear=znear, zfar=zfar)
+    try:  # the lens ranges (float32-safe) are the camera's own; the message gets the file's name
+        c = PerspectiveCamera(yfov=yfov, aspect=aspect, znear=znear, zfar=zfar)
+    except ConfigError as exc:
+        raise ConfigError(f"{file}: camera: {exc}") from None
     c.look_at(eye, target, up)
     return c
 
