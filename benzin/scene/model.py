@@ -319,17 +319,16 @@ class Model:
         """
         lo = np.full(3, np.inf)
         hi = np.full(3, -np.inf)
-        mesh_boxes = {}
+        placements = {}  # mesh -> its placements' matrices, gathered so each mesh is one batch
         for inst in self.instances:
-            if inst.mesh not in mesh_boxes:
-                prims = self.meshes[inst.mesh].primitives
-                boxes = [p.bounds() for p in prims if p.vertex_count]
-                mesh_boxes[inst.mesh] = (np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)) if boxes else None
-            box = mesh_boxes[inst.mesh]
-            if box is None:
+            placements.setdefault(inst.mesh, []).append(inst.matrices())
+        for mesh, parts in placements.items():
+            boxes = [p.bounds() for p in self.meshes[mesh].primitives if p.vertex_count]
+            if not boxes:
                 continue
-            c, e = (box[0] + box[1]) / 2, (box[1] - box[0]) / 2
-            mats = inst.matrices()
+            bmin, bmax = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+            c, e = (bmin + bmax) / 2, (bmax - bmin) / 2
+            mats = np.concatenate(parts) if len(parts) > 1 else parts[0]
             for start in range(0, len(mats), 1 << 16):  # bounded temporaries for millions of instances
                 m = mats[start:start + (1 << 16)]
                 center = m[:, :3, :3] @ c + m[:, :3, 3]
