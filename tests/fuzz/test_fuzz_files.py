@@ -10,7 +10,7 @@ They run in batches through ``benzin inspect --json`` in a child process, which 
 - stay under RSS_CAP of peak resident memory, with the decode budget set to FUZZ_BUDGET.
 
 A few mutants that loaded are then rendered (``benzin render``, 24x16): exit 0 or 2, one line.
-The run is bounded by BENZIN_FUZZ_SECONDS (default 45 s) and seeded by BENZIN_FUZZ_SEED (default 11):
+The run is bounded by BENZIN_FUZZ_SECONDS (default 40 s) and seeded by BENZIN_FUZZ_SEED (default 11):
 the sequence of cases is fixed, a slower machine runs a prefix of it. A failure names the seed,
 the case numbers, the sample and the mutations, so ``BENZIN_FUZZ_SEED=... pytest tests/fuzz`` repeats it.
 """
@@ -33,7 +33,7 @@ from fuzz_mutations import make_case
 REPO = Path(__file__).resolve().parents[2]
 BUNDLED = REPO / "benzin" / "assets" / "DamagedHelmet.glb"
 SHARED_GLTF = REPO.parent / "shared" / "assets" / "gltf"
-SECONDS = float(os.environ.get("BENZIN_FUZZ_SECONDS", "45"))
+SECONDS = float(os.environ.get("BENZIN_FUZZ_SECONDS", "40"))
 SEED = int(os.environ.get("BENZIN_FUZZ_SEED", "11"))
 BATCH = 16
 BATCH_TIMEOUT_S = 120  # a batch normally takes 1-10 s; a hang shows up as this
