@@ -30,7 +30,7 @@ CHILD = {
     "api": """
 import json, sys, time
 from benzin.render.api import render_to_png
-from benzin.render.default_scene import asset_path
+from benzin.render.api.default_scene import asset_path
 def rss():
     return next(int(l.split()[1]) for l in open("/proc/self/status") if l.startswith("VmRSS")) / 1024
 out, times = [], []
@@ -47,11 +47,14 @@ import numpy as np
 from benzin.scene import load_model
 n = 100_000
 pos = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32).tobytes()
-doc = {{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": 36, "uri": "data:application/octet-stream;base64," + base64.b64encode(pos).decode()}}],
+uri = "data:application/octet-stream;base64," + base64.b64encode(pos).decode()
+doc = {{"asset": {{"version": "2.0"}}, "buffers": [{{"byteLength": 36, "uri": uri}}],
        "bufferViews": [{{"buffer": 0, "byteLength": 36}}],
-       "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}}],
+       "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]}}],
        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
-       "nodes": [{{"mesh": 0, "translation": [i * 0.01, 0, 0]}} for i in range(n)], "scenes": [{{"nodes": list(range(n))}}], "scene": 0}}
+       "nodes": [{{"mesh": 0, "translation": [i * 0.01, 0, 0]}} for i in range(n)],
+       "scenes": [{{"nodes": list(range(n))}}], "scene": 0}}
 open("{tmp}/nodes.gltf", "w").write(json.dumps(doc))
 times = []
 for _ in range(3):
@@ -70,12 +73,13 @@ for i, e in enumerate(ents):
     w.add_component(e, Transform(translation=(0.001, 0, 0), parent=ents[i + 1] if i + 1 < n else None))
 create = time.perf_counter() - t
 t = time.perf_counter(); ts = transforms.update(w); update = time.perf_counter() - t
-print(json.dumps({{"depth": n, "create_s": create, "first_update_s": update, "x_of_deepest": float(ts.world_matrix(ents[0])[0, 3])}}))
+x = float(ts.world_matrix(ents[0])[0, 3])
+print(json.dumps({{"depth": n, "create_s": create, "first_update_s": update, "x_of_deepest": x}}))
 """,
     "hdri": """
 import json, resource, time
 import numpy as np
-from benzin.render.env_prepare import prepare_equirect
+from benzin.render.environment.prepare import prepare_equirect
 t = time.perf_counter()
 e = prepare_equirect("{path}")
 rgba = np.empty(e.image.shape[:2] + (4,), np.float16); rgba[..., :3] = np.minimum(e.image, 65000); rgba[..., 3] = 1
@@ -89,7 +93,7 @@ def write_hdr(path: Path, width: int):
     """A 2:1 RGBE file with RLE scanlines (a gradient plus noise), written strip by strip."""
     import numpy as np
 
-    from benzin.render.env_hdr import float_to_rgbe
+    from benzin.render.environment.hdr import float_to_rgbe
 
     h = width // 2
     rng = np.random.default_rng(0)
@@ -97,13 +101,15 @@ def write_hdr(path: Path, width: int):
         out.write(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n" + f"-Y {h} +X {width}\n".encode())
         for y0 in range(0, h, 256):
             rows = min(256, h - y0)
-            v = np.linspace(0, 4, width, dtype=np.float32)[None, :, None] + rng.random((rows, width, 3), dtype=np.float32)
+            ramp = np.linspace(0, 4, width, dtype=np.float32)[None, :, None]
+            v = ramp + rng.random((rows, width, 3), dtype=np.float32)
             px = float_to_rgbe(v)
             for r in range(rows):
                 out.write(bytes([2, 2, width >> 8, width & 255]))
                 for c in range(4):
                     ch = px[r, :, c]
-                    out.write(b"".join(bytes([len(ch[x:x + 128])]) + ch[x:x + 128].tobytes() for x in range(0, width, 128)))
+                    runs = (ch[x:x + 128] for x in range(0, width, 128))
+                    out.write(b"".join(bytes([len(r)]) + r.tobytes() for r in runs))
 
 
 def child(code: str) -> dict:

@@ -59,19 +59,22 @@ def test_bad_arguments_fail_before_loading(tri, tmp_path, capsys, argv, words):
     ({"ambient": -1}, ["ambient"]),
     ({"lights": [{"type": "point", "position": [0, 1, 0], "intensity": -5}]}, ["intensity"]),
     ({"lights": [{"type": "point", "position": [0, 1, 0], "color": [2, 1, 1]}]}, ["color"]),
-    ({"lights": [{"type": "spot", "position": [0, 1, 0], "innerConeAngle": 1.0, "outerConeAngle": 0.5}]}, ["ConeAngle"]),
+    ({"lights": [{"type": "spot", "position": [0, 1, 0], "innerConeAngle": 1.0, "outerConeAngle": 0.5}]},
+     ["ConeAngle"]),
 ])
 def test_setup_values_float32_cannot_hold_are_refused(tri, tmp_path, capsys, setup, words):
     """These passed validation and rendered a black frame with exit 0 (or raised LinAlgError)."""
     p = tmp_path / "setup.json"
     p.write_text(json.dumps(setup))
-    line = one_error_line(*cli(["render", tri, "-o", tmp_path / "o.png", "--env", "none", "--setup", p], capsys)[::2], *words)
+    argv = ["render", tri, "-o", tmp_path / "o.png", "--env", "none", "--setup", p]
+    line = one_error_line(*cli(argv, capsys)[::2], *words)
     assert str(p) in line
 
 
 def test_setup_file_that_is_a_fifo_does_not_hang(tri, tmp_path, capsys):
     os.mkfifo(tmp_path / "pipe.json")
-    one_error_line(*cli(["render", tri, "-o", tmp_path / "o.png", "--setup", tmp_path / "pipe.json"], capsys)[::2], "FIFO")
+    argv = ["render", tri, "-o", tmp_path / "o.png", "--setup", tmp_path / "pipe.json"]
+    one_error_line(*cli(argv, capsys)[::2], "FIFO")
 
 
 def test_output_path_is_checked_before_rendering(tri, tmp_path, capsys, monkeypatch):
@@ -114,13 +117,15 @@ def test_warnings_are_one_line(tmp_path, capsys):
     pos = np.zeros((3, 3), np.float32).tobytes()
     import base64
 
-    p.write_text(json.dumps({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64," + base64.b64encode(pos).decode()}],
+    uri = "data:application/octet-stream;base64," + base64.b64encode(pos).decode()
+    p.write_text(json.dumps({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36, "uri": uri}],
                              "bufferViews": [{"buffer": 0, "byteLength": 36}],
                              "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
-                             "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 0}]}],
+                             "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+                             "extensionsUsed": ["KHR_materials_sheen"],
                              "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]}))
     code, out, err = cli(["inspect", p], capsys)
-    assert code == 0 and err.count("\n") == 1 and "POINTS" in err, err
+    assert code == 0 and err.count("\n") == 1 and "KHR_materials_sheen" in err, err
 
 
 def test_view_without_a_display_is_an_error_not_an_abort(capsys, monkeypatch):

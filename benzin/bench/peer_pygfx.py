@@ -43,7 +43,7 @@ def equirect_to_cube(eq: np.ndarray, size: int) -> np.ndarray:
 
 
 def load_hdr(path):
-    from benzin.render.environment.hdr import load_equirect  # numpy-only RGBE reader
+    from benzin.render.environment.prepare import load_equirect  # numpy-only RGBE reader
 
     return load_equirect(path)
 

@@ -185,7 +185,8 @@ class DescriptorManager:
         if pool is None:
             slot = next((i for i, p in enumerate(self.pools) if p is None), len(self.pools))
             if slot >= self.max_pools:
-                shapes = ", ".join(f"{p.width}x{p.height} {p.format} mips={p.mips}" for p in self.pools if p is not None)
+                shapes = ", ".join(f"{p.width}x{p.height} {p.format} mips={p.mips}"
+                                   for p in self.pools if p is not None)
                 raise GpuError(f"descriptor manager: a pool for {width}x{height} {format} mips={mips} would be pool "
                                f"{len(self.pools) + 1}, over the limit of {self.max_pools} (existing: {shapes}); "
                                "resize textures to shared sizes or raise max_pools")

@@ -223,7 +223,12 @@ class GpuTimers:
         self._history.clear()
 
     def destroy(self):
-        """Free the query sets and buffers (timings are unusable afterwards)."""
+        """Free the query sets and buffers (timings are unusable afterwards).
+
+        Read-backs still mapping are waited for first: destroying a buffer under a pending map leaves
+        wgpu a rejected promise whose exception's traceback holds the caller's frames (the renderer),
+        a reference cycle."""
+        _settle(self._slots)
         for slot in self._slots:
             if slot.promise is not None:
                 try:

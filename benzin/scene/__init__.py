@@ -12,7 +12,9 @@ from ..errors import AssetError, ConfigError
 from .animation import AnimationState, AnimationSystem, Animator
 from .arrays import lines_from_arrays, mesh_from_arrays, points_from_arrays
 from .camera import OrthographicCamera, PerspectiveCamera, from_gltf
-from .components import Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform
+from .components import (
+    Camera, DirectionalLight, Environment, ModelInstance, PointLight, PointLightArray, SpotLight, Transform,
+)
 from .files import check_input_file
 from .ecs import MissingComponentError, Processor, UnknownEntityError, World
 from .fly_camera import FlyCameraController, InputState
@@ -38,10 +40,12 @@ def load_model(path, progress=None, scene: int | None = None, allow_outside: boo
     p = Path(path)
     ext = p.suffix.lower()
     if ext not in GLTF_EXTENSIONS + MESH_EXTENSIONS:
-        raise AssetError(p, None, f"unknown model file extension {ext or '(none)'!r}; supported: {', '.join(GLTF_EXTENSIONS + MESH_EXTENSIONS)}")
+        raise AssetError(p, None, f"unknown model file extension {ext or '(none)'!r}; "
+                                  f"supported: {', '.join(GLTF_EXTENSIONS + MESH_EXTENSIONS)}")
     check_input_file(p)
     if ext in GLTF_EXTENSIONS:
-        return load_gltf(p, scene=scene, progress=progress, allow_outside=allow_outside, max_decoded_bytes=max_decoded_bytes)
+        return load_gltf(p, scene=scene, progress=progress, allow_outside=allow_outside,
+                         max_decoded_bytes=max_decoded_bytes)
     if scene not in (None, 0):
         raise AssetError(p, None, f"scene {scene} requested but {ext} files have one scene")
     return load_mesh_file(p, progress=progress, max_decoded_bytes=max_decoded_bytes)

@@ -59,7 +59,8 @@ class DecodeBudget:
         """Account for ``nbytes`` about to be allocated for ``what`` at ``where`` (pointer/offset)."""
         nbytes = int(nbytes)
         if self.used + nbytes > self.limit:
-            raise AssetError(self.file, where, f"{what} needs {format_bytes(nbytes)}, which would bring the data decoded "
-                                               f"for this file to {format_bytes(self.used + nbytes)}, over the limit of "
-                                               f"{format_bytes(self.limit)} (raise it with max_decoded_bytes= or {ENV_VAR})")
+            raise AssetError(self.file, where,
+                             f"{what} needs {format_bytes(nbytes)}, which would bring the data decoded for this file "
+                             f"to {format_bytes(self.used + nbytes)}, over the limit of {format_bytes(self.limit)} "
+                             f"(raise it with max_decoded_bytes= or {ENV_VAR})")
         self.used += nbytes

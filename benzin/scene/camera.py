@@ -254,7 +254,8 @@ class OrthographicCamera(_CameraBase):
     def __init__(self, xmag: float = 1.0, ymag: float = 1.0, znear: float = 0.0, zfar: float = 100.0):
         super().__init__()
         for name, v in (("xmag", xmag), ("ymag", ymag)):  # 1/mag must be finite in float32
-            if abs(limits.number(v, f"OrthographicCamera.{name}", -limits.MAX_COORDINATE, limits.MAX_COORDINATE)) < 1e-30:
+            mag = limits.number(v, f"OrthographicCamera.{name}", -limits.MAX_COORDINATE, limits.MAX_COORDINATE)
+            if abs(mag) < 1e-30:
                 raise ConfigError(f"OrthographicCamera.{name} must not be (nearly) zero, got {v!r}")
         self.xmag, self.ymag = float(xmag), float(ymag)
         self.znear = limits.number(znear, "OrthographicCamera.znear", 0.0, limits.MAX_COORDINATE)

@@ -167,7 +167,8 @@ def _direction(value, what):
     return limits.vector(value, 3, what, nonzero=True)
 
 
-_LIGHT_CHECKS = {"color": limits.color, "intensity": limits.intensity, "range": limits.light_range, "direction": _direction}
+_LIGHT_CHECKS = {"color": limits.color, "intensity": limits.intensity, "range": limits.light_range,
+                 "direction": _direction}
 
 
 @dataclass
@@ -288,7 +289,8 @@ class Camera:
 
     def __post_init__(self):
         if not (hasattr(self.camera, "view_from_world") and hasattr(self.camera, "clip_from_view")):
-            raise ConfigError(f"Camera.camera must be a PerspectiveCamera or OrthographicCamera, got {type(self.camera).__name__}")
+            raise ConfigError("Camera.camera must be a PerspectiveCamera or OrthographicCamera, "
+                              f"got {type(self.camera).__name__}")
 
 
 def light_direction(rotation_xyzw) -> np.ndarray:

@@ -49,6 +49,11 @@ class Processor:
     def world(self, world: "World | None") -> None:
         self._world_ref = weakref.ref(world) if world is not None else None
 
+    def __getstate__(self):  # a weak reference does not pickle; the World re-attaches its processors
+        state = dict(self.__dict__)
+        state.pop("_world_ref", None)
+        return state
+
     def process(self, dt: float) -> None:  # pragma: no cover - interface
         raise NotImplementedError
 
@@ -62,6 +67,11 @@ class World:
         self._processors: list[Processor] = []
         self._cache: dict[tuple, list] = {}
         self.version = 0  # bumps on every structural change (systems use it to notice new entities)
+
+    def __setstate__(self, state):  # unpickled / deep-copied: the processors point at this copy again
+        self.__dict__.update(state)
+        for p in self._processors:
+            p.world = self
 
     # -- entities ------------------------------------------------------------------------------
     def create_entity(self, *components) -> int:

@@ -26,7 +26,8 @@ def file_problem(path) -> str | None:
     if stat.S_ISDIR(st.st_mode):
         return "is a folder, not a file"
     if not stat.S_ISREG(st.st_mode):
-        kind = "FIFO" if stat.S_ISFIFO(st.st_mode) else "device" if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode) else "socket"
+        device = stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode)
+        kind = "FIFO" if stat.S_ISFIFO(st.st_mode) else "device" if device else "socket"
         return f"is a {kind}, not a regular file"
     return None
 

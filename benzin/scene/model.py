@@ -295,7 +295,8 @@ class Model:
         """{mode: triangles / line segments / points drawn}, counting every instance (an
         EXT_mesh_gpu_instancing MeshInstance counts its ``count`` placements)."""
         uses = np.bincount(np.fromiter((i.mesh for i in self.instances), np.int64),
-                           weights=np.fromiter((i.count for i in self.instances), np.float64), minlength=len(self.meshes))
+                           weights=np.fromiter((i.count for i in self.instances), np.float64),
+                           minlength=len(self.meshes))
         out = dict.fromkeys(INDICES_PER_ELEMENT, 0)
         for mesh, n in zip(self.meshes, uses):
             for p in mesh.primitives:

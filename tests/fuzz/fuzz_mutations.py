@@ -29,7 +29,8 @@ ODD_VALUES = ["3", None, [], {}, True, 1e39, -0.0, 2.5, [1, 2], {"a": 1}, "\n", 
 def gif_bomb() -> str:
     """A data URI of a GIF whose header declares a 65535 x 65535 canvas (a few dozen bytes)."""
     gif = b"GIF89a" + struct.pack("<HHBBB", 65535, 65535, 0x80, 0, 0) + b"\x00\x00\x00\xff\xff\xff"
-    gif += (b"\x21\xf9\x04\x00\x01\x00\x00\x00\x2c" + struct.pack("<HHHHB", 0, 0, 1, 1, 0) + b"\x02\x02\x44\x01\x00") * 3 + b"\x3b"
+    frame = b"\x21\xf9\x04\x00\x01\x00\x00\x00\x2c" + struct.pack("<HHHHB", 0, 0, 1, 1, 0) + b"\x02\x02\x44\x01\x00"
+    gif += frame * 3 + b"\x3b"
     return "data:image/gif;base64," + base64.b64encode(gif).decode()
 
 
@@ -106,7 +107,8 @@ def mutate_json(rng, doc: dict) -> str:
                        "instancing bomb", "sparse", "gif bomb", "mode", "extension"])
     if kind in ("number", "odd value", "delete", "reference") and slots:
         if kind == "reference":
-            refs = [s for s in slots if s[1] in REF_KEYS or (isinstance(s[0], list) and s[2].rsplit("/", 2)[-2] in ("children", "nodes"))]
+            refs = [s for s in slots if s[1] in REF_KEYS
+                    or (isinstance(s[0], list) and s[2].rsplit("/", 2)[-2] in ("children", "nodes"))]
             slots = refs or slots
         obj, key, ptr = slots[int(rng.integers(0, len(slots)))]
         old = obj[key]
@@ -114,7 +116,8 @@ def mutate_json(rng, doc: dict) -> str:
             del obj[key]
             return f"delete {ptr}"
         if kind == "number" and isinstance(old, (int, float)) and not isinstance(old, bool):
-            obj[key] = float(old) if rng.random() < 0.2 else int(rng.choice(INT_LIES)) if rng.random() < 0.7 else old * 1000 + 1
+            r = rng.random()
+            obj[key] = float(old) if r < 0.2 else int(rng.choice(INT_LIES)) if r < 0.76 else old * 1000 + 1
         elif kind == "reference":
             target = doc.get(REF_KEYS.get(key, "nodes"), [])
             obj[key] = int(rng.integers(-2, len(target) + 3)) if isinstance(target, list) else 0
@@ -145,7 +148,8 @@ def mutate_json(rng, doc: dict) -> str:
             return f"every primitive reads a {count}-element accessor without bufferView"
         if not isinstance(doc.get("nodes", []), list):
             return "(nodes is no array any more)"
-        doc.setdefault("nodes", []).append({"mesh": 0, "extensions": {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": len(acc) - 1}}}})
+        ext = {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": len(acc) - 1}}}
+        doc.setdefault("nodes", []).append({"mesh": 0, "extensions": ext})
         scenes = _list(doc, "scenes")
         if scenes and isinstance(scenes[0].get("nodes", []), list):
             scenes[0].setdefault("nodes", []).append(len(doc["nodes"]) - 1)
@@ -154,7 +158,8 @@ def mutate_json(rng, doc: dict) -> str:
         accessors = _list(doc, "accessors")
         a = accessors[int(rng.integers(0, len(accessors)))]
         if isinstance(a, dict):
-            a["sparse"] = {"count": int(rng.choice([1, 2 ** 31, 0, -1])), "indices": {"bufferView": 0, "componentType": int(rng.choice([5121, 5123, 5125, 5126]))},
+            a["sparse"] = {"count": int(rng.choice([1, 2 ** 31, 0, -1])),
+                           "indices": {"bufferView": 0, "componentType": int(rng.choice([5121, 5123, 5125, 5126]))},
                            "values": {"bufferView": 0, "byteOffset": int(rng.choice([0, 2 ** 31]))}}
             return "sparse lies"
     if kind == "gif bomb" and _list(doc, "images"):
@@ -167,7 +172,8 @@ def mutate_json(rng, doc: dict) -> str:
             p["mode"] = int(rng.integers(0, 8))
             return f"mode {p['mode']}"
     if isinstance(doc.get("extensionsRequired", []), list):
-        doc.setdefault("extensionsRequired", []).append(str(rng.choice(["KHR_draco_mesh_compression", "EXT_meshopt_compression", 7])))
+        name = str(rng.choice(["KHR_draco_mesh_compression", "EXT_meshopt_compression", 7]))
+        doc.setdefault("extensionsRequired", []).append(name)
     return "an extension is required"
 
 

@@ -142,9 +142,11 @@ def test_fuzz_importer(tmp_path):
 
 def _render_one(path: Path, tmp_path: Path):
     """A mutant that loads must also render, or be refused in one line (exit 0 or 2)."""
-    env = dict(os.environ, BENZIN_MAX_DECODED_BYTES=FUZZ_BUDGET, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env = dict(os.environ, BENZIN_MAX_DECODED_BYTES=FUZZ_BUDGET,
+               PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.run([sys.executable, "-m", "benzin.cli", "render", str(path), "-o", str(tmp_path / "m.png"),
-                           "--size", "24x16", "--env", "none"], capture_output=True, text=True, timeout=BATCH_TIMEOUT_S, env=env)
+                           "--size", "24x16", "--env", "none"], capture_output=True, text=True,
+                          timeout=BATCH_TIMEOUT_S, env=env)
     lines = [l for l in proc.stderr.splitlines() if l.strip()]
     assert proc.returncode in (0, 2) and "Traceback" not in proc.stderr, (path, proc.returncode, proc.stderr[-800:])
     assert all(l.startswith("benzin render: ") for l in lines), (path, proc.stderr[-800:])

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from benzin.errors import AssetError, ConfigError
-from benzin.render.environment.hdr import decode_rgbe, encode_rgbe_file, load_equirect
+from benzin.render.environment.hdr import decode_rgbe, encode_rgbe_file
+from benzin.render.environment.prepare import load_equirect
 from benzin.render.environment.readback import read_cube
 from benzin.render.environment.sh import (cube_directions, cube_solid_angles, equirect_directions,
                                           equirect_solid_angles,

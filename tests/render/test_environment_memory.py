@@ -10,7 +10,9 @@ import pytest
 
 from benzin.render.environment.hdr import decode_rgbe, encode_rgbe_file
 from benzin.render.environment.prepare import prepare_equirect
-from benzin.render.environment.sh import equirect_directions, equirect_solid_angles, sh_basis, SH_BANDS, SH_COSINE_KERNEL
+from benzin.render.environment.sh import (
+    SH_BANDS, SH_COSINE_KERNEL, equirect_directions, equirect_solid_angles, sh_basis,
+)
 
 
 def reference_sh(img):
@@ -18,7 +20,8 @@ def reference_sh(img):
     h, w = img.shape[:2]
     weight = np.broadcast_to(equirect_solid_angles(h, w), (h, w))
     basis = sh_basis(equirect_directions(h, w)) * weight[..., None]
-    return basis.reshape(-1, 9).T @ img.reshape(-1, 3).astype(np.float64) * (SH_COSINE_KERNEL[SH_BANDS] / np.pi)[:, None]
+    radiance = basis.reshape(-1, 9).T @ img.reshape(-1, 3).astype(np.float64)
+    return radiance * (SH_COSINE_KERNEL[SH_BANDS] / np.pi)[:, None]
 
 
 def box(img, k):

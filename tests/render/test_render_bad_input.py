@@ -77,10 +77,15 @@ def test_api_misuse_is_a_config_error_naming_the_argument():
 @pytest.mark.gpu
 def test_frame_uniform_is_checked_finite_in_float32():
     """A camera assembled by hand past the component checks still cannot upload an Inf."""
-    from benzin.render.settings import pack_frame
+    from benzin.render.uniforms import camera_view, pack_frame
 
     w, cam = scene()
     cam.world_from_view = cam.world_from_view.copy()
     cam.world_from_view[:3, 3] = (1e39, 0.0, 0.0)  # finite in float64, Inf in float32
-    with pytest.raises(ConfigError, match="not finite in float32"):
-        pack_frame(cam, (16, 16), RenderSettings(), 0)
+    with pytest.raises(ConfigError, match="the view uniform's .* not finite in float32"):
+        camera_view(cam, (16, 16))
+    settings = RenderSettings()
+    settings.sun.color = (1.0, 1.0, 1.0)
+    settings.ambient = 1e39  # past validated(): the frame record still refuses it
+    with pytest.raises(ConfigError, match="the frame uniform's ambient"):
+        pack_frame(settings, (16, 16), 0)

@@ -25,7 +25,8 @@ def textured_model(seed=0) -> Model:
     prim.material = 0
     pixels = np.random.default_rng(seed).integers(0, 255, (64, 64, 4), dtype=np.uint8)
     mat = Material(base_color_texture=TextureRef(image=0), normal_texture=TextureRef(image=1), metallic_factor=0.0)
-    return Model(path=f"quad{seed}", meshes=[Mesh("q", [prim])], materials=[mat], instances=[MeshInstance(0, np.eye(4))],
+    return Model(path=f"quad{seed}", meshes=[Mesh("q", [prim])], materials=[mat],
+                 instances=[MeshInstance(0, np.eye(4))],
                  images=[Image("c", pixels), Image("n", pixels.copy())])
 
 

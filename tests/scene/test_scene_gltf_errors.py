@@ -153,10 +153,9 @@ def test_undecodable_image(triangle_file, tmp_path):
 
     b, _ = triangle_file()
     _with_texture(b, "data:image/png;base64,AAAA")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        model = load_model(b.write(tmp_path / "img.gltf"))
-    assert len(caught) == 1 and "/images/0 could not be decoded" in str(caught[0].message), [str(w.message) for w in caught]
+    model = load_model(b.write(tmp_path / "img.gltf"))
+    messages = model.warnings
+    assert len(messages) == 1 and "/images/0 could not be decoded" in messages[0], messages
     assert model.images == [None] and model.materials[0].base_color_texture is None
     b.json["images"] = [{"uri": "missing.png"}]
     refuse(b.write(tmp_path / "img2.gltf"), "/images/0/uri", "not found")

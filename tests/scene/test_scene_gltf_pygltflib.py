@@ -105,9 +105,7 @@ def test_integer_written_as_float_read_with_one_warning(triangle_file, tmp_path)
     b.json["accessors"][0]["count"] = 3.0
     b.json["scenes"][0]["nodes"] = [0.0]
     b.json["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 0.0
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        model = load_model(b.write(tmp_path / "floatint.gltf"))
-    assert len(caught) == 1 and "3 integer properties are written as floats" in str(caught[0].message)
-    assert "/accessors/0/count = 3.0" in str(caught[0].message)
+    model = load_model(b.write(tmp_path / "floatint.gltf"))
+    assert len(model.warnings) == 1 and "3 integer properties are written as floats" in model.warnings[0]
+    assert "/accessors/0/count = 3.0" in model.warnings[0]
     assert model.meshes[0].primitives[0].vertex_count == 3 and len(model.instances) == 1

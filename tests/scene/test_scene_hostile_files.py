@@ -4,7 +4,6 @@ glTF validator only warns. Every refusal is one AssetError naming the file and t
 import os
 import struct
 import tracemalloc
-import warnings
 
 import numpy as np
 import pytest
@@ -22,10 +21,9 @@ def refuse(path, where, cause, **kw):
 
 
 def load_warned(path, **kw):
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        model = load_model(path, **kw)
-    return model, [str(w.message) for w in caught]
+    """(model, its warnings): what was tolerated, one line each (logged and in Model.warnings)."""
+    model = load_model(path, **kw)
+    return model, list(model.warnings)
 
 
 # --- item 1: URIs stay inside the model's folder ------------------------------------------------
@@ -193,7 +191,8 @@ def test_unused_buffer_without_data_loads_with_a_warning(triangle_file):
 
     def use_it(j):
         j["bufferViews"].append({"buffer": 1, "byteLength": 16})
-        j["accessors"].append({"bufferView": len(j["bufferViews"]) - 1, "componentType": 5126, "count": 3, "type": "VEC2"})
+        view = len(j["bufferViews"]) - 1
+        j["accessors"].append({"bufferView": view, "componentType": 5126, "count": 3, "type": "VEC2"})
         j["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = len(j["accessors"]) - 1
 
     refuse(repack_glb(p, use_it), "/buffers/1", "no uri and there is no GLB BIN chunk")

@@ -2,7 +2,6 @@
 a ConfigError naming the argument and the value, never a black frame or an AttributeError later."""
 
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -46,7 +45,8 @@ def test_directions_ranges_and_cones():
     spot = SpotLight()
     with pytest.raises(ConfigError):
         spot.inner_cone_angle = spot.outer_cone_angle
-    assert PointLight(range=None).range is None and SpotLight(inner_cone_angle=0.1, outer_cone_angle=0.2).outer_cone_angle == 0.2
+    assert PointLight(range=None).range is None
+    assert SpotLight(inner_cone_angle=0.1, outer_cone_angle=0.2).outer_cone_angle == 0.2
     refused(lambda: PointLightArray(np.zeros((2, 3)), intensities=-1.0), "intensities", ">= 0")
     refused(lambda: PointLightArray(np.zeros((2, 3)), colors=(3, 0, 0)), "colors", "[0, 1]")
 
@@ -86,10 +86,8 @@ def test_render_settings_exposure_and_colours():
 
 # --- the same rules for values read from glTF files: refused, or clamped with one warning -----------
 def load_warned(path):
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        model = load_model(path)
-    return model, [str(w.message) for w in caught]
+    model = load_model(path)
+    return model, list(model.warnings)
 
 
 def test_gltf_factors_outside_their_range_are_clamped_with_a_warning(triangle_file, tmp_path):
@@ -98,10 +96,12 @@ def test_gltf_factors_outside_their_range_are_clamped_with_a_warning(triangle_fi
                             "alphaCutoff": -0.5, "emissiveFactor": [2, 0, 0],
                             "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -3}}}]
     b.json["meshes"][0]["primitives"][0]["material"] = 0
-    b.json["extensions"] = {"KHR_lights_punctual": {"lights": [{"type": "point", "color": [1.5, 0.5, -1], "intensity": -2}]}}
+    light = {"type": "point", "color": [1.5, 0.5, -1], "intensity": -2}
+    b.json["extensions"] = {"KHR_lights_punctual": {"lights": [light]}}
     model, caught = load_warned(b.write(tmp_path / "ranges.gltf"))
     m = model.materials[0]
-    assert (m.roughness_factor, m.metallic_factor, m.alpha_cutoff, m.emissive_factor, m.emissive_strength) == (1, 0, 0, (1, 0, 0), 0)
+    got = (m.roughness_factor, m.metallic_factor, m.alpha_cutoff, m.emissive_factor, m.emissive_strength)
+    assert got == (1, 0, 0, (1, 0, 0), 0)
     assert model.lights[0].color == (1.0, 0.5, 0.0) and model.lights[0].intensity == 0
     assert len(caught) == 8 and all("clamped" in w for w in caught), caught
     assert any("/materials/0/pbrMetallicRoughness/roughnessFactor = 5" in w for w in caught)

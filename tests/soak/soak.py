@@ -67,7 +67,8 @@ def write_textured_gltf(folder: Path, seed: int) -> Path:
     views = [(0, 48), (48, 48), (96, 32), (128, 12)]
     doc = {
         "asset": {"version": "2.0"},
-        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+        "buffers": [{"byteLength": len(blob),
+                     "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
         "bufferViews": [{"buffer": 0, "byteOffset": o, "byteLength": n} for o, n in views],
         "accessors": [
             {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0]},
@@ -80,7 +81,8 @@ def write_textured_gltf(folder: Path, seed: int) -> Path:
         "textures": [{"source": 0}, {"source": 1}],
         "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0},
                        "normalTexture": {"index": 1}}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3,
+                                    "material": 0}]}],
         "nodes": [{"mesh": 0}],
         "scenes": [{"nodes": [0]}],
         "scene": 0,
@@ -94,7 +96,7 @@ def run(frames: int, loads: int, size=(32, 32), helmet: bool = False, tolerance:
     import numpy as np
 
     from benzin.render.api import render_to_array
-    from benzin.render.default_scene import asset_path, floor_model
+    from benzin.render.api.default_scene import asset_path, floor_model
     from benzin.render.renderer import Renderer
     from benzin.scene import Environment, ModelInstance, PerspectiveCamera, PointLight, Transform, World, load_model
 
@@ -171,7 +173,8 @@ def main(argv=None) -> int:
         print(json.dumps(res))
     else:
         print(f"{res['frames']} frames, {res['loads']} loads in {res['seconds']:.0f} s; growth after warm-up: "
-              f"RSS {res['rss_growth']:+.1%}, GPU objects {res['gpu_objects_growth']:+.1%}, GPU bytes {res['gpu_bytes_growth']:+.1%}"
+              f"RSS {res['rss_growth']:+.1%}, GPU objects {res['gpu_objects_growth']:+.1%}, "
+              f"GPU bytes {res['gpu_bytes_growth']:+.1%}"
               f" -> {'flat' if res['ok'] else 'NOT FLAT'} (tolerance {args.tolerance:.0%})")
     return 0 if res["ok"] else 1
 

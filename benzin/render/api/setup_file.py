@@ -69,7 +69,8 @@ def read_json_file(path, what: str):
     if problem:
         raise ConfigError(f"{what} {path}: {problem}")
     if path.stat().st_size > MAX_JSON_BYTES:
-        raise ConfigError(f"{what} {path}: {path.stat().st_size} bytes is more than a setup file needs ({MAX_JSON_BYTES})")
+        raise ConfigError(f"{what} {path}: {path.stat().st_size} bytes is more than a setup file needs "
+                          f"({MAX_JSON_BYTES})")
     try:
         return json.loads(path.read_bytes().decode("utf-8-sig"))
     except OSError as exc:
@@ -165,7 +166,8 @@ def make_camera(cam: dict, aspect: float, file="<setup>") -> PerspectiveCamera:
     znear = _num(cam.get("znear", 0.05), "camera.znear", file, positive=True)
     zfar = cam.get("zfar")
     zfar = None if zfar is None else _num(zfar, "camera.zfar", file, positive=True)
-    if np.linalg.norm(target - eye) == 0 or np.linalg.norm(np.cross(target - eye, up)) < 1e-12 * np.linalg.norm(target - eye):
+    sight = np.linalg.norm(target - eye)
+    if sight == 0 or np.linalg.norm(np.cross(target - eye, up)) < 1e-12 * sight:
         raise ConfigError(f"{file}: camera eye, target and up must not be degenerate")
     try:  # the lens ranges (float32-safe) are the camera's own; the message gets the file's name
         c = PerspectiveCamera(yfov=yfov, aspect=aspect, znear=znear, zfar=zfar)

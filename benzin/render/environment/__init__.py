@@ -8,7 +8,7 @@ See docs/environment.md.
 """
 
 from .cache import EnvironmentCache
-from .hdr import load_equirect
+from .prepare import load_equirect
 from .maps import EnvironmentMaps
 
 __all__ = ["EnvironmentCache", "EnvironmentMaps", "load_equirect"]

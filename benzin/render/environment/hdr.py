@@ -5,8 +5,8 @@ decoded here: the RGBE format of Greg Ward's Radiance ("Real Pixels", Graphics G
 Radiance file format notes). Scanlines are either "new-style" run-length encoded (a 4-byte marker
 2, 2, W>>8, W&255, then each of R, G, B, E as runs: a count byte > 128 repeats the next byte
 count-128 times, a count <= 128 is followed by that many literal bytes) or flat 4-byte pixels.
-Every failure is an AssetError naming the file. Files are streamed (env_prepare): the header and
-scanlines are read from an ``mmap``, a block of rows at a time.
+Every failure is an AssetError naming the file. Files are streamed: the header and
+scanlines are read from an ``mmap``, a block of rows at a time (prepare.py).
 """
 
 from __future__ import annotations
@@ -21,20 +21,6 @@ from ...errors import AssetError
 
 _RES = re.compile(rb"^([+-])([XY]) +(\d+) +([+-])([XY]) +(\d+)$")
 MAX_PIXELS = 1 << 28  # 16k x 16k: streamed, so this bounds time, not memory
-
-
-def load_equirect(source, name: str | None = None, max_width: int | None = None) -> np.ndarray:
-    """A 2:1 equirect environment as (H, W, 3) float32 linear radiance.
-
-    ``source``: a path to a Radiance .hdr (decoded here), an .exr or other image imageio can read,
-    or an in-memory array (H, W), (H, W, 3) or (H, W, 4) (alpha dropped). NaN/Inf become 0 and
-    negatives 0, each with a warning; a non-2:1 image loads with a warning; an empty one is refused.
-    ``max_width`` box-filters wider sources down (see env_prepare, which the renderer uses: it also
-    projects the SH while streaming).
-    """
-    from .prepare import prepare_equirect
-
-    return prepare_equirect(source, max_width, name).image
 
 
 def imageio_read(path: Path, label: str) -> np.ndarray:
@@ -138,7 +124,8 @@ def _scanline(data, buf, n, pos, w, h, y, row, label) -> int:
                     pos += 1
                 else:  # count literal bytes
                     if count == 0 or x + count > w or pos + count > n:
-                        raise AssetError(label, f"byte {pos}", f"scanline {y}: bad literal run" if count == 0 or x + count > w
+                        bad = count == 0 or x + count > w
+                        raise AssetError(label, f"byte {pos}", f"scanline {y}: bad literal run" if bad
                                          else f"truncated at scanline {y} of {h}")
                     row[x:x + count, c] = buf[pos:pos + count]
                     pos += count

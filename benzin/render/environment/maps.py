@@ -20,8 +20,7 @@ from ...gpu.commands import CommandList
 from ...gpu.bindings import Group, ShaderLayout, Slot
 from ...gpu.pipelines import COMPUTE, ComputePipelineConfig, defines_tuple
 from ...gpu.texture import COPY_DST, COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
-from .hdr import load_equirect
-from .prepare import EQUIRECT_MAX_WIDTH, Equirect, prepare_equirect
+from .prepare import EQUIRECT_MAX_WIDTH, Equirect, load_equirect, prepare_equirect
 from .sh import pack_sh
 
 __all__ = ["EnvironmentMaps", "load_equirect"]
@@ -86,7 +85,8 @@ class EnvironmentMaps:
         self.prefilter_samples = int(prefilter_samples)
         self.built = False
         self._scratch = []
-        prepared = equirect if isinstance(equirect, Equirect) else prepare_equirect(equirect, max_width=self.max_width(device))
+        prepared = equirect if isinstance(equirect, Equirect) else prepare_equirect(
+            equirect, max_width=self.max_width(device))
         img = prepared.image
         self.source_shape = prepared.source_shape
         self.sh = prepared.sh.astype(np.float32)

@@ -42,6 +42,18 @@ class Equirect:
     source_shape: tuple  # (H, W, 3) of the source
 
 
+def load_equirect(source, name: str | None = None, max_width: int | None = None) -> np.ndarray:
+    """A 2:1 equirect environment as (H, W, 3) float32 linear radiance.
+
+    ``source``: a path to a Radiance .hdr (decoded here), an .exr or other image imageio can read,
+    or an in-memory array (H, W), (H, W, 3) or (H, W, 4) (alpha dropped). NaN/Inf become 0 and
+    negatives 0, each with a warning; a non-2:1 image loads with a warning; an empty one is refused.
+    ``max_width`` box-filters wider sources down (``prepare_equirect``, which the renderer uses, also
+    projects the SH while streaming).
+    """
+    return prepare_equirect(source, max_width, name).image
+
+
 def prepare_equirect(source, max_width: int | None = EQUIRECT_MAX_WIDTH, name: str | None = None) -> Equirect:
     """``source``: a path (.hdr streamed; other images through imageio) or an array (H, W[, 3|4])."""
     if isinstance(source, np.ndarray) or (not isinstance(source, (str, Path)) and hasattr(source, "__array__")):

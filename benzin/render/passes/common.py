@@ -8,6 +8,9 @@ the visibility pass and (later) shadow passes drawing from a light's View all us
 
 from __future__ import annotations
 
+import inspect
+import weakref
+
 from ...gpu.commands import bundle_encoder
 from ...gpu.pipelines import ColorTarget, RenderPipelineConfig
 from ...scene.model import FEATURE_DOUBLE_SIDED
@@ -67,7 +70,9 @@ class SceneDraws:
         self.select = select  # None: every opaque batch; else a predicate (the compute path's masked batches)
         self.color_formats = list(color_formats)
         self.depth_format = depth_format
-        self.config = config
+        # The owning pass's bound method, held weakly: pass <-> recorder was a reference cycle that kept
+        # the last render bundle (and the buffers it binds) alive after a renderer closed, until a full GC.
+        self._config = weakref.WeakMethod(config) if inspect.ismethod(config) else (lambda: config)
         self.draw = draw
         self.recordings = 0
         self._bundle = None
@@ -87,7 +92,7 @@ class SceneDraws:
         for batch in scene.opaque_batches():
             if self.select is not None and not self.select(batch):
                 continue
-            pipe = device.pipelines.get(self.config(batch, layout))
+            pipe = device.pipelines.get(self._config()(batch, layout))
             if pipe is not current:
                 enc.set_pipeline(pipe)
                 current = pipe

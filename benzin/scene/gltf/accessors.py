@@ -103,7 +103,8 @@ def read_accessor(doc: Document, index: int, where: str):
         # size check first: count comes from the file and may be absurd
         span = offset + (stride or elem) * (count - 1) + elem
         if span > len(data):
-            doc.fail(ap + "/count", f"count {count} needs {span} bytes but bufferView {bv} has {len(data)} (accessor out of bounds)")
+            doc.fail(ap + "/count",
+                     f"count {count} needs {span} bytes but bufferView {bv} has {len(data)} (accessor out of bounds)")
         doc.budget.charge(nbytes, ap, f"accessor {index} ({count} x {type_name})")
         arr = _strided(doc, data, offset, count, stride, ctype, type_name, ap)
     else:
@@ -136,7 +137,8 @@ def _apply_sparse(doc, arr, sparse, sp, ctype, type_name, count):
         doc.fail(sp + "/indices", f"sparse index {int(idx.max())} >= accessor count {count}")
     vbv = doc.get(val, "bufferView", sp + "/values", "int")
     vdata, _ = load_buffer_view(doc, vbv, sp + "/values/bufferView")
-    vals = _strided(doc, vdata, doc.get(val, "byteOffset", sp + "/values", "uint", 0), n, None, ctype, type_name, sp + "/values")
+    vals = _strided(doc, vdata, doc.get(val, "byteOffset", sp + "/values", "uint", 0), n, None, ctype, type_name,
+                    sp + "/values")
     doc.budget.charge(arr.nbytes, sp, "the sparse accessor's copy")
     out = arr.copy()  # the base may be a cached array shared with another accessor's view
     out[idx.astype(np.int64)] = vals
@@ -159,7 +161,10 @@ def read_float(doc: Document, index: int, where: str, types: tuple, ctypes: tupl
     if key not in doc.cache:
         if arr.dtype != np.float32 or acc.get("normalized", False):
             doc.budget.charge(arr.size * 4, ap, f"accessor {index} as float32")
-        out = normalize_ints(arr, acc["componentType"]) if acc.get("normalized", False) else arr.astype(np.float32, copy=False)
+        if acc.get("normalized", False):
+            out = normalize_ints(arr, acc["componentType"])
+        else:
+            out = arr.astype(np.float32, copy=False)
         doc.cache[key] = out
     return doc.cache[key]
 

@@ -95,9 +95,11 @@ def _parse_glb(path, data: bytes) -> Document:
     if version != 2:
         raise AssetError(path, "byte 4", f"unsupported GLB container version {version} (expected 2)")
     if length > len(data):
-        raise AssetError(path, "byte 8", f"GLB header length {length} is more than the file size {len(data)} (truncated file?)")
+        raise AssetError(path, "byte 8",
+                         f"GLB header length {length} is more than the file size {len(data)} (truncated file?)")
     if length < len(data):  # the glTF validator warns (GLB_LENGTH_MISMATCH); the declared part is complete
-        warnings.warn(f"{path}: {len(data) - length} bytes after the GLB's declared length {length} are ignored", stacklevel=4)
+        warnings.warn(f"{path}: {len(data) - length} bytes after the GLB's declared length {length} are ignored",
+                      stacklevel=4)
     whole = memoryview(data)
     chunks = []
     off = 12
@@ -180,7 +182,8 @@ def read_uri_file(doc: Document, uri: str, where: str, length: int | None = None
         return read_input_file(file, where, budget=doc.budget, label=label)
     size = os.stat(file).st_size
     if size < length:
-        doc.fail(where.rsplit("/", 1)[0] + "/byteLength", f"buffer file {uri!r} has {size} bytes, byteLength says {length}")
+        doc.fail(where.rsplit("/", 1)[0] + "/byteLength",
+                 f"buffer file {uri!r} has {size} bytes, byteLength says {length}")
     doc.budget.charge(length, where, f"buffer file {uri[:80]!r}")
     try:
         fd = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))

@@ -1,8 +1,9 @@
 """pygltflib's ``GLTF2`` for one file plus checked accessors for its properties.
 
 ``Document.gltf`` is pygltflib's typed object model; ``Document.json`` is its dict form (what
-``GLTF2.to_json`` serialises: ``gltf_asdict`` (here the faster ``schema.as_dict``) with ``delete_empty_keys``, so absent optional
-properties are simply missing). Every read goes through these helpers, on either form, so that a
+``GLTF2.to_json`` serialises: ``gltf_asdict`` (here the faster ``schema.as_dict``) with
+``delete_empty_keys``, so absent optional properties are simply missing). Every read goes through
+these helpers, on either form, so that a
 wrong type, a missing required key or an out-of-range index becomes an ``AssetError`` naming the
 file and the JSON pointer, instead of a KeyError/TypeError from deep inside the importer.
 """
@@ -85,7 +86,8 @@ class Document:
             "int": isinstance(v, int) and not isinstance(v, bool),
             "uint": isinstance(v, int) and not isinstance(v, bool) and v >= 0,
             # glTF floats are 32-bit: a larger finite JSON number would become Inf on the GPU
-            "num": isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and abs(v) <= FLOAT32_MAX,
+            "num": (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                    and abs(v) <= FLOAT32_MAX),
             "str": isinstance(v, str),
             "bool": isinstance(v, bool),
             "list": isinstance(v, list),
@@ -111,7 +113,8 @@ class Document:
         if lo <= value <= hi:
             return value
         out = min(max(value, lo), hi)
-        warnings.warn(f"{self.path}: {where} = {value:g} is outside [{lo:g}, {hi:g}]{rule}; clamped to {out:g}", stacklevel=3)
+        warnings.warn(f"{self.path}: {where} = {value:g} is outside [{lo:g}, {hi:g}]{rule}; clamped to {out:g}",
+                      stacklevel=3)
         return out
 
     def ref(self, obj: dict, key: str, where: str, target: str, required=False):

@@ -111,7 +111,8 @@ def load_image(doc: Document, index: int) -> Image:
         except (AssetError, ImageTooLarge) as exc:
             doc.fail(where, str(exc.cause if isinstance(exc, AssetError) else exc))
         except Exception as exc:  # imageio raises many types for bad data; all mean "undecodable"
-            warnings.warn(f"{doc.path}: {where} could not be decoded ({source}: {type(exc).__name__}: {str(exc)[:120]}); "
+            warnings.warn(f"{doc.path}: {where} could not be decoded "
+                          f"({source}: {type(exc).__name__}: {str(exc)[:120]}); "
                           "textures using it are left out", stacklevel=3)
             pixels = None
         doc.cache[key] = (pixels, source)

@@ -59,12 +59,14 @@ def parse_cameras(doc: Document) -> list:
                           aspect=doc.get(p, "aspectRatio", pw, "num", None),
                           znear=float(doc.get(p, "znear", pw, "num")), zfar=doc.get(p, "zfar", pw, "num", None))
             if c.aspect is not None and not (MIN_ASPECT <= c.aspect <= MAX_ASPECT):
-                warnings.warn(f"{doc.path}: {pw}/aspectRatio = {c.aspect:g} is not a positive aspect; the viewport's is used", stacklevel=3)
+                warnings.warn(f"{doc.path}: {pw}/aspectRatio = {c.aspect:g} is not a positive aspect; "
+                              "the viewport's is used", stacklevel=3)
                 c.aspect = None
             problem = None
             if not (MIN_FOV <= c.yfov <= math.pi - MIN_FOV):
                 problem = f"yfov {c.yfov:g} is not inside (0, pi)"
-            elif not (MIN_ZNEAR <= c.znear <= MAX_COORDINATE) or (c.zfar is not None and not c.znear < c.zfar <= MAX_COORDINATE):
+            elif not (MIN_ZNEAR <= c.znear <= MAX_COORDINATE) or (
+                    c.zfar is not None and not c.znear < c.zfar <= MAX_COORDINATE):
                 problem = f"znear {c.znear:g} / zfar {c.zfar} are not 0 < znear < zfar"
         elif typ == "orthographic":
             o = doc.get(cam, "orthographic", w, "dict")
@@ -74,7 +76,8 @@ def parse_cameras(doc: Document) -> list:
                           znear=float(doc.get(o, "znear", ow, "num")), zfar=float(doc.get(o, "zfar", ow, "num")))
             problem = None
             if abs(c.xmag) < 1e-30 or abs(c.ymag) < 1e-30 or c.znear < 0 or not c.znear < c.zfar <= MAX_COORDINATE:
-                problem = f"needs xmag, ymag != 0 and 0 <= znear < zfar (xmag={c.xmag:g} ymag={c.ymag:g} znear={c.znear:g} zfar={c.zfar:g})"
+                problem = (f"needs xmag, ymag != 0 and 0 <= znear < zfar "
+                           f"(xmag={c.xmag:g} ymag={c.ymag:g} znear={c.znear:g} zfar={c.zfar:g})")
         else:
             doc.fail(w + "/type", f"unknown camera type {typ!r}")
         if problem:

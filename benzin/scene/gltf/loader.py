@@ -86,13 +86,15 @@ def _check_buffers(doc: Document):
     blob = doc.gltf.binary_blob()
     for i, buf in enumerate(doc.gltf.buffers):
         if buf.uri is None and not (i == 0 and blob is not None) and i not in used:
-            warnings.warn(f"{doc.path}: /buffers/{i} has neither a uri nor a GLB BIN chunk and is unused; ignored", stacklevel=3)
+            warnings.warn(f"{doc.path}: /buffers/{i} has neither a uri nor a GLB BIN chunk and is unused; ignored",
+                          stacklevel=3)
 
 
 def _drop_undecodable(model: Model):
     """Texture references to images that could not be decoded are removed (rendered without)."""
     for mat in model.materials:
-        for slot in ("base_color_texture", "metallic_roughness_texture", "normal_texture", "occlusion_texture", "emissive_texture"):
+        for slot in ("base_color_texture", "metallic_roughness_texture", "normal_texture", "occlusion_texture",
+                     "emissive_texture"):
             ref = getattr(mat, slot)
             if ref is not None and 0 <= ref.image < len(model.images) and model.images[ref.image] is None:
                 setattr(mat, slot, None)
@@ -127,7 +129,8 @@ def _load(path, scene, report, budget, allow_outside) -> Model:
     model.scene, roots, model.scenes = scene_roots(doc, scene)
     model.nodes = flatten(doc, roots, parent)
     model.instances = mesh_instances(doc, model.nodes)
-    model.camera_nodes = [(n.camera, i) for i, n in enumerate(model.nodes) if n.camera >= 0 and model.cameras[n.camera] is not None]
+    model.camera_nodes = [(n.camera, i) for i, n in enumerate(model.nodes)
+                          if n.camera >= 0 and model.cameras[n.camera] is not None]
     model.light_nodes = [(n.light, i) for i, n in enumerate(model.nodes) if n.light >= 0]
     model.skins = parse_skins(doc, model.nodes)
     attach_node_data(doc, model)

@@ -94,8 +94,8 @@ def parse_material(doc: Document, index: int) -> Material:
     pp = where + "/pbrMetallicRoughness"
     bc = doc.numbers(pbr, "baseColorFactor", pp, 4, (1.0, 1.0, 1.0, 1.0))
     out.base_color_factor = tuple(doc.clamped(c, 0.0, 1.0, f"{pp}/baseColorFactor/{i}") for i, c in enumerate(bc))
-    out.metallic_factor = doc.clamped(float(doc.get(pbr, "metallicFactor", pp, "num", 1.0)), 0.0, 1.0, pp + "/metallicFactor")
-    out.roughness_factor = doc.clamped(float(doc.get(pbr, "roughnessFactor", pp, "num", 1.0)), 0.0, 1.0, pp + "/roughnessFactor")
+    for key, attr in (("metallicFactor", "metallic_factor"), ("roughnessFactor", "roughness_factor")):
+        setattr(out, attr, doc.clamped(float(doc.get(pbr, key, pp, "num", 1.0)), 0.0, 1.0, f"{pp}/{key}"))
 
     def tex(obj, key, base, scale_key=None):
         info = doc.get(obj, key, base, "dict", None)
@@ -112,7 +112,8 @@ def parse_material(doc: Document, index: int) -> Material:
     if mode not in ("OPAQUE", "MASK", "BLEND"):
         doc.fail(where + "/alphaMode", f"unknown alphaMode {mode!r}")
     out.alpha_mode = mode
-    out.alpha_cutoff = doc.clamped(float(doc.get(m, "alphaCutoff", where, "num", 0.5)), 0.0, FLOAT32_MAX, where + "/alphaCutoff")
+    out.alpha_cutoff = doc.clamped(float(doc.get(m, "alphaCutoff", where, "num", 0.5)), 0.0, FLOAT32_MAX,
+                                   where + "/alphaCutoff")
     out.double_sided = doc.get(m, "doubleSided", where, "bool", False)
     ext = doc.extensions(m, where)
     es = ext.get("KHR_materials_emissive_strength")

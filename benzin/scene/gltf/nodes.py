@@ -21,7 +21,8 @@ def _local_spec(doc: Document, node: dict, where: str):
         m = doc.numbers(node, "matrix", where, 16, None)
         return ("matrix", np.array(m, dtype=np.float64).reshape(4, 4).T)
     return ("trs", doc.numbers(node, "translation", where, 3, (0.0, 0.0, 0.0)),
-            doc.numbers(node, "rotation", where, 4, (0.0, 0.0, 0.0, 1.0)), doc.numbers(node, "scale", where, 3, (1.0, 1.0, 1.0)))
+            doc.numbers(node, "rotation", where, 4, (0.0, 0.0, 0.0, 1.0)),
+            doc.numbers(node, "scale", where, 3, (1.0, 1.0, 1.0)))
 
 
 def _local_matrices(specs: list) -> np.ndarray:

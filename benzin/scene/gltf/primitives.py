@@ -25,7 +25,6 @@ from .influences import read_influences, read_morph_targets
 FLOAT = (5126,)
 QUANT_SIGNED = (5120, 5122)
 QUANT_ANY = (5120, 5121, 5122, 5123)
-ELEMENT_NAMES = {MODE_POINTS: "point", MODE_LINES: "line", MODE_TRIANGLES: "triangle"}
 MODE_NAMES = {0: "POINTS", 1: "LINES", 2: "LINE_LOOP", 3: "LINE_STRIP", 4: "TRIANGLES", 5: "TRIANGLE_STRIP",
               6: "TRIANGLE_FAN"}
 # glTF mode -> (model mode, conversion of the index sequence to that mode's list, or None)
@@ -120,8 +119,10 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
         warnings.warn(f"{doc.path}: {pw} has {len(idx)} indices, not a multiple of {per}; trailing ones dropped",
                       stacklevel=3)
         idx = idx[: len(idx) - len(idx) % per]
-    if len(idx) == 0:  # e.g. triangles from fewer than 3 vertices: nothing to draw (and no bounds to take)
-        warnings.warn(f"{doc.path}: {pw} has no complete {ELEMENT_NAMES[kind]}; skipped", stacklevel=3)
+    if len(idx) == 0 and kind == MODE_TRIANGLES:
+        # e.g. fewer than 3 vertices: nothing to draw, and un-welding would leave no vertex to take
+        # bounds of (inspect and render crashed); empty point and line lists keep their vertices
+        warnings.warn(f"{doc.path}: {pw} has no complete triangle; skipped", stacklevel=3)
         return None, 0
     material = doc.ref(prim, "material", pw, "materials")
     material = -1 if material is None else material

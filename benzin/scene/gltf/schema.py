@@ -66,7 +66,8 @@ def _compile(hint) -> tuple:
 
 
 def build_document(path, obj) -> tuple:
-    """-> (pygltflib.GLTF2, count of integers written as floats, the first few of their pointers); ``AssetError`` on any wrong type.
+    """-> (pygltflib.GLTF2, count of integers written as floats, the first few of their pointers);
+    ``AssetError`` on any wrong type.
 
     Non-object ``extras`` (legal glTF, but pygltflib models extras as a dict and crashes on
     anything else) are dropped; benzin never reads extras.
