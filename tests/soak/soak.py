@@ -92,7 +92,8 @@ def write_textured_gltf(folder: Path, seed: int) -> Path:
     return path
 
 
-def run(frames: int, loads: int, size=(32, 32), helmet: bool = False, tolerance: float = 0.05, say=print) -> dict:
+def run(frames: int, loads: int, size=(32, 32), helmet: bool = False, tolerance: float = 0.05, say=print,
+        lighting: str = "auto") -> dict:
     import numpy as np
 
     from benzin.render.api import render_to_array
@@ -112,7 +113,9 @@ def run(frames: int, loads: int, size=(32, 32), helmet: bool = False, tolerance:
         w.create_entity(Environment(asset_path("venice_sunset_1k.hdr")))
         return w
 
-    renderer = Renderer(None, size, timers=True)
+    from benzin.render.settings import RenderSettings
+
+    renderer = Renderer(None, size, RenderSettings(lighting=lighting), timers=True)
     world = base_world()
     per_cycle = max(1, frames // max(loads, 1))
     samples, drawn, t0 = [], 0, time.perf_counter()
@@ -165,10 +168,12 @@ def main(argv=None) -> int:
     p.add_argument("--size", default="32x32")
     p.add_argument("--helmet", action="store_true", help="also load DamagedHelmet every tenth cycle")
     p.add_argument("--tolerance", type=float, default=0.05)
+    p.add_argument("--lighting", default="auto", help="auto, compute or fragment (the compute path tonemaps in compute)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object (last line)")
     args = p.parse_args(argv)
     w, h = (int(x) for x in args.size.lower().split("x"))
-    res = run(args.frames, args.loads, (w, h), args.helmet, args.tolerance, say=None if args.json else print)
+    res = run(args.frames, args.loads, (w, h), args.helmet, args.tolerance, say=None if args.json else print,
+              lighting=args.lighting)
     if args.json:
         print(json.dumps(res))
     else:
