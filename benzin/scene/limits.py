@@ -20,7 +20,7 @@ FLOAT32_MAX = float(np.finfo(np.float32).max)  # 3.4e38: any value uploaded must
 MAX_COORDINATE = 1e18  # positions, eyes, targets, far planes: |p|^2 (<= 3e36) stays finite in float32
 MAX_EXPOSURE_EV = 126.0  # 2^126 and 2^-126 are normal float32 numbers; 2^128 is not finite
 MIN_FOV = 1e-6  # radians: 1 / tan(fov / 2) ~ 2e6, no precision cliff in the projection
-MIN_ZNEAR = 1e-6  # metres: reversed-Z depth n / -z must stay a normal float32 out to MAX_COORDINATE
+MIN_ZNEAR = 1e-12  # metres: reversed-Z depth n / -z (>= 1e-30) stays a normal float32 out to MAX_COORDINATE
 MIN_ASPECT, MAX_ASPECT = 1e-6, 1e6
 
 
