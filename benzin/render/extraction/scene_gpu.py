@@ -146,6 +146,8 @@ class SceneGPU:
             self.geometry.remove_model(uid)
             self.materials.remove_model(uid)
             del self.models[uid]
+        # the rest poses hold their models: keeping those of dropped models kept every model ever drawn alive
+        self._rest_poses = {u: hit for u, hit in self._rest_poses.items() if u in used}
         self.materials.end_poses()
         base_of = self._layout_deformed(groups)
         batches, rows, locals_, mats, bases, boxes = [], [], [], [], [], []
