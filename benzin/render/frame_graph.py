@@ -57,6 +57,7 @@ class FrameFeatures:
     keep_gbuffer: bool  # mark the G-buffer as outputs (never aliased, readable after the frame)
     deform: bool = False  # skinned / morphed draws: their vertices are deformed in compute first
     raster_mode: str = "atomic64"  # geometry "compute": "atomic64" or "two-pass" (no 64-bit atomics)
+    tonemap: str = "neutral"  # the operator: a shader define of the tonemap pass (see passes/tonemap.py)
 
     @property
     def blend(self) -> bool:
@@ -112,7 +113,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
             add(SkyPass(sky, HDR, depth_attachment))  # the compute lighting shades empty pixels itself
         if f.blend:
             add(TransparentPass(f.blend_permutations, lights, env, HDR, depth_attachment))
-        add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute))
+        add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap))
         if f.want_hdr:
             graph.mark_output(HDR)
     graph.mark_output(OUTPUT)

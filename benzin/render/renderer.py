@@ -103,7 +103,8 @@ class Renderer:
             lights=self.lights.count > 0, env=id(env) if env is not None else None,
             env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
             blend_permutations=scene.blend_permutations,
-            keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device))
+            keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
+            tonemap=s.tonemap)
 
     def _imports(self, env, out_obj):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""

@@ -13,16 +13,12 @@ import pytest
 SOAK = Path(__file__).with_name("soak.py")
 
 
-# Found after rebasing onto the #9 refactor (main fcec687); reported, not yet fixed. Strict: when the
-# leaks are fixed this test passes, and the mark must go.
-NATIVE_FRAME_LEAK = (
-    "main's renderer grows native memory every frame on lavapipe (GPU objects flat): e.g. each dispatch of "
-    "the compute tonemap pipeline ~170 KB since the Frame uniform's layout changed (the same shader with "
-    "the old Frame struct does not leak); --lighting fragment grows too (RSS +26 %, GPU objects +6 %)")
+# This used to grow ~175 KB a frame on lavapipe: Mesa 22.3's lavapipe recompiles (and never frees) a shader
+# whose if/switch/loop bound reads a uniform-buffer scalar at every bind of its pipeline; the tonemap's
+# operator was `frame.tonemap`, now a define (passes/tonemap.py, docs/reliability.md "Soak").
 
 
 @pytest.mark.gpu
-@pytest.mark.xfail(strict=True, reason=NATIVE_FRAME_LEAK)
 def test_short_soak_is_flat():
     proc = subprocess.run([sys.executable, str(SOAK), "--frames", "240", "--loads", "24", "--json"],
                           capture_output=True, text=True, timeout=600, env=dict(os.environ))

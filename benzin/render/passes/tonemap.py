@@ -12,6 +12,7 @@ from __future__ import annotations
 from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ..bindings import TONEMAP_GROUP, TONEMAP_LAYOUT
+from ..gpu_structs import TONEMAPS
 from .common import dispatch_2d, draw_fullscreen
 
 
@@ -20,11 +21,14 @@ class TonemapPass:
 
     name = "tonemap"
 
-    def __init__(self, source: str, target: str, target_format: str, compute: bool):
+    def __init__(self, source: str, target: str, target_format: str, compute: bool, operator: str = "neutral"):
         self.source, self.target = source, target
         self.compute = compute
         self.target_format = target_format
         self.defines = {"MANUAL_SRGB": 1} if compute or not is_srgb(target_format) else {}
+        # The operator is a define, not the Frame's `tonemap` word: lavapipe (Mesa 22.3) recompiles, and
+        # leaks, a shader whose switch reads a uniform at every bind (docs/reliability.md, "Soak").
+        self.defines["TONEMAP_OP"] = TONEMAPS.index(operator)
         if compute:
             self.defines["TONEMAP_CS"] = 1
 
