@@ -11,7 +11,9 @@
 // Roughness 0 is a perfect mirror: its lobe is a delta that a punctual light (itself a delta) hits on
 // a set of measure zero, so D is 0 there, as in the reference renderer (no "minimum alpha" floor,
 // whose long GGX tail lit whole smooth-metal surfaces and their rims).
-// Guards: N.V clamped to >= 1e-4 (grazing and back-facing views); denominators never reach 0.
+// Guards: N.V clamped to >= 1e-4 (grazing and back-facing views); denominators never reach 0; no guard
+// is an absolute length (safe_normalize is scale-free, the light distance guard relative: docs/rendering.md
+// lists each guard with the figure it holds and the test that measures it).
 
 const PI: f32 = 3.14159265358979;
 const MIN_DOT: f32 = 1e-4;
@@ -25,10 +27,14 @@ struct Surface {
     emissive: vec3<f32>,
 };
 
+// Unit vector along v, or `fallback` when v is zero, NaN or infinite. Scale-free: v is first divided by
+// its largest component, so a 1e-20-long vector (a 1e-8 m scene's derivatives) normalises as well as
+// a 1e20-long one; no absolute length threshold.
 fn safe_normalize(v: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
-    let len2 = dot(v, v);
-    if (len2 > 1e-20 && len2 < 1e30) {
-        return v * inverseSqrt(len2);
+    let m = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    if (m >= 1.2e-38 && m <= 3.4e38) {  // normal float32s only (1 / m finite); NaN fails, Inf too
+        let u = v * (1.0 / m);
+        return u * inverseSqrt(dot(u, u));
     }
     return fallback;
 }
@@ -78,9 +84,11 @@ fn brdf_direct(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> vec3
 
 // KHR_lights_punctual range falloff (the spec's recommended smooth window) over inverse square:
 //   attenuation = clamp(1 - (d / range)^4, 0, 1) / d^2; range <= 0 means infinite.
-// d^2 is bounded below so a light touching the surface stays finite.
-fn range_attenuation(dist2: f32, range: f32) -> f32 {
-    let d2 = max(dist2, 1e-8);
+// d^2 is bounded below by `min_dist2` so a light touching the surface stays finite; the caller makes
+// it relative to the scene's scale (shade_light: 1e-12 x the squared distance to the eye), so no
+// scene is too small for it.
+fn range_attenuation(dist2: f32, range: f32, min_dist2: f32) -> f32 {
+    let d2 = max(dist2, min_dist2);
     if (range <= 0.0) {
         return 1.0 / d2;
     }
@@ -88,11 +96,17 @@ fn range_attenuation(dist2: f32, range: f32) -> f32 {
     return clamp(1.0 - r * r, 0.0, 1.0) / d2;
 }
 
-// KHR_lights_punctual spot cone: smooth falloff between the outer and inner cone angles.
+// KHR_lights_punctual spot cone: t = clamp((cos a - cos outer) / (cos inner - cos outer)), t^2, with
+// a the angle between the spot's axis and the direction to the surface (both unit). Written in
+// u = 1 - cos a (t = offset - u * scale, extraction/lights.py spot_cone), and u taken from the cross
+// product (u = sin^2 a / (1 + cos a)) instead of 1 - dot: no float32 cosine near 1 is subtracted, so
+// cones from 1e-4 rad to pi/2 keep the spec's energy.
 fn spot_attenuation(light_dir: vec3<f32>, to_surface: vec3<f32>, scale: f32, offset: f32) -> f32 {
-    let cd = dot(light_dir, to_surface);
-    let a = clamp(cd * scale + offset, 0.0, 1.0);
-    return a * a;
+    let c = dot(light_dir, to_surface);
+    let s = cross(light_dir, to_surface);
+    let u = select(1.0 - c, dot(s, s) / (1.0 + c), c > 0.0);
+    let t = clamp(offset - u * scale, 0.0, 1.0);
+    return t * t;
 }
 
 // Keep HDR values inside rgba16float's range: overflow would turn into +Inf.

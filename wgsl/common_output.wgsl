@@ -50,9 +50,12 @@ fn tonemap_pbr_neutral(color: vec3<f32>) -> vec3<f32> {
     return mix(c, vec3<f32>(new_peak), g);
 }
 
-// HDR radiance -> display-linear [0, 1] with exposure and the chosen operator.
-fn tonemap(hdr: vec3<f32>, exposure: f32, op: u32) -> vec3<f32> {
-    let c = max(hdr * exposure, vec3<f32>(0.0));
+// Pre-exposed HDR radiance (radiance x 2^EV: the lighting applied the exposure, gpu_structs.py Frame)
+// -> display-linear [0, 1] with the chosen operator. The HDR target holds at most 65000, so every
+// operator is evaluated far from float32 overflow whatever the exposure (ACES's v * v at 2^126 would
+// be Inf / Inf = NaN).
+fn tonemap(exposed: vec3<f32>, op: u32) -> vec3<f32> {
+    let c = clamp(exposed, vec3<f32>(0.0), vec3<f32>(65504.0));
     switch op {
         case TONEMAP_REINHARD: { return c / (vec3<f32>(1.0) + c); }
         case TONEMAP_ACES: { return tonemap_aces_hill(c); }

@@ -3,6 +3,7 @@
 // culled from the graph while a debug view is shown.
 #include "gen_layout_debug_view.wgsl"
 #include "common_brdf.wgsl"
+#include "common_camera_relative.wgsl"
 #include "common_normal.wgsl"
 #include "common_output.wgsl"
 #include "common_fullscreen.wgsl"
@@ -38,7 +39,7 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         case VIEW_EMISSIVE: {
 #ifdef EMISSIVE_TARGET
             let em = textureLoad(gb_emissive, p, 0).rgb;
-            return vec4<f32>(encode_output(tonemap(em, frame.exposure, frame.tonemap)), 1.0);
+            return vec4<f32>(encode_output(tonemap(em, frame.tonemap)), 1.0);
 #else
             return vec4<f32>(0.0, 0.0, 0.0, 1.0);
 #endif
@@ -52,10 +53,10 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
             return vec4<f32>(encode_data(vec3<f32>(1.0 / (1.0 + z))), 1.0);
         }
         case VIEW_POSITION: {
-            // Reconstructed world position, fract() per axis: a 1-unit grid that slides if reconstruction is off.
-            let uv = pos.xy * frame.output_viewport.zw;
-            let h = view.world_from_clip * vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);
-            return vec4<f32>(encode_data(fract(h.xyz / h.w)), 1.0);
+            // Reconstructed world position, fract() per axis: a 1-unit grid that slides if reconstruction is
+            // off. Camera-relative reconstruction, then the eye's exact fractional part: right 1e7 m out.
+            let px = pos.xy * view.viewport.xy * frame.output_viewport.zw;
+            return vec4<f32>(encode_data(world_fract(rel_at_pixel(px, depth))), 1.0);
         }
         default: { return vec4<f32>(1.0, 0.0, 1.0, 1.0); }
     }

@@ -10,7 +10,7 @@
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let ms = evaluate_material(in, front);
     if (ms.unlit > 0.5) {
-        return vec4<f32>(clamp_hdr(ms.base.rgb + ms.emissive), ms.base.a);
+        return vec4<f32>(clamp_hdr(ms.base.rgb * frame.exposure + ms.emissive), ms.base.a);
     }
     var s: Surface;
     s.base_color = ms.base.rgb;
@@ -23,7 +23,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     var c = shade_base(s, v);
 #ifdef LIGHTS
     for (var i = 0u; i < frame.light_count; i = i + 1u) {
-        c = c + shade_light(s, in.world_pos, v, lights[i]);
+        c = c + shade_light(s, in.pos_rel, v, lights[i]);
     }
 #endif
     return vec4<f32>(clamp_hdr(c), clamp(ms.base.a, 0.0, 1.0));

@@ -103,7 +103,7 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
 #else
     let uv1 = uv0;
 #endif
-    return evaluate_material_grad(in, front, uv0, uv1, dpdx(in.world_pos), dpdy(in.world_pos));
+    return evaluate_material_grad(in, front, uv0, uv1, dpdx(in.pos_rel), dpdy(in.pos_rel));
 }
 #endif
 
@@ -155,11 +155,15 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
     occlusion = 1.0 + m.occlusion_strength * (ao - 1.0);
 #endif
 
-    // Geometric normal: interpolated, re-normalised, never zero-length (fallback: face normal).
-    let face_n = safe_normalize(cross(dp_dx, dp_dy), vec3<f32>(0.0, 1.0, 0.0));
-    var n = safe_normalize(in.normal, face_n);
+    // Geometric normal: interpolated, re-normalised; back faces of double-sided materials shade with the
+    // flipped normal. A zero, NaN or infinite one (degenerate data, a singular node scale) falls back to
+    // the face normal from the position derivatives, which faces the viewer: screen x runs right and y
+    // down, so cross(dp/dy, dp/dx) points towards the eye on every visible surface; then to the
+    // direction towards the eye itself (the camera-relative position's reverse).
     let facing = select(-1.0, 1.0, front || !double_sided);
-    n = n * facing;  // back faces of double-sided materials shade with the flipped normal
+    let towards_eye = safe_normalize(-in.pos_rel, vec3<f32>(0.0, 1.0, 0.0));
+    let face_n = safe_normalize(cross(dp_dy, dp_dx), towards_eye);
+    var n = safe_normalize(in.normal * facing, face_n);
 
 #ifdef NORMAL_MAP
     if (has_normal_map) {
@@ -211,6 +215,6 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
         emissive = emissive * sample_slot(emissive_tex, slot_uv(m, 4u, uv0, uv1), slot_sampler(m, 4u)).rgb;
     }
 #endif
-    ms.emissive = clamp_hdr(emissive);
+    ms.emissive = clamp_hdr(emissive * frame.exposure);  // pre-exposed, as the HDR target (gpu_structs.py Frame)
     return ms;
 }

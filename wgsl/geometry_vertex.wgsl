@@ -1,15 +1,16 @@
 // The geometry shared by the G-buffer and the forward (transparent) passes: bindings, vertex pulling.
 // Vertex pulling (as in the thesis): no vertex buffers; the vertex shader reads the geometry pool by
-// vertex index and the per-draw record by instance index.
+// vertex index and the per-draw record by instance index. Positions leave it camera-relative.
 #include "gen_structs.wgsl"
 #include "common_brdf.wgsl"
 #include "common_normal.wgsl"
+#include "common_camera_relative.wgsl"
 
 #include "gen_textures.wgsl"
 
 struct VsOut {
     @builtin(position) position: vec4<f32>,
-    @location(0) world_pos: vec3<f32>,
+    @location(0) pos_rel: vec3<f32>,  // camera-relative world position (common_camera_relative.wgsl)
     @location(1) normal: vec3<f32>,
     @location(2) uv0: vec2<f32>,
     @location(3) @interpolate(flat) draw: u32,
@@ -28,16 +29,16 @@ struct VsOut {
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
     let v = vertices[vi];
     let d = draws[ii];
-    let world = d.world_from_model * vec4<f32>(v.px, v.py, v.pz, 1.0);
+    let rel = draw_point_rel(d, vec3<f32>(v.px, v.py, v.pz));
     var out: VsOut;
-    out.position = view.clip_from_world * world;
-    out.world_pos = world.xyz;
+    out.position = view.clip_from_rel * vec4<f32>(rel, 1.0);
+    out.pos_rel = rel;
     out.normal = d.normal_from_model * vec3<f32>(v.nx, v.ny, v.nz);
     out.uv0 = vec2<f32>(v.u0, v.v0);
     out.draw = ii;
 #ifdef TANGENTS
     // Tangents transform with the model matrix (they lie in the surface), bitangent sign in w.
-    out.tangent = vec4<f32>((d.world_from_model * vec4<f32>(v.tx, v.ty, v.tz, 0.0)).xyz, v.tw);
+    out.tangent = vec4<f32>(draw_vector(d, vec3<f32>(v.tx, v.ty, v.tz)), v.tw);
 #endif
 #ifdef UV1
     out.uv1 = vec2<f32>(v.u1, v.v1);

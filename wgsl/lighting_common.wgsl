@@ -7,8 +7,8 @@
 #include "common_brdf.wgsl"
 #include "common_normal.wgsl"
 
-// World position from a depth-buffer value (reversed-Z) at pixel centre `pixel`.
-// Reconstructs in view space through view_from_clip (no large translations in that matrix), then to world.
+// View-space position from a depth-buffer value (reversed-Z) at pixel centre `pixel`, through
+// view_from_clip (no translation in it); rel_of_view turns it camera-relative for the shading.
 fn view_position(pixel: vec2<f32>, depth: f32) -> vec3<f32> {
     let uv = (pixel + vec2<f32>(0.5)) * view.viewport.zw;
     let ndc = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, depth, 1.0);

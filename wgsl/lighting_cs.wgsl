@@ -72,7 +72,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
             let light = lights[i];
             var hit = light.cull_radius <= 0.0;
             if (!hit) {
-                let c = (view.view_from_world * vec4<f32>(light.position, 1.0)).xyz;
+                let c = (view.view_from_rel * vec4<f32>(light_position_rel(light), 1.0)).xyz;
                 let d = c - clamp(c, lo, hi);
                 hit = dot(d, d) <= light.cull_radius * light.cull_radius;
             }
@@ -95,21 +95,21 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
     }
     let s = read_surface(p);
     if (textureLoad(gb_material, p, 0).b > 0.5) {  // KHR_materials_unlit
-        textureStore(hdr_out, p, vec4<f32>(clamp_hdr(s.base_color + s.emissive), 1.0));
+        textureStore(hdr_out, p, vec4<f32>(clamp_hdr(s.base_color * frame.exposure + s.emissive), 1.0));
         return;
     }
     let vp = view_position(vec2<f32>(p), depth);
-    let wp = world_of_view(vp);
+    let pos_rel = rel_of_view(vp);
     let v = view_dir_at_pixel(vec2<f32>(p) + vec2<f32>(0.5));
     var c = shade_base(s, v);
 #ifdef LIGHTS
     if (count <= MAX_TILE_LIGHTS) {
         for (var k = 0u; k < count; k = k + 1u) {
-            c = c + shade_light(s, wp, v, lights[tile_lights[k]]);
+            c = c + shade_light(s, pos_rel, v, lights[tile_lights[k]]);
         }
     } else {
         for (var i = 0u; i < frame.light_count; i = i + 1u) {
-            c = c + shade_light(s, wp, v, lights[i]);
+            c = c + shade_light(s, pos_rel, v, lights[i]);
         }
     }
 #endif

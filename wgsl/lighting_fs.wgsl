@@ -14,15 +14,15 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let s = read_surface(p);
     if (textureLoad(gb_material, p, 0).b > 0.5) {  // KHR_materials_unlit
-        return vec4<f32>(clamp_hdr(s.base_color + s.emissive), 1.0);
+        return vec4<f32>(clamp_hdr(s.base_color * frame.exposure + s.emissive), 1.0);
     }
     let vp = view_position(pos.xy - vec2<f32>(0.5), depth);
-    let wp = world_of_view(vp);
+    let pos_rel = rel_of_view(vp);
     let v = view_dir_at_pixel(pos.xy);
     var c = shade_base(s, v);
 #ifdef LIGHTS
     for (var i = 0u; i < frame.light_count; i = i + 1u) {
-        c = c + shade_light(s, wp, v, lights[i]);
+        c = c + shade_light(s, pos_rel, v, lights[i]);
     }
 #endif
     return vec4<f32>(clamp_hdr(c), 1.0);

@@ -1,23 +1,29 @@
 // Shading functions shared by deferred lighting (lighting_common.wgsl) and the forward transparent pass.
-// The including file declares `frame`, and with LIGHTS `lights`, with ENV `env_sh`, `env_cube`, `env_sampler`.
+// The including file declares `frame`, `view`, and with LIGHTS `lights`, with ENV `env_sh`, `env_cube`,
+// `env_sampler`. Positions are camera-relative; every result is pre-exposed (x frame.exposure: the
+// Frame's sun, ambient and environment terms arrive exposed, lights are multiplied here).
+#include "common_camera_relative.wgsl"
 #ifdef ENV
 #include "common_ibl.wgsl"
 #endif
 
 #ifdef LIGHTS
-// One punctual light's contribution at world position `wp`.
-fn shade_light(s: Surface, wp: vec3<f32>, v: vec3<f32>, light: Light) -> vec3<f32> {
-    let to_light = light.position - wp;
+// One punctual light's contribution at `p` (camera-relative, common_camera_relative.wgsl), pre-exposed.
+// The exposure multiplies the light's intensity first, so a 1e-30 cd light at +100 EV is as exact as
+// a 1 cd one at 0 EV. The distance guard is relative to the distance to the eye (the pixel footprint's
+// scale), so the image is the same for a 1e-8 m scene as for a 1e8 m one.
+fn shade_light(s: Surface, p: vec3<f32>, v: vec3<f32>, light: Light) -> vec3<f32> {
+    let to_light = light_position_rel(light) - p;
     let dist2 = dot(to_light, to_light);
     if (light.cull_radius > 0.0 && dist2 > light.cull_radius * light.cull_radius) {
         return vec3<f32>(0.0);
     }
-    let l = to_light * inverseSqrt(max(dist2, 1e-16));
-    var att = range_attenuation(dist2, light.range);
-    if (light.kind == 1u) {
+    let l = safe_normalize(to_light, s.normal);
+    var att = range_attenuation(dist2, light.range, max(1e-12 * dot(p, p), 1e-37));
+    if (light.spot_scale > 0.0) {
         att = att * spot_attenuation(light.direction, -l, light.spot_scale, light.spot_offset);
     }
-    return brdf_direct(s, v, l, light.color * att);
+    return brdf_direct(s, v, l, (light.color * frame.exposure) * att);
 }
 #endif
 
@@ -44,18 +50,13 @@ fn shade_base(s: Surface, v: vec3<f32>) -> vec3<f32> {
     return c + s.emissive;
 }
 
-// The view direction (unit, towards the eye) at an output pixel centre, in world space: the reverse
-// of the camera ray through it, taken from two points on that ray (reversed-Z depths 1 and 0.5), so
-// it is right for perspective (rays from the eye) and orthographic (parallel rays) cameras alike.
+// The view direction (unit, towards the eye) at an output pixel centre: the reverse of the camera ray
+// through it (perspective and orthographic alike).
 fn view_dir_at_pixel(pixel_centre: vec2<f32>) -> vec3<f32> {
-    let uv = pixel_centre * view.viewport.zw;
-    let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
-    let a = view.view_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let b = view.view_from_clip * vec4<f32>(ndc, 0.5, 1.0);
-    let d = b.xyz / b.w - a.xyz / a.w;  // view space: no large translations, precise
-    return safe_normalize((view.world_from_view * vec4<f32>(-d, 0.0)).xyz, vec3<f32>(0.0, 0.0, 1.0));
+    return -pixel_ray_rel(pixel_centre).dir;
 }
 
-fn world_of_view(vp: vec3<f32>) -> vec3<f32> {
-    return (view.world_from_view * vec4<f32>(vp, 1.0)).xyz;
+// A view-space point in camera-relative world space (a rotation: no large translation involved).
+fn rel_of_view(vp: vec3<f32>) -> vec3<f32> {
+    return (view.rel_from_view * vec4<f32>(vp, 0.0)).xyz;
 }

@@ -1,4 +1,4 @@
-// Tonemap / output: exposure, operator, sRGB encode into the swap-chain or offscreen format.
+// Tonemap / output: operator and sRGB encode of the pre-exposed HDR image into the swap-chain or offscreen format.
 // Fragment variant by default; TONEMAP_CS builds the compute variant that writes an rgba8unorm
 // storage texture (sRGB-encoded by hand, MANUAL_SRGB) for offscreen targets. TONEMAP_OP (a define, the
 // index of the operator in TONEMAPS) picks the operator: a uniform there makes lavapipe recompile per bind.
@@ -17,7 +17,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let c = hdr_at(vec2<f32>(gid.xy) + vec2<f32>(0.5));
-    textureStore(ldr_out, vec2<i32>(gid.xy), vec4<f32>(encode_output(tonemap(c, frame.exposure, TONEMAP_OP)), 1.0));
+    textureStore(ldr_out, vec2<i32>(gid.xy), vec4<f32>(encode_output(tonemap(c, TONEMAP_OP)), 1.0));
 }
 #else
 #include "common_fullscreen.wgsl"
@@ -25,6 +25,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let c = hdr_at(pos.xy);
-    return vec4<f32>(encode_output(tonemap(c, frame.exposure, TONEMAP_OP)), 1.0);
+    return vec4<f32>(encode_output(tonemap(c, TONEMAP_OP)), 1.0);
 }
 #endif

@@ -2,7 +2,9 @@
 // pulling), intersected with the pixel's camera ray for perspective-correct barycentrics, and with the
 // rays of the right and lower neighbours for the screen-space derivatives (what dpdx/dpdy give a
 // fragment shader), then the material is evaluated exactly as in the G-buffer fragment shader (one
-// UBER kernel for every material of the scene) and written to the same G-buffer names.
+// UBER kernel for every material of the scene) and written to the same G-buffer names. Rays and
+// vertices are camera-relative (common_camera_relative.wgsl), so barycentrics, UVs and derivatives
+// stay exact 1e7 m from the origin.
 #define VISIBILITY 1
 #define UBER 1
 #ifdef VIS_BUFFER
@@ -16,30 +18,18 @@
 #include "vis_cells.wgsl"
 #endif
 
-struct Ray {
-    origin: vec3<f32>,
-    dir: vec3<f32>,
-};
-
-// The camera ray through a pixel position (pixel-centre coordinates), for any projection: the points
-// at reversed-Z depth 1 (near plane) and 0.5.
-fn pixel_ray(px: vec2<f32>) -> Ray {
-    let uv = px * view.viewport.zw;
-    let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
-    let a = view.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let b = view.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
-    let pa = a.xyz / a.w;
-    return Ray(pa, b.xyz / b.w - pa);
-}
-
 // Barycentrics (b0, b1, b2) of the ray's hit on the triangle's plane (Moller-Trumbore, unclamped, so a
 // pixel centre just outside the triangle extrapolates smoothly like hardware attribute interpolation).
-fn barycentrics(r: Ray, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>) -> vec3<f32> {
+// Everything is camera-relative (the ray starts at the eye, 0, for a perspective view), so the
+// vertices are as precise as their distance to the eye allows, wherever the scene is; the
+// determinant is only refused when its inverse is not a finite float (no absolute threshold).
+fn barycentrics(r: PixelRay, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>) -> vec3<f32> {
     let e1 = p1 - p0;
     let e2 = p2 - p0;
     let pv = cross(r.dir, e2);
     let det = dot(e1, pv);
-    let inv = select(0.0, 1.0 / det, abs(det) > 1e-30);
+    let inv_det = 1.0 / det;
+    let inv = select(0.0, inv_det, abs(inv_det) <= 3.4e38);
     let tv = r.origin - p0;
     let b1 = dot(tv, pv) * inv;
     let b2 = dot(r.dir, cross(tv, e1)) * inv;
@@ -81,19 +71,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let v0 = vertices[indices[t] + d.base_vertex];
     let v1 = vertices[indices[t + 1u] + d.base_vertex];
     let v2 = vertices[indices[t + 2u] + d.base_vertex];
-    let w0 = (d.world_from_model * vec4<f32>(v0.px, v0.py, v0.pz, 1.0)).xyz;
-    let w1 = (d.world_from_model * vec4<f32>(v1.px, v1.py, v1.pz, 1.0)).xyz;
-    let w2 = (d.world_from_model * vec4<f32>(v2.px, v2.py, v2.pz, 1.0)).xyz;
+    // Camera-relative vertices, exactly as the raster pass (vis.wgsl) placed them.
+    let w0 = draw_point_rel(d, vec3<f32>(v0.px, v0.py, v0.pz));
+    let w1 = draw_point_rel(d, vec3<f32>(v1.px, v1.py, v1.pz));
+    let w2 = draw_point_rel(d, vec3<f32>(v2.px, v2.py, v2.pz));
 
     let centre = vec2<f32>(gid.xy) + vec2<f32>(0.5);
-    let r = pixel_ray(centre);
+    let r = pixel_ray_rel(centre);
     let b = barycentrics(r, w0, w1, w2);
-    let bx = barycentrics(pixel_ray(centre + vec2<f32>(1.0, 0.0)), w0, w1, w2);
-    let by = barycentrics(pixel_ray(centre + vec2<f32>(0.0, 1.0)), w0, w1, w2);
+    let bx = barycentrics(pixel_ray_rel(centre + vec2<f32>(1.0, 0.0)), w0, w1, w2);
+    let by = barycentrics(pixel_ray_rel(centre + vec2<f32>(0.0, 1.0)), w0, w1, w2);
 
     var in: VsOut;
     in.position = vec4<f32>(centre, 0.0, 1.0);
-    in.world_pos = mix3(b, w0, w1, w2);
+    in.pos_rel = mix3(b, w0, w1, w2);
     in.normal = d.normal_from_model * mix3(b, vec3<f32>(v0.nx, v0.ny, v0.nz), vec3<f32>(v1.nx, v1.ny, v1.nz), vec3<f32>(v2.nx, v2.ny, v2.nz));
     let t0 = vec2<f32>(v0.u0, v0.v0);
     let t1 = vec2<f32>(v1.u0, v1.v0);
@@ -102,7 +93,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     in.draw = draw;
 #ifdef TANGENTS
     let tan = mix3(b, vec3<f32>(v0.tx, v0.ty, v0.tz), vec3<f32>(v1.tx, v1.ty, v1.tz), vec3<f32>(v2.tx, v2.ty, v2.tz));
-    in.tangent = vec4<f32>((d.world_from_model * vec4<f32>(tan, 0.0)).xyz, v0.tw);
+    in.tangent = vec4<f32>(draw_vector(d, tan), v0.tw);
 #endif
 #ifdef UV1
     let s0 = vec2<f32>(v0.u1, v0.v1);
@@ -122,8 +113,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 #else
     let g1 = g0;
 #endif
-    let dp_dx = mix3(bx, w0, w1, w2) - in.world_pos;
-    let dp_dy = mix3(by, w0, w1, w2) - in.world_pos;
+    let dp_dx = mix3(bx, w0, w1, w2) - in.pos_rel;
+    let dp_dy = mix3(by, w0, w1, w2) - in.pos_rel;
     // Front faces wind counter-clockwise in model space; a mirroring transform flips the world winding.
     let mirrored = (d.flags & 1u) == 1u;
     let front = (dot(cross(w1 - w0, w2 - w0), r.dir) < 0.0) != mirrored;

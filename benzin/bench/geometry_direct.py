@@ -14,6 +14,7 @@ from ..gpu.timers import GpuTimers
 from ..render.bindings import DEPTH_FORMAT, FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES_INDEX, VIS_FORMAT
 from ..render.extraction.geometry import pack_vertices
 from ..render.extraction.scene_gpu import Batch
+from ..render.camera_relative import split_hi_lo
 from ..render.gpu_structs import DRAW, FRAME, MATERIAL, VIEW
 from ..render.passes.common import scene_draw_config
 from ..render.raster import ComputeRasterizer, RasterBatches, RasterTargets
@@ -35,11 +36,14 @@ def instance_field(count: int):
     side = int(np.ceil(np.sqrt(count)))
     k = np.arange(count)
     rec = DRAW.zeros(count)
-    m = np.zeros((count, 4, 4), np.float32)
-    m[:, 0, 0] = m[:, 1, 1] = m[:, 2, 2] = m[:, 3, 3] = 1.0
-    m[:, 3, 0] = (k % side - side / 2) * 0.25  # column-major: the translation is the last column
-    m[:, 3, 2] = (k // side - side / 2) * 0.25
-    rec["world_from_model"] = m
+    t = np.zeros((count, 3))
+    t[:, 0] = (k % side - side / 2) * 0.25
+    t[:, 2] = (k // side - side / 2) * 0.25
+    hi, lo = split_hi_lo(t)  # the draw record's rows (xyz: the 3x3, w: the translation's float32 part)
+    for axis, name in enumerate(("model_x", "model_y", "model_z")):
+        rec[name][:, axis] = 1.0
+        rec[name][:, 3] = hi[:, axis]
+    rec["translation_lo"] = lo
     rec["normal_from_model"][:, 0, 0] = rec["normal_from_model"][:, 1, 1] = rec["normal_from_model"][:, 2, 2] = 1.0
     cam = PerspectiveCamera(yfov=np.radians(50.0), aspect=16 / 9, znear=0.05)
     half = side * 0.25 / 2

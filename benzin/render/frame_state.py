@@ -13,6 +13,7 @@ import numpy as np
 from ..gpu.buffer import UNIFORM, Buffer
 from .bindings import FRAME_GROUP, SCENE_GROUP
 from .gpu_structs import ENV_SH, FRAME, VIEW
+from .uniforms import view_eye
 
 
 class FrameState:
@@ -38,7 +39,7 @@ class FrameState:
         self.settings, self.transforms, self.env, self.light_count = settings, transforms, env, light_count
         self.frame_buffer.write(frame)
         self.view_buffer.write(view)
-        self.camera_position = np.asarray(view["position"], np.float64).reshape(3)
+        self.camera_position = view_eye(view)  # float64 (hi + lo): sorting, shadow views
         if env is not None and self._sh_written_for is not env:
             sh = np.zeros((9, 4), np.float32)  # unscaled: the shaders multiply by frame.env_intensity
             sh[:, :3] = env.sh

@@ -1,6 +1,7 @@
 """The renderer's GPU structs, declared once here; WGSL gets them from the generated ``gen_structs.wgsl``.
 
-Naming: matrices are target_from_source (``clip_from_world``), so ``clip_from_world * p`` reads right.
+Naming: matrices are target_from_source (``clip_from_rel``), so ``clip_from_rel * p`` reads right; "rel"
+is camera-relative world space (world axes, origin at the eye: benzin/render/camera_relative.py).
 All matrices are stored as WGSL column-major: a numpy (row-major) matrix ``M`` is written as ``M.T``.
 """
 
@@ -11,31 +12,39 @@ from ..gpu.layout import WgslStruct
 
 # One view of the scene (the camera; later a light's view for shadows, a jittered view for TAA): its own
 # uniform buffer, bound beside Frame, so a pass draws from another view by binding another View.
+# Camera-relative (benzin/render/camera_relative.py): no matrix holds the eye's position; "rel" space
+# has the world's axes and its origin at this view's eye; absolute positions reach the shaders as
+# hi/lo pairs and are made relative with eye_hi/eye_lo (common_camera_relative.wgsl).
 VIEW = WgslStruct("View", [
-    ("clip_from_world", "mat4x4<f32>"),
-    ("world_from_clip", "mat4x4<f32>"),
+    ("clip_from_rel", "mat4x4<f32>"),  # projection x rotation: camera-relative world -> clip
+    ("rel_from_clip", "mat4x4<f32>"),  # its inverse: pixel rays, depth -> position, sky directions
     ("view_from_clip", "mat4x4<f32>"),  # for depth -> view-space reconstruction
-    ("world_from_view", "mat4x4<f32>"),
-    ("view_from_world", "mat4x4<f32>"),
-    ("world_from_clip_rot", "mat4x4<f32>"),  # rotation-only view: sky directions
-    ("position", "vec3<f32>"),  # the eye in world space
+    ("rel_from_view", "mat4x4<f32>"),  # the camera's rotation (no translation)
+    ("view_from_rel", "mat4x4<f32>"),
+    ("eye_hi", "vec3<f32>"),  # the eye in world space: float32(eye) ...
     ("near", "f32"),
+    ("eye_lo", "vec3<f32>"),  # ... and float32(eye - eye_hi)
+    ("perspective", "u32"),  # 1: pixel rays start at the eye (rel origin); 0: parallel rays (orthographic)
     ("viewport", "vec4<f32>"),  # width, height, 1/width, 1/height of the targets drawn from this view
-    ("jitter", "vec2<f32>"),  # sub-pixel offset in pixels already applied to clip_from_world (0: none)
+    ("jitter", "vec2<f32>"),  # sub-pixel offset in pixels already applied to clip_from_rel (0: none)
     ("pad0", "vec2<f32>"),
 ])
 
-# Per-frame constants that do not depend on the view (one uniform buffer).
+# Per-frame constants that do not depend on the view (one uniform buffer). Pre-exposed: every radiance
+# term here (sun, ambient, background, environment) is already multiplied by ``exposure`` (in float64
+# on the CPU), the shaders multiply the punctual lights and emission by it, so the HDR target holds
+# radiance x 2^EV: values near 1 whatever the scene's absolute brightness, and rgba16float loses
+# nothing to its 6e-5..65504 range (docs/rendering.md, "Numerical guards").
 FRAME = WgslStruct("Frame", [
     ("output_viewport", "vec4<f32>"),  # output target width, height, 1/width, 1/height (render_scale)
     ("sun_direction", "vec3<f32>"),  # direction the sun light travels (world)
-    ("sun_intensity", "f32"),  # lux
+    ("sun_intensity", "f32"),  # lux x exposure
     ("sun_color", "vec3<f32>"),
-    ("ambient", "f32"),  # constant ambient radiance factor (x albedo x occlusion)
-    ("background", "vec3<f32>"),
-    ("exposure", "f32"),  # linear multiplier = 2^EV
+    ("ambient", "f32"),  # constant ambient radiance factor (x albedo x occlusion) x exposure
+    ("background", "vec3<f32>"),  # x exposure
+    ("exposure", "f32"),  # linear multiplier = 2^EV (the tonemap does not apply it again)
     ("light_count", "u32"),
-    ("env_intensity", "f32"),  # RenderSettings.env_intensity x Environment.intensity
+    ("env_intensity", "f32"),  # RenderSettings.env_intensity x Environment.intensity x exposure
     ("env_mips", "f32"),
     ("view_mode", "u32"),  # debug view (see debug_view.wgsl)
     ("tonemap", "u32"),
@@ -57,13 +66,20 @@ VERTEX = WgslStruct("Vertex", [
     ("color_rg", "u32"), ("color_ba", "u32"),  # COLOR_0 as pack2x16float pairs
 ])
 
-# One record per drawn instance: indexed by @builtin(instance_index).
+# One record per drawn instance: indexed by @builtin(instance_index). world_from_model as three rows
+# (xyz: its 3x3, w: the translation's float32 part) and the translation's remainder: camera-independent,
+# so a moving camera rewrites nothing; the shaders read it through draw_point_rel / draw_vector
+# (common_camera_relative.wgsl).
 DRAW = WgslStruct("Draw", [
-    ("world_from_model", "mat4x4<f32>"),
-    ("normal_from_model", "mat3x3<f32>"),  # inverse-transpose of the upper 3x3
+    ("model_x", "vec4<f32>"),
+    ("model_y", "vec4<f32>"),
+    ("model_z", "vec4<f32>"),
+    ("translation_lo", "vec3<f32>"),  # float64 translation - its float32 part (model_*.w)
     ("material", "u32"),
+    ("normal_from_model", "mat3x3<f32>"),  # inverse-transpose of the upper 3x3
     ("flags", "u32"),  # bit 0: mirrored (negative determinant)
     ("base_vertex", "u32"),  # the primitive's first vertex in the pool (visibility-buffer vertex pulling)
+    ("pad0", "u32"),
     ("pad1", "u32"),
 ])
 
@@ -89,18 +105,17 @@ MATERIAL_FLAG_UNLIT = 2
 MATERIAL_FLAG_MASK = 4
 MATERIAL_FLAG_BLEND = 8
 
-# A punctual light (point or spot), camera-independent, world space.
+# A punctual light (point or spot), camera-independent, world space, 64 bytes. Its position is a hi/lo
+# pair: shaders read it as light_position_rel(l), relative to the eye (common_camera_relative.wgsl).
 LIGHT = WgslStruct("Light", [
-    ("position", "vec3<f32>"),
+    ("position_hi", "vec3<f32>"),
     ("range", "f32"),  # <= 0: infinite (KHR_lights_punctual without range)
-    ("color", "vec3<f32>"),  # linear colour x intensity (candela)
-    ("kind", "u32"),  # 0 point, 1 spot
-    ("direction", "vec3<f32>"),  # spot: direction the light points
+    ("position_lo", "vec3<f32>"),
     ("cull_radius", "f32"),  # radius beyond which the light contributes nothing (range, or cutoff radius)
-    ("spot_scale", "f32"),  # KHR spot: 1 / max(cos(inner) - cos(outer), 1e-4)
-    ("spot_offset", "f32"),  # -cos(outer) * spot_scale
-    ("pad0", "f32"),
-    ("pad1", "f32"),
+    ("color", "vec3<f32>"),  # linear colour x intensity (candela)
+    ("spot_scale", "f32"),  # 0: a point light; a spot: 1 / (u_outer - u_inner), u = 1 - cos(angle)
+    ("direction", "vec3<f32>"),  # spot: direction the light points
+    ("spot_offset", "f32"),  # spot: u_outer * spot_scale (spot_attenuation in common_brdf.wgsl)
 ])
 
 # One deformation job of the skinning/morph pass (wgsl/deform.wgsl): a primitive of one pose, its rest

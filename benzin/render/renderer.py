@@ -32,7 +32,7 @@ from .passes.env_build import EnvBuildPass
 from .lighting_mode import default_geometry_mode, default_lighting_mode
 from .raster import raster_mode
 from .settings import RenderSettings
-from .uniforms import camera_view, pack_frame
+from .uniforms import camera_view, exposure_scale, pack_frame
 
 
 class Renderer:
@@ -57,6 +57,7 @@ class Renderer:
         self.features: FrameFeatures | None = None  # what the compiled plan was built for
         self.passes = {}
         self._offscreen = None
+        self._frame_exposure = 1.0
         self.device.shaders.register("gen_textures.wgsl",
                                      self.scene.materials.descriptors.wgsl_declarations(TEXTURE_TABLES_INDEX))
 
@@ -231,6 +232,7 @@ class Renderer:
         env_intensity = s.env_intensity * (self.envs.intensity if env is not None else 0.0)
         frame = pack_frame(s, self.size, self.lights.count, env_mips=env.specular_mips if env is not None else 0,
                            frame_index=self.frame_index, env_intensity=env_intensity, sun=sun)
+        self._frame_exposure = exposure_scale(s.exposure)  # what the HDR target is scaled by (read_hdr)
         view = camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1])
         self.state.update(s, ts, env, self.lights.count, frame, view)
 
@@ -284,5 +286,8 @@ class Renderer:
         return self.timers.medians() if self.timers is not None else {}
 
     def read_hdr(self) -> np.ndarray:
-        """The last frame's HDR buffer (needs ``render(..., want_hdr=True)``), float32 (H, W, 4)."""
-        return self.plan.texture(HDR).read().astype(np.float32)
+        """The last frame's HDR buffer (needs ``render(..., want_hdr=True)``) as scene-referred radiance,
+        float32 (H, W, 4): the target holds radiance x 2^EV (pre-exposed), divided back here in float64."""
+        exposed = self.plan.texture(HDR).read().astype(np.float64)
+        exposed[..., :3] /= self._frame_exposure
+        return exposed.astype(np.float32)

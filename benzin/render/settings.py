@@ -31,7 +31,7 @@ class Sun:
 
 @dataclass
 class RenderSettings:
-    exposure: float = 0.0  # EV: the HDR image is scaled by 2^exposure before the tonemapper
+    exposure: float = 0.0  # EV: radiance x 2^exposure is what the HDR target holds (pre-exposed)
     tonemap: str = "neutral"
     view: str = "final"
     ambient: float = 0.03  # constant ambient (x albedo x occlusion), added to IBL when an env is present

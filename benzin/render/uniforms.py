@@ -1,6 +1,7 @@
 """The two per-frame uniforms: ``View`` (one per point of view) and ``Frame`` (everything else).
 
-Inverses are taken in float64, then stored as float32. A pass that draws from another point of view
+Inverses are taken in float64, then stored as float32; the View is camera-relative and the Frame's
+radiance terms pre-exposed (see gpu_structs.py). A pass that draws from another point of view
 (a light's shadow map, a jittered TAA view) packs its own View with ``pack_view`` and binds it in
 place of the camera's.
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ConfigError
+from .camera_relative import F32_MAX, eye_position, relative_view, split_hi_lo
 from .gpu_structs import FRAME, TONEMAPS, VIEW, VIEW_MODES
 
 
@@ -36,7 +38,10 @@ def finite_in_float32(record, what: str) -> np.ndarray:
 def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(0.0, 0.0)) -> np.ndarray:
     """A View record for one point of view drawn into targets of ``size`` (width, height).
 
-    ``jitter`` (pixels) is added to the projection as a clip-space offset (TAA); (0, 0) leaves it.
+    Camera-relative (camera_relative.py): the eye is subtracted here in float64 and stored as a hi/lo
+    pair; the matrices map camera-relative world space (origin at the eye), so none holds a large
+    translation. ``jitter`` (pixels) is added to the projection as a clip-space offset (TAA); (0, 0)
+    leaves it.
     """
     w, h = size
     view = np.asarray(view_from_world, dtype=np.float64)
@@ -45,29 +50,33 @@ def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(
     if jx or jy:
         proj[0, 2] += 2.0 * jx / w
         proj[1, 2] -= 2.0 * jy / h
-    clip = proj @ view
-    rot = view.copy()
-    rot[:3, 3] = 0.0
+    rot = relative_view(view)
     try:
         if not (np.all(np.isfinite(view)) and np.all(np.isfinite(proj))):
             raise np.linalg.LinAlgError("NaN or Inf")
-        world_from_clip, view_from_clip = np.linalg.inv(clip), np.linalg.inv(proj)
-        world_from_view, world_from_clip_rot = np.linalg.inv(view), np.linalg.inv(proj @ rot)
+        eye = eye_position(view)
+        clip = proj @ rot
+        rel_from_clip, view_from_clip, rel_from_view = np.linalg.inv(clip), np.linalg.inv(proj), np.linalg.inv(rot)
     except np.linalg.LinAlgError as exc:
         raise ConfigError(f"camera matrices are not invertible ({exc}): check "
                           f"the camera's position, target and lens") from None
     v = VIEW.zeros()
-    v["clip_from_world"] = clip.T
-    v["world_from_clip"] = world_from_clip.T
+    v["clip_from_rel"] = clip.T
+    v["rel_from_clip"] = rel_from_clip.T
     v["view_from_clip"] = view_from_clip.T
-    v["world_from_view"] = world_from_view.T
-    v["view_from_world"] = view.T
-    v["world_from_clip_rot"] = world_from_clip_rot.T
-    v["position"] = world_from_view[:3, 3]
+    v["rel_from_view"] = rel_from_view.T
+    v["view_from_rel"] = rot.T
+    v["eye_hi"], v["eye_lo"] = split_hi_lo(eye)
     v["near"] = near
+    v["perspective"] = int(proj[3, 3] == 0.0)  # w = -z: rays from the eye; w = 1: parallel rays
     v["viewport"] = (w, h, 1.0 / w, 1.0 / h)
     v["jitter"] = (jx, jy)
     return finite_in_float32(v, "view")
+
+
+def view_eye(v) -> np.ndarray:
+    """The eye of a packed View in world space, float64 (hi + lo)."""
+    return np.asarray(v["eye_hi"], np.float64).reshape(3) + np.asarray(v["eye_lo"], np.float64).reshape(3)
 
 
 def camera_view(camera, size, aspect: float | None = None, jitter=(0.0, 0.0)) -> np.ndarray:
@@ -83,22 +92,36 @@ def _normalized(v):
     return v / n if n > 0 and np.isfinite(n) else np.array([0.0, -1.0, 0.0])
 
 
+def exposure_scale(ev: float) -> float:
+    """2^EV as a float64 (ConfigError outside +-limits.MAX_EXPOSURE_EV is the settings' job)."""
+    return float(np.exp2(float(ev)))
+
+
+def _exposed(x, exposure):
+    """A radiance term x 2^EV, in float64, kept inside float32's range (no Inf in the uniform)."""
+    return np.clip(np.asarray(x, np.float64) * exposure, -F32_MAX, F32_MAX)
+
+
 @np.errstate(over="ignore", invalid="ignore")
 def pack_frame(settings, output_size, light_count: int, env_mips: int = 0, frame_index: int = 0,
                env_intensity: float | None = None, sun=None) -> np.ndarray:
-    """The Frame record: exposure, sun (``sun`` or the settings'), ambient, environment, debug view, tonemap."""
+    """The Frame record: exposure, sun (``sun`` or the settings'), ambient, environment, debug view, tonemap.
+
+    Pre-exposed: sun, ambient, background and environment intensity are multiplied by 2^EV here.
+    """
     w, h = output_size
     sun = settings.sun if sun is None else sun
+    exposure = exposure_scale(settings.exposure)
     f = FRAME.zeros()
     f["output_viewport"] = (w, h, 1.0 / w, 1.0 / h)
     f["sun_direction"] = _normalized(sun.direction)
-    f["sun_intensity"] = max(float(sun.intensity), 0.0)
+    f["sun_intensity"] = _exposed(max(float(sun.intensity), 0.0), exposure)
     f["sun_color"] = sun.color
-    f["ambient"] = settings.ambient
-    f["background"] = settings.background
-    f["exposure"] = 2.0 ** settings.exposure
+    f["ambient"] = _exposed(settings.ambient, exposure)
+    f["background"] = _exposed(settings.background, exposure)
+    f["exposure"] = exposure
     f["light_count"] = light_count
-    f["env_intensity"] = settings.env_intensity if env_intensity is None else env_intensity
+    f["env_intensity"] = _exposed(settings.env_intensity if env_intensity is None else env_intensity, exposure)
     f["env_mips"] = env_mips
     f["view_mode"] = VIEW_MODES.index(settings.view)
     f["tonemap"] = TONEMAPS.index(settings.tonemap)

@@ -34,7 +34,10 @@ def pbr_neutral(color):
 
 
 def tonemap(hdr, exposure_ev: float = 0.0, op: str = "none"):
-    c = np.maximum(np.asarray(hdr, np.float64) * 2.0 ** exposure_ev, 0.0)
+    """Scene-referred ``hdr`` x 2^EV, then the operator. Clamped to [0, 65504] as the GPU's pre-exposed
+    HDR target is (common_output.wgsl), so no EV makes an operator overflow (Inf / Inf in ACES)."""
+    with np.errstate(over="ignore"):
+        c = np.clip(np.asarray(hdr, np.float64) * np.exp2(float(exposure_ev)), 0.0, 65504.0)
     if op == "reinhard":
         return c / (1.0 + c)
     if op == "aces":

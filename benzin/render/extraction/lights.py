@@ -16,6 +16,7 @@ import numpy as np
 from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene.components import PointLightArray, Transform
 from ...scene.lights import gather_lights
+from ..camera_relative import F32_MAX, split_hi_lo
 from ..gpu_structs import LIGHT
 
 
@@ -33,22 +34,40 @@ def cull_radius(intensity_rgb_max, ranges, cutoff: float):
     return r
 
 
+def spot_cone(inner, outer):
+    """(spot_scale, spot_offset) of KHR_lights_punctual's smooth cone, exact for any cone 0..pi/2.
+
+    KHR: ``t = clamp((cos a - cos outer) / (cos inner - cos outer), 0, 1)``, attenuation ``t^2``. The same
+    t in terms of ``u = 1 - cos a = 2 sin^2(a / 2)`` (computed here in float64 and in the shader from
+    the cross product, common_brdf.wgsl's spot_attenuation): ``t = clamp(offset - u * scale)`` with
+    ``scale = 1 / (u_outer - u_inner)``, ``offset = u_outer * scale``. No cosine near 1 is subtracted,
+    so a 1e-4 rad cone keeps its energy (the former ``1 / max(cos inner - cos outer, 1e-4)`` dimmed every
+    cone narrower than 0.81 degrees, and float32 cosines near 1 lose it below ~0.02 degrees). inner >=
+    outer is a hard edge (width 1e-6 of u_outer).
+    """
+    u_in = 2.0 * np.sin(np.asarray(inner, np.float64) / 2.0) ** 2
+    u_out = 2.0 * np.sin(np.asarray(outer, np.float64) / 2.0) ** 2
+    width = np.maximum(u_out - u_in, np.maximum(u_out * 1e-6, 1e-30))
+    scale = 1.0 / width
+    return scale, u_out * scale
+
+
 def pack_lights(positions, colors, intensities, ranges, kinds, directions, inner, outer, cutoff) -> np.ndarray:
+    """LIGHT records; ``kinds`` 0 point, 1 spot (a point light has spot_scale 0)."""
     n = len(positions)
     rec = LIGHT.zeros(n)
     if n == 0:
         return rec
     radiant = np.asarray(colors, np.float64) * np.asarray(intensities, np.float64)[:, None]
-    rec["position"] = positions
+    rec["position_hi"], rec["position_lo"] = split_hi_lo(positions)  # camera-independent (camera_relative.py)
     rec["range"] = np.where(np.asarray(ranges) > 0, ranges, 0.0)
-    rec["color"] = radiant
-    rec["kind"] = kinds
+    rec["color"] = np.clip(radiant, -F32_MAX, F32_MAX)
     rec["direction"] = directions
     rec["cull_radius"] = cull_radius(radiant.max(axis=1), ranges, cutoff)
-    cos_in, cos_out = np.cos(inner), np.cos(outer)
-    scale = 1.0 / np.maximum(cos_in - cos_out, 1e-4)
-    rec["spot_scale"] = scale
-    rec["spot_offset"] = -cos_out * scale
+    spot = np.asarray(kinds) == 1
+    scale, offset = spot_cone(inner, outer)
+    rec["spot_scale"] = np.where(spot, scale, 0.0)
+    rec["spot_offset"] = np.where(spot, offset, 0.0)
     return rec
 
 

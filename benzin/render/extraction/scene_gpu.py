@@ -2,10 +2,12 @@
 
 Per frame the cost is a version check: batches are rebuilt only when the world's structure (entities,
 components) changes, and per-draw matrices are rewritten (one vectorised numpy pass + one buffer write)
-only when the transform system's version moved. Instances of one primitive with one pipeline form one
-batch = one instanced draw (``first_instance`` selects their consecutive records), so 10,000 copies of
-a mesh cost one draw call. An EXT_mesh_gpu_instancing node's placements come as one (N, 4, 4) array
-(``MeshInstance.matrices()``) and stay arrays here: grouping a million instances is a few numpy calls.
+only when the transform system's version moved. The records are camera-independent (translations as
+hi/lo float32 pairs, camera_relative.py): a moving camera rewrites none of them. Instances of one
+primitive with one pipeline form one batch = one instanced draw (``first_instance`` selects their
+consecutive records), so 10,000 copies of a mesh cost one draw call. An EXT_mesh_gpu_instancing node's
+placements come as one (N, 4, 4) array (``MeshInstance.matrices()``) and stay arrays here: grouping a
+million instances is a few numpy calls.
 
 Posed entities (a ``Pose`` component; models with skins or non-zero default morph weights get a shared
 rest pose without one) take their draw matrices from the pose (``posed_draws.py``). Their skinned and
@@ -31,6 +33,7 @@ from .deform import Deformer
 from .deform_data import DeformTarget, deform_of, needs_rest_deform
 from .geometry import GeometryPool
 from .posed_draws import PosedDraws
+from ..camera_relative import split_hi_lo
 from ..gpu_structs import DRAW
 from .materials import MaterialTable
 
@@ -249,7 +252,11 @@ class SceneGPU:
         inv[safe] = np.linalg.inv(m3[safe])
         normal = np.transpose(inv, (0, 2, 1))  # inverse-transpose (degenerate scale -> zero normals, guarded in WGSL)
         rec = DRAW.zeros(n)
-        rec["world_from_model"] = np.transpose(w, (0, 2, 1))
+        hi, lo = split_hi_lo(w[:, :3, 3])  # camera-independent hi/lo translation (camera_relative.py)
+        for axis, name in enumerate(("model_x", "model_y", "model_z")):
+            rec[name][:, :3] = w[:, axis, :3]
+            rec[name][:, 3] = hi[:, axis]
+        rec["translation_lo"] = lo
         rec["normal_from_model"][:, :, :3] = np.transpose(normal, (0, 2, 1))
         rec["material"] = self._draw_material
         rec["flags"] = (det < 0).astype(np.uint32)
