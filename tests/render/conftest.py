@@ -144,6 +144,56 @@ def pixel_rays(cam, w, h):
     return eye, d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
+def camera_rays(cam, w, h):
+    """(origins (H, W, 3), unit directions (H, W, 3)) of every pixel centre's camera ray, float64, for
+    perspective (origins at the eye) and orthographic (origins on the near plane) cameras alike."""
+    x, y = pixel_ndc(w, h)
+    m = np.asarray(cam.world_from_clip, np.float64)
+
+    def at(depth):
+        q = np.stack([x, y, np.full_like(x, depth), np.ones_like(x)], -1) @ m.T
+        return q[..., :3] / q[..., 3:4]
+
+    a, b = at(1.0), at(0.5)
+    d = (b - a) / np.linalg.norm(b - a, axis=-1, keepdims=True)
+    if np.asarray(cam.clip_from_view)[3, 3] == 0.0:  # perspective: every ray starts at the eye
+        a = np.broadcast_to(eye_of(cam), a.shape).copy()
+    return a, d
+
+
+def ray_sphere(origins, dirs, center, radius):
+    """(hit points, outward unit normals, hit mask) of rays against a sphere, float64 (nearest hit)."""
+    oc = origins - np.asarray(center, np.float64)
+    b = np.sum(oc * dirs, -1)
+    c = np.sum(oc * oc, -1) - radius * radius
+    disc = b * b - c
+    hit = disc > 0
+    t = -b - np.sqrt(np.maximum(disc, 0.0))
+    rel = oc + t[..., None] * dirs  # relative to the centre: precise wherever the sphere is
+    n = rel / np.linalg.norm(rel, axis=-1, keepdims=True)
+    return np.asarray(center, np.float64) + rel, n, hit & (t > 0)
+
+
+def oct_decode(e):
+    """Octahedral-encoded normals (..., 2) in [-1, 1] -> unit vectors (..., 3), float64."""
+    e = np.asarray(e, np.float64)
+    n = np.stack([e[..., 0], e[..., 1], 1 - np.abs(e[..., 0]) - np.abs(e[..., 1])], -1)
+    t = np.clip(-n[..., 2], 0, 1)
+    n[..., 0] += np.where(n[..., 0] >= 0, -t, t)
+    n[..., 1] += np.where(n[..., 1] >= 0, -t, t)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def gbuffer_normals(r):
+    """The last frame's G-buffer normals (H, W, 3), float64 (default oct16f encoding, either geometry path)."""
+    return oct_decode(r.plan.texture("gb.normal").read()[..., :2])
+
+
+def angle_deg(a, b):
+    """Angle in degrees between unit vectors (..., 3), accurate near 0 (atan2 of |a x b| and a.b)."""
+    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, -1)))
+
+
 def erode(mask, n=2):
     m = mask.copy()
     for _ in range(n):
