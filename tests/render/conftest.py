@@ -272,22 +272,25 @@ def khr_range(dist2, rng):
 
 
 def khr_spot(light_dir, to_surface, inner, outer):
-    """KHR_lights_punctual's recommended smooth cone: (clamp((cd - cos outer)/(cos inner - cos outer)))^2."""
+    """KHR_lights_punctual's recommended smooth cone: (clamp((cd - cos outer)/(cos inner - cos outer)))^2,
+    exactly (no clamp of the cosine difference: float64 resolves it for cones down to ~1e-6 rad)."""
     cd = _dot(np.asarray(light_dir, np.float64) / np.linalg.norm(light_dir), to_surface)
-    t = np.clip((cd - np.cos(outer)) / max(np.cos(inner) - np.cos(outer), 1e-4), 0, 1)
+    t = np.clip((cd - np.cos(outer)) / (np.cos(inner) - np.cos(outer)), 0, 1)
     return t * t
 
 
-def shade_point(base, metallic, roughness, p, n, eye, light_pos, color, intensity, rng=None, spot=None):
-    """Radiance at world positions ``p`` from one point (or spot: (direction, inner, outer)) light."""
+def shade_point(base, metallic, roughness, p, n, eye, light_pos, color, intensity, rng=None, spot=None, v=None):
+    """Radiance at world positions ``p`` from one point (or spot: (direction, inner, outer)) light, seen
+    from ``eye`` (or along the unit view directions ``v``: an orthographic camera)."""
     to_l = np.asarray(light_pos, np.float64) - p
     d2 = _dot(to_l, to_l)
     l = to_l / np.sqrt(d2)
     att = khr_range(d2, rng)
     if spot is not None:
         att = att * khr_spot(spot[0], -l, spot[1], spot[2])
-    v = eye - p
-    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    if v is None:
+        v = eye - p
+        v = v / np.linalg.norm(v, axis=-1, keepdims=True)
     return brdf_direct(base, metallic, roughness, n, v, l, np.asarray(color, np.float64) * intensity * att)
 
 

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from benzin.render.settings import Sun
-from benzin.scene import SpotLight, PointLight, Transform, uv_sphere
+from benzin.scene import SpotLight, PointLight, Transform, quad, uv_sphere
 from benzin.render.api.setup_file import rotation_towards
 
 SIZE = (192, 192)
@@ -141,3 +141,44 @@ def test_spot_cone_and_range_cut(ref, sphere):
         dark = ref.erode(covered & (want.max(-1) == 0), 2)
         assert dark.sum() > 100
         assert hdr[dark].max() == 0.0
+
+
+SPOT_CONES = (1e-4, 1e-3, 1e-2, 0.1, 0.5, 1.0, np.pi / 2)
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("inner_fraction", [0.0, 0.7])
+def test_spot_cone_energy(ref, inner_fraction):
+    """A spot 1 m above a floor, pointing down, outer cone 1e-4 rad .. pi/2 (inner = fraction x outer),
+    seen by an orthographic camera from above framing the lit disc (for pi/2, 3 m around it): the light
+    on the floor, summed over the pixels, is the KHR_lights_punctual cone's (float64, exact formula, same
+    pixels) within 1 %, and every pixel within 1 % of the peak. Before, a cone narrower than 0.81 degrees
+    was dimmed (0.01 rad gave 0.25 x the energy, 0.001 rad 3e-5 x) by the clamp of cos inner - cos outer
+    and float32 cosines near 1."""
+    from benzin.scene import OrthographicCamera
+
+    size, h, intensity, base = (64, 64), 1.0, 4.0, (0.8, 0.8, 0.8)
+    down = np.array([0.0, -1.0, 0.0])
+    r = ref.renderer(size, lighting="compute", sun=Sun(intensity=0.0))
+    for outer in SPOT_CONES:
+        inner = inner_fraction * outer
+        xmag = 3.0 if outer > 1.2 else 1.5 * np.tan(outer) * h
+        world = ref.world_of((quad(2.5 * xmag, plane="xz"), ref.material(base, 0.0, 1.0)))
+        world.create_entity(Transform(translation=np.array([0.0, h, 0.0]), rotation=rotation_towards(down)),
+                            SpotLight((1.0, 1.0, 1.0), intensity, None, inner, outer, tuple(down)))
+        cam = OrthographicCamera(xmag, xmag, 0.01, 10.0)
+        cam.look_at((0.0, 2.0 * h, 0.0), (0.0, 0.0, 0.0), up=(0.0, 0.0, -1.0))
+        r.render(world, cam, want_hdr=True)
+        hdr = r.read_hdr()[..., :3].astype(np.float64)
+        origins, dirs = ref.camera_rays(cam, *size)
+        p = origins - (origins[..., 1:2] / dirs[..., 1:2]) * dirs  # on the floor y = 0
+        v = np.broadcast_to(np.array([0.0, 1.0, 0.0]), p.shape)
+        want = ref.shade_point(ref.srgb8_roundtrip(base), 0.0, 1.0, p, v, None, (0.0, h, 0.0), (1, 1, 1), intensity,
+                               spot=(down, inner, outer), v=v)
+        ratio = hdr.sum() / want.sum()
+        worst = np.abs(hdr - want).max() / want.max()
+        print(f"\nspot outer {outer:g} rad, inner {inner:g}: energy {ratio:.5f} x KHR, worst pixel "
+              f"{worst * 100:.3f} % of the peak, {int((want.max(-1) > 0).sum())} lit px")
+        assert (want.max(-1) > 0).sum() > 500
+        assert abs(ratio - 1) <= 0.01, f"outer {outer:g}: {ratio:.4f} x the KHR energy"
+        assert worst <= 0.01, f"outer {outer:g}: a pixel {worst * 100:.2f} % of the peak off"
