@@ -54,3 +54,15 @@ def relative_view(view_from_world) -> np.ndarray:
     m = np.array(view_from_world, np.float64)
     m[:3, 3] = 0.0
     return m
+
+
+def rebase(m_from_rel, m_eye, points_eye) -> np.ndarray:
+    """``m_from_rel`` (a matrix taking positions relative to ``m_eye``) for positions relative to
+    ``points_eye`` instead: ``m_from_rel @ translate(points_eye - m_eye)``, the difference in float64.
+
+    E.g. a shadow map's clip_from_rel (its View's eye: the light's) applied to the camera-relative
+    positions the lighting reconstructs: ``rebase(shadow_clip_from_rel, light_eye, camera_eye)``.
+    """
+    t = np.eye(4)
+    t[:3, 3] = np.asarray(points_eye, np.float64) - np.asarray(m_eye, np.float64)
+    return np.asarray(m_from_rel, np.float64) @ t
