@@ -70,7 +70,9 @@ fn brdf_direct(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> vec3
         return vec3<f32>(0.0);
     }
     let n_dot_v = max(dot(n, v), MIN_DOT);
-    let h = safe_normalize(l + v, n);
+    let hv = l + v;  // a sum of unit vectors: length 0..2, so a fixed threshold is scale-free here
+    let hv2 = dot(hv, hv);
+    let h = select(n, hv * inverseSqrt(hv2), hv2 > 1e-12);
     let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
     let v_dot_h = clamp(dot(v, h), 0.0, 1.0);
     let alpha = s.roughness * s.roughness;

@@ -161,9 +161,11 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
     // down, so cross(dp/dy, dp/dx) points towards the eye on every visible surface; then to the
     // direction towards the eye itself (the camera-relative position's reverse).
     let facing = select(-1.0, 1.0, front || !double_sided);
-    let towards_eye = safe_normalize(-in.pos_rel, vec3<f32>(0.0, 1.0, 0.0));
-    let face_n = safe_normalize(cross(dp_dy, dp_dx), towards_eye);
-    var n = safe_normalize(in.normal * facing, face_n);
+    var n = safe_normalize(in.normal * facing, vec3<f32>(0.0));
+    if (all(n == vec3<f32>(0.0))) {  // rare: only degenerate data pays for the fallback
+        let towards_eye = safe_normalize(-in.pos_rel, vec3<f32>(0.0, 1.0, 0.0));
+        n = safe_normalize(cross(dp_dy, dp_dx), towards_eye);
+    }
 
 #ifdef NORMAL_MAP
     if (has_normal_map) {

@@ -18,8 +18,9 @@ fn shade_light(s: Surface, p: vec3<f32>, v: vec3<f32>, light: Light) -> vec3<f32
     if (light.cull_radius > 0.0 && dist2 > light.cull_radius * light.cull_radius) {
         return vec3<f32>(0.0);
     }
-    let l = safe_normalize(to_light, s.normal);
-    var att = range_attenuation(dist2, light.range, max(1e-12 * dot(p, p), 1e-37));
+    let d2 = max(dist2, max(1e-12 * dot(p, p), 1e-37));  // relative guard: a light touching the surface
+    let l = to_light * inverseSqrt(d2);
+    var att = range_attenuation(dist2, light.range, d2);
     if (light.spot_scale > 0.0) {
         att = att * spot_attenuation(light.direction, -l, light.spot_scale, light.spot_offset);
     }
