@@ -66,7 +66,9 @@ def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(
     v["view_from_clip"] = view_from_clip.T
     v["rel_from_view"] = rel_from_view.T
     v["view_from_rel"] = rot.T
-    v["eye_hi"], v["eye_lo"] = split_hi_lo(eye)
+    hi, lo = split_hi_lo(eye)
+    # an eye beyond float32's range is refused (finite_in_float32 below), not saturated as split_hi_lo does
+    v["eye_hi"], v["eye_lo"] = np.where(np.abs(eye) <= F32_MAX, hi, np.inf), lo
     v["near"] = near
     v["perspective"] = int(proj[3, 3] == 0.0)  # w = -z: rays from the eye; w = 1: parallel rays
     v["viewport"] = (w, h, 1.0 / w, 1.0 / h)
@@ -98,8 +100,13 @@ def exposure_scale(ev: float) -> float:
 
 
 def _exposed(x, exposure):
-    """A radiance term x 2^EV, in float64, kept inside float32's range (no Inf in the uniform)."""
-    return np.clip(np.asarray(x, np.float64) * exposure, -F32_MAX, F32_MAX)
+    """A radiance term x 2^EV, in float64, kept inside float32's range (no Inf in the uniform): what the
+    exposure pushes past it saturates (white); a term float32 cannot hold at all is left to be refused
+    by finite_in_float32."""
+    x = np.asarray(x, np.float64)
+    if not np.all(np.abs(x) <= F32_MAX):
+        return x
+    return np.clip(x * exposure, -F32_MAX, F32_MAX)
 
 
 @np.errstate(over="ignore", invalid="ignore")
