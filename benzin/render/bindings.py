@@ -63,6 +63,15 @@ TONEMAP_GROUP = Group(
     Slot("hdr_sampler", "sampler"),  # bilinear: upscales when render_scale < 1
     Slot("ldr_out", "storage-texture", format="rgba8unorm", when="TONEMAP_CS", visibility=COMPUTE),
 )
+# Anti-aliasing (passes/antialias.py): the SSAA resolve reads the supersampled HDR (textureLoad) and writes HDR_OUT;
+# FXAA samples the tonemapped image bilinearly and writes the output (by attachment, or as storage with FXAA_CS).
+AA_RESOLVE_GROUP = Group("aa_resolve", Slot("hdr_samples", "unfilterable-texture", visibility=COMPUTE))
+FXAA_GROUP = Group(
+    "fxaa",
+    Slot("ldr", "texture"),
+    Slot("ldr_sampler", "sampler"),
+    Slot("fxaa_out", "storage-texture", format="rgba8unorm", when="FXAA_CS", visibility=COMPUTE),
+)
 # The deformation pass (passes/deform.py, wgsl/deform.wgsl): the geometry pool it writes, the jobs, this
 # frame's list of jobs to redo, the static influences and morph deltas, the palettes and morph weights.
 DEFORM_GROUP = Group(
@@ -187,6 +196,8 @@ DEBUG_VIEW_LAYOUT = ShaderLayout("debug_view", FRAME_GROUP, GBUFFER_GROUP)
 TONEMAP_LAYOUT = ShaderLayout("tonemap", FRAME_GROUP, TONEMAP_GROUP)
 SKY_LAYOUT = ShaderLayout("sky", FRAME_GROUP, SKY_GROUP)
 DEFORM_LAYOUT = ShaderLayout("deform", DEFORM_GROUP)
+AA_RESOLVE_LAYOUT = ShaderLayout("aa_resolve", AA_RESOLVE_GROUP, HDR_OUT_GROUP)
+FXAA_LAYOUT = ShaderLayout("aa_fxaa", FXAA_GROUP)
 
 for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT):
     assert _layout.index("textures") == TEXTURE_TABLES_INDEX, _layout.name

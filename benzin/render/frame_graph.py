@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from ..scene.model import FEATURE_ALPHA_MASK
 from .bindings import raster_gbuffer, visibility_gbuffer
+from .passes.antialias import add_antialiased_output
 from .passes.compute_raster import CellsResolvePass, ComputeVisPass, DepthAttachmentPass, hardware_masked
 from .passes.debug_view import DebugViewPass
 from .passes.deform import DeformPass
@@ -58,6 +59,7 @@ class FrameFeatures:
     deform: bool = False  # skinned / morphed draws: their vertices are deformed in compute first
     raster_mode: str = "atomic64"  # geometry "compute": "atomic64" or "two-pass" (no 64-bit atomics)
     tonemap: str = "neutral"  # the operator: a shader define of the tonemap pass (see passes/tonemap.py)
+    antialias: str = "none"  # settings.ANTIALIAS_MODES; the renderer passes "none" for debug views
 
     @property
     def blend(self) -> bool:
@@ -108,12 +110,16 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
     if f.view != "final":
         add(DebugViewPass(gb, OUTPUT, f.output_format))
     else:
-        add(LightingPass(f.lighting, gb, lights, env, output=HDR, sky=sky))
+        hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
+        add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky))
         if sky and f.lighting == "fragment":
-            add(SkyPass(sky, HDR, depth_attachment))  # the compute lighting shades empty pixels itself
+            add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
         if f.blend:
-            add(TransparentPass(f.blend_permutations, lights, env, HDR, depth_attachment))
-        add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap))
+            add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment))
+        if f.antialias == "none":
+            add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap))
+        else:  # the SSAA resolve, the tonemap, FXAA (passes/antialias.py)
+            add_antialiased_output(add, f, hdr, HDR, OUTPUT)
         if f.want_hdr:
             graph.mark_output(HDR)
     graph.mark_output(OUTPUT)

@@ -31,7 +31,7 @@ from .passes.deform import DEFORM_INPUTS
 from .passes.env_build import EnvBuildPass
 from .lighting_mode import default_geometry_mode, default_lighting_mode
 from .raster import raster_mode
-from .settings import RenderSettings
+from .settings import SSAA_FACTORS, RenderSettings
 from .uniforms import camera_view, exposure_scale, pack_frame
 
 
@@ -58,6 +58,7 @@ class Renderer:
         self.passes = {}
         self._offscreen = None
         self._frame_exposure = 1.0
+        self.jitter = (0.0, 0.0)  # sub-pixel camera offset in internal pixels (jittered reference renders, TAA)
         self.device.shaders.register("gen_textures.wgsl",
                                      self.scene.materials.descriptors.wgsl_declarations(TEXTURE_TABLES_INDEX))
 
@@ -89,9 +90,20 @@ class Renderer:
         return default_geometry_mode(self.device) if mode == "auto" else mode
 
     @property
+    def supersampling(self) -> int:
+        """Samples per side of the SSAA modes (1 otherwise; debug views show one sample per pixel anyway)."""
+        s = self.settings
+        return SSAA_FACTORS.get(s.antialias, 1) if s.view == "final" else 1
+
+    @property
     def internal_size(self):
-        f = self.settings.render_scale
-        return (max(1, round(self.size[0] * f)), max(1, round(self.size[1] * f)))
+        f = self.settings.render_scale * self.supersampling
+        w, h = max(1, round(self.size[0] * f)), max(1, round(self.size[1] * f))
+        limit = self.device.limits.get("max-texture-dimension-2d", 8192)
+        if max(w, h) > limit:
+            raise ConfigError(f"render_scale {self.settings.render_scale} with antialias {self.settings.antialias!r} "
+                              f"needs {w}x{h} targets; {self.device.name} allows {limit} per side")
+        return (w, h)
 
     # --- what the frame needs -----------------------------------------------------------------
     def frame_features(self, env, out_format, out_storage, want_hdr) -> FrameFeatures:
@@ -105,7 +117,7 @@ class Renderer:
             env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
             blend_permutations=scene.blend_permutations,
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
-            tonemap=s.tonemap)
+            tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none")
 
     def _imports(self, env, out_obj):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""
@@ -233,7 +245,7 @@ class Renderer:
         frame = pack_frame(s, self.size, self.lights.count, env_mips=env.specular_mips if env is not None else 0,
                            frame_index=self.frame_index, env_intensity=env_intensity, sun=sun)
         self._frame_exposure = exposure_scale(s.exposure)  # what the HDR target is scaled by (read_hdr)
-        view = camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1])
+        view = camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1], jitter=self.jitter)
         self.state.update(s, ts, env, self.lights.count, frame, view)
 
     def invalidate_lights(self):
@@ -274,7 +286,7 @@ class Renderer:
             return "(no frame rendered yet: the graph is compiled on the first render)"
         head = (f"benzin renderer on {self.device.name} ({self.device.backend}); output {self.size[0]}x{self.size[1]}, "
                 f"internal {self.internal_size[0]}x{self.internal_size[1]}, geometry {self.geometry_mode}, "
-                f"lighting {self.lighting_mode}\n"
+                f"lighting {self.lighting_mode}, antialias {self.features.antialias}\n"
                 f"scene: {self.scene.draw_count} draws in {len(self.scene.batches)} batches, "
                 f"{self.scene.triangles:,} triangles, {self.lights.count} punctual lights, "
                 f"{self.scene.materials.count} materials"

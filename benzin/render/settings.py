@@ -15,9 +15,13 @@ from .gpu_structs import TONEMAPS, VIEW_MODES
 NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
 LIGHTING_MODES = ("auto", "compute", "fragment")
 GEOMETRY_MODES = ("auto", "raster", "visibility", "compute")
+# Anti-aliasing (docs/rendering.md "Anti-aliasing"): supersampling factor per side of each SSAA mode; "fxaa" is the
+# post filter on the tonemapped image. Names as the batch job's "antialias" key.
+SSAA_FACTORS = {"ssaa4": 2, "ssaa16": 4}
+ANTIALIAS_MODES = ("none", "fxaa") + tuple(SSAA_FACTORS)
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
-           "geometry": GEOMETRY_MODES}
+           "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES}
 
 
 @dataclass
@@ -44,11 +48,13 @@ class RenderSettings:
     #                         compute + resolve) | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
     render_scale: float = 1.0  # internal resolution factor (quality knob)
+    antialias: str = "none"  # none | fxaa (post, on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples, filtered)
     cube_size: int = 256  # environment cubemap size (quality knob)
 
     def validated(self) -> RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
-                           ("geometry", "geometry mode"), ("lighting", "lighting mode")):
+                           ("geometry", "geometry mode"), ("lighting", "lighting mode"),
+                           ("antialias", "antialias mode")):
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")

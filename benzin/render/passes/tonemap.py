@@ -13,6 +13,7 @@ from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ..bindings import TONEMAP_GROUP, TONEMAP_LAYOUT
 from ..gpu_structs import TONEMAPS
+from ..graph import TextureDesc
 from .common import dispatch_2d, draw_fullscreen
 
 
@@ -21,8 +22,10 @@ class TonemapPass:
 
     name = "tonemap"
 
-    def __init__(self, source: str, target: str, target_format: str, compute: bool, operator: str = "neutral"):
+    def __init__(self, source: str, target: str, target_format: str, compute: bool, operator: str = "neutral",
+                 create_size=None):
         self.source, self.target = source, target
+        self.create_size = create_size  # make ``target`` a transient of this size (an intermediate, e.g. for FXAA)
         self.compute = compute
         self.target_format = target_format
         self.defines = {"MANUAL_SRGB": 1} if compute or not is_srgb(target_format) else {}
@@ -39,6 +42,8 @@ class TonemapPass:
 
     def setup(self, b):
         b.read(self.source, "sampled")
+        if self.create_size is not None:
+            b.create_texture(self.target, TextureDesc(self.target_format, size=tuple(self.create_size)))
         b.write(self.target, "storage" if self.compute else "attachment")
         b.shader("tonemap.wgsl", self.defines)
 
