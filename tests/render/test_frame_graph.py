@@ -40,10 +40,23 @@ def plan_for(f: FrameFeatures):
     ({"env": 1, "env_built": True}, ["gbuffer", "lighting", "tonemap"]),
     ({"blend_permutations": (frozenset({"ALPHA_BLEND"}),)}, ["gbuffer", "lighting", "transparent", "tonemap"]),
     ({"view": "normal"}, ["gbuffer", "debug_view"]),
+    ({"antialias": "ssaa4", "size": (128, 96)}, ["gbuffer", "lighting", "aa.resolve", "tonemap"]),
+    ({"antialias": "fxaa", "lighting": "fragment"}, ["gbuffer", "lighting", "tonemap", "fxaa"]),
 ])
 def test_features_decide_the_passes(changes, live):
     passes, plan = plan_for(dataclasses.replace(BASE, **changes))
     assert plan.live_passes == live and list(passes) == live
+
+
+def test_antialias_resources():
+    """SSAA: lighting writes the supersampled hdr.samples, the resolve writes hdr at the output size;
+    FXAA: the tonemap writes an output-sized rgba8unorm ldr that FXAA reads; none: neither exists."""
+    _, ss = plan_for(dataclasses.replace(BASE, antialias="ssaa16", size=(256, 192)))
+    assert ss.resources["hdr.samples"].size[:2] == (256, 192) and ss.resources["hdr"].size[:2] == (64, 48)
+    _, fx = plan_for(dataclasses.replace(BASE, antialias="fxaa"))
+    assert fx.resources["ldr"].format == "rgba8unorm" and fx.resources["ldr"].size[:2] == (64, 48)
+    _, plain = plan_for(BASE)
+    assert not {"hdr.samples", "ldr"} & set(plain.resources)
 
 
 def test_features_decide_resources_and_permutations():
