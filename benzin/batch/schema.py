@@ -60,11 +60,12 @@ _RANDOM_LIGHTING = _closed({"count": _INT1, "seed": {"type": "integer", "minimum
                             "env_rotation_deg": _RANGE, "env_intensity": _RANGE, "exposure": _RANGE}, ["count"])
 
 # The render block takes the renderer's own scalar settings (RenderSettings validates the values);
-# "view" (debug views), "sun" and "render_scale" (see "antialias") are left out.
+# "view" (debug views), "sun", "render_scale" and "antialias" (the job's own "antialias" key) are left out.
 _SETTING_TYPES = {float: "number", int: "integer", str: "string", tuple: "array"}
 _RENDER_ENUMS = {"tonemap": TONEMAPS, "lighting": LIGHTING_MODES, "geometry": GEOMETRY_MODES,
                  "normal_encoding": tuple(NORMAL_ENCODINGS)}
-RENDER_KEYS = tuple(f.name for f in fields(RenderSettings) if f.name not in ("view", "sun", "render_scale"))
+RENDER_KEYS = tuple(f.name for f in fields(RenderSettings)
+                    if f.name not in ("view", "sun", "render_scale", "antialias"))
 
 
 def _render_schema() -> dict:

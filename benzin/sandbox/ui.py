@@ -161,7 +161,8 @@ class SandboxUI:
         if ch:
             s.view = CHOICES["view"][i]
         # The speed/quality paths and knobs (docs/rendering.md); "auto" is the per-adapter default.
-        for label, attr in (("geometry", "geometry"), ("lighting", "lighting"), ("normals", "normal_encoding")):
+        for label, attr in (("geometry", "geometry"), ("lighting", "lighting"), ("normals", "normal_encoding"),
+                            ("antialias", "antialias")):
             choices = CHOICES[attr]
             ch, i = imgui.combo(label, choices.index(getattr(s, attr)), list(choices))
             if ch:

@@ -157,3 +157,18 @@ def test_debug_views_stay_one_sample(ref):
     r = ref.renderer((W, H), keep_gbuffer=False, antialias="ssaa16", view="albedo")
     r.render(world, cam)
     assert r.internal_size == (W, H) and "aa.resolve" not in r.plan.live_passes
+
+
+@pytest.mark.gpu
+def test_api_argument(ref, renders):
+    """render_to_array(..., antialias=) gives the renderer's SSAA image; a bad mode is one ConfigError."""
+    from benzin.errors import ConfigError
+    from benzin.render.api.render import render_to_array
+    from benzin.render.settings import RenderSettings
+
+    world, cam = edge_scene(ref)
+    base = RenderSettings(tonemap="none", ambient=0.0)
+    hdr = render_to_array(world, cam, (W, H), settings=base, hdr=True, antialias="ssaa4")
+    np.testing.assert_array_equal(hdr[..., 0], renders["ssaa4"][0])
+    with pytest.raises(ConfigError, match="antialias mode 'msaa'"):
+        render_to_array(world, cam, (W, H), settings=base, antialias="msaa")

@@ -30,6 +30,8 @@ def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
     p.add_argument("--geometry", default=default.geometry, choices=CHOICES["geometry"],
                    help="G-buffer from the raster pass, or a visibility buffer resolved in compute")
     p.add_argument("--normal-encoding", default=None, choices=CHOICES["normal_encoding"])
+    p.add_argument("--antialias", default=default.antialias, choices=CHOICES["antialias"],
+                   help="fxaa (post filter) or ssaa4/ssaa16 supersampling (2x2/4x4 samples per pixel, filtered)")
     p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
     p.add_argument("--allow-outside-assets", action="store_true",
                    help="let the model's buffer/image URIs name files outside its folder (refused by default)")
@@ -111,7 +113,8 @@ def build_scene(args):
     size = parse_size(args.size) if args.size else (1280, 720)
     if setup and setup.width and not args.size:
         size = (setup.width, setup.height or setup.width)
-    settings = RenderSettings(view=args.view, lighting=args.lighting, geometry=args.geometry)
+    settings = RenderSettings(view=args.view, lighting=args.lighting, geometry=args.geometry,
+                              antialias=getattr(args, "antialias", "none"))
     if args.normal_encoding:
         settings.normal_encoding = args.normal_encoding
     env = args.env

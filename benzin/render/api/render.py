@@ -81,12 +81,17 @@ def auto_camera(world, size, yfov=np.radians(45.0)):
 
 
 def render_to_array(world, camera=None, size=(1280, 720), settings: RenderSettings | None = None, device=None,
-                    hdr: bool = False, renderer: Renderer | None = None) -> np.ndarray:
+                    hdr: bool = False, renderer: Renderer | None = None, antialias: str | None = None) -> np.ndarray:
     """Render one frame; (H, W, 4) uint8 sRGB, or with ``hdr=True`` the linear float32 HDR buffer.
 
     A renderer made here is closed before returning (its textures leave the device's shared
     descriptor pools): one left open per call kept 118-245 MB each. Pass ``renderer`` to reuse one.
+    ``antialias``: None keeps the settings' (default "none"), else one of settings.ANTIALIAS_MODES.
     """
+    if antialias is not None and renderer is not None:  # the given renderer keeps the mode for its next frames
+        renderer.settings = renderer.settings.copy(antialias=antialias).validated()
+    elif antialias is not None:
+        settings = (settings or RenderSettings()).copy(antialias=antialias)
     r = renderer or Renderer(device, size, settings)
     try:
         if camera is None:
@@ -99,9 +104,14 @@ def render_to_array(world, camera=None, size=(1280, 720), settings: RenderSettin
 
 
 def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, tonemap=None, exposure=None,
-                  settings: RenderSettings | None = None, bits: int = 8, device=None) -> Path:
-    """Render a model file (or a World) to ``out`` (.png 8/16-bit, .exr or .npy HDR); one frame."""
+                  settings: RenderSettings | None = None, bits: int = 8, device=None,
+                  antialias: str | None = None) -> Path:
+    """Render a model file (or a World) to ``out`` (.png 8/16-bit, .exr or .npy HDR); one frame.
+
+    ``antialias``: None keeps the settings' (default "none"), else one of settings.ANTIALIAS_MODES."""
     settings = (settings or RenderSettings()).copy()
+    if antialias is not None:
+        settings.antialias = antialias
     if tonemap is not None:
         settings.tonemap = tonemap
     if exposure is not None:
