@@ -28,6 +28,8 @@ def add_arguments(p, default_scene="all"):
     p.add_argument("--peer", default=None, choices=("pygfx", "none"), help="also run the peer renderer side by side")
     p.add_argument("--geometry-scale", type=float, default=1.0,
                    help="geometry suite: scale the 10M-triangle field and the 50,000 instances (e.g. 0.01 on a CPU)")
+    p.add_argument("--knobs", default=None,
+                   help="knobs suite: only these knobs, comma-separated (e.g. antialias; default all)")
     p.add_argument("--no-plots", action="store_true", help="skip the matplotlib plots")
     p.add_argument("--quiet", action="store_true")
 
@@ -62,10 +64,17 @@ def options_from_args(args):
     lights = tuple(int(x) for x in args.lights.split(",")) if args.lights else None
     if args.frames < 1 or args.warmup < 0:
         raise ConfigError("--frames must be >= 1 and --warmup >= 0")
+    knobs = tuple(k.strip() for k in args.knobs.split(",") if k.strip()) if getattr(args, "knobs", None) else None
+    if knobs:
+        from .knobs import KNOBS
+
+        bad = [k for k in knobs if k not in KNOBS and k != "antialias"]
+        if bad:
+            raise ConfigError(f"--knobs {','.join(bad)}: choose from {', '.join(KNOBS)}, antialias")
     return Options(scenes=scenes, size=size, frames=args.frames, warmup=args.warmup, sync_frames=args.sync_frames,
                    budget_s=args.budget, assets=args.assets, lights=lights, modes=modes, peer=peer,
                    out=Path(args.out), plots=not args.no_plots, quiet=args.quiet,
-                   geometry_scale=getattr(args, "geometry_scale", 1.0))
+                   geometry_scale=getattr(args, "geometry_scale", 1.0), knobs=knobs)
 
 
 def run_from_args(args) -> int:

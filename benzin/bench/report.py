@@ -25,6 +25,21 @@ def _table(head, rows):
     return "\n".join(out) + "\n"
 
 
+def antialias_table(k) -> str:
+    """The antialias knob: GPU time against error versus the jittered 64-spp reference, all and edge pixels."""
+    rows = []
+    for r in k["rows"]:
+        e = r.get("errors") or {}
+        rows.append([r["value"], f(r["gpu_median_ms"]), f(r["gpu_p95_ms"]), f(e.get("ldr_psnr_db"), 2),
+                     f(e.get("edge_ldr_psnr_db"), 2), f(e.get("edge_ldr_mean_abs"), 2), f(e.get("hdr_psnr_db"), 2),
+                     f(e.get("edge_hdr_psnr_db"), 2), mib(r.get("peak_bytes")), r.get("error", "")[:80]])
+    edges = next((r["errors"] for r in k["rows"] if r.get("errors")), {})
+    return (f"### antialias (reference: {k['reference']}; edge pixels: 64-sample 8-bit luma spread > "
+            f"{k.get('edge_spread')}, {f(edges.get('edge_share'), 4)} of the image)\n\n"
+            + _table(["mode", "GPU ms", "GPU p95", "8-bit PSNR dB", "edge 8-bit PSNR dB", "edge 8-bit mean abs",
+                      "HDR PSNR dB", "edge HDR PSNR dB", "graph MiB", "error"], rows))
+
+
 def scene_rows(runs):
     rows = []
     for r in runs:
@@ -74,6 +89,9 @@ def markdown(res) -> str:
     if res.get("knobs"):
         md.append("## Quality knobs: GPU time against image error (reference = highest quality)\n")
         for knob, k in res["knobs"].items():
+            if knob == "antialias":
+                md.append(antialias_table(k))
+                continue
             rows = []
             for r in k["rows"]:
                 e = r.get("errors") or {}

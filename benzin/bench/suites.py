@@ -118,7 +118,11 @@ def run(opts: Options) -> dict:
         results["scene_B"] = run_lights(opts, "B", b_lights, assets)
     if "knobs" in opts.scenes:
         say(opts, "knobs: quality against GPU time")
-        results["knobs"] = run_knobs(opts, assets)
+        results["knobs"] = run_knobs(opts, assets, knobs=opts.knobs)
+        if not opts.knobs or "antialias" in opts.knobs:
+            from .antialias import run_antialias
+
+            results["knobs"]["antialias"] = run_antialias(opts, assets, opts.lights[0] if opts.lights else 192)
     if "instances" in opts.scenes:
         say(opts, "instances: CPU encode scaling")
         results["instances"] = run_instances(opts)

@@ -1,0 +1,150 @@
+"""Anti-aliasing: error against run time for each ``antialias`` mode, against a 64-samples-per-pixel reference.
+
+The reference is ground truth for the pixel's box integral, not our best mode: 64 renders of the knob scene
+(antialias "none") with the camera jittered to the centres of an 8x8 grid of sub-pixel cells
+(``Renderer.jitter``), averaged in float64 linear HDR; its 8-bit counterpart is that mean tonemapped and
+sRGB-encoded on the CPU (``api/tonemap_cpu``), unquantised. So the reference resolves in linear HDR, as the
+SSAA modes do. A second reference passes the same 64 samples through the SSAA resolve's filter (Blackman-Harris,
+radius 1 pixel, ``filtered_reference``): the error against it is the sampling error alone, without the
+filter's own blur, which the box reference counts too.
+
+Per mode: GPU ms (median, p95) from the knob suite's timing, and on the last frame PSNR of the HDR (peak
+= the reference's max) and of the 8-bit image, over all pixels and over the *edge pixels*: those whose 64
+samples span more than ``EDGE_SPREAD`` in 8-bit luma (geometric edges, and texture detail finer than a
+pixel: where a single sample aliases). FXAA works after the tonemap, so its HDR equals "none"'s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import scenes as S
+from .knobs import psnr
+from .runner import new_device, run_config, say
+from .timing import p
+
+MODES = ("none", "fxaa", "ssaa4", "ssaa16")
+REFERENCE_GRID = 8  # 8 x 8 = 64 jittered samples per pixel
+EDGE_SPREAD = 8  # 8-bit luma range over the 64 samples above which a pixel is an edge pixel
+
+
+def _luma8(ldr) -> np.ndarray:
+    return ldr[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def blackman_harris(d, radius: float) -> np.ndarray:
+    """The resolve's window (wgsl/aa_resolve.wgsl), 0 outside the radius."""
+    t = np.clip(0.5 + 0.5 * np.asarray(d, np.float64) / radius, 0.0, 1.0)
+    w = 0.35875 - 0.48829 * np.cos(2 * np.pi * t) + 0.14128 * np.cos(4 * np.pi * t) - 0.01168 * np.cos(6 * np.pi * t)
+    return w * (np.abs(d) < radius)
+
+
+def _shifted(img, dx: int, dy: int) -> np.ndarray:
+    """img moved by (dx, dy) pixels (out[y, x] = img[y - dy, x - dx]), zeros shifted in."""
+    out = np.zeros_like(img)
+    h, w = img.shape[:2]
+    out[max(dy, 0):h + min(dy, 0), max(dx, 0):w + min(dx, 0)] = img[max(-dy, 0):h - max(dy, 0),
+                                                                    max(-dx, 0):w - max(dx, 0)]
+    return out
+
+
+class FilteredAccumulator:
+    """Sum of jittered renders through the resolve's filter: a sample at pixel (x, y) + jitter lands at
+    distance (x - x' + jx, y - y' + jy) from output pixel (x', y'); with radius 1 and |jitter| < 1/2
+    only the 3 x 3 neighbours receive it. Weights are normalised per pixel (the image border too)."""
+
+    def __init__(self, radius: float):
+        self.radius, self.sum, self.weight = radius, None, None
+
+    def add(self, img, jx: float, jy: float):
+        """``img``: a render whose samples lie (jx, jy) pixels from the pixel centres (x right, y down)."""
+        if self.sum is None:
+            self.sum, self.weight = np.zeros_like(img), np.zeros(img.shape[:2] + (1,))
+        ones = np.ones(img.shape[:2] + (1,))
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                # out pixel x' gets the sample of pixel x' - dx, at distance jx - dx from its centre
+                w = float(blackman_harris(jx - dx, self.radius) * blackman_harris(jy - dy, self.radius))
+                if w > 0:
+                    self.sum += w * _shifted(img, dx, dy)
+                    self.weight += w * _shifted(ones, dx, dy)
+
+    def value(self):
+        return self.sum / np.maximum(self.weight, 1e-30)
+
+
+def reference_images(opts, build, settings, grid: int = REFERENCE_GRID) -> dict:
+    """HDR mean, 8-bit reference (float) and the edge mask of ``grid`` x ``grid`` jittered renders."""
+    from ..color import linear_to_srgb
+    from ..render.api.tonemap_cpu import tonemap
+    from ..render.passes.antialias import RESOLVE_RADIUS
+    from .runner import make_renderer
+
+    dev = new_device()
+    spec = build()
+    r = make_renderer(dev, opts.size, **settings, antialias="none")
+    total, lo, hi = None, None, None
+    filtered = FilteredAccumulator(RESOLVE_RADIUS)
+    offsets = (np.arange(grid) + 0.5) / grid - 0.5  # cell centres, pixels
+    for jy in offsets:
+        for jx in offsets:
+            r.jitter = (float(jx), float(jy))
+            out = r.render(spec.world, spec.camera, want_hdr=True)
+            hdr = r.read_hdr()[..., :3].astype(np.float64)
+            luma = _luma8(out.read())
+            total = hdr if total is None else total + hdr
+            filtered.add(hdr, -float(jx), -float(jy))
+            lo = luma if lo is None else np.minimum(lo, luma)
+            hi = luma if hi is None else np.maximum(hi, luma)
+    r.close()
+    hdr = total / (grid * grid)
+    s = r.settings
+    ldr = linear_to_srgb(tonemap(hdr, s.exposure, s.tonemap)) * 255.0
+    bh = filtered.value()
+    return {"hdr": hdr, "ldr": ldr, "edges": (hi - lo) > EDGE_SPREAD, "samples": grid * grid,
+            "hdr_bh": bh, "ldr_bh": linear_to_srgb(tonemap(bh, s.exposure, s.tonemap)) * 255.0}
+
+
+def aa_errors(ref: dict, hdr, ldr) -> dict:
+    """PSNR (all pixels, edge pixels) of HDR and 8-bit, and the edge pixels' mean abs 8-bit error."""
+    rh, ih = ref["hdr"], np.nan_to_num(hdr[..., :3].astype(np.float64), nan=0.0, posinf=6.5e4)
+    rl, il = ref["ldr"], ldr[..., :3].astype(np.float64)
+    edges = ref["edges"]
+    peak = float(max(rh.max(), 1e-6))
+    out = {"hdr_psnr_db": psnr(rh, ih, peak), "ldr_psnr_db": psnr(rl, il, 255.0),
+           "ldr_psnr_bh_db": psnr(ref["ldr_bh"], il, 255.0), "hdr_psnr_bh_db": psnr(ref["hdr_bh"], ih, peak),
+           "edge_pixels": int(edges.sum()), "edge_share": round(float(edges.mean()), 5)}
+    if edges.any():
+        out.update({"edge_hdr_psnr_db": psnr(rh[edges], ih[edges], peak),
+                    "edge_ldr_psnr_db": psnr(rl[edges], il[edges], 255.0),
+                    "edge_ldr_mean_abs": round(float(np.abs(rl[edges] - il[edges]).mean()), 4)})
+    return out
+
+
+def run_antialias(opts, assets, lights: int) -> dict:
+    """The knob suite's "antialias" entry: rows per mode, errors against the jittered reference."""
+    settings = {}
+    build = (lambda: S.scene_a(lights, assets, intensity=S.IMAGE_INTENSITY, range_=S.THESIS_RANGE))
+    say(opts, f"  antialias reference: {REFERENCE_GRID ** 2} jittered renders")
+    try:
+        ref = reference_images(opts, build, settings)
+    except Exception as exc:  # noqa: BLE001  (a failed reference leaves the timings)
+        say(opts, f"  antialias reference: ERROR {type(exc).__name__}: {exc}")
+        ref = None
+    rows = []
+    for mode in MODES:
+        cfg = {**settings, "antialias": mode}
+        res = run_config(opts, f"knob antialias={mode}", build, cfg, want_hdr=True, capture=True)
+        images = res.pop("_images", None)
+        row = {"value": mode, "reference": False, "settings": cfg,
+               "gpu_median_ms": p(res, "gpu_total_ms", "median"), "gpu_p95_ms": p(res, "gpu_total_ms", "p95"),
+               "cpu_median_ms": p(res, "cpu_encode_ms", "median"), "first_frame_s": res.get("first_frame_s"),
+               "peak_bytes": p(res, "memory", "peak_bytes"),
+               "gpu_pass_ms": {k: v.get("median") for k, v in res.get("gpu_pass_ms", {}).items()}}
+        if "error" in res:
+            row["error"] = res["error"]
+        elif ref is not None and images is not None:
+            row["errors"] = aa_errors(ref, *images)
+        rows.append(row)
+    return {"reference": f"{REFERENCE_GRID ** 2} spp jittered (box filter, linear HDR)", "lights": lights,
+            "edge_spread": EDGE_SPREAD, "rows": rows}
