@@ -30,14 +30,17 @@ def antialias_table(k) -> str:
     rows = []
     for r in k["rows"]:
         e = r.get("errors") or {}
-        rows.append([r["value"], f(r["gpu_median_ms"]), f(r["gpu_p95_ms"]), f(e.get("ldr_psnr_db"), 2),
-                     f(e.get("edge_ldr_psnr_db"), 2), f(e.get("edge_ldr_mean_abs"), 2), f(e.get("hdr_psnr_db"), 2),
-                     f(e.get("edge_hdr_psnr_db"), 2), mib(r.get("peak_bytes")), r.get("error", "")[:80]])
+        aa_ms = [v for k_, v in (r.get("gpu_pass_ms") or {}).items() if k_ in ("aa.resolve", "fxaa") and v is not None]
+        rows.append([r["value"], f(r["gpu_median_ms"]), f(r["gpu_p95_ms"]), f(sum(aa_ms)) if aa_ms else "-",
+                     f(e.get("ldr_psnr_db"), 2), f(e.get("edge_ldr_psnr_db"), 2), f(e.get("edge_ldr_mean_abs"), 2),
+                     f(e.get("hdr_psnr_db"), 2), f(e.get("edge_hdr_psnr_db"), 2), f(e.get("ldr_psnr_bh_db"), 2),
+                     mib(r.get("peak_bytes")), r.get("error", "")[:80]])
     edges = next((r["errors"] for r in k["rows"] if r.get("errors")), {})
     return (f"### antialias (reference: {k['reference']}; edge pixels: 64-sample 8-bit luma spread > "
             f"{k.get('edge_spread')}, {f(edges.get('edge_share'), 4)} of the image)\n\n"
-            + _table(["mode", "GPU ms", "GPU p95", "8-bit PSNR dB", "edge 8-bit PSNR dB", "edge 8-bit mean abs",
-                      "HDR PSNR dB", "edge HDR PSNR dB", "graph MiB", "error"], rows))
+            + _table(["mode", "GPU ms", "GPU p95", "AA pass ms", "8-bit PSNR dB", "edge 8-bit PSNR dB",
+                      "edge 8-bit mean abs", "HDR PSNR dB", "edge HDR PSNR dB", "8-bit PSNR dB vs BH-filtered ref",
+                      "graph MiB", "error"], rows))
 
 
 def scene_rows(runs):

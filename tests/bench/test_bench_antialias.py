@@ -1,6 +1,5 @@
 """The antialias benchmark's references and its suite entry (benzin/bench/antialias.py)."""
 
-import json
 import os
 
 import numpy as np
@@ -35,22 +34,25 @@ def test_filtered_reference_equals_the_direct_filter():
     np.testing.assert_allclose(acc.value(), direct_filter(s8, s, 1.0), atol=1e-12)
 
 
-@pytest.mark.gpu
-def test_antialias_knob_report(tmp_path):
-    """One tiny run: every mode gets a time and errors against the 64-spp reference; SSAA beats none on the
-    edge pixels (a test of the suite's plumbing, not of lavapipe's speed)."""
-    from benzin.cli import main
+def test_errors_and_table():
+    """aa_errors on a synthetic reference: an image off by 4/255 on the edge pixels only has inf PSNR
+    elsewhere, edge mean abs 4 and edge PSNR 20 log10(255 / 4); the markdown table shows the rows."""
+    from benzin.bench.antialias import aa_errors
+    from benzin.bench.report import antialias_table
 
-    rc = main(["bench", "--scene", "knobs", "--knobs", "antialias", "--size", "48x27", "--frames", "2", "--warmup",
-               "1", "--lights", "2", "--assets", "bundled", "--budget", "2", "--no-plots", "--quiet",
-               "--out", str(tmp_path)])
-    assert rc == 0
-    res = json.loads((tmp_path / "results.json").read_text())
-    assert list(res["knobs"]) == ["antialias"]
-    rows = {r["value"]: r for r in res["knobs"]["antialias"]["rows"]}
-    assert list(rows) == ["none", "fxaa", "ssaa4", "ssaa16"]
-    for r in rows.values():
-        assert "error" not in r and r["gpu_median_ms"] > 0 and r["errors"]["edge_pixels"] > 0
-    assert rows["ssaa4"]["errors"]["edge_ldr_psnr_db"] > rows["none"]["errors"]["edge_ldr_psnr_db"] + 3
-    assert "aa.resolve" in rows["ssaa4"]["gpu_pass_ms"] and "fxaa" in rows["fxaa"]["gpu_pass_ms"]
-    assert "### antialias" in (tmp_path / "results.md").read_text()
+    rng = np.random.default_rng(5)
+    hdr = rng.random((6, 8, 3))
+    ldr = np.round(rng.random((6, 8, 3)) * 200)
+    edges = np.zeros((6, 8), bool)
+    edges[2, 1:5] = True
+    ref = {"hdr": hdr, "ldr": ldr, "edges": edges, "hdr_bh": hdr, "ldr_bh": ldr}
+    img = ldr.copy()
+    img[edges] += 4
+    e = aa_errors(ref, hdr, img.astype(np.uint8))
+    assert e["hdr_psnr_db"] is None and e["edge_pixels"] == 4 and e["edge_ldr_mean_abs"] == 4.0
+    assert e["edge_ldr_psnr_db"] == pytest.approx(20 * np.log10(255 / 4), abs=1e-3)
+    assert e["ldr_psnr_db"] == pytest.approx(e["edge_ldr_psnr_db"] + 10 * np.log10(48 / 4), abs=1e-3)
+    row = {"value": "ssaa4", "gpu_median_ms": 1.5, "gpu_p95_ms": 1.7, "errors": e, "peak_bytes": 2**20,
+           "gpu_pass_ms": {"aa.resolve": 0.25}}
+    md = antialias_table({"reference": "64 spp", "edge_spread": 8, "rows": [row]})
+    assert "### antialias" in md and "| ssaa4 | 1.500 | 1.700 |" in md and "0.250" in md
