@@ -39,13 +39,11 @@ def blackman_harris(d, radius: float) -> np.ndarray:
     return w * (np.abs(d) < radius)
 
 
-def _shifted(img, dx: int, dy: int) -> np.ndarray:
-    """img moved by (dx, dy) pixels (out[y, x] = img[y - dy, x - dx]), zeros shifted in."""
-    out = np.zeros_like(img)
-    h, w = img.shape[:2]
-    out[max(dy, 0):h + min(dy, 0), max(dx, 0):w + min(dx, 0)] = img[max(-dy, 0):h - max(dy, 0),
-                                                                    max(-dx, 0):w - max(dx, 0)]
-    return out
+def _add_shifted(out, img, w: float, dx: int, dy: int):
+    """out[y, x] += w * img[y - dy, x - dx] where both exist (in place: no full-size temporaries)."""
+    h, wd = img.shape[:2]
+    out[max(dy, 0):h + min(dy, 0), max(dx, 0):wd + min(dx, 0)] += w * img[max(-dy, 0):h - max(dy, 0),
+                                                                          max(-dx, 0):wd - max(dx, 0)]
 
 
 class FilteredAccumulator:
@@ -66,8 +64,8 @@ class FilteredAccumulator:
                 # out pixel x' gets the sample of pixel x' - dx, at distance jx - dx from its centre
                 w = float(blackman_harris(jx - dx, self.radius) * blackman_harris(jy - dy, self.radius))
                 if w > 0:
-                    self.sum += w * _shifted(img, dx, dy)
-                    self.weight += w * _shifted(ones, dx, dy)
+                    _add_shifted(self.sum, img, w, dx, dy)
+                    _add_shifted(self.weight, ones, w, dx, dy)
 
     def value(self):
         return self.sum / np.maximum(self.weight, 1e-30)
