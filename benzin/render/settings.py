@@ -48,7 +48,7 @@ class RenderSettings:
     #                         compute + resolve) | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
     render_scale: float = 1.0  # internal resolution factor (quality knob)
-    antialias: str = "none"  # none | fxaa (post, on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples, filtered)
+    antialias: str = "none"  # none | fxaa (post filter on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples)
     cube_size: int = 256  # environment cubemap size (quality knob)
 
     def validated(self) -> RenderSettings:
