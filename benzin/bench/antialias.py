@@ -1,12 +1,14 @@
 """Anti-aliasing: error against run time for each ``antialias`` mode, against a 64-samples-per-pixel reference.
 
-The reference is ground truth for the pixel's box integral, not our best mode: 64 renders of the knob scene
-(antialias "none") with the camera jittered to the centres of an 8x8 grid of sub-pixel cells
-(``Renderer.jitter``), averaged in float64 linear HDR; its 8-bit counterpart is that mean tonemapped and
-sRGB-encoded on the CPU (``api/tonemap_cpu``), unquantised. So the reference resolves in linear HDR, as the
-SSAA modes do. A second reference passes the same 64 samples through the SSAA resolve's filter (Blackman-Harris,
-radius 1 pixel, ``filtered_reference``): the error against it is the sampling error alone, without the
-filter's own blur, which the box reference counts too.
+The reference is ground truth for the pixel's box integral, not our best mode: the knob scene (antialias
+"none") drawn at ``render_scale`` 4 (4 x 4 samples per pixel, so textures are read at the mip level of
+that footprint, as ssaa16 reads them: a reference of 1x renders would keep the coarser 1x mips and count
+the sharper textures of supersampling as error) in 2 x 2 renders with the camera jittered by a quarter of
+an internal pixel (``Renderer.jitter``): together a regular 8 x 8 grid, 64 samples per pixel, averaged in
+float64 linear HDR. Its 8-bit counterpart is that mean tonemapped and sRGB-encoded on the CPU
+(``api/tonemap_cpu``), unquantised: the reference resolves in linear HDR, as the SSAA modes do. A second
+reference passes the same 64 samples through the SSAA resolve's filter (Blackman-Harris, radius 1 pixel,
+``FilteredAccumulator``): the error against it is the sampling error alone, without the filter's blur.
 
 Per mode: GPU ms (median, p95) from the knob suite's timing, and on the last frame PSNR of the HDR (peak
 = the reference's max) and of the 8-bit image, over all pixels and over the *edge pixels*: those whose 64
@@ -24,12 +26,8 @@ from .runner import new_device, run_config, say
 from .timing import p
 
 MODES = ("none", "fxaa", "ssaa4", "ssaa16")
-REFERENCE_GRID = 8  # 8 x 8 = 64 jittered samples per pixel
+REFERENCE_SCALE, REFERENCE_JITTER = 4, 2  # 4x4 supersampled renders x 2x2 jitters = 8 x 8 = 64 samples per pixel
 EDGE_SPREAD = 8  # 8-bit luma range over the 64 samples above which a pixel is an edge pixel
-
-
-def _luma8(ldr) -> np.ndarray:
-    return ldr[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722])
 
 
 def blackman_harris(d, radius: float) -> np.ndarray:
@@ -71,35 +69,43 @@ class FilteredAccumulator:
         return self.sum / np.maximum(self.weight, 1e-30)
 
 
-def reference_images(opts, build, settings, grid: int = REFERENCE_GRID) -> dict:
-    """HDR mean, 8-bit reference (float) and the edge mask of ``grid`` x ``grid`` jittered renders."""
+def reference_images(opts, build, settings, scale: int = REFERENCE_SCALE, jitter: int = REFERENCE_JITTER) -> dict:
+    """Box mean, Blackman-Harris mean, 8-bit counterparts and the edge mask of ``(scale * jitter)^2`` samples
+    per pixel: ``jitter`` x ``jitter`` renders at ``render_scale`` = ``scale``, each jittered by a fraction of
+    an internal pixel, so together their samples fill the regular grid of ``scale * jitter`` per side."""
     from ..color import linear_to_srgb
     from ..render.api.tonemap_cpu import tonemap
     from ..render.passes.antialias import RESOLVE_RADIUS
     from .runner import make_renderer
 
+    n = scale * jitter  # samples per pixel side
     dev = new_device()
     spec = build()
-    r = make_renderer(dev, opts.size, **settings, antialias="none")
-    total, lo, hi = None, None, None
-    filtered = FilteredAccumulator(RESOLVE_RADIUS)
-    offsets = (np.arange(grid) + 0.5) / grid - 0.5  # cell centres, pixels
-    for jy in offsets:
-        for jx in offsets:
-            r.jitter = (float(jx), float(jy))
-            out = r.render(spec.world, spec.camera, want_hdr=True)
-            hdr = r.read_hdr()[..., :3].astype(np.float64)
-            luma = _luma8(out.read())
-            total = hdr if total is None else total + hdr
-            filtered.add(hdr, -float(jx), -float(jy))
-            lo = luma if lo is None else np.minimum(lo, luma)
-            hi = luma if hi is None else np.maximum(hi, luma)
-    r.close()
-    hdr = total / (grid * grid)
+    r = make_renderer(dev, opts.size, **settings, antialias="none", render_scale=float(scale))
     s = r.settings
-    ldr = linear_to_srgb(tonemap(hdr, s.exposure, s.tonemap)) * 255.0
+    w, h = opts.size
+    total, lo, hi = np.zeros((h, w, 3)), np.full((h, w), np.inf), np.full((h, w), -np.inf)
+    filtered = FilteredAccumulator(RESOLVE_RADIUS)
+    # sub-grid k of a pixel is at (k + 1/2) / n - 1/2 pixels from its centre; the render's sample of internal
+    # pixel i sits at its centre minus the jitter (internal pixels), i.e. sub-grid k = i * jitter + kj
+    for kjy in range(jitter):
+        for kjx in range(jitter):
+            r.jitter = (0.5 - (kjx + 0.5) / jitter, 0.5 - (kjy + 0.5) / jitter)
+            r.render(spec.world, spec.camera, want_hdr=True)
+            big = r.read_hdr()[..., :3].astype(np.float64)  # (h * scale, w * scale)
+            luma = linear_to_srgb(tonemap(big, s.exposure, s.tonemap)) @ np.array([0.2126, 0.7152, 0.0722]) * 255
+            luma = luma.reshape(h, scale, w, scale)
+            lo, hi = np.minimum(lo, luma.min(axis=(1, 3))), np.maximum(hi, luma.max(axis=(1, 3)))
+            total += big.reshape(h, scale, w, scale, 3).sum(axis=(1, 3))
+            for ky in range(scale):
+                for kx in range(scale):
+                    gx, gy = kx * jitter + kjx, ky * jitter + kjy
+                    filtered.add(big[ky::scale, kx::scale], (gx + 0.5) / n - 0.5, (gy + 0.5) / n - 0.5)
+    r.close()
+    hdr = total / (n * n)
     bh = filtered.value()
-    return {"hdr": hdr, "ldr": ldr, "edges": (hi - lo) > EDGE_SPREAD, "samples": grid * grid,
+    return {"hdr": hdr, "ldr": linear_to_srgb(tonemap(hdr, s.exposure, s.tonemap)) * 255.0,
+            "edges": (hi - lo) > EDGE_SPREAD, "samples": n * n,
             "hdr_bh": bh, "ldr_bh": linear_to_srgb(tonemap(bh, s.exposure, s.tonemap)) * 255.0}
 
 
@@ -123,7 +129,7 @@ def run_antialias(opts, assets, lights: int) -> dict:
     """The knob suite's "antialias" entry: rows per mode, errors against the jittered reference."""
     settings = {}
     build = (lambda: S.scene_a(lights, assets, intensity=S.IMAGE_INTENSITY, range_=S.THESIS_RANGE))
-    say(opts, f"  antialias reference: {REFERENCE_GRID ** 2} jittered renders")
+    say(opts, f"  antialias reference: {REFERENCE_JITTER ** 2} jittered renders at {REFERENCE_SCALE}x{REFERENCE_SCALE}")
     try:
         ref = reference_images(opts, build, settings)
     except Exception as exc:  # noqa: BLE001  (a failed reference leaves the timings)
@@ -144,5 +150,7 @@ def run_antialias(opts, assets, lights: int) -> dict:
         elif ref is not None and images is not None:
             row["errors"] = aa_errors(ref, *images)
         rows.append(row)
-    return {"reference": f"{REFERENCE_GRID ** 2} spp jittered (box filter, linear HDR)", "lights": lights,
+    spp = (REFERENCE_SCALE * REFERENCE_JITTER) ** 2
+    return {"reference": f"{spp} spp ({REFERENCE_SCALE}x{REFERENCE_SCALE} supersampled x {REFERENCE_JITTER}x"
+                         f"{REFERENCE_JITTER} jittered), box filter in linear HDR", "lights": lights,
             "edge_spread": EDGE_SPREAD, "rows": rows}
