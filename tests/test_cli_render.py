@@ -83,6 +83,21 @@ def test_explain_prints_plan(tmp_path, cube, capsys):
 
 
 @pytest.mark.gpu
+def test_antialias_option(tmp_path, cube, capsys):
+    """--antialias reaches the renderer: the plan has the SSAA resolve (and FXAA's pass); a bad mode is an exit 2."""
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain",
+                          "--antialias", "ssaa4"], capsys)
+    assert code == 0, err
+    assert "aa.resolve" in out and "64x48" in out
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain",
+                          "--antialias", "fxaa"], capsys)
+    assert code == 0 and "fxaa" in out and "aa.resolve" not in out, err
+    with pytest.raises(SystemExit) as exc:  # argparse's choices: usage line + exit 2
+        run([cube, "-o", tmp_path / "x.png", "--antialias", "msaa"], capsys)
+    assert exc.value.code == 2 and "msaa" in capsys.readouterr().err
+
+
+@pytest.mark.gpu
 def test_setup_file_reproduces_image(tmp_path, cube, capsys):
     """A --setup JSON with camera, lights, ambient, env null and tonemap renders the same bytes
     twice, and its lights matter (a different intensity changes the image)."""
