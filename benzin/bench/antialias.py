@@ -8,11 +8,11 @@ an internal pixel (``Renderer.jitter``): together a regular 8 x 8 grid, 64 sampl
 float64 linear HDR. Its 8-bit counterpart is that mean tonemapped and sRGB-encoded on the CPU
 (``api/tonemap_cpu``), unquantised: the reference resolves in linear HDR, as the SSAA modes do. A second
 reference passes the same 64 samples through the SSAA resolve's filter (Blackman-Harris, radius 1 pixel,
-``FilteredAccumulator``): the error against it is the sampling error alone, without the filter's blur.
+``resolve_grid``): the error against it is the sampling error alone, without the filter's blur.
 
 Per mode: GPU ms (median, p95) from the knob suite's timing, and on the last frame PSNR of the HDR (peak
 = the reference's max) and of the 8-bit image, over all pixels and over the *edge pixels*: those whose 64
-samples span more than ``EDGE_SPREAD`` in 8-bit luma (geometric edges, and texture detail finer than a
+samples' luminance spans more than ``EDGE_SPREAD`` 8-bit steps (tonemapped as a grey, sRGB) (geometric edges, and texture detail finer than a
 pixel: where a single sample aliases). FXAA works after the tonemap, so its HDR equals "none"'s.
 """
 
@@ -37,36 +37,35 @@ def blackman_harris(d, radius: float) -> np.ndarray:
     return w * (np.abs(d) < radius)
 
 
-def _add_shifted(out, img, w: float, dx: int, dy: int):
-    """out[y, x] += w * img[y - dy, x - dx] where both exist (in place: no full-size temporaries)."""
-    h, wd = img.shape[:2]
-    out[max(dy, 0):h + min(dy, 0), max(dx, 0):wd + min(dx, 0)] += w * img[max(-dy, 0):h - max(dy, 0),
-                                                                          max(-dx, 0):wd - max(dx, 0)]
+def _resolve_axis(a: np.ndarray, axis: int, weights) -> np.ndarray:
+    """``a`` with (pixels, n sub-samples) at (axis - 1, axis) -> the pixels, each the normalised weighted sum of
+    the sub-samples of pixels -1, 0, +1 (``weights(d)``: n weights). Strided views of the big array, no copies."""
+    n, m, p = a.shape[axis], a.shape[axis - 1], axis - 1
+    ws = {d: np.asarray(weights(d), np.float64) for d in (-1, 0, 1)}
+    ws = {d: wd for d, wd in ws.items() if wd.any()}
+    sums = {d: 0.0 for d in ws}
+    for k in range(n):
+        sub = a[(slice(None),) * axis + (k,)].astype(np.float64)  # this sub-sample of every pixel
+        for d, wd in ws.items():
+            if wd[k]:
+                sums[d] = sums[d] + wd[k] * sub
+    out = np.zeros(sub.shape, np.float64)
+    norm = np.zeros(m)
+    for d, t in sums.items():  # the samples of pixel x + d, moved onto pixel x
+        src = (slice(None),) * p + (slice(max(d, 0), m + min(d, 0)),)
+        dst = (slice(None),) * p + (slice(max(-d, 0), m - max(d, 0)),)
+        out[dst] += t[src]
+        norm[dst[p]] += ws[d].sum()
+    return out / norm.reshape((m,) + (1,) * (out.ndim - p - 1))
 
 
-class FilteredAccumulator:
-    """Sum of jittered renders through the resolve's filter: a sample at pixel (x, y) + jitter lands at
-    distance (x - x' + jx, y - y' + jy) from output pixel (x', y'); with radius 1 and |jitter| < 1/2
-    only the 3 x 3 neighbours receive it. Weights are normalised per pixel (the image border too)."""
-
-    def __init__(self, radius: float):
-        self.radius, self.sum, self.weight = radius, None, None
-
-    def add(self, img, jx: float, jy: float):
-        """``img``: a render whose samples lie (jx, jy) pixels from the pixel centres (x right, y down)."""
-        if self.sum is None:
-            self.sum, self.weight = np.zeros_like(img), np.zeros(img.shape[:2] + (1,))
-        ones = np.ones(img.shape[:2] + (1,))
-        for dy in (-1, 0, 1):
-            for dx in (-1, 0, 1):
-                # out pixel x' gets the sample of pixel x' - dx, at distance jx - dx from its centre
-                w = float(blackman_harris(jx - dx, self.radius) * blackman_harris(jy - dy, self.radius))
-                if w > 0:
-                    _add_shifted(self.sum, img, w, dx, dy)
-                    _add_shifted(self.weight, ones, w, dx, dy)
-
-    def value(self):
-        return self.sum / np.maximum(self.weight, 1e-30)
+def resolve_grid(grid: np.ndarray, n: int, weights) -> np.ndarray:
+    """A supersampled image (``n`` x ``n`` samples per pixel, (h n, w n, c)) resolved by a separable filter:
+    ``weights(d)`` gives the n weights of the samples of the pixel ``d`` (-1, 0, 1) away, by sub-sample;
+    normalised per pixel (the image border too). Columns first, so the row pass sees 1/n of the data."""
+    hn, wn, c = grid.shape
+    cols = _resolve_axis(grid.reshape(hn, wn // n, n, c), 2, weights)  # (h n, w, c)
+    return _resolve_axis(cols.reshape(hn // n, n, wn // n, c), 1, weights)  # (h, w, c)
 
 
 def reference_images(opts, build, settings, scale: int = REFERENCE_SCALE, jitter: int = REFERENCE_JITTER) -> dict:
@@ -84,28 +83,23 @@ def reference_images(opts, build, settings, scale: int = REFERENCE_SCALE, jitter
     r = make_renderer(dev, opts.size, **settings, antialias="none", render_scale=float(scale))
     s = r.settings
     w, h = opts.size
-    total, lo, hi = np.zeros((h, w, 3)), np.full((h, w), np.inf), np.full((h, w), -np.inf)
-    filtered = FilteredAccumulator(RESOLVE_RADIUS)
-    # sub-grid k of a pixel is at (k + 1/2) / n - 1/2 pixels from its centre; the render's sample of internal
-    # pixel i sits at its centre minus the jitter (internal pixels), i.e. sub-grid k = i * jitter + kj
-    for kjy in range(jitter):
-        for kjx in range(jitter):
-            r.jitter = (0.5 - (kjx + 0.5) / jitter, 0.5 - (kjy + 0.5) / jitter)
+    grid = np.zeros((h * n, w * n, 3), np.float32)  # every sample, on the regular n x n grid per pixel
+    # internal pixel i's sample sits at its centre minus the jitter (internal pixels): grid index i * jitter + k
+    for ky in range(jitter):
+        for kx in range(jitter):
+            r.jitter = (0.5 - (kx + 0.5) / jitter, 0.5 - (ky + 0.5) / jitter)
             r.render(spec.world, spec.camera, want_hdr=True)
-            big = r.read_hdr()[..., :3].astype(np.float64)  # (h * scale, w * scale)
-            luma = linear_to_srgb(tonemap(big, s.exposure, s.tonemap)) @ np.array([0.2126, 0.7152, 0.0722]) * 255
-            luma = luma.reshape(h, scale, w, scale)
-            lo, hi = np.minimum(lo, luma.min(axis=(1, 3))), np.maximum(hi, luma.max(axis=(1, 3)))
-            total += big.reshape(h, scale, w, scale, 3).sum(axis=(1, 3))
-            for ky in range(scale):
-                for kx in range(scale):
-                    gx, gy = kx * jitter + kjx, ky * jitter + kjy
-                    filtered.add(big[ky::scale, kx::scale], (gx + 0.5) / n - 0.5, (gy + 0.5) / n - 0.5)
+            grid[ky::jitter, kx::jitter] = r.read_hdr()[..., :3]
     r.close()
-    hdr = total / (n * n)
-    bh = filtered.value()
+    offsets = (np.arange(n) + 0.5) / n - 0.5  # the sub-samples' positions in their pixel
+    hdr = resolve_grid(grid, n, lambda d: np.full(n, float(d == 0)))  # the box: the pixel's own samples
+    bh = resolve_grid(grid, n, lambda d: blackman_harris(d + offsets, RESOLVE_RADIUS))
+    # edge mask: the spread of the samples' luminance, each end through the tonemap as a grey (monotonic)
+    lum = (grid @ np.array([0.2126, 0.7152, 0.0722], np.float32)).reshape(h, n, w, n)
+    ends = np.stack([lum.min(axis=(1, 3)), lum.max(axis=(1, 3))], -1).astype(np.float64)
+    grey8 = linear_to_srgb(tonemap(np.repeat(ends[..., None], 3, -1), s.exposure, s.tonemap))[..., 0] * 255.0
     return {"hdr": hdr, "ldr": linear_to_srgb(tonemap(hdr, s.exposure, s.tonemap)) * 255.0,
-            "edges": (hi - lo) > EDGE_SPREAD, "samples": n * n,
+            "edges": (grey8[..., 1] - grey8[..., 0]) > EDGE_SPREAD, "samples": n * n,
             "hdr_bh": bh, "ldr_bh": linear_to_srgb(tonemap(bh, s.exposure, s.tonemap)) * 255.0}
 
 

@@ -20,18 +20,17 @@ def direct_filter(s8, s, radius):
 
 
 def test_filtered_reference_equals_the_direct_filter():
-    """64 jittered sub-images through FilteredAccumulator = the resolve filter applied to the 8x8-supersampled
-    image they come from (1e-12), the border included."""
-    from benzin.bench.antialias import FilteredAccumulator
+    """The reference's separable Blackman-Harris resolve of an 8x8-supersampled image = the filter written out
+    directly (1e-12), the border included; with box weights, the mean of each pixel's samples."""
+    from benzin.bench.antialias import blackman_harris, resolve_grid
 
     s = 8
     s8 = np.random.default_rng(3).random((5 * s, 7 * s, 3))
-    acc = FilteredAccumulator(1.0)
     offsets = (np.arange(s) + 0.5) / s - 0.5
-    for ky, oy in enumerate(offsets):
-        for kx, ox in enumerate(offsets):
-            acc.add(s8[ky::s, kx::s], ox, oy)
-    np.testing.assert_allclose(acc.value(), direct_filter(s8, s, 1.0), atol=1e-12)
+    got = resolve_grid(s8, s, lambda d: blackman_harris(d + offsets, 1.0))
+    np.testing.assert_allclose(got, direct_filter(s8, s, 1.0), atol=1e-12)
+    box = resolve_grid(s8, s, lambda d: np.full(s, float(d == 0)))
+    np.testing.assert_allclose(box, s8.reshape(5, s, 7, s, 3).mean(axis=(1, 3)), atol=1e-12)
 
 
 def test_errors_and_table():
