@@ -12,8 +12,9 @@ reference passes the same 64 samples through the SSAA resolve's filter (Blackman
 
 Per mode: GPU ms (median, p95) from the knob suite's timing, and on the last frame PSNR of the HDR (peak
 = the reference's max) and of the 8-bit image, over all pixels and over the *edge pixels*: those whose 64
-samples' luminance spans more than ``EDGE_SPREAD`` 8-bit steps (tonemapped as a grey, sRGB) (geometric edges, and texture detail finer than a
-pixel: where a single sample aliases). FXAA works after the tonemap, so its HDR equals "none"'s.
+samples' luminance spans more than ``EDGE_SPREAD`` 8-bit steps (tonemapped as a grey, sRGB): geometric
+edges, and texture detail finer than a pixel, where a single sample aliases. FXAA works after the
+tonemap, so its HDR equals "none"'s.
 """
 
 from __future__ import annotations
@@ -123,12 +124,13 @@ def run_antialias(opts, assets, lights: int) -> dict:
     """The knob suite's "antialias" entry: rows per mode, errors against the jittered reference."""
     settings = {}
     build = (lambda: S.scene_a(lights, assets, intensity=S.IMAGE_INTENSITY, range_=S.THESIS_RANGE))
-    say(opts, f"  antialias reference: {REFERENCE_JITTER ** 2} jittered renders at {REFERENCE_SCALE}x{REFERENCE_SCALE}")
+    say(opts, f"  antialias reference: {REFERENCE_JITTER ** 2} jittered renders at render_scale {REFERENCE_SCALE}")
+    ref_error = None
     try:
         ref = reference_images(opts, build, settings)
     except Exception as exc:  # noqa: BLE001  (a failed reference leaves the timings)
-        say(opts, f"  antialias reference: ERROR {type(exc).__name__}: {exc}")
-        ref = None
+        ref, ref_error = None, f"{type(exc).__name__}: {exc}"
+        say(opts, f"  antialias reference: ERROR {ref_error}")
     rows = []
     for mode in MODES:
         cfg = {**settings, "antialias": mode}
@@ -147,4 +149,4 @@ def run_antialias(opts, assets, lights: int) -> dict:
     spp = (REFERENCE_SCALE * REFERENCE_JITTER) ** 2
     return {"reference": f"{spp} spp ({REFERENCE_SCALE}x{REFERENCE_SCALE} supersampled x {REFERENCE_JITTER}x"
                          f"{REFERENCE_JITTER} jittered), box filter in linear HDR", "lights": lights,
-            "edge_spread": EDGE_SPREAD, "rows": rows}
+            "edge_spread": EDGE_SPREAD, "reference_error": ref_error, "rows": rows}
