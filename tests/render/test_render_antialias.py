@@ -102,6 +102,11 @@ def renders(ref):
         tex = r.render(world, cam, want_hdr=True)
         ldr = srgb_to_linear(tex.read()[..., 0].astype(np.float64) / 255.0)
         out[mode] = (r.read_hdr()[..., 0].astype(np.float64), ldr, list(r.plan.live_passes))
+    # the fragment variants: tonemap and FXAA as fullscreen draws, FXAA decoding into an sRGB target
+    r = ref.renderer((W, H), keep_gbuffer=False, antialias="fxaa", lighting="fragment")
+    tex = r.render(world, cam)
+    assert tex.format.endswith("-srgb") and "DECODE_SRGB" in r.plan.permutations["fxaa"][0].defines
+    out["fxaa fragment"] = (None, srgb_to_linear(tex.read()[..., 0].astype(np.float64) / 255.0), [])
     return out
 
 
@@ -149,6 +154,8 @@ def test_fxaa_against_exact_coverage(renders, coverage):
     assert err < 0.8 * err_none, (err_none, err)
     far = ~edge_band(coverage, 2)
     np.testing.assert_array_equal(ldr[far], renders["none"][1][far])
+    # the fragment variant (sRGB target: decoded, encoded again on write) gives the compute one's bytes +-1
+    np.testing.assert_allclose(renders["fxaa fragment"][1], ldr, atol=0.01)
 
 
 @pytest.mark.gpu
