@@ -39,6 +39,9 @@ def adapter_summary(adapter) -> dict:
 
 def enumerate_adapters() -> list:
     """Every adapter wgpu sees, on every backend."""
+    from .cffi_types import prime
+
+    prime()  # before wgpu-py's first descriptor: its C types resolved in one batch (see cffi_types.py)
     try:
         return list(wgpu.gpu.enumerate_adapters_sync())
     except Exception as exc:  # the native library itself failed to start

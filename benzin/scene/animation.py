@@ -204,11 +204,11 @@ class AnimationSystem(Processor):
                 for row, (pose, _) in enumerate(members):
                     pose.adopt(arrays, row)
             self._groups.append((arrays, [s for _, s in members]))
-        self._key = (id(world), world.version)
+        self._key = (world.uid, world.version)
 
     def update(self, world: World, dt: float) -> int:
         """Advance playing animations by ``dt`` and pose them; returns how many instances were posed."""
-        if self._key != (id(world), world.version):
+        if self._key != (world.uid, world.version):
             self._regroup(world)
         total = 0
         for arrays, states in self._groups:

@@ -10,6 +10,9 @@ Design choices (why):
 - :meth:`delete_entity` is deferred by default so that a processor may delete the entity it is
   looking at; dead entities are purged at the start of :meth:`process` or by
   :meth:`clear_dead_entities`.
+- A World's ``uid`` is unique for the process's lifetime (a copy or an unpickled World gets its
+  own): caches key on ``(world.uid, world.version)``, never on ``id(world)``, which Python reuses
+  for a new World once the old one is freed (stale draws of a dead world).
 - Asking for an entity that does not exist is a programming error, not bad user input, so it
   raises :class:`UnknownEntityError` (a ``KeyError``), and a missing component raises
   :class:`MissingComponentError` (also a ``KeyError``), mirroring esper.
@@ -17,9 +20,11 @@ Design choices (why):
 
 from __future__ import annotations
 
+import itertools
 import weakref
-
 from typing import Any, Iterator
+
+_world_uids = itertools.count(1)
 
 
 class UnknownEntityError(KeyError):
@@ -67,9 +72,13 @@ class World:
         self._processors: list[Processor] = []
         self._cache: dict[tuple, list] = {}
         self.version = 0  # bumps on every structural change (systems use it to notice new entities)
+        self.uid = next(_world_uids)  # never reused, unlike id(self): what per-World caches key on
 
-    def __setstate__(self, state):  # unpickled / deep-copied: the processors point at this copy again
+    def __setstate__(self, state):
+        # pickle / copy.deepcopy: the same contents, but another World for every cache; the processors
+        # point at this copy again.
         self.__dict__.update(state)
+        self.uid = next(_world_uids)
         for p in self._processors:
             p.world = self
 

@@ -63,7 +63,7 @@ class TransformSystem(Processor):
         structural change (entities, components, parents) rebuilds the hierarchy order.
         """
         pending = self._dirty.transforms
-        fast_key = (id(world), world.version, self._dirty.parent_changes)
+        fast_key = (world.uid, world.version, self._dirty.parent_changes)
         rebuilt = False
         if fast_key != self._fast_key:
             rows = list(world.get_component(Transform))

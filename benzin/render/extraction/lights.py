@@ -84,7 +84,7 @@ class LightBuffer:
 
     def update(self, world, transforms, cutoff: float) -> int:
         arrays = list(world.get_component(PointLightArray))
-        key = (id(world), world.version, transforms.version, cutoff, tuple((e, a.version) for e, a in arrays))
+        key = (world.uid, world.version, transforms.version, cutoff, tuple((e, a.version) for e, a in arrays))
         if key == self._key:
             return self.count
         self._key = key

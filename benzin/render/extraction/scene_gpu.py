@@ -93,7 +93,7 @@ class SceneGPU:
     def sync(self, world):
         """Bring GPU state up to date with ``world``; returns the transform system used."""
         ts = transform_system.update(world)
-        key = (id(world), world.version)
+        key = (world.uid, world.version)
         rebuilt = key != self._world_key or self._posed.relayout()
         if rebuilt:
             self._rebuild(world, ts)
