@@ -168,6 +168,9 @@ def bundle_encoder(device, label: str, color_formats, depth_format: str | None =
                                                         depth_stencil_format=depth_format, sample_count=sample_count)
 
 
+_SUBMITTED = object()  # CommandList._finished after submit() finished and submitted the encoder itself
+
+
 class CommandList:
     """A command encoder whose passes are debug-labelled and timed."""
 
@@ -237,6 +240,8 @@ class CommandList:
 
         ``resolve_timers``: this is the frame's last command list; record the GpuTimers resolve here.
         """
+        if self._finished is _SUBMITTED:
+            raise GpuError(f"command list {self.label!r} was already submitted")
         if self._finished is None:
             if resolve_timers and self.timers is not None:
                 self.timers.resolve(self.encoder)
@@ -245,7 +250,15 @@ class CommandList:
         return self._finished
 
     def submit(self, queue=None, resolve_timers: bool = False) -> int:
-        """Finish and submit on a logical queue (object or name; default graphics); returns its fence value."""
+        """Finish and submit on a logical queue (object or name; default graphics); returns its fence value.
+
+        Not finished yet: the queue's fence copy is recorded into this encoder (one command buffer)."""
         if queue is None or isinstance(queue, str):
             queue = getattr(self.device.queues, queue or "graphics")
-        return queue.submit([self.finish(resolve_timers)])
+        if self._finished is not None:
+            return queue.submit([self.finish()])
+        if resolve_timers and self.timers is not None:
+            self.timers.resolve(self.encoder)
+        value = queue.submit_encoder(self.encoder)
+        self._finished = _SUBMITTED
+        return value

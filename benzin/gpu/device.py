@@ -8,7 +8,6 @@ the device-lost callback is recorded so the next guarded call reports it as ``De
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import weakref
 
@@ -107,18 +106,15 @@ class Device:
                 f"  features: {feats}\n  limits: {lim}")
 
     # --- error handling ----------------------------------------------------------------------
-    @contextlib.contextmanager
-    def guard(self, label: str):
-        """Turn wgpu validation/OOM errors raised inside the block into GpuError naming ``label``."""
+    def guard(self, label: str) -> "_Guard":
+        """Turn wgpu validation/OOM errors raised inside the block into GpuError naming ``label``.
+
+        A plain context-manager class, not ``contextlib.contextmanager``: a frame enters ~20 of these,
+        and a generator-based one costs five Python calls per use instead of two.
+        """
         if self.lost_reason is not None:
             raise DeviceLostError(f"device lost ({self.lost_reason}) before {label!r}")
-        try:
-            yield
-        except wgpu.GPUError as exc:
-            if self.lost_reason is not None:
-                raise DeviceLostError(f"device lost ({self.lost_reason}) during {label!r}") from exc
-            message = str(exc).strip()
-            raise GpuError(f"{label}: {message}") from exc
+        return _Guard(self, label)
 
     # --- managers (created on first use, one per device) -------------------------------------
     def _manager(self, key, factory):
@@ -129,21 +125,30 @@ class Device:
 
     @property
     def shaders(self):
-        from .shaders import ShaderManager
+        m = self._managers.get("shaders")  # the import only runs once: these are read every frame
+        if m is None:
+            from .shaders import ShaderManager
 
-        return self._manager("shaders", lambda: ShaderManager(self))
+            m = self._managers["shaders"] = ShaderManager(self)
+        return m
 
     @property
     def pipelines(self):
-        from .pipelines import PipelineStates
+        m = self._managers.get("pipelines")
+        if m is None:
+            from .pipelines import PipelineStates
 
-        return self._manager("pipelines", lambda: PipelineStates(self))
+            m = self._managers["pipelines"] = PipelineStates(self)
+        return m
 
     @property
     def samplers(self):
-        from .samplers import SamplerCache
+        m = self._managers.get("samplers")
+        if m is None:
+            from .samplers import SamplerCache
 
-        return self._manager("samplers", lambda: SamplerCache(self))
+            m = self._managers["samplers"] = SamplerCache(self)
+        return m
 
     @property
     def descriptors(self):
@@ -153,9 +158,12 @@ class Device:
 
     @property
     def queues(self):
-        from .queues import Queues
+        m = self._managers.get("queues")
+        if m is None:
+            from .queues import Queues
 
-        return self._manager("queues", lambda: Queues(self))
+            m = self._managers["queues"] = Queues(self)
+        return m
 
     @property
     def graphics_queue(self):
@@ -178,6 +186,23 @@ class Device:
     def wait_idle(self):
         """Block until the GPU has finished everything submitted so far."""
         self.queues.wait_idle()
+
+
+class _Guard:
+    __slots__ = ("device", "label")
+
+    def __init__(self, device, label):
+        self.device, self.label = device, label
+
+    def __enter__(self):
+        return None
+
+    def __exit__(self, kind, exc, tb):
+        if kind is None or not issubclass(kind, wgpu.GPUError):
+            return False
+        if self.device.lost_reason is not None:
+            raise DeviceLostError(f"device lost ({self.device.lost_reason}) during {self.label!r}") from exc
+        raise GpuError(f"{self.label}: {str(exc).strip()}") from exc
 
 
 _LIVE_DEVICES: "weakref.WeakSet[Device]" = weakref.WeakSet()

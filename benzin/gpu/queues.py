@@ -55,9 +55,17 @@ class Fence:
     # --- signalling ----------------------------------------------------------------------------
     def _fence_commands(self):
         """Next value and the command buffer that makes it observable (submitted by the caller)."""
-        # Retire what finished first (non-blocking): a renderer dropped without close() never waits,
-        # and its slots would pile up on this device-wide fence, 2 buffers per frame, for ever.
-        self.completed_value()
+        enc = self.device.wgpu.create_command_encoder(label=f"fence {self.name}")
+        slot = self._record(enc)
+        return slot, enc.finish()
+
+    def _record(self, encoder):
+        """Next value, its copy recorded at the end of ``encoder`` (the caller submits it, then arms)."""
+        if not self._free:
+            # Retire what finished first (non-blocking): a renderer dropped without close() never waits,
+            # and its slots would pile up on this device-wide fence, 2 buffers per frame, for ever.
+            # (Only when no slot is free: a poll per frame otherwise.)
+            self.completed_value()
         slot = self._free.pop() if self._free else _FenceSlot(self.device)
         self._signalled += 1
         slot.value = self._signalled
@@ -65,9 +73,8 @@ class Fence:
         # write_buffer's data is staged and copied at the start of the next submit, before its
         # command buffers; the copy then lands the value in the mappable buffer.
         self.device.wgpu.queue.write_buffer(slot.src, 0, struct.pack("<I", slot.value))
-        enc = self.device.wgpu.create_command_encoder(label=f"fence {self.name}={slot.value}")
-        enc.copy_buffer_to_buffer(slot.src, 0, slot.dst, 0, 4)
-        return slot, enc.finish()
+        encoder.copy_buffer_to_buffer(slot.src, 0, slot.dst, 0, 4)
+        return slot
 
     def _abort(self, slot: _FenceSlot):
         # The submit failed: hand the value back so no one waits for a map that never starts.
@@ -174,6 +181,20 @@ class Queue:
             try:
                 # The fence copy rides in the same submission, after the caller's work.
                 self.device.wgpu.queue.submit([*command_buffers, fence_cb])
+            except BaseException:
+                self.fence._abort(slot)
+                raise
+            self.fence._arm(slot)
+        self.submit_count += 1
+        return slot.value
+
+    def submit_encoder(self, encoder) -> int:
+        """Finish ``encoder`` with the fence copy recorded at its end and submit it: one command
+        buffer, where ``submit`` adds a second one (an encoder and a finish more per frame)."""
+        with self.device.guard(f"{self.name} queue submit"):
+            slot = self.fence._record(encoder)
+            try:
+                self.device.wgpu.queue.submit([encoder.finish()])
             except BaseException:
                 self.fence._abort(slot)
                 raise

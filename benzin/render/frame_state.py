@@ -4,6 +4,10 @@ The shared groups (FRAME: Frame + the camera's View; SCENE: geometry pool, draws
 indices; the descriptor tables) are built here once and rebuilt only when one of their buffers is
 replaced (the geometry pool grew, more draws), so passes read them as attributes and never build
 or look them up per frame. Everything a pass binds from graph resources it builds in its prepare.
+
+Frame and View live in ONE uniform buffer (View at a 256-byte aligned offset) mirrored by one
+preallocated numpy record: the renderer packs a new Frame / View only when what they are made of
+changed (``set_frame`` / ``set_view``), and a frame costs one ``write_buffer`` of that record.
 """
 
 from __future__ import annotations
@@ -15,15 +19,23 @@ from .bindings import FRAME_GROUP, SCENE_GROUP
 from .gpu_structs import ENV_SH, FRAME, VIEW
 from .uniforms import view_eye
 
+UNIFORM_ALIGN = 256  # min-uniform-buffer-offset-alignment everywhere
+VIEW_OFFSET = (FRAME.size + UNIFORM_ALIGN - 1) // UNIFORM_ALIGN * UNIFORM_ALIGN
+
 
 class FrameState:
     def __init__(self, device, scene):
         self.device = device
         self.scene = scene  # SceneGPU
-        self.frame_buffer = Buffer(device, FRAME.size, UNIFORM, "frame")
-        self.view_buffer = Buffer(device, VIEW.size, UNIFORM, "view")  # the camera's View
+        self.uniform_buffer = Buffer(device, VIEW_OFFSET + VIEW.size, UNIFORM, "frame + view")
+        self._uniform_bytes = np.zeros(VIEW_OFFSET + VIEW.size, np.uint8)  # what the buffer holds
+        self._frame = self._uniform_bytes[:FRAME.size].view(FRAME.dtype).reshape(())
+        self._view = self._uniform_bytes[VIEW_OFFSET:].view(VIEW.dtype).reshape(())
+        self._frame_index = self._frame["frame_index"]  # a view: set in place every frame
+        self.frame_binding = self.uniform_buffer.binding(0, FRAME.size)
+        self.view_binding = self.uniform_buffer.binding(VIEW_OFFSET, VIEW.size)  # the camera's View
         self.env_sh_buffer = Buffer(device, ENV_SH.size, UNIFORM, "env sh")
-        self.frame_group = FRAME_GROUP.bind(device, {"frame": self.frame_buffer, "view": self.view_buffer},
+        self.frame_group = FRAME_GROUP.bind(device, {"frame": self.frame_binding, "view": self.view_binding},
                                             label="frame")
         self.scene_group = None
         self._scene_buffers = None
@@ -34,12 +46,20 @@ class FrameState:
         self.light_count = 0
         self._sh_written_for = None  # the environment whose SH coefficients the uniform holds
 
-    def update(self, settings, transforms, env, light_count, frame, view):
-        """Write this frame's Frame and View records (and the SH when the environment changed)."""
-        self.settings, self.transforms, self.env, self.light_count = settings, transforms, env, light_count
-        self.frame_buffer.write(frame)
-        self.view_buffer.write(view)
+    def set_frame(self, frame):
+        """A new Frame record (``uniforms.pack_frame``), written with the next ``update``."""
+        self._frame[...] = frame
+
+    def set_view(self, view):
+        """A new View record (``uniforms.camera_view``), written with the next ``update``."""
+        self._view[...] = view
         self.camera_position = view_eye(view)  # float64 (hi + lo): sorting, shadow views
+
+    def update(self, settings, transforms, env, light_count, frame_index: int = 0):
+        """Write this frame's Frame + View (one buffer write; the SH too when the environment changed)."""
+        self.settings, self.transforms, self.env, self.light_count = settings, transforms, env, light_count
+        self._frame_index[...] = frame_index
+        self.uniform_buffer.write(self._uniform_bytes)
         if env is not None and self._sh_written_for is not env:
             sh = np.zeros((9, 4), np.float32)  # unscaled: the shaders multiply by frame.env_intensity
             sh[:, :3] = env.sh
@@ -63,6 +83,6 @@ class FrameState:
         return self.scene.materials.descriptors.layout
 
     def destroy(self):
-        for b in (self.frame_buffer, self.view_buffer, self.env_sh_buffer):
+        for b in (self.uniform_buffer, self.env_sh_buffer):
             b.destroy()
         self.frame_group = self.scene_group = self._scene_buffers = None

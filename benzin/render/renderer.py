@@ -24,6 +24,7 @@ from ..scene.model_lights import update_model_lights
 from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
+from .frame_keys import UNSET, Memo, snapshot
 from .frame_graph import ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, VERTICES, FrameFeatures, build_frame_graph
 from .frame_state import FrameState
 from .graph import RenderGraph, TransientPool
@@ -59,6 +60,8 @@ class Renderer:
         self._offscreen = None
         self._frame_exposure = 1.0
         self.jitter = (0.0, 0.0)  # sub-pixel camera offset in internal pixels (jittered reference renders, TAA)
+        # Last inputs -> result of the per-frame derivations (frame_keys.py): a static frame re-does none.
+        self._settings_memo, self._features_memo, self._frame_memo, self._view_memo = Memo(), Memo(), Memo(), Memo()
         self.device.shaders.register("gen_textures.wgsl",
                                      self.scene.materials.descriptors.wgsl_declarations(TEXTURE_TABLES_INDEX))
 
@@ -194,7 +197,9 @@ class Renderer:
         None when the window was not drawable (minimised/occluded: the frame is skipped). The camera
         is only read: a perspective camera is drawn at the output's aspect ratio.
         """
-        self.settings.validated()
+        settings_key = snapshot(self.settings)
+        if self._settings_memo.get(settings_key) is UNSET:
+            self._settings_memo.put(settings_key, self.settings.validated())
         if not isinstance(world, World):
             raise ConfigError(f"render: world must be a benzin World, got {type(world).__name__}")
         camera = camera if camera is not None else self._world_camera(world)
@@ -209,16 +214,23 @@ class Renderer:
         if resolved is None:
             return None
         out_obj, out_format, out_storage = resolved
-        features = self.frame_features(env, out_format, out_storage, want_hdr)
+        scene = self.scene
+        features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
+                        self.lights.count > 0, env, env is not None and env.built, self.keep_gbuffer,
+                        scene.deformer.active)
+        features = self._features_memo.get(features_key)
+        if features is UNSET:
+            features = self._features_memo.put(features_key, self.frame_features(env, out_format, out_storage,
+                                                                                 want_hdr))
         self._plan_for(features, self._imports(env, out_obj), out_format)
         self.frames.begin_frame()
         timers = self.timers
         try:
-            self._write_uniforms(camera, ts, env)
+            self._write_uniforms(camera, ts, env, settings_key)
             if timers is not None:
                 timers.begin_frame()
             with self.device.guard(f"frame {self.frame_index}"):
-                commands = CommandList(self.device, f"frame {self.frame_index}", timers=timers)
+                commands = CommandList(self.device, "frame", timers=timers)
                 self.plan.execute(commands.encoder, extra=self.state, timers=timers)
                 commands.submit("graphics", resolve_timers=True)
         finally:
@@ -235,18 +247,30 @@ class Renderer:
             target.present()
         return out_obj
 
-    def _write_uniforms(self, camera, ts, env):
-        s = self.settings
-        sun = s.sun
-        if self.lights.sun is not None and sun.intensity <= 0:
-            d, c, i = self.lights.sun
-            sun = type(sun)(direction=tuple(d), color=tuple(c), intensity=i)
-        env_intensity = s.env_intensity * (self.envs.intensity if env is not None else 0.0)
-        frame = pack_frame(s, self.size, self.lights.count, env_mips=env.specular_mips if env is not None else 0,
-                           frame_index=self.frame_index, env_intensity=env_intensity, sun=sun)
-        self._frame_exposure = exposure_scale(s.exposure)  # what the HDR target is scaled by (read_hdr)
-        view = camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1], jitter=self.jitter)
-        self.state.update(s, ts, env, self.lights.count, frame, view)
+    def _write_uniforms(self, camera, ts, env, settings_key):
+        """Frame + View into the one uniform record, each packed again only when its inputs changed."""
+        s, lights = self.settings, self.lights
+        sun = lights.sun
+        frame_key = (settings_key, self.size, lights.count, id(sun), env, self.envs.intensity)
+        if self._frame_memo.get(frame_key) is UNSET:
+            self._frame_memo.put(frame_key, sun)  # holds the sun tuple: its id is not reused while keyed
+            sun_setting = s.sun
+            if sun is not None and sun_setting.intensity <= 0:
+                d, c, i = sun
+                sun_setting = type(sun_setting)(direction=tuple(d), color=tuple(c), intensity=i)
+            env_intensity = s.env_intensity * (self.envs.intensity if env is not None else 0.0)
+            self._frame_exposure = exposure_scale(s.exposure)  # what the HDR target is scaled by (read_hdr)
+            self.state.set_frame(pack_frame(s, self.size, lights.count,
+                                            env_mips=env.specular_mips if env is not None else 0,
+                                            frame_index=self.frame_index, env_intensity=env_intensity,
+                                            sun=sun_setting))
+        view_key = snapshot(camera)
+        view_key = None if view_key is None else (view_key, self.internal_size, self.size, tuple(self.jitter))
+        if self._view_memo.get(view_key) is UNSET:
+            self._view_memo.put(view_key, None)
+            self.state.set_view(camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1],
+                                           jitter=self.jitter))
+        self.state.update(s, ts, env, lights.count, self.frame_index)
 
     def invalidate_lights(self):
         """Rewrite the light buffer next frame (after light components were edited in place)."""

@@ -12,6 +12,7 @@ import weakref
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from ...gpu.pass_templates import PassTemplates
 from .types import GraphError, flag_names
 
 
@@ -52,7 +53,7 @@ class ResourceInfo:
 class PassContext:
     """What ``execute(ctx, data)`` sees: the encoder, the declared resources, ``extra`` and timers."""
 
-    __slots__ = ("pass_name", "encoder", "extra", "device", "_plan", "_declared", "_timers", "_seen")
+    __slots__ = ("pass_name", "encoder", "extra", "device", "_plan", "_declared", "_timers", "_seen", "templates")
 
     def __init__(self, plan, pass_name, declared):
         self.pass_name = pass_name
@@ -65,6 +66,7 @@ class PassContext:
         self._declared = frozenset(declared)
         self._timers = None
         self._seen = None  # while prepare runs: the names it asks for
+        self.templates = PassTemplates()  # this pass's descriptors, built once (a static frame builds none)
 
     def _get(self, name, kind):
         if name not in self._declared:
@@ -123,14 +125,14 @@ class PassContext:
         return fn(pass_name or self.pass_name) if fn is not None else None
 
     def begin_render_pass(self, color_attachments, depth_stencil_attachment=None):
-        """``encoder.begin_render_pass`` labelled with the pass's name and timed with its timestamps."""
-        return self.encoder.begin_render_pass(label=self.pass_name, color_attachments=color_attachments,
-                                              depth_stencil_attachment=depth_stencil_attachment,
-                                              timestamp_writes=self.timestamp_writes())
+        """``encoder.begin_render_pass`` labelled with the pass's name and timed with its timestamps
+        (from a descriptor made once for these attachments: gpu/pass_templates.py)."""
+        return self.templates.begin_render(self.encoder, self.pass_name, color_attachments, depth_stencil_attachment,
+                                           self.timestamp_writes())
 
     def begin_compute_pass(self):
         """``encoder.begin_compute_pass`` labelled with the pass's name and timed with its timestamps."""
-        return self.encoder.begin_compute_pass(label=self.pass_name, timestamp_writes=self.timestamp_writes())
+        return self.templates.begin_compute(self.encoder, self.pass_name, self.timestamp_writes())
 
 
 class _Step:
@@ -209,6 +211,8 @@ class Plan:
         for step in self._steps:
             if name in step.uses:
                 step.stale = True
+            if name in step.ctx._declared:
+                step.ctx.templates.clear()  # descriptors holding the old view go (their keys never match again)
 
     @property
     def prepares(self) -> int:
