@@ -16,6 +16,7 @@ from ..gpu.buffer import Buffer
 from ..gpu.commands import CommandList
 from ..gpu.device import default_device
 from ..gpu.queues import FramesInFlight
+from ..gpu.readback import ReadbackRing
 from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
@@ -24,6 +25,7 @@ from ..scene.model_lights import update_model_lights
 from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
+from . import readback_frames
 from .frame_keys import UNSET, Memo, snapshot
 from .frame_graph import ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, VERTICES, FrameFeatures, build_frame_graph
 from .frame_state import FrameState
@@ -40,7 +42,7 @@ class Renderer:
     """``Renderer(device_or_none, size)``; ``render(world, camera, target)`` draws one frame."""
 
     def __init__(self, device=None, size=(1280, 720), settings: RenderSettings | None = None, timers: bool = True,
-                 keep_gbuffer: bool = False):
+                 keep_gbuffer: bool = False, readback_depth: int = 3):
         self.device = device if device is not None else default_device()
         self.settings = (settings or RenderSettings()).validated()
         self.size = self._check_size(size)
@@ -54,6 +56,8 @@ class Renderer:
         self.frames = FramesInFlight(self.device.queues.graphics, count=3)
         self.frame_index = 0
         self.keep_gbuffer = keep_gbuffer  # mark the G-buffer as graph outputs: never aliased, readable after a frame
+        self.readback_depth = readback_depth  # staging buffers of render_async / render_many (frames in flight)
+        self.readback = None  # the ReadbackRing, made on the first render_async
         self.plan = None
         self.features: FrameFeatures | None = None  # what the compiled plan was built for
         self.passes = {}
@@ -197,6 +201,28 @@ class Renderer:
         None when the window was not drawable (minimised/occluded: the frame is skipped). The camera
         is only read: a perspective camera is drawn at the output's aspect ratio.
         """
+        return self._frame(world, camera, target, want_hdr, present, None)
+
+    def render_async(self, world, camera=None, outputs=("color",), want_hdr: bool = False):
+        """Draw one offscreen frame and start reading ``outputs`` back; returns a ``FrameReadback``
+        at once (``result()`` -> {name: numpy array}). Names: readback_frames.py ("color", "hdr",
+        "depth", G-buffer and other graph names). The copies ride in the frame's own submission and
+        land in a ring of ``readback_depth`` staging buffers: no stall while frames are in flight."""
+        names, graph, hdr, gbuffer = readback_frames.plan_names(outputs)
+        if gbuffer and not self.keep_gbuffer:
+            self.keep_gbuffer = True  # the G-buffer must survive the frame to be copied
+        if self.readback is None:
+            self.readback = ReadbackRing(self.device, self.readback_depth, "frame readback")
+        read = [names, graph]  # _frame appends the ring's ticket
+        self._frame(world, camera, None, want_hdr or hdr, False, read)
+        return readback_frames.FrameReadback(read[2], self.frame_index - 1)
+
+    def render_many(self, world, cameras, outputs=("color",), in_flight: int | None = None):
+        """Yield ``{name: array}`` for each camera in order, keeping up to ``in_flight`` (default
+        ``readback_depth``) frames on the GPU while the caller reads the oldest."""
+        return readback_frames.render_many(self, world, cameras, outputs, in_flight or self.readback_depth)
+
+    def _frame(self, world, camera, target, want_hdr, present, read):
         settings_key = snapshot(self.settings)
         if self._settings_memo.get(settings_key) is UNSET:
             self._settings_memo.put(settings_key, self.settings.validated())
@@ -232,7 +258,17 @@ class Renderer:
             with self.device.guard(f"frame {self.frame_index}"):
                 commands = CommandList(self.device, "frame", timers=timers)
                 self.plan.execute(commands.encoder, extra=self.state, timers=timers)
-                commands.submit("graphics", resolve_timers=True)
+                if read is not None:
+                    read.append(self.readback.record(commands.encoder,
+                                                     readback_frames.textures(self.plan, read[0], read[1])))
+                try:
+                    commands.submit("graphics", resolve_timers=True)
+                except BaseException:
+                    if read is not None and len(read) > 2:
+                        self.readback.abandon(read[2])
+                    raise
+                if read is not None:
+                    self.readback.arm(read[2])
         finally:
             # Close the frame even when a pass failed, so the next frame starts clean.
             self.frames.end_frame()
@@ -288,6 +324,9 @@ class Renderer:
         layers, the light buffer, the environment cubes, the uniforms, the transient targets, the
         offscreen output and the timer queries. The renderer is unusable afterwards."""
         self.frames.wait_all()
+        if self.readback is not None:
+            self.readback.destroy()
+            self.readback = None
         self.scene.release()
         self.lights.release()
         self.envs.clear()
