@@ -39,8 +39,10 @@ def adapter_summary(adapter) -> dict:
 
 def enumerate_adapters() -> list:
     """Every adapter wgpu sees, on every backend."""
+    from . import driver_cache
     from .cffi_types import prime
 
+    driver_cache.configure()  # before a driver loads: its shader cache lives in benzin's cache folder
     prime()  # before wgpu-py's first descriptor: its C types resolved in one batch (see cffi_types.py)
     try:
         return list(wgpu.gpu.enumerate_adapters_sync())

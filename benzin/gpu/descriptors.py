@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import wgpu
 
-from ..color import SRGB8_TO_LINEAR, linear_to_srgb
+from ..color import SRGB8_TO_LINEAR, linear_to_srgb8
 from ..errors import GpuError
 from .buffer import Buffer
 from .formats import format_info, is_depth, is_srgb, mip_count, mip_size
@@ -238,8 +238,9 @@ class DescriptorManager:
             self._by_key[pool.key].remove(pool)
             self._dirty = True
 
-    def upload(self, handle: TextureHandle, array, generate_mips: bool = True):
-        """Write mip 0 from ``array`` (H, W, C) and, by default, the rest of the chain from it."""
+    def upload(self, handle: TextureHandle, array, generate_mips: bool = True, levels=None):
+        """Write mip 0 from ``array`` (H, W, C) and, by default, the rest of the chain from it
+        (``levels``: the chain already made by ``mip_levels``, e.g. on worker threads)."""
         if self._entries.get(handle.id) != handle:
             raise GpuError(f"descriptor handle {handle} is not allocated")
         tex = self.pools[handle.pool].texture
@@ -247,15 +248,16 @@ class DescriptorManager:
         tex.upload(data, layer=handle.layer, mip=0)
         if generate_mips and handle.mips > 1:
             # Mips on the CPU, per layer: one layer of a shared pool, no per-format pipeline needed.
-            for mip, level in enumerate(_mip_chain(data, handle.format, handle.mips), start=1):
+            chain = levels if levels is not None else _mip_chain(data, handle.format, handle.mips)
+            for mip, level in enumerate(chain, start=1):
                 tex.upload(level, layer=handle.layer, mip=mip)
 
-    def add(self, array, format: str = "rgba8unorm-srgb", generate_mips: bool = True) -> TextureHandle:
-        """Allocate + upload in one go; with generate_mips, a full mip chain."""
+    def add(self, array, format: str = "rgba8unorm-srgb", generate_mips: bool = True, levels=None) -> TextureHandle:
+        """Allocate + upload in one go; with generate_mips, a full mip chain (or the given ``levels``)."""
         data = np.asarray(array)
         h, w = data.shape[:2]
         handle = self.allocate(w, h, format, mips=0 if generate_mips else 1)
-        self.upload(handle, data, generate_mips)
+        self.upload(handle, data, generate_mips, levels)
         return handle
 
     def read(self, handle: TextureHandle, mip: int = 0) -> np.ndarray:
@@ -356,12 +358,14 @@ def _to_linear(level: np.ndarray, fmt: str) -> np.ndarray:
 def _from_linear(lin: np.ndarray, dtype, fmt: str) -> np.ndarray:
     if dtype != np.uint8:
         return lin.astype(dtype)
-    out = lin
-    if is_srgb(fmt):
-        out = lin.copy()
-        rgb = out[..., :3] if out.ndim == 3 and out.shape[2] == 4 else out
-        rgb[...] = linear_to_srgb(rgb)
-    return np.clip(out * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    if not is_srgb(fmt):
+        return np.clip(lin * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    if not (lin.ndim == 3 and lin.shape[2] == 4):
+        return linear_to_srgb8(lin)
+    out = np.empty(lin.shape, np.uint8)
+    out[..., :3] = linear_to_srgb8(lin[..., :3])  # colour encoded, alpha stays linear
+    out[..., 3] = np.clip(lin[..., 3] * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    return out
 
 
 def _box2x2(src: np.ndarray) -> np.ndarray:
@@ -373,6 +377,12 @@ def _box2x2(src: np.ndarray) -> np.ndarray:
     else:
         s = src[np.minimum(np.arange(nh * 2), h - 1)][:, np.minimum(np.arange(nw * 2), w - 1)]
     return 0.25 * (s[0::2, 0::2] + s[1::2, 0::2] + s[0::2, 1::2] + s[1::2, 1::2])
+
+
+def mip_levels(level0: np.ndarray, fmt: str) -> list:
+    """Levels 1.. of ``level0``'s full chain, as ``upload`` would make them (no GPU: runs on any thread)."""
+    h, w = level0.shape[:2]
+    return list(_mip_chain(np.asarray(level0), fmt, mip_count(w, h)))
 
 
 def _mip_chain(level0: np.ndarray, fmt: str, count: int):

@@ -211,3 +211,57 @@ class ReadbackRing:
             if s.buffer is not None:
                 s.buffer.destroy()
         self._free, self._busy = [], []
+
+
+class LevelsReadback:
+    """Every mip of every layer of some textures, copied in the caller's encoder and mapped after its
+    submit (``arm``), read when ``ready()`` without a stall: ``result()`` -> {name: [mip arrays of
+    shape (layers, H, W, C)]}. What caches of GPU-built data (environment cubes) write to disk."""
+
+    def __init__(self, device, encoder, textures: dict, label: str = "levels readback"):
+        self.device, self.label, self.layout, self.promise = device, label, [], None
+        offset = 0
+        for name, tex in textures.items():
+            raw, fmt, w0, h0 = _texture_facts(tex)
+            bpp, dtype, channels = format_info(fmt)
+            layers = int(raw.size[2])
+            for mip in range(int(raw.mip_level_count)):
+                w, h = mip_size(w0, h0, mip)
+                row = w * bpp
+                padded = (row + 255) // 256 * 256
+                self.layout.append((name, raw, mip, layers, offset, w, h, row, padded, dtype, channels))
+                offset += padded * h * layers
+        self.size = max(offset, 4)
+        with device.guard(f"{label}: copies"):
+            self.buffer = device.wgpu.create_buffer(label=label, size=self.size,
+                                                    usage=wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.MAP_READ)
+            for _name, raw, mip, layers, off, w, h, _row, padded, _dt, _ch in self.layout:
+                encoder.copy_texture_to_buffer(
+                    {"texture": raw, "mip_level": mip, "origin": (0, 0, 0)},
+                    {"buffer": self.buffer, "offset": off, "bytes_per_row": padded, "rows_per_image": h},
+                    (w, h, layers))
+
+    def arm(self):
+        with self.device.guard(f"{self.label}: map"):
+            self.promise = self.buffer.map_async("READ_NOSYNC", 0, self.size)  # GPU copies: see ReadbackRing.arm
+
+    def ready(self) -> bool:
+        self.device.wgpu._poll(False)
+        return self.promise is not None and self.promise._state != "pending"
+
+    def result(self) -> dict:
+        with self.device.guard(f"{self.label}: read"):
+            self.promise.sync_wait()
+            out = _copy_levels(self.buffer, self.size, self.layout)
+            self.buffer.unmap()
+            self.buffer.destroy()
+        return out
+
+
+def _copy_levels(buffer, size, layout) -> dict:
+    mapped = np.frombuffer(buffer.read_mapped(0, size, copy=False), np.uint8)
+    out = {}
+    for name, _raw, _mip, layers, off, w, h, row, padded, dtype, channels in layout:
+        block = mapped[off:off + padded * h * layers].reshape(layers, h, padded)[:, :, :row]
+        out.setdefault(name, []).append(block.copy().view(dtype).reshape(layers, h, w, channels))
+    return out

@@ -5,18 +5,25 @@ original file and line (through the preprocessor's line map), not the preprocess
 Generated WGSL is ``#include``d like a file: per device through ``register`` (the descriptor tables),
 or for every device through ``bindings.register_generated`` (structs and shader layouts declared in
 Python, see bindings.py).
+
+The preprocessed text of each (file, defines) is also kept on disk (``benzin.cache``, namespace
+``wgsl``), keyed by file + defines + adapter, with the BLAKE2b digest of every source that went
+in: a later process uses it only while each of those sources (files and generated includes) still
+hashes the same, so an edited shader or a changed generated layout is preprocessed afresh.
 """
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
 import wgpu
 
+from ..cache import DiskCache, digest, key_text
 from ..errors import ShaderError
 from .bindings import generated_source
-from .preprocess import preprocess
+from .preprocess import Preprocessed, preprocess
 
 _WGSL_LOC = re.compile(r"wgsl:(\d+):(\d+)")
 
@@ -40,6 +47,8 @@ class ShaderManager:
         self._sources = {}
         self.hits = 0
         self.misses = 0
+        self.disk = DiskCache("wgsl")
+        self._adapter = "{name}|{backend}|{driver}".format(**device.info) if hasattr(device, "info") else ""
 
     # --- sources -------------------------------------------------------------------------------
     def register(self, name: str, source: str):
@@ -65,8 +74,34 @@ class ShaderManager:
         key = (file, _freeze(defines))
         pre = self._sources.get(key)
         if pre is None:
-            pre = self._sources[key] = preprocess(file, self._read, defines)
+            disk_key = key_text("wgsl", file, key[1], self._adapter)
+            pre = self._from_disk(disk_key)
+            if pre is None:
+                pre = preprocess(file, self._read, defines)
+                self._to_disk(disk_key, pre)
+            self._sources[key] = pre
         return pre
+
+    def _from_disk(self, disk_key):
+        raw = self.disk.get(disk_key)
+        if raw is None:
+            return None
+        try:
+            entry = json.loads(raw)
+            for name, h in entry["sources"].items():  # every input must still read the same
+                if digest(self._read(name).encode()) != h:
+                    return None
+            return Preprocessed(entry["text"], [tuple(x) for x in entry["line_map"]], entry["files"])
+        except Exception:  # noqa: BLE001  (a source gone or an odd entry: preprocess afresh)
+            return None
+
+    def _to_disk(self, disk_key, pre):
+        try:
+            sources = {name: digest(self._read(name).encode()) for name in pre.files}
+        except Exception:  # noqa: BLE001
+            return
+        self.disk.put(disk_key, json.dumps({"text": pre.text, "line_map": pre.line_map, "files": pre.files,
+                                            "sources": sources}).encode())
 
     # --- modules -------------------------------------------------------------------------------
     def module(self, file: str, defines: dict | None = None, entry_point: str | None = None):

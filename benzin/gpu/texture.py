@@ -113,6 +113,19 @@ class Texture:
                 data, {"offset": 0, "bytes_per_row": w * bpp, "rows_per_image": h}, (w, h, 1),
             )
 
+    def upload_layers(self, array, mip: int = 0):
+        """Write every layer of one mip from ``array`` (layers, H, W, C) in one copy (cube levels)."""
+        bpp, dtype, channels = format_info(self.format)
+        w, h = mip_size(self.width, self.height, mip)
+        data = np.ascontiguousarray(array, dtype=dtype)
+        if data.shape != (self.layers, h, w, channels):
+            raise GpuError(f"texture {self.label!r}: upload of shape {data.shape} into mip {mip} needs "
+                           f"{(self.layers, h, w, channels)}")
+        with self.device.guard(f"upload texture {self.label!r}"):
+            self.device.wgpu.queue.write_texture(
+                {"texture": self.wgpu, "mip_level": mip, "origin": (0, 0, 0)},
+                data, {"offset": 0, "bytes_per_row": w * bpp, "rows_per_image": h}, (w, h, self.layers))
+
     def read(self, layer: int = 0, mip: int = 0) -> np.ndarray:
         """Read one mip of one layer back to numpy (blocking), shape (H, W[, C])."""
         if not (0 <= layer < self.layers and 0 <= mip < self.mips):

@@ -257,16 +257,18 @@ class Renderer:
                 timers.begin_frame()
             with self.device.guard(f"frame {self.frame_index}"):
                 commands = CommandList(self.device, "frame", timers=timers)
-                self.plan.execute(commands.encoder, extra=self.state, timers=timers)
-                if read is not None:
-                    read.append(self.readback.record(commands.encoder,
-                                                     readback_frames.textures(self.plan, read[0], read[1])))
+                submitted = False
                 try:
+                    self.plan.execute(commands.encoder, extra=self.state, timers=timers)
+                    if read is not None:
+                        read.append(self.readback.record(commands.encoder,
+                                                         readback_frames.textures(self.plan, read[0], read[1])))
                     commands.submit("graphics", resolve_timers=True)
-                except BaseException:
-                    if read is not None and len(read) > 2:
+                    submitted = True
+                finally:
+                    if not submitted and read is not None and len(read) > 2:
                         self.readback.abandon(read[2])
-                    raise
+                    self.envs.frame_submitted(ok=submitted)  # arms (or drops) what the frame copies for disk
                 if read is not None:
                     self.readback.arm(read[2])
         finally:

@@ -54,6 +54,7 @@ ShaderLayout("env_equirect", _EQUIRECT_GROUP, includes=())
 ShaderLayout("env_downsample", _DOWNSAMPLE_GROUP, includes=())
 ShaderLayout("env_prefilter", _PREFILTER_GROUP, includes=())
 _UNIFORM_STRIDE = 256  # min-uniform-buffer-offset-alignment everywhere
+_CACHED = object()  # EnvironmentMaps(equirect=_CACHED): the cubes come from from_levels
 
 
 def _groups(n):
@@ -85,6 +86,11 @@ class EnvironmentMaps:
         self.prefilter_samples = int(prefilter_samples)
         self.built = False
         self._scratch = []
+        self.on_record = None  # called with the build's encoder once the build is recorded
+        self.specular_size, self.requested_specular_mips = spec, specular_mips
+        if equirect is _CACHED:  # from_levels fills in the rest
+            self._make_cubes(cube_size, spec, specular_mips)
+            return
         prepared = equirect if isinstance(equirect, Equirect) else prepare_equirect(
             equirect, max_width=self.max_width(device))
         img = prepared.image
@@ -98,6 +104,31 @@ class EnvironmentMaps:
         self.equirect = Texture(device, w, h, "rgba16float", usage=SAMPLED | COPY_DST, mips=1,
                                 label=f"{label}.equirect")
         self.equirect.upload(rgba)
+        self._make_cubes(cube_size, spec, specular_mips)
+
+    @classmethod
+    def from_levels(cls, device, cube_levels, specular_levels, sh, source_shape, cube_size: int = 256,
+                    intensity: float = 1.0, specular_size: int | None = None, specular_mips: int = 6,
+                    prefilter_samples: int = 64, label: str = "env"):
+        """Built maps from the mip levels a build produced (``environment/disk.py``): nothing to build."""
+        maps = cls(device, _CACHED, cube_size, intensity, specular_size, specular_mips, prefilter_samples, label)
+        if len(cube_levels) != maps.cube.mips or len(specular_levels) != maps.specular.mips:
+            maps.destroy()
+            raise ConfigError(f"{label}: cached levels do not match the cube shapes")
+        for mip, level in enumerate(cube_levels):
+            maps.cube.upload_layers(level, mip)
+        for mip, level in enumerate(specular_levels):
+            maps.specular.upload_layers(level, mip)
+        maps.sh = np.asarray(sh, np.float32).reshape(9, 3)
+        maps.source_shape = tuple(int(x) for x in source_shape)
+        maps.equirect = None
+        maps.built = True
+        return maps
+
+    def _make_cubes(self, cube_size, spec, specular_mips):
+        label, device = self.label, self.device
+        if not hasattr(self, "equirect"):
+            self.equirect = None
         usage = STORAGE | SAMPLED | TARGET | COPY_SRC | COPY_DST
         self.cube = Texture(device, cube_size, cube_size, CUBE_FORMAT, usage=usage, mips=0, dimension="cube",
                             label=f"{label}.cube")
@@ -165,6 +196,9 @@ class EnvironmentMaps:
         cp.end()
         self._record_mips(encoder)
         self._record_prefilter(encoder)
+        if self.on_record is not None:  # e.g. the disk cache copying the result out in the same encoder
+            self.on_record(encoder)
+            self.on_record = None
         # Keep the scratch cubes until the caller has submitted (destroying a texture a recorded
         # command buffer uses is a validation error); release_source() destroys them.
         self.built = True

@@ -19,8 +19,9 @@ from PIL import Image as PILImage
 
 from ...color import linear_to_srgb, srgb_to_linear
 from ...gpu.buffer import STORAGE, Buffer
-from ...gpu.descriptors import DescriptorManager
+from ...gpu.descriptors import DescriptorManager, mip_levels
 from ...scene.model import DEFAULT_MATERIAL
+from ...workers import thread_map
 from ...scene.pose_pointers import animated_materials, posed_material
 from ..gpu_structs import (
     MATERIAL, MATERIAL_FLAG_BLEND, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_MASK, MATERIAL_FLAG_UNLIT, NO_TEXTURE,
@@ -117,30 +118,39 @@ class MaterialTable:
             return
         # (pixels, sRGB?) -> texture id: base colour and emissive decode from sRGB, the rest are
         # linear data (glTF 2.0, 3.9.2), so one image used both ways is uploaded twice.
-        uploaded = {}
-        handles = []
+        slots = ("base_color_texture", "metallic_roughness_texture", "normal_texture", "occlusion_texture",
+                 "emissive_texture")
+        srgb = (True, False, False, False, True)
+        # by pixel array: images of one file listing the same source share it (uploaded once)
+        wanted = {}  # (id of the pixels, sRGB?) -> pixels, in first-use order
+        for mat in model.materials:
+            for name, is_srgb in zip(slots, srgb):
+                ref = getattr(mat, name)
+                if ref is not None and 0 <= ref.image < len(model.images) and model.images[ref.image] is not None:
+                    pixels = model.images[ref.image].pixels
+                    wanted.setdefault((id(pixels), is_srgb), pixels)
+
+        def prepare(item):  # resize + the whole mip chain: numpy and PIL without the GIL, on the worker threads
+            (_, is_srgb), pixels = item
+            data = prepare_image(pixels, self.max_texture_size, is_srgb)
+            fmt = "rgba8unorm-srgb" if is_srgb else "rgba8unorm"
+            return data, fmt, mip_levels(data, fmt)
+
+        handles, uploaded = [], {}
+        items = list(wanted.items())
+        for (key, _), (data, fmt, levels) in zip(items, thread_map(prepare, items)):
+            handle = self.descriptors.add(data, fmt, generate_mips=True, levels=levels)
+            handles.append(handle)
+            uploaded[key] = handle.id
 
         def texture_id(ref, is_srgb):
             if ref is None or not (0 <= ref.image < len(model.images)) or model.images[ref.image] is None:
                 return NO_TEXTURE
-            # by pixel array: images of one file listing the same source share it (uploaded once)
-            key = (id(model.images[ref.image].pixels), is_srgb)
-            if key not in uploaded:
-                data = prepare_image(model.images[ref.image].pixels, self.max_texture_size, is_srgb)
-                handle = self.descriptors.add(data, "rgba8unorm-srgb" if is_srgb else "rgba8unorm", generate_mips=True)
-                handles.append(handle)
-                uploaded[key] = handle.id
-            return uploaded[key]
+            return uploaded[(id(model.images[ref.image].pixels), is_srgb)]
 
         records = []
         for mat in model.materials:
-            ids = [
-                texture_id(mat.base_color_texture, True),
-                texture_id(mat.metallic_roughness_texture, False),
-                texture_id(mat.normal_texture, False),
-                texture_id(mat.occlusion_texture, False),
-                texture_id(mat.emissive_texture, True),
-            ]
+            ids = [texture_id(getattr(mat, name), is_srgb) for name, is_srgb in zip(slots, srgb)]
             records.append(self._record(mat, ids, model.samplers))
         self._model_records[uid] = records
         self._models[uid] = model

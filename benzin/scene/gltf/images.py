@@ -65,18 +65,28 @@ def decode_bytes(raw, budget=None, where=None) -> np.ndarray:
     *before* any pixel is decoded, and only the first frame is decoded: an animated GIF used to be
     expanded frame by frame at full canvas size first (62 kB of file -> 96 GB).
     """
-    import imageio.v3 as iio
-
     raw = bytes(raw)
+    check_canvas(raw, budget, where)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return _decode_checked(raw)
+
+
+def check_canvas(raw: bytes, budget=None, where=None) -> None:
+    """The header's canvas against ``MAX_PIXELS`` and the decode budget (charged here)."""
     h, w = image_shape(raw)
     if h * w > MAX_PIXELS:
         raise ImageTooLarge(f"image of {w}x{h} pixels is larger than the {MAX_PIXELS} pixels benzin decodes")
     if budget is not None:
         # the decoder's array (up to 16-bit RGBA) plus the RGBA8 copy kept
         budget.charge(h * w * (8 + 4), where, f"decoding a {w}x{h} image")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        a = iio.imread(raw, index=0)
+
+
+def _decode_checked(raw: bytes) -> np.ndarray:
+    # (no warnings filter here: catch_warnings is process-global and not safe on worker threads)
+    import imageio.v3 as iio
+
+    a = iio.imread(raw, index=0)
     if a.ndim == 4:  # a multi-frame reader that ignored index=0
         a = a[0]
     return to_rgba8(a)
@@ -86,19 +96,29 @@ class ImageTooLarge(ValueError):
     """A header declares more pixels than benzin will decode (refused, not tolerated)."""
 
 
-def load_image(doc: Document, index: int) -> Image:
-    """``/images/index`` decoded; an undecodable image loads as ``None`` with one warning (the glTF
-    validator only warns; the material renders without that texture). The same URI or bufferView
-    listed by several images is read and decoded once (the Image objects share the pixels)."""
-    where = f"/images/{index}"
-    img = doc.obj("images", index, where)  # pygltflib.Image
-    name = doc.get(img, "name", where, "str", f"image{index}")
-    uri = doc.get(img, "uri", where, "str", None)
-    bv = doc.get(img, "bufferView", where, "int", None)
-    if uri is None and bv is None:
-        doc.fail(where, "image has neither uri nor bufferView")
-    key = ("image", uri if uri is not None else bv)
-    if key not in doc.cache:
+def load_images(doc: Document, count: int, parallel_map=None) -> list:
+    """``/images/0 .. count-1`` as ``Image`` (or ``None``: undecodable, loaded with one warning; the glTF
+    validator only warns and the material renders without that texture).
+
+    The same URI or bufferView listed by several images is read and decoded once (the Image objects
+    share the pixels). Sources are read and their canvases checked against the decode budget in file
+    order, on this thread (the first refusal raises, as before); only the decoding itself is handed to
+    ``parallel_map`` (``workers.thread_map``: PIL decodes without the GIL), with library warnings
+    silenced on this thread for the whole map; the undecodable ones are then warned about in file order.
+    """
+    refs, todo = [], {}  # per image (name, cache key); key -> (raw, source, where) still to decode
+    for index in range(count):
+        where = f"/images/{index}"
+        img = doc.obj("images", index, where)  # pygltflib.Image
+        name = doc.get(img, "name", where, "str", f"image{index}")
+        uri = doc.get(img, "uri", where, "str", None)
+        bv = doc.get(img, "bufferView", where, "int", None)
+        if uri is None and bv is None:
+            doc.fail(where, "image has neither uri nor bufferView")
+        key = ("image", uri if uri is not None else bv)
+        refs.append((name, key))
+        if key in doc.cache or key in todo:
+            continue
         if uri is not None and uri.startswith("data:"):
             raw, source = decode_data_uri(doc, uri, where + "/uri"), "data-uri"
         elif uri is not None:
@@ -106,15 +126,34 @@ def load_image(doc: Document, index: int) -> Image:
         else:
             data, _ = load_buffer_view(doc, bv, where + "/bufferView")
             raw, source = data, f"bufferView {bv}"
+        raw = bytes(raw)
         try:
-            pixels = decode_bytes(raw, doc.budget, where)
+            check_canvas(raw, doc.budget, where)
         except (AssetError, ImageTooLarge) as exc:
             doc.fail(where, str(exc.cause if isinstance(exc, AssetError) else exc))
+        except Exception as exc:  # an unreadable header: undecodable (below)
+            doc.cache[key] = (None, source, where, exc)
+            continue
+        todo[key] = (raw, source, where)
+
+    def decode(item):
+        try:
+            return _decode_checked(item[0]), None
         except Exception as exc:  # imageio raises many types for bad data; all mean "undecodable"
+            return None, exc
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        decoded = (parallel_map or (lambda fn, xs: [fn(x) for x in xs]))(decode, list(todo.values()))
+    for (key, (_, source, where)), (pixels, exc) in zip(todo.items(), decoded):
+        doc.cache[key] = (pixels, source, where, exc)
+    out, warned = [], set()
+    for name, key in refs:
+        pixels, source, where, exc = doc.cache[key]
+        if exc is not None and key not in warned:
+            warned.add(key)
             warnings.warn(f"{doc.path}: {where} could not be decoded "
                           f"({source}: {type(exc).__name__}: {str(exc)[:120]}); "
                           "textures using it are left out", stacklevel=3)
-            pixels = None
-        doc.cache[key] = (pixels, source)
-    pixels, source = doc.cache[key]
-    return None if pixels is None else Image(name=name, pixels=pixels, source=source)
+        out.append(None if pixels is None else Image(name=name, pixels=pixels, source=source))
+    return out

@@ -7,13 +7,14 @@ import warnings
 from pathlib import Path
 
 from ...errors import AssetError
+from ...workers import thread_map
 from ..budget import DecodeBudget
 from ..diagnostics import one_line, report
 from ..model import Model
 from .animations import parse_animations
 from .container import read_document
 from .document import Document
-from .images import load_image
+from .images import load_images
 from .lights_cameras import parse_cameras, parse_lights
 from .materials import parse_material, parse_sampler
 from .nodes import flatten, mesh_instances, parent_table, scene_roots
@@ -112,9 +113,9 @@ def _load(path, scene, report, budget, allow_outside) -> Model:
     model.materials = [parse_material(doc, i) for i in range(len(doc.array("materials")))]
     model.texture_count = len(doc.array("textures"))
     images = doc.array("images")
-    for i in range(len(images)):
-        model.images.append(load_image(doc, i))
-        report(0.1 + 0.5 * (i + 1) / len(images), "images")
+    # Decoded in parallel (PIL decodes without the GIL); read, checked and warned about in file order.
+    model.images.extend(load_images(doc, len(images), thread_map))
+    report(0.6, "images")
     _drop_undecodable(model)
     meshes = doc.array("meshes")
     quantized = "KHR_mesh_quantization" in exts

@@ -1,0 +1,165 @@
+"""benzin's on-disk cache: where it lives, and entries that are atomic, checked, and never fatal.
+
+Location (``cache_dir``): ``$BENZIN_CACHE`` when set (``off``/``0``/``none`` disables the cache),
+else the platform's user cache folder -- ``$XDG_CACHE_HOME/benzin`` or ``~/.cache/benzin`` on Linux,
+``~/Library/Caches/benzin`` on macOS, ``%LOCALAPPDATA%\\benzin\\Cache`` on Windows (the XDG base
+directory spec and the platforms' conventions; the dozen lines are here rather than a new dependency
+on ``platformdirs``, which the GPU hosts' package kit lacks). Layout::
+
+    <cache>/wgsl/ab/ab12....bzc        preprocessed WGSL + line map (gpu/shaders.py)
+    <cache>/env/cd/cd34....bzc         prefiltered environment cubes + SH (render/environment/disk.py)
+    <cache>/driver/nvidia, driver/mesa the drivers' own shader/pipeline caches (gpu/driver_cache.py)
+
+An entry file is ``BZC1`` + a JSON header (the full key, the payload's length and BLAKE2b digest) +
+the payload. ``put`` writes a temporary file beside the entry and ``os.replace``-s it into place,
+so concurrent processes only ever see a whole old or a whole new entry (two writers of one key
+both write valid data; the last rename wins). ``get`` checks magic, key, length and digest: a
+torn, truncated or foreign file is deleted and reported as a miss, so the caller rebuilds it. No
+cache error (read-only disk, full disk, permissions) ever reaches the caller.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import logging
+import os
+import struct
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+_log = logging.getLogger(__name__)
+MAGIC = b"BZC1"
+VERSION = 1  # bump when an entry's meaning changes: old entries then simply miss
+_OFF = ("0", "off", "none", "false", "no")
+
+
+def cache_dir() -> Path | None:
+    """The cache root, or None when ``BENZIN_CACHE`` disables it."""
+    env = os.environ.get("BENZIN_CACHE")
+    if env is not None and env.strip():
+        return None if env.strip().lower() in _OFF else Path(env).expanduser()
+    home = Path.home()
+    if sys.platform == "win32":
+        return Path(os.environ.get("LOCALAPPDATA") or home / "AppData" / "Local") / "benzin" / "Cache"
+    if sys.platform == "darwin":
+        return home / "Library" / "Caches" / "benzin"
+    return Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "benzin"
+
+
+def key_text(*parts) -> str:
+    """A cache key as canonical text (what is stored and compared; its hash names the file)."""
+    return json.dumps([VERSION, *parts], sort_keys=True, separators=(",", ":"), default=str)
+
+
+def digest(data: bytes) -> str:
+    return hashlib.blake2b(data, digest_size=20).hexdigest()
+
+
+class DiskCache:
+    """One namespace of the cache (``wgsl``, ``env``): ``get(key) -> bytes | None``, ``put(key, bytes)``."""
+
+    def __init__(self, namespace: str, root: Path | None = None):
+        self.namespace = namespace
+        self._root = root
+        self.hits = self.misses = self.writes = self.rebuilt = 0
+
+    @property
+    def folder(self) -> Path | None:
+        root = self._root if self._root is not None else cache_dir()
+        return None if root is None else Path(root) / self.namespace
+
+    def path(self, key: str) -> Path | None:
+        folder = self.folder
+        if folder is None:
+            return None
+        h = digest(key.encode())
+        return folder / h[:2] / f"{h}.bzc"
+
+    def get(self, key: str) -> bytes | None:
+        path = self.path(key)
+        if path is None:
+            return None
+        try:
+            raw = path.read_bytes()
+        except OSError:
+            self.misses += 1
+            return None
+        payload = _unpack(raw, key)
+        if payload is None:
+            self.rebuilt += 1
+            _log.warning("benzin cache: %s is damaged or foreign; rebuilding it", path)
+            try:
+                path.unlink()
+            except OSError:
+                pass
+            self.misses += 1
+            return None
+        self.hits += 1
+        return payload
+
+    def put(self, key: str, payload: bytes) -> bool:
+        path = self.path(key)
+        if path is None:
+            return False
+        header = json.dumps({"key": key, "size": len(payload), "blake2b": digest(payload)}).encode()
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem[:8]}.", suffix=".tmp")
+            try:
+                with os.fdopen(fd, "wb") as f:
+                    f.write(MAGIC + struct.pack("<I", len(header)) + header)
+                    f.write(payload)
+                os.replace(tmp, path)
+            except BaseException:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
+                raise
+        except OSError as exc:
+            _log.warning("benzin cache: cannot write %s (%s); continuing without it", path, exc)
+            return False
+        self.writes += 1
+        return True
+
+    # --- numpy arrays (np.savez: no pickles are ever loaded from the cache) -----------------------
+    def get_arrays(self, key: str) -> dict | None:
+        payload = self.get(key)
+        if payload is None:
+            return None
+        try:
+            with np.load(io.BytesIO(payload), allow_pickle=False) as z:
+                return {k: z[k] for k in z.files}
+        except Exception:  # noqa: BLE001  (a valid digest of a payload numpy cannot read: rebuild)
+            path = self.path(key)
+            _log.warning("benzin cache: %s holds no readable arrays; rebuilding it", path)
+            self.rebuilt += 1
+            try:
+                path.unlink()
+            except OSError:
+                pass
+            return None
+
+    def put_arrays(self, key: str, arrays: dict) -> bool:
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        return self.put(key, buf.getvalue())
+
+
+def _unpack(raw: bytes, key: str) -> bytes | None:
+    try:
+        if raw[:4] != MAGIC:
+            return None
+        (n,) = struct.unpack("<I", raw[4:8])
+        header = json.loads(raw[8:8 + n])
+        payload = raw[8 + n:]
+        if header.get("key") != key or header.get("size") != len(payload) or header.get("blake2b") != digest(payload):
+            return None
+        return payload
+    except Exception:  # noqa: BLE001  (any malformed header is a damaged entry)
+        return None
