@@ -1,0 +1,104 @@
+"""benzin.cache: the folder follows BENZIN_CACHE / the platform's convention; entries are atomic under
+concurrent writers, damaged ones are deleted and rebuilt, and no cache failure reaches the caller."""
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from benzin import cache
+from benzin.cache import DiskCache, key_text
+
+
+def test_cache_dir_conventions(monkeypatch, tmp_path):
+    monkeypatch.setenv("BENZIN_CACHE", str(tmp_path / "here"))
+    assert cache.cache_dir() == tmp_path / "here"
+    for off in ("off", "0", "none", "OFF"):
+        monkeypatch.setenv("BENZIN_CACHE", off)
+        assert cache.cache_dir() is None
+    monkeypatch.delenv("BENZIN_CACHE")
+    monkeypatch.setattr(sys, "platform", "linux")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert cache.cache_dir() == tmp_path / "xdg" / "benzin"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert cache.cache_dir() == tmp_path / "home" / ".cache" / "benzin"
+    monkeypatch.setattr(sys, "platform", "darwin")
+    assert cache.cache_dir() == tmp_path / "home" / "Library" / "Caches" / "benzin"
+    monkeypatch.setattr(sys, "platform", "win32")
+    monkeypatch.setenv("LOCALAPPDATA", str(tmp_path / "local"))
+    assert cache.cache_dir() == tmp_path / "local" / "benzin" / "Cache"
+
+
+def test_round_trip_and_disabled(tmp_path, monkeypatch):
+    c = DiskCache("t", root=tmp_path)
+    key = key_text("k", 1, (2, 3))
+    assert c.get(key) is None and c.misses == 1
+    assert c.put(key, b"payload")
+    assert c.get(key) == b"payload" and c.hits == 1
+    assert c.put_arrays(key_text("a"), {"x": np.arange(5.0), "n": np.int64(3)})
+    arrays = c.get_arrays(key_text("a"))
+    assert np.array_equal(arrays["x"], np.arange(5.0)) and int(arrays["n"]) == 3
+    monkeypatch.setenv("BENZIN_CACHE", "off")
+    off = DiskCache("t")
+    assert off.folder is None and not off.put(key, b"x") and off.get(key) is None
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "magic", "empty", "other_key"])
+def test_a_damaged_entry_is_a_miss_and_is_deleted(tmp_path, damage):
+    c = DiskCache("t", root=tmp_path)
+    key = key_text("entry")
+    c.put(key, bytes(range(256)) * 8)
+    path = c.path(key)
+    raw = path.read_bytes()
+    if damage == "truncate":
+        raw = raw[:-100]
+    elif damage == "flip":
+        raw = raw[:-5] + bytes([raw[-5] ^ 0xFF]) + raw[-4:]
+    elif damage == "magic":
+        raw = b"XXXX" + raw[4:]
+    elif damage == "empty":
+        raw = b""
+    else:  # a whole, valid entry of another key under this name (a hash collision, a copied file)
+        c.put(key_text("another"), b"other")
+        raw = c.path(key_text("another")).read_bytes()
+    path.write_bytes(raw)
+    assert c.get(key) is None
+    assert not path.exists() and c.rebuilt == 1
+    assert c.put(key, b"fresh") and c.get(key) == b"fresh"
+
+
+def test_unwritable_folder_is_not_fatal(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    c = DiskCache("t", root=blocker)  # the namespace folder cannot be made under a file
+    assert c.put(key_text("k"), b"x") is False
+    assert c.get(key_text("k")) is None
+
+
+def test_concurrent_writers_never_show_a_torn_entry(tmp_path):
+    """Four processes rewrite one key 40 times each with their own 2 MB payload while this process
+    reads it: every read is a miss or one writer's whole payload."""
+    writer = textwrap.dedent(f"""
+        import sys
+        from benzin.cache import DiskCache, key_text
+        c = DiskCache("t", root=r"{tmp_path}")
+        payload = bytes([int(sys.argv[1])]) * (2 << 20)
+        for _ in range(40):
+            assert c.put(key_text("shared"), payload)
+    """)
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    procs = [subprocess.Popen([sys.executable, "-c", writer, str(i)], env=env) for i in range(1, 5)]
+    c = DiskCache("t", root=tmp_path)
+    while any(p.poll() is None for p in procs):
+        got = c.get(key_text("shared"))
+        if got is not None:
+            assert len(got) == 2 << 20 and got == bytes([got[0]]) * len(got)
+    assert all(p.wait() == 0 for p in procs)
+    assert c.rebuilt == 0  # never a damaged file, only whole ones
+    assert c.get(key_text("shared")) is not None
+    assert not list((tmp_path / "t").rglob("*.tmp"))  # no temporary file left behind
