@@ -24,6 +24,7 @@ from .mesh_import import MESH_EXTENSIONS, load_mesh_file
 from .model import DEFAULT_MATERIAL, Image, Material, Mesh, Model, Primitive, Sampler, TextureRef, plain_material
 from .pose import Pose
 from .primitives import cube, model_from_primitives, quad, sphere_grid_model, uv_sphere
+from .transform_array import TransformArray
 from .transforms import TransformSystem, update
 from .trimesh_convert import model_from_trimesh
 

@@ -17,22 +17,10 @@ def quat_to_matrix(q) -> np.ndarray:
     zero quaternion becomes the identity instead of NaNs.
     """
     q = np.asarray(q, dtype=np.float64)
-    n = np.linalg.norm(q, axis=-1, keepdims=True)
-    ident = np.zeros_like(q)
-    ident[..., 3] = 1.0
-    q = np.where(n > 0, q / np.where(n > 0, n, 1.0), ident)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    m = np.empty(q.shape[:-1] + (3, 3))
-    m[..., 0, 0] = 1 - 2 * (y * y + z * z)
-    m[..., 0, 1] = 2 * (x * y - z * w)
-    m[..., 0, 2] = 2 * (x * z + y * w)
-    m[..., 1, 0] = 2 * (x * y + z * w)
-    m[..., 1, 1] = 1 - 2 * (x * x + z * z)
-    m[..., 1, 2] = 2 * (y * z - x * w)
-    m[..., 2, 0] = 2 * (x * z - y * w)
-    m[..., 2, 1] = 2 * (y * z + x * w)
-    m[..., 2, 2] = 1 - 2 * (x * x + y * y)
-    return m
+    flat = q.reshape(-1, 4)
+    out = np.empty((len(flat), 3, 3))
+    TRSWork(len(flat)).rotation_into(flat, out)
+    return out.reshape(q.shape[:-1] + (3, 3))
 
 
 def compose_trs(t, r, s) -> np.ndarray:
@@ -40,17 +28,101 @@ def compose_trs(t, r, s) -> np.ndarray:
 
     glTF 2.0 section 3.5.2: "TRS properties are converted to matrices and postmultiplied in the
     T * R * S order". Scaling the rotation's columns by s is exactly R @ diag(s), done without a
-    matmul per entity.
+    matmul per entity (``TRSWork.compose_into``, which the bulk path calls with a kept workspace).
     """
     t = np.asarray(t, dtype=np.float64)
+    r = np.asarray(r, dtype=np.float64)
     s = np.asarray(s, dtype=np.float64)
-    rot = quat_to_matrix(r)
-    shape = rot.shape[:-2]
-    m = np.zeros(shape + (4, 4))
-    m[..., :3, :3] = rot * s[..., None, :]
-    m[..., :3, 3] = t
-    m[..., 3, 3] = 1.0
-    return m
+    shape = np.broadcast_shapes(t.shape[:-1], r.shape[:-1], s.shape[:-1])
+    n = int(np.prod(shape, dtype=np.int64))
+    out = np.zeros((n, 4, 4))
+    TRSWork(n).compose_into(np.broadcast_to(t, shape + (3,)).reshape(n, 3),
+                            np.broadcast_to(r, shape + (4,)).reshape(n, 4),
+                            np.broadcast_to(s, shape + (3,)).reshape(n, 3), out)
+    return out.reshape(shape + (4, 4))
+
+
+CHUNK = 8192  # rows per pass: the scratch rows stay in the CPU cache (measured best of 1k..32k)
+
+
+class TRSWork:
+    """T·R·S of many transforms in cache-sized chunks, without a temporary per operation.
+
+    At 100,000 transforms, numpy's one-temporary-per-operation style streams ~40 arrays of 800 KB
+    through memory (and page-faults each new block); here every step writes into kept rows of
+    ``CHUNK`` values, so only the inputs and the output travel through memory.
+    ``compose_into(t, r, s, out)`` fills all of ``out`` (n, 4, 4); ``rotation_into(q, out)`` out (n, 3, 3).
+    """
+
+    def __init__(self, n: int):
+        c = max(1, min(int(n), CHUNK))
+        self.w = np.empty((11, c))
+        self.rot = np.empty((3, 3, c))
+        self.ok = np.empty(c, bool)
+
+    def _rotation(self, q, s=None):
+        """The rotation of the chunk ``q`` (k, 4) (times column scales ``s`` (k, 3)): (3, 3, k) rows."""
+        k = len(q)
+        w, rot, ok = self.w[:, :k], self.rot[:, :, :k], self.ok[:k]
+        x, y, z, qw, nn, inv, a, b, xx, yy, zz = w
+        for i, dst in enumerate((x, y, z, qw)):
+            np.copyto(dst, q[:, i])
+        np.multiply(x, x, out=nn)
+        for c in (y, z, qw):
+            np.multiply(c, c, out=a)
+            np.add(nn, a, out=nn)
+        np.sqrt(nn, out=nn)
+        np.greater(nn, 0.0, out=ok)
+        inv.fill(0.0)
+        np.divide(1.0, nn, out=inv, where=ok)
+        for c in (x, y, z, qw):
+            np.multiply(c, inv, out=c)
+        np.logical_not(ok, out=ok)
+        np.copyto(qw, 1.0, where=ok)  # a zero quaternion: the identity
+        np.multiply(x, x, out=xx)
+        np.multiply(y, y, out=yy)
+        np.multiply(z, z, out=zz)
+
+        def off(i, j, p, q2, add, u, v):  # 2 * (p*q2 +/- u*v)
+            np.multiply(p, q2, out=a)
+            np.multiply(u, v, out=b)
+            (np.add if add else np.subtract)(a, b, out=rot[i, j])
+            np.multiply(rot[i, j], 2.0, out=rot[i, j])
+
+        def diag(i, u, v):  # 1 - 2 * (u + v)
+            np.add(u, v, out=rot[i, i])
+            np.multiply(rot[i, i], 2.0, out=rot[i, i])
+            np.subtract(1.0, rot[i, i], out=rot[i, i])
+
+        diag(0, yy, zz)
+        off(0, 1, x, y, False, z, qw)
+        off(0, 2, x, z, True, y, qw)
+        off(1, 0, x, y, True, z, qw)
+        diag(1, xx, zz)
+        off(1, 2, y, z, False, x, qw)
+        off(2, 0, x, z, False, y, qw)
+        off(2, 1, y, z, True, x, qw)
+        diag(2, xx, yy)
+        if s is not None:
+            for j in range(3):
+                np.multiply(rot[:, j], s[:, j], out=rot[:, j])
+        return rot
+
+    def rotation_into(self, q, out):
+        for lo in range(0, len(q), CHUNK):
+            hi = min(lo + CHUNK, len(q))
+            out[lo:hi] = self._rotation(q[lo:hi]).transpose(2, 0, 1)
+        return out
+
+    def compose_into(self, t, r, s, out):
+        for lo in range(0, len(t), CHUNK):
+            hi = min(lo + CHUNK, len(t))
+            o = out[lo:hi]
+            o[:, :3, :3] = self._rotation(r[lo:hi], s[lo:hi]).transpose(2, 0, 1)
+            o[:, :3, 3] = t[lo:hi]
+            o[:, 3, :3] = 0.0
+            o[:, 3, 3] = 1.0
+        return out
 
 
 def normal_matrices(m) -> np.ndarray:

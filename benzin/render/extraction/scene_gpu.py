@@ -5,9 +5,14 @@ components) changes, and per-draw matrices are rewritten (one vectorised numpy p
 only when the transform system's version moved. The records are camera-independent (translations as
 hi/lo float32 pairs, camera_relative.py): a moving camera rewrites none of them. Instances of one
 primitive with one pipeline form one batch = one instanced draw (``first_instance`` selects their
-consecutive records), so 10,000 copies of a mesh cost one draw call. An EXT_mesh_gpu_instancing node's
-placements come as one (N, 4, 4) array (``MeshInstance.matrices()``) and stay arrays here: grouping a
-million instances is a few numpy calls.
+consecutive records), so 10,000 copies of a mesh cost one draw call.
+
+One path draws "an entity with N placements" (``_group_placements``): the draws of a mesh instance are
+its rows (an entity's one row of the transform system, or a ``TransformArray``'s N rows, appended to
+the transform system's by ``draw_records.ArrayWorlds``) times its model-space placements (one node, or
+an EXT_mesh_gpu_instancing node's (K, 4, 4) array, ``MeshInstance.matrices()``), kept as arrays: a
+million instances are a few numpy calls to group. The draw records of moved things are written in
+cache-sized chunks into a record array kept between frames (``draw_records.DrawRecords``).
 
 Posed entities (a ``Pose`` component; models with skins or non-zero default morph weights get a shared
 rest pose without one) take their draw matrices from the pose (``posed_draws.py``). Their skinned and
@@ -29,11 +34,12 @@ from ...scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
 from ...scene.pose import Pose, instance_offsets
 from ...scene.pose_bounds import copy_bounds
 from ...scene.pose_pointers import animated_features
+from ...scene.transform_array import TransformArray
 from .deform import Deformer
 from .deform_data import DeformTarget, deform_of, needs_rest_deform
+from .draw_records import ArrayWorlds, DrawRecords
 from .geometry import GeometryPool
 from .posed_draws import PosedDraws
-from ..camera_relative import split_hi_lo
 from ..gpu_structs import DRAW
 from .materials import MaterialTable
 
@@ -77,6 +83,12 @@ class SceneGPU:
         self._copy_draws = []  # (DeformTarget, first draw, draw count) of the deformed batches
         self._copy_sources = []  # (model uid, mesh, primitive) of each deformed copy, in pool order
         self._bounds = (None, None)
+        self._local_identity = True
+        self._worlds_now = np.zeros((0, 4, 4))  # world matrix per row (+ TransformArray rows) as last written
+        self._arrays = ArrayWorlds(0)  # the TransformArray rows appended to the transform system's worlds
+        self._array_versions = ()
+        self._records = DrawRecords()  # the draw records' numpy mirror, reused frame to frame
+        self._draw_rows = self._draw_entity_rows  # or a slice when the rows are consecutive
         self.triangles = 0
         self.vertices = 0
 
@@ -99,9 +111,10 @@ class SceneGPU:
             self._rebuild(world, ts)
             self._world_key = key
             self._transform_version = -1
-        if ts.version != self._transform_version or self._posed.moved():
+        arrays = self._arrays.versions()
+        if ts.version != self._transform_version or self._posed.moved() or arrays != self._array_versions:
             self._write_draws(ts)
-            self._transform_version = ts.version
+            self._transform_version, self._array_versions = ts.version, arrays
         if self.geometry.upload() or rebuilt:  # a new layout or pool buffer: every deformed copy afresh
             self.geometry.write_copies(self._copy_sources, self.geometry.vertex_count)
             self.deformer.redo_all()
@@ -127,10 +140,14 @@ class SceneGPU:
     def _rebuild(self, world, ts):
         entities, worlds, _ = ts.matrices()
         row_of = {int(e): i for i, e in enumerate(entities)}
-        groups = {}  # batch key -> list of (entity row, (k, 4, 4) rest matrices of k placements, material, ...)
+        groups = {}  # batch key -> list of ((k,) rows, (k, 4, 4) rest matrices of k placements, material, ...)
         self.materials.begin_poses()
         hidden = set()  # models of invisible entities stay uploaded (toggling visibility is cheap)
+        arrays = {e for e, _ in world.get_component(TransformArray)}
+        self._arrays = ArrayWorlds(len(entities))
         for e, (inst, _t) in world.get_components(ModelInstance, Transform):
+            if e in arrays:
+                continue  # its Transform places the array (below)
             if not inst.visible:
                 hidden.add(id(inst.model))
                 continue
@@ -141,7 +158,15 @@ class SceneGPU:
             if pose is not None:
                 self.materials.add_pose(pose, uid)
             for ii, mi in enumerate(model.instances):
-                self._group_instance(groups, uid, ii, mi, model, worlds[row], row, pose)
+                self._group_placements(groups, uid, ii, mi, model, np.array([row]), worlds[row:row + 1], pose)
+        for e, (inst, arr) in world.get_components(ModelInstance, TransformArray):
+            if not inst.visible or len(arr) == 0:
+                hidden.add(id(inst.model))
+                continue
+            uid = self._ensure_model(inst.model)
+            rows, arr_worlds = self._arrays.add(arr, row_of.get(e), worlds)
+            for ii, mi in enumerate(inst.model.instances):  # (a TransformArray is never posed: rest matrices)
+                self._group_placements(groups, uid, ii, mi, inst.model, rows, arr_worlds, None)
         # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
         # done before reading the pool ranges below, which a removal re-packs.
         used = {key[0] for key in groups} | hidden
@@ -180,7 +205,7 @@ class SceneGPU:
                     skinned = deform is not None and deform[0] >= 0
                     anchor = pose.rig.skin_slot[deform[0]] if skinned else -1
                     posed.append((pose, total, k, mi.node, None if skinned else offsets, anchor))
-                rows.append(np.full(k, row, np.int64))
+                rows.append(row)
                 locals_.append(local)
                 mats.append(np.full(k, self.materials.index_of(uid, mat_index, pose), np.uint32))
                 bases.append(np.full(k, base, np.uint32))
@@ -195,6 +220,10 @@ class SceneGPU:
 
         self._draw_entity_rows = joined(rows, np.zeros(0, np.int64))
         self._draw_local = joined(locals_, np.zeros((0, 4, 4))).astype(np.float64, copy=False)
+        self._local_identity = bool(np.all(self._draw_local == np.eye(4)))  # the usual case: skip a matmul
+        r = self._draw_entity_rows  # rows in order (one TransformArray, or entities in row order): no gather
+        contiguous = len(r) > 0 and r[-1] - r[0] == len(r) - 1 and bool(np.all(np.diff(r) == 1))
+        self._draw_rows = slice(int(r[0]), int(r[-1]) + 1) if contiguous else r
         self._draw_material = joined(mats, np.zeros(0, np.uint32))
         self._draw_base_vertex = joined(bases, np.zeros(0, np.uint32))
         self._draw_box = joined(boxes, np.zeros((0, 2, 3)))
@@ -204,14 +233,19 @@ class SceneGPU:
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(total, 1) * DRAW.size, STORAGE, "draws")
         self.structure_version += 1
 
-    def _group_instance(self, groups, uid, ii, mi, model, entity_world, row, pose):
-        """Add one mesh instance's placements (one node, or an EXT_mesh_gpu_instancing node's (N, 4, 4) array
-        at once: millions of them must not be a Python loop) to the batch ``groups``, split by winding."""
+    def _group_placements(self, groups, uid, ii, mi, model, rows, row_worlds, pose):
+        """Add the draws of mesh instance ``mi`` at each of ``rows`` (an entity's one row, or a TransformArray's
+        n rows; ``row_worlds`` their (n, 4, 4) world matrices now) to the batch ``groups``: rows x the instance's
+        k placements (one node, or an EXT_mesh_gpu_instancing node's (k, 4, 4) array), as arrays (millions
+        of them must not be a Python loop), row-major, split by winding. ``pose`` only with one row."""
         rest = mi.matrices()  # model-space placements as the file has them
+        n, k = len(rows), len(rest)
         node_pose = pose if pose is not None and mi.node >= 0 else None
         offsets = instance_offsets(model, mi) if node_pose is not None else None
         # where the placements are at the pose of this rebuild (the draw matrices follow it every frame)
         now = rest if node_pose is None else np.matmul(pose.node_world[mi.node], offsets)
+        draw_rows = np.repeat(np.asarray(rows, np.int64), k)
+        draw_rest = rest if n == 1 else np.tile(rest, (n, 1, 1))
         flips = None
         for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
             if prim.mode != MODE_TRIANGLES:
@@ -222,10 +256,10 @@ class SceneGPU:
             # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline. A skinned
             # draw is placed by its anchor (a translation), so only the entity's matrix can mirror it.
             if skinned:
-                mirrored = np.full(len(rest), np.linalg.det(entity_world[:3, :3]) < 0)
+                mirrored = np.repeat(np.linalg.det(row_worlds[:, :3, :3]) < 0, k)
             else:
                 if flips is None:
-                    flips = np.linalg.det(entity_world[:3, :3] @ now[:, :3, :3]) < 0
+                    flips = (np.linalg.det(row_worlds[:, None, :3, :3] @ now[None, :, :3, :3]) < 0).reshape(-1)
                 mirrored = flips
             for side in (False, True):
                 mask = mirrored == side
@@ -235,7 +269,8 @@ class SceneGPU:
                 # a deformed primitive draws its pose's own copy: one batch per (pose, instance, primitive)
                 key = (uid, mi.mesh, pi, side) + ((id(pose), ii) if deform is not None else ())
                 groups.setdefault(key, []).append((
-                    row, rest if whole else rest[mask], prim.material, mat, prim, node_pose, mi, model, deform,
+                    draw_rows if whole else draw_rows[mask], draw_rest if whole else draw_rest[mask],
+                    prim.material, mat, prim, node_pose, mi, model, deform,
                     None if offsets is None else (offsets if whole else offsets[mask])))
 
     def _write_draws(self, ts):
@@ -243,27 +278,13 @@ class SceneGPU:
         if n == 0:
             return
         _, worlds, _ = ts.matrices()
+        self._worlds_now = worlds = self._arrays.extend(worlds)  # + every TransformArray row's world matrix
         self._local_now = self._posed_local()
-        w = np.matmul(worlds[self._draw_entity_rows], self._local_now)
-        m3 = w[:, :3, :3]
-        det = np.linalg.det(m3)
-        safe = np.abs(det) > 1e-300
-        inv = np.zeros_like(m3)
-        inv[safe] = np.linalg.inv(m3[safe])
-        normal = np.transpose(inv, (0, 2, 1))  # inverse-transpose (degenerate scale -> zero normals, guarded in WGSL)
-        rec = DRAW.zeros(n)
-        hi, lo = split_hi_lo(w[:, :3, 3])  # camera-independent hi/lo translation (camera_relative.py)
-        for axis, name in enumerate(("model_x", "model_y", "model_z")):
-            rec[name][:, :3] = w[:, axis, :3]
-            rec[name][:, 3] = hi[:, axis]
-        rec["translation_lo"] = lo
-        rec["normal_from_model"][:, :, :3] = np.transpose(normal, (0, 2, 1))
-        rec["material"] = self._draw_material
-        rec["flags"] = (det < 0).astype(np.uint32)
-        rec["base_vertex"] = self._draw_base_vertex
-        self.draw_buffer.write(rec)
+        local = None if self._local_identity and self._local_now is self._draw_local else self._local_now
+        mirrored = self._records.write(self.draw_buffer, worlds, self._draw_rows, local,
+                                       self._draw_material, self._draw_base_vertex)
         # A transform that started or stopped mirroring changes a draw's winding: regroup next frame.
-        if np.any((det < 0) != self._draw_mirrored):  # one comparison, not a loop over batches
+        if np.any(mirrored != self._draw_mirrored):  # one comparison, not a loop over batches
             self._world_key = None
 
     def _posed_local(self):
@@ -359,7 +380,7 @@ class SceneGPU:
 
     def blend_batches_sorted(self, ts, camera_position):
         """Transparent batches far to near (by the first instance's world-space centre)."""
-        _, worlds, _ = ts.matrices()
+        worlds = self._worlds_now
         lo, hi = self.draw_bounds() if self._copy_draws else (None, None)
         out = []
         for b in self.batches:
