@@ -55,7 +55,8 @@ def count_calls(fn) -> CallCount:
             fns[(os.path.basename(fname), code.co_name)] += 1
             if fname.startswith(wdir):
                 caller = frame.f_back
-                if caller is not None and not caller.f_code.co_filename.startswith(wdir):
+                if (caller is not None and not caller.f_code.co_filename.startswith(wdir)
+                        and code.co_name != "__del__"):  # destructors run when Python frees, not when asked
                     out.wgpu += 1
                     wcalls[code.co_qualname] += 1
         elif event == "c_call":
