@@ -159,6 +159,9 @@ def markdown(res) -> str:
         md += ["## Peer: pygfx 0.17 (1 spp, ppaa none, pixel_scale 1), wall time of draw + 1-pixel read-back\n",
                _table(["lights", "benzin wall+sync ms", "benzin GPU ms", "pygfx wall+sync ms", "pygfx / benzin",
                        "benzin first frame s", "pygfx first frame s"], rows)]
+    from .report_cpu import markdown as cpu_markdown
+
+    md += cpu_markdown(res)
     return "\n".join(md)
 
 

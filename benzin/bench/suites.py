@@ -65,6 +65,22 @@ def run_instances(opts) -> list:
     return out
 
 
+def run_cpu_side(opts, assets, results):
+    """Issue #17's suites: frame CPU cost, moving objects, read-back frames/s, first frames."""
+    from . import cpu_side
+    from .first_frame import run_firstframe
+    from .readback_bench import run_readback
+
+    suites = (("cpu", "frame CPU cost of static scenes", lambda: cpu_side.run_cpu(opts, assets)),
+              ("transforms", "moving many objects", lambda: cpu_side.run_transforms(opts)),
+              ("readback", "frames/s with read-back", lambda: run_readback(opts, assets)),
+              ("firstframe", "first frames in fresh processes", lambda: run_firstframe(opts, assets)))
+    for key, what, fn in suites:
+        if key in opts.scenes:
+            say(opts, f"{key}: {what}")
+            results[key] = fn()
+
+
 def environment_info(device) -> dict:
     import numpy
     import wgpu
@@ -139,6 +155,7 @@ def run(opts: Options) -> dict:
         results["animation"] = run_animation(opts)
         say(opts, "animation: the GPU deformation pass and the CPU per frame, characters drawn")
         results["animation_gpu"] = run_animation_gpu(opts)
+    run_cpu_side(opts, assets, results)
     if opts.peer:
         say(opts, f"peer: {opts.peer}")
         results["peer"] = run_peer(opts, assets, light_runs)

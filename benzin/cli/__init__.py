@@ -28,6 +28,7 @@ COMMANDS = {
     "view": ("view_cmd", "open the interactive sandbox window"),
     "bench": ("bench_cmd", "run the GPU benchmarks"),
     "batch": ("batch_cmd", "render a dataset: many models x views x lightings, resumable, on Ray too"),
+    "warmup": ("warmup_cmd", "fill the shader, pipeline and environment caches (first frames then skip that work)"),
 }
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from .mathutil import compose_trs
+from .mathutil import TRSWork, compose_trs
 
 _FIELDS = {"translation": 3, "rotation": 4, "scale": 3}
 _DEFAULTS = {"translation": 0.0, "rotation": (0.0, 0.0, 0.0, 1.0), "scale": 1.0}
@@ -89,13 +89,24 @@ class TransformArray:
         return compose_trs(self.translation, self.rotation, self.scale)
 
 
-def world_matrices(arr: TransformArray, parent_world=None) -> np.ndarray:
+def world_matrices(arr: TransformArray, parent_world=None, out=None, work=None) -> np.ndarray:
     """(N, 4, 4) world matrices: ``parent_world @ T·R·S`` per row (no parent: the rows are world placements).
 
     The product is the one the TransformSystem forms for a child of ``parent_world`` (batched
-    ``np.matmul`` of float64 4x4s), so the bulk path and N parented Transforms agree bit for bit.
+    ``np.matmul`` of float64 4x4s), so the bulk path and N parented Transforms agree bit for bit; an
+    identity parent is skipped (exactly: I @ L is L). ``out`` (N, 4, 4) and ``work`` (a
+    ``mathutil.TRSWork``) let a caller that does this every frame keep its buffers.
     """
-    local = arr.local_matrices()
-    if parent_world is None:
-        return local
-    return np.matmul(np.broadcast_to(np.asarray(parent_world, np.float64), local.shape), local)
+    n = len(arr)
+    work = work if work is not None else TRSWork(n)
+    parent = None if parent_world is None else np.asarray(parent_world, np.float64)
+    if parent is not None and np.array_equal(parent, _IDENTITY):
+        parent = None
+    if parent is None:
+        out = out if out is not None else np.empty((n, 4, 4))
+        return work.compose_into(arr.translation, arr.rotation, arr.scale, out)
+    local = work.compose_into(arr.translation, arr.rotation, arr.scale, np.empty((n, 4, 4)))
+    return np.matmul(np.broadcast_to(parent, local.shape), local, out=out)
+
+
+_IDENTITY = np.eye(4)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...scene.mathutil import CHUNK
+from ...scene.mathutil import CHUNK, TRSWork
 from ...scene.transform_array import world_matrices
 from ..camera_relative import split_hi_lo
 from ..gpu_structs import DRAW
@@ -137,10 +137,12 @@ class ArrayWorlds:
         ext = self._ext
         ext[:self.base] = ts_worlds
         for item in self.items:
-            arr, parent_row, first, parent_was, version = item
+            arr, parent_row, first, parent_was, version = item[:5]
             parent = None if parent_row is None else ts_worlds[parent_row]
             if version == arr.version and (parent is None or np.array_equal(parent, parent_was)):
                 continue
-            ext[first:first + len(arr)] = world_matrices(arr, parent)
+            if len(item) < 6 or item[5].w.shape[1] < min(len(arr), CHUNK):
+                item[5:] = [TRSWork(len(arr))]
+            world_matrices(arr, parent, out=ext[first:first + len(arr)], work=item[5])
             item[3], item[4] = (None if parent is None else parent.copy()), arr.version
         return ext
