@@ -87,8 +87,8 @@ def _config(opts, label, build, per_frame=None, settings=None):
                           per_frame=per_frame and (lambda i: per_frame(spec, i)))
         res.update(label=label, draws=int(r.scene.draw_count), seconds=round(time.perf_counter() - t0, 2))
         calls = res.get("calls", {})
-        say(opts, f"  {label}: idle CPU {res['idle_cpu_ms']['median']} ms, pipelined {res['pipelined_cpu_ms']['median']}"
-                  f" ms" + (f", update {res['update_ms']['median']} ms" if "update_ms" in res else "")
+        say(opts, f"  {label}: idle CPU {res['idle_cpu_ms']['median']} ms, "
+                  f"pipelined {res['pipelined_cpu_ms']['median']} ms" + (f", update {res['update_ms']['median']} ms" if "update_ms" in res else "")
                   + (f", {calls['python']} Python / {calls['wgpu']} wgpu calls" if calls else ""))
         r.close()
         return res
