@@ -87,9 +87,10 @@ def _config(opts, label, build, per_frame=None, settings=None):
                           per_frame=per_frame and (lambda i: per_frame(spec, i)))
         res.update(label=label, draws=int(r.scene.draw_count), seconds=round(time.perf_counter() - t0, 2))
         calls = res.get("calls", {})
+        update = f", update {res['update_ms']['median']} ms" if "update_ms" in res else ""
+        counts = f", {calls['python']} Python / {calls['wgpu']} wgpu calls" if calls else ""
         say(opts, f"  {label}: idle CPU {res['idle_cpu_ms']['median']} ms, "
-                  f"pipelined {res['pipelined_cpu_ms']['median']} ms" + (f", update {res['update_ms']['median']} ms" if "update_ms" in res else "")
-                  + (f", {calls['python']} Python / {calls['wgpu']} wgpu calls" if calls else ""))
+                  f"pipelined {res['pipelined_cpu_ms']['median']} ms{update}{counts}")
         r.close()
         return res
     except Exception as exc:  # noqa: BLE001  (one broken configuration must not end the run)
