@@ -2,15 +2,25 @@
 
 A config names shaders by file + entry point + defines and lists its bind group layouts as tuples of
 ``Binding`` specs, so equal configs are equal values and hit the same cached wgpu pipeline.
+
+``prefetch(configs)`` creates the missing ones in parallel: layouts and shader modules first, on
+this thread (cheap; the managers stay single-threaded), then the pipelines on the worker pool --
+``create_*_pipeline`` is where wgpu-native translates to SPIR-V and the driver compiles, without
+the GIL, so N permutations cost about the slowest one instead of their sum. Only the permutations a
+scene draws are ever asked for (the passes declare them from the scene's batches). wgpu 0.32 offers
+no pipeline-cache object (see driver_cache.py); across processes the drivers' disk caches keep them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import threading
+
 import wgpu
 
 from ..errors import GpuError
+from ..workers import thread_map
 
 VERTEX = wgpu.ShaderStage.VERTEX
 FRAGMENT = wgpu.ShaderStage.FRAGMENT
@@ -110,6 +120,8 @@ class PipelineStates:
         self._pipeline_layouts = {}
         self._pipelines = {}
         self.created = 0
+        self.prefetched = 0  # pipelines made by prefetch (on worker threads)
+        self._lock = threading.Lock()
 
     def bind_group_layout(self, bindings: tuple):
         """The cached layout for a tuple of ``Binding`` specs."""
@@ -136,9 +148,45 @@ class PipelineStates:
         """The wgpu pipeline for ``config`` (render or compute), created on first request."""
         pipe = self._pipelines.get(config)
         if pipe is None:
-            pipe = self._pipelines[config] = self._create(config)
-            self.created += 1
+            pipe = self._create(config)
+            with self._lock:
+                pipe = self._pipelines.setdefault(config, pipe)
+                self.created += 1
         return pipe
+
+    def prefetch(self, configs) -> int:
+        """Create the pipelines of ``configs`` not made yet, in parallel; returns how many were made.
+
+        A config that fails is left out (its ``get`` later raises the error where it is used)."""
+        missing = [c for c in dict.fromkeys(configs) if c not in self._pipelines]
+        if len(missing) < 2:
+            return 0
+        shaders, ready = self.device.shaders, []
+        for c in missing:  # serial and cheap: layouts, preprocessing, naga's parse + validation
+            try:
+                self.pipeline_layout(c.groups, c.immediate_size)
+                shaders.module(c.shader, dict(c.defines))
+                ready.append(c)
+            except Exception:  # noqa: BLE001  (get() reports it, in the pass that needs it)
+                pass
+        missing = ready
+
+        def make(c):
+            try:
+                return self._create(c)
+            except Exception:  # noqa: BLE001  (reported by get(), in the pass that needs it)
+                return None
+
+        made = 0
+        for c, pipe in zip(missing, thread_map(make, missing)):
+            if pipe is not None:
+                with self._lock:
+                    if c not in self._pipelines:
+                        self._pipelines[c] = pipe
+                        self.created += 1
+                        made += 1
+        self.prefetched += made
+        return made
 
     def _create(self, c):
         shaders = self.device.shaders

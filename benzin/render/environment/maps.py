@@ -61,6 +61,23 @@ def _groups(n):
     return (n + 7) // 8
 
 
+def _equirect_config(ss: int):
+    return ComputePipelineConfig(shader="env_equirect_to_cube.wgsl", entry="equirect_to_cube",
+                                 defines=defines_tuple({"SS": ss}), groups=(_EQUIRECT_GROUP.layout(),),
+                                 label="env.equirect_to_cube")
+
+
+def _downsample_config():
+    return ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample",
+                                 groups=(_DOWNSAMPLE_GROUP.layout(),), label="env.downsample")
+
+
+def _prefilter_config(samples: int):
+    return ComputePipelineConfig(shader="env_prefilter.wgsl", entry="prefilter",
+                                 defines=defines_tuple({"SAMPLES": samples}), groups=(_PREFILTER_GROUP.layout(),),
+                                 label="env.prefilter")
+
+
 class EnvironmentMaps:
     """GPU environment resources built from an equirect HDR (path or array).
 
@@ -179,10 +196,9 @@ class EnvironmentMaps:
             raise ConfigError(f"{self.label}: cannot rebuild after release_source()")
         self._scratch = []
         ss = max(1, min(4, math.ceil(self.source_shape[1] / 4 / self.cube_size)))
-        cfg = ComputePipelineConfig(shader="env_equirect_to_cube.wgsl", entry="equirect_to_cube",
-                                    defines=defines_tuple({"SS": ss}), groups=(_EQUIRECT_GROUP.layout(),),
-                                    label="env.equirect_to_cube")
-        pipe = dev.pipelines.get(cfg)
+        configs = (_equirect_config(ss), _downsample_config(), _prefilter_config(self.prefilter_samples))
+        dev.pipelines.prefetch(configs)  # the three compiled at once, in parallel
+        pipe = dev.pipelines.get(configs[0])
         bg = _EQUIRECT_GROUP.bind(dev, {
             "src": self.equirect.view("2d"),
             "src_sampler": dev.samplers.get("repeat", "clamp-to-edge", mip="nearest"),
@@ -237,10 +253,7 @@ class EnvironmentMaps:
         # 2x2 box mips by compute, recorded into the caller's encoder: a render pass per face would
         # bind 2d views of single cube faces, which wgpu's GL backend cannot do.
         dev = self.device
-        cfg = ComputePipelineConfig(shader="env_downsample.wgsl", entry="downsample",
-                                    groups=(_DOWNSAMPLE_GROUP.layout(),),
-                                    label="env.downsample")
-        pipe = dev.pipelines.get(cfg)
+        pipe = dev.pipelines.get(_downsample_config())
         sampler = dev.samplers.linear_clamp
         for level in range(1, self.cube.mips):
             src = self._scratch[level - 1]
@@ -260,10 +273,7 @@ class EnvironmentMaps:
 
     def _record_prefilter(self, encoder):
         dev = self.device
-        cfg = ComputePipelineConfig(shader="env_prefilter.wgsl", entry="prefilter",
-                                    defines=defines_tuple({"SAMPLES": self.prefilter_samples}),
-                                    groups=(_PREFILTER_GROUP.layout(),), label="env.prefilter")
-        pipe = dev.pipelines.get(cfg)
+        pipe = dev.pipelines.get(_prefilter_config(self.prefilter_samples))
         sampler = dev.samplers.linear_clamp
         cp = encoder.begin_compute_pass(label="env.prefilter")
         cp.set_pipeline(pipe)

@@ -89,10 +89,12 @@ class SceneDraws:
             enc.set_bind_group(i, g)
         enc.set_index_buffer(scene.geometry.indices.wgpu, "uint32")
         layout, current = state.textures_layout, None
-        for batch in scene.opaque_batches():
-            if self.select is not None and not self.select(batch):
-                continue
-            pipe = device.pipelines.get(self._config()(batch, layout))
+        batches = [b for b in scene.opaque_batches() if self.select is None or self.select(b)]
+        make_config = self._config()  # (the pass's method, held weakly)
+        configs = [make_config(batch, layout) for batch in batches]
+        device.pipelines.prefetch(configs)  # every permutation compiled at once, in parallel
+        for batch, config in zip(batches, configs):
+            pipe = device.pipelines.get(config)
             if pipe is not current:
                 enc.set_pipeline(pipe)
                 current = pipe
