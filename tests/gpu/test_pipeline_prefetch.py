@@ -8,7 +8,8 @@ import wgpu
 from benzin.errors import BenzinError
 from benzin.gpu.pipelines import COMPUTE, Binding, ComputePipelineConfig, PipelineStates
 
-SHADER = "@group(0) @binding(0) var<storage, read_write> d: array<u32>;\n@compute @workgroup_size(1) fn main() { d[0] = D; }\n"
+SHADER = ("@group(0) @binding(0) var<storage, read_write> d: array<u32>;\n"
+          "@compute @workgroup_size(1) fn main() { d[0] = D; }\n")
 
 
 def test_prefetch_compiles_in_parallel_and_get_returns_those(device, monkeypatch):
