@@ -56,7 +56,9 @@ def count_calls(fn) -> CallCount:
             if fname.startswith(wdir):
                 caller = frame.f_back
                 if (caller is not None and not caller.f_code.co_filename.startswith(wdir)
-                        and code.co_name != "__del__"):  # destructors run when Python frees, not when asked
+                        and code.co_name not in ("__del__", "__init__")):
+                    # (destructors run when Python frees; a wrapper object's __init__ is part of the call
+                    # that made it, which wgpu-py's public methods do inside wgpu, uncounted)
                     out.wgpu += 1
                     wcalls[code.co_qualname] += 1
         elif event == "c_call":

@@ -1,9 +1,10 @@
 """The CPU-side benchmarks of issue #17 (``benzin bench --scene cpu,transforms,readback,firstframe``).
 
 - ``cpu``: a static frame's CPU cost (scene A with 6 and 192 lights, and 10 .. 10,000 cube entities):
-  ``idle_cpu_ms`` = ``render()`` timed right after a GPU sync (what the CPU alone costs, also on
-  lavapipe, where a submit waits for the frame before it), ``pipelined_cpu_ms`` = back to back, the
-  Python and wgpu calls of one frame (bench/callcount.py).
+  ``idle_cpu_ms`` = ``render()``'s wall time right after a GPU sync (what the CPU alone costs, also on
+  lavapipe, where a submit waits for the frame before it), ``idle_thread_cpu_ms`` = the calling
+  thread's CPU time of that call (on lavapipe the "GPU" is other threads of this process),
+  ``pipelined_cpu_ms`` = back to back, the Python and wgpu calls of one frame (bench/callcount.py).
 - ``transforms``: moving N objects per frame: a ``TransformArray`` of 10,000 and 100,000 rows against
   10,000 entities with a Transform each; app update and render CPU apart.
 - ``readback`` (readback_bench.py): frames/s including read-back to numpy at 512^2, 1080p, 4K.
@@ -39,7 +40,7 @@ def time_frames(renderer, world, camera, budget_s=2.0, per_frame=None, lo=5, hi=
             per_frame(i)
         renderer.render(world, camera)
     sync(out.wgpu)
-    idle, upd, piped = [], [], []
+    idle, idle_thread, upd, piped = [], [], [], []
     gc.collect()
     gc.disable()
     try:
@@ -50,9 +51,10 @@ def time_frames(renderer, world, camera, budget_s=2.0, per_frame=None, lo=5, hi=
                 u0 = time.perf_counter()
                 per_frame(i)
                 upd.append((time.perf_counter() - u0) * 1e3)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             renderer.render(world, camera)
             idle.append((time.perf_counter() - t0) * 1e3)
+            idle_thread.append((time.thread_time() - c0) * 1e3)
             i += 1
         sync(out.wgpu)
         start = time.perf_counter()
@@ -66,7 +68,7 @@ def time_frames(renderer, world, camera, budget_s=2.0, per_frame=None, lo=5, hi=
         sync(out.wgpu)
     finally:
         gc.enable()
-    res = {"idle_cpu_ms": stats(idle), "pipelined_cpu_ms": stats(piped)}
+    res = {"idle_cpu_ms": stats(idle), "idle_thread_cpu_ms": stats(idle_thread), "pipelined_cpu_ms": stats(piped)}
     if upd:
         res["update_ms"] = stats(upd)
     if per_frame is None:

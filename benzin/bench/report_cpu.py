@@ -21,22 +21,24 @@ def _err(r, width):
 def markdown(res) -> list:
     md = []
     if res.get("cpu"):
-        rows = [_err(r, 7) if "error" in r else
+        rows = [_err(r, 8) if "error" in r else
                 [r["label"], r.get("draws"), _f(p(r, "idle_cpu_ms", "median")), _f(p(r, "idle_cpu_ms", "p95")),
-                 _f(p(r, "pipelined_cpu_ms", "median")), p(r, "calls", "python"), p(r, "calls", "wgpu")]
+                 _f(p(r, "idle_thread_cpu_ms", "median")), _f(p(r, "pipelined_cpu_ms", "median")),
+                 p(r, "calls", "python"), p(r, "calls", "wgpu")]
                 for r in res["cpu"]]
         md += ["## Frame CPU cost, static scenes (render() after a GPU sync = idle; back to back = pipelined)\n",
-               _table(["config", "draws", "idle CPU ms median", "p95", "pipelined CPU ms", "Python calls",
+               _table(["config", "draws", "idle ms median", "p95", "thread CPU ms", "pipelined ms", "Python calls",
                        "wgpu calls"], rows)]
     if res.get("transforms"):
-        rows = [_err(r, 6) if "error" in r else
+        rows = [_err(r, 7) if "error" in r else
                 [r["label"], _f(p(r, "update_ms", "median")), _f(p(r, "idle_cpu_ms", "median")),
+                 _f(p(r, "idle_thread_cpu_ms", "median")),
                  _f((p(r, "update_ms", "median") or 0) + (p(r, "idle_cpu_ms", "median") or 0)),
                  _f(p(r, "pipelined_cpu_ms", "median")), _f(p(r, "idle_cpu_ms", "p95"))]
                 for r in res["transforms"]]
         md += ["## Moving many objects: CPU ms per frame (app update + render)\n",
-               _table(["config", "update ms", "render CPU ms (idle)", "total ms", "render CPU ms (pipelined)",
-                       "render p95"], rows)]
+               _table(["config", "update ms", "render ms (idle)", "render thread CPU ms", "update + render ms",
+                       "render ms (pipelined)", "render p95"], rows)]
     if res.get("readback"):
         rows = []
         for r in res["readback"]:

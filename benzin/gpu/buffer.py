@@ -75,7 +75,7 @@ class Buffer:
         if nbytes % 4:
             data = np.frombuffer(data.tobytes() + b"\0" * (4 - nbytes % 4), dtype=np.uint8)
         with self.device.guard(f"write buffer {self.label!r}"):
-            self.device.wgpu.queue.write_buffer(self.wgpu, offset, data)
+            self.device.queue.write_buffer(self.wgpu, offset, data)
 
     def read(self, dtype=np.uint8, offset: int = 0, size: int | None = None) -> np.ndarray:
         """Read back (blocking: waits for all submitted work) as a numpy array of ``dtype``."""

@@ -61,6 +61,7 @@ class Device:
         self.wgpu = wgpu_device
         self.features = features
         self.limits = dict(wgpu_device.limits)
+        self.queue = wgpu_device.queue  # the raw GPUQueue (read every frame: wgpu's property is a call)
         self.info = adapter_summary(adapter)
         self.lost_reason = None
         self._managers = {}

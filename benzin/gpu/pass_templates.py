@@ -17,16 +17,24 @@ attachment values -- takes the public ``begin_*_pass`` path, with the same resul
 
 from __future__ import annotations
 
-try:  # wgpu-py's native backend internals (wgpu pinned to 0.32.*); the public API is the fallback
-    from wgpu.backends.wgpu_native import _api
-    from wgpu.backends.wgpu_native._api import (GPUCommandEncoder, GPUComputePassEncoder, GPURenderPassEncoder,
-                                                ffi, lib, libf, new_array, new_struct_p, to_c_string_view)
+_NATIVE = None  # wgpu-py's native backend internals, bound on first use (importing them loads the library)
 
-    _NATIVE = all(hasattr(GPUCommandEncoder, n) for n in
-                  ("_create_render_pass_color_attachment", "_create_render_pass_stencil_attachment"))
-except Exception:  # noqa: BLE001
-    _api = None
-    _NATIVE = False
+
+def _bind_native() -> bool:
+    """Bind wgpu-py's internals (wgpu pinned to 0.32.*) as module globals; False: the public API only."""
+    global _NATIVE, GPUCommandEncoder, GPUComputePassEncoder, GPURenderPassEncoder, ffi, lib, libf, new_array
+    global new_struct_p, to_c_string_view
+    if _NATIVE is None:
+        try:
+            from wgpu.backends.wgpu_native._api import (GPUCommandEncoder, GPUComputePassEncoder,
+                                                        GPURenderPassEncoder, ffi, lib, libf, new_array,
+                                                        new_struct_p, to_c_string_view)
+
+            _NATIVE = all(hasattr(GPUCommandEncoder, n) for n in
+                          ("_create_render_pass_color_attachment", "_create_render_pass_stencil_attachment"))
+        except Exception:  # noqa: BLE001
+            _NATIVE = False
+    return _NATIVE
 
 MAX_TEMPLATES = 8  # per PassTemplates (one per graph pass): more distinct passes than this = not static
 
@@ -60,7 +68,8 @@ class PassTemplates:
     the same pass ``encoder.begin_*_pass`` gives, from a descriptor made once per content."""
 
     def __init__(self, enabled: bool = True):
-        self.enabled = enabled and _NATIVE
+        self.enabled = enabled
+        self._bound = False
         self._render: dict = {}
         self._compute: dict = {}
         self.built = 0  # descriptors made (tests: a static frame builds none)
@@ -69,8 +78,13 @@ class PassTemplates:
         self._render.clear()
         self._compute.clear()
 
+    def _native(self, encoder) -> bool:
+        if not self._bound:
+            self.enabled, self._bound = self.enabled and _bind_native(), True
+        return self.enabled and type(encoder) is GPUCommandEncoder
+
     def begin_render(self, encoder, label, color_attachments, depth_stencil_attachment=None, timestamp_writes=None):
-        if self.enabled and type(encoder) is GPUCommandEncoder:
+        if self._native(encoder):
             try:
                 key = (label, tuple(tuple(a.values()) for a in color_attachments),
                        tuple(depth_stencil_attachment.values()) if depth_stencil_attachment else None)
@@ -88,7 +102,7 @@ class PassTemplates:
                                          timestamp_writes=timestamp_writes)
 
     def begin_compute(self, encoder, label, timestamp_writes=None):
-        if self.enabled and type(encoder) is GPUCommandEncoder:
+        if self._native(encoder):
             t = self._compute.get(label)
             if t is None:
                 if len(self._compute) >= MAX_TEMPLATES:

@@ -72,7 +72,7 @@ class Fence:
         slot.promise = None
         # write_buffer's data is staged and copied at the start of the next submit, before its
         # command buffers; the copy then lands the value in the mappable buffer.
-        self.device.wgpu.queue.write_buffer(slot.src, 0, struct.pack("<I", slot.value))
+        self.device.queue.write_buffer(slot.src, 0, struct.pack("<I", slot.value))
         encoder.copy_buffer_to_buffer(slot.src, 0, slot.dst, 0, 4)
         return slot
 
@@ -194,7 +194,7 @@ class Queue:
         with self.device.guard(f"{self.name} queue submit"):
             slot = self.fence._record(encoder)
             try:
-                self.device.wgpu.queue.submit([encoder.finish()])
+                self.device.queue.submit([encoder.finish()])
             except BaseException:
                 self.fence._abort(slot)
                 raise

@@ -11,9 +11,9 @@ from benzin.bench.callcount import count_calls
 pytestmark = pytest.mark.gpu
 
 # Budgets for the default settings with GPU timers (lavapipe: raster G-buffer, compute lighting and
-# tonemap). Measured 38 wgpu / 575 Python calls when these budgets were set (before issue #17's
-# work the same frame made 60 wgpu and 998 Python calls); a regression past them fails here.
-WGPU_BUDGET = 40
+# tonemap). Measured 32 wgpu / 575 Python calls when these budgets were set (main before issue #17, on
+# the default scene, counted the same way: 39 wgpu / 914 Python calls); a regression past them fails here.
+WGPU_BUDGET = 34
 PYTHON_BUDGET = 620
 
 
