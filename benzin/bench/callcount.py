@@ -71,3 +71,15 @@ def count_calls(fn) -> CallCount:
     finally:
         sys.setprofile(old)
     return out
+
+
+def count_static_frame(renderer, world, camera) -> CallCount:
+    """The calls of one steady-state ``renderer.render(world, camera)``: earlier frames and GPU-timer
+    read-backs settled first, so the counted frame retires exactly one earlier frame (a timer read-back
+    still pending would add its map/read/unmap calls to whichever frame happens to find it ready)."""
+    renderer.frames.wait_all()
+    if renderer.timers is not None:
+        renderer.timers.collect(wait=True)
+    renderer.render(world, camera)
+    renderer.frames.wait_all()
+    return count_calls(lambda: renderer.render(world, camera))

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from .callcount import count_calls
+from .callcount import count_static_frame
 from .runner import make_renderer, new_device, say
 from .sync import PixelSync
 from .timing import stats
@@ -72,8 +72,7 @@ def time_frames(renderer, world, camera, budget_s=2.0, per_frame=None, lo=5, hi=
     if upd:
         res["update_ms"] = stats(upd)
     if per_frame is None:
-        renderer.frames.wait_all()
-        calls = count_calls(lambda: renderer.render(world, camera))
+        calls = count_static_frame(renderer, world, camera)
         res["calls"] = {"python": calls.python, "builtin": calls.builtin, "wgpu": calls.wgpu,
                         "wgpu_by_call": dict(calls.by_wgpu_call.most_common())}
     return res

@@ -6,7 +6,7 @@ one buffer write, pass descriptors are built once). Times: ``benzin bench --scen
 import numpy as np
 import pytest
 
-from benzin.bench.callcount import count_calls
+from benzin.bench.callcount import count_static_frame
 
 pytestmark = pytest.mark.gpu
 
@@ -39,12 +39,7 @@ def _counted_frame(n, timers=True):
     r = Renderer(None, (32, 24), timers=timers)
     for _ in range(10):  # plan compiled, bundles recorded, timer slots and descriptors all made
         r.render(world, cam)
-    r.frames.wait_all()
-    if r.timers is not None:
-        r.timers.collect(wait=True)
-    r.render(world, cam)
-    r.frames.wait_all()  # the counted frame retires exactly one earlier frame
-    calls = count_calls(lambda: r.render(world, cam))
+    calls = count_static_frame(r, world, cam)
     r.close()
     return calls
 
