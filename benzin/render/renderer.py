@@ -243,7 +243,7 @@ class Renderer:
         scene = self.scene
         features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
                         self.lights.count > 0, env, env is not None and env.built, self.keep_gbuffer,
-                        scene.deformer.active)
+                        scene.deformer.active, raster_mode(self.device))  # (a device fact, but tests vary it)
         features = self._features_memo.get(features_key)
         if features is UNSET:
             features = self._features_memo.put(features_key, self.frame_features(env, out_format, out_storage,
