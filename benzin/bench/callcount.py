@@ -74,12 +74,17 @@ def count_calls(fn) -> CallCount:
 
 
 def count_static_frame(renderer, world, camera) -> CallCount:
-    """The calls of one steady-state ``renderer.render(world, camera)``: earlier frames and GPU-timer
-    read-backs settled first, so the counted frame retires exactly one earlier frame (a timer read-back
-    still pending would add its map/read/unmap calls to whichever frame happens to find it ready)."""
-    renderer.frames.wait_all()
-    if renderer.timers is not None:
-        renderer.timers.collect(wait=True)
+    """The calls of one steady-state ``renderer.render(world, camera)``: earlier frames finished first, so
+    the counted frame retires exactly one earlier frame, and every GPU-timer read-back settled first, so
+    it settles none (whether one is found ready depends on timing: its map, read and unmap, 3 wgpu calls
+    a frame with timers on, would come and go between runs; they are left out of the count)."""
+
+    def settle():
+        renderer.frames.wait_all()
+        if renderer.timers is not None:
+            renderer.timers.collect(wait=True)
+
+    settle()
     renderer.render(world, camera)
-    renderer.frames.wait_all()
+    settle()
     return count_calls(lambda: renderer.render(world, camera))
