@@ -60,6 +60,16 @@ def digest(data: bytes) -> str:
     return hashlib.blake2b(data, digest_size=20).hexdigest()
 
 
+def file_digest(path) -> tuple[str, int]:
+    """(``digest`` of a file's bytes, its size), read in 1 MiB blocks (an 8k HDRI is not held in memory)."""
+    h, size = hashlib.blake2b(digest_size=20), 0
+    with open(path, "rb") as f:
+        while block := f.read(1 << 20):
+            h.update(block)
+            size += len(block)
+    return h.hexdigest(), size
+
+
 class DiskCache:
     """One namespace of the cache (``wgsl``, ``env``): ``get(key) -> bytes | None``, ``put(key, bytes)``."""
 

@@ -16,7 +16,8 @@ order. Output names:
 
 from __future__ import annotations
 
-from ..errors import ConfigError
+from ..errors import ConfigError, GpuError
+from ..gpu.formats import is_depth
 from .frame_graph import HDR, OUTPUT
 
 COLOR = "color"
@@ -42,7 +43,12 @@ def textures(plan, names, graph_names) -> dict:
         if info is None or info.kind != "texture":
             have = sorted([COLOR] + [n for n, r in plan.resources.items() if r.kind == "texture" and n != OUTPUT])
             raise ConfigError(f"output {name!r} is not a texture of this frame; choose from {', '.join(have)}")
-        out[name] = plan.texture(g)
+        tex = plan.texture(g)
+        if is_depth(tex.format) and tex.device.backend.lower() in ("gl", "opengl"):
+            # wgpu's GL backend lacks the DEPTH_TEXTURE_AND_BUFFER_COPIES downlevel flag: no copy to fail later
+            raise GpuError(f"output {name!r}: a depth texture cannot be read back on the GL backend "
+                           "(no depth-to-buffer copies); use Vulkan, or an output pass that writes it as color")
+        out[name] = tex
     return out
 
 

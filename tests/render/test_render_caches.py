@@ -25,7 +25,8 @@ r = Renderer(None, (48, 32), RenderSettings(cube_size=32), timers=False)
 img = r.render(world, cam).read()
 np.save(sys.argv[1], img)
 stats = {"env_from_disk": r.envs.loaded_from_disk, "wgsl_hits": r.device.shaders.disk.hits,
-         "wgsl_rebuilt": r.device.shaders.disk.rebuilt, "env_rebuilt": r.envs.disk.disk.rebuilt}
+         "wgsl_rebuilt": r.device.shaders.disk.rebuilt, "env_rebuilt": r.envs.disk.disk.rebuilt,
+         "gl": r.device.backend.lower() in ("gl", "opengl")}
 r.close()
 print(json.dumps(stats))
 """
@@ -43,15 +44,16 @@ def _render(tmp_path, cache, name):
 def test_cached_and_freshly_compiled_render_identical_pixels(tmp_path):
     cache = tmp_path / "cache"
     cold, s_cold = _render(tmp_path, cache, "cold")
+    env = not s_cold["gl"]  # (GL keeps no environment on disk: environment/disk.py says why)
     assert s_cold["env_from_disk"] == 0 and s_cold["wgsl_hits"] == 0
-    assert list((cache / "env").rglob("*.bzc")) and list((cache / "wgsl").rglob("*.bzc"))
+    assert bool(list((cache / "env").rglob("*.bzc"))) == env and list((cache / "wgsl").rglob("*.bzc"))
     warm, s_warm = _render(tmp_path, cache, "warm")
-    assert s_warm["env_from_disk"] == 1 and s_warm["wgsl_hits"] > 0  # really read from the cache
+    assert s_warm["env_from_disk"] == int(env) and s_warm["wgsl_hits"] > 0  # really read from the cache
     assert np.array_equal(cold, warm)
     for f in list((cache / "env").rglob("*.bzc")) + list((cache / "wgsl").rglob("*.bzc")):
         raw = bytearray(f.read_bytes())
         raw[len(raw) // 2] ^= 0x5A  # damage every entry
         f.write_bytes(bytes(raw))
     again, s_again = _render(tmp_path, cache, "damaged")
-    assert s_again["env_rebuilt"] == 1 and s_again["wgsl_rebuilt"] > 0 and s_again["env_from_disk"] == 0
+    assert s_again["env_rebuilt"] == int(env) and s_again["wgsl_rebuilt"] > 0 and s_again["env_from_disk"] == 0
     assert np.array_equal(cold, again)

@@ -6,7 +6,7 @@ import copy
 import numpy as np
 import pytest
 
-from benzin.errors import ConfigError
+from benzin.errors import ConfigError, GpuError
 
 pytestmark = pytest.mark.gpu
 
@@ -34,19 +34,25 @@ def _renderer(keep_gbuffer, depth=3):
                     keep_gbuffer=keep_gbuffer, readback_depth=depth)  # odd width: padded staging rows
 
 
+def _gl(r):
+    return r.device.backend.lower() in ("gl", "opengl")
+
+
 def test_render_many_equals_blocking_reads_in_order(ref):
     world, cams = _scene(ref)
     r = _renderer(keep_gbuffer=True)
+    gl = _gl(r)  # GL copies no depth texture to a buffer: color alone there (and one clear error for depth)
     expected = []
     for c in cams:
         out = r.render(world, c)
-        expected.append((out.read(), r.plan.texture("depth").read()))
-    got = list(r.render_many(world, cams, outputs=("color", "depth")))
+        expected.append((out.read(), None if gl else r.plan.texture("depth").read()))
+    got = list(r.render_many(world, cams, outputs=("color",) if gl else ("color", "depth")))
     assert len(got) == len(cams)
     for i, ((color, depth), frame) in enumerate(zip(expected, got)):
-        assert frame["color"].shape == (19, 37, 4) and frame["depth"].dtype == np.float32
+        assert frame["color"].shape == (19, 37, 4)
         assert np.array_equal(frame["color"], color), f"frame {i}"
-        assert np.array_equal(frame["depth"], depth), f"frame {i}"
+        if not gl:
+            assert frame["depth"].dtype == np.float32 and np.array_equal(frame["depth"], depth), f"frame {i}"
     assert len({f["color"].tobytes() for f in got}) == len(cams)  # really six different frames
     r.close()
 
@@ -66,9 +72,14 @@ def test_held_tickets_never_block_the_ring_and_read_back_in_any_order(ref):
 def test_depth_alone_turns_on_keep_gbuffer_and_a_wrong_name_is_one_clear_error(ref):
     world, cams = _scene(ref)
     r = _renderer(keep_gbuffer=False)
-    depth = r.render_async(world, cams[0], outputs=["depth"]).result()["depth"]
-    assert r.keep_gbuffer and depth.shape == (19, 37)
-    assert depth.max() > 0.0 and depth.min() == 0.0  # geometry in front (reversed-Z), the far background at 0
+    if _gl(r):
+        with pytest.raises(GpuError, match="'depth': a depth texture cannot be read back on the GL backend"):
+            r.render_async(world, cams[0], outputs=["depth"])
+        assert r.keep_gbuffer
+    else:
+        depth = r.render_async(world, cams[0], outputs=["depth"]).result()["depth"]
+        assert r.keep_gbuffer and depth.shape == (19, 37)
+        assert depth.max() > 0.0 and depth.min() == 0.0  # geometry in front (reversed-Z), the far background at 0
     with pytest.raises(ConfigError, match="not a texture of this frame; choose from .*color.*depth"):
         r.render_async(world, cams[0], outputs=("color", "normals"))
     r.close()

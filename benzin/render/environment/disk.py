@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...cache import DiskCache, digest, key_text
+from ...cache import DiskCache, digest, file_digest, key_text
 from ...gpu.readback import LevelsReadback
 from ...gpu.shaders import shader_root
 from .maps import EnvironmentMaps
@@ -34,15 +34,17 @@ def _shaders() -> str:
 
 
 def source_key(device, source, cube_size: int, specular_size: int, specular_mips: int, samples: int):
-    """The entry key of ``source`` (a file path), or None (arrays and unreadable files are not cached)."""
-    if hasattr(source, "shape"):
+    """The entry key of ``source`` (a file path), or None (arrays and unreadable files are not cached; nor
+    anything on the GL backend, where a cube read back and uploaded again drew a black sky: measured by
+    tests/render/test_render_caches.py on llvmpipe, not yet understood)."""
+    if hasattr(source, "shape") or device.backend.lower() in ("gl", "opengl"):
         return None
     try:
-        data = Path(source).read_bytes()
+        hexdigest, size = file_digest(Path(source))
     except (OSError, TypeError, ValueError):
         return None
     adapter = "{name}|{backend}|{driver}".format(**device.info)
-    return key_text("env", digest(data), len(data), cube_size, specular_size, specular_mips, samples, _shaders(),
+    return key_text("env", hexdigest, size, cube_size, specular_size, specular_mips, samples, _shaders(),
                     adapter)
 
 
