@@ -17,6 +17,13 @@ def _rows(n, seed=0):
     return t, q, s
 
 
+def _order(rec):
+    """A canonical order of draw records (by their world matrix rows and translation remainder)."""
+    keys = np.concatenate([rec[k].reshape(len(rec), -1) for k in ("model_x", "model_y", "model_z",
+                                                                  "translation_lo")], axis=1)
+    return np.lexsort(keys.T)
+
+
 def _individual(world, t, q, s, parent=None):
     return [world.create_entity(Transform(translation=t[i], rotation=q[i], scale=s[i], parent=parent))
             for i in range(len(t))]
@@ -49,7 +56,7 @@ def test_draw_records_and_pixels_equal_individual_transforms(ref):
 
     def records(r):  # draw records in a canonical order (batches may list rows differently)
         rec = r.scene._records.rec
-        return rec[np.lexsort(rec["world_from_model"].reshape(len(rec), -1).T)]
+        return rec[_order(rec)]
 
     assert np.array_equal(records(r1), records(r2))
     # Moving them: in place + mark_dirty, against the same move of the individual transforms.
@@ -96,8 +103,7 @@ def test_array_of_an_instanced_node_draws_rows_times_placements(ref):
     assert r1.scene.draw_count == r2.scene.draw_count == 3 * n
     assert len(r2.scene.batches) == 2  # plain and mirrored (row x placement) draws
     rec1, rec2 = r1.scene._records.rec, r2.scene._records.rec
-    order = [np.lexsort(r["world_from_model"].reshape(len(r), -1).T) for r in (rec1, rec2)]
-    assert np.array_equal(rec1[order[0]], rec2[order[1]])
+    assert np.array_equal(rec1[_order(rec1)], rec2[_order(rec2)])
     assert np.array_equal(img1, img2) and (img2[..., :3].max(axis=2) > 20).sum() > 50
     r1.close()
     r2.close()
