@@ -38,6 +38,20 @@ FEATURE_UV1 = "UV1"
 FEATURE_TANGENTS = "TANGENTS"
 FEATURE_DOUBLE_SIDED = "DOUBLE_SIDED"
 FEATURE_UNLIT = "UNLIT"
+# PBR extensions (benzin.scene.material_ext). The first four are shaded by the deferred lighting (their
+# per-pixel values ride in the G-buffer's extension target); TRANSMISSION materials are drawn by the
+# forward transmission pass over the lit opaque image (docs/rendering.md "Material extensions").
+FEATURE_CLEARCOAT = "CLEARCOAT"
+FEATURE_SHEEN = "SHEEN"
+FEATURE_SPECULAR = "SPECULAR"
+FEATURE_IRIDESCENCE = "IRIDESCENCE"
+FEATURE_IOR = "IOR"  # a non-default KHR_materials_ior (factor only)
+FEATURE_TRANSMISSION = "TRANSMISSION"
+FEATURE_VOLUME = "VOLUME"
+FEATURE_DISPERSION = "DISPERSION"
+DEFERRED_EXT_FEATURES = frozenset({FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_SPECULAR, FEATURE_IRIDESCENCE,
+                                   FEATURE_IOR})
+EXT_FEATURES = DEFERRED_EXT_FEATURES | {FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION}
 
 # Primitive.mode values and how many indices make one element of each.
 MODE_TRIANGLES = "triangles"
@@ -101,6 +115,15 @@ class Material:
     alpha_cutoff: float = 0.5
     double_sided: bool = False
     unlit: bool = False  # KHR_materials_unlit
+    # PBR extensions (benzin.scene.material_ext; None: absent)
+    ior: float = 1.5  # KHR_materials_ior
+    clearcoat: object = None
+    sheen: object = None
+    specular: object = None
+    transmission: object = None
+    volume: object = None  # only with transmission (the spec: volume needs it)
+    iridescence: object = None
+    dispersion: float = 0.0  # KHR_materials_dispersion (with volume)
 
     def textures(self):
         """(slot name, TextureRef) for each texture the material uses."""
@@ -141,7 +164,35 @@ class Material:
             f.add(FEATURE_UV1)
         if primitive is not None and primitive.colors is not None:
             f.add(FEATURE_VERTEX_COLOR)
+        f |= self._ext_features(primitive)
         return frozenset(f)
+
+    def _ext_features(self, primitive) -> set:
+        from .material_ext import ext_texture_refs
+
+        f = set()
+        if self.unlit:
+            return f  # KHR_materials_unlit ignores every lobe
+        for name, ext in ((FEATURE_CLEARCOAT, self.clearcoat), (FEATURE_SHEEN, self.sheen),
+                          (FEATURE_SPECULAR, self.specular), (FEATURE_IRIDESCENCE, self.iridescence),
+                          (FEATURE_TRANSMISSION, self.transmission)):
+            if ext is not None:
+                f.add(name)
+        if self.ior != 1.5:
+            f.add(FEATURE_IOR)
+        if self.transmission is not None and self.volume is not None:
+            f.add(FEATURE_VOLUME)
+            if self.dispersion > 0:
+                f.add(FEATURE_DISPERSION)
+        refs = [r for r in ext_texture_refs(self) if r is not None]
+        if any(r.transform is not None for r in refs):
+            f.add(FEATURE_TEXTURE_TRANSFORM)
+        if any(r.texcoord == 1 for r in refs):
+            f.add(FEATURE_UV1)
+        cc_normal = self.clearcoat is not None and self.clearcoat.normal_texture is not None
+        if cc_normal and primitive is not None and primitive.tangents is not None:
+            f.add(FEATURE_TANGENTS)
+        return f
 
 
 @dataclass
@@ -165,6 +216,8 @@ class Primitive:
     joint_weights: np.ndarray | None = None  # (N, 4 or 8) float32, each row sums to 1
     morph: MorphTargets | None = None
     flat_normals: bool = False  # normals were generated flat (no NORMAL): recompute them after deforming
+    # KHR_materials_variants: {variant index: material index, -1: the file's default} (Model.variants names them)
+    variants: dict | None = None
 
     @property
     def vertex_count(self) -> int:
@@ -285,6 +338,14 @@ class Model:
     warnings: list = field(default_factory=list)  # messages of warnings raised while loading
     skins: list = field(default_factory=list)  # Skin
     animations: list = field(default_factory=list)  # Animation
+    variants: list = field(default_factory=list)  # KHR_materials_variants names (Model.with_variant)
+
+    def with_variant(self, name):
+        """A copy drawn with the KHR_materials_variants variant ``name`` (None: the file's default
+        materials); shares every array with this model (benzin.scene.variants)."""
+        from .variants import with_variant
+
+        return with_variant(self, name)
 
     @property
     def triangle_count(self) -> int:

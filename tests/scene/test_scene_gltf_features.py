@@ -283,12 +283,13 @@ def test_lights_and_cameras(builder, tmp_path):
 
 def test_extension_policy(triangle_file, tmp_path, caplog):
     b, _ = triangle_file()
-    b.json["extensionsUsed"] = ["KHR_draco_mesh_compression", "EXT_fancy"]
-    b.json["extensionsRequired"] = ["KHR_draco_mesh_compression"]
+    b.json["extensionsUsed"] = ["KHR_texture_basisu", "EXT_fancy"]
+    b.json["extensionsRequired"] = ["KHR_texture_basisu"]
     p = b.write(tmp_path / "req.gltf")
     with pytest.raises(AssetError) as e:
         load_model(p)
-    assert "KHR_draco_mesh_compression" in str(e.value) and "/extensionsRequired/0" in str(e.value)
+    assert "KHR_texture_basisu" in str(e.value) and "/extensionsRequired/0" in str(e.value)
+    assert "transcoder" in str(e.value)  # says why
     assert "req.gltf" in str(e.value)
     b.json.pop("extensionsRequired")
     with warnings.catch_warnings(record=True) as rec, caplog.at_level(logging.WARNING, logger="benzin.scene"):
@@ -297,7 +298,7 @@ def test_extension_policy(triangle_file, tmp_path, caplog):
     assert not rec  # no Python warnings (two lines each on stderr), one log line per unsupported extension
     lines = [r.getMessage() for r in caplog.records if r.name == "benzin.scene"]
     assert lines == [f"{tmp_path / 'opt.gltf'}: optional extension {name} is not supported and will be ignored"
-                     for name in ("KHR_draco_mesh_compression", "EXT_fancy")]
+                     for name in ("KHR_texture_basisu", "EXT_fancy")]
     assert all(r.exc_info is None and r.levelno == logging.WARNING for r in caplog.records)
     assert m.warnings == lines
 

@@ -142,7 +142,12 @@ def test_toy_car_texture_transform(sample):
     fabric = next(x for x in m.materials if x.name == "Fabric")
     assert np.allclose(fabric.base_color_texture.transform, np.diag([3.0, 3.0, 1.0]))
     assert "KHR_texture_transform" in m.extensions_used
-    assert "KHR_materials_sheen" in m.warnings[-1] or any("sheen" in w for w in m.warnings)
+    assert not m.warnings  # sheen, clearcoat and transmission are read now
+    assert fabric.sheen.color == (1.0, 0.0, 0.0) and fabric.sheen.roughness == 0.5
+    body = next(x for x in m.materials if x.name == "ToyCar")
+    assert body.clearcoat.factor == 1.0 and body.clearcoat.texture.image == 7
+    glass = next(x for x in m.materials if x.name == "Glass")
+    assert glass.transmission.factor == 1.0 and glass.volume is None
     assert fabric.metallic_factor == 0.0 and fabric.double_sided
 
 

@@ -37,6 +37,7 @@ from ...errors import AssetError
 from ..budget import DecodeBudget
 from ..files import file_problem, read_input_file
 from .document import Document
+from .mesh_compression import meshopt_view
 from .schema import build_document
 
 GLB_MAGIC = b"glTF"
@@ -228,6 +229,10 @@ def load_buffer_view(doc: Document, index: int, where: str):
         return doc.cache[key]
     vw = f"/bufferViews/{index}"
     bv = doc.obj("bufferViews", index, where)  # pygltflib.BufferView
+    decoded = meshopt_view(doc, bv, vw, load_buffer)  # EXT_meshopt_compression: the decoded bytes are the view
+    if decoded is not None:
+        doc.cache[key] = decoded
+        return decoded
     buf_index = doc.ref(bv, "buffer", vw, "buffers", required=True)
     offset = doc.get(bv, "byteOffset", vw, "uint", 0)
     length = doc.get(bv, "byteLength", vw, "uint")

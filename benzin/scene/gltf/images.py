@@ -10,6 +10,7 @@ from ...errors import AssetError
 from ..model import Image
 from .container import decode_data_uri, load_buffer_view, read_uri_file, resolve_uri
 from .document import Document
+from .image_sources import undecodable_reason
 
 MAX_PIXELS = 1 << 28  # 16k x 16k; larger is refused rather than risking an enormous allocation
 
@@ -127,6 +128,10 @@ def load_images(doc: Document, count: int, parallel_map=None) -> list:
             data, _ = load_buffer_view(doc, bv, where + "/bufferView")
             raw, source = data, f"bufferView {bv}"
         raw = bytes(raw)
+        reason = undecodable_reason(raw, doc.get(img, "mimeType", where, "str", None))
+        if reason is not None:  # only reached through an extension benzin skips (the loader warned once)
+            doc.cache[key] = (np.full((1, 1, 4), 255, np.uint8), f"{source} ({reason})", where, None)
+            continue
         try:
             check_canvas(raw, doc.budget, where)
         except (AssetError, ImageTooLarge) as exc:

@@ -16,7 +16,10 @@ from .container import read_document
 from .document import Document
 from .images import load_images
 from .lights_cameras import parse_cameras, parse_lights
+from .image_sources import IMAGE_EXTENSIONS
+from .material_ext import PBR_EXTENSIONS, parse_variant_names
 from .materials import parse_material, parse_sampler
+from .mesh_compression import MESH_EXTENSIONS, MISSING_DECODER
 from .nodes import flatten, mesh_instances, parent_table, scene_roots
 from .primitives import parse_mesh
 from .skins import attach_node_data, parse_skins
@@ -29,7 +32,7 @@ SUPPORTED_EXTENSIONS = frozenset({
     "KHR_mesh_quantization",
     "EXT_mesh_gpu_instancing",
     "KHR_animation_pointer",
-})
+}) | PBR_EXTENSIONS | IMAGE_EXTENSIONS | MESH_EXTENSIONS
 
 
 class Progress:
@@ -64,6 +67,14 @@ def _check_asset(doc: Document):
             doc.fail("/asset/minVersion", f"file needs glTF {minv}, benzin reads 2.0")
 
 
+def _why_unsupported(name: str) -> str:
+    if name in MISSING_DECODER:
+        return f" (its decoder {MISSING_DECODER[name]} is not installed: pip install 'benzin[compressed]')"
+    if name == "KHR_texture_basisu":
+        return " (no KTX2 / Basis Universal transcoder is available)"
+    return ""
+
+
 def _check_extensions(doc: Document) -> list:
     used = doc.get(doc.gltf, "extensionsUsed", "", "list", [])
     required = doc.get(doc.gltf, "extensionsRequired", "", "list", [])
@@ -71,7 +82,8 @@ def _check_extensions(doc: Document) -> list:
         if not isinstance(name, str):
             doc.fail(f"/extensionsRequired/{i}", "expected a string")
         if name not in SUPPORTED_EXTENSIONS:
-            doc.fail(f"/extensionsRequired/{i}", f"required extension {name} is not supported by benzin")
+            doc.fail(f"/extensionsRequired/{i}", f"required extension {name} is not supported by benzin"
+                     + _why_unsupported(name))
     for i, name in enumerate(used):
         if not isinstance(name, str):
             doc.fail(f"/extensionsUsed/{i}", "expected a string")
@@ -119,8 +131,9 @@ def _load(path, scene, report, budget, allow_outside) -> Model:
     _drop_undecodable(model)
     meshes = doc.array("meshes")
     quantized = "KHR_mesh_quantization" in exts
+    model.variants = parse_variant_names(doc)
     for i in range(len(meshes)):
-        mesh, gen = parse_mesh(doc, i, model.materials, quantized)
+        mesh, gen = parse_mesh(doc, i, model.materials, quantized, len(model.variants))
         model.meshes.append(mesh)
         model.tangents_generated += gen
         report(0.6 + 0.35 * (i + 1) / len(meshes), "meshes")

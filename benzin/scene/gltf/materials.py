@@ -15,6 +15,8 @@ import numpy as np
 from ..limits import FLOAT32_MAX
 from ..model import Material, Sampler, TextureRef
 from .document import Document
+from .image_sources import texture_source
+from .material_ext import parse_material_ext
 
 WRAP = {10497: "repeat", 33071: "clamp-to-edge", 33648: "mirror-repeat"}
 MAG = {9728: "nearest", 9729: "linear"}
@@ -59,7 +61,7 @@ def _texture_ref(doc: Document, info: dict, where: str, scale_key: str | None) -
     tex_index = doc.ref(info, "index", where, "textures", required=True)
     tp = f"/textures/{tex_index}"
     tex = doc.array("textures")[tex_index]
-    source = doc.ref(tex, "source", tp, "images")
+    source = texture_source(doc, tex, tp)
     if source is None:
         warnings.warn(f"{doc.path}: {tp} has no core 'source' image (only extension images?); texture ignored",
                       stacklevel=2)
@@ -123,4 +125,5 @@ def parse_material(doc: Document, index: int) -> Material:
                                             ep + "/emissiveStrength")
     if "KHR_materials_unlit" in ext:
         out.unlit = True
+    parse_material_ext(doc, m, where, out, tex)
     return out

@@ -19,8 +19,11 @@ from ..model import INDICES_PER_ELEMENT, MODE_LINES, MODE_POINTS, MODE_TRIANGLES
 from ..tangents import generate_tangents
 from ..topology import fan_to_list, flat_normals, loop_to_lines, strip_to_lines, strip_to_list
 from .accessors import normalize_ints, read_accessor, read_float, read_indices
+from .container import load_buffer_view
 from .document import Document
 from .influences import read_influences, read_morph_targets
+from .material_ext import parse_primitive_variants
+from .mesh_compression import draco_attributes
 
 FLOAT = (5126,)
 QUANT_SIGNED = (5120, 5122)
@@ -34,7 +37,7 @@ MODE_LISTS = {
 }
 
 
-def parse_mesh(doc: Document, index: int, materials: list, quantized: bool) -> tuple:
+def parse_mesh(doc: Document, index: int, materials: list, quantized: bool, variants: int = 0) -> tuple:
     """-> (Mesh, number of primitives whose tangents were generated)."""
     where = f"/meshes/{index}"
     m = doc.array("meshes")[index]
@@ -47,15 +50,20 @@ def parse_mesh(doc: Document, index: int, materials: list, quantized: bool) -> t
             doc.fail(pw, "expected an object")
         p, gen = _parse_primitive(doc, prim, pw, materials, quantized)
         if p is not None:
+            p.variants = parse_primitive_variants(doc, prim, pw, p.material, variants)
             out.append(p)
             generated += gen
     return Mesh(name=doc.get(m, "name", where, "str", f"mesh{index}"), primitives=out), generated
 
 
-def _attr(doc, attrs, name, pw, types, ctypes):
+def _read_attr(doc, attrs, name, pw, types, ctypes, draco=None):
     acc = attrs.get(name)
     if acc is None:
         return None
+    if draco is not None and name in draco:  # decoded (and de-quantized) by Draco
+        a = draco[name]
+        return normalize_ints(a, {np.uint8: 5121, np.uint16: 5123}[a.dtype.type]) if a.dtype.kind == "u" \
+            else np.ascontiguousarray(a, np.float32)
     doc.item("accessors", acc, f"{pw}/attributes/{name}")
     a = read_float(doc, acc, f"{pw}/attributes/{name}", types, ctypes)
     key = ("finite", acc)
@@ -81,6 +89,12 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
     pos_ct = FLOAT + (QUANT_ANY if quantized else ())
     nrm_ct = FLOAT + (QUANT_SIGNED if quantized else ())
     uv_ct = FLOAT + (5121, 5123) + (QUANT_ANY if quantized else ())
+    decoded = draco_attributes(doc, prim, pw, load_buffer_view)
+    draco, draco_idx = decoded if decoded is not None else (None, None)
+
+    def _attr(doc_, attrs_, name, pw_, types, ctypes):
+        return _read_attr(doc_, attrs_, name, pw_, types, ctypes, draco)
+
     pos = _attr(doc, attrs, "POSITION", pw, ("VEC3",), pos_ct)
     n = len(pos)
     normals = _attr(doc, attrs, "NORMAL", pw, ("VEC3",), nrm_ct)
@@ -88,7 +102,7 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
     uv0 = _attr(doc, attrs, "TEXCOORD_0", pw, ("VEC2",), uv_ct)
     uv1 = _attr(doc, attrs, "TEXCOORD_1", pw, ("VEC2",), uv_ct)
     colors = _attr(doc, attrs, "COLOR_0", pw, ("VEC3", "VEC4"), FLOAT + (5121, 5123))
-    if colors is not None:
+    if colors is not None and (draco is None or "COLOR_0" not in draco):
         ca = doc.array("accessors")[attrs["COLOR_0"]]
         if ca["componentType"] != 5126 and not ca.get("normalized", False):
             # COLOR_0 integers must be normalized per spec; treat them so rather than as 0..255 floats
@@ -102,7 +116,11 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
     joints, joint_weights = read_influences(doc, attrs, pw, n)
     morph = read_morph_targets(doc, prim, pw, n, quantized)
     ind_acc = doc.get(prim, "indices", pw, "int", None)
-    if ind_acc is not None:
+    if draco_idx is not None:
+        idx = draco_idx
+        if idx.size and int(idx.max()) >= n:
+            doc.fail(pw + "/extensions/KHR_draco_mesh_compression", f"Draco index {int(idx.max())} >= {n} vertices")
+    elif ind_acc is not None:
         doc.item("accessors", ind_acc, pw + "/indices")
         idx = read_indices(doc, ind_acc, pw + "/indices")
         if idx.size and int(idx.max()) >= n:
