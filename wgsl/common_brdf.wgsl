@@ -25,6 +25,9 @@ struct Surface {
     occlusion: f32,
     normal: vec3<f32>, // unit length (safe_normalize'd)
     emissive: vec3<f32>,
+#ifdef SHADE_EXT
+    ext: SurfaceExt,   // KHR_materials_* lobes (common_brdf_ext.wgsl)
+#endif
 };
 
 // Unit vector along v, or `fallback` when v is zero, NaN or infinite. Scale-free: v is first divided by
@@ -64,6 +67,9 @@ fn vis_smith_ggx_correlated(n_dot_l: f32, n_dot_v: f32, alpha: f32) -> f32 {
 // Outgoing radiance towards `v` from one light arriving along `l` (unit, towards the light) with
 // radiance-scale `light` (intensity x colour x attenuation; units per KHR_lights_punctual).
 fn brdf_direct(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> vec3<f32> {
+#ifdef SHADE_EXT
+    return brdf_direct_ext(s, v, l, light);
+#else
     let n = s.normal;
     let n_dot_l = dot(n, l);
     if (n_dot_l <= 0.0) {
@@ -82,6 +88,7 @@ fn brdf_direct(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> vec3
     let diffuse = s.base_color * ((1.0 - s.metallic) * (1.0 - f_dielectric) / PI);
     let specular = f * (d_ggx(n, h, n_dot_h, alpha) * vis_smith_ggx_correlated(n_dot_l, n_dot_v, alpha));
     return (diffuse + specular) * light * n_dot_l;
+#endif
 }
 
 // KHR_lights_punctual range falloff (the spec's recommended smooth window) over inverse square:
@@ -116,3 +123,7 @@ fn clamp_hdr(c: vec3<f32>) -> vec3<f32> {
     let finite = select(c, vec3<f32>(0.0), c != c);
     return clamp(finite, vec3<f32>(0.0), vec3<f32>(65000.0));
 }
+
+#ifdef SHADE_EXT
+#include "common_brdf_ext.wgsl"
+#endif

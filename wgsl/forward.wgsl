@@ -1,10 +1,14 @@
-// Forward shading of BLEND materials after deferred lighting: same geometry, same material
+// Forward shading of BLEND materials (and, with TRANSMISSION, of transmissive ones: passes/transmission.py)
+// after deferred lighting: same geometry, same material
 // evaluation, same BRDF and lights (every light, no tiles: transparent surfaces are few), blended
 // "over" the HDR target with depth test against the opaque depth and no depth writes.
 #include "gen_layout_forward.wgsl"
 #include "geometry_vertex.wgsl"
 #include "geometry_material.wgsl"
 #include "lighting_shade.wgsl"
+#ifdef TRANSMISSION
+#include "transmission_sample.wgsl"
+#endif
 
 @fragment
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
@@ -20,6 +24,15 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     s.normal = ms.normal;
     s.emissive = ms.emissive;
     let v = view_dir_at_pixel(in.position.xy);
+#ifdef SHADE_EXT
+    s.ext = surface_ext(ms.ext);
+#ifdef TRANSMISSION
+    // thickness is in the mesh's space: scaled to world units by the draw's mean axis scale (the viewer's)
+    let m = draws[in.draw].world_from_model;
+    s.ext.thickness = s.ext.thickness * (length(m[0].xyz) + length(m[1].xyz) + length(m[2].xyz)) / 3.0;
+    s.ext.transmitted = refracted_radiance(s, v, in.world_pos);
+#endif
+#endif
     var c = shade_base(s, v);
 #ifdef LIGHTS
     for (var i = 0u; i < frame.light_count; i = i + 1u) {

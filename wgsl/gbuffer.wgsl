@@ -12,6 +12,13 @@ struct GBufferOut {
 #ifdef EMISSIVE_TARGET
     @location(3) emissive: vec4<f32>,  // linear HDR emission (strength > 1 survives: float target)
 #endif
+#ifdef MATERIAL_EXT
+#ifdef EMISSIVE_TARGET
+    @location(4) ext: vec4<u32>,       // KHR_materials_* per-pixel values (geometry_material_ext.wgsl)
+#else
+    @location(3) ext: vec4<u32>,
+#endif
+#endif
 };
 
 @fragment
@@ -32,6 +39,9 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> GBufferOut {
     out.material = vec4<f32>(ms.roughness, ms.metallic, ms.unlit, 1.0);
 #ifdef EMISSIVE_TARGET
     out.emissive = vec4<f32>(ms.emissive, 1.0);
+#endif
+#ifdef MATERIAL_EXT
+    out.ext = pack_ext(ms.ext, material_ext[ms.ext.row].info.x);
 #endif
     return out;
 }

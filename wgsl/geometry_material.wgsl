@@ -91,6 +91,9 @@ struct MaterialSample {
     normal: vec3<f32>,     // unit world normal (normal-mapped, flipped on back faces of double-sided)
     emissive: vec3<f32>,
     unlit: f32,
+#ifdef MATERIAL_EXT
+    ext: ExtSample,        // KHR_materials_* texture values (geometry_material_ext.wgsl)
+#endif
 };
 
 #ifndef UBER
@@ -166,6 +169,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
         let towards_eye = safe_normalize(-in.pos_rel, vec3<f32>(0.0, 1.0, 0.0));
         n = safe_normalize(cross(dp_dy, dp_dx), towards_eye);
     }
+    let n_geo = n;  // before normal mapping: the clearcoat's normal without its own texture
 
 #ifdef NORMAL_MAP
     if (has_normal_map) {
@@ -218,5 +222,12 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
     }
 #endif
     ms.emissive = clamp_hdr(emissive * frame.exposure);  // pre-exposed, as the HDR target (gpu_structs.py Frame)
+#ifdef MATERIAL_EXT
+    ms.ext = evaluate_material_ext(in, d.material, n_geo, facing, uv0, uv1, dp_dx, dp_dy);
+#endif
     return ms;
 }
+
+#ifdef MATERIAL_EXT
+#include "geometry_material_ext.wgsl"
+#endif

@@ -39,6 +39,10 @@ fn read_surface(p: vec2<i32>) -> Surface {
 #else
     s.emissive = vec3<f32>(0.0);
 #endif
+#ifdef SHADE_EXT
+    let w = textureLoad(gb_ext, p, 0);
+    s.ext = surface_ext(unpack_ext(w, material_ext[w.x & 65535u].info.x));
+#endif
     return s;
 }
 

@@ -6,6 +6,9 @@
 #ifdef ENV
 #include "common_ibl.wgsl"
 #endif
+#ifdef SHADE_EXT
+#include "lighting_shade_ext.wgsl"
+#endif
 
 #ifdef LIGHTS
 // One punctual light's contribution at `p` (camera-relative, common_camera_relative.wgsl), pre-exposed.
@@ -34,7 +37,9 @@ fn shade_base(s: Surface, v: vec3<f32>) -> vec3<f32> {
     if (frame.sun_intensity > 0.0) {
         c = c + brdf_direct(s, v, -frame.sun_direction, frame.sun_color * frame.sun_intensity);
     }
-#ifdef ENV
+#ifdef SHADE_EXT
+    c = c + ibl_ext_terms(s, v) * s.occlusion;  // lighting_shade_ext.wgsl
+#elif defined(ENV)
     let n_dot_v = max(dot(s.normal, v), MIN_DOT);
     let f0 = mix(vec3<f32>(0.04), s.base_color, s.metallic);
     let c_diff = mix(s.base_color, vec3<f32>(0.0), s.metallic);
@@ -48,7 +53,11 @@ fn shade_base(s: Surface, v: vec3<f32>) -> vec3<f32> {
 #endif
     // Constant ambient (the thesis's 0.1 x albedo, as a setting), darkened by occlusion.
     c = c + s.base_color * (frame.ambient * s.occlusion);
+#ifdef SHADE_EXT
+    return c + emission_ext(s, v);
+#else
     return c + s.emissive;
+#endif
 }
 
 // The view direction (unit, towards the eye) at an output pixel centre: the reverse of the camera ray

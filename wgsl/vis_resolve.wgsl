@@ -130,4 +130,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 #ifdef EMISSIVE_TARGET
     textureStore(out_emissive, p, vec4<f32>(ms.emissive, 1.0));
 #endif
+#ifdef MATERIAL_EXT
+    textureStore(out_ext, p, pack_ext(ms.ext, material_ext[ms.ext.row].info.x));
+#endif
 }

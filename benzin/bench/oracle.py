@@ -76,11 +76,26 @@ def framing(path) -> dict:
     }
 
 
-def oracle_config(setup: dict, model_url: str, size: int) -> dict:
+# Extensions whose shaders in the oracle sample its environment LUTs even without IBL (its README): such
+# models are rendered with the neutral environment loaded (its radiance is multiplied by 0 without IBL).
+ENV_LUT_EXTENSIONS = {"KHR_materials_sheen", "KHR_materials_transmission", "KHR_materials_volume"}
+ENV_HDR = "assets/neutral_env.hdr"
+
+
+def needs_env_luts(path) -> bool:
+    from ..scene import load_model
+
+    return bool(ENV_LUT_EXTENSIONS & set(load_model(path).extensions_used))
+
+
+def oracle_config(setup: dict, model_url: str, size: int, env_luts: bool = False) -> dict:
     """The same setup in the oracle's keys (exposure linear, lights in KHR_lights_punctual form)."""
     lights = [{k: v for k, v in l.items() if k != "name"} for l in setup["lights"]]
-    return {"model": model_url, "width": size, "height": size, "camera": setup["camera"], "lights": lights,
-            "toneMap": "NONE", "exposure": 2.0 ** setup["exposure"], "useIBL": False, "clearColor": [0, 0, 0, 255]}
+    cfg = {"model": model_url, "width": size, "height": size, "camera": setup["camera"], "lights": lights,
+           "toneMap": "NONE", "exposure": 2.0 ** setup["exposure"], "useIBL": False, "clearColor": [0, 0, 0, 255]}
+    if env_luts:
+        cfg["envHdr"] = ENV_HDR
+    return cfg
 
 
 def to_oracle_space(linear) -> np.ndarray:
@@ -235,7 +250,7 @@ def compare(cases: list, out_dir, oracle_dir, size: int = 256, settings=None, re
         setup = dict(framing(c.path), width=size, height=size)
         setups[c.name] = setup
         (out / "setups" / f"{c.name}.setup.json").write_text(json.dumps(setup, indent=1))
-        cfg = oracle_config(setup, str(c.path), size)
+        cfg = oracle_config(setup, str(c.path), size, needs_env_luts(c.path))
         (out / "setups" / f"{c.name}.oracle.json").write_text(json.dumps(cfg, indent=1))
         ref_png = out / "oracle" / f"{c.name}.png"
         if not (reuse_oracle and ref_png.exists()):

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .gltf_write import GltfBuilder
+from .oracle_ext_models import EXT_MODELS
 
 UNLIT = "KHR_materials_unlit"
 TRANSFORM = "KHR_texture_transform"
@@ -146,6 +147,7 @@ MODELS = {
     "LinearInterpolationTest": linear_interpolation_test,
     "TextureTransformClampTest": texture_transform_clamp_test,
     "RoughnessExtremesTest": roughness_extremes_test,
+    **EXT_MODELS,  # the PBR extensions (oracle_ext_models.py)
 }
 
 

@@ -21,6 +21,12 @@ _SCALARS = {"f32": np.float32, "u32": np.uint32, "i32": np.int32, "f16": np.floa
 # WGSL type -> (align, size, numpy base, numpy shape)
 def _type_info(t: str):
     t = t.replace(" ", "")
+    if t.startswith("array<") and t.endswith(">") and "," in t:  # fixed-size arrays of 16-byte elements
+        inner, count = t[6:-1].rsplit(",", 1)
+        a, size, base, shape = _type_info(inner)
+        if size % a or not count.isdigit():
+            raise GpuError(f"WGSL type {t!r}: benzin's layout helper supports arrays of vec2/vec4 elements")
+        return a, size * int(count), base, (int(count),) + shape
     if t in _SCALARS:
         base = _SCALARS[t]
         size = np.dtype(base).itemsize

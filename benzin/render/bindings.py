@@ -29,6 +29,7 @@ SCENE_GROUP = Group(
     Slot("draws", "read-only-storage", "array<Draw>"),
     Slot("materials", "read-only-storage", "array<Material>"),
     Slot("indices", "read-only-storage", "array<u32>"),
+    Slot("material_ext", "read-only-storage", "array<MaterialExt>"),  # one row per material (extensions)
 )
 # The descriptor tables (bindless texture emulation): layout and WGSL come from the DescriptorManager.
 TEXTURE_TABLES = ExternalGroup("textures", "gen_textures.wgsl")
@@ -42,6 +43,9 @@ GBUFFER_GROUP = Group(
     Slot("gb_material", "unfilterable-texture"),
     Slot("gb_depth", "unfilterable-texture"),
     Slot("gb_emissive", "unfilterable-texture", when="EMISSIVE_TARGET"),
+    # KHR_materials_* lobes (common_brdf_ext.wgsl): the packed per-pixel values and the extension rows
+    Slot("gb_ext", "uint-texture", when="MATERIAL_EXT"),
+    Slot("material_ext", "read-only-storage", "array<MaterialExt>", when="MATERIAL_EXT"),
 )
 # Punctual lights and the environment (specular cube, its sampler, SH irradiance), each only when
 # the frame has them; with SKY also the radiance cube the sky is drawn from (common_sky.wgsl).
@@ -52,6 +56,10 @@ LIGHTS_ENV_GROUP = Group(
     Slot("env_sampler", "sampler", when="ENV"),
     Slot("env_sh", "uniform", "EnvSH", when="ENV"),
     Slot("sky_cube", "texture", view_dimension="cube", when="SKY"),
+    # the BRDF lookup table (brdf_lut.wgsl) and, for the transmission pass, the opaque image behind
+    Slot("brdf_lut", "texture", when="BRDF_LUT"),
+    Slot("lut_sampler", "sampler", when="BRDF_LUT"),
+    Slot("transmission_src", "texture", when="TRANSMISSION"),
 )
 
 # --- pass-private groups --------------------------------------------------------------------------
@@ -83,6 +91,13 @@ DEFORM_GROUP = Group(
     Slot("deform_deltas", "read-only-storage", "array<f32>", visibility=COMPUTE),
     Slot("deform_pose", "read-only-storage", "array<vec4<f32>>", visibility=COMPUTE),
 )
+# The transmission pass's mip chain of the opaque image (passes/transmission.py, wgsl/transmission_mips.wgsl).
+MIPS_GROUP = Group(
+    "transmission_mips",
+    Slot("mip_src", "texture", visibility=COMPUTE, when="LEVEL0"),
+    Slot("mip_prev", "storage-texture", format=HDR_FORMAT, access="read-only", visibility=COMPUTE, when="LEVELK"),
+    Slot("mip_dst", "storage-texture", format=HDR_FORMAT, visibility=COMPUTE),
+)
 SKY_GROUP = Group("sky", Slot("sky_cube", "texture", view_dimension="cube", visibility=FRAGMENT),
                   Slot("env_sampler", "sampler", visibility=FRAGMENT))
 
@@ -90,6 +105,9 @@ SKY_GROUP = Group("sky", Slot("sky_cube", "texture", view_dimension="cube", visi
 GBUFFER_ALBEDO = "rgba8unorm-srgb"  # base colour (sRGB-encoded), occlusion in alpha
 GBUFFER_MATERIAL = "rgba8unorm"  # roughness, metallic, unlit flag, coverage
 GBUFFER_EMISSIVE = "rgba16float"  # fallback; see emissive_format()
+# The material extensions' per-pixel values, only when an opaque material has a deferred extension
+# (clearcoat, sheen, specular, iridescence, ior): packed words, layout in common_brdf_ext.wgsl (16 B/pixel).
+GBUFFER_EXT = "rgba32uint"
 DEPTH_FORMAT = "depth32float"  # reversed-Z (1 near, 0 far), cleared to 0, compare "greater"
 # Normal encodings (a quality/speed knob): name -> (raster G-buffer format, shader defines).
 NORMAL_ENCODINGS = {
@@ -126,10 +144,11 @@ class GBuffer:
     formats: tuple  # ((name, format), ...) in write order: albedo, normal, material[, emissive]
     depth: str = "depth"
     emissive: str | None = None
-    defines: tuple = ()  # sorted (name, value): NORMAL_OCT, NORMAL_UNORM, EMISSIVE_TARGET
+    defines: tuple = ()  # sorted (name, value): NORMAL_OCT, NORMAL_UNORM, EMISSIVE_TARGET, MATERIAL_EXT
     albedo: str = "gb.albedo"
     normal: str = "gb.normal"
     material: str = "gb.material"
+    ext: str | None = None  # "gb.ext" when MATERIAL_EXT
 
     @property
     def colors(self) -> list:
@@ -140,13 +159,17 @@ class GBuffer:
         return dict(self.formats)[name]
 
     def reads(self) -> list:
-        """Names in GBUFFER_GROUP's slot order: albedo, normal, material, depth[, emissive]."""
-        return [self.albedo, self.normal, self.material, self.depth] + ([self.emissive] if self.emissive else [])
+        """Names in GBUFFER_GROUP's slot order: albedo, normal, material, depth[, emissive][, ext]."""
+        return ([self.albedo, self.normal, self.material, self.depth] + ([self.emissive] if self.emissive else [])
+                + ([self.ext] if self.ext else []))
 
     def resources(self, ctx) -> dict:
         """GBUFFER_GROUP's slots -> this frame's views (for ``GBUFFER_GROUP.bind``)."""
         slots = [s.name for _, s in GBUFFER_GROUP.present(dict(self.defines))]
-        return dict(zip(slots, (ctx.view(n) for n in self.reads())))
+        res = dict(zip(slots, (ctx.view(n) for n in self.reads())))
+        if self.ext:
+            res["material_ext"] = ctx.extra.scene.materials.ext_buffer
+        return res
 
     @property
     def define_dict(self) -> dict:
@@ -157,25 +180,38 @@ def _defines(d: dict) -> tuple:
     return tuple(sorted((k, str(v)) for k, v in d.items()))
 
 
-def raster_gbuffer(normal_encoding: str, emissive_fmt: str | None) -> GBuffer:
-    """The raster path's G-buffer (bytes per pixel with oct16f normals: 4 + 4 + 4 + 4 depth, +4 emission)."""
+def _with_ext(formats: list, d: dict, ext: bool) -> str | None:
+    if not ext:
+        return None
+    formats.append(("gb.ext", GBUFFER_EXT))
+    d["MATERIAL_EXT"] = 1
+    return "gb.ext"
+
+
+def raster_gbuffer(normal_encoding: str, emissive_fmt: str | None, ext: bool = False) -> GBuffer:
+    """The raster path's G-buffer (bytes per pixel with oct16f normals: 4 + 4 + 4 + 4 depth, +4 emission,
+    +16 material extensions)."""
     fmt, defines = NORMAL_ENCODINGS[normal_encoding]
     formats = [("gb.albedo", GBUFFER_ALBEDO), ("gb.normal", fmt), ("gb.material", GBUFFER_MATERIAL)]
     d = dict(defines)
     if emissive_fmt:
         formats.append(("gb.emissive", emissive_fmt))
         d["EMISSIVE_TARGET"] = 1
-    return GBuffer(tuple(formats), emissive="gb.emissive" if emissive_fmt else None, defines=_defines(d))
+    ext_name = _with_ext(formats, d, ext)
+    return GBuffer(tuple(formats), emissive="gb.emissive" if emissive_fmt else None, defines=_defines(d),
+                   ext=ext_name)
 
 
-def visibility_gbuffer(normal_encoding: str, emissive: bool) -> GBuffer:
-    """The visibility path's G-buffer, written by the resolve kernel (storage formats)."""
+def visibility_gbuffer(normal_encoding: str, emissive: bool, ext: bool = False) -> GBuffer:
+    """The visibility path's G-buffer, written by the resolve kernel (storage formats; rgba32uint is one)."""
     formats = [("gb.albedo", VIS_ALBEDO), ("gb.normal", VIS_NORMAL), ("gb.material", VIS_MATERIAL)]
     d = {"NORMAL_OCT": 1} if normal_encoding != "xyz16f" else {}
     if emissive:
         formats.append(("gb.emissive", VIS_EMISSIVE))
         d["EMISSIVE_TARGET"] = 1
-    return GBuffer(tuple(formats), emissive="gb.emissive" if emissive else None, defines=_defines(d))
+    ext_name = _with_ext(formats, d, ext)
+    return GBuffer(tuple(formats), emissive="gb.emissive" if emissive else None, defines=_defines(d),
+                   ext=ext_name)
 
 
 # --- shader layouts (one per entry shader; the WGSL includes gen_layout_<name>.wgsl) --------------
@@ -188,6 +224,7 @@ VIS_RESOLVE_GROUP = Group(
     Slot("out_normal", "storage-texture", format=VIS_NORMAL, visibility=COMPUTE),
     Slot("out_material", "storage-texture", format=VIS_MATERIAL, visibility=COMPUTE),
     Slot("out_emissive", "storage-texture", format=VIS_EMISSIVE, when="EMISSIVE_TARGET", visibility=COMPUTE),
+    Slot("out_ext", "storage-texture", format=GBUFFER_EXT, when="MATERIAL_EXT", visibility=COMPUTE),
 )
 VIS_RESOLVE_LAYOUT = ShaderLayout("vis_resolve", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, VIS_RESOLVE_GROUP)
 LIGHTING_FS_LAYOUT = ShaderLayout("lighting_fs", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP)
@@ -198,6 +235,7 @@ SKY_LAYOUT = ShaderLayout("sky", FRAME_GROUP, SKY_GROUP)
 DEFORM_LAYOUT = ShaderLayout("deform", DEFORM_GROUP)
 AA_RESOLVE_LAYOUT = ShaderLayout("aa_resolve", AA_RESOLVE_GROUP, HDR_OUT_GROUP)
 FXAA_LAYOUT = ShaderLayout("aa_fxaa", FXAA_GROUP)
+MIPS_LAYOUT = ShaderLayout("transmission_mips", MIPS_GROUP)
 
 for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT):
     assert _layout.index("textures") == TEXTURE_TABLES_INDEX, _layout.name

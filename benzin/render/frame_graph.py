@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..scene.model import FEATURE_ALPHA_MASK
+from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK
 from .bindings import raster_gbuffer, visibility_gbuffer
 from .passes.antialias import add_antialiased_output
 from .passes.compute_raster import CellsResolvePass, ComputeVisPass, DepthAttachmentPass, hardware_masked
@@ -24,6 +24,7 @@ from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
 from .passes.sky import SkyPass
 from .passes.tonemap import TonemapPass
+from .passes.transmission import TransmissionCopyPass, TransmissionPass
 from .passes.transparent import TransparentPass
 from .passes.visibility import ResolvePass, VisibilityPass
 
@@ -33,6 +34,7 @@ LIGHTS = "lights"
 ENV_CUBE = "env.cube"  # radiance cube: the sky (mip 0)
 ENV_SPECULAR = "env.specular"  # GGX-prefiltered cube: specular IBL
 HDR = "hdr"
+BRDF_LUT = "brdf_lut"  # the BRDF lookup table (render/brdf_lut.py): only frames with material extensions
 VERTICES = "scene.vertices"  # the geometry pool's vertex buffer (the deformation pass writes its deformed region)
 
 
@@ -60,6 +62,17 @@ class FrameFeatures:
     raster_mode: str = "atomic64"  # geometry "compute": "atomic64" or "two-pass" (no 64-bit atomics)
     tonemap: str = "neutral"  # the operator: a shader define of the tonemap pass (see passes/tonemap.py)
     antialias: str = "none"  # settings.ANTIALIAS_MODES; the renderer passes "none" for debug views
+    transmission_permutations: tuple = ()  # ... of the KHR_materials_transmission batches
+
+    @property
+    def ext_features(self) -> frozenset:
+        """The deferred KHR_materials_* lobes of the opaque batches (the G-buffer's extension target)."""
+        return frozenset().union(*self.opaque_permutations) & DEFERRED_EXT_FEATURES
+
+    @property
+    def needs_lut(self) -> bool:
+        perms = self.opaque_permutations + self.blend_permutations + self.transmission_permutations
+        return bool(self.transmission_permutations) or any(f in EXT_FEATURES for p in perms for f in p)
 
     @property
     def blend(self) -> bool:
@@ -71,9 +84,10 @@ class FrameFeatures:
 
     def gbuffer(self):
         """The G-buffer contract of this frame (bindings.GBuffer)."""
+        ext = bool(self.ext_features)
         if self.geometry in ("visibility", "compute"):
-            return visibility_gbuffer(self.normal_encoding, self.emissive_format is not None)
-        return raster_gbuffer(self.normal_encoding, self.emissive_format)
+            return visibility_gbuffer(self.normal_encoding, self.emissive_format is not None, ext)
+        return raster_gbuffer(self.normal_encoding, self.emissive_format, ext)
 
 
 def build_frame_graph(graph, f: FrameFeatures) -> dict:
@@ -103,7 +117,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
             add(VisibilityPass(masked, vis="vis.hw", depth="depth.hw", select=hardware_masked, name="vis.masked"))
         add(CellsResolvePass(gb, frozenset().union(*f.opaque_permutations), raster,
                              *(("vis.hw", "depth.hw") if masked else ())))
-        if f.view == "final" and (f.blend or (sky and f.lighting == "fragment")):
+        if f.view == "final" and (f.blend or f.transmission_permutations or (sky and f.lighting == "fragment")):
             depth_attachment = add(DepthAttachmentPass(gb.depth, "depth.attachment")).target
     else:
         add(GBufferPass(gb, f.opaque_permutations))
@@ -111,11 +125,15 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         add(DebugViewPass(gb, OUTPUT, f.output_format))
     else:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
-        add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky))
+        lut = BRDF_LUT if f.needs_lut else None
+        add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut, ext_features=f.ext_features))
         if sky and f.lighting == "fragment":
             add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
+        if f.transmission_permutations:
+            add(TransmissionCopyPass(hdr))
+            add(TransmissionPass(f.transmission_permutations, lights, env, hdr, depth_attachment, lut))
         if f.blend:
-            add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment))
+            add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut))
         if f.antialias == "none":
             add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap))
         else:  # the SSAA resolve, the tonemap, FXAA (passes/antialias.py)

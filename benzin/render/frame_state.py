@@ -66,10 +66,10 @@ class FrameState:
             self.env_sh_buffer.write(sh)
             self._sh_written_for = env
         s = self.scene
-        buffers = (s.geometry.vertices, s.draw_buffer, s.materials.buffer, s.geometry.indices)
+        buffers = (s.geometry.vertices, s.draw_buffer, s.materials.buffer, s.geometry.indices, s.materials.ext_buffer)
         if self._scene_buffers is None or any(a is not b for a, b in zip(buffers, self._scene_buffers)):
-            self.scene_group = SCENE_GROUP.bind(self.device,
-                                                dict(zip(("vertices", "draws", "materials", "indices"), buffers)),
+            self.scene_group = SCENE_GROUP.bind(self.device, dict(zip(
+                ("vertices", "draws", "materials", "indices", "material_ext"), buffers)),
                                           label="scene")
             self._scene_buffers = buffers
 

@@ -26,8 +26,10 @@ from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
 from . import readback_frames
+from .brdf_lut import brdf_lut_texture
 from .frame_keys import UNSET, Memo, snapshot
-from .frame_graph import ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, VERTICES, FrameFeatures, build_frame_graph
+from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, VERTICES, FrameFeatures,
+                          build_frame_graph)
 from .frame_state import FrameState
 from .graph import RenderGraph, TransientPool
 from .passes.deform import DEFORM_INPUTS
@@ -124,11 +126,14 @@ class Renderer:
             env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
             blend_permutations=scene.blend_permutations,
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
-            tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none")
+            tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",
+            transmission_permutations=scene.transmission_permutations)
 
-    def _imports(self, env, out_obj):
+    def _imports(self, env, out_obj, features=None):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""
         objs = {OUTPUT: out_obj}
+        if features is not None and features.needs_lut:
+            objs[BRDF_LUT] = brdf_lut_texture(self.device)
         if self.lights.buffer is not None:
             objs[LIGHTS] = self.lights.buffer
         if env is not None:
@@ -248,7 +253,7 @@ class Renderer:
         if features is UNSET:
             features = self._features_memo.put(features_key, self.frame_features(env, out_format, out_storage,
                                                                                  want_hdr))
-        self._plan_for(features, self._imports(env, out_obj), out_format)
+        self._plan_for(features, self._imports(env, out_obj, features), out_format)
         self.frames.begin_frame()
         timers = self.timers
         try:

@@ -22,7 +22,8 @@ HERE = Path(__file__).resolve().parent
 OUT = HERE / "oracle"
 SIZE = 128
 SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures")
-GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV")
+GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV",
+             "ClearcoatTest", "SheenTest", "SpecularIorTest", "TransmissionTest", "IridescenceTest")
 NAMES = SHARED_MODELS + GENERATED
 
 
@@ -38,7 +39,7 @@ def model_paths(folder, shared_gltf) -> dict:
 
 def main(argv=None) -> int:
     sys.path.insert(0, str(HERE.parents[1]))
-    from benzin.bench.oracle import framing, oracle_config, render_oracle
+    from benzin.bench.oracle import framing, needs_env_luts, oracle_config, render_oracle
     from benzin.bench.oracle_cli import SHARED_GLTF
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -54,7 +55,8 @@ def main(argv=None) -> int:
                 print(f"skip {name}: not available (shared models at {SHARED_GLTF}?)")
                 continue
             setups[name] = dict(framing(paths[name]), width=SIZE, height=SIZE)
-            jobs.append(dict(oracle_config(setups[name], str(paths[name]), SIZE), path=str(paths[name]),
+            cfg = oracle_config(setups[name], str(paths[name]), SIZE, needs_env_luts(paths[name]))
+            jobs.append(dict(cfg, path=str(paths[name]),
                              out=str(Path(tmp) / f"{name}.png")))
         render_oracle(args.oracle, jobs)
         for name, setup in setups.items():

@@ -20,9 +20,11 @@ from PIL import Image as PILImage
 from ...color import linear_to_srgb, srgb_to_linear
 from ...gpu.buffer import STORAGE, Buffer
 from ...gpu.descriptors import DescriptorManager, mip_levels
+from ...scene.material_ext import ext_texture_refs
 from ...scene.model import DEFAULT_MATERIAL
 from ...workers import thread_map
 from ...scene.pose_pointers import animated_materials, posed_material
+from .material_ext import ext_record, ext_slot_srgb, ext_table
 from ..gpu_structs import (
     MATERIAL, MATERIAL_FLAG_BLEND, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_MASK, MATERIAL_FLAG_UNLIT, NO_TEXTURE,
 )
@@ -104,6 +106,8 @@ class MaterialTable:
         self.max_texture_size = min(max_texture_size, device.limits.get("max-texture-dimension-2d", 8192))
         self._default = self._record(DEFAULT_MATERIAL, [NO_TEXTURE] * 5)  # row 0: the default material
         self._model_records = {}  # model uid -> its material records
+        self._model_ext = {}  # model uid -> its MATERIAL_EXT rows (parallel to the records)
+        self.ext_buffer = None
         self.base = {}  # model uid -> index of its first material
         self.handles = {}  # model uid -> list of descriptor handles (freed with the model)
         self.buffer = None
@@ -123,9 +127,10 @@ class MaterialTable:
         srgb = (True, False, False, False, True)
         # by pixel array: images of one file listing the same source share it (uploaded once)
         wanted = {}  # (id of the pixels, sRGB?) -> pixels, in first-use order
+        ext_srgb = ext_slot_srgb()
         for mat in model.materials:
-            for name, is_srgb in zip(slots, srgb):
-                ref = getattr(mat, name)
+            core = [(getattr(mat, name), is_srgb) for name, is_srgb in zip(slots, srgb)]
+            for ref, is_srgb in core + list(zip(ext_texture_refs(mat), ext_srgb)):
                 if ref is not None and 0 <= ref.image < len(model.images) and model.images[ref.image] is not None:
                     pixels = model.images[ref.image].pixels
                     wanted.setdefault((id(pixels), is_srgb), pixels)
@@ -148,11 +153,14 @@ class MaterialTable:
                 return NO_TEXTURE
             return uploaded[(id(model.images[ref.image].pixels), is_srgb)]
 
-        records = []
+        records, ext_rows = [], []
         for mat in model.materials:
+            xids = [texture_id(ref, ext_srgb[i]) for i, ref in enumerate(ext_texture_refs(mat))]
+            ext_rows.append(ext_record(mat, xids, lambda refs: sampler_bits(refs, model.samplers), _uv_rows))
             ids = [texture_id(getattr(mat, name), is_srgb) for name, is_srgb in zip(slots, srgb)]
             records.append(self._record(mat, ids, model.samplers))
         self._model_records[uid] = records
+        self._model_ext[uid] = ext_rows
         self._models[uid] = model
         self.handles[uid] = handles
         self._layout()
@@ -164,6 +172,7 @@ class MaterialTable:
         for h in self.handles.pop(uid, []):
             self.descriptors.free(h)
         del self._model_records[uid]
+        del self._model_ext[uid]
         del self._models[uid]
         self._poses = {k: v for k, v in self._poses.items() if v[1] != uid}
         self._layout()
@@ -184,6 +193,13 @@ class MaterialTable:
     def _records(self):
         model_rows = [r for records in self._model_records.values() for r in records]
         return [self._default] + model_rows + [r for key in self._poses for r in self._pose_records(key)]
+
+    @property
+    def _ext_rows(self):
+        """MATERIAL_EXT rows in the table's row order (a posed row copies its material's)."""
+        model_rows = [r for rows in self._model_ext.values() for r in rows]
+        posed = [self._model_ext[uid][m] for _, uid, rows, _ in self._poses.values() for m in rows]
+        return [ext_record(DEFAULT_MATERIAL, [], lambda refs: 0, _uv_rows)] + model_rows + posed
 
     def index_of(self, uid, material_index: int, pose=None) -> int:
         """Row of a model's material in the GPU table (0 = the default material); ``pose``'s own row when
@@ -264,7 +280,9 @@ class MaterialTable:
         table = np.stack(self._records) if len(self._records) > 1 else np.array([self._records[0]])
         if self.buffer is not None:
             self.buffer.destroy()
+            self.ext_buffer.destroy()
         self.buffer = Buffer.from_array(self.device, table.view(np.uint8).reshape(-1), STORAGE, "materials")
+        self.ext_buffer = Buffer.from_array(self.device, ext_table(self._ext_rows), STORAGE, "material extensions")
         self._dirty = False
         return True
 

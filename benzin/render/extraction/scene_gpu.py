@@ -30,7 +30,7 @@ import numpy as np
 from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
-from ...scene.model import FEATURE_EMISSIVE, MODE_TRIANGLES
+from ...scene.model import FEATURE_EMISSIVE, FEATURE_TRANSMISSION, MODE_TRIANGLES
 from ...scene.pose import Pose, instance_offsets
 from ...scene.pose_bounds import copy_bounds
 from ...scene.pose_pointers import animated_features
@@ -58,6 +58,7 @@ class Batch:
     first_draw: int
     count: int
     center: np.ndarray  # model-space centre of the primitive (for back-to-front sorting)
+    transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
 
 
 class SceneGPU:
@@ -197,6 +198,7 @@ class SceneGPU:
                 features=features, double_sided=mat.double_sided, mirrored=mirrored_local,
                 blend=mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
                 base_vertex=base, first_draw=total, count=count, center=(lo + hi) / 2,
+                transmission=FEATURE_TRANSMISSION in features,
             ))
             box = np.array([lo, hi], np.float64)
             for row, local, mat_index, _, _, pose, mi, model, deform, offsets in items:  # arrays per placement run
@@ -338,10 +340,10 @@ class SceneGPU:
         self._world_key = None
         self.geometry.release()
         self.deformer.release()
-        for b in (self.draw_buffer, self.materials.buffer):
+        for b in (self.draw_buffer, self.materials.buffer, self.materials.ext_buffer):
             if b is not None:
                 b.destroy()
-        self.draw_buffer = self.materials.buffer = None
+        self.draw_buffer = self.materials.buffer = self.materials.ext_buffer = None
 
     # --- queries -----------------------------------------------------------------------------------
     @property
@@ -353,12 +355,14 @@ class SceneGPU:
         cached = getattr(self, "_summary_cache", None)
         if cached is None or cached[0] != self.structure_version:
 
-            def perms(blend):
-                return tuple(sorted({b.features for b in self.batches if b.blend == blend}, key=sorted))
+            def perms(blend, transmission=False):
+                return tuple(sorted({b.features for b in self.batches
+                                     if b.blend == blend and b.transmission == transmission}, key=sorted))
 
             cached = self._summary_cache = (self.structure_version, perms(False), perms(True),
                                             any(FEATURE_EMISSIVE in b.features for b in self.batches),
-                                            [b for b in self.batches if not b.blend])
+                                            [b for b in self.batches if not b.blend and not b.transmission],
+                                            perms(False, True) + perms(True, True))
         return cached
 
     @property
@@ -372,19 +376,29 @@ class SceneGPU:
         return self._summary()[2]
 
     @property
+    def transmission_permutations(self) -> tuple:
+        """The feature sets of the KHR_materials_transmission batches (the transmission pass's permutations)."""
+        return self._summary()[5]
+
+    def transmission_batches_sorted(self, ts, camera_position):
+        """Transmission batches far to near, like the transparent ones (the reference renderer sorts them too)."""
+        return self.blend_batches_sorted(ts, camera_position, transmission=True)
+
+    @property
     def has_emissive(self) -> bool:
         return self._summary()[3]
 
     def opaque_batches(self):
         return self._summary()[4]
 
-    def blend_batches_sorted(self, ts, camera_position):
-        """Transparent batches far to near (by the first instance's world-space centre)."""
+    def blend_batches_sorted(self, ts, camera_position, transmission: bool = False):
+        """Transparent batches far to near (by the first instance's world-space centre); the transmission
+        batches instead with ``transmission``."""
         worlds = self._worlds_now
         lo, hi = self.draw_bounds() if self._copy_draws else (None, None)
         out = []
         for b in self.batches:
-            if not b.blend:
+            if b.transmission != transmission or not (b.blend or transmission):
                 continue
             w = worlds[self._draw_entity_rows[b.first_draw]] @ self._local_now[b.first_draw]
             centre = b.center if lo is None else (lo[b.first_draw] + hi[b.first_draw]) / 2  # posed when deformed

@@ -9,18 +9,29 @@ of the targets (names, formats, encodings) is the contract ``bindings.GBuffer``.
 from __future__ import annotations
 
 from ...gpu.pipelines import defines_tuple
+from ...scene.model import EXT_FEATURES
 from ..bindings import DEPTH_FORMAT
 from ..graph import TextureDesc
 from .common import SceneDraws, scene_draw_config
 
 # Material features that change the G-buffer shader (others, e.g. DOUBLE_SIDED, change pipeline state too).
 SHADER_FEATURES = ("BASE_COLOR_MAP", "METAL_ROUGH_MAP", "NORMAL_MAP", "TANGENTS", "OCCLUSION_MAP", "EMISSIVE",
-                   "ALPHA_MASK", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1", "DOUBLE_SIDED", "UNLIT")
+                   "ALPHA_MASK", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1", "DOUBLE_SIDED", "UNLIT",
+                   *sorted(EXT_FEATURES))
 
 
 def material_defines(features) -> dict:
-    """The shader defines of a batch's material features."""
-    return {f: 1 for f in features if f in SHADER_FEATURES}
+    """The shader defines of a batch's material features (MATERIAL_EXT: it has a KHR_materials_* lobe)."""
+    d = {f: 1 for f in features if f in SHADER_FEATURES}
+    if any(f in EXT_FEATURES for f in features):
+        d["MATERIAL_EXT"] = 1
+    return d
+
+
+def shade_ext_defines(features) -> dict:
+    """Defines of a shading pass (lighting, forward) whose surfaces may have the lobes in ``features``."""
+    lobes = {f: 1 for f in features if f in EXT_FEATURES}
+    return {**lobes, "SHADE_EXT": 1, "BRDF_LUT": 1} if lobes else {}
 
 
 class GBufferPass:

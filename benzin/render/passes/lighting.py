@@ -12,10 +12,11 @@ from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LA
                         LIGHTS_ENV_GROUP)
 from ..graph import TextureDesc
 from .common import dispatch_2d, draw_fullscreen
+from .gbuffer import shade_ext_defines
 
 
-def lights_env_defines(lights: bool, env: bool, sky: bool = False) -> dict:
-    d = {}
+def lights_env_defines(lights: bool, env: bool, sky: bool = False, lut: bool = False) -> dict:
+    d = {"BRDF_LUT": 1} if lut else {}
     if lights:
         d["LIGHTS"] = 1
     if env:
@@ -25,10 +26,16 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False) -> dict:
     return d
 
 
-def lights_env_resources(ctx, lights: str | None, env: str | None, sky: str | None = None) -> dict:
-    """LIGHTS_ENV_GROUP's slots from the graph resources ``lights`` (buffer), ``env`` (specular cube)
-    and ``sky`` (radiance cube)."""
+def lights_env_resources(ctx, lights: str | None, env: str | None, sky: str | None = None, lut: str | None = None,
+                         transmission: str | None = None) -> dict:
+    """LIGHTS_ENV_GROUP's slots from the graph resources ``lights`` (buffer), ``env`` (specular cube),
+    ``sky`` (radiance cube), ``lut`` (brdf_lut) and ``transmission`` (the opaque image behind)."""
     res = {}
+    if lut:
+        res["brdf_lut"] = ctx.view(lut)
+        res["lut_sampler"] = ctx.device.samplers.linear_clamp
+    if transmission:
+        res["transmission_src"] = ctx.view(transmission)
     if lights:
         res["lights"] = ctx.buffer(lights)
     if env:
@@ -40,10 +47,10 @@ def lights_env_resources(ctx, lights: str | None, env: str | None, sky: str | No
     return res
 
 
-def declare_lights_env(b, lights: str | None, env: str | None, sky: str | None = None):
+def declare_lights_env(b, lights: str | None, env: str | None, sky: str | None = None, lut: str | None = None):
     if lights:
         b.read(lights, "storage-buffer")
-    for cube in (env, sky):
+    for cube in (env, sky, lut):
         if cube:
             b.read(cube, "sampled")
 
@@ -57,11 +64,13 @@ class LightingPass:
     name = "lighting"
 
     def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
-                 sky: str | None = None):
+                 sky: str | None = None, lut: str | None = None, ext_features=frozenset()):
         self.mode = mode  # "compute" | "fragment"
         self.gbuffer, self.lights, self.env, self.output = gbuffer, lights, env, output
         self.sky = sky if mode == "compute" else None
-        self.defines = {**gbuffer.define_dict, **lights_env_defines(bool(lights), bool(env), bool(self.sky))}
+        self.lut = lut if gbuffer.ext else None  # the KHR_materials_* lobes (ext_features) need the LUT
+        self.defines = {**gbuffer.define_dict, **lights_env_defines(bool(lights), bool(env), bool(self.sky)),
+                        **(shade_ext_defines(ext_features) if self.lut else {})}
 
     @property
     def shader(self):
@@ -75,7 +84,7 @@ class LightingPass:
     def setup(self, b):
         for n in self.gbuffer.reads():
             b.read(n, "sampled")
-        declare_lights_env(b, self.lights, self.env, self.sky)
+        declare_lights_env(b, self.lights, self.env, self.sky, self.lut)
         b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 1)))
         b.write(self.output, "storage" if self.mode == "compute" else "attachment")
         b.shader(self.shader, self.defines)
@@ -92,7 +101,8 @@ class LightingPass:
         dev, state = ctx.device, ctx.extra
         groups = [state.frame_group,
                   GBUFFER_GROUP.bind(dev, self.gbuffer.resources(ctx), self.defines, label="lighting gbuffer"),
-                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.lights, self.env, self.sky), self.defines,
+                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.lights, self.env, self.sky, self.lut),
+                                        self.defines,
                                         label="lighting lights+env")]
         if self.mode == "compute":
             groups.append(HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.output)}, label="lighting output"))

@@ -9,7 +9,8 @@ from __future__ import annotations
 from ...gpu.pipelines import ColorTarget, defines_tuple
 from ..bindings import FORWARD_LAYOUT, HDR_FORMAT, LIGHTS_ENV_GROUP
 from .common import draw_indexed, scene_draw_config
-from .gbuffer import material_defines
+from ...scene.model import EXT_FEATURES
+from .gbuffer import material_defines, shade_ext_defines
 from .lighting import declare_lights_env, lights_env_defines, lights_env_resources
 
 
@@ -19,32 +20,42 @@ class TransparentPass:
     name = "transparent"
 
     def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
-                 depth: str = "depth"):
+                 depth: str = "depth", lut: str | None = None):
         self.permutations = permutations
         self.lights, self.env, self.target, self.depth = lights, env, target, depth
-        self.defines = lights_env_defines(bool(lights), bool(env))
+        ext = any(f in EXT_FEATURES for p in permutations for f in p)
+        self.lut = lut if ext else None  # KHR_materials_* lobes: the LUT, bound for every batch of the pass
+        self.defines = lights_env_defines(bool(lights), bool(env), lut=bool(self.lut))
         self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="render", prepare=self.prepare)
         return self
 
+    depth_write = False  # depth-tested against the opaque depth, never written
+
     def setup(self, b):
-        b.read(self.depth, "attachment-read")
-        declare_lights_env(b, self.lights, self.env)
+        if self.depth_write:
+            b.write(self.depth, "attachment")
+        else:
+            b.read(self.depth, "attachment-read")
+        declare_lights_env(b, self.lights, self.env, lut=self.lut)
         b.write(self.target, "attachment")
         for perm in self.permutations:
-            b.shader("forward.wgsl", {**self.defines, **material_defines(perm)})
+            b.shader("forward.wgsl", self.batch_defines(perm))
+
+    def batch_defines(self, features) -> dict:
+        return {**self.defines, **material_defines(features), **shade_ext_defines(features)}
 
     def config(self, batch, texture_layout):
-        defines = defines_tuple({**self.defines, **material_defines(batch.features)})
+        defines = defines_tuple(self.batch_defines(batch.features))
         return scene_draw_config(batch, texture_layout, "forward.wgsl", (), defines, "transparent",
                                  layout=FORWARD_LAYOUT, targets=(ColorTarget(HDR_FORMAT, blend="alpha"),),
                                  depth_write=False)
 
     def prepare(self, ctx, _):
-        return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.lights, self.env), self.defines,
-                                     label="transparent lights+env")
+        return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.lights, self.env, lut=self.lut),
+                                     self.defines, label="transparent lights+env")
 
     def _pipeline(self, device, batch, layout):
         key = (batch.features, batch.mirrored)
@@ -53,6 +64,9 @@ class TransparentPass:
             pipe = self._configs[key] = device.pipelines.get(self.config(batch, layout))
         return pipe
 
+    def batches(self, scene, state):
+        return scene.blend_batches_sorted(state.transforms, state.camera_position)
+
     def execute(self, ctx, lights_env):
         state = ctx.extra
         scene = state.scene
@@ -60,7 +74,7 @@ class TransparentPass:
         for i, g in enumerate((state.frame_group, state.scene_group, state.textures_group, lights_env)):
             rp.set_bind_group(i, g)
         rp.set_index_buffer(scene.geometry.indices.wgpu, "uint32")
-        for batch in scene.blend_batches_sorted(state.transforms, state.camera_position):
+        for batch in self.batches(scene, state):
             rp.set_pipeline(self._pipeline(state.device, batch, state.textures_layout))
             draw_indexed(rp, batch)
         rp.end()

@@ -92,8 +92,10 @@ class ResolvePass:
         layout = VIS_RESOLVE_LAYOUT.groups(self.defines, {TEXTURE_TABLES.name: state.textures_layout})
         pipe = ctx.device.pipelines.get(ComputePipelineConfig("vis_resolve.wgsl", "main", defines_tuple(self.defines),
                                                               layout, label="vis.resolve"))
-        slots = ["out_albedo", "out_normal", "out_material", "out_emissive"]
-        res = {"vis": ctx.view(self.vis), **{s: ctx.view(n) for s, n in zip(slots, self.gbuffer.colors)}}
+        gb = self.gbuffer
+        names = {"out_albedo": gb.albedo, "out_normal": gb.normal, "out_material": gb.material,
+                 "out_emissive": gb.emissive, "out_ext": gb.ext}
+        res = {"vis": ctx.view(self.vis), **{s: ctx.view(n) for s, n in names.items() if n}}
         return pipe, VIS_RESOLVE_GROUP.bind(ctx.device, res, self.defines,
                                             label="vis.resolve"), ctx.texture(self.vis).size
 

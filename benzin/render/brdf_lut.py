@@ -1,0 +1,142 @@
+"""The BRDF lookup table ("brdf_lut"): one small rgba16float texture, computed once per process in numpy
+float64, read by wgsl/brdf_lut.wgsl (the one module that samples it).
+
+Indexed like the Khronos Sample Viewer's LUTs: u = N.V, v = perceptual roughness, texel centres at
+(i + 0.5) / SIZE, sampled bilinearly with clamp-to-edge.
+
+- r, g: the split-sum DFG terms of GGX with height-correlated Smith visibility (Karis 2013):
+  f0 * A + f90 * B is the directional albedo of the specular lobe, with
+  A = E[(1 - Fc) V 4 (V.H)(N.L) / (N.H)], B = E[Fc ...], Fc = (1 - V.H)^5, over GGX-sampled half vectors
+  (Hammersley points, GGX_SAMPLES of them, as the viewer's table).
+- b: E_sheen(N.V, r), the directional albedo of the Charlie sheen lobe (Estevez & Kulla 2017, with the
+  viewer's V_Sheen), by midpoint quadrature over the hemisphere of light directions. It is both the
+  sheen IBL's DFG term and the albedo-scaling term 1 - max(sheenColor) E(N.V) of KHR_materials_sheen.
+- a: 1 (free for the IBL energy work, e.g. a multiple-scattering term).
+
+Roughness 0 of the sheen lobe is clamped as the viewer does (sheenRoughness >= 1e-6: alpha 1e-12).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+SIZE = 64
+GGX_SAMPLES = 1024
+SHEEN_QUAD = 96  # midpoints per angle (theta in [0, pi/2], phi in [0, pi] by symmetry)
+
+
+def _hammersley(n: int) -> np.ndarray:
+    i = np.arange(n, dtype=np.uint64)
+    b = i.copy()
+    b = ((b << np.uint64(16)) | (b >> np.uint64(16))) & np.uint64(0xFFFFFFFF)
+    b = ((b & np.uint64(0x55555555)) << np.uint64(1)) | ((b & np.uint64(0xAAAAAAAA)) >> np.uint64(1))
+    b = ((b & np.uint64(0x33333333)) << np.uint64(2)) | ((b & np.uint64(0xCCCCCCCC)) >> np.uint64(2))
+    b = ((b & np.uint64(0x0F0F0F0F)) << np.uint64(4)) | ((b & np.uint64(0xF0F0F0F0)) >> np.uint64(4))
+    b = ((b & np.uint64(0x00FF00FF)) << np.uint64(8)) | ((b & np.uint64(0xFF00FF00)) >> np.uint64(8))
+    return np.stack([i / n, b.astype(np.float64) / 2.0 ** 32], -1)
+
+
+def v_ggx(n_dot_l, n_dot_v, alpha):
+    """Height-correlated Smith visibility G / (4 N.L N.V) (glTF 2.0 Appendix B)."""
+    a2 = alpha * alpha
+    gv = n_dot_l * np.sqrt(n_dot_v * n_dot_v * (1 - a2) + a2)
+    gl = n_dot_v * np.sqrt(n_dot_l * n_dot_l * (1 - a2) + a2)
+    s = gv + gl
+    return np.where(s > 0, 0.5 / np.where(s > 0, s, 1), 0.0)
+
+
+def ggx_dfg(n_dot_v, roughness, samples: int = GGX_SAMPLES):
+    """(A, B) of the split sum for arrays of N.V and perceptual roughness (broadcast)."""
+    mu = np.asarray(n_dot_v, np.float64)[..., None]
+    alpha = (np.asarray(roughness, np.float64) ** 2)[..., None]
+    u, w = _hammersley(samples).T
+    cos_h = np.sqrt((1 - u) / (1 + (alpha * alpha - 1) * u))
+    sin_h = np.sqrt(np.maximum(1 - cos_h * cos_h, 0))
+    phi = 2 * np.pi * w
+    hx, hz = sin_h * np.cos(phi), cos_h
+    vx, vz = np.sqrt(np.maximum(1 - mu * mu, 0)), mu
+    v_dot_h = vx * hx + vz * hz
+    n_dot_l = 2 * v_dot_h * hz - vz
+    ok = n_dot_l > 0
+    g = v_ggx(np.maximum(n_dot_l, 0), mu, alpha) * 4 * np.maximum(n_dot_l, 0) * v_dot_h / hz
+    g = np.where(ok, g, 0.0)
+    fc = (1 - np.clip(v_dot_h, 0, 1)) ** 5
+    return np.mean((1 - fc) * g, -1), np.mean(fc * g, -1)
+
+
+def d_charlie(sheen_roughness, n_dot_h):
+    alpha = np.maximum(sheen_roughness, 1e-6) ** 2
+    inv = 1 / alpha
+    sin2 = np.maximum(1 - n_dot_h * n_dot_h, 0)
+    return (2 + inv) * sin2 ** (inv * 0.5) / (2 * np.pi)
+
+
+def _lambda_sheen_helper(x, alpha):
+    t = (1 - alpha) ** 2
+    a = 21.5473 * (1 - t) + 25.3245 * t
+    b = 3.82987 * (1 - t) + 3.32435 * t
+    c = 0.19823 * (1 - t) + 0.16801 * t
+    d = -1.97760 * (1 - t) + -1.27393 * t
+    e = -4.32054 * (1 - t) + -4.85967 * t
+    return a / (1 + b * x ** c) + d * x + e
+
+
+def _lambda_sheen(cos_t, alpha):
+    near = np.exp(_lambda_sheen_helper(cos_t, alpha))
+    far = np.exp(2 * _lambda_sheen_helper(0.5, alpha) - _lambda_sheen_helper(1 - cos_t, alpha))
+    return np.where(np.abs(cos_t) < 0.5, near, far)
+
+
+def v_sheen(n_dot_l, n_dot_v, sheen_roughness):
+    """The sheen visibility of the Khronos Sample Viewer (Estevez & Kulla's Lambda fit), clamped to [0, 1]."""
+    alpha = np.maximum(sheen_roughness, 1e-6) ** 2
+    den = (1 + _lambda_sheen(n_dot_v, alpha) + _lambda_sheen(n_dot_l, alpha)) * (4 * n_dot_v * n_dot_l)
+    return np.clip(1 / np.maximum(den, 1e-300), 0, 1)
+
+
+def sheen_albedo(n_dot_v, sheen_roughness, quad: int = SHEEN_QUAD):
+    """E_sheen: integral of D_charlie V_sheen N.L over light directions (sheen colour 1), integrated over
+    half vectors (dw_l = 4 |V.H| dw_h) with s = cos(theta_h) = t^3 on midpoints t: the Charlie lobe of a
+    small roughness is a narrow ring at s = 0 (grazing microfacets), which this mapping resolves."""
+    mu = np.asarray(n_dot_v, np.float64)[..., None, None]
+    r = np.asarray(sheen_roughness, np.float64)[..., None, None]
+    t = (np.arange(2 * quad) + 0.5) / (2 * quad)
+    sc, ds = (t ** 3)[:, None], (3 * t * t / (2 * quad))[:, None]
+    ph = ((np.arange(quad) + 0.5) * (np.pi / quad))[None, :]
+    sin_h = np.sqrt(np.maximum(1 - sc * sc, 0))
+    vx = np.sqrt(np.maximum(1 - mu * mu, 0))
+    v_dot_h = vx * sin_h * np.cos(ph) + mu * sc
+    n_dot_l = 2 * v_dot_h * sc - mu
+    ok = (v_dot_h > 0) & (n_dot_l > 0)
+    nl = np.where(ok, n_dot_l, 1.0)
+    f = d_charlie(r, sc) * v_sheen(nl, mu, r) * nl * 4 * v_dot_h
+    return np.sum(np.where(ok, f, 0.0) * ds * (2 * np.pi / quad), axis=(-2, -1))
+
+
+@lru_cache(maxsize=1)
+def lut_pixels() -> np.ndarray:
+    """(SIZE, SIZE, 4) float32: rows are roughness (v), columns N.V (u)."""
+    c = (np.arange(SIZE) + 0.5) / SIZE
+    mu, rough = np.meshgrid(c, c)  # [row = roughness, column = N.V]
+    out = np.ones((SIZE, SIZE, 4), np.float64)
+    out[..., 0], out[..., 1] = ggx_dfg(mu, rough)
+    for i in range(SIZE):  # row by row: bounded memory (SIZE x quad^2 floats)
+        out[i, :, 2] = sheen_albedo(mu[i], rough[i])
+    return out.astype(np.float32)
+
+
+def brdf_lut_texture(device):
+    """The LUT as an rgba16float texture, one per device (made on first use)."""
+    from ..gpu.texture import Texture
+
+    tex = getattr(device, "_benzin_brdf_lut", None)
+    if tex is None:
+        tex = Texture.from_array(device, lut_pixels().astype(np.float16), "rgba16float", label="brdf_lut") \
+            if hasattr(Texture, "from_array") else None
+        if tex is None:
+            tex = Texture(device, SIZE, SIZE, "rgba16float", label="brdf_lut")
+            tex.upload(lut_pixels().astype(np.float16))
+        device._benzin_brdf_lut = tex
+    return tex

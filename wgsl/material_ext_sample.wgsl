@@ -1,0 +1,57 @@
+// The per-pixel KHR_materials_* texture values of a fragment and their G-buffer packing, shared by the
+// geometry side (geometry_material_ext.wgsl) and the deferred lighting (common_brdf_ext.wgsl).
+//
+// G-buffer word layout (gb.ext, rgba32uint, 16 B/pixel; decoded in common_brdf_ext.wgsl):
+//   x: material row (bits 0-15) | clearcoat texture R (16-23) | clearcoat roughness texture G (24-31)
+//   y: sheen colour texture rgb (sqrt-encoded unorm8) | sheen roughness texture A    (sheen materials)
+//      iridescence texture R | iridescence thickness texture G                        (else)
+//   z: specular colour texture rgb (sqrt-encoded) | specular texture A
+//   w: clearcoat normal, octahedral 2 x snorm16 (world space)
+struct ExtSample {
+    row: u32,
+    cc: vec2<f32>,         // clearcoat factor and roughness texture values
+    cc_normal: vec3<f32>,  // clearcoat normal (world, unit): the geometric normal without a texture
+    sheen: vec4<f32>,      // sheen colour texture rgb, sheen roughness texture a
+    specular: vec4<f32>,   // specular colour texture rgb, specular texture a
+    tr: vec2<f32>,         // transmission texture R, thickness texture G
+    irid: vec2<f32>,       // iridescence texture R, iridescence thickness texture G
+};
+
+fn pack_sqrt4(c: vec4<f32>) -> u32 {
+    let v = clamp(c, vec4<f32>(0.0), vec4<f32>(1.0));
+    return pack4x8unorm(vec4<f32>(sqrt(v.rgb), v.a));
+}
+
+fn unpack_sqrt4(w: u32) -> vec4<f32> {
+    let v = unpack4x8unorm(w);
+    return vec4<f32>(v.rgb * v.rgb, v.a);
+}
+
+// The gb.ext words of a sample (layout above); `flags` are the material's EXT_* bits.
+fn pack_ext(x: ExtSample, flags: u32) -> vec4<u32> {
+    let cc = vec2<u32>(round(clamp(x.cc, vec2<f32>(0.0), vec2<f32>(1.0)) * 255.0));
+    let w0 = min(x.row, 65535u) | (cc.x << 16u) | (cc.y << 24u);
+    var w1 = pack4x8unorm(vec4<f32>(x.irid, 0.0, 0.0));
+    if ((flags & EXT_SHEEN) != 0u) {
+        w1 = pack_sqrt4(x.sheen);
+    }
+    return vec4<u32>(w0, w1, pack_sqrt4(x.specular), pack2x16snorm(oct_encode(x.cc_normal)));
+}
+
+// The inverse: `flags` from the row in w.x & 0xffff.
+fn unpack_ext(w: vec4<u32>, flags: u32) -> ExtSample {
+    var x: ExtSample;
+    x.row = w.x & 65535u;
+    x.cc = vec2<f32>(f32((w.x >> 16u) & 255u), f32(w.x >> 24u)) / 255.0;
+    x.sheen = vec4<f32>(1.0);
+    x.irid = vec2<f32>(1.0);
+    if ((flags & EXT_SHEEN) != 0u) {
+        x.sheen = unpack_sqrt4(w.y);
+    } else {
+        x.irid = unpack4x8unorm(w.y).xy;
+    }
+    x.specular = unpack_sqrt4(w.z);
+    x.cc_normal = oct_decode(unpack2x16snorm(w.w));
+    x.tr = vec2<f32>(1.0);
+    return x;
+}
