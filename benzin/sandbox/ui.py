@@ -45,7 +45,8 @@ class SandboxUI:
         expanded, _ = imgui.begin("benzin sandbox")
         if expanded:
             self._status()
-            for title, panel in (("Camera", self._camera), ("Animation", self._animation), ("Sun", self._sun),
+            for title, panel in (("Camera", self._camera), ("Animation", self._animation),
+                                 ("Material variants", self._variants), ("Sun", self._sun),
                                  ("Point lights", self._lights),
                                  ("Environment & output", self._output), ("Scene stats", self._scene_stats),
                                  ("Frame stats", self._frame_stats), ("Adapter", self._adapter)):
@@ -106,6 +107,22 @@ class SandboxUI:
             pb.set_speed(speed)
         d = self.window.renderer.scene.deformer
         imgui.text(f"deformed {d.job_count} primitives, {d.vertex_count:,} vertices ({d.threads:,} this frame)")
+
+    def _variants(self):
+        """KHR_materials_variants of the scene's models: pick one by name (scene.variants.apply_variant)."""
+        from ..scene.variants import apply_variant, variant_names
+
+        names = variant_names(self.app.world)
+        if not names:
+            imgui.text_disabled("no KHR_materials_variants in this scene")
+            return
+        current = getattr(self, "_variant", None)
+        labels = ["(file defaults)"] + names
+        ch, i = imgui.combo("variant", labels.index(current) if current in labels else 0, labels)
+        if ch:
+            self._variant = None if i == 0 else names[i - 1]
+            apply_variant(self.app.world, self._variant)
+            self.app.message = f"variant: {labels[i]}"
 
     def _sun(self):
         sun = self.app.settings.sun

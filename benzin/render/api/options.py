@@ -35,6 +35,7 @@ def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
     p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
     p.add_argument("--allow-outside-assets", action="store_true",
                    help="let the model's buffer/image URIs name files outside its folder (refused by default)")
+    p.add_argument("--variant", default=None, help="a KHR_materials_variants variant of the file, by name")
 
 
 def parse_size(text):
@@ -119,8 +120,8 @@ def build_scene(args):
         settings.normal_encoding = args.normal_encoding
     env = args.env
     if args.scene is None:
-        if any(getattr(args, k, None) is not None for k in ("animation", "time", "animation_frames")):
-            raise ConfigError("--animation/--time/--frames need a model file")
+        if any(getattr(args, k, None) is not None for k in ("animation", "time", "animation_frames", "variant")):
+            raise ConfigError("--animation/--time/--frames/--variant need a model file")
         world, camera = default_scene(light_count=192 if args.point_lights is None else args.point_lights,
                                       env=env is None or env.lower() != "none")
         if env and env.lower() != "none":
@@ -130,7 +131,8 @@ def build_scene(args):
     else:
         use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
         world, model = world_from_file(args.scene, env=use_env,
-                                       allow_outside=getattr(args, "allow_outside_assets", False))
+                                       allow_outside=getattr(args, "allow_outside_assets", False),
+                                       variant=getattr(args, "variant", None))
         time = getattr(args, "time", None)
         time = 0.0 if time is None and getattr(args, "animation_frames", None) is not None else time
         anim = _pose(world, model, getattr(args, "animation", None), time)

@@ -14,6 +14,7 @@ from ...scene.model import Model
 from ...scene.model_lights import add_model_lights
 from ...scene.pose import Pose
 from ...scene.pose_bounds import posed_bounds
+from ...scene.variants import apply_variant
 from ..renderer import Renderer
 from ..settings import RenderSettings
 from .output import check_output, needs_hdr, write_output
@@ -48,10 +49,13 @@ def add_file_lights(world: World, model: Model, owner: int | None = None):
             world.create_entity(DirectionalLight(light.color, light.intensity, tuple(d)))
 
 
-def world_from_file(path, env=None, lights=None, allow_outside: bool = False) -> tuple:
+def world_from_file(path, env=None, lights=None, allow_outside: bool = False, variant: str | None = None) -> tuple:
     """A World holding one model file (its own lights and cameras included); returns (world, model).
-    ``allow_outside``: let the file's URIs name files outside its folder (see load_model)."""
+    ``allow_outside``: let the file's URIs name files outside its folder (see load_model). ``variant`` draws
+    the file's KHR_materials_variants variant of that name (ConfigError if it has none)."""
     model = load_model(path, allow_outside=allow_outside)
+    if variant is not None:
+        model = model.with_variant(variant)
     world = World()
     add_file_lights(world, model, world.create_entity(Transform(), ModelInstance(model)))
     if env is not None:
@@ -105,10 +109,11 @@ def render_to_array(world, camera=None, size=(1280, 720), settings: RenderSettin
 
 def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, tonemap=None, exposure=None,
                   settings: RenderSettings | None = None, bits: int = 8, device=None,
-                  antialias: str | None = None) -> Path:
+                  antialias: str | None = None, variant: str | None = None) -> Path:
     """Render a model file (or a World) to ``out`` (.png 8/16-bit, .exr or .npy HDR); one frame.
 
-    ``antialias``: None keeps the settings' (default "none"), else one of settings.ANTIALIAS_MODES."""
+    ``antialias``: None keeps the settings' (default "none"), else one of settings.ANTIALIAS_MODES.
+    ``variant``: a KHR_materials_variants name (a World's models are switched with scene.variants.apply_variant)."""
     settings = (settings or RenderSettings()).copy()
     if antialias is not None:
         settings.antialias = antialias
@@ -121,8 +126,10 @@ def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, t
         world = path_or_world
         if env is not None:
             world.create_entity(Environment(env))
+        if variant is not None:
+            apply_variant(world, variant)
     else:
-        world, _ = world_from_file(path_or_world, env=env)
+        world, _ = world_from_file(path_or_world, env=env, variant=variant)
     r = Renderer(device, size, settings)
     try:
         tex = r.render(world, camera or auto_camera(world, r.size), want_hdr=needs_hdr(out, bits))

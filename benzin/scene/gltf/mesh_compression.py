@@ -51,7 +51,7 @@ def draco_attributes(doc, prim: dict, pw: str, load_buffer_view):
         if att is None:
             doc.fail(f"{w}/attributes/{name}", f"Draco stream has no attribute with unique id {uid!r}")
         values = np.asarray(att["data"])
-        out[name] = values.reshape(len(values), -1) if values.ndim == 1 else values
+        out[name] = values.reshape(-1, int(att["num_components"]))
     return out, np.asarray(faces, np.uint32).reshape(-1)
 
 
