@@ -153,8 +153,11 @@ def render_oracle(oracle_dir, jobs: list, log=print) -> dict:
     batch_file = links / "batch.json"
     batch_file.write_text(json.dumps(batch, indent=1))
     env = dict(os.environ, PORT=str(_free_port()))
+    # render.mjs gives each job JOB_TIMEOUT_MS (300 s by default); an environment prefilter on 2 shared cores
+    # can take longer, so the whole batch is allowed what its jobs are.
+    job_s = max(120, int(env.get("JOB_TIMEOUT_MS", "300000")) // 1000 + 10)
     proc = subprocess.run([str(script), str(batch_file), "unused.png"], cwd=oracle_dir, env=env,
-                          capture_output=True, text=True, timeout=60 + 120 * len(jobs))
+                          capture_output=True, text=True, timeout=60 + job_s * len(jobs))
     done = {}
     for line in proc.stdout.splitlines():
         try:

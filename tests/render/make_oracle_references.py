@@ -21,7 +21,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "oracle"
 SIZE = 128
-SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures")
+SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures", "ToyCar")
 GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV",
              "ClearcoatTest", "SheenTest", "SpecularIorTest", "TransmissionTest", "IridescenceTest")
 NAMES = SHARED_MODELS + GENERATED
