@@ -109,8 +109,8 @@ class SandboxUI:
         imgui.text(f"deformed {d.job_count} primitives, {d.vertex_count:,} vertices ({d.threads:,} this frame)")
 
     def _variants(self):
-        """KHR_materials_variants of the scene's models: pick one by name (scene.variants.apply_variant)."""
-        from ..scene.variants import apply_variant, variant_names
+        """KHR_materials_variants of the scene's models: pick one by name (scene.world_variants.apply_variant)."""
+        from ..scene.world_variants import apply_variant, variant_names
 
         names = variant_names(self.app.world)
         if not names:

@@ -39,28 +39,3 @@ def with_variant(model, name):
     out.variant = name
     out.variant_base = model
     return out
-
-
-def apply_variant(world, name) -> int:
-    """Draw every model in ``world`` that has KHR_materials_variants with variant ``name`` (None: the
-    defaults); returns how many entities changed. ConfigError when no model of the world has ``name``."""
-    import dataclasses as dc
-
-    from .components import ModelInstance
-
-    hits = [(e, inst) for e, inst in world.get_component(ModelInstance) if inst.model.variants]
-    if name is not None and not any(name in inst.model.variants for _, inst in hits):
-        have = sorted({v for _, inst in hits for v in inst.model.variants})
-        raise ConfigError(f"no model in the scene has a material variant {name!r} (variants: {have or 'none'})")
-    for e, inst in hits:
-        if name is None or name in inst.model.variants:
-            world.add_component(e, dc.replace(inst, model=with_variant(inst.model, name)))
-    return len(hits)
-
-
-def variant_names(world) -> list:
-    """The KHR_materials_variants names of the world's models, in file order, without repeats."""
-    from .components import ModelInstance
-
-    names = [v for _, inst in world.get_component(ModelInstance) for v in inst.model.variants]
-    return list(dict.fromkeys(names))

@@ -102,6 +102,29 @@ def test_variants_select_materials_by_name(builder, tmp_path):
         load_model(builder.write(tmp_path / "bad.gltf"))
 
 
+def test_world_variants_switch_every_model(builder, tmp_path):
+    from benzin.scene import ModelInstance, World
+    from benzin.scene.world_variants import apply_variant, variant_names
+
+    builder.json["extensionsUsed"] = ["KHR_materials_variants"]
+    builder.json["extensions"] = {"KHR_materials_variants": {"variants": [{"name": "red"}]}}
+    mats = [builder.add("materials", {"name": n}) for n in ("grey", "red")]
+    builder.triangle_mesh(TRI, indices=[0, 1, 2], material=mats[0])
+    builder.json["meshes"][0]["primitives"][0]["extensions"] = {"KHR_materials_variants": {"mappings": [
+        {"material": 1, "variants": [0]}]}}
+    builder.node(mesh=0)
+    m = load_model(builder.write(tmp_path / "v.gltf"))
+    world = World()
+    ents = [world.create_entity(ModelInstance(m)) for _ in range(2)]
+    assert variant_names(world) == ["red"]
+    mat_of = lambda e: (lambda mod: mod.materials[mod.meshes[0].primitives[0].material].name)(  # noqa: E731
+        world.component_for_entity(e, ModelInstance).model)
+    assert apply_variant(world, "red") == 2 and [mat_of(e) for e in ents] == ["red", "red"]
+    assert apply_variant(world, None) == 2 and [mat_of(e) for e in ents] == ["grey", "grey"]
+    with pytest.raises(ConfigError, match="'blue'.*red"):
+        apply_variant(world, "blue")
+
+
 def test_webp_source_is_preferred(builder, tmp_path):
     from PIL import Image
 

@@ -14,7 +14,7 @@ from ...scene.model import Model
 from ...scene.model_lights import add_model_lights
 from ...scene.pose import Pose
 from ...scene.pose_bounds import posed_bounds
-from ...scene.variants import apply_variant
+from ...scene.world_variants import apply_variant
 from ..renderer import Renderer
 from ..settings import RenderSettings
 from .output import check_output, needs_hdr, write_output
@@ -113,7 +113,8 @@ def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, t
     """Render a model file (or a World) to ``out`` (.png 8/16-bit, .exr or .npy HDR); one frame.
 
     ``antialias``: None keeps the settings' (default "none"), else one of settings.ANTIALIAS_MODES.
-    ``variant``: a KHR_materials_variants name (a World's models are switched with scene.variants.apply_variant)."""
+    ``variant``: a KHR_materials_variants name (a World's models are switched with
+    scene.world_variants.apply_variant)."""
     settings = (settings or RenderSettings()).copy()
     if antialias is not None:
         settings.antialias = antialias
