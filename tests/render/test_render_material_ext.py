@@ -74,8 +74,8 @@ def render(ref, sphere, mat_kw, geometry="raster", lighting="compute"):
 
 
 @pytest.mark.gpu
-@pytest.mark.parametrize("geometry", ["raster", "visibility"])
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case,geometry", [(c, g) for c in sorted(CASES) for g in ("raster", "visibility")]
+                         + [("clearcoat_half_ior", "compute"), ("sheen", "compute")])  # its resolve writes gb.ext too
 def test_lobe_matches_specification(ref, sphere, case, geometry):
     mat_kw, ext = CASES[case]
     r, cam, hdr = render(ref, sphere, mat_kw, geometry)

@@ -105,9 +105,11 @@ class CellsResolvePass:
         layout = VIS_CELLS_LAYOUT.groups(self.defines, {TEXTURE_TABLES.name: state.textures_layout})
         pipe = ctx.device.pipelines.get(ComputePipelineConfig("vis_resolve.wgsl", "main", defines_tuple(self.defines),
                                                               layout, label=self.name))
-        slots = ["out_albedo", "out_normal", "out_material", "out_emissive"]
-        res = {"vis_cells": ctx.buffer(self.raster.cells), "out_depth": ctx.view(self.gbuffer.depth),
-               **{s: ctx.view(n) for s, n in zip(slots, self.gbuffer.colors)}}
+        gb = self.gbuffer
+        names = {"out_albedo": gb.albedo, "out_normal": gb.normal, "out_material": gb.material,
+                 "out_emissive": gb.emissive, "out_ext": gb.ext}
+        res = {"vis_cells": ctx.buffer(self.raster.cells), "out_depth": ctx.view(gb.depth),
+               **{s: ctx.view(n) for s, n in names.items() if n}}
         if self.hw_vis:
             res.update(hw_vis=ctx.view(self.hw_vis), hw_depth=ctx.view(self.hw_depth))
         return pipe, res, ctx.texture(self.gbuffer.depth).size

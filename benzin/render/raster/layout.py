@@ -11,7 +11,8 @@ from __future__ import annotations
 from ...gpu.bindings import Group, ShaderLayout, Slot, register_generated
 from ...gpu.layout import WgslStruct
 from ...gpu.pipelines import COMPUTE, FRAGMENT
-from ..bindings import FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, VIS_ALBEDO, VIS_EMISSIVE, VIS_MATERIAL, VIS_NORMAL
+from ..bindings import (FRAME_GROUP, GBUFFER_EXT, SCENE_GROUP, TEXTURE_TABLES, VIS_ALBEDO, VIS_EMISSIVE, VIS_MATERIAL,
+                        VIS_NORMAL)
 
 # One batch of the rasterizer: its elements are [element_offset, element_offset + count * triangle_count).
 RASTER_BATCH = WgslStruct("RasterBatch", [
@@ -83,6 +84,7 @@ VIS_CELLS_GROUP = Group(
     Slot("out_normal", "storage-texture", format=VIS_NORMAL, **_C),
     Slot("out_material", "storage-texture", format=VIS_MATERIAL, **_C),
     Slot("out_emissive", "storage-texture", format=VIS_EMISSIVE, when="EMISSIVE_TARGET", **_C),
+    Slot("out_ext", "storage-texture", format=GBUFFER_EXT, when="MATERIAL_EXT", **_C),  # KHR_materials_* words
     Slot("out_depth", "storage-texture", format=CELLS_DEPTH_FORMAT, **_C),
     Slot("hw_vis", "uint-texture", when="HW_MERGE", **_C),
     Slot("hw_depth", "unfilterable-texture", when="HW_MERGE", **_C),
