@@ -357,3 +357,27 @@ def test_video_needs_the_extra(tmp_path, capsys, monkeypatch):
     code, _, err = run([anim, "--frames", "2", "--env", "none", "-o", tmp_path / "a.mp4"], capsys)
     assert_clean_error(code, err, "video extra", "imageio-ffmpeg")
     assert not (tmp_path / "a.mp4").exists()
+
+
+@pytest.mark.gpu
+def test_variant_selects_materials(tmp_path, capsys):
+    """--variant NAME draws the KHR_materials_variants materials of that name (the sphere turns red /
+    green / blue, the default stays grey); an unknown name is one error line listing the variants."""
+    import imageio.v3 as iio
+
+    from benzin.bench.oracle_ext_models import variants_test
+
+    model = variants_test(tmp_path / "Variants.gltf")
+    args = [model, "--env", "none", "--size", "32x24", "--tonemap", "neutral"]
+    dominant = {}
+    for name in ("red", "green", "blue", None):
+        out = tmp_path / f"{name}.png"
+        code, _, err = run([*args, "-o", out, *(["--variant", name] if name else [])], capsys)
+        assert code == 0, err
+        rgb = iio.imread(out)[..., :3].astype(float)
+        lit = rgb.sum(-1) > 30
+        mean = rgb[lit].mean(0)
+        dominant[name] = int(np.argmax(mean)) if np.ptp(mean) > 20 else None
+    assert dominant == {"red": 0, "green": 1, "blue": 2, None: None}, dominant
+    code, _, err = run([*args, "-o", tmp_path / "x.png", "--variant", "purple"], capsys)
+    assert_clean_error(code, err, "purple", "red")
