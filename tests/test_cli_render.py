@@ -368,7 +368,7 @@ def test_variant_selects_materials(tmp_path, capsys):
     from benzin.bench.oracle_ext_models import variants_test
 
     model = variants_test(tmp_path / "Variants.gltf")
-    args = [model, "--env", "none", "--size", "32x24", "--tonemap", "neutral"]
+    args = [model, "--env", "none", "--size", "32x24", "--tonemap", "none", "--exposure", "3"]
     dominant = {}
     for name in ("red", "green", "blue", None):
         out = tmp_path / f"{name}.png"
@@ -376,6 +376,7 @@ def test_variant_selects_materials(tmp_path, capsys):
         assert code == 0, err
         rgb = iio.imread(out)[..., :3].astype(float)
         lit = rgb.sum(-1) > 30
+        assert lit.sum() > 100, (name, lit.sum())
         mean = rgb[lit].mean(0)
         dominant[name] = int(np.argmax(mean)) if np.ptp(mean) > 20 else None
     assert dominant == {"red": 0, "green": 1, "blue": 2, None: None}, dominant
