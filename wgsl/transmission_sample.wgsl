@@ -8,7 +8,7 @@
 // a footprint of 1024^(r' - 1) of the screen; the same footprint here is mip log2(width) + 10 (r' - 1).
 
 fn transmission_uv(exit: vec3<f32>) -> vec2<f32> {
-    let clip = view.clip_from_world * vec4<f32>(exit, 1.0);
+    let clip = view.clip_from_rel * vec4<f32>(exit, 1.0);  // exit: camera-relative, as the fragment position
     let ndc = clip.xy / max(abs(clip.w), 1e-20) * sign(clip.w);
     return vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
 }
