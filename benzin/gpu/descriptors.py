@@ -308,6 +308,11 @@ class DescriptorManager:
             self.rebuild_count += 1
         return self._bind_group
 
+    @property
+    def cases(self) -> int:
+        """The switch cases a pipeline made now needs (its TEXTURE_CASES define): one per pool slot so far."""
+        return max(1, len(self.pools))
+
     def wgsl_declarations(self, group: int) -> str:
         """WGSL for the global group: bindings plus sample_texture / load_texture helpers."""
         g = int(group)
@@ -320,11 +325,18 @@ class DescriptorManager:
         for i in range(self.max_pools):
             lines.append(f"@group({g}) @binding({FIRST_POOL_BINDING + i}) var bz_pool_{i}: texture_2d_array<f32>;")
 
+        # TEXTURE_CASES (a shader define: how many pools exist when the pipeline is made) drops the switch
+        # cases of pools not made yet. CPU rasterizers (llvmpipe) run every case of a switch on a
+        # non-uniform value, each a full texture sample: 24 cases made DamagedHelmet's G-buffer 3x slower
+        # than 2 at 256x256 on lavapipe (1757 vs 537 ms). Without the define every pool has its case.
+        lines += ["#ifndef TEXTURE_CASES", f"#define TEXTURE_CASES {self.max_pools}", "#endif"]
+
         def fn(sig, call, default="vec4<f32>(1.0, 0.0, 1.0, 1.0)", ret="vec4<f32>"):
             out = [f"fn {sig} -> {ret} {{", "    let e = bz_texture_table[id];", "    let layer = i32(e.y);",
                    "    switch e.x {"]
             for i in range(self.max_pools):
-                out.append(f"        case {i}u: {{ return {call.format(pool=f'bz_pool_{i}')}; }}")
+                case = f"        case {i}u: {{ return {call.format(pool=f'bz_pool_{i}')}; }}"
+                out += [case] if i == 0 else [f"#if TEXTURE_CASES > {i}", case, "#endif"]
             out += [f"        default: {{ return {default}; }}", "    }", "}"]
             return out
 

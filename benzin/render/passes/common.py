@@ -8,6 +8,7 @@ the visibility pass and (later) shadow passes drawing from a light's View all us
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import weakref
 
@@ -52,6 +53,15 @@ def scene_draw_config(batch, texture_layout, shader: str, color_formats, defines
     return RenderPipelineConfig(**fields)
 
 
+def with_texture_cases(config, state):
+    """``config`` compiled with only the texture-pool switch cases that exist now (TEXTURE_CASES, see
+    DescriptorManager.cases). A new pool rebuilds the textures bind group, so the bundle is re-recorded
+    and its pipelines get the larger count."""
+    cases = state.scene.materials.descriptors.cases
+    defines = tuple(sorted(dict(config.defines, TEXTURE_CASES=str(cases)).items()))
+    return dataclasses.replace(config, defines=defines)
+
+
 def draw_indexed(encoder, batch):
     """An instanced indexed draw of one batch (``first_instance`` selects its draw records)."""
     encoder.draw_indexed(batch.index_count, batch.count, batch.first_index, batch.base_vertex, batch.first_draw)
@@ -91,7 +101,7 @@ class SceneDraws:
         layout, current = state.textures_layout, None
         batches = [b for b in scene.opaque_batches() if self.select is None or self.select(b)]
         make_config = self._config()  # (the pass's method, held weakly)
-        configs = [make_config(batch, layout) for batch in batches]
+        configs = [with_texture_cases(make_config(batch, layout), state) for batch in batches]
         device.pipelines.prefetch(configs)  # every permutation compiled at once, in parallel
         for batch, config in zip(batches, configs):
             pipe = device.pipelines.get(config)

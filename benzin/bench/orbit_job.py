@@ -1,0 +1,142 @@
+"""One orbit job in a fresh process: ``python -m benzin.bench.orbit_job '<json config>'``.
+
+The job (issue 21): DamagedHelmet (bundled), one sun + constant ambient, no environment, a camera
+orbiting it; every frame is rendered and read back whole into numpy. ``engine`` is ``benzin`` or
+``pygfx`` (0.17, 1 spp, ``ppaa="none"``, ``pixel_scale=1``). The clock starts before the renderer's
+import, so ``first_frame_s`` is what a user waits for: import, device, model load, first frame in numpy.
+Prints one line ``BENCH_JSON {...}``. benzin also reports GPU ms per pass (timestamps) over the timed frames.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+
+T0 = time.perf_counter()
+
+SUN = (1.0, 0.96, 0.9)
+SUN_INTENSITY = 3.0  # lux in benzin, pygfx's own unit: cost, not looks, is compared
+AMBIENT = 0.03
+
+
+def orbit_eye(i: int, frames: int, radius: float = 3.2) -> tuple:
+    a = 2.0 * math.pi * i / max(frames, 1)
+    return (radius * math.sin(a), 0.6, radius * math.cos(a))
+
+
+def run_benzin(cfg) -> dict:
+    import numpy as np
+
+    from benzin.gpu.device import Device
+    from benzin.render.api.default_scene import asset_path
+    from benzin.render.renderer import Renderer
+    from benzin.render.settings import RenderSettings
+    from benzin.scene import DirectionalLight, ModelInstance, PerspectiveCamera, World, load_model
+    from benzin.scene.diagnostics import quiet
+
+    from .scenes import fit_transform
+
+    w, h = cfg["size"]
+    dev = Device.create()
+    with quiet():
+        model = load_model(asset_path("DamagedHelmet.glb"))
+    world = World()
+    world.create_entity(fit_transform(model, (0.0, 0.0, 0.0), 2.0), ModelInstance(model))
+    world.create_entity(DirectionalLight(SUN, SUN_INTENSITY, (-0.4, -0.8, -0.45)))
+    settings = dict(cfg.get("settings") or {})
+    r = Renderer(dev, (w, h), RenderSettings(ambient=AMBIENT, **settings), timers=bool(cfg.get("timers", True)))
+    cam = PerspectiveCamera(yfov=math.radians(40.0), aspect=w / h, znear=0.05)
+    frames = int(cfg["frames"])
+
+    def frame(i):
+        cam.look_at(orbit_eye(i, frames), (0.0, 0.0, 0.0))
+        img = r.render(world, cam).read()
+        return np.asarray(img)
+
+    img = frame(0)
+    first = time.perf_counter() - T0
+    for i in range(int(cfg.get("warmup", 2))):
+        frame(i + 1)
+    if r.timers is not None:
+        r.timers.collect(wait=True)
+        r.timers.reset()  # medians over the timed frames only
+    t = time.perf_counter()
+    for i in range(frames):
+        img = frame(i)
+    wall = time.perf_counter() - t
+    passes = {}
+    if r.timers is not None:
+        r.timers.collect(wait=True)
+        passes = {k: round(float(v), 3) for k, v in r.timers.medians().items()}
+    out = {"engine": "benzin", "first_frame_s": round(first, 3), "fps": round(frames / wall, 3),
+           "frame_ms": round(wall / frames * 1e3, 2), "gpu_pass_ms": passes, "adapter": dev.name,
+           "backend": dev.backend, "lighting": r.lighting_mode, "geometry": getattr(r, "geometry_mode", None),
+           "mean_pixel": float(np.asarray(img, np.float64)[..., :3].mean()), "settings": settings}
+    r.close()
+    return out
+
+
+def run_pygfx(cfg) -> dict:
+    import numpy as np
+    import pygfx as gfx
+    import wgpu
+
+    from benzin.render.api.default_scene import asset_path
+
+    from .peer_pygfx import fit, load_model
+
+    w, h = cfg["size"]
+    device = gfx.renderers.wgpu.get_shared().device
+    target = gfx.Texture(dim=2, size=(w, h, 1), format="rgba8unorm", usage=wgpu.TextureUsage.COPY_SRC)
+    renderer = gfx.renderers.WgpuRenderer(target, pixel_scale=1, ppaa="none")
+    scene = gfx.Scene()
+    helmet, _ = load_model(gfx, str(asset_path("DamagedHelmet.glb")))
+    scene.add(helmet)
+    fit(helmet, (0.0, 0.0, 0.0), 2.0)
+    sun = gfx.DirectionalLight(color=SUN, intensity=SUN_INTENSITY)
+    sun.local.position = (0.4, 0.8, 0.45)
+    scene.add(sun)
+    scene.add(gfx.AmbientLight(intensity=AMBIENT))
+    cam = gfx.PerspectiveCamera(40, w / h)
+    frames = int(cfg["frames"])
+
+    from pygfx.renderers.wgpu.engine.update import ensure_wgpu_object
+
+    def frame(i):
+        cam.local.position = orbit_eye(i, frames)
+        cam.look_at((0.0, 0.0, 0.0))
+        renderer.render(scene, cam)
+        tex = ensure_wgpu_object(target)
+        data = device.queue.read_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+                                         {"offset": 0, "bytes_per_row": w * 4, "rows_per_image": h}, (w, h, 1))
+        return np.frombuffer(data, np.uint8).reshape(h, w, 4)
+
+    img = frame(0)
+    first = time.perf_counter() - T0
+    for i in range(int(cfg.get("warmup", 2))):
+        frame(i + 1)
+    t = time.perf_counter()
+    for i in range(frames):
+        img = frame(i)
+    wall = time.perf_counter() - t
+    return {"engine": "pygfx", "pygfx": gfx.__version__, "first_frame_s": round(first, 3),
+            "fps": round(frames / wall, 3), "frame_ms": round(wall / frames * 1e3, 2),
+            "mean_pixel": float(img[..., :3].mean()) / 255.0}
+
+
+def main(argv=None) -> int:
+    cfg = json.loads((sys.argv[1:] if argv is None else argv)[0])
+    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
+    try:
+        res = run_pygfx(cfg) if cfg.get("engine") == "pygfx" else run_benzin(cfg)
+    except BaseException as exc:  # noqa: BLE001 - one failed job is a row with its error
+        res = {"engine": cfg.get("engine"), "error": f"{type(exc).__name__}: {str(exc).strip()[:400]}"}
+    print("BENCH_JSON " + json.dumps(res), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
