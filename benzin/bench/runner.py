@@ -36,6 +36,7 @@ class Options:
     quiet: bool = False
     geometry_scale: float = 1.0  # the geometry suite's field and instance counts (CPU smoke runs: 0.01)
     knobs: tuple | None = None  # the knob suite's knobs to run (None: all, antialias included)
+    repeats: int = 3  # orbit: interleaved runs per engine
     log: list = field(default_factory=list)
 
 

@@ -155,6 +155,11 @@ def run(opts: Options) -> dict:
         results["animation"] = run_animation(opts)
         say(opts, "animation: the GPU deformation pass and the CPU per frame, characters drawn")
         results["animation_gpu"] = run_animation_gpu(opts)
+    if "orbit" in opts.scenes:
+        from .orbit import run_orbit
+
+        say(opts, "orbit: DamagedHelmet orbit read back per frame, benzin vs pygfx (fresh process per run)")
+        results["orbit"] = run_orbit(opts)
     run_cpu_side(opts, assets, results)
     if opts.peer:
         say(opts, f"peer: {opts.peer}")
