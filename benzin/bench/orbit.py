@@ -54,7 +54,8 @@ def _spread(values) -> dict:
 def summarize(label: str, runs: list) -> dict:
     ok = [r for r in runs if "error" not in r]
     row = {"label": label, "runs": runs, "fps": _spread(r["fps"] for r in ok),
-           "first_frame_s": _spread(r["first_frame_s"] for r in ok)}
+           "first_frame_s": _spread(r["first_frame_s"] for r in ok),
+           "cpu_ms_per_frame": _spread(r.get("cpu_ms_per_frame") for r in ok)}
     passes = sorted({k for r in ok for k in r.get("gpu_pass_ms", {})})
     row["gpu_pass_ms"] = {k: _spread(r["gpu_pass_ms"].get(k) for r in ok) for k in passes}
     if not ok:
@@ -92,14 +93,16 @@ def markdown(res: dict) -> list:
     out = [f"## Orbit job (issue 21): {w}x{h}, {res['frames']} views read back per run, {res['repeats']} "
            f"interleaved runs, {res.get('adapter')} ({res.get('backend')}), load average {la} on "
            f"{res.get('cpus')} CPUs\n",
-           "| engine | frames/s median (min..max) | x pygfx | first frame s median (min..max) | GPU ms per pass |",
-           "|---|---|---|---|---|"]
+           "| engine | frames/s median (min..max) | x pygfx | CPU ms/frame, all threads | first frame s median "
+           "(min..max) | GPU ms per pass |",
+           "|---|---|---|---|---|---|"]
     for r in res["rows"]:
         if r.get("error"):
-            out.append(f"| {r['label']} | error: {str(r['error'])[:80]} | | | |")
+            out.append(f"| {r['label']} | error: {str(r['error'])[:80]} | | | | |")
             continue
-        f, s = r["fps"], r["first_frame_s"]
+        f, s, c = r["fps"], r["first_frame_s"], r["cpu_ms_per_frame"]
         passes = ", ".join(f"{k} {v['median']}" for k, v in r["gpu_pass_ms"].items() if v["median"] is not None)
         out.append(f"| {r['label']} | {f['median']} ({f['min']}..{f['max']}) | {r.get('fps_over_pygfx')} | "
+                   f"{c['median']} ({c['min']}..{c['max']}) | "
                    f"{s['median']} ({s['min']}..{s['max']}) | {passes or '-'} |")
     return out + [""]

@@ -4,6 +4,7 @@ The job (issue 21): DamagedHelmet (bundled), one sun + constant ambient, no envi
 orbiting it; every frame is rendered and read back whole into numpy. ``engine`` is ``benzin`` or
 ``pygfx`` (0.17, 1 spp, ``ppaa="none"``, ``pixel_scale=1``). The clock starts before the renderer's
 import, so ``first_frame_s`` is what a user waits for: import, device, model load, first frame in numpy.
+``cpu_ms_per_frame`` (CPU time of every thread per frame) is the load-robust figure on a CPU adapter.
 Prints one line ``BENCH_JSON {...}``. benzin also reports GPU ms per pass (timestamps) over the timed frames.
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import resource
 import sys
 import time
 
@@ -20,6 +22,13 @@ T0 = time.perf_counter()
 SUN = (1.0, 0.96, 0.9)
 SUN_INTENSITY = 3.0  # lux in benzin, pygfx's own unit: cost, not looks, is compared
 AMBIENT = 0.03
+
+
+def cpu_s() -> float:
+    """CPU seconds of this process, every thread (a CPU adapter's raster threads too): on a shared machine
+    this barely moves with the load, unlike wall time."""
+    u = resource.getrusage(resource.RUSAGE_SELF)
+    return u.ru_utime + u.ru_stime
 
 
 def orbit_eye(i: int, frames: int, radius: float = 3.2) -> tuple:
@@ -63,16 +72,17 @@ def run_benzin(cfg) -> dict:
     if r.timers is not None:
         r.timers.collect(wait=True)
         r.timers.reset()  # medians over the timed frames only
-    t = time.perf_counter()
+    t, c = time.perf_counter(), cpu_s()
     for i in range(frames):
         img = frame(i)
-    wall = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t, cpu_s() - c
     passes = {}
     if r.timers is not None:
         r.timers.collect(wait=True)
         passes = {k: round(float(v), 3) for k, v in r.timers.medians().items()}
     out = {"engine": "benzin", "first_frame_s": round(first, 3), "fps": round(frames / wall, 3),
-           "frame_ms": round(wall / frames * 1e3, 2), "gpu_pass_ms": passes, "adapter": dev.name,
+           "frame_ms": round(wall / frames * 1e3, 2),
+           "cpu_ms_per_frame": round(cpu / frames * 1e3, 2), "gpu_pass_ms": passes, "adapter": dev.name,
            "backend": dev.backend, "lighting": r.lighting_mode, "geometry": getattr(r, "geometry_mode", None),
            "mean_pixel": float(np.asarray(img, np.float64)[..., :3].mean()), "settings": settings}
     r.close()
@@ -118,13 +128,13 @@ def run_pygfx(cfg) -> dict:
     first = time.perf_counter() - T0
     for i in range(int(cfg.get("warmup", 2))):
         frame(i + 1)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), cpu_s()
     for i in range(frames):
         img = frame(i)
-    wall = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t, cpu_s() - c
     return {"engine": "pygfx", "pygfx": gfx.__version__, "first_frame_s": round(first, 3),
             "fps": round(frames / wall, 3), "frame_ms": round(wall / frames * 1e3, 2),
-            "mean_pixel": float(img[..., :3].mean()) / 255.0}
+            "cpu_ms_per_frame": round(cpu / frames * 1e3, 2), "mean_pixel": float(img[..., :3].mean()) / 255.0}
 
 
 def main(argv=None) -> int:

@@ -152,15 +152,31 @@ class DescriptorManager:
         self._dummy = Texture(device, 1, 1, "rgba8unorm", usage=SAMPLED | COPY_DST, layers=1, dimension="2d-array",
                               label="descriptor dummy")
         self._dummy.upload(np.array([[[255, 0, 255, 255]]], np.uint8))
-        self.linear_sampler = device.wgpu.create_sampler(
-            label="descriptor linear", address_mode_u="repeat", address_mode_v="repeat",
-            mag_filter="linear", min_filter="linear", mipmap_filter="linear")
+        self._mip_filter = None
+        self.mip_filter = "linear"
         self.nearest_sampler = device.wgpu.create_sampler(
             label="descriptor nearest", address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge")
         self._layout = None
         self._bind_group = None
         self._dirty = True
         self.rebuild_count = 0
+
+    @property
+    def mip_filter(self) -> str:
+        return self._mip_filter
+
+    @mip_filter.setter
+    def mip_filter(self, mode: str):
+        """The pools' filter between mips: "linear" (trilinear) or "nearest" (one mip, bilinear: about 1.5x
+        cheaper sampling on CPU rasterizers; the renderer picks it per adapter, render/lighting_mode.py)."""
+        if mode not in ("linear", "nearest"):
+            raise GpuError(f"descriptor pools: mip filter {mode!r} is not 'linear' or 'nearest'")
+        if mode != self._mip_filter:
+            self.linear_sampler = self.device.wgpu.create_sampler(
+                label=f"descriptor linear (mip {mode})", address_mode_u="repeat", address_mode_v="repeat",
+                mag_filter="linear", min_filter="linear", mipmap_filter=mode)
+            self._mip_filter = mode
+            self._dirty = True
 
     @classmethod
     def for_device(cls, device) -> DescriptorManager:

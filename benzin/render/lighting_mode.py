@@ -48,3 +48,21 @@ def default_geometry_mode(device) -> str:
 
 
 GEOMETRY_MEASURED = (("nvidia", "visibility"),)
+
+
+def default_mip_filter(device) -> str:
+    """The material textures' filter between mips: trilinear, except where measured too slow for it.
+
+    lavapipe (llvmpipe 15, 2 shared cores, load ~11; the orbit job of ``benzin bench --scene orbit``,
+    DamagedHelmet 256x256, GPU timestamps, 2 interleaved runs each): gbuffer 306 / 303 ms with the nearest
+    mip against 509 / 423 ms trilinear (1.5x; per-pixel trilinear reads two mips). Error against a 4x4
+    supersampled trilinear reference, benchmarks/mip_filter_error.py: see MIP_FILTER_ERROR below.
+    """
+    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    for key, mode in MIP_FILTER_MEASURED:
+        if key in name:
+            return mode
+    return "linear"
+
+
+MIP_FILTER_MEASURED = (("llvmpipe", "nearest"),)

@@ -34,7 +34,7 @@ from .frame_state import FrameState
 from .graph import RenderGraph, TransientPool
 from .passes.deform import DEFORM_INPUTS
 from .passes.env_build import EnvBuildPass
-from .lighting_mode import default_geometry_mode, default_lighting_mode
+from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
 from .uniforms import camera_view, exposure_scale, pack_frame
@@ -92,6 +92,11 @@ class Renderer:
     def lighting_mode(self) -> str:
         mode = self.settings.lighting
         return default_lighting_mode(self.device) if mode == "auto" else mode
+
+    @property
+    def mip_filter(self) -> str:
+        mode = self.settings.mip_filter
+        return default_mip_filter(self.device) if mode == "auto" else mode
 
     @property
     def geometry_mode(self) -> str:
@@ -239,6 +244,7 @@ class Renderer:
         if update_model_lights(world):  # a file's lights follow their model's pose (before the transforms)
             self.lights.invalidate()
         ts = self.scene.sync(world)
+        self.scene.materials.descriptors.mip_filter = self.mip_filter  # a change rebuilds the textures group
         env = self.envs.for_world(world, self.settings.cube_size)
         self.lights.update(world, ts, self.settings.light_cutoff)
         resolved = self._resolve_target(target)

@@ -15,13 +15,14 @@ from .gpu_structs import TONEMAPS, VIEW_MODES
 NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
 LIGHTING_MODES = ("auto", "compute", "fragment")
 GEOMETRY_MODES = ("auto", "raster", "visibility", "compute")
+MIP_FILTERS = ("auto", "linear", "nearest")
 # Anti-aliasing (docs/rendering.md "Anti-aliasing"): supersampling factor per side of each SSAA mode; "fxaa" is the
 # post filter on the tonemapped image. Names as the batch job's "antialias" key.
 SSAA_FACTORS = {"ssaa4": 2, "ssaa16": 4}
 ANTIALIAS_MODES = ("none", "fxaa") + tuple(SSAA_FACTORS)
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
-           "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES}
+           "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS}
 
 
 @dataclass
@@ -46,6 +47,7 @@ class RenderSettings:
     lighting: str = "auto"  # compute | fragment | auto (per-adapter default, see docs/benchmarks.md)
     geometry: str = "auto"  # raster G-buffer | visibility (hardware ids + resolve) | compute (ids rasterized in
     #                         compute + resolve) | auto (per adapter)
+    mip_filter: str = "auto"  # material textures between mips: linear (trilinear) | nearest | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     antialias: str = "none"  # none | fxaa (post filter on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples)
@@ -54,7 +56,7 @@ class RenderSettings:
     def validated(self) -> RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
                            ("geometry", "geometry mode"), ("lighting", "lighting mode"),
-                           ("antialias", "antialias mode")):
+                           ("antialias", "antialias mode"), ("mip_filter", "mip filter")):
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")
