@@ -69,7 +69,8 @@ class Renderer:
         # Last inputs -> result of the per-frame derivations (frame_keys.py): a static frame re-does none.
         self._settings_memo, self._features_memo, self._frame_memo, self._view_memo = Memo(), Memo(), Memo(), Memo()
         self.device.shaders.register("gen_textures.wgsl",
-                                     self.scene.materials.descriptors.wgsl_declarations(TEXTURE_TABLES_INDEX))
+                                     self.scene.materials.descriptors.wgsl_declarations(TEXTURE_TABLES_INDEX,
+                                                                                        cases_define=True))
 
     def _check_size(self, size):
         # a string indexes as characters: "64x64" was read as 6 x 4

@@ -6,6 +6,7 @@ import wgpu
 
 from benzin.errors import GpuError
 from benzin.gpu.descriptors import DescriptorManager
+from benzin.gpu.preprocess import preprocess
 
 
 def solid(w, h, rgba):
@@ -92,7 +93,11 @@ LOOKUP = """
 """
 
 
-def test_shader_finds_textures_through_the_tables(device):
+@pytest.mark.parametrize("cases", [None, "live", "fewer"])
+def test_shader_finds_textures_through_the_tables(device, cases):
+    """Plain WGSL (every pool a case), and preprocessed with TEXTURE_CASES = the live pools (same result)
+    or one fewer: then the last pool's texture reads as the switch's default (magenta), so the define
+    really drops cases (the renderer's draws always get the live count)."""
     m = DescriptorManager(device, max_pools=4, initial_layers=2)
     handles, expect = [], []
     for k, (w, h) in enumerate([(4, 4), (8, 8), (4, 4), (8, 8), (4, 4), (16, 8)]):
@@ -108,7 +113,15 @@ def test_shader_finds_textures_through_the_tables(device):
     ids = np.array([hd.id for hd in handles] + [freed.id], np.uint32)
 
     raw = device.wgpu
-    code = m.wgsl_declarations(0) + LOOKUP
+    if cases is None:
+        code = m.wgsl_declarations(0) + LOOKUP
+    else:
+        assert m.cases == 3
+        n = m.cases if cases == "live" else m.cases - 1
+        src = {"t.wgsl": m.wgsl_declarations(0, cases_define=True) + LOOKUP}
+        code = preprocess("t.wgsl", src.__getitem__, {"TEXTURE_CASES": n}).text
+        if cases == "fewer":
+            expect[5] = ((1.0, 0.0, 1.0, 1.0), (0, 0))  # pool 2 has no case: default colour and size
     own = raw.create_bind_group_layout(entries=[
         {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "read-only-storage"}},
         {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "storage"}}])
