@@ -55,8 +55,11 @@ def default_mip_filter(device) -> str:
 
     lavapipe (llvmpipe 15, 2 shared cores, load ~11; the orbit job of ``benzin bench --scene orbit``,
     DamagedHelmet 256x256, GPU timestamps, 2 interleaved runs each): gbuffer 306 / 303 ms with the nearest
-    mip against 509 / 423 ms trilinear (1.5x; per-pixel trilinear reads two mips). Error against a 4x4
-    supersampled trilinear reference, benchmarks/mip_filter_error.py: see MIP_FILTER_ERROR below.
+    mip against 509 / 423 ms trilinear (1.5x; per-pixel trilinear reads two mips); CPU ms per frame, the
+    load-robust figure, 134.0 / 134.7 -> 101.9 / 101.6. Error against a 4x4 supersampled trilinear
+    reference (benchmarks/mip_filter_error.py, 128x128, 3 views, sRGB in 1/255): RMSE 15.80 trilinear vs
+    16.02 nearest mip, p99 68.2 vs 68.8 (1 spp edge and specular aliasing dominate both). GPUs keep
+    trilinear (texture units filter for free there).
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     for key, mode in MIP_FILTER_MEASURED:
