@@ -21,7 +21,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 WGPU_BACKEND = {"gl": "OpenGL", "opengl": "OpenGL", "vulkan": "Vulkan", "metal": "Metal", "dx12": "D3D12"}
 # (label, engine, benzin settings): benzin's defaults for the adapter, and the geometry modes beside them
-ENGINES = (("pygfx", "pygfx", {}), ("benzin", "benzin", {}), ("benzin compute-geometry", "benzin", {"geometry": "compute"}))
+ENGINES = (("pygfx", "pygfx", {}), ("benzin", "benzin", {}),
+           ("benzin compute-geometry", "benzin", {"geometry": "compute"}))
 
 
 def run_job(cfg: dict, timeout_s: float) -> dict:

@@ -179,3 +179,42 @@ def test_emptied_pool_gives_back_its_texture_and_slot(device):
         m.bind_group  # rebound to the dummy
         assert m.pools == [None]
     assert wgpu.diagnostics.object_counts.get_dict()["Texture"]["count"] == base
+
+
+def test_mip_filter_between_two_mips(device):
+    """A 1-texel checkerboard (mip 0: 0 or 1, mip 1: 0.5) sampled at a white texel's centre at LOD 0.5:
+    trilinear ("linear") gives the mean of the two mips, 0.75; "nearest" one mip exactly (1 or 0.5). The
+    renderer picks "nearest" on llvmpipe (render/lighting_mode.py); an unknown mode is refused."""
+    m = DescriptorManager(device, max_pools=1)
+    img = solid(4, 4, (0, 0, 0, 255))
+    y, x = np.mgrid[0:4, 0:4]
+    img[(x + y) % 2 == 0, :3] = 255
+    hd = m.add(img, "rgba8unorm", generate_mips=True)
+    assert hd.id == 0 and m.pools[0].mips == 3
+    code = m.wgsl_declarations(0) + """
+@group(1) @binding(0) var<storage, read_write> out: array<vec4<f32>>;
+@compute @workgroup_size(1) fn main() { out[0] = sample_texture_level(0u, vec2<f32>(0.375), 0.5); }
+"""
+    raw = device.wgpu
+    own = raw.create_bind_group_layout(entries=[
+        {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": "storage"}}])
+    pipe = raw.create_compute_pipeline(layout=raw.create_pipeline_layout(bind_group_layouts=[m.layout, own]),
+                                       compute={"module": raw.create_shader_module(code=code), "entry_point": "main"})
+    got = {}
+    for mode in ("linear", "nearest"):
+        m.mip_filter = mode
+        out = raw.create_buffer(size=16, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
+        bg = raw.create_bind_group(layout=own, entries=[{"binding": 0, "resource": {"buffer": out}}])
+        enc = raw.create_command_encoder()
+        cp = enc.begin_compute_pass()
+        cp.set_pipeline(pipe)
+        cp.set_bind_group(0, m.bind_group)
+        cp.set_bind_group(1, bg)
+        cp.dispatch_workgroups(1)
+        cp.end()
+        device.queues.compute.submit([enc.finish()])
+        got[mode] = float(np.frombuffer(raw.queue.read_buffer(out), np.float32)[0])
+    assert abs(got["linear"] - 0.75) < 0.02, got
+    assert min(abs(got["nearest"] - 0.5), abs(got["nearest"] - 1.0)) < 0.01, got
+    with pytest.raises(GpuError, match="mip filter"):
+        m.mip_filter = "cubic"

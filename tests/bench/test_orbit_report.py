@@ -1,0 +1,26 @@
+"""The orbit comparison's summary (no GPU): medians and spreads over runs, the ratio to pygfx, a failed
+engine as an error row, and the markdown table naming every engine."""
+
+from benzin.bench.orbit import markdown, summarize
+
+
+def test_summary_medians_ratio_and_errors():
+    pygfx = summarize("pygfx", [{"fps": 4.0, "first_frame_s": 2.0, "cpu_ms_per_frame": 50.0},
+                                {"fps": 6.0, "first_frame_s": 3.0, "cpu_ms_per_frame": 40.0}])
+    ours = summarize("benzin", [{"fps": 10.0, "first_frame_s": 1.0, "cpu_ms_per_frame": 20.0,
+                                 "gpu_pass_ms": {"gbuffer": 30.0}},
+                                {"error": "RuntimeError: lost"},
+                                {"fps": 14.0, "first_frame_s": 1.5, "cpu_ms_per_frame": 10.0,
+                                 "gpu_pass_ms": {"gbuffer": 50.0}}])
+    broken = summarize("benzin compute-geometry", [{"error": "GpuError: no 64-bit atomics"}])
+    assert pygfx["fps"] == {"n": 2, "median": 5.0, "min": 4.0, "max": 6.0}
+    assert ours["fps"]["n"] == 2 and ours["fps"]["median"] == 12.0 and ours["gpu_pass_ms"]["gbuffer"]["median"] == 40.0
+    assert ours["cpu_ms_per_frame"]["median"] == 15.0 and "error" not in ours
+    assert broken["error"] == "GpuError: no 64-bit atomics" and broken["fps"]["median"] is None
+    res = {"size": [64, 64], "frames": 3, "repeats": 2, "adapter": "llvmpipe", "backend": "Vulkan",
+           "load_avg": [1.0, 1.0, 1.0], "cpus": 2, "rows": [pygfx, ours, broken]}
+    for r in res["rows"]:
+        r["fps_over_pygfx"] = round(r["fps"]["median"] / 5.0, 3) if r["fps"]["median"] else None
+    text = "\n".join(markdown(res))
+    assert "| benzin | 12.0 (10.0..14.0) | 2.4 | 15.0 (10.0..20.0) |" in text and "gbuffer 40.0" in text
+    assert "| benzin compute-geometry | error: GpuError: no 64-bit atomics" in text
