@@ -33,6 +33,7 @@ def add_arguments(p, default_scene="all"):
                    help="geometry suite: scale the 10M-triangle field and the 50,000 instances (e.g. 0.01 on a CPU)")
     p.add_argument("--knobs", default=None,
                    help="knobs suite: only these knobs, comma-separated (e.g. antialias; default all)")
+    p.add_argument("--repeats", type=int, default=3, help="orbit: interleaved runs per engine (default 3)")
     p.add_argument("--no-plots", action="store_true", help="skip the matplotlib plots")
     p.add_argument("--quiet", action="store_true")
 
@@ -79,7 +80,8 @@ def options_from_args(args):
     return Options(scenes=scenes, size=size, frames=args.frames, warmup=args.warmup, sync_frames=args.sync_frames,
                    budget_s=args.budget, assets=args.assets, lights=lights, modes=modes, peer=peer,
                    out=Path(args.out), plots=not args.no_plots, quiet=args.quiet,
-                   geometry_scale=getattr(args, "geometry_scale", 1.0), knobs=knobs)
+                   geometry_scale=getattr(args, "geometry_scale", 1.0), knobs=knobs,
+                   repeats=getattr(args, "repeats", 3))
 
 
 def run_from_args(args) -> int:
