@@ -1,7 +1,7 @@
 // Forward shading of BLEND materials (and, with TRANSMISSION, of transmissive ones: passes/transmission.py)
-// after deferred lighting: same geometry, same material
-// evaluation, same BRDF and lights (every light, no tiles: transparent surfaces are few), blended
-// "over" the HDR target with depth test against the opaque depth and no depth writes.
+// after deferred lighting: same geometry, same material evaluation, same BRDF, the lights of the fragment's
+// clusters at its own depth (clustered forward), blended "over" the HDR target with depth test against the
+// opaque depth and no depth writes.
 #include "gen_layout_forward.wgsl"
 #include "geometry_vertex.wgsl"
 #include "geometry_material.wgsl"
@@ -39,9 +39,13 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
 #endif
     var c = shade_base(s, v);
 #ifdef LIGHTS
-    for (var i = 0u; i < frame.light_count; i = i + 1u) {
-        c = c + shade_light(s, in.pos_rel, v, lights[i]);
-    }
+    let vp = (view.view_from_rel * vec4<f32>(in.pos_rel, 1.0)).xyz;
+    let pixel = vec2<u32>(in.position.xy);
+#ifdef CLUSTER_CHECK
+    return vec4<f32>(clamp_hdr(cluster_check(s, in.pos_rel, vp, v, pixel)), 1.0);  // blended additively
+#else
+    c = c + shade_lights(s, in.pos_rel, vp, v, pixel);
+#endif
 #endif
     return vec4<f32>(clamp_hdr(c), clamp(ms.base.a, 0.0, 1.0));
 }

@@ -1,4 +1,4 @@
-// Deferred lighting as a fullscreen triangle (the thesis's pass): every pixel loops over all lights.
+// Deferred lighting as a fullscreen triangle (the thesis's pass): every pixel shades its clusters' lights.
 // Empty pixels (depth 0 with reversed-Z) get the background; the sky pass then fills them when an
 // environment exists.
 #include "gen_layout_lighting_fs.wgsl"
@@ -10,20 +10,30 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let p = vec2<i32>(pos.xy);
     let depth = textureLoad(gb_depth, p, 0).r;
     if (depth <= 0.0) {
+#ifdef CLUSTER_CHECK
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+#else
         return vec4<f32>(frame.background, 1.0);
+#endif
     }
     let s = read_surface(p);
     if (textureLoad(gb_material, p, 0).b > 0.5) {  // KHR_materials_unlit
+#ifdef CLUSTER_CHECK
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+#else
         return vec4<f32>(clamp_hdr(s.base_color * frame.exposure + s.emissive), 1.0);
+#endif
     }
     let vp = view_position(pos.xy - vec2<f32>(0.5), depth);
     let pos_rel = rel_of_view(vp);
     let v = view_dir_at_pixel(pos.xy);
+#ifdef CLUSTER_CHECK
+    return vec4<f32>(clamp_hdr(cluster_check(s, pos_rel, vp, v, vec2<u32>(pos.xy))), 1.0);
+#else
     var c = shade_base(s, v);
 #ifdef LIGHTS
-    for (var i = 0u; i < frame.light_count; i = i + 1u) {
-        c = c + shade_light(s, pos_rel, v, lights[i]);
-    }
+    c = c + shade_lights(s, pos_rel, vp, v, vec2<u32>(pos.xy));
 #endif
     return vec4<f32>(clamp_hdr(c), 1.0);
+#endif
 }

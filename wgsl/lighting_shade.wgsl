@@ -1,7 +1,7 @@
 // Shading functions shared by deferred lighting (lighting_common.wgsl) and the forward transparent pass.
-// The including file declares `frame`, `view`, and with LIGHTS `lights`, with ENV `env_sh`, `env_cube`,
-// `env_sampler`. Positions are camera-relative; every result is pre-exposed (x frame.exposure: the
-// Frame's sun, ambient and environment terms arrive exposed, lights are multiplied here).
+// The including file declares `frame`, `view`, and with LIGHTS the lights and their clusters (LIGHTS_ENV_GROUP),
+// with ENV `env_sh`, `env_cube`, `env_sampler`. Positions are camera-relative; every result is pre-exposed
+// (x frame.exposure: the Frame's sun, ambient and environment terms arrive exposed, lights are multiplied here).
 #include "common_camera_relative.wgsl"
 #ifdef ENV
 #include "common_ibl.wgsl"
@@ -11,6 +11,8 @@
 #endif
 
 #ifdef LIGHTS
+#include "common_clusters.wgsl"
+
 // One punctual light's contribution at `p` (camera-relative, common_camera_relative.wgsl), pre-exposed.
 // The exposure multiplies the light's intensity first, so a 1e-30 cd light at +100 EV is as exact as
 // a 1 cd one at 0 EV. The distance guard is relative to the distance to the eye (the pixel footprint's
@@ -18,17 +20,21 @@
 fn shade_light(s: Surface, p: vec3<f32>, v: vec3<f32>, light: Light) -> vec3<f32> {
     let to_light = light_position_rel(light) - p;
     let dist2 = dot(to_light, to_light);
-    if (light.cull_radius > 0.0 && dist2 > light.cull_radius * light.cull_radius) {
+    let cull = light_cull_radius(light);
+    if (cull > 0.0 && dist2 > cull * cull) {
         return vec3<f32>(0.0);
     }
     let d2 = max(dist2, max(1e-12 * dot(p, p), 1e-37));  // relative guard: a light touching the surface
     let l = to_light * inverseSqrt(d2);
     var att = range_attenuation(dist2, light.range, d2);
-    if (light.spot_scale > 0.0) {
-        att = att * spot_attenuation(light.direction, -l, light.spot_scale, light.spot_offset);
+    if (light.spot != NO_SPOT) {
+        let cone = spots[light.spot];
+        att = att * spot_attenuation(cone.direction, -l, cone.scale, cone.offset);
     }
     return brdf_direct(s, v, l, (light.color * frame.exposure) * att);
 }
+
+#include "lighting_clustered.wgsl"
 #endif
 
 // Everything but the punctual lights: sun, ambient or image-based light, emission.

@@ -47,11 +47,17 @@ GBUFFER_GROUP = Group(
     Slot("gb_ext", "uint-texture", when="MATERIAL_EXT"),
     Slot("material_ext", "read-only-storage", "array<MaterialExt>", when="MATERIAL_EXT"),
 )
-# Punctual lights and the environment (specular cube, its sampler, SH irradiance), each only when
-# the frame has them; with SKY also the radiance cube the sky is drawn from (common_sky.wgsl).
+# Punctual lights with their clusters and the environment (specular cube, its sampler, SH irradiance),
+# each only when the frame has them; with SKY also the radiance cube the sky is drawn from (common_sky.wgsl).
 LIGHTS_ENV_GROUP = Group(
     "lights_env",
     Slot("lights", "read-only-storage", "array<Light>", when="LIGHTS"),
+    Slot("spots", "read-only-storage", "array<Spot>", when="LIGHTS"),
+    # The light clusters (render/clusters.py, wgsl/common_clusters.wgsl), built by the cluster passes.
+    Slot("clusters", "uniform", "ClusterInfo", when="LIGHTS"),
+    Slot("cluster_offsets", "read-only-storage", "array<u32>", when="LIGHTS"),
+    Slot("cluster_indices", "read-only-storage", "array<u32>", when="LIGHTS"),
+    Slot("light_spheres", "read-only-storage", "array<vec4<f32>>", when="LIGHTS"),
     Slot("env_cube", "texture", view_dimension="cube", when="ENV"),
     Slot("env_sampler", "sampler", when="ENV"),
     Slot("env_sh", "uniform", "EnvSH", when="ENV"),
@@ -97,6 +103,23 @@ MIPS_GROUP = Group(
     Slot("mip_src", "texture", visibility=COMPUTE, when="LEVEL0"),
     Slot("mip_prev", "storage-texture", format=HDR_FORMAT, access="read-only", visibility=COMPUTE, when="LEVELK"),
     Slot("mip_dst", "storage-texture", format=HDR_FORMAT, visibility=COMPUTE),
+# The cluster passes (render/passes/clusters.py): assignment (both phases) and the prefix sum.
+CLUSTER_ASSIGN_GROUP = Group(
+    "cluster_assign",
+    Slot("lights", "read-only-storage", "array<Light>", visibility=COMPUTE),
+    Slot("clusters", "uniform", "ClusterInfo", visibility=COMPUTE),
+    Slot("phase", "uniform", "vec4<u32>", visibility=COMPUTE),  # x: 0 count, 1 fill
+    Slot("cluster_counts", "storage", "array<atomic<u32>>", visibility=COMPUTE),
+    Slot("light_spheres", "storage", "array<vec4<f32>>", visibility=COMPUTE),
+    Slot("big_lights", "storage", "array<u32>", visibility=COMPUTE),
+    Slot("cluster_offsets", "read-only-storage", "array<u32>", visibility=COMPUTE),
+    Slot("cluster_indices", "storage", "array<u32>", visibility=COMPUTE),
+)
+CLUSTER_SCAN_GROUP = Group(
+    "cluster_scan",
+    Slot("data", "storage", "array<u32>", visibility=COMPUTE),
+    Slot("sums", "storage", "array<u32>", visibility=COMPUTE),
+    Slot("params", "uniform", "vec4<u32>", visibility=COMPUTE),  # x: values to read, y: values to write
 )
 SKY_GROUP = Group("sky", Slot("sky_cube", "texture", view_dimension="cube", visibility=FRAGMENT),
                   Slot("env_sampler", "sampler", visibility=FRAGMENT))
@@ -230,6 +253,11 @@ VIS_RESOLVE_LAYOUT = ShaderLayout("vis_resolve", FRAME_GROUP, SCENE_GROUP, TEXTU
 LIGHTING_FS_LAYOUT = ShaderLayout("lighting_fs", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP)
 LIGHTING_CS_LAYOUT = ShaderLayout("lighting_cs", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP, HDR_OUT_GROUP)
 DEBUG_VIEW_LAYOUT = ShaderLayout("debug_view", FRAME_GROUP, GBUFFER_GROUP)
+CLUSTER_ASSIGN_LAYOUT = ShaderLayout("cluster_assign", FRAME_GROUP, CLUSTER_ASSIGN_GROUP)
+CLUSTER_SCAN_LAYOUT = ShaderLayout("cluster_scan", CLUSTER_SCAN_GROUP)
+CLUSTER_STATS_GROUP = Group("cluster_stats", Slot("stats", "storage", "array<atomic<u32>>", visibility=COMPUTE,
+                                                 when="STATS"))
+CLUSTER_DEBUG_LAYOUT = ShaderLayout("cluster_debug", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP, CLUSTER_STATS_GROUP)
 TONEMAP_LAYOUT = ShaderLayout("tonemap", FRAME_GROUP, TONEMAP_GROUP)
 SKY_LAYOUT = ShaderLayout("sky", FRAME_GROUP, SKY_GROUP)
 DEFORM_LAYOUT = ShaderLayout("deform", DEFORM_GROUP)

@@ -15,7 +15,10 @@ from dataclasses import dataclass
 
 from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK
 from .bindings import raster_gbuffer, visibility_gbuffer
+from .gpu_structs import CLUSTER_VIEWS
 from .passes.antialias import add_antialiased_output
+from .passes.cluster_debug import ClusterHeatPass, ClusterStatsPass
+from .passes.clusters import ClusterNames, ClusterPasses
 from .passes.compute_raster import CellsResolvePass, ComputeVisPass, DepthAttachmentPass, hardware_masked
 from .passes.debug_view import DebugViewPass
 from .passes.deform import DeformPass
@@ -31,6 +34,7 @@ from .passes.visibility import ResolvePass, VisibilityPass
 # Names of the resources the renderer imports (the plan rebinds them when their objects change).
 OUTPUT = "output"
 LIGHTS = "lights"
+SPOTS = "spots"  # the spot lights' cones (LightBuffer.spots)
 ENV_CUBE = "env.cube"  # radiance cube: the sky (mip 0)
 ENV_SPECULAR = "env.specular"  # GGX-prefiltered cube: specular IBL
 HDR = "hdr"
@@ -63,6 +67,8 @@ class FrameFeatures:
     tonemap: str = "neutral"  # the operator: a shader define of the tonemap pass (see passes/tonemap.py)
     antialias: str = "none"  # settings.ANTIALIAS_MODES; the renderer passes "none" for debug views
     transmission_permutations: tuple = ()  # ... of the KHR_materials_transmission batches
+    light_capacity: int = 0  # lights the cluster buffers hold (clusters.light_capacity: a power of two)
+    cluster_stats: bool = False  # lights-per-pixel statistics into "clusters.stats" (the benchmark's)
 
     @property
     def ext_features(self) -> frozenset:
@@ -106,7 +112,9 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
     gb = f.gbuffer()
     depth_attachment = gb.depth  # what hardware depth tests (BLEND, the fragment path's sky) use
-    sky = ENV_CUBE if env else None
+    lit = f.view in ("final", "cluster_error")
+    check = f.view == "cluster_error"  # clustered minus brute-force lighting, no sky
+    sky = ENV_CUBE if env and not check else None
     if f.geometry == "visibility":
         add(VisibilityPass(f.opaque_permutations, depth=gb.depth))
         add(ResolvePass(gb, frozenset().union(*f.opaque_permutations)))
@@ -117,23 +125,34 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
             add(VisibilityPass(masked, vis="vis.hw", depth="depth.hw", select=hardware_masked, name="vis.masked"))
         add(CellsResolvePass(gb, frozenset().union(*f.opaque_permutations), raster,
                              *(("vis.hw", "depth.hw") if masked else ())))
-        if f.view == "final" and (f.blend or f.transmission_permutations or (sky and f.lighting == "fragment")):
+        if lit and (f.blend or f.transmission_permutations or (sky and f.lighting == "fragment")):
             depth_attachment = add(DepthAttachmentPass(gb.depth, "depth.attachment")).target
     else:
         add(GBufferPass(gb, f.opaque_permutations))
-    if f.view != "final":
+    clusters = None
+    if lights and (lit or f.view in CLUSTER_VIEWS):
+        clusters = ClusterNames(lights=LIGHTS, spots=SPOTS)
+        passes["clusters"] = ClusterPasses(f.size, f.light_capacity, clusters).add_to(graph)
+    if f.view in CLUSTER_VIEWS:
+        add(ClusterHeatPass(gb, clusters, OUTPUT, f.output_format))
+    elif not lit:
         add(DebugViewPass(gb, OUTPUT, f.output_format))
     else:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
         lut = BRDF_LUT if f.needs_lut else None
-        add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut, ext_features=f.ext_features))
+        add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut, ext_features=f.ext_features,
+                         clusters=clusters, check=check))
         if sky and f.lighting == "fragment":
             add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
-        if f.transmission_permutations:
+        if f.transmission_permutations and not check:  # (cluster_error: the error of the other passes)
             add(TransmissionCopyPass(hdr))
-            add(TransmissionPass(f.transmission_permutations, lights, env, hdr, depth_attachment, lut))
+            add(TransmissionPass(f.transmission_permutations, lights, env, hdr, depth_attachment, lut,
+                                 clusters=clusters))
         if f.blend:
-            add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut))
+            add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut, clusters=clusters,
+                                check=check))
+        if f.cluster_stats and clusters is not None:
+            add(ClusterStatsPass(gb, clusters))
         if f.antialias == "none":
             add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap))
         else:  # the SSAA resolve, the tonemap, FXAA (passes/antialias.py)

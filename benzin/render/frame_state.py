@@ -44,6 +44,7 @@ class FrameState:
         self.transforms = None  # the TransformSystem of this frame's world
         self.camera_position = np.zeros(3)
         self.light_count = 0
+        self.light_bounds = None  # world box of the ranged lights' spheres (LightBuffer.bounds): cluster depths
         self._sh_written_for = None  # the environment whose SH coefficients the uniform holds
 
     def set_frame(self, frame):
@@ -55,9 +56,15 @@ class FrameState:
         self._view[...] = view
         self.camera_position = view_eye(view)  # float64 (hi + lo): sorting, shadow views
 
-    def update(self, settings, transforms, env, light_count, frame_index: int = 0):
+    @property
+    def view(self):
+        """This frame's packed View record (the cluster passes derive their uniform from it)."""
+        return self._view
+
+    def update(self, settings, transforms, env, light_count, frame_index: int = 0, light_bounds=None):
         """Write this frame's Frame + View (one buffer write; the SH too when the environment changed)."""
         self.settings, self.transforms, self.env, self.light_count = settings, transforms, env, light_count
+        self.light_bounds = light_bounds
         self._frame_index[...] = frame_index
         self.uniform_buffer.write(self._uniform_bytes)
         if env is not None and self._sh_written_for is not env:

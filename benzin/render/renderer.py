@@ -27,8 +27,9 @@ from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
 from . import readback_frames
 from .brdf_lut import brdf_lut_texture
+from .clusters import light_capacity
 from .frame_keys import UNSET, Memo, snapshot
-from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, VERTICES, FrameFeatures,
+from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, SPOTS, VERTICES, FrameFeatures,
                           build_frame_graph)
 from .frame_state import FrameState
 from .graph import RenderGraph, TransientPool
@@ -44,7 +45,7 @@ class Renderer:
     """``Renderer(device_or_none, size)``; ``render(world, camera, target)`` draws one frame."""
 
     def __init__(self, device=None, size=(1280, 720), settings: RenderSettings | None = None, timers: bool = True,
-                 keep_gbuffer: bool = False, readback_depth: int = 3):
+                 keep_gbuffer: bool = False, readback_depth: int = 3, cluster_stats: bool = False):
         self.device = device if device is not None else default_device()
         self.settings = (settings or RenderSettings()).validated()
         self.size = self._check_size(size)
@@ -60,6 +61,7 @@ class Renderer:
         self.keep_gbuffer = keep_gbuffer  # mark the G-buffer as graph outputs: never aliased, readable after a frame
         self.readback_depth = readback_depth  # staging buffers of render_async / render_many (frames in flight)
         self.readback = None  # the ReadbackRing, made on the first render_async
+        self.cluster_stats = cluster_stats  # lights-per-pixel statistics each frame (cluster_statistics())
         self.plan = None
         self.features: FrameFeatures | None = None  # what the compiled plan was built for
         self.passes = {}
@@ -128,12 +130,13 @@ class Renderer:
             want_hdr=want_hdr, view=s.view, geometry=self.geometry_mode, lighting=self.lighting_mode,
             normal_encoding=s.normal_encoding,
             emissive_format=emissive_format(self.device) if scene.has_emissive else None,
-            lights=self.lights.count > 0, env=id(env) if env is not None else None,
+            lights=self.lights.count > 0, light_capacity=light_capacity(self.lights.count) if self.lights.count else 0,
+            env=id(env) if env is not None else None,
             env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
             blend_permutations=scene.blend_permutations,
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
             tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",
-            transmission_permutations=scene.transmission_permutations)
+            transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats)
 
     def _imports(self, env, out_obj, features=None):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""
@@ -141,7 +144,7 @@ class Renderer:
         if features is not None and features.needs_lut:
             objs[BRDF_LUT] = brdf_lut_texture(self.device)
         if self.lights.buffer is not None:
-            objs[LIGHTS] = self.lights.buffer
+            objs[LIGHTS], objs[SPOTS] = self.lights.buffer, self.lights.spots
         if env is not None:
             objs[ENV_CUBE], objs[ENV_SPECULAR] = env.cube, env.specular
         if self.scene.deformer.active:
@@ -254,7 +257,8 @@ class Renderer:
         out_obj, out_format, out_storage = resolved
         scene = self.scene
         features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
-                        self.lights.count > 0, env, env is not None and env.built, self.keep_gbuffer,
+                        self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
+                        env is not None and env.built, self.keep_gbuffer,
                         scene.deformer.active, raster_mode(self.device))  # (a device fact, but tests vary it)
         features = self._features_memo.get(features_key)
         if features is UNSET:
@@ -320,7 +324,7 @@ class Renderer:
             self._view_memo.put(view_key, None)
             self.state.set_view(camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1],
                                            jitter=self.jitter))
-        self.state.update(s, ts, env, lights.count, self.frame_index)
+        self.state.update(s, ts, env, lights.count, self.frame_index, light_bounds=lights.bounds)
 
     def invalidate_lights(self):
         """Rewrite the light buffer next frame (after light components were edited in place)."""
@@ -373,6 +377,15 @@ class Renderer:
 
     def gpu_timings(self) -> dict:
         return self.timers.medians() if self.timers is not None else {}
+
+    def cluster_statistics(self) -> dict:
+        """Lights per pixel of the last frame (needs ``Renderer(cluster_stats=True)`` and punctual lights):
+        mean / max / log2 histogram of the lights reaching each pixel and of its clusters' candidates."""
+        from .passes.cluster_debug import STATS, read_cluster_stats
+
+        if self.plan is None or STATS not in self.plan.resources:
+            raise ConfigError("no cluster statistics: render a frame with lights and Renderer(cluster_stats=True)")
+        return read_cluster_stats(self.plan.buffer(STATS))
 
     def read_hdr(self) -> np.ndarray:
         """The last frame's HDR buffer (needs ``render(..., want_hdr=True)``) as scene-referred radiance,

@@ -205,13 +205,18 @@ class DirectionalLight(_Checked):
     _checks = _LIGHT_CHECKS
 
 
+_LIGHT_ARRAY_FIELDS = ("positions", "colors", "intensities", "ranges")
+
+
 @dataclass(eq=False)
 class PointLightArray:
     """Many point lights as one component of numpy arrays (e.g. the thesis's 32x6 light grid).
 
     Positions are in the entity's space (its Transform applies when present). After editing the
-    arrays in place, call ``touch()`` so the renderer re-uploads them; replacing an array via
-    attribute assignment does that by itself. ``ranges`` <= 0 means infinite (KHR_lights_punctual).
+    arrays in place, call ``touch()`` (or ``touch("positions")``) so the renderer re-uploads them;
+    replacing an array via attribute assignment does that by itself, for that array only, so moving
+    a million lights every frame (``lights.positions = new``) repacks only their positions.
+    ``ranges`` <= 0 means infinite (KHR_lights_punctual).
     """
 
     positions: np.ndarray
@@ -221,33 +226,59 @@ class PointLightArray:
     version: int = 0
 
     def __post_init__(self):
-        self._normalize()
+        self._assign({name: getattr(self, name) for name in _LIGHT_ARRAY_FIELDS})
+        object.__setattr__(self, "_field_versions", dict.fromkeys(_LIGHT_ARRAY_FIELDS, 0))
 
-    def _normalize(self):
-        p = np.asarray(self.positions, dtype=np.float64).reshape(-1, 3)
-        n = len(p)
-        object.__setattr__(self, "positions", p)
-        c = np.ones((n, 3)) if self.colors is None else np.asarray(self.colors, dtype=np.float64).reshape(-1, 3)
-        object.__setattr__(self, "colors", np.broadcast_to(c, (n, 3)).copy())
-        object.__setattr__(self, "intensities", np.broadcast_to(np.asarray(self.intensities, np.float64), (n,)).copy())
-        object.__setattr__(self, "ranges", np.broadcast_to(np.asarray(self.ranges, np.float64), (n,)).copy())
-        for name in ("positions", "colors", "intensities", "ranges"):
-            a = getattr(self, name)
-            if not np.all(np.isfinite(a)) or (a.size and np.abs(a).max() > limits.FLOAT32_MAX):
-                raise ConfigError(f"PointLightArray.{name} contains NaN, Inf or values beyond float32")
-        if n and self.intensities.min() < 0:
-            raise ConfigError(f"PointLightArray.intensities must be >= 0, got {self.intensities.min():g}")
-        if n and (self.colors.min() < 0 or self.colors.max() > 1):
+    @staticmethod
+    def _normalized(name, value, n):
+        if name == "positions":
+            v = np.asarray(value, dtype=np.float64).reshape(-1, 3)
+        else:
+            shape = (n, 3) if name == "colors" else (n,)
+            v = np.ones(shape) if value is None else np.asarray(value, dtype=np.float64)
+            try:
+                v = np.broadcast_to(v.reshape(-1, 3) if name == "colors" else v, shape).copy()
+            except ValueError:
+                raise ConfigError(f"PointLightArray.{name} has {len(v)} values for {n} lights: give one per "
+                                  f"light or one for all (after resizing positions, assign every array)") from None
+        if not np.all(np.isfinite(v)) or (v.size and np.abs(v).max() > limits.FLOAT32_MAX):
+            raise ConfigError(f"PointLightArray.{name} contains NaN, Inf or values beyond float32")
+        if name == "intensities" and v.size and v.min() < 0:
+            raise ConfigError(f"PointLightArray.intensities must be >= 0, got {v.min():g}")
+        if name == "colors" and v.size and (v.min() < 0 or v.max() > 1):
             raise ConfigError("PointLightArray.colors must be in [0, 1] (brightness belongs in the intensities)")
+        return v
+
+    def _assign(self, values: dict):
+        """Validate ``values`` (field -> new value) against each other, then set them all (or none)."""
+        out = {}
+        if "positions" in values:
+            out["positions"] = self._normalized("positions", values["positions"], 0)
+        n = len(out["positions"]) if out else len(self)
+        out.update({name: self._normalized(name, v, n) for name, v in values.items() if name != "positions"})
+        for name, v in out.items():
+            object.__setattr__(self, name, v)
 
     def __setattr__(self, name, value):
-        object.__setattr__(self, name, value)
-        if name in ("positions", "colors", "intensities", "ranges") and hasattr(self, "version"):
-            self._normalize()
-            self.touch()
+        if name not in _LIGHT_ARRAY_FIELDS or "_field_versions" not in self.__dict__:  # dataclass __init__
+            object.__setattr__(self, name, value)
+            return
+        fields = (name,)
+        if name == "positions" and len(np.asarray(value).reshape(-1, 3)) != len(self):
+            fields = _LIGHT_ARRAY_FIELDS  # a new length: the others must broadcast to it
+        self._assign({f: value if f == name else getattr(self, f) for f in fields})
+        self.touch(*fields)
 
-    def touch(self):
+    def touch(self, *fields):
+        """Mark ``fields`` (default: all of them) as changed: the renderer repacks and uploads them."""
+        versions = self._field_versions
+        for name in fields or _LIGHT_ARRAY_FIELDS:
+            versions[name] += 1
         object.__setattr__(self, "version", self.version + 1)
+
+    def field_version(self, name: str) -> int:
+        """How often ``name`` was replaced or touched (the renderer repacks only the fields that moved)."""
+        return self._field_versions[name]
 
     def __len__(self):
         return len(self.positions)

@@ -6,7 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from benzin.render.frame_graph import ENV_CUBE, ENV_SPECULAR, LIGHTS, OUTPUT, FrameFeatures, build_frame_graph
+from benzin.render.frame_graph import ENV_CUBE, ENV_SPECULAR, LIGHTS, OUTPUT, SPOTS, FrameFeatures, build_frame_graph
 from benzin.render.graph import MockAllocator, RenderGraph
 
 BASE = FrameFeatures(
@@ -26,7 +26,8 @@ class Fake:
 def plan_for(f: FrameFeatures):
     g = RenderGraph()
     g.import_texture(OUTPUT, Fake(f.output_format, f.output_size))
-    g.import_buffer(LIGHTS, type("FakeBuffer", (), {"size": 256})(), read_only=True)
+    for name in (LIGHTS, SPOTS):
+        g.import_buffer(name, type("FakeBuffer", (), {"size": 256})(), read_only=True)
     g.import_texture(ENV_CUBE, Fake())
     g.import_texture(ENV_SPECULAR, Fake())
     passes = build_frame_graph(g, f)
@@ -66,6 +67,9 @@ def test_features_decide_resources_and_permutations():
     assert {LIGHTS, ENV_SPECULAR, ENV_CUBE, "gb.emissive"} <= set(lit.resources)
     (perm,) = lit.permutations["lighting"]
     assert {"LIGHTS", "ENV", "SKY", "EMISSIVE_TARGET", "NORMAL_OCT"} <= set(perm.defines)
+    # Punctual lights bring the cluster passes (count, prefix sum, fill) before the lighting reads them.
+    assert lit.live_passes[:5] == ["gbuffer", "clusters.count", "clusters.scan", "clusters.fill", "lighting"]
+    assert "clusters.indices" in lit.resources and not any(n.startswith("clusters.") for n in plain.resources)
     assert plain.resources["gb.normal"].format == "rg16float"  # the G-buffer contract of oct16f
     _, xyz = plan_for(dataclasses.replace(BASE, normal_encoding="xyz16f", geometry="visibility"))
     assert xyz.resources["gb.albedo"].format == "rgba16float"  # the visibility path's storage formats

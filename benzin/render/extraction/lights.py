@@ -1,15 +1,24 @@
-"""The light buffer: point and spot lights of a World packed into LIGHT records (KHR units).
+"""The light buffer: point and spot lights of a World packed into 32-byte Light records (KHR units).
 
 KHR_lights_punctual, no hidden factors: a point light of intensity I candela and colour c adds
 ``c * I * window(d, range) / d^2 * BRDF * N.L`` (see common_brdf.wgsl). The directional light with the
-highest intensity becomes the frame's sun (lux); the renderer has one sun.
+highest intensity becomes the frame's sun (lux); the renderer has one sun. Spot cones go to their own
+small array (``spots``), so the records of a PointLightArray are position, range, colour x intensity.
 
-The buffer is rewritten only when something changed: the transform version, the set of light
-components (world version), a PointLightArray's ``version``, or the culling setting. Light components
-edited in place without any of those changing need ``renderer.invalidate_lights()``.
+The buffer is one run of segments: the light entities (PointLight/SpotLight, few, repacked whenever a
+transform or the world's structure changes), then one segment per PointLightArray. An array's segment
+is repacked, and only that segment uploaded, when its own fields move (``PointLightArray.field_version``:
+new positions repack only the positions) or its entity's world matrix does; nothing is packed or
+uploaded in a frame where nothing changed. Light components edited in place without any of those
+changing need ``renderer.invalidate_lights()``.
+
+``bounds`` is a world box holding every ranged light's sphere (with the irradiance cutoff, the
+cutoff radius): the cluster passes spread their depth slices over it.
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -17,14 +26,18 @@ from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene.components import PointLightArray, Transform
 from ...scene.lights import gather_lights
 from ..camera_relative import F32_MAX, split_hi_lo
-from ..gpu_structs import LIGHT
+from ..gpu_structs import LIGHT, NO_SPOT, SPOT
+
+FLOATS = LIGHT.size // 4  # 8 float32 per record: position, range, colour, spot index (bits)
+_ARRAY_FIELDS = ("positions", "colors", "intensities", "ranges")
 
 
 def cull_radius(intensity_rgb_max, ranges, cutoff: float):
     """Radius beyond which a light is skipped: its range, or where I/d^2 falls below ``cutoff``.
 
     0 means never culled (infinite range and no cutoff). With a cutoff, ranged lights are culled at
-    min(range, sqrt(I / cutoff)): the error that introduces is what the culling knob trades.
+    min(range, sqrt(I / cutoff)): the error that introduces is what the culling knob trades. The
+    shaders apply the same rule (``light_cull_radius`` in common_clusters.wgsl).
     """
     ranges = np.asarray(ranges, np.float64)
     r = np.where(ranges > 0, ranges, 0.0)
@@ -52,78 +65,183 @@ def spot_cone(inner, outer):
     return scale, u_out * scale
 
 
-def pack_lights(positions, colors, intensities, ranges, kinds, directions, inner, outer, cutoff) -> np.ndarray:
-    """LIGHT records; ``kinds`` 0 point, 1 spot (a point light has spot_scale 0)."""
-    n = len(positions)
-    rec = LIGHT.zeros(n)
-    if n == 0:
-        return rec
-    radiant = np.asarray(colors, np.float64) * np.asarray(intensities, np.float64)[:, None]
-    rec["position_hi"], rec["position_lo"] = split_hi_lo(positions)  # camera-independent (camera_relative.py)
-    rec["range"] = np.where(np.asarray(ranges) > 0, ranges, 0.0)
-    rec["color"] = np.clip(radiant, -F32_MAX, F32_MAX)
-    rec["direction"] = directions
-    rec["cull_radius"] = cull_radius(radiant.max(axis=1), ranges, cutoff)
-    spot = np.asarray(kinds) == 1
-    scale, offset = spot_cone(inner, outer)
-    rec["spot_scale"] = np.where(spot, scale, 0.0)
-    rec["spot_offset"] = np.where(spot, offset, 0.0)
-    return rec
+def pack_entity_lights(views) -> tuple:
+    """(records (n, 8) float32, spot records) of PointLight/SpotLight views (scene.lights.LightView)."""
+    n = len(views)
+    rec = np.zeros((n, FLOATS), np.float32)
+    spots = SPOT.zeros(sum(v.type == "spot" for v in views))
+    bits = rec.view(np.uint32)
+    k = 0
+    for i, v in enumerate(views):
+        rec[i, 0:3] = v.position
+        rec[i, 3] = v.range if v.range and v.range > 0 else 0.0
+        rec[i, 4:7] = np.asarray(v.color, np.float64) * v.intensity
+        if v.type == "spot":
+            cos_in, cos_out = np.cos(v.inner_cone_angle), np.cos(v.outer_cone_angle)
+            scale = 1.0 / max(cos_in - cos_out, 1e-4)
+            spots[k]["direction"] = v.direction
+            spots[k]["scale"] = scale
+            spots[k]["offset"] = -cos_out * scale
+            bits[i, 7] = k
+            k += 1
+        else:
+            bits[i, 7] = NO_SPOT
+    return rec, spots
+
+
+class ArraySegment:
+    """The packed records of one PointLightArray and what they were packed from."""
+
+    def __init__(self, array):
+        self.array = array
+        self.records = np.empty((len(array), FLOATS), np.float32)
+        self.records.view(np.uint32)[:, 7] = NO_SPOT
+        self.versions = dict.fromkeys(_ARRAY_FIELDS, None)
+        self.matrix = None
+        self.revision = 0  # counts repacks (the bounds' cache key)
+        self.bounds_key = None
+        self.bounds = None
+
+    def refresh(self, matrix) -> bool:
+        """Repack the fields that moved; True when anything was repacked."""
+        a, rec, changed = self.array, self.records, False
+        versions = {name: a.field_version(name) for name in _ARRAY_FIELDS}
+        moved = self.matrix is None or not np.array_equal(self.matrix, matrix)
+        if moved or versions["positions"] != self.versions["positions"]:
+            pos = a.positions
+            if not np.array_equal(matrix, np.eye(4)):
+                pos = pos @ matrix[:3, :3].T + matrix[:3, 3]
+            rec[:, 0:3] = pos
+            changed = True
+        if versions["ranges"] != self.versions["ranges"]:
+            np.maximum(a.ranges, 0.0, out=rec[:, 3], casting="same_kind")
+            changed = True
+        if versions["colors"] != self.versions["colors"] or versions["intensities"] != self.versions["intensities"]:
+            np.multiply(a.colors, a.intensities[:, None], out=rec[:, 4:7], casting="same_kind")
+            changed = True
+        self.versions, self.matrix = versions, np.array(matrix, copy=True)
+        self.revision += changed
+        return changed
+
+    def sphere_bounds(self, cutoff: float, key):
+        """A world box holding every light's cull sphere (None when no light has a finite one).
+
+        Loose on purpose (positions' box grown by the largest radius): one pass over the positions.
+        """
+        if key == self.bounds_key:
+            return self.bounds
+        rec = self.records
+        if not len(rec):
+            self.bounds = None
+        else:
+            radius = float(np.max(cull_radius(rec[:, 4:7].max(axis=1), rec[:, 3], cutoff))) if cutoff > 0 \
+                else float(rec[:, 3].max())
+            finite = cutoff > 0 or bool(np.any(rec[:, 3] > 0))
+            self.bounds = (rec[:, 0:3].min(axis=0) - radius, rec[:, 0:3].max(axis=0) + radius) if finite else None
+        self.bounds_key = key
+        return self.bounds
+
+
+def _union(a, b):
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return np.minimum(a[0], b[0]), np.maximum(a[1], b[1])
 
 
 class LightBuffer:
     def __init__(self, device):
         self.device = device
         self.buffer = None
+        self.spots = None  # GPU buffer of the spot cones (at least one record, so it can always be bound)
         self.count = 0
         self.sun = None  # (direction, color, intensity) of the strongest directional light, or None
-        self._key = None
+        self.bounds = None  # world (lo, hi) of the ranged lights' spheres, or None
+        self.last_upload = {"bytes": 0, "pack_ms": 0.0, "upload_ms": 0.0}
+        self._entity_key = None
+        self._entity = np.zeros((0, FLOATS), np.float32)
+        self._entity_bounds = None
+        self._segments = {}  # entity -> ArraySegment
+        self._layout = None
+        self._cutoff = None
 
     def invalidate(self):
-        self._key = None
+        self._entity_key = None
+        self._layout = None
+        self._segments.clear()
 
-    def update(self, world, transforms, cutoff: float) -> int:
-        arrays = list(world.get_component(PointLightArray))
-        key = (world.uid, world.version, transforms.version, cutoff, tuple((e, a.version) for e, a in arrays))
-        if key == self._key:
-            return self.count
-        self._key = key
+    def _update_entities(self, world, transforms, cutoff) -> bool:
+        key = (world.uid, world.version, transforms.version)
+        if key == self._entity_key and cutoff == self._cutoff:
+            return False
+        self._entity_key = key
         views = gather_lights(world, transforms)
-        punctual = [v for v in views if v.type != "directional"]
         suns = [v for v in views if v.type == "directional"]
         self.sun = None
         if suns:
             s = max(suns, key=lambda v: v.intensity)
             self.sun = (s.direction, s.color, s.intensity)
-        parts = []
-        if punctual:
-            parts.append(pack_lights(
-                np.array([v.position for v in punctual]), np.array([v.color for v in punctual]),
-                np.array([v.intensity for v in punctual]),
-                np.array([v.range if v.range else 0.0 for v in punctual]),
-                np.array([1 if v.type == "spot" else 0 for v in punctual], np.uint32),
-                np.array([v.direction for v in punctual]),
-                np.array([v.inner_cone_angle for v in punctual]), np.array([v.outer_cone_angle for v in punctual]),
-                cutoff))
+        rec, spots = pack_entity_lights([v for v in views if v.type != "directional"])
+        self._entity = rec
+        radius = cull_radius(rec[:, 4:7].max(axis=1), rec[:, 3], cutoff) if len(rec) else np.zeros(0)
+        finite = radius > 0
+        pos, rad = rec[finite, 0:3], radius[finite, None]
+        self._entity_bounds = ((pos - rad).min(axis=0), (pos + rad).max(axis=0)) if finite.any() else None
+        spots = spots if len(spots) else SPOT.zeros(1)
+        self.spots = grow_buffer(self.spots, self.device, spots.nbytes, STORAGE, "spots")
+        self.spots.write(spots)
+        return True
+
+    def update(self, world, transforms, cutoff: float) -> int:
+        t0 = time.perf_counter()
+        entities_changed = self._update_entities(world, transforms, cutoff)
+        arrays = list(world.get_component(PointLightArray))
+        segments, dirty = [], []
         for e, arr in arrays:
-            pos = arr.positions
-            if world.try_component(e, Transform) is not None:
-                m = transforms.world_matrix(e)
-                pos = pos @ m[:3, :3].T + m[:3, 3]
-            n = len(pos)
-            parts.append(pack_lights(pos, arr.colors, arr.intensities, arr.ranges, np.zeros(n, np.uint32),
-                                     np.zeros((n, 3)), np.zeros(n), np.zeros(n), cutoff))
-        records = np.concatenate(parts) if parts else LIGHT.zeros(0)
-        self.count = len(records)
+            seg = self._segments.get(e)
+            if seg is None or seg.array is not arr or len(seg.records) != len(arr):
+                seg = self._segments[e] = ArraySegment(arr)
+            m = transforms.world_matrix(e) if world.try_component(e, Transform) is not None else np.eye(4)
+            if seg.refresh(m):
+                dirty.append(seg)
+            segments.append((e, seg))
+        for e in set(self._segments) - {e for e, _ in segments}:
+            del self._segments[e]
+        layout = (len(self._entity), tuple((e, len(seg.records)) for e, seg in segments))
+        pack_ms = (time.perf_counter() - t0) * 1e3
+        if layout == self._layout and not entities_changed and not dirty and cutoff == self._cutoff:
+            self.last_upload = {"bytes": 0, "pack_ms": round(pack_ms, 3), "upload_ms": 0.0}
+            return self.count
+        bounds = self._entity_bounds
+        for e, seg in segments:
+            bounds = _union(bounds, seg.sphere_bounds(cutoff, (cutoff, seg.revision)))
+        self.bounds, self._cutoff = bounds, cutoff
+        t1 = time.perf_counter()
+        self.count = len(self._entity) + sum(len(seg.records) for _, seg in segments)
+        full = layout != self._layout
+        self._layout = layout
+        uploaded = 0
         if self.count:
-            self.buffer = grow_buffer(self.buffer, self.device, records.nbytes, STORAGE, "lights")
-            self.buffer.write(records)
+            old = self.buffer
+            self.buffer = grow_buffer(self.buffer, self.device, self.count * LIGHT.size, STORAGE, "lights")
+            full = full or self.buffer is not old
+            offset = 0
+            for rec, write in [(self._entity, full or entities_changed)] + [
+                    (seg.records, full or seg in dirty) for _, seg in segments]:
+                if write and len(rec):
+                    self.buffer.write(rec, offset)
+                    uploaded += rec.nbytes
+                offset += rec.nbytes
+        self.last_upload = {"bytes": uploaded, "pack_ms": round((t1 - t0) * 1e3, 3),
+                            "upload_ms": round((time.perf_counter() - t1) * 1e3, 3)}
         return self.count
 
     def release(self):
-        """Free the light buffer (the renderer is being closed)."""
-        if self.buffer is not None:
-            self.buffer.destroy()
-            self.buffer = None
+        """Free the light buffers (the renderer is being closed)."""
+        for b in (self.buffer, self.spots):
+            if b is not None:
+                b.destroy()
+        self.buffer = self.spots = None
         self.count = 0
-        self._key = None
+        self.invalidate()

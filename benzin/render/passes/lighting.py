@@ -1,8 +1,11 @@
-"""Deferred lighting: a compute kernel with tiled light culling, or the thesis's fullscreen triangle.
+"""Deferred lighting: a compute kernel, or the thesis's fullscreen triangle, both over the light clusters.
 
-Both read the same G-buffer (``bindings.GBuffer``) and share ``lighting_common.wgsl``; the compute
-variant also shades the sky/background of empty pixels (so no separate raster sky pass runs on that
-path). Lights and environment come in as graph resources named by the caller.
+Both read the same G-buffer (``bindings.GBuffer``) and share ``lighting_common.wgsl``; each pixel shades
+the lights of its clusters (render/passes/clusters.py; lighting_clustered.wgsl). The compute variant
+also shades the sky/background of empty pixels (so no separate raster sky pass runs on that path).
+Lights, their clusters and the environment come in as graph resources named by the caller. With
+``check`` the pass writes the relative difference between the clustered and the brute-force sum of
+the punctual lights instead of the image (the "cluster_error" view, for tests and debugging).
 """
 
 from __future__ import annotations
@@ -11,14 +14,19 @@ from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineC
 from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
                         LIGHTS_ENV_GROUP)
 from ..graph import TextureDesc
+from .clusters import cluster_resources
 from .common import dispatch_2d, draw_fullscreen
 from .gbuffer import shade_ext_defines
 
+TILE = 8  # compute lighting: 8x8 pixels per workgroup, so each 32-wide subgroup covers 8x4 pixels
 
-def lights_env_defines(lights: bool, env: bool, sky: bool = False, lut: bool = False) -> dict:
+
+def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool = False, lut: bool = False) -> dict:
     d = {"BRDF_LUT": 1} if lut else {}
     if lights:
         d["LIGHTS"] = 1
+        if check:
+            d["CLUSTER_CHECK"] = 1
     if env:
         d["ENV"] = 1
     if sky:
@@ -26,18 +34,19 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False, lut: bool = F
     return d
 
 
-def lights_env_resources(ctx, lights: str | None, env: str | None, sky: str | None = None, lut: str | None = None,
+def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None, lut: str | None = None,
                          transmission: str | None = None) -> dict:
-    """LIGHTS_ENV_GROUP's slots from the graph resources ``lights`` (buffer), ``env`` (specular cube),
-    ``sky`` (radiance cube), ``lut`` (brdf_lut) and ``transmission`` (the opaque image behind)."""
+    """LIGHTS_ENV_GROUP's slots from the graph resources: the lights and their ``clusters`` (ClusterNames),
+    ``env`` (specular cube), ``sky`` (radiance cube), ``lut`` (brdf_lut) and ``transmission`` (the opaque
+    image behind)."""
     res = {}
     if lut:
         res["brdf_lut"] = ctx.view(lut)
         res["lut_sampler"] = ctx.device.samplers.linear_clamp
     if transmission:
         res["transmission_src"] = ctx.view(transmission)
-    if lights:
-        res["lights"] = ctx.buffer(lights)
+    if clusters is not None:
+        res.update(cluster_resources(ctx, clusters))
     if env:
         res["env_cube"] = ctx.view(env)
         res["env_sampler"] = ctx.device.samplers.linear_clamp
@@ -47,9 +56,9 @@ def lights_env_resources(ctx, lights: str | None, env: str | None, sky: str | No
     return res
 
 
-def declare_lights_env(b, lights: str | None, env: str | None, sky: str | None = None, lut: str | None = None):
-    if lights:
-        b.read(lights, "storage-buffer")
+def declare_lights_env(b, clusters, env: str | None, sky: str | None = None, lut: str | None = None):
+    for name, usage in clusters.reads() if clusters is not None else ():
+        b.read(name, usage)
     for cube in (env, sky, lut):
         if cube:
             b.read(cube, "sampled")
@@ -59,17 +68,20 @@ class LightingPass:
     """``gbuffer`` (+ ``lights``, ``env``) -> ``output`` (HDR), by compute or a fullscreen triangle.
 
     ``sky`` (the radiance cube; compute only) makes the kernel shade empty pixels with the sky.
+    ``clusters`` (ClusterNames) must be given with ``lights``.
     """
 
     name = "lighting"
 
     def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
-                 sky: str | None = None, lut: str | None = None, ext_features=frozenset()):
+                 sky: str | None = None, lut: str | None = None, ext_features=frozenset(), clusters=None,
+                 check: bool = False):
         self.mode = mode  # "compute" | "fragment"
         self.gbuffer, self.lights, self.env, self.output = gbuffer, lights, env, output
+        self.clusters = clusters if lights else None
         self.sky = sky if mode == "compute" else None
         self.lut = lut if gbuffer.ext else None  # the KHR_materials_* lobes (ext_features) need the LUT
-        self.defines = {**gbuffer.define_dict, **lights_env_defines(bool(lights), bool(env), bool(self.sky)),
+        self.defines = {**gbuffer.define_dict, **lights_env_defines(bool(lights), bool(env), bool(self.sky), check),
                         **(shade_ext_defines(ext_features) if self.lut else {})}
 
     @property
@@ -84,7 +96,7 @@ class LightingPass:
     def setup(self, b):
         for n in self.gbuffer.reads():
             b.read(n, "sampled")
-        declare_lights_env(b, self.lights, self.env, self.sky, self.lut)
+        declare_lights_env(b, self.clusters, self.env, self.sky, self.lut)
         b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 1)))
         b.write(self.output, "storage" if self.mode == "compute" else "attachment")
         b.shader(self.shader, self.defines)
@@ -101,7 +113,7 @@ class LightingPass:
         dev, state = ctx.device, ctx.extra
         groups = [state.frame_group,
                   GBUFFER_GROUP.bind(dev, self.gbuffer.resources(ctx), self.defines, label="lighting gbuffer"),
-                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.lights, self.env, self.sky, self.lut),
+                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.clusters, self.env, self.sky, self.lut),
                                         self.defines,
                                         label="lighting lights+env")]
         if self.mode == "compute":
@@ -111,6 +123,6 @@ class LightingPass:
     def execute(self, ctx, prepared):
         pipe, groups, size = prepared
         if self.mode == "compute":
-            dispatch_2d(ctx, pipe, groups, size)
+            dispatch_2d(ctx, pipe, groups, size, tile=TILE)
         else:
             draw_fullscreen(ctx, pipe, groups, ctx.attachment(self.output))

@@ -71,8 +71,8 @@ class TransmissionPass(TransparentPass):
     depth_write = True  # an opaque transmissive surface hides what is behind it from the transparent pass
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None,
-                 copy: str = OPAQUE_COPY):
-        super().__init__(permutations, lights, env, target, depth, lut)
+                 copy: str = OPAQUE_COPY, clusters=None):
+        super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters)
         self.copy = copy
         self.defines["TRANSMISSION"] = 1
 
@@ -90,7 +90,7 @@ class TransmissionPass(TransparentPass):
         from ..bindings import LIGHTS_ENV_GROUP
         from .lighting import lights_env_resources
 
-        res = lights_env_resources(ctx, self.lights, self.env, lut=self.lut, transmission=self.copy)
+        res = lights_env_resources(ctx, self.clusters, self.env, lut=self.lut, transmission=self.copy)
         return LIGHTS_ENV_GROUP.bind(ctx.device, res, self.defines, label="transmission lights+env")
 
     def batches(self, scene, state):

@@ -1,7 +1,9 @@
 """Transparent pass: BLEND materials forward-shaded over the lit HDR image, sorted back to front.
 
 Sorting is per batch (by its first instance's world-space centre) every frame; the draw calls are
-recorded directly (transparent surfaces are few, and their order changes with the camera).
+recorded directly (transparent surfaces are few, and their order changes with the camera). Each
+fragment shades the lights of its pixel's clusters at its own depth (clustered forward shading). With
+``check`` (the "cluster_error" view) every layer adds its clustered-vs-brute-force error instead.
 """
 
 from __future__ import annotations
@@ -20,12 +22,14 @@ class TransparentPass:
     name = "transparent"
 
     def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
-                 depth: str = "depth", lut: str | None = None):
+                 depth: str = "depth", lut: str | None = None, clusters=None, check: bool = False):
         self.permutations = permutations
         self.lights, self.env, self.target, self.depth = lights, env, target, depth
+        self.clusters = clusters if lights else None
+        self.check = check and bool(lights)
         ext = any(f in EXT_FEATURES for p in permutations for f in p)
         self.lut = lut if ext else None  # KHR_materials_* lobes: the LUT, bound for every batch of the pass
-        self.defines = lights_env_defines(bool(lights), bool(env), lut=bool(self.lut))
+        self.defines = lights_env_defines(bool(lights), bool(env), check=self.check, lut=bool(self.lut))
         self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
 
     def add_to(self, graph):
@@ -39,7 +43,7 @@ class TransparentPass:
             b.write(self.depth, "attachment")
         else:
             b.read(self.depth, "attachment-read")
-        declare_lights_env(b, self.lights, self.env, lut=self.lut)
+        declare_lights_env(b, self.clusters, self.env, lut=self.lut)
         b.write(self.target, "attachment")
         for perm in self.permutations:
             b.shader("forward.wgsl", self.batch_defines(perm))
@@ -49,12 +53,13 @@ class TransparentPass:
 
     def config(self, batch, texture_layout):
         defines = defines_tuple(self.batch_defines(batch.features))
+        blend = "additive" if self.check else "alpha"  # check: every layer adds its error
         return scene_draw_config(batch, texture_layout, "forward.wgsl", (), defines, "transparent",
-                                 layout=FORWARD_LAYOUT, targets=(ColorTarget(HDR_FORMAT, blend="alpha"),),
+                                 layout=FORWARD_LAYOUT, targets=(ColorTarget(HDR_FORMAT, blend=blend),),
                                  depth_write=False)
 
     def prepare(self, ctx, _):
-        return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.lights, self.env, lut=self.lut),
+        return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.clusters, self.env, lut=self.lut),
                                      self.defines, label="transparent lights+env")
 
     def _pipeline(self, device, batch, layout):

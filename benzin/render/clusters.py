@@ -1,0 +1,191 @@
+"""The light clusters' geometry (a pyramid of view-space froxel grids) and their per-frame uniform.
+
+Level 0 cuts the internal image into tiles of ``2^TILE_LOG2`` pixels and the view depth into ``SLICES``
+slices (logarithmic for perspective cameras, linear for orthographic ones, between the nearest and
+the farthest point any ranged light reaches). Each level above halves every axis (two tiles, two
+slices); the top level is one cell covering everything. A light goes to the finest level at which its
+bounds span at most ``budget`` cells, and into each of those cells its sphere touches
+(wgsl/cluster_assign.wgsl), so a light costs a bounded number of entries whatever its size: lights
+without a range, or whose range covers the whole view, land in the top cell once. A pixel reads one
+cell per occupied level (wgsl/common_clusters.wgsl).
+
+The index buffer holds ``index_capacity`` entries, which bounds every frame's total by construction:
+the per-light budget is ``capacity // lights`` (at least SMALL_BUDGET), so no frame can overflow it
+and no light is ever dropped. ``cluster_stats`` describes the memory.
+
+Everything here is plain numpy: the renderer's passes (render/passes/clusters.py) use it, and the
+tests use it to find a pixel's cells in read-back buffers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .gpu_structs import CLUSTER_INFO, CLUSTER_META_WORDS
+
+TILE_LOG2 = 3  # 8x8-pixel tiles at level 0
+SLICES = 64  # depth slices at level 0 (a power of two)
+SMALL_BUDGET = 16  # cells one thread assigns a light to; a light needing more gets a workgroup
+BIG_BUDGET_MAX = 4096  # cells a workgroup assigns one light to at most (16 per thread)
+MIN_ENTRIES_PER_LIGHT = 16  # the index buffer holds at least this many entries per light ...
+ENTRIES_PER_CELL = 4  # ... and at least this many per cell of the grid
+MIN_LIGHT_CAPACITY = 256
+# Radius padding of the culling tests (relative, absolute as a fraction of the eye's / light's distance from
+# the origin): the clusters may only ever hold more than the lights that reach a pixel, never fewer, so
+# every test they make is widened beyond the float32 rounding of the transforms that feed it.
+PAD_RELATIVE = 1e-4
+PAD_ABSOLUTE = 1e-6
+
+
+@dataclass(frozen=True)
+class ClusterGrid:
+    """The froxel pyramid for an internal image of ``width`` x ``height`` pixels."""
+
+    width: int
+    height: int
+    tile_log2: int = TILE_LOG2
+    slices: int = SLICES
+
+    def __post_init__(self):
+        if self.slices < 1 or self.slices & (self.slices - 1):
+            raise ValueError(f"cluster slices must be a power of two, got {self.slices}")
+
+    @property
+    def tiles(self) -> tuple:
+        t = 1 << self.tile_log2
+        return (-(-self.width // t), -(-self.height // t))
+
+    @property
+    def levels(self) -> int:
+        """Number of levels; the last one is a single cell."""
+        tx, ty = self.tiles
+        top = max((tx - 1).bit_length(), (ty - 1).bit_length(), self.slices.bit_length() - 1)
+        return top + 1
+
+    def dims(self, level: int) -> tuple:
+        """(tiles x, tiles y, slices) of ``level``."""
+        tx, ty = self.tiles
+        return (((tx - 1) >> level) + 1, ((ty - 1) >> level) + 1, max(self.slices >> level, 1))
+
+    @property
+    def level_bases(self) -> tuple:
+        bases, n = [], 0
+        for k in range(self.levels):
+            bases.append(n)
+            x, y, z = self.dims(k)
+            n += x * y * z
+        return tuple(bases)
+
+    @property
+    def cells(self) -> int:
+        x, y, z = self.dims(self.levels - 1)
+        return self.level_bases[-1] + x * y * z
+
+    def cell(self, level: int, tile_x, tile_y, slice_):
+        """The index of the level-``level`` cell holding level-0 tile (tile_x, tile_y) and slice ``slice_``
+        (numpy arrays welcome): the same arithmetic as ``cluster_cell`` in common_clusters.wgsl."""
+        x, y, _ = self.dims(level)
+        tx = np.asarray(tile_x) >> level
+        ty = np.asarray(tile_y) >> level
+        s = np.asarray(slice_) >> level
+        return self.level_bases[level] + (s * y + ty) * x + tx
+
+
+def light_capacity(count: int) -> int:
+    """Lights the per-light cluster buffers are sized for: the next power of two (a new plan only
+    when the count crosses one)."""
+    return max(MIN_LIGHT_CAPACITY, 1 << max(int(count) - 1, 0).bit_length())
+
+
+def index_capacity(grid: ClusterGrid, lights: int) -> int:
+    """Entries of the cluster index buffer for ``lights`` (a light capacity)."""
+    return max(MIN_ENTRIES_PER_LIGHT * lights, ENTRIES_PER_CELL * grid.cells)
+
+
+def light_budget(grid: ClusterGrid, capacity: int, count: int) -> int:
+    """Cells one light may be assigned to this frame: the index buffer's entries shared by ``count`` lights."""
+    return int(min(BIG_BUDGET_MAX, max(SMALL_BUDGET, index_capacity(grid, capacity) // max(count, 1))))
+
+
+def cluster_memory(grid: ClusterGrid, capacity: int) -> dict:
+    """Bytes of the cluster buffers (per light and per cell) for ``capacity`` lights."""
+    per_light = 16 + 4  # view-space sphere, big-light list slot
+    per_cell = 4 + 4  # count, offset
+    return {"cells": grid.cells, "levels": grid.levels, "bytes_per_light": per_light,
+            "index_bytes": 4 * index_capacity(grid, capacity), "bytes_per_cell": per_cell,
+            "total_bytes": per_light * capacity + per_cell * grid.cells + 4 * index_capacity(grid, capacity)}
+
+
+# --- the per-frame uniform -----------------------------------------------------------------------
+def _projection_kind(p: np.ndarray) -> int:
+    """0 perspective (w = -z, no skew), 1 orthographic (w = 1), 2 anything else (no screen bounds)."""
+    if abs(p[0, 1]) > 1e-9 or abs(p[1, 0]) > 1e-9:
+        return 2
+    if np.allclose(p[3], (0.0, 0.0, -1.0, 0.0), atol=1e-7) and abs(p[0, 3]) < 1e-9 and abs(p[1, 3]) < 1e-9:
+        return 0
+    if np.allclose(p[3], (0.0, 0.0, 0.0, 1.0), atol=1e-7) and abs(p[0, 2]) < 1e-9 and abs(p[1, 2]) < 1e-9:
+        return 1
+    return 2
+
+
+def depth_range(view_from_world: np.ndarray, bounds, near: float, kind: int) -> tuple:
+    """(d0, d1): the view depths between which the slices are spread, from the world box ``bounds``
+    ((lo, hi) of every ranged light's sphere, or None). Only the slices' tightness depends on it:
+    depths outside fall into the first or last slice, and a light's slices are clamped alike."""
+    if bounds is None:
+        d0 = max(near, 1e-3)
+        return d0, d0 * 2.0
+    lo, hi = (np.asarray(b, np.float64) for b in bounds)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    depths = -(corners @ view_from_world[:3, :3].T + view_from_world[:3, 3])[:, 2]
+    dmin, dmax = float(depths.min()), float(depths.max())
+    if kind == 1:  # orthographic: linear slices
+        d0 = max(dmin, near)
+        return d0, max(dmax, d0 + 1e-6 * max(1.0, abs(d0)))
+    d0 = max(dmin, near, 1e-6)
+    if near <= 0 and dmin <= 0:
+        d0 = max(1e-4 * dmax, 1e-6)
+    return d0, max(dmax, d0 * 1.0001)
+
+
+def pack_cluster_info(grid: ClusterGrid, view_record, bounds, count: int, capacity: int) -> np.ndarray:
+    """The ClusterInfo record of one frame from its packed View (``uniforms.pack_view``)."""
+    v = view_record
+    view_from_world = np.asarray(v["view_from_world"], np.float64).reshape(4, 4).T
+    clip_from_view = np.linalg.inv(np.asarray(v["view_from_clip"], np.float64).reshape(4, 4).T)
+    near = float(np.asarray(v["near"]).reshape(()))
+    eye = np.asarray(v["position"], np.float64).reshape(3)
+    kind = _projection_kind(clip_from_view)
+    w, h = grid.width, grid.height
+    p = clip_from_view
+    if kind == 0:
+        pixel_map = (0.5 * w * p[0, 0], 0.5 * w * (1.0 - p[0, 2]), -0.5 * h * p[1, 1], 0.5 * h * (1.0 + p[1, 2]))
+    elif kind == 1:
+        pixel_map = (0.5 * w * p[0, 0], 0.5 * w * (1.0 + p[0, 3]), -0.5 * h * p[1, 1], 0.5 * h * (1.0 - p[1, 3]))
+    else:
+        pixel_map = (0.0, 0.0, 0.0, 0.0)
+    d0, d1 = depth_range(view_from_world, bounds, near, kind)
+    scale = grid.slices / (d1 - d0) if kind == 1 else grid.slices / np.log2(d1 / d0)
+    rec = CLUSTER_INFO.zeros()
+    rec["pixel_map"] = pixel_map
+    rec["depth_map"] = (d0, scale, near, float(kind))
+    tx, ty = grid.tiles
+    rec["grid"] = (tx, ty, grid.slices, grid.tile_log2)
+    rec["counts"] = (grid.levels, grid.cells, SMALL_BUDGET, light_budget(grid, capacity, count))
+    rec["screen"] = (w, h, PAD_RELATIVE, PAD_ABSOLUTE * float(np.linalg.norm(eye)))
+    bases = list(grid.level_bases) + [0] * (16 - grid.levels)
+    for i in range(4):
+        rec[f"level_base{i}"] = bases[4 * i:4 * i + 4]
+    return rec
+
+
+def slice_of(info, depth):
+    """Level-0 slice of view depths ``depth`` (numpy), as ``cluster_slice`` in common_clusters.wgsl."""
+    d0, scale, _, kind = (float(x) for x in np.asarray(info["depth_map"]).reshape(4))
+    slices = int(np.asarray(info["grid"]).reshape(4)[2])
+    depth = np.asarray(depth, np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = (depth - d0) * scale if kind == 1 else np.log2(np.maximum(depth, 1e-30) / d0) * scale
+    return np.clip(np.floor(np.nan_to_num(f, nan=0.0, posinf=slices, neginf=0.0)), 0, slices - 1).astype(np.int64)
