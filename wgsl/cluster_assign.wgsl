@@ -16,6 +16,7 @@
 
 const SMALL_WG: u32 = 64u;
 const BIG_WG: u32 = 256u;
+const BIG_WORKGROUPS: u32 = 1024u;  // most workgroups the big-light pass is dispatched with
 const BIG: f32 = 1e30;
 
 struct Span {
@@ -211,6 +212,11 @@ fn assign_small(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id
     if (lid == 0u) {
         atomicStore(&wg_mask, 0u);
         atomicStore(&wg_big, 0u);
+        if (i == 0u && !fill) {
+            // The big-light pass's indirect dispatch: (min(big lights, BIG_WORKGROUPS), 1, 1).
+            atomicStore(&cluster_counts[meta_index(META_DISPATCH + 1u)], 1u);
+            atomicStore(&cluster_counts[meta_index(META_DISPATCH + 2u)], 1u);
+        }
     }
     workgroupBarrier();
     var big_slot = 0xffffffffu;
@@ -243,6 +249,7 @@ fn assign_small(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id
         let nb = atomicLoad(&wg_big);
         if (nb > 0u) {
             wg_big_base = atomicAdd(&cluster_counts[meta_index(META_BIG)], nb);
+            atomicMax(&cluster_counts[meta_index(META_DISPATCH)], min(wg_big_base + nb, BIG_WORKGROUPS));
         }
         let m = atomicLoad(&wg_mask);
         if (m != 0u) {

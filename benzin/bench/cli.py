@@ -7,15 +7,16 @@ import re
 from pathlib import Path
 
 # "peer": only the side-by-side; "cpuside": cpu, transforms, readback and firstframe (issue #17's suites)
-SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "geometry", "orbit", "peer", "cpu", "transforms",
-                 "readback", "firstframe", "cpuside", "all")
+SCENE_CHOICES = ("A", "B", "C", "lights", "knobs", "instances", "animation", "geometry", "orbit", "peer", "cpu",
+                 "transforms", "readback", "firstframe", "cpuside", "all")
 CPU_SIDE = ("cpu", "transforms", "readback", "firstframe")
 
 
 def add_arguments(p, default_scene="all"):
     p.add_argument("--scene", default=default_scene,
-                   help="A, B, C, knobs, instances, animation, geometry, orbit (benzin vs pygfx, issue 21), cpu, "
-                        "transforms, readback, firstframe, cpuside (the last four) or all; comma-separated for several")
+                   help="A, B, C, lights, knobs, instances, animation, geometry, orbit (benzin vs pygfx, issue 21), "
+                        "cpu, transforms, readback, firstframe, cpuside (the last four) or all; comma-separated for "
+                        "several")
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
     p.add_argument("--frames", type=int, default=200, help="timed frames per configuration (default 200)")
     p.add_argument("--warmup", type=int, default=20, help="warm-up frames before timing (default 20)")
@@ -26,7 +27,8 @@ def add_arguments(p, default_scene="all"):
     p.add_argument("--out", default="bench-out", help="output folder (results.json, results.md, *.png)")
     p.add_argument("--assets", default="auto",
                    help="shared assets folder (gltf/, hdr/); 'bundled' = DamagedHelmet + procedural only")
-    p.add_argument("--lights", default=None, help="override light counts of A/C (and B, knobs, peer), e.g. 6 or 6,192")
+    p.add_argument("--lights", default=None,
+                   help="override light counts of A/C (and B, knobs, peer, lights), e.g. 6 or 6,192")
     p.add_argument("--lighting", default="compute,fragment", help="lighting variants for A/B/C (default both)")
     p.add_argument("--peer", default=None, choices=("pygfx", "none"), help="also run the peer renderer side by side")
     p.add_argument("--geometry-scale", type=float, default=1.0,

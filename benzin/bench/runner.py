@@ -15,7 +15,7 @@ from pathlib import Path
 from .timing import measure, p
 
 MODES = ("compute", "fragment")
-ALL = ("A", "B", "C", "knobs", "instances", "animation")
+ALL = ("A", "B", "C", "lights", "knobs", "instances", "animation")
 
 
 @dataclass

@@ -132,6 +132,11 @@ def run(opts: Options) -> dict:
         say(opts, "scene B: heavy geometry")
         b_lights = list(opts.lights[:1]) if opts.lights else [192]
         results["scene_B"] = run_lights(opts, "B", b_lights, assets)
+    if "lights" in opts.scenes:
+        from .lights import run_lights_suite
+
+        say(opts, "lights: clustered shading against the light count")
+        results["lights"] = run_lights_suite(opts)
     if "knobs" in opts.scenes:
         say(opts, "knobs: quality against GPU time")
         results["knobs"] = run_knobs(opts, assets, knobs=opts.knobs)

@@ -183,10 +183,12 @@ CLUSTER_INFO = WgslStruct("ClusterInfo", [
     ("level_base2", "vec4<u32>"),
     ("level_base3", "vec4<u32>"),
 ])
-# Words after the cell counts (wgsl/cluster_assign.wgsl): the mask of occupied levels, the big-light count.
+# Words after the cell counts (wgsl/cluster_assign.wgsl): the mask of occupied levels, the big-light count,
+# and the indirect dispatch (x, y, z) of the big-light pass.
 CLUSTER_META_WORDS = 8
 CLUSTER_META_MASK = 0
 CLUSTER_META_BIG = 1
+CLUSTER_META_DISPATCH = 4  # 16-byte aligned
 
 # Debug views (Frame.view_mode): the thesis's list.
 VIEW_MODES = ("final", "albedo", "normal", "emissive", "roughness", "metalness", "occlusion", "depth", "position",
@@ -212,6 +214,7 @@ def structs_wgsl() -> str:
         f"const NO_SHADOW: u32 = {NO_SHADOW}u;",
         f"const META_MASK: u32 = {CLUSTER_META_MASK}u;",
         f"const META_BIG: u32 = {CLUSTER_META_BIG}u;",
+        f"const META_DISPATCH: u32 = {CLUSTER_META_DISPATCH}u;",
         *[f"const VIEW_{name.upper()}: u32 = {i}u;" for i, name in enumerate(VIEW_MODES)],
         *[f"const TONEMAP_{name.upper()}: u32 = {i}u;" for i, name in enumerate(TONEMAPS)],
     ]

@@ -18,10 +18,9 @@ from ...gpu.pipelines import ComputePipelineConfig
 from ..bindings import CLUSTER_ASSIGN_GROUP, CLUSTER_ASSIGN_LAYOUT, CLUSTER_SCAN_GROUP, CLUSTER_SCAN_LAYOUT
 from ..clusters import MIN_LIGHT_CAPACITY, ClusterGrid, index_capacity, pack_cluster_info
 from ..graph import BufferDesc
-from ..gpu_structs import CLUSTER_INFO, CLUSTER_META_WORDS
+from ..gpu_structs import CLUSTER_INFO, CLUSTER_META_DISPATCH, CLUSTER_META_WORDS
 
 SCAN_BLOCK = 1024  # values per scan workgroup (cluster_scan.wgsl)
-BIG_WORKGROUPS = 1024  # persistent workgroups of assign_big
 MAX_GROUPS_X = 65535
 ALIGN = 256  # minimum storage/uniform binding offset alignment
 
@@ -41,6 +40,7 @@ class ClusterNames:
     scan_params: str = "clusters.scan.params"  # one vec4<u32> uniform per prefix-sum level (+ finish), 256 B apart
     spheres: str = "clusters.spheres"  # per light: view-space centre, padded radius (0: everywhere)
     big: str = "clusters.big"  # the lights that need a workgroup of their own
+    dispatch: str = "clusters.dispatch"  # indirect dispatch of the big-light pass (copied from the counts' meta)
     indices: str = "clusters.indices"  # the global index buffer
 
     def reads(self) -> tuple:
@@ -108,6 +108,8 @@ class ClusterPasses:
         b.create_buffer(n.info, BufferDesc(CLUSTER_INFO.size, "uniform"))
         b.create_buffer(n.phase, BufferDesc(ALIGN + 16, "uniform"))
         b.create_buffer(n.counts, BufferDesc(4 * (cells + CLUSTER_META_WORDS)))
+        b.create_buffer(n.dispatch, BufferDesc(16, "indirect"))
+        b.write(n.dispatch, "copy-dst")
         b.create_buffer(n.offsets, BufferDesc(4 * (cells + 2)))
         b.create_buffer(n.spheres, BufferDesc(16 * self.capacity))
         b.create_buffer(n.big, BufferDesc(4 * self.capacity))
@@ -136,16 +138,25 @@ class ClusterPasses:
     def prepare_count(self, ctx, _):
         return self._assign_pipelines(ctx.device), self._assign_group(ctx, 0)
 
-    def _dispatch_assign(self, ctx, pipelines, group):
-        state = ctx.extra
+    def _dispatch_assign(self, ctx, pipelines, group, fill: bool):
+        """assign_small over every light, then assign_big over the lights it listed (an indirect
+        dispatch of min(big lights, 1024) workgroups, written by assign_small's count phase)."""
+        state, n = ctx.extra, self.names
         small, big = pipelines
-        count = state.light_count
         cp = ctx.begin_compute_pass()
-        for pipe, groups in ((small, _groups_1d(-(-count // 64))), (big, (min(max(count, 1), BIG_WORKGROUPS), 1))):
-            cp.set_pipeline(pipe)
-            cp.set_bind_group(0, state.frame_group)
-            cp.set_bind_group(1, group)
-            cp.dispatch_workgroups(groups[0], groups[1], 1)
+        cp.set_pipeline(small)
+        cp.set_bind_group(0, state.frame_group)
+        cp.set_bind_group(1, group)
+        cp.dispatch_workgroups(*_groups_1d(-(-state.light_count // 64)), 1)
+        cp.end()
+        if not fill:  # the arguments may not sit in a buffer the dispatch also binds: a copy of its own
+            meta = 4 * (self.grid.cells + CLUSTER_META_DISPATCH)
+            ctx.encoder.copy_buffer_to_buffer(ctx.buffer(n.counts).wgpu, meta, ctx.buffer(n.dispatch).wgpu, 0, 12)
+        cp = ctx.begin_compute_pass()
+        cp.set_pipeline(big)
+        cp.set_bind_group(0, state.frame_group)
+        cp.set_bind_group(1, group)
+        cp.dispatch_workgroups_indirect(ctx.buffer(n.dispatch).wgpu, 0)
         cp.end()
 
     def execute_count(self, ctx, prepared):
@@ -158,7 +169,7 @@ class ClusterPasses:
         ctx.buffer(self.names.phase).write(phases)
         counts = ctx.buffer(self.names.counts)
         ctx.encoder.clear_buffer(counts.wgpu, 0, counts.size)
-        self._dispatch_assign(ctx, pipelines, group)
+        self._dispatch_assign(ctx, pipelines, group, fill=False)
 
     # --- clusters.scan --------------------------------------------------------------------------
     def setup_scan(self, b):
@@ -235,6 +246,7 @@ class ClusterPasses:
             b.read(name, "uniform")
         for name in (n.offsets, n.spheres, n.big):
             b.read(name, "storage-buffer")
+        b.read(n.dispatch, "copy-src")  # the big-light pass's indirect arguments (written by clusters.count)
         for name in (n.counts, n.indices):
             b.write(name, "storage")
         b.shader("cluster_assign.wgsl", {})
@@ -243,4 +255,4 @@ class ClusterPasses:
         return self._assign_pipelines(ctx.device), self._assign_group(ctx, 1)
 
     def execute_fill(self, ctx, prepared):
-        self._dispatch_assign(ctx, *prepared)
+        self._dispatch_assign(ctx, *prepared, fill=True)
