@@ -15,7 +15,7 @@
 #include "common_clusters.wgsl"
 
 const SMALL_WG: u32 = 64u;
-const BIG_WG: u32 = 256u;
+const BIG_WG: u32 = 64u;
 const BIG_WORKGROUPS: u32 = 1024u;  // most workgroups the big-light pass is dispatched with
 const BIG: f32 = 1e30;
 
@@ -115,6 +115,10 @@ fn light_span(i: u32, sphere: ptr<function, vec4<f32>>) -> Span {
             break;
         }
         k = k + 1u;
+    }
+    let n = level_span_cells(lo, hi, k);
+    if (all(n == cluster_dims(k))) {
+        k = levels - 1u;  // it covers the whole grid: the top level's one cell says so once
     }
     sp.level = k;
     sp.lo = lo >> vec3<u32>(k);
@@ -262,21 +266,48 @@ fn assign_small(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id
     }
 }
 
-@compute @workgroup_size(256)
+var<workgroup> wg_count: u32;
+var<workgroup> wg_light: u32;
+var<workgroup> wg_span_u: array<vec3<u32>, 2>;  // lo, n
+var<workgroup> wg_span_f: vec4<f32>;  // centre, radius
+var<workgroup> wg_span_level: u32;
+
+// One workgroup per listed light at a time: thread 0 works out the span, all threads share its cells.
+@compute @workgroup_size(64)
 fn assign_big(@builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>,
               @builtin(num_workgroups) nwg: vec3<u32>) {
     let fill = phase.x == 1u;
-    let nbig = atomicLoad(&cluster_counts[meta_index(META_BIG)]);
+    if (lid == 0u) {
+        wg_count = atomicLoad(&cluster_counts[meta_index(META_BIG)]);
+    }
+    let nbig = workgroupUniformLoad(&wg_count);
     var mask = 0u;
     for (var b = wid.x; b < nbig; b = b + nwg.x) {
-        let i = big_lights[b];
-        var sphere: vec4<f32>;
-        let sp = light_span(i, &sphere);
+        if (lid == 0u) {
+            let i = big_lights[b];
+            var sphere: vec4<f32>;
+            let sp = light_span(i, &sphere);
+            wg_light = i;
+            wg_span_u[0] = sp.lo;
+            wg_span_u[1] = sp.n;
+            wg_span_f = vec4<f32>(sp.center, sp.radius);
+            wg_span_level = sp.level;
+        }
+        workgroupBarrier();
+        var sp: Span;
+        sp.visible = true;
+        sp.level = wg_span_level;
+        sp.lo = wg_span_u[0];
+        sp.n = wg_span_u[1];
+        sp.center = wg_span_f.xyz;
+        sp.radius = wg_span_f.w;
+        let i = wg_light;
         let n = sp.n.x * sp.n.y * sp.n.z;
         for (var q = lid; q < n; q = q + BIG_WG) {
             assign_cell(sp, q, i, fill);
         }
         mask = mask | (1u << sp.level);
+        workgroupBarrier();
     }
     if (!fill && lid == 0u && mask != 0u) {
         atomicOr(&cluster_counts[meta_index(META_MASK)], mask);

@@ -4,27 +4,73 @@
 // cluster_assign.wgsl with a radius padded beyond float rounding), then shaded by shade_light, whose own
 // test is the brute-force one: the sum is the brute-force sum over the lights that reach the point.
 //
-// llvmpipe stops a shader invocation's loops after 65,535 iterations in all, so the candidate loops take
-// four candidates an iteration: up to 262,140 candidates per pixel there; hardware GPUs have no limit.
+// llvmpipe stops a shader invocation's loops after 65,535 iterations in all, so the candidate and hit
+// loops take four an iteration: over 100,000 candidates per pixel there; hardware GPUs have no limit.
 // The including file declares frame, view, lights, spots, clusters, cluster_offsets, cluster_indices,
 // light_spheres and includes lighting_shade.wgsl's shade_light before this file.
 
-fn cluster_candidate(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, j: u32, end: u32) -> vec3<f32> {
+// Does candidate j (< end) reach view position vp? Its light index, or NO_LIGHT.
+const NO_LIGHT: u32 = 0xffffffffu;
+
+fn cluster_hit(vp: vec3<f32>, j: u32, end: u32) -> u32 {
     if (j >= end) {
-        return vec3<f32>(0.0);
+        return NO_LIGHT;
     }
     let li = cluster_indices[j];
     let sphere = light_spheres[li];
     let d = vp - sphere.xyz;
-    if (sphere.w > 0.0 && dot(d, d) > sphere.w * sphere.w) {
+    return select(li, NO_LIGHT, sphere.w > 0.0 && dot(d, d) > sphere.w * sphere.w);
+}
+
+#ifdef LIGHT_LOOP_DIRECT
+fn cluster_candidate(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, j: u32, end: u32) -> vec3<f32> {
+    let li = cluster_hit(vp, j, end);
+    if (li == NO_LIGHT) {
         return vec3<f32>(0.0);
     }
     return shade_light(s, wp, v, lights[li]);
 }
+#else
+// The compacted loop: each pixel first collects the lights that pass its sphere test (HITS at a time),
+// then shades them. Neighbouring pixels of one SIMD group pass different small lights; shading each hit
+// as it is found would run the BRDF for every light any of them passes, with the others idle.
+const HITS: u32 = 32u;
+
+fn push_hit(hits: ptr<function, array<u32, 32>>, n: u32, li: u32) -> u32 {
+    if (li == NO_LIGHT) {
+        return n;
+    }
+    (*hits)[n] = li;
+    return n + 1u;
+}
+
+fn shade_hit(s: Surface, wp: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<u32, 32>>, k: u32,
+             n: u32) -> vec3<f32> {
+    if (k >= n) {
+        return vec3<f32>(0.0);
+    }
+    return shade_light(s, wp, v, lights[(*hits)[k]]);
+}
+
+fn shade_hits(s: Surface, wp: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<u32, 32>>, n: u32) -> vec3<f32> {
+    var c = vec3<f32>(0.0);
+    for (var k = 0u; k < n; k = k + 8u) {  // eight a turn: llvmpipe's loop budget (see above)
+        c = c + shade_hit(s, wp, v, hits, k, n) + shade_hit(s, wp, v, hits, k + 1u, n);
+        c = c + shade_hit(s, wp, v, hits, k + 2u, n) + shade_hit(s, wp, v, hits, k + 3u, n);
+        c = c + shade_hit(s, wp, v, hits, k + 4u, n) + shade_hit(s, wp, v, hits, k + 5u, n);
+        c = c + shade_hit(s, wp, v, hits, k + 6u, n) + shade_hit(s, wp, v, hits, k + 7u, n);
+    }
+    return c;
+}
+#endif
 
 // Sum of every punctual light at world position wp (view position vp) seen through integer pixel `pixel`.
 fn shade_lights(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: vec2<u32>) -> vec3<f32> {
     var c = vec3<f32>(0.0);
+#ifndef LIGHT_LOOP_DIRECT
+    var hits: array<u32, 32>;
+    var n = 0u;
+#endif
     let tile = cluster_tile(pixel);
     let slice = cluster_slice(-vp.z);
     var levels = cluster_offsets[clusters.counts.y + 1u];
@@ -37,12 +83,26 @@ fn shade_lights(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: v
         let cell = cluster_cell(k, tile, slice);
         let end = cluster_offsets[cell + 1u];
         for (var j = cluster_offsets[cell]; j < end; j = j + 4u) {
+#ifdef LIGHT_LOOP_DIRECT
             c = c + cluster_candidate(s, wp, vp, v, j, end);
             c = c + cluster_candidate(s, wp, vp, v, j + 1u, end);
             c = c + cluster_candidate(s, wp, vp, v, j + 2u, end);
             c = c + cluster_candidate(s, wp, vp, v, j + 3u, end);
+#else
+            n = push_hit(&hits, n, cluster_hit(vp, j, end));
+            n = push_hit(&hits, n, cluster_hit(vp, j + 1u, end));
+            n = push_hit(&hits, n, cluster_hit(vp, j + 2u, end));
+            n = push_hit(&hits, n, cluster_hit(vp, j + 3u, end));
+            if (n > HITS - 4u) {
+                c = c + shade_hits(s, wp, v, &hits, n);
+                n = 0u;
+            }
+#endif
         }
     }
+#ifndef LIGHT_LOOP_DIRECT
+    c = c + shade_hits(s, wp, v, &hits, n);
+#endif
     return c;
 }
 
@@ -62,10 +122,11 @@ fn cluster_counts_at(vp: vec3<f32>, pixel: vec2<u32>) -> vec2<u32> {
         let start = cluster_offsets[cell];
         let end = cluster_offsets[cell + 1u];
         n.x = n.x + (end - start);
-        for (var j = start; j < end; j = j + 1u) {
-            let sphere = light_spheres[cluster_indices[j]];
-            let d = vp - sphere.xyz;
-            n.y = n.y + select(0u, 1u, sphere.w <= 0.0 || dot(d, d) <= sphere.w * sphere.w);
+        for (var j = start; j < end; j = j + 4u) {
+            n.y = n.y + select(0u, 1u, cluster_hit(vp, j, end) != NO_LIGHT);
+            n.y = n.y + select(0u, 1u, cluster_hit(vp, j + 1u, end) != NO_LIGHT);
+            n.y = n.y + select(0u, 1u, cluster_hit(vp, j + 2u, end) != NO_LIGHT);
+            n.y = n.y + select(0u, 1u, cluster_hit(vp, j + 3u, end) != NO_LIGHT);
         }
     }
     return n;

@@ -10,8 +10,8 @@ without a range, or whose range covers the whole view, land in the top cell once
 cell per occupied level (wgsl/common_clusters.wgsl).
 
 The index buffer holds ``index_capacity`` entries, which bounds every frame's total by construction:
-the per-light budget is ``capacity // lights`` (at least SMALL_BUDGET), so no frame can overflow it
-and no light is ever dropped. ``cluster_stats`` describes the memory.
+the per-light budget is ``capacity // lights`` (at least MIN_ENTRIES_PER_LIGHT, at most BIG_BUDGET_MAX),
+so no frame can overflow it and no light is ever dropped. ``cluster_stats`` describes the memory.
 
 Everything here is plain numpy: the renderer's passes (render/passes/clusters.py) use it, and the
 tests use it to find a pixel's cells in read-back buffers.
@@ -27,8 +27,8 @@ from .gpu_structs import CLUSTER_INFO, CLUSTER_META_WORDS
 
 TILE_LOG2 = 3  # 8x8-pixel tiles at level 0
 SLICES = 64  # depth slices at level 0 (a power of two)
-SMALL_BUDGET = 16  # cells one thread assigns a light to; a light needing more gets a workgroup
-BIG_BUDGET_MAX = 4096  # cells a workgroup assigns one light to at most (16 per thread)
+SMALL_BUDGET = 64  # cells one thread assigns a light to; a light needing more gets a workgroup
+BIG_BUDGET_MAX = 4096  # cells a workgroup assigns one light to at most (64 per thread)
 MIN_ENTRIES_PER_LIGHT = 16  # the index buffer holds at least this many entries per light ...
 ENTRIES_PER_CELL = 4  # ... and at least this many per cell of the grid
 MIN_LIGHT_CAPACITY = 256
@@ -105,8 +105,11 @@ def index_capacity(grid: ClusterGrid, lights: int) -> int:
 
 
 def light_budget(grid: ClusterGrid, capacity: int, count: int) -> int:
-    """Cells one light may be assigned to this frame: the index buffer's entries shared by ``count`` lights."""
-    return int(min(BIG_BUDGET_MAX, max(SMALL_BUDGET, index_capacity(grid, capacity) // max(count, 1))))
+    """Cells one light may be assigned to this frame: the index buffer's entries shared by ``count`` lights
+    (at least MIN_ENTRIES_PER_LIGHT, as ``count`` <= ``capacity``)."""
+    if count > capacity:
+        raise ValueError(f"{count} lights exceed the cluster buffers' capacity of {capacity}")
+    return int(min(BIG_BUDGET_MAX, index_capacity(grid, capacity) // max(count, 1)))
 
 
 def cluster_memory(grid: ClusterGrid, capacity: int) -> dict:
@@ -116,6 +119,22 @@ def cluster_memory(grid: ClusterGrid, capacity: int) -> dict:
     return {"cells": grid.cells, "levels": grid.levels, "bytes_per_light": per_light,
             "index_bytes": 4 * index_capacity(grid, capacity), "bytes_per_cell": per_cell,
             "total_bytes": per_light * capacity + per_cell * grid.cells + 4 * index_capacity(grid, capacity)}
+
+
+# How a pixel walks the lights of its clusters (RenderSettings.light_loop; lighting_clustered.wgsl):
+# "direct" shades each light as its sphere test passes; "compacted" collects the passing lights first and
+# shades them after, so pixels of one SIMD group that pass different lights shade side by side instead of
+# taking turns (what costs when lights are a few pixels wide: the million-light field). Measured by
+# `benzin bench --scene lights` (the "light loop" rows); the per-adapter default:
+LIGHT_LOOP_MEASURED = (
+    ("nvidia", "compacted"),  # 32-wide warps; not measured yet: run the lights suite's light-loop rows
+    ("llvmpipe", "direct"),  # lavapipe 480x270 field: 1.22 s direct vs 1.81 s compacted (1k), 4.16 vs 4.67 (100k)
+)
+
+
+def default_light_loop(device) -> str:
+    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    return next((loop for key, loop in LIGHT_LOOP_MEASURED if key in name), "direct")
 
 
 # --- the per-frame uniform -----------------------------------------------------------------------

@@ -69,6 +69,7 @@ class FrameFeatures:
     transmission_permutations: tuple = ()  # ... of the KHR_materials_transmission batches
     light_capacity: int = 0  # lights the cluster buffers hold (clusters.light_capacity: a power of two)
     cluster_stats: bool = False  # lights-per-pixel statistics into "clusters.stats" (the benchmark's)
+    light_loop: str = "compacted"  # "compacted" | "direct" (resolved from "auto" per adapter)
 
     @property
     def ext_features(self) -> frozenset:
@@ -141,16 +142,16 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
         lut = BRDF_LUT if f.needs_lut else None
         add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut, ext_features=f.ext_features,
-                         clusters=clusters, check=check))
+                         clusters=clusters, check=check, light_loop=f.light_loop))
         if sky and f.lighting == "fragment":
             add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
         if f.transmission_permutations and not check:  # (cluster_error: the error of the other passes)
             add(TransmissionCopyPass(hdr))
             add(TransmissionPass(f.transmission_permutations, lights, env, hdr, depth_attachment, lut,
-                                 clusters=clusters))
+                                 clusters=clusters, light_loop=f.light_loop))
         if f.blend:
             add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut, clusters=clusters,
-                                check=check))
+                                check=check, light_loop=f.light_loop))
         if f.cluster_stats and clusters is not None:
             add(ClusterStatsPass(gb, clusters))
         if f.antialias == "none":

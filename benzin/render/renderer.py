@@ -27,7 +27,7 @@ from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
 from . import readback_frames
 from .brdf_lut import brdf_lut_texture
-from .clusters import light_capacity
+from .clusters import default_light_loop, light_capacity
 from .frame_keys import UNSET, Memo, snapshot
 from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, SPOTS, VERTICES, FrameFeatures,
                           build_frame_graph)
@@ -136,7 +136,8 @@ class Renderer:
             blend_permutations=scene.blend_permutations,
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
             tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",
-            transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats)
+            transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats,
+            light_loop=default_light_loop(self.device) if s.light_loop == "auto" else s.light_loop)
 
     def _imports(self, env, out_obj, features=None):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""

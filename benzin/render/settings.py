@@ -20,9 +20,11 @@ MIP_FILTERS = ("auto", "linear", "nearest")
 # post filter on the tonemapped image. Names as the batch job's "antialias" key.
 SSAA_FACTORS = {"ssaa4": 2, "ssaa16": 4}
 ANTIALIAS_MODES = ("none", "fxaa") + tuple(SSAA_FACTORS)
+LIGHT_LOOPS = ("auto", "compacted", "direct")  # how a pixel walks its clusters' lights (render/clusters.py)
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
-           "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS}
+           "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS,
+           "light_loop": LIGHT_LOOPS}
 
 
 @dataclass
@@ -49,6 +51,7 @@ class RenderSettings:
     #                         compute + resolve) | auto (per adapter)
     mip_filter: str = "auto"  # material textures between mips: linear (trilinear) | nearest | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
+    light_loop: str = "auto"  # compacted (collect hits, then shade) | direct | auto (per adapter)
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     antialias: str = "none"  # none | fxaa (post filter on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples)
     cube_size: int = 256  # environment cubemap size (quality knob)
@@ -56,7 +59,8 @@ class RenderSettings:
     def validated(self) -> RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
                            ("geometry", "geometry mode"), ("lighting", "lighting mode"),
-                           ("antialias", "antialias mode"), ("mip_filter", "mip filter")):
+                           ("antialias", "antialias mode"), ("mip_filter", "mip filter"),
+                           ("light_loop", "light loop")):
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")

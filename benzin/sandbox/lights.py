@@ -1,4 +1,4 @@
-"""The point-light grid editor: the count slider (0-10,000) and per-light editing of one light.
+"""The point-light grid editor: the count slider (0-1,000,000) and per-light editing of one light.
 
 The grid is one PointLightArray (the thesis's pattern, ``benzin.render.api.default_scene``) plus one
 marker model of small emissive spheres. Two costs shape this module:
@@ -10,7 +10,8 @@ marker model of small emissive spheres. Two costs shape this module:
   changing ``instances`` the ModelInstance component is removed and re-added (that bumps it).
 
 A light's colour edit changes the light, not its marker: markers share 8 materials (one instanced
-draw per hue), which keeps 10,000 markers at 8 draws.
+draw per hue), which keeps 10,000 markers at 8 draws. Only the first MARKER_LIMIT lights get a marker:
+a million marker spheres would be 256 million triangles and a million Python instance records.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from benzin.render.api.default_scene import MARKER_HUES, light_grid, light_marke
 from benzin.scene import ModelInstance, PointLightArray, Transform
 from benzin.scene.model import MeshInstance
 
-MAX_LIGHTS = 10_000
+MAX_LIGHTS = 1_000_000
+MARKER_LIMIT = 10_000  # lights beyond this index have no marker sphere
 MARKERS_PATH = "light markers"  # Model.path of default_scene's marker model
 DEFAULT_INTENSITY = 0.35  # default_scene's candela per grid light
 DEFAULT_RANGE = 4.0
@@ -99,7 +101,7 @@ class LightGridEditor:
                 raise ValueError(f"light {i} {name} must be finite, got {v!r}")
             getattr(a, name)[i] = arr
         a.touch()
-        if position is not None:
+        if position is not None and i < MARKER_LIMIT:
             self._layout_markers()
 
     # --- markers ------------------------------------------------------------------------------
@@ -109,9 +111,10 @@ class LightGridEditor:
             return
         if self.marker_entity is None:
             self.marker_entity = self.world.create_entity(Transform(), ModelInstance(self.markers))
-        bins = _marker_bins(len(a))
+        shown = min(len(a), MARKER_LIMIT)
+        bins = _marker_bins(shown)
         instances = []
-        for k in range(len(a)):
+        for k in range(shown):
             m = np.eye(4)
             m[:3, 3] = a.positions[k]
             instances.append(MeshInstance(int(bins[k]), m))
@@ -124,4 +127,4 @@ class LightGridEditor:
         self.world.add_component(self.marker_entity, ModelInstance(self.markers))
 
 
-__all__ = ["LightGridEditor", "MAX_LIGHTS"]
+__all__ = ["LightGridEditor", "MARKER_LIMIT", "MAX_LIGHTS"]

@@ -16,6 +16,10 @@ from benzin.render.settings import CHOICES
 
 from .lights import MAX_LIGHTS
 
+# The light-cluster heat maps (docs/rendering.md): off (the image), lights reaching each pixel, candidates.
+HEAT_VIEWS = ("final", "lights", "clusters")
+HEAT_LABELS = ("off", "lights per pixel", "cluster candidates per pixel")
+
 HELP = ("W/S A/D Space/C move, left-drag look, wheel FOV\n"
         "F1 UI, F2 pause spin, K play/pause animation, P screenshot, V vsync, Esc quit\n"
         "drop a .gltf/.glb/.obj file to load it")
@@ -137,12 +141,17 @@ class SandboxUI:
     def _lights(self):
         ed = self.app.lights
         shown = self._pending_count if self._pending_count is not None else ed.count
-        changed, n = imgui.slider_int("count", shown, 0, MAX_LIGHTS)
+        # Logarithmic: 0..1,000,000 in one slider, still fine-grained at a few lights.
+        changed, n = imgui.slider_int("count", shown, 0, MAX_LIGHTS, "%d", imgui.SliderFlags_.logarithmic)
         if changed:
             self._pending_count = n
         if self._pending_count is not None and not imgui.is_item_active():
             self.app.set_light_count(self._pending_count)
             self._pending_count = None
+        s = self.app.settings
+        ch, i = imgui.combo("heat map", HEAT_VIEWS.index(s.view) if s.view in HEAT_VIEWS else 0, list(HEAT_LABELS))
+        if ch:
+            s.view = HEAT_VIEWS[i]
         if ed.count == 0:
             return
         _, ed.selected = imgui.slider_int("selected", ed.selected, 0, ed.count - 1)

@@ -97,7 +97,8 @@ def test_light_count_relayouts_grid_and_markers(app):
     assert arr is arr_before and len(arr) == 500  # the same component, arrays replaced
     assert len(app.lights.markers.instances) == 500 and app.world.version > version
     np.testing.assert_allclose(arr.positions[:32, 0], (np.arange(32) - 16) * 0.5)
-    assert app.set_light_count(20_000) == 10_000
+    assert app.set_light_count(2_000_000) == 1_000_000 and len(arr) == 1_000_000
+    assert len(app.lights.markers.instances) == 10_000  # markers for the first 10,000 only
     assert app.set_light_count(0) == 0 and app.lights.markers.instances == []
     assert app.set_light_count(3) == 3
 

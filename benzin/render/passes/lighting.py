@@ -21,12 +21,15 @@ from .gbuffer import shade_ext_defines
 TILE = 8  # compute lighting: 8x8 pixels per workgroup, so each 32-wide subgroup covers 8x4 pixels
 
 
-def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool = False, lut: bool = False) -> dict:
+def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool = False, lut: bool = False,
+                       light_loop: str = "compacted") -> dict:
     d = {"BRDF_LUT": 1} if lut else {}
     if lights:
         d["LIGHTS"] = 1
         if check:
             d["CLUSTER_CHECK"] = 1
+        if light_loop == "direct":
+            d["LIGHT_LOOP_DIRECT"] = 1
     if env:
         d["ENV"] = 1
     if sky:
@@ -75,13 +78,14 @@ class LightingPass:
 
     def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
                  sky: str | None = None, lut: str | None = None, ext_features=frozenset(), clusters=None,
-                 check: bool = False):
+                 check: bool = False, light_loop: str = "compacted"):
         self.mode = mode  # "compute" | "fragment"
         self.gbuffer, self.lights, self.env, self.output = gbuffer, lights, env, output
         self.clusters = clusters if lights else None
         self.sky = sky if mode == "compute" else None
         self.lut = lut if gbuffer.ext else None  # the KHR_materials_* lobes (ext_features) need the LUT
-        self.defines = {**gbuffer.define_dict, **lights_env_defines(bool(lights), bool(env), bool(self.sky), check),
+        self.defines = {**gbuffer.define_dict,
+                        **lights_env_defines(bool(lights), bool(env), bool(self.sky), check, light_loop=light_loop),
                         **(shade_ext_defines(ext_features) if self.lut else {})}
 
     @property

@@ -71,8 +71,8 @@ class TransmissionPass(TransparentPass):
     depth_write = True  # an opaque transmissive surface hides what is behind it from the transparent pass
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None,
-                 copy: str = OPAQUE_COPY, clusters=None):
-        super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters)
+                 copy: str = OPAQUE_COPY, clusters=None, light_loop: str = "compacted"):
+        super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop)
         self.copy = copy
         self.defines["TRANSMISSION"] = 1
 

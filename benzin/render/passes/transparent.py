@@ -22,14 +22,16 @@ class TransparentPass:
     name = "transparent"
 
     def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
-                 depth: str = "depth", lut: str | None = None, clusters=None, check: bool = False):
+                 depth: str = "depth", lut: str | None = None, clusters=None, check: bool = False,
+                 light_loop: str = "compacted"):
         self.permutations = permutations
         self.lights, self.env, self.target, self.depth = lights, env, target, depth
         self.clusters = clusters if lights else None
         self.check = check and bool(lights)
         ext = any(f in EXT_FEATURES for p in permutations for f in p)
         self.lut = lut if ext else None  # KHR_materials_* lobes: the LUT, bound for every batch of the pass
-        self.defines = lights_env_defines(bool(lights), bool(env), check=self.check, lut=bool(self.lut))
+        self.defines = lights_env_defines(bool(lights), bool(env), check=self.check, lut=bool(self.lut),
+                                          light_loop=light_loop)
         self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
 
     def add_to(self, graph):

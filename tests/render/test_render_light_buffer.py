@@ -1,0 +1,99 @@
+"""The light buffer: 32-byte records packed from the World, repacked and uploaded only where something moved,
+and lights moved from numpy every frame render what a fresh renderer renders."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from benzin.errors import ConfigError
+from benzin.render.extraction import LightBuffer
+from benzin.render.gpu_structs import LIGHT, NO_SPOT, SPOT
+from benzin.scene import PointLight, PointLightArray, SpotLight, Transform, World
+from benzin.scene.transforms import update as update_transforms
+
+
+def test_point_light_array_versions_each_field():
+    a = PointLightArray(np.zeros((4, 3)), None, 2.0, 1.0)
+    v = {k: a.field_version(k) for k in ("positions", "colors", "intensities", "ranges")}
+    a.positions = np.ones((4, 3))
+    assert a.field_version("positions") == v["positions"] + 1 and a.field_version("colors") == v["colors"]
+    assert a.colors.shape == (4, 3) and a.intensities.shape == (4,)
+    a.touch("ranges")
+    assert a.field_version("ranges") == v["ranges"] + 1 and a.field_version("intensities") == v["intensities"]
+    a.touch()
+    assert all(a.field_version(k) > v[k] for k in v)
+    with pytest.raises(ConfigError, match="4 values for 6 lights"):
+        a.positions = np.zeros((6, 3))  # a new length needs every array again: refused, nothing changed
+    assert len(a) == 4 and a.colors.shape == (4, 3)
+    with pytest.raises(ConfigError, match="NaN or Inf"):
+        a.positions = np.full((4, 3), np.nan)
+
+
+@pytest.mark.gpu
+def test_records_are_packed_and_only_what_moved_is_uploaded(device):
+    w = World()
+    w.create_entity(Transform(translation=np.array([1.0, 2.0, 3.0])), PointLight(color=(1, 0.5, 0.25), intensity=4.0,
+                                                                                  range=2.0))
+    w.create_entity(Transform(), SpotLight(intensity=8.0, range=5.0, inner_cone_angle=0.1, outer_cone_angle=0.4))
+    rng = np.random.default_rng(0)
+    n = 1000
+    arr = PointLightArray(rng.uniform(-1, 1, (n, 3)), rng.uniform(0, 1, (n, 3)), rng.uniform(0, 2, n),
+                          rng.uniform(-1, 3, n))
+    e = w.create_entity(Transform(translation=np.array([0.0, 10.0, 0.0])), arr)
+    ts = update_transforms(w)
+    lb = LightBuffer(device)
+    assert lb.update(w, ts, 0.0) == n + 2 and lb.last_upload["bytes"] == (n + 2) * LIGHT.size
+
+    def gpu_records():
+        return lb.buffer.read(np.float32, 0, (n + 2) * LIGHT.size).reshape(-1, 8)
+
+    rec = gpu_records()
+    bits = rec.view(np.uint32)
+    np.testing.assert_allclose(rec[0, :3], (1, 2, 3))
+    np.testing.assert_allclose(rec[0, 4:7], (4.0, 2.0, 1.0))
+    assert rec[0, 3] == 2.0 and bits[0, 7] == NO_SPOT and bits[1, 7] == 0  # the spot's cone is spots[0]
+    cone = lb.spots.read(np.uint8, 0, SPOT.size).view(SPOT.dtype)[0]
+    np.testing.assert_allclose(cone["direction"], (0, 0, -1), atol=1e-6)
+    np.testing.assert_allclose(rec[2:, :3], arr.positions + (0, 10, 0), rtol=1e-6)  # the entity's transform
+    np.testing.assert_allclose(rec[2:, 3], np.maximum(arr.ranges, 0), rtol=1e-6)  # range <= 0: infinite
+    np.testing.assert_allclose(rec[2:, 4:7], arr.colors * arr.intensities[:, None], rtol=1e-6)
+    assert np.all(bits[2:, 7] == NO_SPOT)
+    lo, hi = lb.bounds
+    assert np.all(lo <= rec[2:, :3].min(0) - 2.99) and np.all(hi >= rec[2:, :3].max(0) + 2.99)
+
+    assert lb.update(w, ts, 0.0) == n + 2 and lb.last_upload["bytes"] == 0  # nothing changed: nothing sent
+    arr.positions = arr.positions * 0.5
+    lb.update(w, ts, 0.0)
+    assert lb.last_upload["bytes"] == n * LIGHT.size  # only the array's segment
+    np.testing.assert_allclose(gpu_records()[2:, :3], arr.positions + (0, 10, 0), rtol=1e-6)
+    w.component_for_entity(e, Transform).translation = np.array([0.0, -1.0, 0.0])
+    ts = update_transforms(w)
+    lb.update(w, ts, 0.0)
+    np.testing.assert_allclose(gpu_records()[2:, :3], arr.positions + (0, -1, 0), rtol=1e-6)
+    lb.release()
+
+
+@pytest.mark.gpu
+def test_lights_moved_every_frame_render_like_a_fresh_renderer(ref):
+    from benzin.scene.primitives import quad
+
+    rng = np.random.default_rng(4)
+    n = 500
+    w = ref.world_of((quad(6.0, plane="xz"), ref.material()))
+    arr = PointLightArray(np.column_stack([rng.uniform(-2, 2, n), np.full(n, 0.2), rng.uniform(-2, 2, n)]),
+                          rng.uniform(0.2, 1, (n, 3)), 0.2, rng.uniform(0.3, 1.0, n))
+    w.create_entity(Transform(), arr)
+    cam = ref.camera((0.0, 4.0, 3.0), (0.0, 0.0, 0.0), aspect=32 / 24)
+    moving = ref.renderer((32, 24), lighting="compute")
+    for frame in range(3):
+        arr.positions = arr.positions + rng.normal(0, 0.3, (n, 3)) * (1, 0, 1)
+        moving.render(w, cam, want_hdr=True)
+        got = moving.read_hdr()[..., :3].astype(np.float64)
+        fresh = ref.renderer((32, 24), lighting="compute")
+        fresh.render(w, cam, want_hdr=True)
+        want = fresh.read_hdr()[..., :3].astype(np.float64)
+        fresh.close()
+        assert want.max() > 0.05
+        assert np.max(np.abs(got - want) / np.maximum(want, 1e-3)) < 2e-3, frame  # float16 rounding, sum order
+    moving.close()
