@@ -4,6 +4,8 @@
   fragment lighting: GPU ms per pass (clusters.count and clusters.fill assign the lights, clusters.scan
   builds the cluster offsets, lighting shades), the lights-per-pixel statistics of the last frame.
 - **scene C** (scene A with N lights) at 0 ... 100,000 lights, the same numbers.
+- **light loop**: the field's smallest and largest count with RenderSettings.light_loop "direct" and
+  "compacted" (the per-adapter default in render/clusters.py comes from these rows).
 - **moving**: the 1M field with every light moved from numpy each frame.
 - **cutoff**: unranged lights (every light reaches every pixel) with the irradiance cutoff knob:
   error against the exact image (cutoff 0) against GPU time.
@@ -119,7 +121,7 @@ def run_upload(device, count: int = UPLOAD_LIGHTS, repeats: int = 5) -> dict:
 def run_lights_suite(opts) -> dict:
     field = list(opts.lights) if opts.lights else list(FIELD_COUNTS)
     c_counts = list(opts.lights) if opts.lights else list(C_COUNTS)
-    out = {"field": [], "scene_C": [], "moving": [], "cutoff": [], "overlap": L.OVERLAP}
+    out = {"field": [], "light_loop": [], "scene_C": [], "moving": [], "cutoff": [], "overlap": L.OVERLAP}
     assets = S.resolve_assets(opts.assets)
     dev = new_device()
     say(opts, f"lights: field {field}, scene C {c_counts}, lighting {list(opts.modes)}")
@@ -127,6 +129,11 @@ def run_lights_suite(opts) -> dict:
         for mode in opts.modes:
             res = run_one(opts, dev, f"field {n:,} {mode}", lambda n=n: L.field_scene(n), {"lighting": mode})
             out["field"].append({**res, "lights_n": n, "mode": mode})
+    for n in sorted({min(field), max(field)}):
+        for loop in ("direct", "compacted"):
+            res = run_one(opts, dev, f"field {n:,} compute, {loop} loop", lambda n=n: L.field_scene(n),
+                          {"lighting": "compute", "light_loop": loop})
+            out["light_loop"].append({**res, "lights_n": n, "mode": "compute", "light_loop": loop})
     for n in c_counts:
         for mode in opts.modes:
             res = run_one(opts, dev, f"C {n:,} {mode}", lambda n=n: S.scene_a(n, assets), {"lighting": mode})
@@ -138,8 +145,9 @@ def run_lights_suite(opts) -> dict:
     n_cut = min(CUTOFF_LIGHTS, max(field))
     ref = None
     for cutoff in CUTOFFS:
-        res = run_one(opts, dev, f"field {n_cut:,} unranged, cutoff {cutoff}", lambda: L.field_scene(n_cut, ranged=False),
-                      {"lighting": "compute", "light_cutoff": cutoff}, capture=True, frames=min(opts.frames, 10))
+        res = run_one(opts, dev, f"field {n_cut:,} unranged, cutoff {cutoff}",
+                      lambda: L.field_scene(n_cut, ranged=False), {"lighting": "compute", "light_cutoff": cutoff},
+                      capture=True, frames=min(opts.frames, 10))
         images = res.pop("_images", None)
         if cutoff == 0.0:
             ref = images

@@ -26,6 +26,9 @@ def markdown(res) -> list:
     out = ["## Lights: clustered shading against the light count\n",
            f"Constant-overlap field: {res['overlap']} lights reach each floor point at every count "
            "(benzin/bench/light_scenes.py); GPU medians.\n", _table(HEAD, _rows(res["field"]))]
+    if res.get("light_loop"):
+        out += ["### The light loop: direct against compacted (RenderSettings.light_loop)\n",
+                _table(HEAD, _rows(res["light_loop"]))]
     if res.get("scene_C"):
         out += ["### Scene C (scene A with N lights)\n", _table(HEAD, _rows(res["scene_C"]))]
     if res.get("moving"):

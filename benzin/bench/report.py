@@ -93,10 +93,6 @@ def markdown(res) -> str:
         notes = [n for r in res["scene_B"] for n in p(r, "scene", "notes", default=[])]
         if notes:
             md.append("Note: " + "; ".join(sorted(set(notes))) + "\n")
-    if res.get("lights"):
-        from .lights_report import markdown as lights_markdown
-
-        md += lights_markdown(res["lights"])
     if res.get("knobs"):
         md.append("## Quality knobs: GPU time against image error (reference = highest quality)\n")
         for knob, k in res["knobs"].items():

@@ -172,6 +172,10 @@ def run(opts: Options) -> dict:
     results["meta"]["total_s"] = round(time.perf_counter() - t_start, 2)
     (out_dir / "results.json").write_text(json.dumps(results, indent=1, default=str))
     md = report.markdown(results)
+    if results.get("lights"):
+        from .lights_report import markdown as lights_markdown
+
+        md += "\n".join(lights_markdown(results["lights"]))
     notes = report.plots(results, out_dir) if opts.plots else ["plots disabled (--no-plots)"]
     md += "\n" + "\n".join(f"- {n}" for n in notes) + "\n"
     (out_dir / "results.md").write_text(md)

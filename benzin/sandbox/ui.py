@@ -188,7 +188,7 @@ class SandboxUI:
             s.view = CHOICES["view"][i]
         # The speed/quality paths and knobs (docs/rendering.md); "auto" is the per-adapter default.
         for label, attr in (("geometry", "geometry"), ("lighting", "lighting"), ("normals", "normal_encoding"),
-                            ("antialias", "antialias")):
+                            ("antialias", "antialias"), ("light loop", "light_loop")):
             choices = CHOICES[attr]
             ch, i = imgui.combo(label, choices.index(getattr(s, attr)), list(choices))
             if ch:

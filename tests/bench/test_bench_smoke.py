@@ -43,6 +43,28 @@ def test_bench_smoke_report(tmp_path):
     assert elapsed < 60  # the brief asks < 30 s on lavapipe; leave slack for a loaded CI runner
 
 
+def test_bench_lights_report(tmp_path):
+    """``--scene lights`` at a tiny size: every row of the suite, its statistics and the markdown tables."""
+    from benzin.cli import main
+
+    rc = main(["bench", "--scene", "lights", "--size", "32x18", "--frames", "2", "--warmup", "1", "--lights", "40",
+               "--lighting", "compute", "--assets", "bundled", "--no-plots", "--quiet", "--out", str(tmp_path)])
+    assert rc == 0
+    res = json.loads((tmp_path / "results.json").read_text())["lights"]
+    rows = res["field"] + res["light_loop"] + res["scene_C"] + res["moving"] + res["cutoff"]
+    assert len(res["field"]) == 1 and len(res["light_loop"]) == 2 and len(res["cutoff"]) == 4
+    for r in rows:
+        assert "error" not in r, r.get("error")
+        assert r["summary"]["lighting_total_ms"] > 0 and r["light_stats"]["pixels"] > 0
+        assert {"clusters.count", "clusters.scan", "clusters.fill", "lighting"} <= set(r["gpu_pass_ms"])
+    assert res["field"][0]["light_stats"]["lights_mean"] > 1
+    assert res["cutoff"][0]["light_stats"]["lights_mean"] == 40  # unranged: every light reaches every pixel
+    assert res["cutoff"][-1]["errors"]["hdr_psnr_db"] is not None
+    assert res["upload"]["unchanged"]["bytes"] == 0 and res["upload"]["positions"]["bytes"] == 40 * 32
+    md = (tmp_path / "results.md").read_text()
+    assert "## Lights: clustered shading" in md and "field 40 compute" in md and "Light upload" in md
+
+
 def test_bench_rejects_bad_options(tmp_path, capsys):
     from benzin.cli import main
 

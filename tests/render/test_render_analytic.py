@@ -91,11 +91,14 @@ def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
     Proves: G-buffer decode, depth -> position reconstruction, view vector, the BRDF terms (F, D,
     Vis, diffuse; metallic 0.5 tells the spec's mix of the dielectric and metal BRDFs from the
     c_diff shortcut, 29 % darker there), sun direction convention, KHR point range window and spot
-    cone, in both lighting paths (compute with tiled culling, fragment), and with the visibility-buffer geometry path
+    cone, in both lighting paths (compute and fragment, both over the light clusters), and with the
+    visibility-buffer geometry path
     (compute resolve: ray/triangle barycentrics, attribute interpolation, the same material code).
     """
     r, cam, hdr, depth = render_sphere(ref, sphere, mode, metallic, light)
     first = ["vis.raster", "vis.resolve"] if mode.endswith("visibility") else ["gbuffer"]
+    if light != "sun":  # punctual lights: the cluster passes sort them before the lighting reads them
+        first += ["clusters.count", "clusters.scan", "clusters.fill"]
     assert r.plan.live_passes[:len(first) + 1] == first + ["lighting"]
     eye = ref.eye_of(cam)
     p = ref.world_from_depth(depth, cam)
