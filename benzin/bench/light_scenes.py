@@ -60,6 +60,21 @@ def field_scene(count: int, ranged: bool = True) -> SceneSpec:
     return spec
 
 
+def one_point_scene(count: int) -> SceneSpec:
+    """The field's floor and spheres with ``count`` lights at one point 0.5 m above the floor (range 2 m):
+    every pixel near it sees all of them (a stiff case: the cost is honest, the sum exact)."""
+    spec = field_scene(1)
+    world = spec.world
+    for e, _ in list(world.get_component(PointLightArray)):
+        world.delete_entity(e, immediate=True)
+    rng = np.random.default_rng(3)
+    world.create_entity(Transform(), PointLightArray(np.tile([[0.0, 0.5, 0.0]], (count, 1)), rng.random((count, 3)),
+                                                     2.0 / count, 2.0))
+    spec.name, spec.lights = f"{count:,} lights at one point", count
+    spec.notes = [f"{count:,} lights at (0, 0.5, 0), range 2 m, total intensity 2 cd"]
+    return spec
+
+
 def move_field(world: World, frame: int) -> int:
     """Every light of the field moves (a new positions array from numpy each frame)."""
     for _, arr in world.get_component(PointLightArray):

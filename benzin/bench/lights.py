@@ -7,6 +7,7 @@
 - **light loop**: the field's smallest and largest count with RenderSettings.light_loop "direct" and
   "compacted" (the per-adapter default in render/clusters.py comes from these rows).
 - **moving**: the 1M field with every light moved from numpy each frame.
+- **one point**: 1M lights at one point (every pixel near it shades all of them: exact, and as slow as that is).
 - **cutoff**: unranged lights (every light reaches every pixel) with the irradiance cutoff knob:
   error against the exact image (cutoff 0) against GPU time.
 - **upload**: CPU ms to pack and upload a 1M-light PointLightArray (all fields, positions only, nothing).
@@ -25,6 +26,7 @@ import numpy as np
 
 from . import light_scenes as L
 from . import scenes as S
+from ..render.clusters import ClusterGrid, cluster_memory, light_capacity
 from .knobs import image_errors
 from .runner import make_renderer, new_device, say
 from .timing import measure, p
@@ -121,7 +123,9 @@ def run_upload(device, count: int = UPLOAD_LIGHTS, repeats: int = 5) -> dict:
 def run_lights_suite(opts) -> dict:
     field = list(opts.lights) if opts.lights else list(FIELD_COUNTS)
     c_counts = list(opts.lights) if opts.lights else list(C_COUNTS)
-    out = {"field": [], "light_loop": [], "scene_C": [], "moving": [], "cutoff": [], "overlap": L.OVERLAP}
+    out = {"field": [], "light_loop": [], "scene_C": [], "moving": [], "one_point": [], "cutoff": [],
+           "overlap": L.OVERLAP,
+           "memory": cluster_memory(ClusterGrid(*opts.size), light_capacity(max(field)))}
     assets = S.resolve_assets(opts.assets)
     dev = new_device()
     say(opts, f"lights: field {field}, scene C {c_counts}, lighting {list(opts.modes)}")
@@ -142,6 +146,9 @@ def run_lights_suite(opts) -> dict:
     res = run_one(opts, dev, f"field {moving:,} moving", lambda: L.field_scene(moving), {"lighting": "compute"},
                   per_frame=L.move_field)
     out["moving"].append({**res, "lights_n": moving, "mode": "compute"})
+    res = run_one(opts, dev, f"{moving:,} lights at one point", lambda: L.one_point_scene(moving),
+                  {"lighting": "compute"}, frames=min(opts.frames, 10))
+    out["one_point"].append({**res, "lights_n": moving, "mode": "compute"})
     n_cut = min(CUTOFF_LIGHTS, max(field))
     ref = None
     for cutoff in CUTOFFS:

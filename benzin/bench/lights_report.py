@@ -38,6 +38,8 @@ def markdown(res) -> list:
         out += ["### Every light moved from numpy each frame\n",
                 _table(["config", "app update ms", "CPU frame ms (repack + upload + encode)", "lighting + culling ms",
                         "frame GPU ms"], rows)]
+    if res.get("one_point"):
+        out += ["### A stiff case: every light at one point\n", _table(HEAD, _rows(res["one_point"]))]
     if res.get("cutoff"):
         rows = []
         for r in res["cutoff"]:
@@ -49,6 +51,11 @@ def markdown(res) -> list:
                          f(e.get("hdr_max_abs"), 5), f(p(r, "light_stats", "lights_mean"), 1)])
         out += ["### Unranged lights: the irradiance cutoff knob, error against the exact image (cutoff 0)\n",
                 _table(["cutoff (lux)", "lighting + culling ms", "HDR PSNR dB", "HDR max abs", "lights/pixel"], rows)]
+    m = res.get("memory")
+    if m:
+        out.append(f"Cluster memory at this size for {m['light_capacity']:,} lights: {m['cells']:,} cells in "
+                   f"{m['levels']} levels, {m['index_entries']:,} index entries, {m['total_bytes'] / 2**20:.1f} MiB "
+                   f"({m['bytes_per_light']} B per light, {m['bytes_per_cell']} B per cell).\n")
     u = res.get("upload")
     if u:
         out += [f"### Light upload ({u['lights']:,}-light PointLightArray, CPU ms)\n",

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gpu_structs import CLUSTER_INFO, CLUSTER_META_WORDS
+from ..errors import ConfigError
+from .gpu_structs import CLUSTER_INFO
 
 TILE_LOG2 = 3  # 8x8-pixel tiles at level 0
 SLICES = 64  # depth slices at level 0 (a power of two)
@@ -36,7 +37,7 @@ MIN_LIGHT_CAPACITY = 256
 # the origin): the clusters may only ever hold more than the lights that reach a pixel, never fewer, so
 # every test they make is widened beyond the float32 rounding of the transforms that feed it.
 PAD_RELATIVE = 1e-4
-PAD_ABSOLUTE = 1e-6
+PAD_ABSOLUTE = 5e-7  # ~8 float32 ulps of the world positions involved
 
 
 @dataclass(frozen=True)
@@ -113,12 +114,23 @@ def light_budget(grid: ClusterGrid, capacity: int, count: int) -> int:
 
 
 def cluster_memory(grid: ClusterGrid, capacity: int) -> dict:
-    """Bytes of the cluster buffers (per light and per cell) for ``capacity`` lights."""
-    per_light = 16 + 4  # view-space sphere, big-light list slot
-    per_cell = 4 + 4  # count, offset
-    return {"cells": grid.cells, "levels": grid.levels, "bytes_per_light": per_light,
-            "index_bytes": 4 * index_capacity(grid, capacity), "bytes_per_cell": per_cell,
-            "total_bytes": per_light * capacity + per_cell * grid.cells + 4 * index_capacity(grid, capacity)}
+    """Bytes of the cluster buffers for ``capacity`` lights: per light (its record, view-space sphere,
+    big-light slot, the index entries it is guaranteed) and per cell (count, offset, its share of the
+    index buffer's floor)."""
+    entries = index_capacity(grid, capacity)
+    return {"cells": grid.cells, "levels": grid.levels, "light_capacity": capacity, "index_entries": entries,
+            "bytes_per_light": 32 + 16 + 4 + 4 * MIN_ENTRIES_PER_LIGHT, "bytes_per_cell": 8 + 4 * ENTRIES_PER_CELL,
+            "total_bytes": (32 + 16 + 4) * capacity + 8 * grid.cells + 4 * entries}
+
+
+def check_limits(device, grid: ClusterGrid, capacity: int, count: int) -> None:
+    """ConfigError when ``count`` lights need more than one storage binding of this device holds."""
+    limit = device.limits.get("max-storage-buffer-binding-size", 1 << 27)
+    need = max(4 * index_capacity(grid, capacity), 32 * capacity)
+    if need > limit:
+        most = 1 << ((limit // max(4 * MIN_ENTRIES_PER_LIGHT, 32)).bit_length() - 1)
+        raise ConfigError(f"{count:,} punctual lights need a {need:,}-byte cluster index buffer, more than "
+                          f"{device.name}'s storage binding limit of {limit:,} bytes: at most {most:,} lights here")
 
 
 # How a pixel walks the lights of its clusters (RenderSettings.light_loop; lighting_clustered.wgsl):
@@ -199,12 +211,3 @@ def pack_cluster_info(grid: ClusterGrid, view_record, bounds, count: int, capaci
         rec[f"level_base{i}"] = bases[4 * i:4 * i + 4]
     return rec
 
-
-def slice_of(info, depth):
-    """Level-0 slice of view depths ``depth`` (numpy), as ``cluster_slice`` in common_clusters.wgsl."""
-    d0, scale, _, kind = (float(x) for x in np.asarray(info["depth_map"]).reshape(4))
-    slices = int(np.asarray(info["grid"]).reshape(4)[2])
-    depth = np.asarray(depth, np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        f = (depth - d0) * scale if kind == 1 else np.log2(np.maximum(depth, 1e-30) / d0) * scale
-    return np.clip(np.floor(np.nan_to_num(f, nan=0.0, posinf=slices, neginf=0.0)), 0, slices - 1).astype(np.int64)

@@ -51,13 +51,14 @@ def test_bench_lights_report(tmp_path):
                "--lighting", "compute", "--assets", "bundled", "--no-plots", "--quiet", "--out", str(tmp_path)])
     assert rc == 0
     res = json.loads((tmp_path / "results.json").read_text())["lights"]
-    rows = res["field"] + res["light_loop"] + res["scene_C"] + res["moving"] + res["cutoff"]
+    rows = res["field"] + res["light_loop"] + res["scene_C"] + res["moving"] + res["one_point"] + res["cutoff"]
     assert len(res["field"]) == 1 and len(res["light_loop"]) == 2 and len(res["cutoff"]) == 4
     for r in rows:
         assert "error" not in r, r.get("error")
         assert r["summary"]["lighting_total_ms"] > 0 and r["light_stats"]["pixels"] > 0
         assert {"clusters.count", "clusters.scan", "clusters.fill", "lighting"} <= set(r["gpu_pass_ms"])
-    assert res["field"][0]["light_stats"]["lights_mean"] > 1
+    assert res["field"][0]["light_stats"]["lights_mean"] > 1 and res["one_point"][0]["light_stats"]["lights_max"] == 40
+    assert res["memory"]["index_entries"] >= 16 * 256
     assert res["cutoff"][0]["light_stats"]["lights_mean"] == 40  # unranged: every light reaches every pixel
     assert res["cutoff"][-1]["errors"]["hdr_psnr_db"] is not None
     assert res["upload"]["unchanged"]["bytes"] == 0 and res["upload"]["positions"]["bytes"] == 40 * 32

@@ -265,3 +265,14 @@ def test_statistics_and_heat_map_count_the_lights_that_reach(ref):
     ramp[count == 0] = 0.0  # data views store the value itself as the 8-bit code (common_output.encode_data)
     close = np.all(np.abs(heat - np.where(on[..., None], ramp, 0.0)) <= 3 / 255, axis=-1)
     assert close.mean() >= 0.97, close.mean()
+
+
+def test_more_lights_than_a_storage_binding_holds_is_one_clear_error():
+    from benzin.errors import ConfigError
+    from benzin.render.clusters import check_limits
+
+    device = type("Limited", (), {"limits": {"max-storage-buffer-binding-size": 1 << 20}, "name": "tiny GPU"})()
+    grid = ClusterGrid(64, 64)
+    check_limits(device, grid, light_capacity(10_000), 10_000)
+    with pytest.raises(ConfigError, match="50,000 punctual lights .* at most 16,384 lights"):
+        check_limits(device, grid, light_capacity(50_000), 50_000)

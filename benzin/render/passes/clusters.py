@@ -16,7 +16,7 @@ import numpy as np
 
 from ...gpu.pipelines import ComputePipelineConfig
 from ..bindings import CLUSTER_ASSIGN_GROUP, CLUSTER_ASSIGN_LAYOUT, CLUSTER_SCAN_GROUP, CLUSTER_SCAN_LAYOUT
-from ..clusters import MIN_LIGHT_CAPACITY, ClusterGrid, index_capacity, pack_cluster_info
+from ..clusters import MIN_LIGHT_CAPACITY, ClusterGrid, check_limits, index_capacity, pack_cluster_info
 from ..graph import BufferDesc
 from ..gpu_structs import CLUSTER_INFO, CLUSTER_META_DISPATCH, CLUSTER_META_WORDS
 
@@ -136,6 +136,7 @@ class ClusterPasses:
                      for entry in ("assign_small", "assign_big"))
 
     def prepare_count(self, ctx, _):
+        check_limits(ctx.device, self.grid, self.capacity, ctx.extra.light_count)
         return self._assign_pipelines(ctx.device), self._assign_group(ctx, 0)
 
     def _dispatch_assign(self, ctx, pipelines, group, fill: bool):
