@@ -12,13 +12,18 @@ new positions repack only the positions) or its entity's world matrix does; noth
 uploaded in a frame where nothing changed. Light components edited in place without any of those
 changing need ``renderer.invalidate_lights()``.
 
-``bounds`` is a world box holding every ranged light's sphere (with the irradiance cutoff, the
-cutoff radius): the cluster passes spread their depth slices over it.
+``bounds`` is a world box around the ranged lights' spheres (with the irradiance cutoff, the cutoff
+radii), from at most BOUNDS_SAMPLE lights of each array: the cluster passes spread their depth slices
+over it, and only how tight the slices are depends on it (render/clusters.py), so a sample will do.
+Arrays of more than PARALLEL_ROWS lights are packed in row blocks on a thread pool (numpy releases the
+GIL): a million lights pack and upload in tens of milliseconds, not hundreds.
 """
 
 from __future__ import annotations
 
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -30,6 +35,26 @@ from ..gpu_structs import LIGHT, NO_SPOT, SPOT
 
 FLOATS = LIGHT.size // 4  # 8 float32 per record: position, range, colour, spot index (bits)
 _ARRAY_FIELDS = ("positions", "colors", "intensities", "ranges")
+BOUNDS_SAMPLE = 65_536
+PARALLEL_ROWS = 131_072
+_POOL = None
+
+
+def _pool():
+    global _POOL
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(max_workers=min(8, os.cpu_count() or 1), thread_name_prefix="benzin-lights")
+    return _POOL
+
+
+def _in_blocks(n: int, pack) -> None:
+    """``pack(start, stop)`` over row blocks, on the pool when ``n`` is large."""
+    if n <= PARALLEL_ROWS:
+        pack(0, n)
+        return
+    workers = _pool()._max_workers
+    step = -(-n // workers)
+    list(_pool().map(lambda a: pack(a, min(a + step, n)), range(0, n, step)))
 
 
 def cull_radius(intensity_rgb_max, ranges, cutoff: float):
@@ -104,40 +129,48 @@ class ArraySegment:
 
     def refresh(self, matrix) -> bool:
         """Repack the fields that moved; True when anything was repacked."""
-        a, rec, changed = self.array, self.records, False
+        a, rec = self.array, self.records
         versions = {name: a.field_version(name) for name in _ARRAY_FIELDS}
         moved = self.matrix is None or not np.array_equal(self.matrix, matrix)
-        if moved or versions["positions"] != self.versions["positions"]:
-            pos = a.positions
-            if not np.array_equal(matrix, np.eye(4)):
-                pos = pos @ matrix[:3, :3].T + matrix[:3, 3]
-            rec[:, 0:3] = pos
-            changed = True
-        if versions["ranges"] != self.versions["ranges"]:
-            np.maximum(a.ranges, 0.0, out=rec[:, 3], casting="same_kind")
-            changed = True
-        if versions["colors"] != self.versions["colors"] or versions["intensities"] != self.versions["intensities"]:
-            np.multiply(a.colors, a.intensities[:, None], out=rec[:, 4:7], casting="same_kind")
-            changed = True
+        positions = moved or versions["positions"] != self.versions["positions"]
+        ranges = versions["ranges"] != self.versions["ranges"]
+        colors = any(versions[k] != self.versions[k] for k in ("colors", "intensities"))
+        identity = np.array_equal(matrix, np.eye(4))
+
+        def pack(i, j):
+            if positions:
+                pos = a.positions[i:j]
+                rec[i:j, 0:3] = pos if identity else pos @ matrix[:3, :3].T + matrix[:3, 3]
+            if ranges:
+                np.maximum(a.ranges[i:j], 0.0, out=rec[i:j, 3], casting="same_kind")
+            if colors:
+                np.multiply(a.colors[i:j], a.intensities[i:j, None], out=rec[i:j, 4:7], casting="same_kind")
+
+        changed = positions or ranges or colors
+        if changed:
+            _in_blocks(len(rec), pack)
         self.versions, self.matrix = versions, np.array(matrix, copy=True)
         self.revision += changed
         return changed
 
     def sphere_bounds(self, cutoff: float, key):
-        """A world box holding every light's cull sphere (None when no light has a finite one).
-
-        Loose on purpose (positions' box grown by the largest radius): one pass over the positions.
-        """
+        """A world box around the lights' cull spheres (None when no light has a finite one), from at most
+        BOUNDS_SAMPLE of them: the positions' box grown by the largest radius."""
         if key == self.bounds_key:
             return self.bounds
-        rec = self.records
-        if not len(rec):
-            self.bounds = None
-        else:
-            radius = float(np.max(cull_radius(rec[:, 4:7].max(axis=1), rec[:, 3], cutoff))) if cutoff > 0 \
-                else float(rec[:, 3].max())
-            finite = cutoff > 0 or bool(np.any(rec[:, 3] > 0))
-            self.bounds = (rec[:, 0:3].min(axis=0) - radius, rec[:, 0:3].max(axis=0) + radius) if finite else None
+        rec = self.records[::max(1, -(-len(self.records) // BOUNDS_SAMPLE))]
+        self.bounds = None
+        if len(rec):
+            ranges = rec[:, 3]
+            if cutoff > 0:
+                radius = float(np.max(cull_radius(np.maximum(np.maximum(rec[:, 4], rec[:, 5]), rec[:, 6]), ranges,
+                                                  cutoff)))
+            else:
+                radius = float(ranges.max())
+            if radius > 0:
+                lo = np.array([rec[:, k].min() for k in range(3)], np.float64)
+                hi = np.array([rec[:, k].max() for k in range(3)], np.float64)
+                self.bounds = (lo - radius, hi + radius)
         self.bounds_key = key
         return self.bounds
 
