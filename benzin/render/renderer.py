@@ -247,7 +247,7 @@ class Renderer:
         if not (hasattr(camera, "view_from_world") and hasattr(camera, "clip_from_view")):
             raise ConfigError(f"render: camera must be a PerspectiveCamera or OrthographicCamera, got {camera!r:.60}")
         if update_model_lights(world):  # a file's lights follow their model's pose (before the transforms)
-            self.lights.invalidate()
+            self.lights.invalidate(arrays=False)  # the light entities only: big arrays keep their packing
         ts = self.scene.sync(world)
         self.scene.materials.descriptors.mip_filter = self.mip_filter  # a change rebuilds the textures group
         env = self.envs.for_world(world, self.settings.cube_size)

@@ -199,10 +199,13 @@ class LightBuffer:
         self._layout = None
         self._cutoff = None
 
-    def invalidate(self):
+    def invalidate(self, arrays: bool = True):
+        """Repack the light entities next update, and with ``arrays`` every PointLightArray too (after
+        in-place edits without ``touch()``); a model's animated lights need only the entities."""
         self._entity_key = None
-        self._layout = None
-        self._segments.clear()
+        if arrays:
+            self._layout = None
+            self._segments.clear()
 
     def _update_entities(self, world, transforms, cutoff) -> bool:
         key = (world.uid, world.version, transforms.version)
