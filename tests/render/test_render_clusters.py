@@ -170,8 +170,19 @@ def test_a_cluster_beyond_65535_lights_is_exact(ref):
         assert err.max() <= TOL, f"{loop}: max relative error {err.max():.3g}"
 
 
-@pytest.mark.parametrize("lighting", ["compute", "fragment"])
-def test_lit_floor_matches_float64_brdf(ref, lighting):
+def test_compute_rasterized_frame_with_glass_equals_brute_force(ref):
+    """Geometry "compute" (ids rasterized in compute, the cells resolve): the lighting reads its G-buffer,
+    the transparent pass tests against the resolve's depth copy; both loops still match brute force."""
+    rng = np.random.default_rng(13)
+    world = field_world(ref, random_lights(rng, 2000), blend=True)
+    cam = ref.camera((0.0, 1.5, 6.0), (0.0, 0.8, 0.0), aspect=SIZE[0] / SIZE[1], znear=0.05)
+    for lighting, loop in (("compute", "compacted"), ("fragment", "direct")):
+        err = cluster_error(ref, world, cam, lighting, geometry="compute", light_loop=loop)
+        assert err.max() <= 2 * TOL, f"{lighting}, {loop}: max relative error {err.max():.3g}"
+
+
+@pytest.mark.parametrize("lighting, geometry", [("compute", "auto"), ("fragment", "auto"), ("compute", "compute")])
+def test_lit_floor_matches_float64_brdf(ref, lighting, geometry):
     """The clustered image against the glTF BRDF in float64, summed over every light that reaches."""
     rng = np.random.default_rng(11)
     n = 400
@@ -185,7 +196,7 @@ def test_lit_floor_matches_float64_brdf(ref, lighting):
     w.create_entity(Transform(), PointLightArray(**lights))
     size = (40, 30)
     cam = ref.camera((0.0, 4.0, 3.0), (0.0, 0.0, -0.5), aspect=size[0] / size[1], znear=0.05)
-    r = ref.renderer(size, lighting=lighting)
+    r = ref.renderer(size, lighting=lighting, geometry=geometry)
     r.render(w, cam, want_hdr=True)
     img = r.read_hdr()[..., :3].astype(np.float64)
     r.close()
