@@ -26,8 +26,11 @@ def test_point_light_array_versions_each_field():
     with pytest.raises(ConfigError, match="4 values for 6 lights"):
         a.positions = np.zeros((6, 3))  # a new length needs every array again: refused, nothing changed
     assert len(a) == 4 and a.colors.shape == (4, 3)
-    with pytest.raises(ConfigError, match="NaN or Inf"):
+    with pytest.raises(ConfigError, match="NaN, Inf or values beyond float32"):
         a.positions = np.full((4, 3), np.nan)
+    with pytest.raises(ConfigError, match="colors must be in"):  # main's value checks hold per field too
+        a.colors = np.full((4, 3), 2.0)
+    assert a.colors.max() <= 1.0
 
 
 @pytest.mark.gpu
