@@ -65,7 +65,7 @@ fn light_span(i: u32, sphere: ptr<function, vec4<f32>>) -> Span {
     let g = clusters.grid;
     let infinite = r0 <= 0.0;
     // Shading pre-test radius, then a wider one for the assignment (see clusters.py, PAD_*).
-    let pad = scr.w * (length(view.position) + length(light.position));
+    let pad = scr.w * (length(c) + select(r0, 0.0, infinite));  // camera-relative: exact relative to |c|
     let r = r0 * (1.0 + scr.z) + pad;
     *sphere = vec4<f32>(c, select(r, 0.0, infinite));
     let ra = r * (1.0 + scr.z);

@@ -2,11 +2,13 @@
 // shader that shades punctual lights and written by cluster_assign.wgsl.
 // The including file declares `clusters` (ClusterInfo), and `frame`, `view`, `lights` for the functions
 // that need them.
+#include "common_camera_relative.wgsl"
 
-// A light's position in view space: the one place the shaders turn a light's stored position into the
-// camera's frame (camera-relative rendering changes only this function).
+// A light's position in view space: the one place the cluster passes turn a light's stored (hi/lo) position
+// into the camera's frame: the view's rotation of its camera-relative position (common_camera_relative.wgsl),
+// so it is float32-exact relative to the light's distance from the eye, however far out the scene is.
 fn light_view_position(light: Light) -> vec3<f32> {
-    return (view.view_from_world * vec4<f32>(light.position, 1.0)).xyz;
+    return (view.view_from_rel * vec4<f32>(light_position_rel(light), 1.0)).xyz;
 }
 
 // Radius beyond which `light` contributes nothing, 0 = never culled: its range, or with the irradiance

@@ -23,12 +23,12 @@ fn cluster_hit(vp: vec3<f32>, j: u32, end: u32) -> u32 {
 }
 
 #ifdef LIGHT_LOOP_DIRECT
-fn cluster_candidate(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, j: u32, end: u32) -> vec3<f32> {
+fn cluster_candidate(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, j: u32, end: u32) -> vec3<f32> {
     let li = cluster_hit(vp, j, end);
     if (li == NO_LIGHT) {
         return vec3<f32>(0.0);
     }
-    return shade_light(s, wp, v, lights[li]);
+    return shade_light(s, p, v, lights[li]);
 }
 #else
 // The compacted loop: each pixel first collects the lights that pass its sphere test (HITS at a time),
@@ -44,28 +44,28 @@ fn push_hit(hits: ptr<function, array<u32, 32>>, n: u32, li: u32) -> u32 {
     return n + 1u;
 }
 
-fn shade_hit(s: Surface, wp: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<u32, 32>>, k: u32,
+fn shade_hit(s: Surface, p: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<u32, 32>>, k: u32,
              n: u32) -> vec3<f32> {
     if (k >= n) {
         return vec3<f32>(0.0);
     }
-    return shade_light(s, wp, v, lights[(*hits)[k]]);
+    return shade_light(s, p, v, lights[(*hits)[k]]);
 }
 
-fn shade_hits(s: Surface, wp: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<u32, 32>>, n: u32) -> vec3<f32> {
+fn shade_hits(s: Surface, p: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<u32, 32>>, n: u32) -> vec3<f32> {
     var c = vec3<f32>(0.0);
     for (var k = 0u; k < n; k = k + 8u) {  // eight a turn: llvmpipe's loop budget (see above)
-        c = c + shade_hit(s, wp, v, hits, k, n) + shade_hit(s, wp, v, hits, k + 1u, n);
-        c = c + shade_hit(s, wp, v, hits, k + 2u, n) + shade_hit(s, wp, v, hits, k + 3u, n);
-        c = c + shade_hit(s, wp, v, hits, k + 4u, n) + shade_hit(s, wp, v, hits, k + 5u, n);
-        c = c + shade_hit(s, wp, v, hits, k + 6u, n) + shade_hit(s, wp, v, hits, k + 7u, n);
+        c = c + shade_hit(s, p, v, hits, k, n) + shade_hit(s, p, v, hits, k + 1u, n);
+        c = c + shade_hit(s, p, v, hits, k + 2u, n) + shade_hit(s, p, v, hits, k + 3u, n);
+        c = c + shade_hit(s, p, v, hits, k + 4u, n) + shade_hit(s, p, v, hits, k + 5u, n);
+        c = c + shade_hit(s, p, v, hits, k + 6u, n) + shade_hit(s, p, v, hits, k + 7u, n);
     }
     return c;
 }
 #endif
 
-// Sum of every punctual light at world position wp (view position vp) seen through integer pixel `pixel`.
-fn shade_lights(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: vec2<u32>) -> vec3<f32> {
+// Sum of every punctual light at camera-relative position p (view position vp) seen through integer pixel `pixel`.
+fn shade_lights(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: vec2<u32>) -> vec3<f32> {
     var c = vec3<f32>(0.0);
 #ifndef LIGHT_LOOP_DIRECT
     var hits: array<u32, 32>;
@@ -84,24 +84,24 @@ fn shade_lights(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: v
         let end = cluster_offsets[cell + 1u];
         for (var j = cluster_offsets[cell]; j < end; j = j + 4u) {
 #ifdef LIGHT_LOOP_DIRECT
-            c = c + cluster_candidate(s, wp, vp, v, j, end);
-            c = c + cluster_candidate(s, wp, vp, v, j + 1u, end);
-            c = c + cluster_candidate(s, wp, vp, v, j + 2u, end);
-            c = c + cluster_candidate(s, wp, vp, v, j + 3u, end);
+            c = c + cluster_candidate(s, p, vp, v, j, end);
+            c = c + cluster_candidate(s, p, vp, v, j + 1u, end);
+            c = c + cluster_candidate(s, p, vp, v, j + 2u, end);
+            c = c + cluster_candidate(s, p, vp, v, j + 3u, end);
 #else
             n = push_hit(&hits, n, cluster_hit(vp, j, end));
             n = push_hit(&hits, n, cluster_hit(vp, j + 1u, end));
             n = push_hit(&hits, n, cluster_hit(vp, j + 2u, end));
             n = push_hit(&hits, n, cluster_hit(vp, j + 3u, end));
             if (n > HITS - 4u) {
-                c = c + shade_hits(s, wp, v, &hits, n);
+                c = c + shade_hits(s, p, v, &hits, n);
                 n = 0u;
             }
 #endif
         }
     }
 #ifndef LIGHT_LOOP_DIRECT
-    c = c + shade_hits(s, wp, v, &hits, n);
+    c = c + shade_hits(s, p, v, &hits, n);
 #endif
     return c;
 }
@@ -133,21 +133,21 @@ fn cluster_counts_at(vp: vec3<f32>, pixel: vec2<u32>) -> vec2<u32> {
 }
 
 #ifdef CLUSTER_CHECK
-fn brute_candidate(s: Surface, wp: vec3<f32>, v: vec3<f32>, i: u32) -> vec3<f32> {
+fn brute_candidate(s: Surface, p: vec3<f32>, v: vec3<f32>, i: u32) -> vec3<f32> {
     if (i >= frame.light_count) {
         return vec3<f32>(0.0);
     }
-    return shade_light(s, wp, v, lights[i]);
+    return shade_light(s, p, v, lights[i]);
 }
 
 // Relative difference per channel between the clustered sum and the brute-force sum over every light.
-fn cluster_check(s: Surface, wp: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: vec2<u32>) -> vec3<f32> {
+fn cluster_check(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: vec2<u32>) -> vec3<f32> {
     var brute = vec3<f32>(0.0);
     for (var i = 0u; i < frame.light_count; i = i + 4u) {
-        brute = brute + brute_candidate(s, wp, v, i) + brute_candidate(s, wp, v, i + 1u);
-        brute = brute + brute_candidate(s, wp, v, i + 2u) + brute_candidate(s, wp, v, i + 3u);
+        brute = brute + brute_candidate(s, p, v, i) + brute_candidate(s, p, v, i + 1u);
+        brute = brute + brute_candidate(s, p, v, i + 2u) + brute_candidate(s, p, v, i + 3u);
     }
-    let clustered = shade_lights(s, wp, vp, v, pixel);
+    let clustered = shade_lights(s, p, vp, v, pixel);
     return abs(clustered - brute) / max(abs(brute), vec3<f32>(1e-30));
 }
 #endif

@@ -33,11 +33,12 @@ BIG_BUDGET_MAX = 4096  # cells a workgroup assigns one light to at most (64 per 
 MIN_ENTRIES_PER_LIGHT = 16  # the index buffer holds at least this many entries per light ...
 ENTRIES_PER_CELL = 4  # ... and at least this many per cell of the grid
 MIN_LIGHT_CAPACITY = 256
-# Radius padding of the culling tests (relative, absolute as a fraction of the eye's / light's distance from
-# the origin): the clusters may only ever hold more than the lights that reach a pixel, never fewer, so
-# every test they make is widened beyond the float32 rounding of the transforms that feed it.
+# Radius padding of the culling tests (of the radius, and of the light's distance from the eye plus its radius:
+# positions are camera-relative, so they are float32-exact relative to that distance): the clusters may only
+# ever hold more than the lights that reach a pixel, never fewer, so every test they make is widened beyond
+# the float32 rounding of the transforms that feed it.
 PAD_RELATIVE = 1e-4
-PAD_ABSOLUTE = 5e-7  # ~8 float32 ulps of the world positions involved
+PAD_DISTANCE = 5e-7  # ~8 float32 ulps of the camera-relative positions involved
 
 
 @dataclass(frozen=True)
@@ -161,16 +162,17 @@ def _projection_kind(p: np.ndarray) -> int:
     return 2
 
 
-def depth_range(view_from_world: np.ndarray, bounds, near: float, kind: int) -> tuple:
+def depth_range(view_from_rel: np.ndarray, eye, bounds, near: float, kind: int) -> tuple:
     """(d0, d1): the view depths between which the slices are spread, from the world box ``bounds``
-    ((lo, hi) of every ranged light's sphere, or None). Only the slices' tightness depends on it:
+    ((lo, hi) of every ranged light's sphere, or None), seen from ``eye`` (float64) through the camera's
+    rotation ``view_from_rel``. Only the slices' tightness depends on it:
     depths outside fall into the first or last slice, and a light's slices are clamped alike."""
     if bounds is None:
         d0 = max(near, 1e-3)
         return d0, d0 * 2.0
     lo, hi = (np.asarray(b, np.float64) for b in bounds)
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    depths = -(corners @ view_from_world[:3, :3].T + view_from_world[:3, 3])[:, 2]
+    depths = -((corners - eye) @ view_from_rel[:3, :3].T)[:, 2]
     dmin, dmax = float(depths.min()), float(depths.max())
     if kind == 1:  # orthographic: linear slices
         d0 = max(dmin, near)
@@ -184,10 +186,10 @@ def depth_range(view_from_world: np.ndarray, bounds, near: float, kind: int) -> 
 def pack_cluster_info(grid: ClusterGrid, view_record, bounds, count: int, capacity: int) -> np.ndarray:
     """The ClusterInfo record of one frame from its packed View (``uniforms.pack_view``)."""
     v = view_record
-    view_from_world = np.asarray(v["view_from_world"], np.float64).reshape(4, 4).T
+    view_from_rel = np.asarray(v["view_from_rel"], np.float64).reshape(4, 4).T
     clip_from_view = np.linalg.inv(np.asarray(v["view_from_clip"], np.float64).reshape(4, 4).T)
     near = float(np.asarray(v["near"]).reshape(()))
-    eye = np.asarray(v["position"], np.float64).reshape(3)
+    eye = np.asarray(v["eye_hi"], np.float64).reshape(3) + np.asarray(v["eye_lo"], np.float64).reshape(3)
     kind = _projection_kind(clip_from_view)
     w, h = grid.width, grid.height
     p = clip_from_view
@@ -197,7 +199,7 @@ def pack_cluster_info(grid: ClusterGrid, view_record, bounds, count: int, capaci
         pixel_map = (0.5 * w * p[0, 0], 0.5 * w * (1.0 + p[0, 3]), -0.5 * h * p[1, 1], 0.5 * h * (1.0 - p[1, 3]))
     else:
         pixel_map = (0.0, 0.0, 0.0, 0.0)
-    d0, d1 = depth_range(view_from_world, bounds, near, kind)
+    d0, d1 = depth_range(view_from_rel, eye, bounds, near, kind)
     scale = grid.slices / (d1 - d0) if kind == 1 else grid.slices / np.log2(d1 / d0)
     rec = CLUSTER_INFO.zeros()
     rec["pixel_map"] = pixel_map
@@ -205,7 +207,7 @@ def pack_cluster_info(grid: ClusterGrid, view_record, bounds, count: int, capaci
     tx, ty = grid.tiles
     rec["grid"] = (tx, ty, grid.slices, grid.tile_log2)
     rec["counts"] = (grid.levels, grid.cells, SMALL_BUDGET, light_budget(grid, capacity, count))
-    rec["screen"] = (w, h, PAD_RELATIVE, PAD_ABSOLUTE * float(np.linalg.norm(eye)))
+    rec["screen"] = (w, h, PAD_RELATIVE, PAD_DISTANCE)
     bases = list(grid.level_bases) + [0] * (16 - grid.levels)
     for i in range(4):
         rec[f"level_base{i}"] = bases[4 * i:4 * i + 4]

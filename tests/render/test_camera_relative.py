@@ -7,10 +7,13 @@ import pytest
 from benzin.errors import ConfigError
 from benzin.render.api.tonemap_cpu import tonemap
 from benzin.render.camera_relative import eye_position, rebase, relative_view, split_hi_lo
-from benzin.render.extraction.lights import pack_lights, spot_cone
+from benzin.render.extraction.lights import ArraySegment, pack_entity_lights, spot_cone
+from benzin.render.gpu_structs import LIGHT, NO_SHADOW, NO_SPOT
 from benzin.render.settings import RenderSettings
 from benzin.render.uniforms import camera_view, pack_frame, view_eye
 from benzin.scene import OrthographicCamera, PerspectiveCamera
+from benzin.scene.components import PointLightArray
+from benzin.scene.lights import LightView
 
 RNG = np.random.default_rng(7)
 
@@ -58,13 +61,21 @@ def test_relative_view_and_rebase():
 
 
 def test_draw_and_light_records_are_camera_independent():
-    """Lights: position hi/lo, spot_scale 0 for a point light; the cone is exact in u = 1 - cos."""
+    """Lights: position hi/lo, no spot for a point light, the spot's cone exact in u = 1 - cos; a
+    PointLightArray's records carry the same hi/lo split (through the light buffer's row packing)."""
     pos = np.array([[1e7 + 0.25, -3.0, 5e6 + 0.125], [0.0, 1.0, 0.0]])
-    rec = pack_lights(pos, [(1, 1, 1)] * 2, [3.0, 4.0], [0.0, 5.0], np.array([0, 1], np.uint32),
-                      [(0, 0, -1), (0, -1, 0)], np.array([0.0, 0.0]), np.array([0.0, 1e-4]), 0.0)
+    views = [LightView(0, "point", (1, 1, 1), 3.0, pos[0], np.zeros(3)),
+             LightView(1, "spot", (1, 1, 1), 4.0, pos[1], np.array([0.0, -1.0, 0.0]), 5.0, 0.0, 1e-4)]
+    rec, spots = pack_entity_lights(views)
+    rec = rec.view(LIGHT.dtype).reshape(-1)
     back = rec["position_hi"].astype(np.float64) + rec["position_lo"].astype(np.float64)
     assert np.array_equal(back, pos)
-    assert rec["spot_scale"][0] == 0.0 and rec["spot_scale"][1] > 0
+    assert rec["spot"][0] == NO_SPOT and rec["spot"][1] == 0 and np.all(rec["shadow"] == NO_SHADOW)
+    assert spots["scale"][0] == np.float32(spot_cone(0.0, 1e-4)[0])
+    seg = ArraySegment(PointLightArray(positions=pos, intensities=[3.0, 4.0]))
+    seg.refresh(np.eye(4))
+    arr = seg.records.view(LIGHT.dtype).reshape(-1)
+    assert np.array_equal(arr["position_hi"].astype(np.float64) + arr["position_lo"], pos)
     scale, offset = spot_cone(np.array([0.0, 0.3]), np.array([1e-4, 0.5]))
     for a, inner, outer, s, o in ((5e-5, 0.0, 1e-4, scale[0], offset[0]), (0.4, 0.3, 0.5, scale[1], offset[1])):
         t = np.clip(o - (1 - np.cos(a)) * s, 0, 1)

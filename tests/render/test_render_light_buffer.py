@@ -1,4 +1,4 @@
-"""The light buffer: 32-byte records packed from the World, repacked and uploaded only where something moved,
+"""The light buffer: 48-byte records packed from the World, repacked and uploaded only where something moved,
 and lights moved from numpy every frame render what a fresh renderer renders."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import pytest
 
 from benzin.errors import ConfigError
 from benzin.render.extraction import LightBuffer
-from benzin.render.gpu_structs import LIGHT, NO_SPOT, SPOT
+from benzin.render.gpu_structs import LIGHT, NO_SHADOW, NO_SPOT, SPOT
 from benzin.scene import PointLight, PointLightArray, SpotLight, Transform, World
 from benzin.scene.transforms import update as update_transforms
 
@@ -49,31 +49,34 @@ def test_records_are_packed_and_only_what_moved_is_uploaded(device):
     assert lb.update(w, ts, 0.0) == n + 2 and lb.last_upload["bytes"] == (n + 2) * LIGHT.size
 
     def gpu_records():
-        return lb.buffer.read(np.float32, 0, (n + 2) * LIGHT.size).reshape(-1, 8)
+        return lb.buffer.read(np.uint8, 0, (n + 2) * LIGHT.size).view(LIGHT.dtype)
+
+    def positions(r):  # the hi/lo pair back in float64 (camera_relative.py)
+        return r["position_hi"].astype(np.float64) + r["position_lo"]
 
     rec = gpu_records()
-    bits = rec.view(np.uint32)
-    np.testing.assert_allclose(rec[0, :3], (1, 2, 3))
-    np.testing.assert_allclose(rec[0, 4:7], (4.0, 2.0, 1.0))
-    assert rec[0, 3] == 2.0 and bits[0, 7] == NO_SPOT and bits[1, 7] == 0  # the spot's cone is spots[0]
+    np.testing.assert_allclose(positions(rec[0]), (1, 2, 3))
+    np.testing.assert_allclose(rec["color"][0], (4.0, 2.0, 1.0))
+    assert rec["range"][0] == 2.0 and rec["spot"][0] == NO_SPOT and rec["spot"][1] == 0  # the cone is spots[0]
+    assert np.all(rec["shadow"] == NO_SHADOW)
     cone = lb.spots.read(np.uint8, 0, SPOT.size).view(SPOT.dtype)[0]
     np.testing.assert_allclose(cone["direction"], (0, 0, -1), atol=1e-6)
-    np.testing.assert_allclose(rec[2:, :3], arr.positions + (0, 10, 0), rtol=1e-6)  # the entity's transform
-    np.testing.assert_allclose(rec[2:, 3], np.maximum(arr.ranges, 0), rtol=1e-6)  # range <= 0: infinite
-    np.testing.assert_allclose(rec[2:, 4:7], arr.colors * arr.intensities[:, None], rtol=1e-6)
-    assert np.all(bits[2:, 7] == NO_SPOT)
+    np.testing.assert_allclose(positions(rec[2:]), arr.positions + (0, 10, 0), rtol=1e-12)  # the entity's transform
+    np.testing.assert_allclose(rec["range"][2:], np.maximum(arr.ranges, 0), rtol=1e-6)  # range <= 0: infinite
+    np.testing.assert_allclose(rec["color"][2:], arr.colors * arr.intensities[:, None], rtol=1e-6)
+    assert np.all(rec["spot"][2:] == NO_SPOT)
     lo, hi = lb.bounds
-    assert np.all(lo <= rec[2:, :3].min(0) - 2.99) and np.all(hi >= rec[2:, :3].max(0) + 2.99)
+    assert np.all(lo <= positions(rec[2:]).min(0) - 2.99) and np.all(hi >= positions(rec[2:]).max(0) + 2.99)
 
     assert lb.update(w, ts, 0.0) == n + 2 and lb.last_upload["bytes"] == 0  # nothing changed: nothing sent
     arr.positions = arr.positions * 0.5
     lb.update(w, ts, 0.0)
     assert lb.last_upload["bytes"] == n * LIGHT.size  # only the array's segment
-    np.testing.assert_allclose(gpu_records()[2:, :3], arr.positions + (0, 10, 0), rtol=1e-6)
+    np.testing.assert_allclose(positions(gpu_records()[2:]), arr.positions + (0, 10, 0), rtol=1e-12)
     w.component_for_entity(e, Transform).translation = np.array([0.0, -1.0, 0.0])
     ts = update_transforms(w)
     lb.update(w, ts, 0.0)
-    np.testing.assert_allclose(gpu_records()[2:, :3], arr.positions + (0, -1, 0), rtol=1e-6)
+    np.testing.assert_allclose(positions(gpu_records()[2:]), arr.positions + (0, -1, 0), rtol=1e-12)
     lb.release()
 
 

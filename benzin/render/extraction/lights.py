@@ -1,9 +1,10 @@
-"""The light buffer: point and spot lights of a World packed into 32-byte Light records (KHR units).
+"""The light buffer: point and spot lights of a World packed into 48-byte Light records (KHR units).
 
 KHR_lights_punctual, no hidden factors: a point light of intensity I candela and colour c adds
 ``c * I * window(d, range) / d^2 * BRDF * N.L`` (see common_brdf.wgsl). The directional light with the
 highest intensity becomes the frame's sun (lux); the renderer has one sun. Spot cones go to their own
-small array (``spots``), so the records of a PointLightArray are position, range, colour x intensity.
+small array (``spots``), so the records of a PointLightArray are position (a camera-independent hi/lo
+pair, camera_relative.py), range, colour x intensity, and the spot and shadow words (none).
 
 The buffer is one run of segments: the light entities (PointLight/SpotLight, few, repacked whenever a
 transform or the world's structure changes), then one segment per PointLightArray. An array's segment
@@ -31,9 +32,13 @@ from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene.components import PointLightArray, Transform
 from ...scene.lights import gather_lights
 from ..camera_relative import F32_MAX, split_hi_lo
-from ..gpu_structs import LIGHT, NO_SPOT, SPOT
+from ..gpu_structs import LIGHT, NO_SHADOW, NO_SPOT, SPOT
 
-FLOATS = LIGHT.size // 4  # 8 float32 per record: position, range, colour, spot index (bits)
+# A record as 12 float32 columns (gpu_structs.LIGHT, asserted below): the columns each field occupies.
+FLOATS = LIGHT.size // 4
+POS_HI, RANGE, POS_LO, SPOT_INDEX, COLOR, SHADOW = slice(0, 3), 3, slice(4, 7), 7, slice(8, 11), 11
+assert [f for f, _ in LIGHT.fields] == ["position_hi", "range", "position_lo", "spot", "color", "shadow"] \
+    and FLOATS == 12, "extraction/lights.py packs LIGHT by column: update the columns with the struct"
 _ARRAY_FIELDS = ("positions", "colors", "intensities", "ranges")
 BOUNDS_SAMPLE = 65_536
 PARALLEL_ROWS = 131_072
@@ -90,27 +95,40 @@ def spot_cone(inner, outer):
     return scale, u_out * scale
 
 
-def pack_entity_lights(views) -> tuple:
-    """(records (n, 8) float32, spot records) of PointLight/SpotLight views (scene.lights.LightView)."""
-    n = len(views)
+def empty_records(n: int) -> np.ndarray:
+    """(n, FLOATS) float32 light records with no spot and no shadow (their u32 words set)."""
     rec = np.zeros((n, FLOATS), np.float32)
-    spots = SPOT.zeros(sum(v.type == "spot" for v in views))
     bits = rec.view(np.uint32)
+    bits[:, SPOT_INDEX], bits[:, SHADOW] = NO_SPOT, NO_SHADOW
+    return rec
+
+
+def pack_positions(rec, positions) -> None:
+    """World positions (float64) into the records' camera-independent hi/lo pair (camera_relative.py)."""
+    rec[:, POS_HI], rec[:, POS_LO] = split_hi_lo(positions)
+
+
+def pack_entity_lights(views) -> tuple:
+    """(records (n, FLOATS) float32, spot records) of PointLight/SpotLight views (scene.lights.LightView)."""
+    n = len(views)
+    rec = empty_records(n)
+    spots = SPOT.zeros(sum(v.type == "spot" for v in views))
+    if n == 0:
+        return rec, spots
+    bits = rec.view(np.uint32)
+    pack_positions(rec, np.array([v.position for v in views], np.float64))
+    rec[:, RANGE] = [v.range if v.range and v.range > 0 else 0.0 for v in views]
+    radiant = np.array([np.asarray(v.color, np.float64) * v.intensity for v in views])
+    rec[:, COLOR] = np.clip(radiant, -F32_MAX, F32_MAX)
     k = 0
     for i, v in enumerate(views):
-        rec[i, 0:3] = v.position
-        rec[i, 3] = v.range if v.range and v.range > 0 else 0.0
-        rec[i, 4:7] = np.asarray(v.color, np.float64) * v.intensity
         if v.type == "spot":
-            cos_in, cos_out = np.cos(v.inner_cone_angle), np.cos(v.outer_cone_angle)
-            scale = 1.0 / max(cos_in - cos_out, 1e-4)
+            scale, offset = spot_cone(v.inner_cone_angle, v.outer_cone_angle)
             spots[k]["direction"] = v.direction
             spots[k]["scale"] = scale
-            spots[k]["offset"] = -cos_out * scale
-            bits[i, 7] = k
+            spots[k]["offset"] = offset
+            bits[i, SPOT_INDEX] = k
             k += 1
-        else:
-            bits[i, 7] = NO_SPOT
     return rec, spots
 
 
@@ -119,8 +137,7 @@ class ArraySegment:
 
     def __init__(self, array):
         self.array = array
-        self.records = np.empty((len(array), FLOATS), np.float32)
-        self.records.view(np.uint32)[:, 7] = NO_SPOT
+        self.records = empty_records(len(array))
         self.versions = dict.fromkeys(_ARRAY_FIELDS, None)
         self.matrix = None
         self.revision = 0  # counts repacks (the bounds' cache key)
@@ -139,12 +156,12 @@ class ArraySegment:
 
         def pack(i, j):
             if positions:
-                pos = a.positions[i:j]
-                rec[i:j, 0:3] = pos if identity else pos @ matrix[:3, :3].T + matrix[:3, 3]
+                pos = a.positions[i:j]  # float64: the hi/lo split keeps its precision
+                pack_positions(rec[i:j], pos if identity else pos @ matrix[:3, :3].T + matrix[:3, 3])
             if ranges:
-                np.maximum(a.ranges[i:j], 0.0, out=rec[i:j, 3], casting="same_kind")
-            if colors:
-                np.multiply(a.colors[i:j], a.intensities[i:j, None], out=rec[i:j, 4:7], casting="same_kind")
+                np.maximum(a.ranges[i:j], 0.0, out=rec[i:j, RANGE], casting="same_kind")
+            if colors:  # colours <= 1 (PointLightArray's checks): the product stays within float32
+                np.multiply(a.colors[i:j], a.intensities[i:j, None], out=rec[i:j, COLOR], casting="same_kind")
 
         changed = positions or ranges or colors
         if changed:
@@ -161,10 +178,11 @@ class ArraySegment:
         rec = self.records[::max(1, -(-len(self.records) // BOUNDS_SAMPLE))]
         self.bounds = None
         if len(rec):
-            ranges = rec[:, 3]
+            ranges = rec[:, RANGE]
             if cutoff > 0:
-                radius = float(np.max(cull_radius(np.maximum(np.maximum(rec[:, 4], rec[:, 5]), rec[:, 6]), ranges,
-                                                  cutoff)))
+                c = COLOR.start
+                radius = float(np.max(cull_radius(np.maximum(np.maximum(rec[:, c], rec[:, c + 1]), rec[:, c + 2]),
+                                                  ranges, cutoff)))
             else:
                 radius = float(ranges.max())
             if radius > 0:
@@ -193,7 +211,7 @@ class LightBuffer:
         self.bounds = None  # world (lo, hi) of the ranged lights' spheres, or None
         self.last_upload = {"bytes": 0, "pack_ms": 0.0, "upload_ms": 0.0}
         self._entity_key = None
-        self._entity = np.zeros((0, FLOATS), np.float32)
+        self._entity = empty_records(0)
         self._entity_bounds = None
         self._segments = {}  # entity -> ArraySegment
         self._layout = None
@@ -220,9 +238,9 @@ class LightBuffer:
             self.sun = (s.direction, s.color, s.intensity)
         rec, spots = pack_entity_lights([v for v in views if v.type != "directional"])
         self._entity = rec
-        radius = cull_radius(rec[:, 4:7].max(axis=1), rec[:, 3], cutoff) if len(rec) else np.zeros(0)
+        radius = cull_radius(rec[:, COLOR].max(axis=1), rec[:, RANGE], cutoff) if len(rec) else np.zeros(0)
         finite = radius > 0
-        pos, rad = rec[finite, 0:3], radius[finite, None]
+        pos, rad = rec[finite, POS_HI].astype(np.float64), radius[finite, None]
         self._entity_bounds = ((pos - rad).min(axis=0), (pos + rad).max(axis=0)) if finite.any() else None
         spots = spots if len(spots) else SPOT.zeros(1)
         self.spots = grow_buffer(self.spots, self.device, spots.nbytes, STORAGE, "spots")
