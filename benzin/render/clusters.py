@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from .gpu_structs import CLUSTER_INFO
+from .gpu_structs import CLUSTER_INFO, LIGHT
 
 TILE_LOG2 = 3  # 8x8-pixel tiles at level 0
 SLICES = 64  # depth slices at level 0 (a power of two)
@@ -120,16 +120,17 @@ def cluster_memory(grid: ClusterGrid, capacity: int) -> dict:
     index buffer's floor)."""
     entries = index_capacity(grid, capacity)
     return {"cells": grid.cells, "levels": grid.levels, "light_capacity": capacity, "index_entries": entries,
-            "bytes_per_light": 32 + 16 + 4 + 4 * MIN_ENTRIES_PER_LIGHT, "bytes_per_cell": 8 + 4 * ENTRIES_PER_CELL,
-            "total_bytes": (32 + 16 + 4) * capacity + 8 * grid.cells + 4 * entries}
+            "bytes_per_light": LIGHT.size + 16 + 4 + 4 * MIN_ENTRIES_PER_LIGHT,
+            "bytes_per_cell": 8 + 4 * ENTRIES_PER_CELL,
+            "total_bytes": (LIGHT.size + 16 + 4) * capacity + 8 * grid.cells + 4 * entries}
 
 
 def check_limits(device, grid: ClusterGrid, capacity: int, count: int) -> None:
     """ConfigError when ``count`` lights need more than one storage binding of this device holds."""
     limit = device.limits.get("max-storage-buffer-binding-size", 1 << 27)
-    need = max(4 * index_capacity(grid, capacity), 32 * capacity)
+    need = max(4 * index_capacity(grid, capacity), LIGHT.size * capacity)
     if need > limit:
-        most = 1 << ((limit // max(4 * MIN_ENTRIES_PER_LIGHT, 32)).bit_length() - 1)
+        most = 1 << ((limit // max(4 * MIN_ENTRIES_PER_LIGHT, LIGHT.size)).bit_length() - 1)
         raise ConfigError(f"{count:,} punctual lights need a {need:,}-byte cluster index buffer, more than "
                           f"{device.name}'s storage binding limit of {limit:,} bytes: at most {most:,} lights here")
 

@@ -31,7 +31,7 @@ import numpy as np
 from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene.components import PointLightArray, Transform
 from ...scene.lights import gather_lights
-from ..camera_relative import F32_MAX, split_hi_lo
+from ..camera_relative import F32_MAX
 from ..gpu_structs import LIGHT, NO_SHADOW, NO_SPOT, SPOT
 
 # A record as 12 float32 columns (gpu_structs.LIGHT, asserted below): the columns each field occupies.
@@ -104,8 +104,14 @@ def empty_records(n: int) -> np.ndarray:
 
 
 def pack_positions(rec, positions) -> None:
-    """World positions (float64) into the records' camera-independent hi/lo pair (camera_relative.py)."""
-    rec[:, POS_HI], rec[:, POS_LO] = split_hi_lo(positions)
+    """World positions (float64) into the records' camera-independent hi/lo pair: camera_relative.split_hi_lo,
+    written into the records (one float32 temporary: a million lights may repack every frame)."""
+    positions = np.asarray(positions, np.float64)
+    if len(positions) and not (positions.max() <= F32_MAX and positions.min() >= -F32_MAX):
+        positions = np.clip(positions, -F32_MAX, F32_MAX)  # saturate, as split_hi_lo (NaN stays NaN)
+    hi = positions.astype(np.float32)  # contiguous: the subtraction below reads it fast
+    rec[:, POS_HI] = hi
+    np.subtract(positions, hi, out=rec[:, POS_LO], casting="same_kind")  # float32(x - hi), taken in float64
 
 
 def pack_entity_lights(views) -> tuple:
