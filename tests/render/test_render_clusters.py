@@ -3,7 +3,8 @@ brute-force sum over every light (the "cluster_error" view computes both in floa
 themselves: compute lighting, fragment lighting, transparent forward pass), on random light fields and
 the stiff cases: lights without range, of range 1e-6, behind the eye and across the near plane, the eye
 inside light spheres, thousands of lights at one point, ranges reaching every pixel, orthographic
-cameras, reversed-Z with an infinite and a finite far plane, the irradiance cutoff. Tolerance: 1e-4
+cameras, reversed-Z with an infinite and a finite far plane, the irradiance cutoff, a field 1e6 m from the
+origin (camera-relative light positions: dropping their lo halves there misses lights, 2.3e-2). Tolerance: 1e-4
 relative per channel (float32 summation order gives ~1e-6). Plus: the lit image against the float64
 glTF BRDF, the memory bound, and the lights-per-pixel statistics and heat map against float64 counts.
 """
@@ -24,13 +25,15 @@ SIZE = (48, 36)
 TOL = 1e-4
 
 
-def field_world(ref, lights: dict, spots: int = 0, blend: bool = False):
-    """A 12 m floor, three spheres and the PointLightArray ``lights`` (positions, colors, intensities, ranges)."""
+def field_world(ref, lights: dict, spots: int = 0, blend: bool = False, offset=(0.0, 0.0, 0.0)):
+    """A 12 m floor, three spheres and the PointLightArray ``lights`` (positions, colors, intensities, ranges);
+    the floor and spheres moved by ``offset`` (the lights' positions are taken as given)."""
+    offset = np.asarray(offset, np.float64)
     floor = quad(12.0, plane="xz")
     sphere = uv_sphere(0.5, 12, 24)
-    items = [(floor, ref.material((0.7, 0.7, 0.7), roughness=0.6))]
+    items = [(floor, ref.material((0.7, 0.7, 0.7), roughness=0.6), Transform(translation=offset))]
     items += [(sphere, ref.material((0.8, 0.4, 0.2), metallic=0.5, roughness=0.3),
-               Transform(translation=np.array([x, 0.5, 0.0]))) for x in (-1.5, 0.0, 1.5)]
+               Transform(translation=np.array([x, 0.5, 0.0]) + offset)) for x in (-1.5, 0.0, 1.5)]
     if blend:
         glass = quad(3.0, plane="xy")
         items.append((glass, ref.material((0.3, 0.6, 0.9), roughness=0.2, alpha_mode="BLEND"),
@@ -117,6 +120,12 @@ def _case(ref, name):
         lights["ranges"][::3] = 0.0  # unranged: culled where I / d^2 < cutoff
         cam = ref.camera((0.0, 3.0, 6.0), (0.0, 0.5, 0.0), aspect=SIZE[0] / SIZE[1], znear=0.05, zfar=9.0)
         settings = {"light_cutoff": 0.05}
+    elif name == "1e6 m from the origin":  # camera-relative: the lists stay exact far out
+        offset = np.array([1e6 + 0.37, 2e5, -7e5 + 0.11])
+        lights = random_lights(rng, 3000)
+        lights["positions"] += offset
+        cam = ref.camera(offset + (0.0, 3.0, 6.0), offset + (0.0, 0.5, 0.0), aspect=SIZE[0] / SIZE[1], znear=0.05)
+        return field_world(ref, lights, offset=offset), cam, settings, 1
     elif name == "grazing, far field":
         lights = random_lights(rng, 4000, spread=6.0, lo=0.1, hi=0.8, height=(0.0, 0.3))
         cam = ref.camera((0.0, 0.4, 6.5), (0.0, 0.2, -6.0), aspect=SIZE[0] / SIZE[1], znear=0.01)
@@ -124,7 +133,7 @@ def _case(ref, name):
 
 
 CASES = ["random field", "stiff cases", "5000 lights at one point", "every light reaches every pixel", "orthographic",
-         "finite far, cutoff", "grazing, far field"]
+         "finite far, cutoff", "grazing, far field", "1e6 m from the origin"]
 
 
 @pytest.mark.parametrize("name", CASES)
