@@ -10,6 +10,8 @@ import time
 
 import pytest
 
+from benzin.render.gpu_structs import LIGHT
+
 os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
 os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
 
@@ -61,7 +63,7 @@ def test_bench_lights_report(tmp_path):
     assert res["memory"]["index_entries"] >= 16 * 256
     assert res["cutoff"][0]["light_stats"]["lights_mean"] == 40  # unranged: every light reaches every pixel
     assert res["cutoff"][-1]["errors"]["hdr_psnr_db"] is not None
-    assert res["upload"]["unchanged"]["bytes"] == 0 and res["upload"]["positions"]["bytes"] == 40 * 32
+    assert res["upload"]["unchanged"]["bytes"] == 0 and res["upload"]["positions"]["bytes"] == 40 * LIGHT.size
     md = (tmp_path / "results.md").read_text()
     assert "## Lights: clustered shading" in md and "field 40 compute" in md and "Light upload" in md
 

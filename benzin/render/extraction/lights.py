@@ -78,7 +78,7 @@ def cull_radius(intensity_rgb_max, ranges, cutoff: float):
 
 
 def spot_cone(inner, outer):
-    """(spot_scale, spot_offset) of KHR_lights_punctual's smooth cone, exact for any cone 0..pi/2.
+    """(scale, offset) of a Spot record: KHR_lights_punctual's smooth cone, exact for any cone 0..pi/2.
 
     KHR: ``t = clamp((cos a - cos outer) / (cos inner - cos outer), 0, 1)``, attenuation ``t^2``. The same
     t in terms of ``u = 1 - cos a = 2 sin^2(a / 2)`` (computed here in float64 and in the shader from
