@@ -103,6 +103,7 @@ MIPS_GROUP = Group(
     Slot("mip_src", "texture", visibility=COMPUTE, when="LEVEL0"),
     Slot("mip_prev", "storage-texture", format=HDR_FORMAT, access="read-only", visibility=COMPUTE, when="LEVELK"),
     Slot("mip_dst", "storage-texture", format=HDR_FORMAT, visibility=COMPUTE),
+)
 # The cluster passes (render/passes/clusters.py): assignment (both phases) and the prefix sum.
 CLUSTER_ASSIGN_GROUP = Group(
     "cluster_assign",
