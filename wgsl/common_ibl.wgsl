@@ -66,17 +66,11 @@ fn ibl_specular(cube: texture_cube<f32>, samp: sampler, r: vec3<f32>, perceptual
     return clamp(c, vec3<f32>(0.0), vec3<f32>(IBL_F16_MAX));
 }
 
-// Analytic fit of the split-sum environment BRDF (DFG) integral: Karis, "Physically Based Shading
-// on Mobile" (2014), after Lazarov 2013. Returns f0 * A + B, the specular reflectance to multiply
-// the prefiltered radiance with, clamped to [0, 1]: the fit overshoots to ~1.04 at grazing
-// angles of smooth surfaces, and a reflectance above 1 would create energy. Input is perceptual
-// roughness; finite for roughness 0..1 and n_dot_v 0 (exp2(0) = 1).
-fn env_brdf_approx(f0: vec3<f32>, perceptual_roughness: f32, n_dot_v: f32) -> vec3<f32> {
-    let c0 = vec4<f32>(-1.0, -0.0275, -0.572, 0.022);
-    let c1 = vec4<f32>(1.0, 0.0425, 1.04, -0.04);
-    let r = clamp(perceptual_roughness, 0.0, 1.0) * c0 + c1;
-    let nv = clamp(n_dot_v, 0.0, 1.0);
-    let a004 = min(r.x * r.x, exp2(-9.28 * nv)) * r.x + r.y;
-    let ab = vec2<f32>(-1.04, 1.04) * a004 + r.zw;
-    return clamp(f0 * ab.x + vec3<f32>(ab.y), vec3<f32>(0.0), vec3<f32>(1.0));
+// The split-sum environment BRDF of the glTF BRDF from the float64 table (benzin/render/environment/dfg.py):
+// returns (A, B, W): specular reflectance f0 * A + B, and W, the dielectric diffuse lobe's (1 - F(v.h))
+// weight per unit (1 - f0). Table entry j holds x = j / (N - 1), so the end points are exact.
+fn ibl_dfg(table: texture_2d<f32>, samp: sampler, n_dot_v: f32, perceptual_roughness: f32) -> vec3<f32> {
+    let n = f32(textureDimensions(table).x);
+    let x = vec2<f32>(clamp(n_dot_v, 0.0, 1.0), clamp(perceptual_roughness, 0.0, 1.0));
+    return textureSampleLevel(table, samp, (x * (n - 1.0) + 0.5) / n, 0.0).rgb;
 }

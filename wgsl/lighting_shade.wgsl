@@ -1,6 +1,6 @@
 // Shading functions shared by deferred lighting (lighting_common.wgsl) and the forward transparent pass.
 // The including file declares `frame`, `view`, and with LIGHTS `lights`, with ENV `env_sh`, `env_cube`,
-// `env_sampler`. Positions are camera-relative; every result is pre-exposed (x frame.exposure: the
+// `env_sampler`, `env_dfg`. Positions are camera-relative; every result is pre-exposed (x frame.exposure: the
 // Frame's sun, ambient and environment terms arrive exposed, lights are multiplied here).
 #include "common_camera_relative.wgsl"
 #ifdef ENV
@@ -46,9 +46,11 @@ fn shade_base(s: Surface, v: vec3<f32>) -> vec3<f32> {
     var sh: array<vec4<f32>, 9>;
     sh[0] = env_sh.c0; sh[1] = env_sh.c1; sh[2] = env_sh.c2; sh[3] = env_sh.c3; sh[4] = env_sh.c4;
     sh[5] = env_sh.c5; sh[6] = env_sh.c6; sh[7] = env_sh.c7; sh[8] = env_sh.c8;
-    let diffuse = c_diff * ibl_irradiance_sh(s.normal, sh);
+    // glTF fresnel_mix: the dielectric's diffuse lobe is weighted by 1 - F(v.h), integrated: (1 - 0.04) W
+    let dfg = ibl_dfg(env_dfg, env_sampler, n_dot_v, s.roughness);
+    let diffuse = c_diff * ((1.0 - 0.04) * dfg.z) * ibl_irradiance_sh(s.normal, sh);
     let r = reflect(-v, s.normal);
-    let spec = ibl_specular(env_cube, env_sampler, r, s.roughness, frame.env_mips) * env_brdf_approx(f0, s.roughness, n_dot_v);
+    let spec = ibl_specular(env_cube, env_sampler, r, s.roughness, frame.env_mips) * (f0 * dfg.x + vec3<f32>(dfg.y));
     c = c + (diffuse + spec) * (s.occlusion * frame.env_intensity);
 #endif
     // Constant ambient (the thesis's 0.1 x albedo, as a setting), darkened by occlusion.

@@ -55,6 +55,7 @@ LIGHTS_ENV_GROUP = Group(
     Slot("env_cube", "texture", view_dimension="cube", when="ENV"),
     Slot("env_sampler", "sampler", when="ENV"),
     Slot("env_sh", "uniform", "EnvSH", when="ENV"),
+    Slot("env_dfg", "texture", when="ENV"),  # the float64 DFG table (environment/dfg.py)
     Slot("sky_cube", "texture", view_dimension="cube", when="SKY"),
     # the BRDF lookup table (brdf_lut.wgsl) and, for the transmission pass, the opaque image behind
     Slot("brdf_lut", "texture", when="BRDF_LUT"),

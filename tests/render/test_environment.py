@@ -274,6 +274,7 @@ _IBL_TEST_WGSL = """
 @group(0) @binding(1) var samp: sampler;
 @group(0) @binding(2) var<storage, read_write> out: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> inp: array<vec4<f32>>;  // 9 SH, then normals
+@group(0) @binding(4) var dfg: texture_2d<f32>;
 @compute @workgroup_size(1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var sh: array<vec4<f32>, 9>;
@@ -281,7 +282,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
     let r = f32(i % 3u) * 0.5;           // roughness 0, 0.5, 1
     let nv = f32((i / 3u) % 3u) * 0.5;  // n.v 0, 0.5, 1
-    out[i * 3u] = vec4<f32>(env_brdf_approx(vec3<f32>(0.04), r, nv), 0.0);
+    let ab = ibl_dfg(dfg, samp, nv, r);
+    out[i * 3u] = vec4<f32>(vec3<f32>(0.04 * ab.x + ab.y), 0.0);
     out[i * 3u + 1u] = vec4<f32>(ibl_irradiance_sh(inp[9u + i].xyz, sh), 0.0);
     out[i * 3u + 2u] = vec4<f32>(ibl_specular(cube, samp, inp[9u + i].xyz, r, 6.0), 0.0);
 }
@@ -291,10 +293,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 def test_wgsl_ibl_functions_finite_and_match_cpu(device, dir_env):
     from benzin.gpu.buffer import STORAGE, Buffer
     from benzin.gpu.pipelines import COMPUTE, Binding, ComputePipelineConfig
+    from benzin.render.environment.dfg import dfg_view
 
     device.shaders.register("test_env_ibl.wgsl", _IBL_TEST_WGSL)
     group = (Binding(0, "texture", COMPUTE, view_dimension="cube"), Binding(1, "sampler", COMPUTE),
-             Binding(2, "storage", COMPUTE), Binding(3, "read-only-storage", COMPUTE))
+             Binding(2, "storage", COMPUTE), Binding(3, "read-only-storage", COMPUTE), Binding(4, "texture", COMPUTE))
     pipe = device.pipelines.get(ComputePipelineConfig(shader="test_env_ibl.wgsl", groups=(group,)))
     count = 27
     normals = np.random.default_rng(4).normal(size=(count, 3))
@@ -307,7 +310,8 @@ def test_wgsl_ibl_functions_finite_and_match_cpu(device, dir_env):
     src = Buffer.from_array(device, inp)
     bg = device.wgpu.create_bind_group(layout=device.pipelines.bind_group_layout(group), entries=[
         {"binding": 0, "resource": dir_env.specular_view}, {"binding": 1, "resource": device.samplers.linear_clamp},
-        {"binding": 2, "resource": out.binding()}, {"binding": 3, "resource": src.binding()}])
+        {"binding": 2, "resource": out.binding()}, {"binding": 3, "resource": src.binding()},
+        {"binding": 4, "resource": dfg_view(device)}])
     enc = device.wgpu.create_command_encoder()
     cp = enc.begin_compute_pass()
     cp.set_pipeline(pipe)

@@ -8,6 +8,7 @@ path). Lights and environment come in as graph resources named by the caller.
 from __future__ import annotations
 
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ..environment.dfg import dfg_view
 from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
                         LIGHTS_ENV_GROUP)
 from ..graph import TextureDesc
@@ -42,6 +43,7 @@ def lights_env_resources(ctx, lights: str | None, env: str | None, sky: str | No
         res["env_cube"] = ctx.view(env)
         res["env_sampler"] = ctx.device.samplers.linear_clamp
         res["env_sh"] = ctx.extra.env_sh_buffer
+        res["env_dfg"] = dfg_view(ctx.device)
     if sky:
         res["sky_cube"] = ctx.view(sky)
     return res

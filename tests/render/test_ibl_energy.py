@@ -1,0 +1,100 @@
+"""Image-based lighting against the glTF BRDF's own energy, in float64 (issue #10 item 3).
+
+White furnace: white spheres (base colour 1) in a uniform environment of radiance 1 reflect exactly the
+glTF BRDF's directional albedo at each pixel's N.V: int brdf(l, v) n.l dl. The reference integrates
+conftest's float64 ``brdf_direct`` (the Sample Viewer's mix form, with the dielectric's 1 - F(v.h) on
+the diffuse lobe) by a stratified mixture of GGX half-vector and cosine sampling, independently of the
+DFG table's own integrator (benzin/render/environment/dfg.py). Before: the Karis 2014 mobile fit was
+18 % low for a metal at roughness 0.5 and up to 47 % off at 1, and the dielectric's diffuse lobe
+lacked its (1 - F) weight (+4-5 %).
+"""
+
+import numpy as np
+import pytest
+
+from benzin.render.environment import dfg
+from benzin.render.settings import Sun
+from benzin.scene import Environment, Transform, uv_sphere
+
+ROUGHNESS = (0.0, 0.25, 0.5, 0.75, 1.0)
+SIZE = (200, 80)
+
+
+def furnace_albedo(ref, metallic, roughness, n_dot_v, n_t=128, n_p=32):
+    """Directional albedo (float64) of a white glTF material at each of ``n_dot_v`` (1-D)."""
+    roughness = max(roughness, 0.01)  # roughness 0 is the delta lobe's limit (alpha 1e-4: 1e-7 off it)
+    alpha = roughness ** 2
+    u = (np.arange(n_t) + 0.5) / n_t
+    phi = (np.arange(n_p) + 0.5) / n_p * 2 * np.pi
+    uu, pp = (a.ravel() for a in np.meshgrid(u, phi, indexing="ij"))
+    # GGX half vectors and cosine-weighted directions around n = +z
+    ct_h = np.sqrt((1 - uu) / (1 + (alpha ** 2 - 1) * uu))
+    st_h = np.sqrt(1 - ct_h ** 2)
+    h = np.stack([st_h * np.cos(pp), st_h * np.sin(pp), ct_h], -1)
+    l_cos = np.stack([np.sqrt(uu) * np.cos(pp), np.sqrt(uu) * np.sin(pp), np.sqrt(1 - uu)], -1)
+    n = np.array([0.0, 0.0, 1.0])
+    out = []
+    for nv in n_dot_v:
+        v = np.array([np.sqrt(1 - nv * nv), 0.0, nv])
+        l_ggx = 2 * (h @ v)[:, None] * h - v
+        ls = np.concatenate([l_ggx, l_cos])
+        hv = ls + v
+        hh = hv / np.linalg.norm(hv, axis=-1, keepdims=True)
+        n_h, v_h, n_l = hh[:, 2], np.abs(hh @ v), ls[:, 2]
+        pdf = 0.5 * ref.d_ggx(n_h, alpha) * n_h / np.maximum(4 * v_h, 1e-300) + 0.5 * np.maximum(n_l, 0) / np.pi
+        f = ref.brdf_direct(1.0, metallic, roughness, n, v, ls, 1.0)[:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out.append(float(np.mean(np.where(n_l > 0, f / pdf, 0.0))))
+    return np.array(out)
+
+
+def test_dfg_table_matches_the_brdf(ref):
+    """The shipped table (f16 on the GPU, read bilinearly) against the float64 directional albedo."""
+    table = dfg.load_table().astype(np.float16).astype(np.float64)
+    n = dfg.TABLE_SIZE
+    nv = np.array([0.1, 0.13, 0.21, 0.37, 0.55, 0.8, 1.0])
+    worst = 0.0
+    for r in (0.0, 0.1, 0.3, 0.5, 0.7, 1.0):
+        x, y = nv * (n - 1), np.full_like(nv, r) * (n - 1)
+        x0, y0 = np.minimum(x.astype(int), n - 2), np.minimum(y.astype(int), n - 2)
+        fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+        t = ((table[y0, x0] * (1 - fx) + table[y0, x0 + 1] * fx) * (1 - fy)
+             + (table[y0 + 1, x0] * (1 - fx) + table[y0 + 1, x0 + 1] * fx) * fy)
+        metal = t[:, 0] + t[:, 1]
+        dielectric = 0.96 * t[:, 2] + 0.04 * t[:, 0] + t[:, 1]
+        worst = max(worst, np.abs(metal / furnace_albedo(ref, 1.0, r, nv, 256, 48) - 1).max(),
+                    np.abs(dielectric / furnace_albedo(ref, 0.0, r, nv, 256, 48) - 1).max())
+    print(f"\nDFG table: worst relative error {worst:.2e}")
+    assert worst < 0.005
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+def test_white_furnace(ref, geometry):
+    """Every sphere pixel with N.V > 0.1 within 1 % of the float64 directional albedo."""
+    cols = len(ROUGHNESS)
+    cam = ref.camera((0.0, 0.0, 12.0), (0.0, 0.0, 0.0), yfov=np.radians(20.0), aspect=SIZE[0] / SIZE[1])
+    items, centres = [], []
+    for row, metallic in enumerate((1.0, 0.0)):
+        for col, r in enumerate(ROUGHNESS):
+            c = np.array([(col - (cols - 1) / 2) * 0.85, (0.5 - row) * 0.85, 0.0])
+            items.append((uv_sphere(0.4, 96, 192), ref.material((1.0, 1.0, 1.0), metallic, r),
+                          Transform(translation=c)))
+            centres.append((metallic, r, c))
+    world = ref.world_of(*items)
+    world.create_entity(Environment(np.ones((16, 32, 3), np.float32)))
+    rend = ref.renderer(SIZE, geometry=geometry, sun=Sun(intensity=0.0), cube_size=32)
+    rend.render(world, cam, want_hdr=True)
+    hdr = rend.read_hdr()[..., :3].astype(np.float64)
+    origins, dirs = ref.camera_rays(cam, *SIZE)
+    worst = 0.0
+    for metallic, r, c in centres:
+        _, normal, hit = ref.ray_sphere(origins, dirs, c, 0.4)
+        nv = np.sum(normal * -dirs, -1)
+        mask = ref.erode(hit, 1) & (nv > 0.1)
+        grid = np.linspace(0.09, 1.0, 48)
+        want = np.interp(nv[mask], grid, furnace_albedo(ref, metallic, r, grid))
+        err = np.abs(hdr[mask] / want[:, None] - 1).max()
+        print(f"\n{geometry} metallic {metallic:g} roughness {r:g}: {mask.sum()} px, worst {err:.4f}")
+        worst = max(worst, err)
+    assert worst < 0.01
