@@ -61,8 +61,10 @@ class FrameState:
         self._frame_index[...] = frame_index
         self.uniform_buffer.write(self._uniform_bytes)
         if env is not None and self._sh_written_for is not env:
-            sh = np.zeros((9, 4), np.float32)  # unscaled: the shaders multiply by frame.env_intensity
-            sh[:, :3] = env.sh
+            # x radiance_scale, like the cubes: the shaders multiply both by frame.env_intensity, which
+            # carries 1 / radiance_scale (renderer._write_uniforms)
+            sh = np.zeros((9, 4), np.float32)
+            sh[:, :3] = env.sh * getattr(env, "radiance_scale", 1.0)
             self.env_sh_buffer.write(sh)
             self._sh_written_for = env
         s = self.scene

@@ -308,7 +308,8 @@ class Renderer:
             if sun is not None and sun_setting.intensity <= 0:
                 d, c, i = sun
                 sun_setting = type(sun_setting)(direction=tuple(d), color=tuple(c), intensity=i)
-            env_intensity = s.env_intensity * (self.envs.intensity if env is not None else 0.0)
+            # the cubes and SH hold radiance x radiance_scale (environment/maps.py: suns beyond f16)
+            env_intensity = s.env_intensity * (self.envs.intensity / env.radiance_scale if env is not None else 0.0)
             self._frame_exposure = exposure_scale(s.exposure)  # what the HDR target is scaled by (read_hdr)
             self.state.set_frame(pack_frame(s, self.size, lights.count,
                                             env_mips=env.specular_mips if env is not None else 0,

@@ -98,3 +98,83 @@ def test_white_furnace(ref, geometry):
         print(f"\n{geometry} metallic {metallic:g} roughness {r:g}: {mask.sum()} px, worst {err:.4f}")
         worst = max(worst, err)
     assert worst < 0.01
+
+
+# --- the environment build's energy: int L dw of every cube level against the float64 equirect ---------
+def _energy_of_equirect(img):
+    from benzin.render.environment.sh import equirect_solid_angles
+
+    return float((img[..., 0].astype(np.float64) * equirect_solid_angles(*img.shape[:2])).sum())
+
+
+def _energy_per_mip(device, tex, scale=1.0):
+    from benzin.render.environment.readback import read_cube
+    from benzin.render.environment.sh import cube_solid_angles
+
+    out = []
+    for m in range(tex.mips):
+        c = read_cube(device, tex, m)[..., 0].astype(np.float64)
+        out.append(float((c * cube_solid_angles(c.shape[1])).sum()) / scale)
+    return np.array(out)
+
+
+@pytest.fixture(scope="module")
+def env_device():
+    from benzin.gpu.device import default_device
+
+    return default_device()
+
+
+@pytest.mark.gpu
+def test_sun_beyond_f16_keeps_its_energy_in_every_specular_mip(env_device):
+    """A 1e8 sun (2x2 texels) over a sky of 1: every specular mip holds >= 99 % of int L dw (before: the
+    f16 upload clipped it at 65000, 0.07 % kept; 1e6: 6.6 %), and no more than 105 %."""
+    from benzin.render.environment import EnvironmentMaps
+
+    img = np.ones((64, 128, 3), np.float32)
+    img[21:23, 32:34] = 1e8
+    env = EnvironmentMaps(env_device, img, cube_size=64, prefilter_samples=64).build()
+    ratio = _energy_per_mip(env_device, env.specular, env.radiance_scale) / _energy_of_equirect(img)
+    print("\n1e8 sun, specular energy / float64 per mip:", np.round(ratio, 4))
+    assert ratio.min() >= 0.99 and ratio.max() <= 1.05
+    env.destroy()
+
+
+@pytest.mark.gpu
+def test_prefilter_energy_per_mip_on_a_compact_source(env_device):
+    """A 2x2-texel source on black: the radiance cube's mips within 1 % of the source's energy (their
+    solid-angle-weighted downsample; the box average gained up to 14 %), every specular mip within
+    +-5 % with the default 64 samples (before: +10.7 % at roughness 1)."""
+    from benzin.render.environment import EnvironmentMaps
+
+    img = np.zeros((64, 128, 3), np.float32)
+    img[20:22, 40:42] = 100.0
+    want = _energy_of_equirect(img)
+    env = EnvironmentMaps(env_device, img, cube_size=64, prefilter_samples=64).build()
+    cube = _energy_per_mip(env_device, env.cube) / want
+    spec = _energy_per_mip(env_device, env.specular) / want
+    print("\ncompact source: cube mips", np.round(cube, 4), "specular mips", np.round(spec, 4))
+    assert np.abs(cube[:-1] - 1).max() < 0.01  # the 1x1 level is one texel per face
+    assert np.abs(spec - 1).max() < 0.05
+    env.destroy()
+
+
+@pytest.mark.gpu
+def test_environment_brighter_than_f16_renders_as_scaled(ref):
+    """The same environment x 1e5 (sky up to 2e5, past f16) at EV -log2(1e5): the 8-bit image of sky and
+    spheres within 1 level of x 1 (before: reflections and sky clipped at 65000, 8-bit off by 60 levels)."""
+    cam = ref.camera((0.0, 0.35, 3.5), (0.0, 0.0, 0.0))
+    r = ref.renderer((48, 48), lighting="compute", sun=Sun(intensity=0.0), tonemap="neutral")
+    sky = np.ones((16, 32, 3), np.float32) * np.linspace(2.0, 0.1, 16, dtype=np.float32)[:, None, None]
+    images = {}
+    for k in (1.0, 1e5):
+        world = ref.world_of((uv_sphere(0.6, 32, 64), ref.material((0.9, 0.9, 0.9), 1.0, 0.1),
+                              Transform(translation=np.array([-0.65, 0.0, 0.0]))),
+                             (uv_sphere(0.6, 32, 64), ref.material((0.8, 0.3, 0.2), 0.0, 0.6),
+                              Transform(translation=np.array([0.65, 0.0, 0.0]))))
+        world.create_entity(Environment(sky * np.float32(k)))
+        r.settings = r.settings.copy(exposure=-np.log2(k))
+        images[k] = r.render(world, cam).read()[..., :3].astype(int)
+    d = int(np.abs(images[1e5] - images[1.0]).max())
+    print(f"\nenvironment x 1e5 at EV -16.6: max {d} levels from x 1")
+    assert images[1.0].std() > 10 and d <= 1

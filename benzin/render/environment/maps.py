@@ -81,9 +81,10 @@ def _prefilter_config(samples: int):
 class EnvironmentMaps:
     """GPU environment resources built from an equirect HDR (path or array).
 
-    Attributes: ``cube`` (radiance, ``cube_size``, full mips), ``specular`` (prefiltered, ``specular_mips``
-    levels), ``sh`` (9, 3) float32 E/pi coefficients of the unscaled radiance, ``sh_packed`` (9, 4)
-    float32 with intensity applied (see sh.pack_sh), ``intensity``, ``built``, ``nbytes``.
+    Attributes: ``cube`` (radiance x ``radiance_scale``, ``cube_size``, full mips), ``specular``
+    (prefiltered, ``specular_mips`` levels, also x ``radiance_scale``), ``sh`` (9, 3) float32 E/pi
+    coefficients of the unscaled radiance, ``sh_packed`` (9, 4) float32 with intensity applied (see
+    sh.pack_sh; its w, the cubes' factor, is intensity / radiance_scale), ``intensity``, ``built``, ``nbytes``.
     """
 
     def __init__(self, device, equirect, cube_size: int = 256, intensity: float = 1.0,
@@ -115,8 +116,13 @@ class EnvironmentMaps:
         self.sh = prepared.sh.astype(np.float32)
 
         h, w = img.shape[:2]
+        # The cubes hold radiance x radiance_scale: an environment brighter than f16 (a real sun reaches
+        # 1e5..1e9) is scaled down as a whole instead of clipped, so reflections keep the sun's energy;
+        # the renderer divides it back out through Frame.env_intensity (and multiplies the SH by it).
+        peak = float(img.max()) if img.size else 0.0
+        self.radiance_scale = F16_SAFE_MAX / peak if peak > F16_SAFE_MAX else 1.0
         rgba = np.empty((h, w, 4), dtype=np.float16)
-        rgba[..., :3] = np.minimum(img, F16_SAFE_MAX)  # sun pixels above f16 range would become Inf
+        rgba[..., :3] = np.minimum(img * np.float32(self.radiance_scale), F16_SAFE_MAX)
         rgba[..., 3] = 1.0
         self.equirect = Texture(device, w, h, "rgba16float", usage=SAMPLED | COPY_DST, mips=1,
                                 label=f"{label}.equirect")
@@ -174,7 +180,9 @@ class EnvironmentMaps:
 
     @property
     def sh_packed(self) -> np.ndarray:
-        return pack_sh(self.sh, self.intensity)
+        packed = pack_sh(self.sh, self.intensity)
+        packed[0, 3] = self.intensity / self.radiance_scale  # what the cubes' texels are multiplied by
+        return packed
 
     @property
     def nbytes(self) -> int:
