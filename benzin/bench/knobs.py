@@ -1,110 +1,137 @@
-"""Error against run time: every knob that trades quality for speed, against its highest-quality value.
+"""Error against run time against ground truth: every knob that trades quality for speed.
 
 Each knob is varied alone on scene A (192 lights at the default scene's 0.35 cd so the image is not
-washed out; other knobs at their defaults). Errors are measured on the last frame (static camera):
-linear HDR (``renderer.read_hdr()``; for ``render_scale`` < 1 the lower-resolution HDR is upsampled
-bilinearly in numpy to the output size) and the 8-bit output (always at the output size).
+washed out; other knobs at their defaults). Every row's error is measured against a CONVERGED
+reference, not against another setting: the knob's reference value rendered with 64 samples per
+pixel (``reference.render_supersampled``), whose own residual is reported. For the environment knobs
+the reference value is itself the converged estimator: 4096 prefilter samples (Monte Carlo IBL),
+the 512 cube, 8 specular mips. Errors: linear HDR PSNR with the reference's p99 as peak, 8-bit PSNR
+and counts (``knob_metrics``); timings: GPU ms median with p5..p95 from >= 30 timed frames.
+
+The rows are data: ``KNOBS`` (name -> ``Knob``). Another workstream adds a knob with ``add_knob``
+(the anti-aliasing modes do), nothing else changes.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from dataclasses import dataclass, field
 
 from . import scenes as S
-from .runner import run_config
+from .knob_metrics import image_errors, psnr  # noqa: F401 (psnr: bench/antialias.py imports it from here)
+from .reference import render_supersampled
+from .runner import run_config, say
 from .timing import p
 
-# knob -> (values, highest-quality value, settings for a value, scene kwargs for a value)
-KNOBS = {
-    "render_scale": ((1.0, 0.75, 0.5), 1.0),
-    "normal_encoding": (("xyz16f", "oct16f", "oct8"), "xyz16f"),
-    "light_cutoff": ((0.0, 0.01, 0.05, 0.2), 0.0),  # on lights with NO range
-    "light_range": (("none", 4.0), "none"),  # range 4 vs unranged (cutoff 0)
-    "cube_size": ((512, 256, 128, 64), 512),
-    "geometry": (("raster", "visibility"), "raster"),  # G-buffer from fragment shading vs compute resolve
-}
+REFERENCE_SPP = 64
+MIN_TIMED_FRAMES = 30
+DEFAULT_TARGET_DB = 35.0  # the default settings of scene A within 35 dB (8-bit) of the 64-spp reference
 
 
-def upsample_bilinear(img: np.ndarray, size) -> np.ndarray:
-    """(h, w, c) -> (H, W, c), pixel centres aligned (as a GPU's linear sampler with clamp)."""
-    h, w = img.shape[:2]
-    W, H = size
-    if (w, h) == (W, H):
-        return img
-    ys = np.clip((np.arange(H) + 0.5) * h / H - 0.5, 0, h - 1)
-    xs = np.clip((np.arange(W) + 0.5) * w / W - 0.5, 0, w - 1)
-    y0, x0 = np.floor(ys).astype(int), np.floor(xs).astype(int)
-    y1, x1 = np.minimum(y0 + 1, h - 1), np.minimum(x0 + 1, w - 1)
-    fy, fx = (ys - y0)[:, None, None], (xs - x0)[None, :, None]
-    a = img[y0][:, x0] * (1 - fx) + img[y0][:, x1] * fx
-    b = img[y1][:, x0] * (1 - fx) + img[y1][:, x1] * fx
-    return a * (1 - fy) + b * fy
+@dataclass
+class Knob:
+    """One knob: its values, the value whose 64-spp render is the truth, and how a value becomes
+    (renderer settings, scene_a keyword arguments)."""
+
+    name: str
+    values: tuple
+    reference: object
+    configure: object = None  # value -> (settings, scene kwargs); None: {name: value}
+    note: str = ""
+    spp: int = REFERENCE_SPP
+
+    def config(self, value):
+        settings, scene = {}, {"intensity": S.IMAGE_INTENSITY, "range_": S.THESIS_RANGE}
+        if self.configure is None:
+            settings[self.name] = value
+        else:
+            s, sc = self.configure(value)
+            settings.update(s)
+            scene.update(sc)
+        return settings, scene
 
 
-def psnr(ref: np.ndarray, img: np.ndarray, peak: float) -> float | None:
-    mse = float(np.mean((ref.astype(np.float64) - img.astype(np.float64)) ** 2))
-    if mse == 0:
-        return None  # identical: infinite PSNR (JSON null, "inf" in the table)
-    return round(10.0 * np.log10(peak * peak / mse), 3)
+KNOBS: dict = {}
 
 
-def image_errors(ref, img, size) -> dict:
-    (rh, rl), (ih, il) = ref, img
-    rh = np.nan_to_num(rh[..., :3].astype(np.float64), nan=0.0, posinf=6.5e4)
-    ih = np.nan_to_num(upsample_bilinear(ih[..., :3].astype(np.float64), size), nan=0.0, posinf=6.5e4)
-    if rh.shape != ih.shape:
-        rh = upsample_bilinear(rh, size)
-    peak = float(max(rh.max(), 1e-6))
-    rl8, il8 = rl[..., :3].astype(np.int32), il[..., :3].astype(np.int32)
-    return {
-        "hdr_psnr_db": psnr(rh, ih, peak), "hdr_peak": round(peak, 4),
-        "hdr_max_abs": round(float(np.abs(rh - ih).max()), 5), "hdr_mean_abs": round(float(np.abs(rh - ih).mean()), 6),
-        "ldr_psnr_db": psnr(rl8, il8, 255.0), "ldr_max_abs": int(np.abs(rl8 - il8).max()),
-        "ldr_mean_abs": round(float(np.abs(rl8 - il8).mean()), 4),
-        "ldr_pixels_differing": round(float(np.mean(np.any(rl8 != il8, axis=-1))), 5),
-    }
+def add_knob(knob: Knob):
+    """Register a row family (the table the bench runs, in insertion order)."""
+    KNOBS[knob.name] = knob
+    return knob
 
 
-def _config(knob, value):
-    """(settings, scene builder kwargs) for one knob value."""
-    settings, scene = {}, {"intensity": S.IMAGE_INTENSITY, "range_": S.THESIS_RANGE}
-    if knob == "light_cutoff":
-        settings["light_cutoff"] = float(value)
-        scene["range_"] = 0.0
-    elif knob == "light_range":
-        scene["range_"] = 0.0 if value == "none" else float(value)
-    else:
-        settings[knob] = value
-    if knob == "normal_encoding":
-        # the encodings are the raster G-buffer's (the visibility path stores rgba16float)
-        settings["geometry"] = "raster"
-    return settings, scene
+def _cutoff(v):
+    return {"light_cutoff": float(v)}, {"range_": 0.0}  # on lights with NO range
+
+
+def _range(v):
+    return {}, {"range_": 0.0 if v == "none" else float(v)}
+
+
+def _raster(name):
+    # the encodings are the raster G-buffer's (the visibility path stores rgba16float)
+    return lambda v: ({name: v, "geometry": "raster"}, {})
+
+
+add_knob(Knob("default", ("default",), "default", lambda v: ({}, {}),
+              note="the default settings against their own 64-spp render (goal: >= 35 dB 8-bit at 1080p)"))
+add_knob(Knob("render_scale", (1.0, 0.75, 0.5), 1.0))
+add_knob(Knob("normal_encoding", ("xyz16f", "oct16f", "oct8"), "xyz16f", _raster("normal_encoding"),
+              note="float32-exact normals are not a G-buffer format here: xyz16f is the finest"))
+add_knob(Knob("light_cutoff", (0.0, 0.01, 0.05, 0.2), 0.0, _cutoff))
+add_knob(Knob("light_range", ("none", 4.0), "none", _range))
+add_knob(Knob("cube_size", (512, 256, 128, 64), 512))
+add_knob(Knob("prefilter_samples", (4096, 256, 64, 16), 4096, note="4096: the converged Monte Carlo prefilter"))
+add_knob(Knob("specular_mips", (8, 6, 4), 8))
+add_knob(Knob("geometry", ("raster", "visibility"), "raster"))
+
+
+def timing_row(res) -> dict:
+    return {"gpu_median_ms": p(res, "gpu_total_ms", "median"), "gpu_p5_ms": p(res, "gpu_total_ms", "p5"),
+            "gpu_p95_ms": p(res, "gpu_total_ms", "p95"), "frames_timed": res.get("frames_timed"),
+            "cpu_median_ms": p(res, "cpu_encode_ms", "median"), "first_frame_s": res.get("first_frame_s"),
+            "peak_bytes": p(res, "memory", "peak_bytes"),
+            "gpu_pass_ms": {k: v.get("median") for k, v in res.get("gpu_pass_ms", {}).items()}}
+
+
+def reference_for(opts, knob: Knob, lights: int, assets, cache: dict) -> dict:
+    """The knob's converged reference; knobs whose reference is the same configuration share one."""
+    settings, scene_kw = knob.config(knob.reference)
+    key = (repr(sorted({**settings, "render_scale": 1.0}.items())), repr(sorted(scene_kw.items())), knob.spp)
+    if key not in cache:
+        say(opts, f"  knob {knob.name}: {knob.spp}-spp reference at {knob.reference}")
+        try:
+            cache[key] = render_supersampled(opts.size, lambda: S.scene_a(lights, assets, **scene_kw), settings,
+                                             knob.spp)
+        except Exception as exc:  # noqa: BLE001 - a broken reference must not end the run
+            cache[key] = {"error": f"{type(exc).__name__}: {exc}"}
+    return cache[key]
+
+
+def run_knob(opts, knob: Knob, lights: int, assets, cache=None) -> dict:
+    truth = reference_for(opts, knob, lights, assets, {} if cache is None else cache)
+    rows = []
+    for value in knob.values:
+        settings, scene_kw = knob.config(value)
+        res = run_config(opts, f"knob {knob.name}={value}", lambda kw=scene_kw: S.scene_a(lights, assets, **kw),
+                         settings, want_hdr=True, capture=True, frames=max(opts.frames, MIN_TIMED_FRAMES),
+                         min_frames=MIN_TIMED_FRAMES)
+        images = res.pop("_images", None)
+        row = {"value": value, "reference": value == knob.reference, "settings": settings, **timing_row(res)}
+        if "error" in res:
+            row["error"] = res["error"]
+        elif "error" not in truth and images is not None:
+            row["errors"] = image_errors((truth["hdr"], truth["ldr"]), images, opts.size)
+        rows.append(row)
+    out = {"reference": knob.reference, "reference_spp": knob.spp, "lights": lights, "note": knob.note, "rows": rows,
+           "reference_residual": truth.get("residual"), "reference_error": truth.get("error")}
+    if knob.name == "default" and rows and rows[0].get("errors"):
+        db = rows[0]["errors"]["ldr_psnr_db"]
+        out["target_db"] = DEFAULT_TARGET_DB
+        out["meets_target"] = db is None or db >= DEFAULT_TARGET_DB
+    return out
 
 
 def run_knobs(opts, assets, knobs=None) -> dict:
     lights = opts.lights[0] if opts.lights else 192
-    out = {}
-    for knob, (values, best) in KNOBS.items():
-        if knobs and knob not in knobs:
-            continue
-        rows, ref_images = [], None
-        for value in sorted(values, key=lambda v: v != best):  # the reference first
-            settings, scene_kw = _config(knob, value)
-            res = run_config(opts, f"knob {knob}={value}", lambda kw=scene_kw: S.scene_a(lights, assets, **kw),
-                             settings, want_hdr=True, capture=True)
-            images = res.pop("_images", None)
-            row = {"value": value, "reference": value == best, "settings": settings,
-                   "gpu_median_ms": p(res, "gpu_total_ms", "median"), "gpu_p95_ms": p(res, "gpu_total_ms", "p95"),
-                   "cpu_median_ms": p(res, "cpu_encode_ms", "median"), "first_frame_s": res.get("first_frame_s"),
-                   "peak_bytes": p(res, "memory", "peak_bytes"),
-                   "gpu_pass_ms": {k: v.get("median") for k, v in res.get("gpu_pass_ms", {}).items()}}
-            if "error" in res:
-                row["error"] = res["error"]
-            elif value == best:
-                ref_images = images
-                row["errors"] = image_errors(images, images, opts.size)
-            elif ref_images is not None and images is not None:
-                row["errors"] = image_errors(ref_images, images, opts.size)
-            rows.append(row)
-        out[knob] = {"reference": best, "lights": lights, "rows": rows}
-    return out
+    cache = {}
+    return {name: run_knob(opts, k, lights, assets, cache) for name, k in KNOBS.items() if not knobs or name in knobs}

@@ -94,23 +94,7 @@ def markdown(res) -> str:
         if notes:
             md.append("Note: " + "; ".join(sorted(set(notes))) + "\n")
     if res.get("knobs"):
-        md.append("## Quality knobs: GPU time against image error (reference = highest quality)\n")
-        for knob, k in res["knobs"].items():
-            if knob == "antialias":
-                md.append(antialias_table(k))
-                continue
-            rows = []
-            for r in k["rows"]:
-                e = r.get("errors") or {}
-                psnr_h = "inf" if r.get("errors") and e.get("hdr_psnr_db") is None else f(e.get("hdr_psnr_db"), 2)
-                psnr_l = "inf" if r.get("errors") and e.get("ldr_psnr_db") is None else f(e.get("ldr_psnr_db"), 2)
-                rows.append([f"{r['value']}{' (ref)' if r['reference'] else ''}", f(r["gpu_median_ms"]),
-                             f(r["gpu_p95_ms"]),
-                             psnr_h, f(e.get("hdr_max_abs"),
-                                       4), psnr_l, f(e.get("ldr_max_abs")), f(e.get("ldr_pixels_differing"), 4),
-                             mib(r.get("peak_bytes")), r.get("error", "")[:80]])
-            md += [f"### {knob}\n", _table(["value", "GPU ms", "GPU p95", "HDR PSNR dB", "HDR max abs", "8-bit PSNR dB",
-                                            "8-bit max abs", "pixels differing", "graph MiB", "error"], rows)]
+        md += knobs_markdown(res["knobs"])
     if res.get("instances"):
         rows = []
         for r in res["instances"]:
@@ -277,3 +261,33 @@ def geometry_markdown(rows) -> list:
             "\nStage = the passes before the lighting; frame = every pass. (lavapipe defers a render pass's "
             "rasterization to the next flush, so there a render pass's time partly lands in the pass after it: "
             "compare frames there.)\n"]
+
+
+def knobs_markdown(knobs) -> list:
+    """The knobs suite (benzin/bench/knobs.py): each row against its knob's 64-spp reference."""
+    md = ["## Quality knobs: GPU time against error from a converged reference\n",
+          "Each row against the 64-spp render of the knob's reference value (HDR PSNR peak = the reference's "
+          "p99); the reference's residual is its quarter grid against the whole.\n"]
+    for knob, k in knobs.items():
+        if knob == "antialias":  # its own table (bench/antialias.py)
+            md.append(antialias_table(k))
+            continue
+        rows = []
+        for r in k["rows"]:
+            e = r.get("errors") or {}
+            inf = "inf" if r.get("errors") else "-"
+            spread = f"{f(r.get('gpu_p5_ms'))}..{f(r.get('gpu_p95_ms'))}"
+            rows.append([f"{r['value']}{' (ref)' if r['reference'] else ''}", f(r["gpu_median_ms"]), spread,
+                         f(r.get("frames_timed")), f(e.get("hdr_psnr_db"), 2) if e.get("hdr_psnr_db") else inf,
+                         f(e.get("ldr_psnr_db"), 2) if e.get("ldr_psnr_db") else inf, f(e.get("ldr_max_abs"), 1),
+                         f(e.get("ldr_pixels_differing"), 4), mib(r.get("peak_bytes")), r.get("error", "")[:80]])
+        res_ = k.get("reference_residual") or {}
+        head = (f"### {knob} (reference {k['reference']} at {k.get('reference_spp')} spp; residual "
+                f"HDR {f(res_.get('hdr_psnr_db'), 2)} dB, 8-bit {f(res_.get('ldr_psnr_db'), 2)} dB)\n")
+        if k.get("reference_error"):
+            head += f"\nreference failed: {k['reference_error'][:120]}\n"
+        if "meets_target" in k:
+            head += f"\ntarget >= {k['target_db']} dB 8-bit: {'met' if k['meets_target'] else 'NOT met'}\n"
+        md += [head, _table(["value", "GPU ms", "GPU p5..p95", "frames", "HDR PSNR dB (p99 peak)", "8-bit PSNR dB",
+                             "8-bit max abs", "pixels differing", "graph MiB", "error"], rows)]
+    return md

@@ -61,7 +61,8 @@ def make_renderer(device, size, **settings):
     return r
 
 
-def run_config(opts, label, build, settings=None, per_frame=None, want_hdr=False, frames=None, capture=False) -> dict:
+def run_config(opts, label, build, settings=None, per_frame=None, want_hdr=False, frames=None, capture=False,
+               min_frames: int = 3) -> dict:
     """Build the scene (fresh device), measure it; an exception becomes an ``error`` entry."""
     settings = settings or {}
     t0 = time.perf_counter()
@@ -72,7 +73,7 @@ def run_config(opts, label, build, settings=None, per_frame=None, want_hdr=False
         r = make_renderer(dev, opts.size, **settings)
         res = measure(r, spec, frames=frames or opts.frames, warmup=opts.warmup, sync_frames=opts.sync_frames,
                       budget_s=opts.budget_s, per_frame=per_frame and (lambda i: per_frame(spec.world, i)),
-                      want_hdr=want_hdr)
+                      want_hdr=want_hdr, min_frames=min_frames)
         if capture:  # the last frame's images (camera and scene are static), kept out of the JSON
             out = r.render(spec.world, spec.camera, want_hdr=True)
             res["_images"] = (r.read_hdr(), out.read())

@@ -40,8 +40,9 @@ class RecordingTimers(GpuTimers):
 def stats(values) -> dict:
     v = np.asarray([x for x in values if x is not None], np.float64)
     if v.size == 0:
-        return {"n": 0, "median": None, "p95": None, "mean": None, "min": None}
-    return {"n": int(v.size), "median": round(float(np.median(v)), 4), "p95": round(float(np.percentile(v, 95)), 4),
+        return {"n": 0, "median": None, "p5": None, "p95": None, "mean": None, "min": None}
+    return {"n": int(v.size), "median": round(float(np.median(v)), 4), "p5": round(float(np.percentile(v, 5)), 4),
+            "p95": round(float(np.percentile(v, 95)), 4),
             "mean": round(float(v.mean()), 4), "min": round(float(v.min()), 4)}
 
 
@@ -63,9 +64,10 @@ def graph_memory(renderer) -> dict:
 
 
 def measure(renderer, spec, frames: int = 200, warmup: int = 20, sync_frames: int | None = None,
-            budget_s: float = 25.0, per_frame=None, want_hdr: bool = False) -> dict:
+            budget_s: float = 25.0, per_frame=None, want_hdr: bool = False, min_frames: int = 3) -> dict:
     """Run the phases above; ``per_frame(frame_index)`` (optional) mutates the world before each frame
-    (its time is reported apart as ``update_ms``)."""
+    (its time is reported apart as ``update_ms``); the time budget never stops it before ``min_frames``
+    frames are timed."""
     world, camera = spec.world, spec.camera
     dev = renderer.device
     if renderer.timers is not None and not isinstance(renderer.timers, RecordingTimers):
@@ -109,7 +111,8 @@ def measure(renderer, spec, frames: int = 200, warmup: int = 20, sync_frames: in
             frame_no += 1
             issued += 1
             timed = len(timers.frames) if timers is not None else issued
-            if timed >= frames or issued >= 4 * frames or (time.perf_counter() - start > budget_s and issued >= 3):
+            over_budget = time.perf_counter() - start > budget_s and timed >= min_frames
+            if timed >= frames or issued >= 4 * frames or over_budget:
                 break
         pipelined_s = time.perf_counter() - start
         sync(out.wgpu)

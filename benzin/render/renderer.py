@@ -246,7 +246,8 @@ class Renderer:
             self.lights.invalidate()
         ts = self.scene.sync(world)
         self.scene.materials.descriptors.mip_filter = self.mip_filter  # a change rebuilds the textures group
-        env = self.envs.for_world(world, self.settings.cube_size)
+        env = self.envs.for_world(world, self.settings.cube_size, self.settings.prefilter_samples,
+                                  self.settings.specular_mips)
         self.lights.update(world, ts, self.settings.light_cutoff)
         resolved = self._resolve_target(target)
         if resolved is None:

@@ -52,6 +52,8 @@ class RenderSettings:
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     antialias: str = "none"  # none | fxaa (post filter on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples)
     cube_size: int = 256  # environment cubemap size (quality knob)
+    prefilter_samples: int = 64  # GGX samples per specular texel (quality knob; 4096 = the converged reference)
+    specular_mips: int = 6  # prefiltered roughness levels, r = m / (mips - 1) (quality knob)
 
     def validated(self) -> RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
@@ -73,6 +75,9 @@ class RenderSettings:
             raise ConfigError(f"render_scale {self.render_scale} outside 0.05..4")
         if self.cube_size < 8 or self.cube_size & (self.cube_size - 1):
             raise ConfigError(f"cube_size {self.cube_size} must be a power of two >= 8")
+        if not (1 <= int(self.prefilter_samples) <= 65535 and 2 <= int(self.specular_mips) <= 16):
+            raise ConfigError(f"prefilter_samples {self.prefilter_samples} (1..65535) or specular_mips "
+                              f"{self.specular_mips} (2..16) out of range")
         return self
 
     def copy(self, **changes) -> RenderSettings:

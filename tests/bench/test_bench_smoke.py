@@ -54,7 +54,7 @@ def test_bench_rejects_bad_options(tmp_path, capsys):
 def test_image_errors_and_upsample():
     import numpy as np
 
-    from benzin.bench.knobs import image_errors, upsample_bilinear
+    from benzin.bench.knob_metrics import image_errors, upsample_bilinear
 
     img = np.random.default_rng(1).random((4, 6, 4)).astype(np.float32)
     up = upsample_bilinear(img, (12, 8))
@@ -94,3 +94,21 @@ def test_animation_gpu_bench_config_and_report():
     meta = {"device": "x", "backend": "y", "size": [1, 1], "started": "-", "frames": 3, "warmup": 1,
             "timer_mode": "gpu", "assets": "-"}
     assert "## Animation on the GPU" in markdown({"meta": meta, "animation_gpu": [r]})
+
+
+@pytest.mark.gpu
+def test_knob_rows_against_a_supersampled_reference():
+    """A knob row family runs against its supersampled reference: errors, residual, p5..p95 timings."""
+    from benzin.bench.knobs import Knob, run_knob
+    from benzin.bench.report import knobs_markdown
+    from benzin.bench.runner import Options
+
+    opts = Options(size=(32, 18), frames=3, warmup=1, budget_s=1.0, quiet=True)
+    knob = Knob("render_scale", (1.0, 0.5), 1.0, lambda v: ({"render_scale": v, "cube_size": 16}, {}), spp=4)
+    out = run_knob(opts, knob, 2, None)
+    ref_row, half = out["rows"]
+    assert ref_row["frames_timed"] >= 30 and ref_row["gpu_p5_ms"] <= ref_row["gpu_median_ms"] <= ref_row["gpu_p95_ms"]
+    # the 1-spp render differs from the 4-spp truth by its aliasing; half resolution differs more
+    assert 0 < ref_row["errors"]["ldr_psnr_db"] and half["errors"]["ldr_psnr_db"] < ref_row["errors"]["ldr_psnr_db"]
+    assert out["reference_residual"]["ldr_psnr_db"] > 0
+    assert "### render_scale (reference 1.0 at 4 spp" in "\n".join(knobs_markdown({"render_scale": out}))

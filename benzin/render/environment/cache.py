@@ -17,7 +17,6 @@ from .disk import EnvDisk, source_key
 from .maps import EnvironmentMaps
 from .prepare import prepare_equirect
 
-SPECULAR_MIPS, PREFILTER_SAMPLES = 6, 64  # EnvironmentMaps' defaults, as this cache builds them
 
 
 class EnvironmentCache:
@@ -32,30 +31,31 @@ class EnvironmentCache:
         ref = weakref.ref(self)
         atexit.register(lambda: ref() is not None and ref().flush())  # a one-frame process still writes
 
-    def for_world(self, world, cube_size: int):
+    def for_world(self, world, cube_size: int, prefilter_samples: int = 64, specular_mips: int = 6):
         """The environment of ``world`` (its first Environment component) or None."""
         for _, env in world.get_component(Environment):
             self.intensity = float(env.intensity)
-            return self.get(env.source, cube_size)
+            return self.get(env.source, cube_size, prefilter_samples, specular_mips)
         return None
 
-    def get(self, source, cube_size: int):
-        key = (str(source) if not hasattr(source, "shape") else id(source), cube_size)
+    def get(self, source, cube_size: int, prefilter_samples: int = 64, specular_mips: int = 6):
+        key = (str(source) if not hasattr(source, "shape") else id(source), cube_size, prefilter_samples,
+               specular_mips)
         maps = self._maps.pop(key, None)
         if maps is None:
             while len(self._maps) >= self.capacity:
                 oldest = next(iter(self._maps))
                 self._maps.pop(oldest).destroy()
             spec = min(cube_size, 256)
-            dkey = source_key(self.device, source, cube_size, spec, SPECULAR_MIPS, PREFILTER_SAMPLES)
-            maps = self.disk.load(dkey, cube_size, spec, SPECULAR_MIPS, PREFILTER_SAMPLES)
+            dkey = source_key(self.device, source, cube_size, spec, specular_mips, prefilter_samples)
+            maps = self.disk.load(dkey, cube_size, spec, specular_mips, prefilter_samples)
             if maps is not None:
                 self.loaded_from_disk += 1
             else:
                 # streamed: downsampled and SH-projected in strips, never the whole source in float64
                 equirect = prepare_equirect(source, max_width=EnvironmentMaps.max_width(self.device))
-                maps = EnvironmentMaps(self.device, equirect, cube_size=cube_size, specular_mips=SPECULAR_MIPS,
-                                       prefilter_samples=PREFILTER_SAMPLES, label="env")
+                maps = EnvironmentMaps(self.device, equirect, cube_size=cube_size, specular_mips=specular_mips,
+                                       prefilter_samples=prefilter_samples, label="env")
                 if dkey is not None:
                     maps.on_record = lambda encoder, m=maps, k=dkey: self._record(encoder, k, m)
         self._maps[key] = maps  # (re)inserted last: the most recently used

@@ -44,7 +44,7 @@ def source_key(device, source, cube_size: int, specular_size: int, specular_mips
     except (OSError, TypeError, ValueError):
         return None
     adapter = "{name}|{backend}|{driver}".format(**device.info)
-    return key_text("env", hexdigest, size, cube_size, specular_size, specular_mips, samples, _shaders(),
+    return key_text("env", "radiance_scale", hexdigest, size, cube_size, specular_size, specular_mips, samples, _shaders(),
                     adapter)
 
 
@@ -67,7 +67,8 @@ class EnvDisk:
             spec = [arrays[f"specular{m}"] for m in range(int(arrays["specular_mips"]))]
             return EnvironmentMaps.from_levels(self.device, cube, spec, arrays["sh"], arrays["source_shape"],
                                                cube_size=cube_size, specular_size=specular_size,
-                                               specular_mips=specular_mips, prefilter_samples=samples, label=label)
+                                               specular_mips=specular_mips, prefilter_samples=samples, label=label,
+                                               radiance_scale=float(arrays["radiance_scale"]))
         except Exception:  # noqa: BLE001  (an entry of another shape: build afresh, the new one replaces it)
             return None
 
@@ -98,7 +99,8 @@ class EnvDisk:
             arrays = {f"cube{m}": a for m, a in enumerate(levels["cube"])}
             arrays.update({f"specular{m}": a for m, a in enumerate(levels["specular"])})
             arrays.update(cube_mips=np.int64(len(levels["cube"])), specular_mips=np.int64(len(levels["specular"])),
-                          sh=np.asarray(maps.sh, np.float32), source_shape=np.asarray(maps.source_shape, np.int64))
+                          sh=np.asarray(maps.sh, np.float32), source_shape=np.asarray(maps.source_shape, np.int64),
+                          radiance_scale=np.float64(maps.radiance_scale))
             t = threading.Thread(target=self.disk.put_arrays, args=(key, arrays), name="benzin env cache", daemon=True)
             t.start()
             self._writers.append(t)

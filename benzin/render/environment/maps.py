@@ -105,6 +105,7 @@ class EnvironmentMaps:
         self.built = False
         self._scratch = []
         self.on_record = None  # called with the build's encoder once the build is recorded
+        self.radiance_scale = 1.0  # what the cubes' texels are the radiance times (set below / from_levels)
         self.specular_size, self.requested_specular_mips = spec, specular_mips
         if equirect is _CACHED:  # from_levels fills in the rest
             self._make_cubes(cube_size, spec, specular_mips)
@@ -132,7 +133,7 @@ class EnvironmentMaps:
     @classmethod
     def from_levels(cls, device, cube_levels, specular_levels, sh, source_shape, cube_size: int = 256,
                     intensity: float = 1.0, specular_size: int | None = None, specular_mips: int = 6,
-                    prefilter_samples: int = 64, label: str = "env"):
+                    prefilter_samples: int = 64, label: str = "env", radiance_scale: float = 1.0):
         """Built maps from the mip levels a build produced (``environment/disk.py``): nothing to build."""
         maps = cls(device, _CACHED, cube_size, intensity, specular_size, specular_mips, prefilter_samples, label)
         if len(cube_levels) != maps.cube.mips or len(specular_levels) != maps.specular.mips:
@@ -144,6 +145,7 @@ class EnvironmentMaps:
             maps.specular.upload_layers(level, mip)
         maps.sh = np.asarray(sh, np.float32).reshape(9, 3)
         maps.source_shape = tuple(int(x) for x in source_shape)
+        maps.radiance_scale = float(radiance_scale)
         maps.equirect = None
         maps.built = True
         return maps
