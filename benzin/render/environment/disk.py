@@ -44,8 +44,9 @@ def source_key(device, source, cube_size: int, specular_size: int, specular_mips
     except (OSError, TypeError, ValueError):
         return None
     adapter = "{name}|{backend}|{driver}".format(**device.info)
-    return key_text("env", "radiance_scale", hexdigest, size, cube_size, specular_size, specular_mips, samples, _shaders(),
-                    adapter)
+    # "radiance_scale": entries hold the cubes' scale (maps.py) since the f16-range fix
+    return key_text("env", "radiance_scale", hexdigest, size, cube_size, specular_size, specular_mips, samples,
+                    _shaders(), adapter)
 
 
 class EnvDisk:
