@@ -340,7 +340,7 @@ def test_frames_to_a_video(tmp_path, capsys):
     (["--frames", "3", "-o", "{tmp}/single.png"], ("numbered", "%04d")),
     (["--frames", "0", "-o", "{tmp}/f_%02d.png"], ("--frames",)),
     (["--frames", "2", "--fps", "0", "-o", "{tmp}/f_%02d.png"], ("--fps", "positive")),
-    (["--frames", "2", "-o", "{tmp}/f_%02d.gif"], ("output",)),
+    (["--frames", "2", "-o", "{tmp}/f_%02d.tif"], ("output",)),  # (.gif is a video type now)
 ])
 def test_frame_argument_errors(tmp_path, capsys, args, words):
     anim = animated_cube_gltf(tmp_path / "anim.gltf")

@@ -25,9 +25,8 @@ struct VsOut {
 #endif
 };
 
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
-    let v = vertices[vi];
+// One pool vertex of draw record ``ii`` -> the vertex stage's outputs (clip position included).
+fn shade_vertex(v: Vertex, ii: u32) -> VsOut {
     let d = draws[ii];
     let rel = draw_point_rel(d, vec3<f32>(v.px, v.py, v.pz));
     var out: VsOut;
@@ -49,3 +48,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     return out;
 }
 
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
+    return shade_vertex(vertices[vi], ii);
+}

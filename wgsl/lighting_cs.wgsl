@@ -90,7 +90,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
         return;
     }
     if (depth <= 0.0) {
-        textureStore(hdr_out, p, vec4<f32>(sky(vec2<f32>(p)), 1.0));
+        textureStore(hdr_out, p, vec4<f32>(sky(vec2<f32>(p)), 0.0));  // alpha = coverage (0: background)
         return;
     }
     let s = read_surface(p);

@@ -10,7 +10,7 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let p = vec2<i32>(pos.xy);
     let depth = textureLoad(gb_depth, p, 0).r;
     if (depth <= 0.0) {
-        return vec4<f32>(frame.background, 1.0);
+        return vec4<f32>(frame.background, 0.0);  // alpha = coverage (0: background)
     }
     let s = read_surface(p);
     if (textureLoad(gb_material, p, 0).b > 0.5) {  // KHR_materials_unlit

@@ -9,5 +9,5 @@
 
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
-    return vec4<f32>(sky_radiance(pos.xy), 1.0);
+    return vec4<f32>(sky_radiance(pos.xy), 0.0);  // background: coverage 0 (the alpha output)
 }

@@ -1,7 +1,8 @@
 // The compute path's resolve input (vis_resolve.wgsl with VIS_BUFFER): a pixel's cell of the compute
 // rasterizer (element, depth bits; 0 = empty) -> (draw + 1, triangle), and its depth written for the
 // lighting. With HW_MERGE the hardware pass of the alpha-masked batches left ids + depth of its own:
-// the nearer surface (reversed-Z: the larger depth) wins.
+// the nearer surface (reversed-Z: the larger depth) wins. With IDS_OUT draw + 1 is kept in an r32uint texture
+// too (the instance/semantic outputs read it; the point/line pass adds its own).
 #include "vis_elements.wgsl"
 
 fn cell_ids(p: vec2<i32>) -> vec2<u32> {
@@ -19,5 +20,8 @@ fn cell_ids(p: vec2<i32>) -> vec2<u32> {
     }
 #endif
     textureStore(out_depth, p, vec4<f32>(depth, 0.0, 0.0, 0.0));
+#ifdef IDS_OUT
+    textureStore(out_vis, p, vec4<u32>(ids.x, 0u, 0u, 0u));
+#endif
     return ids;
 }

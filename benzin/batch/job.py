@@ -18,7 +18,7 @@ from pathlib import Path
 from ..errors import ConfigError
 from .models import ModelEntry, resolve_models
 from .outputs import OUTPUTS, OutputSpec
-from .schema import ANTIALIAS, RENDER_KEYS, fail, validate, where
+from .schema import RENDER_KEYS, fail, validate, where
 
 DEFAULT_YFOV_DEG = 45.0
 DEFAULT_DEPTH_SCALE = 0.001  # depth as png16: millimetres (max 65.5 m)
@@ -108,10 +108,6 @@ class Job:
     fsync: bool = True
     pipeline: Pipeline = Pipeline()
     cluster: Cluster = Cluster()
-
-    @property
-    def supersampling(self) -> int:
-        return ANTIALIAS[self.antialias]
 
     def model(self, key: str) -> ModelEntry:
         for m in self.models:

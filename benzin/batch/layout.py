@@ -16,6 +16,7 @@ from pathlib import Path
 from ..errors import ConfigError, OutputError
 from .conventions import intrinsics, opencv_extrinsics, record
 from .lighting import describe, job_relative
+from .models import semantic_ids
 from .schema import where
 from .world import pose_record
 from .writers import write_json
@@ -91,7 +92,8 @@ def cameras_document(job, entry, cameras, variants, warnings=(), model=None) -> 
                            "files": {o.name: f"frames/{i:06d}_{o.name}{o.extension}" for o in job.outputs}})
     return {
         "layout": LAYOUT_VERSION, "model": entry.key, "file": job_relative(entry.path, job.base_dir),
-        "label": entry.label, "width": job.size[0], "height": job.size[1], "antialias": job.antialias,
+        "label": entry.label, "semantic_id": semantic_ids(job.models).get(entry.label),
+        "width": job.size[0], "height": job.size[1], "antialias": job.antialias,
         "warnings": list(warnings),  # what the loader noted about the file (skipped extensions, ...)
         "pose": None if model is None else pose_record(model, job.pose),
         "units": "metres, in the model file's coordinates (glTF scene root)",

@@ -88,3 +88,8 @@ def resolve_models(items: list, base: Path, source: str) -> tuple:
         keys.add(key)
         entries.append(ModelEntry(key, f, index, label, scene))
     return tuple(entries)
+
+
+def semantic_ids(entries) -> dict:
+    """{label: id} for the job's model labels, ids 1.. in sorted label order: the same in every shard."""
+    return {label: i + 1 for i, label in enumerate(sorted({e.label for e in entries if e.label}))}

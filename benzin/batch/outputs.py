@@ -1,39 +1,41 @@
-"""The catalogue of per-frame outputs a batch job can ask for: names, array contracts, file formats.
+"""The outputs a batch job can ask for: their file formats and the disk estimate.
 
-This is the one declaration of the output names (the job schema, the disk estimate and the writers
-read it). Which of them the renderer can deliver today is the adapter's business (``frames.py``):
-the names are already the full list so that only the adapter changes when the renderer grows
-G-buffer read-backs.
+The outputs themselves -- names, numpy dtypes and shapes -- are declared once, in
+``benzin/render/outputs.py`` (``OUTPUTS``); ``frames.render_views`` yields exactly those arrays at
+the job's size, and this module adds what only the batch needs: which file formats each output may
+be written as (the first is the default), and the bytes per pixel of each for ``--dry-run``.
+Every renderer output is available to a job.
 
-Array contracts (what ``frames.render_views`` yields per output, H x W = the job's size):
-
-=========  ===========================  =======================================================
-name       dtype, shape                 meaning
-=========  ===========================  =======================================================
-color      uint8 or uint16 (H, W, 3)    tonemapped sRGB (uint16 when the format is png16)
-hdr        float32 (H, W, 3)            linear scene-referred radiance before exposure/tonemap
-depth      float32 (H, W)               metres along the optical axis (OpenCV z), inf = background
-normal     float32 (H, W, 3)            world-space unit normals, 0 = background
-albedo     float32 (H, W, 3)            linear base colour
-instance   uint16 (H, W)                per-entity id, 0 = background
-semantic   uint16 (H, W)                per-label id, 0 = background
-alpha      uint8 (H, W)                 coverage, 255 = opaque
-=========  ===========================  =======================================================
+Files (writers.py): color png (RGB, or RGBA with a transparent background) / png16 / npy; hdr exr
+(half float) / npy / npz; depth and range npz / npy / exr (one float channel) / png16 (integer units
+of ``scale`` metres, BOP style); normals npz / npy / exr / png (n/2 + 1/2); albedo png / png16 (sRGB
+encoded) / exr / npy; roughness and metallic png / png16 / npy / npz; instance and semantic png16
+(ids above 65535 refused) / npy / npz (uint32); alpha png / npy.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..render.outputs import OUTPUTS as RENDER_OUTPUTS
+
 
 @dataclass(frozen=True)
 class OutputKind:
     name: str
-    what: str
     formats: tuple  # the first is the default
-    channels: int
-    # bytes per pixel of the raw array for each format (used by the disk estimate)
+    # bytes per channel of each format's raw pixels (used by the disk estimate)
     raw_bytes: dict
+
+    @property
+    def what(self) -> str:
+        return RENDER_OUTPUTS[self.name].what
+
+    @property
+    def channels(self) -> int:
+        """Channels in a file: colour is estimated as RGB (its alpha is written only when transparent)."""
+        c = RENDER_OUTPUTS[self.name].channels
+        return 3 if self.name == "color" else max(c, 1)
 
 
 @dataclass(frozen=True)
@@ -53,20 +55,20 @@ FORMATS = {
 }
 
 OUTPUTS = {o.name: o for o in (
-    OutputKind("color", "tonemapped sRGB colour", ("png", "png16", "npy"), 3,
-               {"png": 1, "png16": 2, "npy": 1}),
-    OutputKind("hdr", "linear HDR radiance", ("exr", "npy", "npz"), 3, {"exr": 2, "npy": 4, "npz": 4}),
-    OutputKind("depth", "metric depth along the optical axis", ("npz", "npy", "exr", "png16"), 1,
-               {"npz": 4, "npy": 4, "exr": 4, "png16": 2}),
-    OutputKind("normal", "world-space unit normals", ("npz", "npy", "exr", "png"), 3,
-               {"npz": 4, "npy": 4, "exr": 2, "png": 1}),
-    OutputKind("albedo", "linear base colour", ("png", "png16", "exr", "npy"), 3,
-               {"png": 1, "png16": 2, "exr": 2, "npy": 4}),
-    OutputKind("instance", "per-entity instance ids", ("png16", "npy", "npz"), 1, {"png16": 2, "npy": 2, "npz": 2}),
-    OutputKind("semantic", "per-label semantic ids", ("png16", "npy", "npz"), 1, {"png16": 2, "npy": 2, "npz": 2}),
-    OutputKind("alpha", "coverage", ("png", "npy"), 1, {"png": 1, "npy": 1}),
+    OutputKind("color", ("png", "png16", "npy"), {"png": 1, "png16": 2, "npy": 1}),
+    OutputKind("hdr", ("exr", "npy", "npz"), {"exr": 2, "npy": 4, "npz": 4}),
+    OutputKind("depth", ("npz", "npy", "exr", "png16"), {"npz": 4, "npy": 4, "exr": 4, "png16": 2}),
+    OutputKind("range", ("npz", "npy", "exr", "png16"), {"npz": 4, "npy": 4, "exr": 4, "png16": 2}),
+    OutputKind("normal", ("npz", "npy", "exr", "png"), {"npz": 4, "npy": 4, "exr": 4, "png": 1}),
+    OutputKind("normal_camera", ("npz", "npy", "exr", "png"), {"npz": 4, "npy": 4, "exr": 4, "png": 1}),
+    OutputKind("albedo", ("png", "png16", "exr", "npy"), {"png": 1, "png16": 2, "exr": 4, "npy": 4}),
+    OutputKind("roughness", ("png", "png16", "npy", "npz"), {"png": 1, "png16": 2, "npy": 4, "npz": 4}),
+    OutputKind("metallic", ("png", "png16", "npy", "npz"), {"png": 1, "png16": 2, "npy": 4, "npz": 4}),
+    OutputKind("instance", ("png16", "npy", "npz"), {"png16": 2, "npy": 4, "npz": 4}),
+    OutputKind("semantic", ("png16", "npy", "npz"), {"png16": 2, "npy": 4, "npz": 4}),
+    OutputKind("alpha", ("png", "npy"), {"png": 1, "npy": 1}),
 )}
-
+assert set(OUTPUTS) == set(RENDER_OUTPUTS), "every renderer output has its batch formats"
 OUTPUT_NAMES = tuple(OUTPUTS)
 
 

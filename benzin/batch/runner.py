@@ -25,6 +25,7 @@ from .frames import check_outputs, make_renderer, render_views, set_settings
 from .interrupt import Stop
 from .lighting import variants_for
 from .manifest import LogWriter
+from .models import semantic_ids
 from .plan import lighting_count
 from .progress import Progress
 from .world import compose, placed
@@ -153,7 +154,7 @@ class Session:
 
     def _renderer(self, settings):
         if self.renderer is None:
-            self.renderer = make_renderer(self.job.size, settings, self.job.supersampling, self.device)
+            self.renderer = make_renderer(self.job.size, settings, self.job.antialias, self.device)
         else:
             set_settings(self.renderer, settings)
         return self.renderer
@@ -239,11 +240,12 @@ class Session:
             if stop.is_set():
                 finished = False
                 break
-            world, settings, rot = compose(item.model, variant, job.render, job.pose)
+            world, settings, rot = compose(item.model, variant, job.render, job.pose, entry.label,
+                                           semantic_ids(job.models).get(entry.label))
             renderer = self._renderer(settings)
             self._bar.status(entry.key)
             arrays_iter = render_views(renderer, world, [placed(cams[v][0], rot) for v in todo], self.names,
-                                       self.color_bits, job.supersampling)
+                                       self.color_bits)
             for v, arrays in zip(todo, arrays_iter):
                 index = li * views + v
                 record = {"kind": "frame", "frame": layout.frame_key(entry.key, index), "model": entry.key,

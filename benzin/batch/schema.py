@@ -16,7 +16,7 @@ from ..render.gpu_structs import TONEMAPS
 from ..render.settings import GEOMETRY_MODES, LIGHTING_MODES, NORMAL_ENCODINGS, RenderSettings
 from .outputs import FORMATS, OUTPUTS
 
-ANTIALIAS = {"none": 1, "ssaa4": 2, "ssaa16": 4}  # name -> supersampling factor per side
+ANTIALIAS = {"none": 1, "ssaa4": 2, "ssaa16": 4}  # the job's RenderSettings.antialias -> samples per side
 CAMERA_TYPES = ("orbit", "random", "list", "file")
 
 _INT1 = {"type": "integer", "minimum": 1}
@@ -61,7 +61,7 @@ _RANDOM_LIGHTING = _closed({"count": _INT1, "seed": {"type": "integer", "minimum
 
 # The render block takes the renderer's own scalar settings (RenderSettings validates the values);
 # "view" (debug views), "sun", "render_scale" and "antialias" (the job's own "antialias" key) are left out.
-_SETTING_TYPES = {float: "number", int: "integer", str: "string", tuple: "array"}
+_SETTING_TYPES = {float: "number", int: "integer", str: "string", tuple: "array", bool: "boolean"}
 _RENDER_ENUMS = {"tonemap": TONEMAPS, "lighting": LIGHTING_MODES, "geometry": GEOMETRY_MODES,
                  "normal_encoding": tuple(NORMAL_ENCODINGS)}
 RENDER_KEYS = tuple(f.name for f in fields(RenderSettings)

@@ -15,7 +15,7 @@ import numpy as np
 from ..render.api import add_file_lights
 from ..render.settings import RenderSettings
 from ..render.api.setup_file import apply_lights, load_setup, rotation_towards
-from ..scene import DirectionalLight, Environment, ModelInstance, Transform, World
+from ..scene import DirectionalLight, Environment, ModelInstance, Semantic, Transform, World
 from ..scene.mathutil import quat_to_matrix
 from .lighting import rotation_about_y
 
@@ -56,13 +56,16 @@ def posed(world, entity, model, pose) -> None:
         Animator(world, entity, rec["index"]).set_time(pose.time)
 
 
-def compose(model, variant, render: dict, pose=None):
-    """(world, settings, root rotation 4x4) for ``model`` lit by ``variant`` (posed by ``pose``)."""
+def compose(model, variant, render: dict, pose=None, label: str | None = None, label_id: int | None = None):
+    """(world, settings, root rotation 4x4) for ``model`` lit by ``variant`` (posed by ``pose``);
+    ``label`` / ``label_id``: the model's semantic class and its dataset-wide id (the semantic output)."""
     setup = load_setup(variant.setup) if variant.setup else None
     world = World()
     q = np.asarray(rotation_about_y(-variant.env_rotation_deg))
     root = world.create_entity(Transform(rotation=q))
     entity = world.create_entity(Transform(parent=root), ModelInstance(model))
+    if label:
+        world.add_component(entity, Semantic(label, id=label_id))
     posed(world, entity, model, pose)
     before = set(world.entities())
     add_file_lights(world, model)

@@ -23,26 +23,45 @@ TEMP_SUFFIX = ".tmp"
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # the zip format's epoch: no wall-clock time in the file
 
 
+SRGB_OUTPUTS = ("color", "albedo")  # display colours, sRGB-encoded in integer files; other floats are data
+
+
+def _opaque_rgb(name: str, a: np.ndarray) -> np.ndarray:
+    """Colour without its alpha channel when every pixel is opaque (an RGB file, as before alpha existed)."""
+    if name == "color" and a.ndim == 3 and a.shape[2] == 4 and np.all(a[..., 3] == np.iinfo(a.dtype).max):
+        return a[..., :3]
+    return a
+
+
 def _png8(name: str, a: np.ndarray) -> np.ndarray:
     if a.dtype == np.uint8:
-        return a
+        return _opaque_rgb(name, a)
     from ..color import linear_to_srgb
 
     a = np.asarray(a, np.float64)
-    v = a * 0.5 + 0.5 if name == "normal" else linear_to_srgb(a)  # normals mapped, colours sRGB-encoded
+    if name.startswith("normal"):
+        v = a * 0.5 + 0.5  # normals mapped to [0, 1]
+    else:
+        v = linear_to_srgb(a) if name in SRGB_OUTPUTS else a
     return np.round(np.clip(v, 0, 1) * 255).astype(np.uint8)
 
 
 def _png16(spec, a: np.ndarray) -> np.ndarray:
     if a.dtype == np.uint16:
-        return a
-    if spec.name == "depth":  # metres -> integer units of `scale`; background and overflow -> 0 (BOP)
+        return _opaque_rgb(spec.name, a)
+    if spec.name in ("depth", "range"):  # metres -> integer units of `scale`; background and overflow -> 0 (BOP)
         units = np.asarray(a, np.float64) / spec.scale
         ok = np.isfinite(units) & (units >= 0) & (units <= 65535)
         return np.where(ok, np.round(np.where(ok, units, 0)), 0).astype(np.uint16)
+    if np.issubdtype(a.dtype, np.integer):  # instance / semantic ids
+        if a.size and int(a.max()) > 65535:
+            raise ConfigError(f"{spec.name} ids up to {int(a.max())} do not fit png16; use npy or npz")
+        return a.astype(np.uint16)
     from ..color import linear_to_srgb
 
-    return np.round(np.clip(linear_to_srgb(np.asarray(a, np.float64)), 0, 1) * 65535).astype(np.uint16)
+    v = np.asarray(a, np.float64)
+    v = linear_to_srgb(v) if spec.name in SRGB_OUTPUTS else v
+    return np.round(np.clip(v, 0, 1) * 65535).astype(np.uint16)
 
 
 def _pillow_png(a: np.ndarray, level) -> bytes:
@@ -84,11 +103,10 @@ def encode(spec, array: np.ndarray):
 
         return lambda path: write_png16(path, a)
     if fmt == "exr":
-        if a.ndim != 3:
-            raise ConfigError(f"EXR for {spec.name}: benzin's EXR writer takes RGB/RGBA images; use npz or npy")
         from ..render.api.exr import write_exr
 
-        return lambda path: write_exr(path, a)
+        half = True if spec.name == "hdr" else None  # the HDR buffer is half float; data floats as float32
+        return lambda path: write_exr(path, a, half=half)
     if fmt == "npy":
         return _npy(a)
     if fmt == "npz":

@@ -7,15 +7,16 @@ import re
 from pathlib import Path
 
 # "peer": only the side-by-side; "cpuside": cpu, transforms, readback and firstframe (issue #17's suites)
-SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "geometry", "orbit", "peer", "cpu", "transforms",
-                 "readback", "firstframe", "cpuside", "all")
+SCENE_CHOICES = ("A", "B", "C", "knobs", "instances", "animation", "geometry", "orbit", "outputs", "peer",
+                 "cpu", "transforms", "readback", "firstframe", "cpuside", "all")
 CPU_SIDE = ("cpu", "transforms", "readback", "firstframe")
 
 
 def add_arguments(p, default_scene="all"):
     p.add_argument("--scene", default=default_scene,
-                   help="A, B, C, knobs, instances, animation, geometry, orbit (benzin vs pygfx, issue 21), cpu, "
-                        "transforms, readback, firstframe, cpuside (the last four) or all; comma-separated for several")
+                   help="A, B, C, knobs, instances, animation, geometry, orbit (benzin vs pygfx, issue 21), "
+                        "outputs, cpu, transforms, readback, firstframe, cpuside (the last four) or all; "
+                        "comma-separated for several")
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
     p.add_argument("--frames", type=int, default=200, help="timed frames per configuration (default 200)")
     p.add_argument("--warmup", type=int, default=20, help="warm-up frames before timing (default 20)")
@@ -34,6 +35,8 @@ def add_arguments(p, default_scene="all"):
     p.add_argument("--knobs", default=None,
                    help="knobs suite: only these knobs, comma-separated (e.g. antialias; default all)")
     p.add_argument("--repeats", type=int, default=3, help="orbit: interleaved runs per engine (default 3)")
+    p.add_argument("--outputs-geometry", default="raster,visibility,compute",
+                   help="geometry paths of the outputs suite (default raster,visibility,compute)")
     p.add_argument("--no-plots", action="store_true", help="skip the matplotlib plots")
     p.add_argument("--quiet", action="store_true")
 
@@ -68,6 +71,10 @@ def options_from_args(args):
     if any(m not in MODES + ("auto",) for m in modes):
         raise ConfigError(f"--lighting {args.lighting}: use compute, fragment, auto (comma-separated)")
     lights = tuple(int(x) for x in args.lights.split(",")) if args.lights else None
+    geometries = tuple(g.strip() for g in getattr(args, "outputs_geometry", "raster,visibility,compute").split(","))
+    if not geometries or any(g not in ("raster", "visibility", "compute") for g in geometries):
+        raise ConfigError(f"--outputs-geometry {args.outputs_geometry}: use raster, visibility, compute "
+                          "(comma-separated)")
     if args.frames < 1 or args.warmup < 0:
         raise ConfigError("--frames must be >= 1 and --warmup >= 0")
     knobs = tuple(k.strip() for k in args.knobs.split(",") if k.strip()) if getattr(args, "knobs", None) else None
@@ -81,7 +88,7 @@ def options_from_args(args):
                    budget_s=args.budget, assets=args.assets, lights=lights, modes=modes, peer=peer,
                    out=Path(args.out), plots=not args.no_plots, quiet=args.quiet,
                    geometry_scale=getattr(args, "geometry_scale", 1.0), knobs=knobs,
-                   repeats=getattr(args, "repeats", 3))
+                   repeats=getattr(args, "repeats", 3), output_geometries=geometries)
 
 
 def run_from_args(args) -> int:

@@ -136,6 +136,19 @@ def markdown(res) -> str:
                        "CPU p95", "render() CPU ms", "targets (<= 1 ms GPU, <= 2 ms CPU) met"], rows)]
     if res.get("geometry"):
         md += geometry_markdown(res["geometry"])
+    if res.get("outputs"):
+        rows = []
+        for r in res["outputs"]:
+            if "error" in r:
+                rows.append([r.get("geometry", "-"), r["label"], "ERROR " + r["error"][:80]] + ["-"] * 5)
+                continue
+            names = ", ".join(r["outputs"]) if len(r["outputs"]) < 4 else f"{len(r['outputs'])} outputs"
+            rows.append([r.get("geometry", "-"), r["set"], names,
+                         f(p(r, "gpu_total_ms", "median")), f(p(r, "gpu_total_ms", "p95")),
+                         f(p(r, "readback_ms", "median")), mib(r.get("output_bytes")), " > ".join(r["live_passes"])])
+        head = ["geometry", "set", "outputs", "GPU ms median", "GPU p95", "read-back ms median", "MiB read", "plan"]
+        md += ["## Outputs: GPU ms per frame and read-back + decode ms per set (scene A, compute lighting)\n",
+               _table(head, rows)]
     if res.get("peer"):
         rows = []
         for r in res["peer"]:

@@ -37,6 +37,7 @@ class Options:
     geometry_scale: float = 1.0  # the geometry suite's field and instance counts (CPU smoke runs: 0.01)
     knobs: tuple | None = None  # the knob suite's knobs to run (None: all, antialias included)
     repeats: int = 3  # orbit: interleaved runs per engine
+    output_geometries: tuple = ("raster", "visibility", "compute")  # the outputs suite's geometry paths
     log: list = field(default_factory=list)
 
 

@@ -160,6 +160,11 @@ def run(opts: Options) -> dict:
 
         say(opts, "orbit: DamagedHelmet orbit read back per frame, benzin vs pygfx (fresh process per run)")
         results["orbit"] = run_orbit(opts)
+    if "outputs" in opts.scenes:
+        from .outputs import run_outputs
+
+        say(opts, "outputs: GPU and read-back cost of each output set")
+        results["outputs"] = run_outputs(opts, assets)
     run_cpu_side(opts, assets, results)
     if opts.peer:
         say(opts, f"peer: {opts.peer}")

@@ -64,7 +64,8 @@ def graph_memory(renderer) -> dict:
 
 
 def measure(renderer, spec, frames: int = 200, warmup: int = 20, sync_frames: int | None = None,
-            budget_s: float = 25.0, per_frame=None, want_hdr: bool = False, min_frames: int = 3) -> dict:
+            budget_s: float = 25.0, per_frame=None, want_hdr: bool = False, min_frames: int = 3,
+            outputs=None) -> dict:
     """Run the phases above; ``per_frame(frame_index)`` (optional) mutates the world before each frame
     (its time is reported apart as ``update_ms``); the time budget never stops it before ``min_frames``
     frames are timed."""
@@ -74,7 +75,7 @@ def measure(renderer, spec, frames: int = 200, warmup: int = 20, sync_frames: in
         renderer.timers = RecordingTimers(dev)
     timers = renderer.timers
     t0 = time.perf_counter()
-    out = renderer.render(world, camera, want_hdr=want_hdr)
+    out = renderer.render(world, camera, want_hdr=want_hdr, outputs=outputs)
     sync = PixelSync(dev.wgpu)
     sync(out.wgpu)
     first_render_s = time.perf_counter() - t0
@@ -87,7 +88,7 @@ def measure(renderer, spec, frames: int = 200, warmup: int = 20, sync_frames: in
     for _ in range(warmup):
         if per_frame:
             per_frame(frame_no)
-        renderer.render(world, camera, want_hdr=want_hdr)
+        renderer.render(world, camera, want_hdr=want_hdr, outputs=outputs)
         frame_no += 1
     sync(out.wgpu)
     if timers is not None:
@@ -106,7 +107,7 @@ def measure(renderer, spec, frames: int = 200, warmup: int = 20, sync_frames: in
                 per_frame(frame_no)
                 upd.append((time.perf_counter() - u0) * 1e3)
             c0 = time.perf_counter()
-            renderer.render(world, camera, want_hdr=want_hdr)
+            renderer.render(world, camera, want_hdr=want_hdr, outputs=outputs)
             cpu.append((time.perf_counter() - c0) * 1e3)
             frame_no += 1
             issued += 1
@@ -126,7 +127,7 @@ def measure(renderer, spec, frames: int = 200, warmup: int = 20, sync_frames: in
             if per_frame:
                 per_frame(frame_no)
             w0 = time.perf_counter()
-            o = renderer.render(world, camera, want_hdr=want_hdr)
+            o = renderer.render(world, camera, want_hdr=want_hdr, outputs=outputs)
             sync(o.wgpu)
             wall.append((time.perf_counter() - w0) * 1e3)
             frame_no += 1

@@ -37,8 +37,30 @@ def adapter_summary(adapter) -> dict:
     }
 
 
+def quiet_runtime_dir() -> None:
+    """Give the drivers an XDG_RUNTIME_DIR when the session has none (ssh, containers, CI).
+
+    Mesa's Vulkan and EGL window-system code prints "error: XDG_RUNTIME_DIR is invalid or not set"
+    once per adapter probe without it, although benzin renders offscreen; a private 0700 folder
+    under the temp dir (what the XDG spec asks of the variable) keeps stderr clean.
+    """
+    current = os.environ.get("XDG_RUNTIME_DIR")
+    if current and os.path.isdir(current):
+        return
+    import tempfile
+
+    path = os.path.join(tempfile.gettempdir(), f"benzin-xdg-{os.getuid() if hasattr(os, 'getuid') else 0}")
+    try:
+        os.makedirs(path, mode=0o700, exist_ok=True)
+        os.chmod(path, 0o700)
+    except OSError:
+        return  # leave it unset: only noise, never an error
+    os.environ["XDG_RUNTIME_DIR"] = path
+
+
 def enumerate_adapters() -> list:
     """Every adapter wgpu sees, on every backend."""
+    quiet_runtime_dir()
     from . import driver_cache
     from .cffi_types import prime
 

@@ -119,6 +119,10 @@ NORMAL_ENCODINGS = {
 # The visibility path writes the G-buffer from compute: storage-capable formats only (rgba8unorm-srgb,
 # rg16float, rg8unorm and rg11b10ufloat are not storable), normals oct in xy or xyz of rgba16float.
 VIS_FORMAT = "rg32uint"  # (draw + 1, triangle) per pixel
+VIS_NAME = "vis"
+IDS_FORMAT = "r32uint"  # raster and compute paths: draw + 1 per pixel, only when ids are asked for
+IDS_NAME = "gb.ids"
+DEPTH_LINEAR_FORMAT = "r32float"  # the depth output: distance along the camera axis
 VIS_ALBEDO = "rgba16float"
 VIS_NORMAL = "rgba16float"
 VIS_MATERIAL = "rgba8unorm"
@@ -150,6 +154,7 @@ class GBuffer:
     normal: str = "gb.normal"
     material: str = "gb.material"
     ext: str | None = None  # "gb.ext" when MATERIAL_EXT
+    ids: str | None = None  # per-pixel draw + 1 (instance/semantic outputs): "gb.ids" (raster, compute) or "vis"
 
     @property
     def colors(self) -> list:
@@ -184,14 +189,16 @@ def _defines(d: dict) -> tuple:
 def _with_ext(formats: list, d: dict, ext: bool) -> str | None:
     if not ext:
         return None
+    d["GB_EXT_LOCATION"] = len(formats)  # its colour attachment location (gbuffer_write.wgsl)
     formats.append(("gb.ext", GBUFFER_EXT))
     d["MATERIAL_EXT"] = 1
     return "gb.ext"
 
 
-def raster_gbuffer(normal_encoding: str, emissive_fmt: str | None, ext: bool = False) -> GBuffer:
+def raster_gbuffer(normal_encoding: str, emissive_fmt: str | None, ext: bool = False,
+                   ids: bool = False) -> GBuffer:
     """The raster path's G-buffer (bytes per pixel with oct16f normals: 4 + 4 + 4 + 4 depth, +4 emission,
-    +16 material extensions)."""
+    +16 material extensions, +4 ids when the frame asks for instance or semantic ids)."""
     fmt, defines = NORMAL_ENCODINGS[normal_encoding]
     formats = [("gb.albedo", GBUFFER_ALBEDO), ("gb.normal", fmt), ("gb.material", GBUFFER_MATERIAL)]
     d = dict(defines)
@@ -200,7 +207,7 @@ def raster_gbuffer(normal_encoding: str, emissive_fmt: str | None, ext: bool = F
         d["EMISSIVE_TARGET"] = 1
     ext_name = _with_ext(formats, d, ext)
     return GBuffer(tuple(formats), emissive="gb.emissive" if emissive_fmt else None, defines=_defines(d),
-                   ext=ext_name)
+                   ext=ext_name, ids=IDS_NAME if ids else None)
 
 
 def visibility_gbuffer(normal_encoding: str, emissive: bool, ext: bool = False) -> GBuffer:
@@ -212,11 +219,12 @@ def visibility_gbuffer(normal_encoding: str, emissive: bool, ext: bool = False) 
         d["EMISSIVE_TARGET"] = 1
     ext_name = _with_ext(formats, d, ext)
     return GBuffer(tuple(formats), emissive="gb.emissive" if emissive else None, defines=_defines(d),
-                   ext=ext_name)
+                   ext=ext_name, ids=VIS_NAME)
 
 
 # --- shader layouts (one per entry shader; the WGSL includes gen_layout_<name>.wgsl) --------------
-GEOMETRY_LAYOUT = ShaderLayout("geometry", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES)  # gbuffer.wgsl, vis.wgsl
+# gbuffer.wgsl, vis.wgsl, points_lines.wgsl
+GEOMETRY_LAYOUT = ShaderLayout("geometry", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES)
 FORWARD_LAYOUT = ShaderLayout("forward", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, LIGHTS_ENV_GROUP)
 VIS_RESOLVE_GROUP = Group(
     "resolve_out",
@@ -237,6 +245,10 @@ DEFORM_LAYOUT = ShaderLayout("deform", DEFORM_GROUP)
 AA_RESOLVE_LAYOUT = ShaderLayout("aa_resolve", AA_RESOLVE_GROUP, HDR_OUT_GROUP)
 FXAA_LAYOUT = ShaderLayout("aa_fxaa", FXAA_GROUP)
 MIPS_LAYOUT = ShaderLayout("transmission_mips", MIPS_GROUP)
+# The depth output: the depth buffer -> metric distance along the camera axis (passes/depth_output.py).
+DEPTH_LINEAR_GROUP = Group("depth_linear", Slot("depth", "unfilterable-texture", visibility=COMPUTE),
+                           Slot("out_depth", "storage-texture", format=DEPTH_LINEAR_FORMAT, visibility=COMPUTE))
+DEPTH_LINEAR_LAYOUT = ShaderLayout("depth_linear", FRAME_GROUP, DEPTH_LINEAR_GROUP)
 
 for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT):
     assert _layout.index("textures") == TEXTURE_TABLES_INDEX, _layout.name

@@ -11,31 +11,35 @@ External resources are imported into the graph by the renderer under the names b
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK
-from .bindings import raster_gbuffer, visibility_gbuffer
+from .bindings import IDS_FORMAT, IDS_NAME, VIS_FORMAT, raster_gbuffer, visibility_gbuffer
+from .outputs import DEPTH_LINEAR, HDR, ID_OUTPUTS, OUTPUT, plan_outputs
 from .passes.antialias import add_antialiased_output
 from .passes.compute_raster import CellsResolvePass, ComputeVisPass, DepthAttachmentPass, hardware_masked
 from .passes.debug_view import DebugViewPass
 from .passes.deform import DeformPass
+from .passes.depth_output import DepthOutputPass
 from .passes.env_build import EnvBuildPass
 from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
+from .passes.points_lines import PointsLinesPass
 from .passes.sky import SkyPass
 from .passes.tonemap import TonemapPass
 from .passes.transmission import TransmissionCopyPass, TransmissionPass
 from .passes.transparent import TransparentPass
 from .passes.visibility import ResolvePass, VisibilityPass
 
-# Names of the resources the renderer imports (the plan rebinds them when their objects change).
-OUTPUT = "output"
+# Names of the resources the renderer imports (the plan rebinds them when their objects change);
+# OUTPUT (the display target) and HDR come from outputs.py, with every other output's texture.
 LIGHTS = "lights"
 ENV_CUBE = "env.cube"  # radiance cube: the sky (mip 0)
 ENV_SPECULAR = "env.specular"  # GGX-prefiltered cube: specular IBL
-HDR = "hdr"
 BRDF_LUT = "brdf_lut"  # the BRDF lookup table (render/brdf_lut.py): only frames with material extensions
 VERTICES = "scene.vertices"  # the geometry pool's vertex buffer (the deformation pass writes its deformed region)
+__all__ = ["DEPTH_LINEAR", "ENV_CUBE", "ENV_SPECULAR", "HDR", "LIGHTS", "OUTPUT", "VERTICES", "FrameFeatures",
+           "build_frame_graph"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,9 @@ class FrameFeatures:
     raster_mode: str = "atomic64"  # geometry "compute": "atomic64" or "two-pass" (no 64-bit atomics)
     tonemap: str = "neutral"  # the operator: a shader define of the tonemap pass (see passes/tonemap.py)
     antialias: str = "none"  # settings.ANTIALIAS_MODES; the renderer passes "none" for debug views
+    outputs: frozenset = frozenset({"color"})  # outputs.py names the frame must keep readable
+    point_line_permutations: tuple = ()  # (mode, sorted features) of the point and line batches
+    transparent_background: bool = False  # empty pixels: colour 0, alpha 0 (no sky, no background colour)
     transmission_permutations: tuple = ()  # ... of the KHR_materials_transmission batches
 
     @property
@@ -85,9 +92,12 @@ class FrameFeatures:
     def gbuffer(self):
         """The G-buffer contract of this frame (bindings.GBuffer)."""
         ext = bool(self.ext_features)
-        if self.geometry in ("visibility", "compute"):
+        if self.geometry == "compute":  # ids (draw + 1, r32uint: GL stores no rg32uint) only when asked for
+            gb = visibility_gbuffer(self.normal_encoding, self.emissive_format is not None, ext)
+            return replace(gb, ids=IDS_NAME if self.outputs & ID_OUTPUTS else None)
+        if self.geometry == "visibility":
             return visibility_gbuffer(self.normal_encoding, self.emissive_format is not None, ext)
-        return raster_gbuffer(self.normal_encoding, self.emissive_format, ext)
+        return raster_gbuffer(self.normal_encoding, self.emissive_format, ext, ids=bool(self.outputs & ID_OUTPUTS))
 
 
 def build_frame_graph(graph, f: FrameFeatures) -> dict:
@@ -106,7 +116,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
     gb = f.gbuffer()
     depth_attachment = gb.depth  # what hardware depth tests (BLEND, the fragment path's sky) use
-    sky = ENV_CUBE if env else None
+    sky = ENV_CUBE if env and not f.transparent_background else None
     if f.geometry == "visibility":
         add(VisibilityPass(f.opaque_permutations, depth=gb.depth))
         add(ResolvePass(gb, frozenset().union(*f.opaque_permutations)))
@@ -116,11 +126,16 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         if masked:
             add(VisibilityPass(masked, vis="vis.hw", depth="depth.hw", select=hardware_masked, name="vis.masked"))
         add(CellsResolvePass(gb, frozenset().union(*f.opaque_permutations), raster,
-                             *(("vis.hw", "depth.hw") if masked else ())))
-        if f.view == "final" and (f.blend or f.transmission_permutations or (sky and f.lighting == "fragment")):
+                             *(("vis.hw", "depth.hw") if masked else ()), ids=gb.ids))
+        if f.point_line_permutations or (f.view == "final" and (f.blend or f.transmission_permutations
+                                                                 or (sky and f.lighting == "fragment"))):
             depth_attachment = add(DepthAttachmentPass(gb.depth, "depth.attachment")).target
     else:
         add(GBufferPass(gb, f.opaque_permutations))
+    if f.point_line_permutations:
+        ids_format = VIS_FORMAT if f.geometry == "visibility" else (IDS_FORMAT if gb.ids else None)
+        add(PointsLinesPass(gb, f.point_line_permutations, ids_format, depth=depth_attachment))
+        gb = replace(gb, depth=depth_attachment)  # the compute path: later passes read the points' depth too
     if f.view != "final":
         add(DebugViewPass(gb, OUTPUT, f.output_format))
     else:
@@ -135,12 +150,18 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         if f.blend:
             add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut))
         if f.antialias == "none":
-            add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap))
+            add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap,
+                            alpha=f.transparent_background))
         else:  # the SSAA resolve, the tonemap, FXAA (passes/antialias.py)
             add_antialiased_output(add, f, hdr, HDR, OUTPUT)
         if f.want_hdr:
             graph.mark_output(HDR)
-    graph.mark_output(OUTPUT)
+    if f.outputs & {"depth", "range"}:
+        add(DepthOutputPass(gb.depth, DEPTH_LINEAR))
+    # What the frame hands back: only these are kept; passes nobody reads from are culled (a depth-only
+    # frame runs no lighting or tonemap).
+    for name in plan_outputs(f.outputs, gb):
+        graph.mark_output(name)
     if f.keep_gbuffer:
         for name in gb.reads():
             graph.mark_output(name)

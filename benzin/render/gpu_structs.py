@@ -79,7 +79,7 @@ DRAW = WgslStruct("Draw", [
     ("normal_from_model", "mat3x3<f32>"),  # inverse-transpose of the upper 3x3
     ("flags", "u32"),  # bit 0: mirrored (negative determinant)
     ("base_vertex", "u32"),  # the primitive's first vertex in the pool (visibility-buffer vertex pulling)
-    ("pad0", "u32"),
+    ("size", "f32"),  # points and lines: diameter / width in output pixels (Primitive.size)
     ("pad1", "u32"),
 ])
 

@@ -30,7 +30,9 @@ from .brdf_lut import brdf_lut_texture
 from .frame_keys import UNSET, Memo, snapshot
 from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, VERTICES, FrameFeatures,
                           build_frame_graph)
+from .frame_outputs import capture, read, requested
 from .frame_state import FrameState
+from .id_tables import IdTables
 from .graph import RenderGraph, TransientPool
 from .passes.deform import DEFORM_INPUTS
 from .passes.env_build import EnvBuildPass
@@ -68,6 +70,9 @@ class Renderer:
         self.jitter = (0.0, 0.0)  # sub-pixel camera offset in internal pixels (jittered reference renders, TAA)
         # Last inputs -> result of the per-frame derivations (frame_keys.py): a static frame re-does none.
         self._settings_memo, self._features_memo, self._frame_memo, self._view_memo = Memo(), Memo(), Memo(), Memo()
+        self.ids = IdTables()  # draw -> entity / semantic label tables (the instance and semantic outputs)
+        self.record = None  # the last frame's FrameRecord (what its outputs are decoded with)
+        self.output_texture = None  # the last frame's colour target when it is a benzin Texture
         self.device.shaders.register("gen_textures.wgsl",
                                      self.scene.materials.descriptors.wgsl_declarations(TEXTURE_TABLES_INDEX,
                                                                                         cases_define=True))
@@ -121,7 +126,7 @@ class Renderer:
         return (w, h)
 
     # --- what the frame needs -----------------------------------------------------------------
-    def frame_features(self, env, out_format, out_storage, want_hdr) -> FrameFeatures:
+    def frame_features(self, env, out_format, out_storage, want_hdr, outputs=frozenset({"color"})) -> FrameFeatures:
         s, scene = self.settings, self.scene
         return FrameFeatures(
             size=self.internal_size, output_size=self.size, output_format=out_format, output_storage=out_storage,
@@ -133,7 +138,9 @@ class Renderer:
             blend_permutations=scene.blend_permutations,
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
             tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",
-            transmission_permutations=scene.transmission_permutations)
+            transmission_permutations=scene.transmission_permutations, outputs=outputs,
+            point_line_permutations=scene.point_line_permutations,
+            transparent_background=s.transparent_background)
 
     def _imports(self, env, out_obj, features=None):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""
@@ -204,15 +211,17 @@ class Renderer:
         raise ConfigError(f"render target must be a Texture, a SwapChain or a GPUTexture, got {type(target).__name__}")
 
     # --- a frame -----------------------------------------------------------------------------------
-    def render(self, world, camera=None, target=None, want_hdr: bool = False, present: bool = True):
+    def render(self, world, camera=None, target=None, want_hdr: bool = False, present: bool = True, outputs=None):
         """Draw one frame of ``world`` seen by ``camera`` into ``target`` (None: an offscreen texture).
 
+        ``outputs``: the outputs.py names the frame keeps readable (default: colour; ``want_hdr`` adds
+        "hdr"); ``read()`` returns them as arrays. Passes none of them needs are left out of the plan.
         ``target`` may be a benzin Texture, a SwapChain (acquired here; presented unless ``present`` is
         False, e.g. when a UI is drawn on top first) or a GPUTexture. Returns the output texture, or
         None when the window was not drawable (minimised/occluded: the frame is skipped). The camera
         is only read: a perspective camera is drawn at the output's aspect ratio.
         """
-        return self._frame(world, camera, target, want_hdr, present, None)
+        return self._frame(world, camera, target, want_hdr, present, None, outputs)
 
     def render_async(self, world, camera=None, outputs=("color",), want_hdr: bool = False):
         """Draw one offscreen frame and start reading ``outputs`` back; returns a ``FrameReadback``
@@ -233,12 +242,13 @@ class Renderer:
         ``readback_depth``) frames on the GPU while the caller reads the oldest."""
         return readback_frames.render_many(self, world, cameras, outputs, in_flight or self.readback_depth)
 
-    def _frame(self, world, camera, target, want_hdr, present, read):
+    def _frame(self, world, camera, target, want_hdr, present, read, outputs=None):
         settings_key = snapshot(self.settings)
         if self._settings_memo.get(settings_key) is UNSET:
             self._settings_memo.put(settings_key, self.settings.validated())
         if not isinstance(world, World):
             raise ConfigError(f"render: world must be a benzin World, got {type(world).__name__}")
+        names = requested(outputs, self.settings, want_hdr)
         camera = camera if camera is not None else self._world_camera(world)
         if not (hasattr(camera, "view_from_world") and hasattr(camera, "clip_from_view")):
             raise ConfigError(f"render: camera must be a PerspectiveCamera or OrthographicCamera, got {camera!r:.60}")
@@ -256,11 +266,11 @@ class Renderer:
         scene = self.scene
         features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
                         self.lights.count > 0, env, env is not None and env.built, self.keep_gbuffer,
-                        scene.deformer.active, raster_mode(self.device))  # (a device fact, but tests vary it)
+                        scene.deformer.active, raster_mode(self.device), names)  # (a device fact, but tests vary it)
         features = self._features_memo.get(features_key)
         if features is UNSET:
             features = self._features_memo.put(features_key, self.frame_features(env, out_format, out_storage,
-                                                                                 want_hdr))
+                                                                                 want_hdr, names))
         self._plan_for(features, self._imports(env, out_obj, features), out_format)
         self.frames.begin_frame()
         timers = self.timers
@@ -292,6 +302,8 @@ class Renderer:
         if env is not None and env.built and EnvBuildPass.name in self.plan.live_passes:
             env.release_source()  # the equirect is not needed once the cubes exist
         self.frame_index += 1
+        self.output_texture = out_obj if isinstance(out_obj, Texture) else None
+        self.record = capture(self, world, camera, features)
         if target is None or isinstance(target, Texture):
             return out_obj
         if present and hasattr(target, "present"):
@@ -311,8 +323,9 @@ class Renderer:
                 sun_setting = type(sun_setting)(direction=tuple(d), color=tuple(c), intensity=i)
             # the cubes and SH hold radiance x radiance_scale (environment/maps.py: suns beyond f16)
             env_intensity = s.env_intensity * (self.envs.intensity / env.radiance_scale if env is not None else 0.0)
+            packed = s.copy(background=(0.0, 0.0, 0.0)) if s.transparent_background else s  # empty: 0, alpha 0
             self._frame_exposure = exposure_scale(s.exposure)  # what the HDR target is scaled by (read_hdr)
-            self.state.set_frame(pack_frame(s, self.size, lights.count,
+            self.state.set_frame(pack_frame(packed, self.size, lights.count,
                                             env_mips=env.specular_mips if env is not None else 0,
                                             frame_index=self.frame_index, env_intensity=env_intensity,
                                             sun=sun_setting))
@@ -375,6 +388,10 @@ class Renderer:
 
     def gpu_timings(self) -> dict:
         return self.timers.medians() if self.timers is not None else {}
+
+    def read(self, names=None, color_bits: int = 8) -> dict:
+        """The last frame's outputs as {name: numpy array} (dtypes and shapes: render/outputs.py)."""
+        return read(self, names, color_bits)
 
     def read_hdr(self) -> np.ndarray:
         """The last frame's HDR buffer (needs ``render(..., want_hdr=True)``) as scene-referred radiance,

@@ -54,6 +54,7 @@ class RenderSettings:
     cube_size: int = 256  # environment cubemap size (quality knob)
     prefilter_samples: int = 64  # GGX samples per specular texel (quality knob; 4096 = the converged reference)
     specular_mips: int = 6  # prefiltered roughness levels, r = m / (mips - 1) (quality knob)
+    transparent_background: bool = False  # empty pixels: colour 0, alpha 0 (no sky, no background colour)
 
     def validated(self) -> RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),

@@ -242,12 +242,12 @@ class SandboxApp:
     def _swap_in(self, model):
         """A new world holding ``model`` (+ its lights), the current environment and light count."""
         from benzin.render.api import auto_camera
-        from benzin.render.api import add_file_lights
+        from benzin.render.api.compose import compose
 
-        world = World()
-        owner = world.create_entity(Transform(), ModelInstance(model))
+        # The one composition path (the file's lights, the key light when it has none); the sandbox's
+        # own environment is put back below.
+        world = compose(model, env="none").world
         camera = auto_camera(world, self.size if min(self.size) > 0 else (16, 9))  # frame the model, not the light grid
-        add_file_lights(world, model, owner)
         count = self.lights.count
         env_on = self.env_enabled
         env = self._env

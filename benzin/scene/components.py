@@ -134,16 +134,20 @@ class Transform:
 
 @dataclass(eq=False)
 class ModelInstance:
-    """Draw every MeshInstance of ``model``, placed by the entity's Transform (if any)."""
+    """Draw every MeshInstance of ``model``, placed by the entity's Transform (if any).
+
+    ``model``: a Model, or what ``as_model`` converts (a file path, a trimesh object) -- converted
+    here, so nothing unfit reaches the renderer; anything else is a ConfigError now.
+    """
 
     model: Model
     visible: bool = True
 
     def __post_init__(self):
         if not isinstance(self.model, Model):
-            hint = " (load it first: ModelInstance(load_model(path)))" if isinstance(self.model, (str, Path)) else ""
-            raise ConfigError(f"ModelInstance.model must be a benzin Model{hint}, got {type(self.model).__name__} "
-                              f"{limits.show(self.model)}")
+            from .model_input import as_model
+
+            self.model = as_model(self.model, "ModelInstance.model")
 
 
 class _Checked:

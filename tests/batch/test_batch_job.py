@@ -70,18 +70,6 @@ def test_bad_job_on_the_command_line_is_one_line(models_dir, bt, capsys):
     assert not (models_dir / "out-bad").exists()
 
 
-def test_outputs_the_renderer_lacks_are_refused_before_anything_is_written(models_dir, bt, tmp_path, capsys):
-    from benzin.cli import main
-
-    out = tmp_path / "never"
-    path = bt.write_job(models_dir, "later.json", outputs={"color": "png", "depth": "npz", "instance": "png16"},
-                        output=str(out))
-    assert main(["batch", str(path), "--no-progress"]) == 2
-    err = capsys.readouterr().err
-    assert "depth, instance are not available from the renderer yet; available now: color, hdr" in err
-    assert not out.exists()
-
-
 def test_models_from_globs_and_folders_get_unique_keys(tmp_path):
     import shutil
 
@@ -105,7 +93,8 @@ def test_schema_is_printable(capsys):
     schema = json.loads(capsys.readouterr().out)
     assert schema["required"] == ["models", "output"]
     assert set(schema["properties"]["outputs"]["else"]["properties"]) == {
-        "color", "hdr", "depth", "normal", "albedo", "instance", "semantic", "alpha"}
+        "color", "hdr", "depth", "range", "normal", "normal_camera", "albedo", "roughness", "metallic", "instance",
+        "semantic", "alpha"}
 
 
 def test_random_lighting_is_seeded_per_model_and_in_range(small_job, bt, models_dir):

@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -135,13 +136,25 @@ def test_dry_run_counts_frames_and_disk(small_job, local_run, capsys):
     assert est["bytes_per_frame"]["hdr"] == 64 * 64 * 3 * 2  # uncompressed half-float EXR pixels
 
 
-def test_supersampling_box_filters_a_render_at_twice_the_size(models_dir, bt, tmp_path):
+def test_antialias_is_the_renderers_resolve_of_a_render_at_twice_the_size(models_dir, bt, tmp_path):
+    """The job's antialias is RenderSettings.antialias: hdr is the float64 Blackman-Harris resolve
+    (tests/render/aa_reference.py) of a one-sample render at twice the size, colour its tonemap; depth
+    is the sample under each pixel centre of that render, bit for bit (never a mean)."""
+    import importlib.util
+
     from benzin.batch import run
-    from benzin.color import linear_to_srgb, srgb_to_linear
+    from benzin.color import linear_to_srgb
+    from benzin.render.api.tonemap_cpu import tonemap
+    from benzin.render.settings import RenderSettings
 
     import imageio.v3 as iio
 
-    common = dict(models=["sphere.glb"], cameras={"type": "orbit", "views": 1}, outputs={"color": "png", "hdr": "npy"})
+    spec = importlib.util.spec_from_file_location("benzin_test_aa_reference",
+                                                  Path(__file__).resolve().parents[1] / "render" / "aa_reference.py")
+    aa = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(aa)
+    common = dict(models=["sphere.glb"], cameras={"type": "orbit", "views": 1},
+                  outputs={"color": "png", "hdr": "npy", "depth": "npy"})
     big = bt.write_job(models_dir, "big.json", size=64, **common)
     small = bt.write_job(models_dir, "ssaa.json", size=32, antialias="ssaa4", **common)
     assert run(big, output=tmp_path / "big", progress=False).exit_code == 0
@@ -149,14 +162,16 @@ def test_supersampling_box_filters_a_render_at_twice_the_size(models_dir, bt, tm
     frames = lambda d: d / "sphere" / "frames"  # noqa: E731
     hdr_big = np.load(frames(tmp_path / "big") / "000000_hdr.npy")
     hdr = np.load(frames(tmp_path / "ssaa") / "000000_hdr.npy")
-    want = hdr_big.astype(np.float64).reshape(32, 2, 32, 2, 3).mean(axis=(1, 3))
-    np.testing.assert_allclose(hdr, want, rtol=1e-6, atol=1e-7)
-    c_big = iio.imread(frames(tmp_path / "big") / "000000_color.png").astype(np.float64) / 255
-    lin = srgb_to_linear(c_big).reshape(32, 2, 32, 2, 3).mean(axis=(1, 3))  # averaged in linear light
-    want = np.round(linear_to_srgb(lin) * 255)
-    got = iio.imread(frames(tmp_path / "ssaa") / "000000_color.png").astype(np.float64)
-    assert np.abs(got - want).max() <= 1 and np.mean(got != want) < 0.01
-    assert np.abs(c_big[::2, ::2] * 255 - got).max() > 20  # a real filter, not a subsample
+    want = aa.ssaa_resolve(hdr_big, 2)
+    assert np.abs(hdr - want).max() <= 2e-3 * max(1.0, float(want.max()))  # fp16 HDR target
+    depth_big = np.load(frames(tmp_path / "big") / "000000_depth.npy")
+    assert np.array_equal(np.load(frames(tmp_path / "ssaa") / "000000_depth.npy"), depth_big[1::2, 1::2])
+    s = RenderSettings()
+    c_want = np.round(linear_to_srgb(tonemap(want, s.exposure, s.tonemap)) * 255)
+    got = iio.imread(frames(tmp_path / "ssaa") / "000000_color.png").astype(np.float64)[..., :3]
+    assert np.abs(got - c_want).max() <= 2
+    c_big = iio.imread(frames(tmp_path / "big") / "000000_color.png").astype(np.float64)[..., :3]
+    assert np.abs(c_big[1::2, 1::2] - got).max() > 20  # a real filter, not a subsample
 
 
 def test_turning_the_environment_equals_turning_the_camera(models_dir, tmp_path):
@@ -246,3 +261,43 @@ def test_pose_draws_animated_models_at_the_given_time(models_dir, bt, tmp_path):
     assert list(res.failed) == ["slide"] and "animation 'walk' not found" in res.failed["slide"]
     assert res.exit_code == 1 and [r["model"] for r in read_records(tmp_path / "walk" / "manifest.jsonl")
                                    if r["kind"] == "frame"] == ["box"]
+
+
+@pytest.mark.parametrize("antialias", ["none", "ssaa4"])
+def test_every_output_of_the_renderer_is_written(models_dir, bt, tmp_path, antialias):
+    """One view of a labelled sphere with all twelve outputs: files decode to the declared dtypes and
+    shapes, ids and depth agree with the coverage, supersampling point-samples what is not colour."""
+    import imageio.v3 as iio
+
+    from benzin.batch import run
+    from benzin.render.outputs import OUTPUTS
+
+    formats = {n: OUTPUTS_FORMATS.get(n, "npy") for n in OUTPUTS}
+    job = bt.write_job(models_dir, f"all-{antialias}.json", models=[{"path": "sphere.glb", "label": "ball"}],
+                       cameras={"type": "orbit", "views": 1}, size=32, outputs=formats, antialias=antialias)
+    out = tmp_path / f"all-{antialias}"
+    assert run(job, output=out, progress=False).exit_code == 0
+    frames = out / "sphere" / "frames"
+    arrays = {n: np.load(frames / f"000000_{n}.npy") for n, f in formats.items() if f == "npy"}
+    for n, a in arrays.items():
+        assert a.dtype == np.dtype(OUTPUTS[n].dtype) and a.shape == OUTPUTS[n].shape(32, 32), n
+    color = iio.imread(frames / "000000_color.png")
+    assert color.shape == (32, 32, 3)  # opaque background: written as RGB
+    covered = np.isfinite(arrays["depth"])
+    assert 50 < covered.sum() < 32 * 32 - 50
+    assert np.array_equal(arrays["instance"] > 0, covered) and np.array_equal(arrays["semantic"] == 1, covered)
+    inner = covered.copy()
+    for axis in (0, 1):
+        inner &= np.roll(covered, 1, axis) & np.roll(covered, -1, axis)
+    assert np.all(arrays["alpha"][inner] == 255) and np.all(arrays["alpha"][~covered] < 255)
+    n = arrays["normal"][covered]
+    assert np.allclose(np.linalg.norm(n, axis=-1), 1.0, atol=2e-3) and np.all(arrays["normal"][~covered] == 0)
+    doc = json.loads((out / "sphere" / "cameras.json").read_text())
+    assert doc["label"] == "ball" and doc["semantic_id"] == 1
+    if antialias == "ssaa4":  # ids and depth are samples of the 64x64 render, never averages
+        assert set(np.unique(arrays["instance"])) <= {0, int(arrays["instance"].max())}
+
+
+OUTPUTS_FORMATS = {"color": "png", "hdr": "exr", "depth": "npy", "alpha": "npy", "instance": "npy",
+                   "semantic": "npy", "normal": "npy", "albedo": "npy", "roughness": "npy", "metallic": "npy",
+                   "range": "npy", "normal_camera": "npy"}

@@ -112,3 +112,25 @@ def test_knob_rows_against_a_supersampled_reference():
     assert 0 < ref_row["errors"]["ldr_psnr_db"] and half["errors"]["ldr_psnr_db"] < ref_row["errors"]["ldr_psnr_db"]
     assert out["reference_residual"]["ldr_psnr_db"] > 0
     assert "### render_scale (reference 1.0 at 4 spp" in "\n".join(knobs_markdown({"render_scale": out}))
+
+
+@pytest.mark.gpu
+def test_bench_outputs_smoke(tmp_path):
+    """The outputs suite on lavapipe: four sets on the raster and compute paths (visibility is the same
+    suite with the same code), each with GPU time, read-back time and its plan."""
+    from benzin.cli import main
+
+    rc = main(["bench", "--scene", "outputs", "--size", "64x36", "--frames", "2", "--warmup", "1", "--lights", "6",
+               "--assets", "bundled", "--budget", "5", "--no-plots", "--quiet", "--out", str(tmp_path),
+               "--outputs-geometry", "raster,compute"])
+    assert rc == 0
+    res = json.loads((tmp_path / "results.json").read_text())
+    every = {(r["geometry"], r["set"]): r for r in res["outputs"]}
+    assert set(every) == {(g, s) for g in ("raster", "compute") for s in ("color", "depth", "ids", "all")}
+    assert not any("error" in r for r in every.values()), [r["error"] for r in every.values() if "error" in r]
+    for g in ("raster", "compute"):
+        rows = {s: r for (gg, s), r in every.items() if gg == g}
+        assert "lighting" not in rows["depth"]["live_passes"] and "depth.linear" in rows["depth"]["live_passes"]
+        assert rows["all"]["output_bytes"] > rows["depth"]["output_bytes"] == 64 * 36 * 4
+        assert all(r["readback_ms"]["median"] > 0 and r["gpu_total_ms"]["median"] > 0 for r in rows.values())
+    assert "## Outputs" in (tmp_path / "results.md").read_text()

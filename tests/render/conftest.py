@@ -60,6 +60,12 @@ SCENE_TESTS = Path(__file__).resolve().parents[1] / "scene"
 
 
 @pytest.fixture(scope="session")
+def aa_ref():
+    """tests/render/aa_reference.py: the float64 SSAA resolve."""
+    return _module("benzin_test_aa_reference", Path(__file__).resolve().parent / "aa_reference.py")
+
+
+@pytest.fixture(scope="session")
 def rigs():
     """tests/scene/gltf_rigs.py: small skinned / morphed glTF files written from the specification."""
     return _module("benzin_test_gltf_rigs", SCENE_TESTS / "gltf_rigs.py")

@@ -256,7 +256,7 @@ def test_sky_only_on_empty_pixels_and_matches_env(device, dir_env):
     want = dirs * 0.5 + 0.5
     err = np.abs(img[:, n // 2:, :3] - want[:, n // 2:]).max()
     assert err < 0.01, err
-    assert np.all(img[:, n // 2:, 3] == 1)
+    assert np.all(img[:, n // 2:, 3] == 0)  # the sky is background: coverage 0 (the alpha output)
     # Independent of the matrix algebra above: the view direction through the image centre is fwd.
     centre = dirs[n // 2 - 1: n // 2 + 1, n // 2 - 1: n // 2 + 1].mean(axis=(0, 1))
     assert np.dot(centre / np.linalg.norm(centre), fwd / np.linalg.norm(fwd)) > 0.999

@@ -56,7 +56,9 @@ def test_environment_and_instance_arguments():
     refused(lambda: Environment("sky.hdr", intensity=-2), "Environment.intensity")
     refused(lambda: Environment(5), "Environment.source", "int")
     refused(lambda: ModelInstance(None), "ModelInstance.model", "NoneType")
-    refused(lambda: ModelInstance("file.glb"), "ModelInstance.model", "load_model(path)", "file.glb")
+    # a path is loaded (issue 12: ModelInstance takes what as_model takes): a missing file is an AssetError naming it
+    with pytest.raises(AssetError, match="file.glb"):
+        ModelInstance("file.glb")
     refused(lambda: Camera("front"), "Camera.camera", "str")
 
 

@@ -1,10 +1,12 @@
-"""A minimal OpenEXR writer: uncompressed scanline images of half-float R, G, B (and A) channels.
+"""EXR files: written through the OpenEXR package when it is installed (the ``exr`` extra: float32,
+ZIP-compressed, any channel count), else by benzin's own minimal writer (uncompressed half-float
+scanlines), and read back through OpenEXR (environment maps, tests).
 
-imageio can only write EXR through the FreeImage plugin, which it downloads at run time; the HDR
-buffer is already half float, so writing it directly is a few lines of the format (OpenEXR file
-layout, "Technical Introduction" / "OpenEXR File Layout" documents): magic + version, a header of
-typed attributes ending in a null byte, a table of scanline offsets, then per scanline its y, its byte
-count and each channel's row in alphabetical channel order.
+imageio can only write EXR through the FreeImage plugin, which it downloads at run time, so the
+fallback writes the format directly (OpenEXR file layout, "Technical Introduction" / "OpenEXR File
+Layout" documents): magic + version, a header of typed attributes ending in a null byte, a table of
+scanline offsets, then per scanline its y, its byte count and each channel's row in alphabetical
+channel order.
 """
 
 from __future__ import annotations
@@ -22,15 +24,64 @@ def _attr(name: str, kind: str, value: bytes) -> bytes:
     return name.encode() + b"\0" + kind.encode() + b"\0" + struct.pack("<i", len(value)) + value
 
 
-def write_exr(path, image) -> Path:
-    """Write an (H, W, 3|4) float image (linear) as a half-float, uncompressed scanline EXR."""
+def have_openexr() -> bool:
+    try:
+        import OpenEXR  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def write_exr(path, image, channel: str | None = None, half: bool | None = None) -> Path:
+    """Write an (H, W) (one channel, named ``channel``, default "Y") or (H, W, 3|4) float image.
+
+    ``half``: None = float32 through OpenEXR when installed, else half floats (benzin's writer);
+    True forces benzin's half-float writer (what the HDR buffer holds anyway).
+    """
     a = np.asarray(image)
-    if a.ndim != 3 or a.shape[2] not in (3, 4) or a.shape[0] < 1 or a.shape[1] < 1:
-        raise ValueError(f"write_exr needs an (H, W, 3|4) image, got {a.shape}")
+    if a.ndim == 2:
+        a = a[..., None]
+    if a.ndim != 3 or a.shape[2] not in (1, 3, 4) or a.shape[0] < 1 or a.shape[1] < 1:
+        raise ValueError(f"write_exr needs an (H, W) or (H, W, 3|4) image, got {np.shape(image)}")
+    if not half and have_openexr():
+        return _write_openexr(path, a, channel)
+    return _write_half(path, a, channel)
+
+
+def _write_openexr(path, a, channel) -> Path:
+    import OpenEXR
+
+    a = np.ascontiguousarray(a, dtype=np.float32)
+    key = (channel or "Y") if a.shape[2] == 1 else "RGBA"[:a.shape[2]]
+    pixels = a[..., 0] if a.shape[2] == 1 else a
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    with OpenEXR.File(header, {key: pixels}) as f:
+        f.write(str(path))
+    return Path(path)
+
+
+def read_exr(path) -> np.ndarray:
+    """(H, W, C) float32 of an EXR's RGB(A) channels, or (H, W) of a one-channel file (needs OpenEXR)."""
+    import OpenEXR
+
+    with OpenEXR.File(str(path)) as f:
+        channels = f.channels()
+        for key in ("RGBA", "RGB"):
+            if key in channels:
+                return np.asarray(channels[key].pixels, np.float32)
+        if len(channels) == 1:
+            return np.asarray(next(iter(channels.values())).pixels, np.float32)
+        raise ValueError(f"{path}: channels {sorted(channels)}: expected RGB(A) or a single channel")
+
+
+def _write_half(path, a, channel) -> Path:
     h, w, c = a.shape
-    names = ["R", "G", "B", "A"][:c]
+    names = [channel or "Y"] if c == 1 else ["R", "G", "B", "A"][:c]
     order = sorted(range(c), key=lambda i: names[i])  # EXR stores channels alphabetically: A, B, G, R
-    half = np.nan_to_num(a.astype(np.float32), nan=0.0, posinf=65504.0, neginf=-65504.0).astype("<f2")
+    if c == 1:  # depth-like data: +inf (background) stays inf
+        half = a.astype(np.float32).astype("<f2")
+    else:  # colour: NaN -> 0, beyond half range -> the largest half
+        half = np.nan_to_num(a.astype(np.float32), nan=0.0, posinf=65504.0, neginf=-65504.0).astype("<f2")
     chlist = b"".join(names[i].encode() + b"\0" + struct.pack("<iB3xii", HALF, 0, 1, 1) for i in order) + b"\0"
     box = struct.pack("<iiii", 0, 0, w - 1, h - 1)
     header = b"".join([

@@ -2,7 +2,8 @@
 
 ``add_scene_arguments(parser)`` declares them (choices from settings.CHOICES); ``build_scene(args)``
 turns parsed options (any object with those attributes) into (world, camera, settings, size,
-output path): the very same scene for the offscreen command and the window.
+output path): the very same scene for the offscreen command and the window, composed by
+compose.compose (the path render_to_png and render_outputs take too).
 """
 
 from __future__ import annotations
@@ -22,6 +23,10 @@ def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
     p.add_argument("scene", nargs="?", help="a .gltf/.glb/.obj/.ply/.stl/.off file (default: the built-in scene)")
     p.add_argument("--size", default=None, help=size_help)
     p.add_argument("--env", default=None, help="equirectangular HDR environment (.hdr/.exr); 'none' to disable")
+    p.add_argument("--preset", default="default", choices=("default", "studio", "none"),
+                   help="lighting preset: default (the file's lights, plus the bundled sky where it has no "
+                        "environment and a key light where it has no lights), studio (the key light always), "
+                        "none (the file's lights only)")
     p.add_argument("--camera", default="auto", help="auto, or the name/index of a camera in the file")
     p.add_argument("--exposure", type=float, default=None, help="exposure in EV")
     p.add_argument("--tonemap", default=None, choices=CHOICES["tonemap"])
@@ -104,8 +109,9 @@ def build_scene(args):
     """(world, camera, settings, size, output path) from the command line and the setup file."""
     from ...scene import Environment, ModelInstance, Transform
     from ..settings import RenderSettings
-    from .default_scene import asset_path, check_light_count, default_scene, light_grid, light_markers
-    from .render import auto_camera, world_from_file
+    from .compose import compose
+    from .default_scene import check_light_count, default_scene, light_grid, light_markers
+    from .render import auto_camera
     from .setup_file import apply_lights, load_setup, make_camera
 
     if getattr(args, "point_lights", None) is not None:
@@ -119,20 +125,19 @@ def build_scene(args):
     if args.normal_encoding:
         settings.normal_encoding = args.normal_encoding
     env = args.env
+    preset = getattr(args, "preset", "default")
     if args.scene is None:
         if any(getattr(args, k, None) is not None for k in ("animation", "time", "animation_frames", "variant")):
             raise ConfigError("--animation/--time/--frames/--variant need a model file")
         world, camera = default_scene(light_count=192 if args.point_lights is None else args.point_lights,
-                                      env=env is None or env.lower() != "none")
-        if env and env.lower() != "none":
-            for e, _ in list(world.get_component(Environment)):
-                world.remove_component(e, Environment)
-            world.create_entity(Environment(env))
+                                      env=env is None)
+        # The built-in scene brings its own sky and lights: "default" adds nothing to it.
+        compose(world, "none" if preset == "default" else preset, env)
     else:
-        use_env = env if env and env.lower() != "none" else (None if env else str(asset_path("venice_sunset_1k.hdr")))
-        world, model = world_from_file(args.scene, env=use_env,
-                                       allow_outside=getattr(args, "allow_outside_assets", False),
-                                       variant=getattr(args, "variant", None))
+        comp = compose(args.scene, preset, env,  # the one composition path (API, CLI, sandbox)
+                       allow_outside=getattr(args, "allow_outside_assets", False),
+                       variant=getattr(args, "variant", None))
+        world, model = comp.world, comp.model
         time = getattr(args, "time", None)
         time = 0.0 if time is None and getattr(args, "animation_frames", None) is not None else time
         anim = _pose(world, model, getattr(args, "animation", None), time)
@@ -168,6 +173,6 @@ def build_scene(args):
         settings.exposure = args.exposure
     if camera is None:
         camera = auto_camera(world, size)
-    return world, camera, settings.validated(), size, Path(args.output)
+    return world, camera, settings.validated(), size, Path(getattr(args, "output", None) or "benzin.png")
 
 

@@ -1,58 +1,31 @@
-"""One-call rendering: a world or a model file to a numpy array or an image file."""
+"""One-call rendering: any scene input to output arrays (``render_outputs``), one array
+(``render_to_array``) or an image file (``render_to_png``); all compose the scene through
+compose.compose, so a model gets the same default lighting as in ``benzin render``."""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ...scene import (
-    DirectionalLight, Environment, ModelInstance, PerspectiveCamera, PointLight, SpotLight, Transform, World,
-    load_model,
-)
-from ...scene.model import Model
-from ...scene.model_lights import add_model_lights
-from ...scene.pose import Pose
-from ...scene.pose_bounds import posed_bounds
-from ...scene.world_variants import apply_variant
+from ...errors import ConfigError
+from ...scene import Environment, ModelInstance, PerspectiveCamera, Transform, World, load_model
+from ..outputs import DEFAULT_OUTPUTS, check_outputs
 from ..renderer import Renderer
 from ..settings import RenderSettings
-from .output import check_output, needs_hdr, write_output
-from .setup_file import rotation_towards
-
-
-def add_file_lights(world: World, model: Model, owner: int | None = None):
-    """Light entities for a model's KHR_lights_punctual lights.
-
-    With ``owner`` (the model's entity) they are its children and follow its transform, its node
-    animation and the KHR_animation_pointer values of its Pose (scene/model_lights.py). Without, the
-    model is taken as placed at the world origin: point and spot lights sit at their node's world
-    position; spot and directional lights point along the node's -Z (the extension's convention), as
-    a Transform rotation or a direction.
-    """
-    if owner is not None:
-        add_model_lights(world, model, owner)
-        return
-    for light_index, node_index in model.light_nodes:
-        light = model.lights[light_index]
-        m = model.nodes[node_index].world
-        d = m[:3, :3] @ np.array([0.0, 0.0, -1.0])
-        d = d / (np.linalg.norm(d) or 1.0)
-        if light.type == "point":
-            world.create_entity(Transform(translation=m[:3, 3].copy()),
-                                PointLight(light.color, light.intensity, light.range))
-        elif light.type == "spot":
-            world.create_entity(Transform(translation=m[:3, 3].copy(), rotation=rotation_towards(d)),
-                                SpotLight(light.color, light.intensity, light.range, light.inner_cone_angle,
-                                          light.outer_cone_angle, tuple(d)))
-        else:
-            world.create_entity(DirectionalLight(light.color, light.intensity, tuple(d)))
+from .compose import add_file_lights, compose, scene_bounds  # noqa: F401  (add_file_lights: exported here)
+from .files import camera_json_path, write_array, write_json
+from .output import check_output
+from .result import RenderResult
 
 
 def world_from_file(path, env=None, lights=None, allow_outside: bool = False, variant: str | None = None) -> tuple:
     """A World holding one model file (its own lights and cameras included); returns (world, model).
-    ``allow_outside``: let the file's URIs name files outside its folder (see load_model). ``variant`` draws
-    the file's KHR_materials_variants variant of that name (ConfigError if it has none)."""
+    ``allow_outside``: let the file's URIs name files outside its folder (see load_model).
+
+    The plain building block (no default lighting); ``compose.compose`` is the composition path the
+    API and the CLI use."""
     model = load_model(path, allow_outside=allow_outside)
     if variant is not None:
         model = model.with_variant(variant)
@@ -65,75 +38,106 @@ def world_from_file(path, env=None, lights=None, allow_outside: bool = False, va
 
 def auto_camera(world, size, yfov=np.radians(45.0)):
     """A perspective camera framing every model in the world (from the front-right, slightly above)."""
-    from ...scene import transforms
-
-    ts = transforms.update(world)
-    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    for e, (inst, _) in world.get_components(ModelInstance, Transform):
-        pose = world.try_component(e, Pose)
-        mlo, mhi = posed_bounds(pose) if pose is not None and pose.model is inst.model else inst.model.bounds()
-        m = ts.world_matrix(e)
-        corners = np.array([[x, y, z, 1.0] for x in (mlo[0], mhi[0]) for y in (mlo[1], mhi[1])
-                            for z in (mlo[2], mhi[2])]) @ m.T
-        lo, hi = np.minimum(lo, corners[:, :3].min(0)), np.maximum(hi, corners[:, :3].max(0))
-    if not np.all(np.isfinite(lo)):
-        lo, hi = -np.ones(3), np.ones(3)
+    lo, hi = scene_bounds(world)
     extent = float(np.max(hi - lo)) or 1.0
     cam = PerspectiveCamera(yfov=yfov, aspect=size[0] / size[1], znear=max(extent * 1e-3, 1e-4))
     cam.frame_bounds(lo, hi, direction=(-0.35, -0.25, -1.0))
     return cam
 
 
-def render_to_array(world, camera=None, size=(1280, 720), settings: RenderSettings | None = None, device=None,
-                    hdr: bool = False, renderer: Renderer | None = None, antialias: str | None = None) -> np.ndarray:
-    """Render one frame; (H, W, 4) uint8 sRGB, or with ``hdr=True`` the linear float32 HDR buffer.
+def _settings(settings, tonemap=None, exposure=None, transparent_background=None, antialias=None) -> RenderSettings:
+    if settings is not None and not isinstance(settings, RenderSettings):
+        raise ConfigError(f"settings must be a RenderSettings, got {type(settings).__name__}")
+    s = (settings or RenderSettings()).copy()
+    if tonemap is not None:
+        s.tonemap = tonemap
+    if exposure is not None:
+        s.exposure = float(exposure)
+    if transparent_background is not None:
+        s.transparent_background = bool(transparent_background)
+    if antialias is not None:
+        s.antialias = antialias
+    return s.validated()
 
-    A renderer made here is closed before returning (its textures leave the device's shared
-    descriptor pools): one left open per call kept 118-245 MB each. Pass ``renderer`` to reuse one.
-    ``antialias``: None keeps the settings' (default "none"), else one of settings.ANTIALIAS_MODES.
+
+def _check_camera(camera):
+    if camera is not None and not (hasattr(camera, "view_from_world") and hasattr(camera, "to_dict")):
+        raise ConfigError(f"camera: expected a PerspectiveCamera or OrthographicCamera, got {type(camera).__name__}")
+    return camera
+
+
+def render_outputs(scene, outputs=DEFAULT_OUTPUTS, camera=None, size=(1280, 720), *, lighting: str = "default",
+                   env=None, settings: RenderSettings | None = None, tonemap=None, exposure=None,
+                   transparent_background=None, color_bits: int = 8, device=None,
+                   renderer: Renderer | None = None, antialias: str | None = None,
+                   variant: str | None = None) -> RenderResult:
+    """Render one frame of ``scene`` and return the ``outputs`` asked for (a RenderResult mapping).
+
+    ``scene``: a path, a Model, a World or a trimesh object, composed with the ``lighting`` preset
+    ("default", "studio", "none"; see compose.py). ``outputs``: names from render/outputs.py (a
+    tuple or a comma string). ``camera``: None frames the scene. ``renderer``: reuse one (its size
+    and settings; ``size``/``settings`` are ignored then). ``antialias``: None keeps the settings' (default
+    "none"), else one of settings.ANTIALIAS_MODES (a given renderer keeps it for its next frames); colour,
+    hdr and alpha are filtered, the G-buffer outputs (depth, normals, ids, ...) never are.
     """
-    if antialias is not None and renderer is not None:  # the given renderer keeps the mode for its next frames
+    names = check_outputs(outputs)
+    if color_bits not in (8, 16):
+        raise ConfigError(f"color_bits must be 8 or 16, got {color_bits!r}")
+    _check_camera(camera)
+    s = _settings(settings, tonemap, exposure, transparent_background, antialias)
+    if antialias is not None and renderer is not None:
         renderer.settings = renderer.settings.copy(antialias=antialias).validated()
-    elif antialias is not None:
-        settings = (settings or RenderSettings()).copy(antialias=antialias)
-    r = renderer or Renderer(device, size, settings)
+    comp = compose(scene, lighting, env, variant=variant)
+    r = renderer
     try:
-        if camera is None:
-            camera = auto_camera(world, r.size)
-        out = r.render(world, camera, want_hdr=hdr)
-        return r.read_hdr() if hdr else out.read()
+        if r is None:
+            r = Renderer(device, size, s, timers=False)
+        cam = camera if camera is not None else auto_camera(comp.world, r.size)
+        r.render(comp.world, cam, outputs=names, want_hdr=color_bits == 16 and "color" in names)
+        arrays = r.read(names, color_bits)
+        rec = r.record
+        return RenderResult(arrays, cam, r.size, rec.instance_names, rec.semantic_names, r.describe())
     finally:
-        if renderer is None:
+        comp.release()
+        if renderer is None and r is not None:
             r.close()
 
 
-def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, tonemap=None, exposure=None,
-                  settings: RenderSettings | None = None, bits: int = 8, device=None,
-                  antialias: str | None = None, variant: str | None = None) -> Path:
-    """Render a model file (or a World) to ``out`` (.png 8/16-bit, .exr or .npy HDR); one frame.
+def render_to_array(scene, camera=None, size=(1280, 720), settings: RenderSettings | None = None, device=None,
+                    hdr: bool = False, renderer: Renderer | None = None, *, output: str = "color",
+                    lighting: str = "default", env=None, tonemap=None, exposure=None,
+                    transparent_background=None, antialias: str | None = None) -> np.ndarray:
+    """One output of one frame as a numpy array: by default colour, (H, W, 4) uint8 sRGB + alpha.
 
-    ``antialias``: None keeps the settings' (default "none"), else one of settings.ANTIALIAS_MODES.
-    ``variant``: a KHR_materials_variants name (a World's models are switched with
-    scene.world_variants.apply_variant)."""
-    settings = (settings or RenderSettings()).copy()
-    if antialias is not None:
-        settings.antialias = antialias
-    if tonemap is not None:
-        settings.tonemap = tonemap
-    if exposure is not None:
-        settings.exposure = float(exposure)
+    ``scene`` is anything ``render_outputs`` takes; ``output`` any name of render/outputs.py.
+    ``hdr=True`` is the old spelling of ``output="hdr"`` (now (H, W, 3); deprecated).
+    """
+    if hdr:
+        warnings.warn("render_to_array(hdr=True) is deprecated: use output='hdr' (float32 (H, W, 3))",
+                      DeprecationWarning, stacklevel=2)
+        output = "hdr"
+    res = render_outputs(scene, (output,), camera, size, lighting=lighting, env=env, settings=settings,
+                         tonemap=tonemap, exposure=exposure, transparent_background=transparent_background,
+                         device=device, renderer=renderer, antialias=antialias)
+    return res[output]
+
+
+def render_to_png(path_or_world, out, size=(1280, 720), camera=None, env=None, tonemap=None, exposure=None,
+                  settings: RenderSettings | None = None, bits: int = 8, device=None, *, lighting: str = "default",
+                  transparent_background=None, antialias: str | None = None,
+                  variant: str | None = None) -> Path:
+    """Render ``path_or_world`` (anything ``render_outputs`` takes) to the image file ``out``.
+
+    .png (8 or 16 ``bits``, RGBA with a transparent background), .jpg / .webp (8-bit RGB), .exr
+    (linear HDR) or .npy (float32 HDR). The camera goes beside it as ``<stem>.camera.json``. ``variant``:
+    a KHR_materials_variants name (see compose).
+    """
     out = check_output(out, bits)
-    if isinstance(path_or_world, World):
-        world = path_or_world
-        if env is not None:
-            world.create_entity(Environment(env))
-        if variant is not None:
-            apply_variant(world, variant)
-    else:
-        world, _ = world_from_file(path_or_world, env=env, variant=variant)
-    r = Renderer(device, size, settings)
-    try:
-        tex = r.render(world, camera or auto_camera(world, r.size), want_hdr=needs_hdr(out, bits))
-        return write_output(r, tex, out, bits)
-    finally:
-        r.close()  # see render_to_array
+    name = "hdr" if out.suffix.lower() in (".exr", ".npy") else "color"
+    res = render_outputs(path_or_world, (name,), camera, size, lighting=lighting, env=env, settings=settings,
+                         tonemap=tonemap, exposure=exposure, transparent_background=transparent_background,
+                         color_bits=bits if name == "color" else 8, device=device, antialias=antialias,
+                         variant=variant)
+    write_array(name, res[name], out)
+    write_json(camera_json_path(out), res.camera_dict)
+    return out

@@ -8,7 +8,9 @@ multi-frame output (a turntable, a camera path): the caller renders, this module
 - ``out`` a video (``.mp4``, ``.webm``, ``.mkv``, ``.mov``): ``append(rgba8)`` encodes each frame as it
   comes (bounded memory) through imageio's ffmpeg plugin, which needs the ``video`` extra
   (``pip install benzin[video]``: imageio-ffmpeg, which ships an ffmpeg binary); ``close()`` (or the
-  ``with`` block) finishes the file; a failure removes the partial file.
+  ``with`` block) finishes the file; a failure removes the partial file;
+- ``out`` a ``.gif``: the same ``append``, no extra needed (Pillow); the frames are kept until
+  ``close()`` writes the looping GIF (GIFs are for short, small clips).
 
 Everything is checked when the ``FrameSequence`` is made, before anything renders (ConfigError naming
 the argument).
@@ -25,7 +27,7 @@ import numpy as np
 from ...errors import ConfigError
 from .output import check_output
 
-VIDEO_TYPES = (".mp4", ".webm", ".mkv", ".mov")
+VIDEO_TYPES = (".mp4", ".webm", ".mkv", ".mov", ".gif")
 CODECS = {".webm": "libvpx-vp9"}  # the others: libx264 (imageio-ffmpeg's default)
 MAX_FRAMES = 1_000_000
 
@@ -50,8 +52,9 @@ class FrameSequence:
         self.video = is_video(out)
         self.written = 0
         self._writer = None
+        self._gif = []  # GIF frames, written at close()
         if self.video:
-            if not video_available():
+            if not video_available() and self.out.suffix.lower() != ".gif":
                 raise ConfigError(f"{what} {out}: video output needs the video extra (pip install 'benzin[video]', "
                                   "which brings imageio-ffmpeg); or write frames with a pattern like out_%04d.png")
             if bits != 8:
@@ -84,16 +87,26 @@ class FrameSequence:
         """Encode one (H, W, 3|4) uint8 frame (video outputs)."""
         if not self.video:
             raise ConfigError(f"{self.out}: append() is for videos; write frame files at path(i)")
+        frame = np.ascontiguousarray(np.asarray(rgba)[..., :3], np.uint8)
+        if self.out.suffix.lower() == ".gif":
+            self._gif.append(frame)
+            self.written += 1
+            return
         if self._writer is None:
             import imageio.v2 as imageio
 
             self._writer = imageio.get_writer(self.out, format="FFMPEG", mode="I", fps=self.fps,
                                               codec=CODECS.get(self.out.suffix.lower(), "libx264"),
                                               macro_block_size=2, ffmpeg_log_level="error")
-        self._writer.append_data(np.ascontiguousarray(np.asarray(rgba)[..., :3], np.uint8))
+        self._writer.append_data(frame)
         self.written += 1
 
     def close(self) -> None:
+        if self._gif:
+            import imageio.v3 as iio
+
+            iio.imwrite(self.out, np.stack(self._gif), duration=1000.0 / self.fps, loop=0)
+            self._gif = []
         if self._writer is not None:
             self._writer.close()
             self._writer = None

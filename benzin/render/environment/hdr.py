@@ -23,8 +23,34 @@ _RES = re.compile(rb"^([+-])([XY]) +(\d+) +([+-])([XY]) +(\d+)$")
 MAX_PIXELS = 1 << 28  # 16k x 16k: streamed, so this bounds time, not memory
 
 
+EXR_MAGIC = b"\x76\x2f\x31\x01"
+
+
+def exr_read(path: Path, label: str) -> np.ndarray:
+    """An EXR's RGB(A) (or single) channel as float32, through the OpenEXR package (the ``exr`` extra)."""
+    try:
+        import OpenEXR
+    except ImportError:
+        raise AssetError(label, None, "EXR environments need the OpenEXR package: pip install 'benzin[exr]' "
+                                      "(or convert to Radiance .hdr)") from None
+    try:
+        with OpenEXR.File(str(path)) as f:
+            channels = f.channels()
+            key = next((k for k in ("RGBA", "RGB") if k in channels), None)
+            if key is None and len(channels) == 1:
+                key = next(iter(channels))
+            if key is None:
+                raise ValueError(f"channels {sorted(channels)}: expected RGB(A) or a single channel")
+            return np.asarray(channels[key].pixels, np.float32)
+    except Exception as exc:  # the library raises RuntimeError/ValueError for broken files
+        raise AssetError(label, None, f"not a readable EXR: {str(exc)[:200]}") from None
+
+
 def imageio_read(path: Path, label: str) -> np.ndarray:
-    """A non-Radiance environment image, as imageio decodes it (integers are sRGB-decoded later)."""
+    """A non-Radiance environment image: EXR through OpenEXR, the rest as imageio decodes it (integers
+    are sRGB-decoded later)."""
+    if path.suffix.lower() == ".exr" or _starts_with(path, EXR_MAGIC):
+        return exr_read(path, label)
     try:
         import imageio.v3 as iio
 
@@ -32,11 +58,16 @@ def imageio_read(path: Path, label: str) -> np.ndarray:
             warnings.simplefilter("ignore")
             img = iio.imread(path)
     except Exception as exc:  # imageio raises OSError/ValueError/plugin errors; all mean "can't read"
-        if path.suffix.lower() == ".exr":
-            raise AssetError(label, None, "EXR needs an imageio plugin that reads it (freeimage or opencv); "
-                             "convert to Radiance .hdr or install one") from exc
         raise AssetError(label, None, f"not an image benzin can read: {str(exc)[:200]}") from None
     return np.asarray(img)
+
+
+def _starts_with(path: Path, magic: bytes) -> bool:
+    try:
+        with open(path, "rb") as f:
+            return f.read(len(magic)) == magic
+    except OSError:
+        return False
 
 
 def parse_rgbe_header(data, label: str = "<hdr>") -> tuple:

@@ -4,7 +4,7 @@
 ``DrawRecords.write`` is the one per-frame cost of moving things: one gather of the draws' world
 matrices, the inverse-transpose by cofactors (closed form, elementwise over all draws: numpy's
 batched ``linalg.inv``/``det`` run LAPACK once per 3x3, ~10x slower at 100,000 draws), and one
-buffer write of a record array kept from frame to frame (its static fields -- material, base vertex --
+buffer write of a record array kept from frame to frame (its static fields -- material, base vertex, size --
 are written only when the draws change). A degenerate matrix (|det| <= 1e-300, a zero scale) gets
 zero normal vectors, guarded in the WGSL.
 """
@@ -22,25 +22,27 @@ from ..gpu_structs import DRAW
 class DrawRecords:
     def __init__(self):
         self.rec = DRAW.zeros(0)
-        self._static = None  # (material, base_vertex) arrays the static fields were written from
+        self._static = None  # (material, base_vertex, size) arrays the static fields were written from
         self._w = np.empty((0, 4, 4))
         self._m = np.empty((3, 3, CHUNK))  # one chunk of 3x3 matrices as contiguous rows (cache-resident)
         self._c = np.empty((3, 3, CHUNK))  # ... their cofactors, then the inverse
         self._t = np.empty((3, CHUNK))
         self._mirrored = np.zeros(0, bool)
 
-    def write(self, buffer, worlds, rows, local, material, base_vertex) -> np.ndarray:
+    def write(self, buffer, worlds, rows, local, material, base_vertex, size) -> np.ndarray:
         """Fill and upload the records of draws ``rows`` (rows of ``worlds``, times ``local`` unless None;
-        ``rows`` may be a slice); returns each draw's mirrored flag (negative determinant)."""
+        ``rows`` may be a slice); ``size``: points' and lines' size in pixels (0 for triangles); returns each
+        draw's mirrored flag (negative determinant)."""
         n = (rows.stop - rows.start) if isinstance(rows, slice) else len(rows)
         if len(self.rec) != n:
             self.rec, self._w, self._mirrored = DRAW.zeros(n), np.empty((n, 4, 4)), np.zeros(n, bool)
             self._static = None
         rec = self.rec
-        if self._static is None or self._static[0] is not material or self._static[1] is not base_vertex:
+        if self._static is None or any(a is not b for a, b in zip(self._static, (material, base_vertex, size))):
             rec["material"] = material
             rec["base_vertex"] = base_vertex
-            self._static = (material, base_vertex)
+            rec["size"] = size
+            self._static = (material, base_vertex, size)
         if isinstance(rows, slice):
             w = worlds[rows]
         else:

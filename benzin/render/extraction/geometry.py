@@ -18,6 +18,7 @@ import numpy as np
 
 from ...errors import GpuError
 from ...gpu.buffer import INDEX, STORAGE, Buffer
+from ...scene.model import MODE_LINES
 from ..gpu_structs import VERTEX
 
 
@@ -63,11 +64,12 @@ class GeometryPool:
     def __init__(self, device):
         self.device = device
         self.ranges = {}  # (model uid, mesh index, primitive index) -> PrimitiveRange
-        self._chunks = {}  # model uid -> [((mesh, primitive), packed vertices, indices)], in pool order
+        self._chunks = {}  # model uid -> [((mesh, primitive), packed vertices, indices, is a line list)], pool order
         self.vertex_count = 0  # the models' (rest) vertices
         self.deformed_count = 0  # vertices of the deformed region, right after them
         self._deformed_capacity = 0
         self.index_count = 0
+        self._index_parts = []  # index arrays in pool order, with the padding that aligns line segments
         self.vertices = None
         self.indices = None
         self.version = 0
@@ -77,7 +79,8 @@ class GeometryPool:
         """Register all primitives of ``model`` (idempotent per uid)."""
         if uid in self._chunks:
             return
-        self._chunks[uid] = [((mi, pi), pack_vertices(prim), np.asarray(prim.indices, dtype=np.uint32))
+        self._chunks[uid] = [((mi, pi), pack_vertices(prim), np.asarray(prim.indices, dtype=np.uint32),
+                              prim.mode == MODE_LINES)
                              for mi, mesh in enumerate(model.meshes) for pi, prim in enumerate(mesh.primitives)]
         self._layout()
 
@@ -89,9 +92,14 @@ class GeometryPool:
     def _layout(self):
         """Assign every primitive its place in the pool (models in insertion order)."""
         self.ranges = {}
+        self._index_parts = []
         nv = ni = 0
         for uid, chunks in self._chunks.items():
-            for key, verts, idx in chunks:
+            for key, verts, idx, lines in chunks:
+                if lines and ni % 2:  # segments start at even positions: the line pass finds index 2k from k
+                    self._index_parts.append(np.zeros(1, np.uint32))
+                    ni += 1
+                self._index_parts.append(idx)
                 self.ranges[(uid,) + key] = PrimitiveRange(ni, int(idx.size), nv, len(verts))
                 nv += len(verts)
                 ni += int(idx.size)
@@ -112,16 +120,16 @@ class GeometryPool:
         colours, tangent sign) come from here; it rewrites positions, normals and tangent directions."""
         if not sources:
             return
-        chunk = {(uid,) + key: verts for uid, chunks in self._chunks.items() for key, verts, _ in chunks}
+        chunk = {(uid,) + key: verts for uid, chunks in self._chunks.items() for key, verts, *_ in chunks}
         self.vertices.write(np.concatenate([chunk[s] for s in sources]), first * VERTEX.size)
 
     @property
     def _vertex_chunks(self):
-        return [v for chunks in self._chunks.values() for _, v, _ in chunks]
+        return [c[1] for chunks in self._chunks.values() for c in chunks]
 
     @property
     def _index_chunks(self):
-        return [i for chunks in self._chunks.values() for _, _, i in chunks]
+        return self._index_parts
 
     def upload(self) -> bool:
         """Create the buffers if models changed; returns True when new buffers were made."""

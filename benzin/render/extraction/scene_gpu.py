@@ -30,11 +30,12 @@ import numpy as np
 from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
-from ...scene.model import FEATURE_EMISSIVE, FEATURE_TRANSMISSION, MODE_TRIANGLES
+from ...scene.model import FEATURE_EMISSIVE, FEATURE_TRANSMISSION, FEATURE_UNLIT, MODE_TRIANGLES
 from ...scene.pose import Pose, instance_offsets
 from ...scene.pose_bounds import copy_bounds
 from ...scene.pose_pointers import animated_features
 from ...scene.transform_array import TransformArray
+from ...scene.semantic import draw_label
 from .deform import Deformer
 from .deform_data import DeformTarget, deform_of, needs_rest_deform
 from .draw_records import ArrayWorlds, DrawRecords
@@ -59,6 +60,19 @@ class Batch:
     count: int
     center: np.ndarray  # model-space centre of the primitive (for back-to-front sorting)
     transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
+    mode: str = MODE_TRIANGLES  # "points" and "lines" are drawn by their own pass (passes/points_lines.py)
+
+    @property
+    def triangles(self) -> bool:
+        return self.mode == MODE_TRIANGLES
+
+
+def batch_features(mat, prim) -> frozenset:
+    """The shader features of ``prim`` drawn with ``mat``: points and lines without normals are unlit."""
+    f = mat.features(prim)
+    if prim.mode != MODE_TRIANGLES and prim.normals is None:
+        f = f | {FEATURE_UNLIT}
+    return f
 
 
 class SceneGPU:
@@ -76,6 +90,9 @@ class SceneGPU:
         self._draw_local = np.zeros((0, 4, 4))
         self._draw_material = np.zeros(0, np.uint32)
         self._draw_base_vertex = np.zeros(0, np.uint32)
+        self._draw_size = np.zeros(0, np.float32)
+        self.draw_entities = np.zeros(0, np.uint32)  # entity id of each draw record (the instance output)
+        self.draw_labels = []  # semantic label of each draw record, None = unlabelled (the semantic output)
         self.deformer = Deformer(device)  # skinned / morphed copies (nothing for a static scene)
         self._posed = PosedDraws()  # the draws whose matrices come from a Pose
         self._rest_poses = {}  # id(model) -> (model, its shared rest Pose when drawn without one, or None)
@@ -159,7 +176,8 @@ class SceneGPU:
             if pose is not None:
                 self.materials.add_pose(pose, uid)
             for ii, mi in enumerate(model.instances):
-                self._group_placements(groups, uid, ii, mi, model, np.array([row]), worlds[row:row + 1], pose)
+                self._group_placements(groups, uid, ii, mi, model, np.array([row]), worlds[row:row + 1], pose,
+                                       world, e)
         for e, (inst, arr) in world.get_components(ModelInstance, TransformArray):
             if not inst.visible or len(arr) == 0:
                 hidden.add(id(inst.model))
@@ -167,7 +185,7 @@ class SceneGPU:
             uid = self._ensure_model(inst.model)
             rows, arr_worlds = self._arrays.add(arr, row_of.get(e), worlds)
             for ii, mi in enumerate(inst.model.instances):  # (a TransformArray is never posed: rest matrices)
-                self._group_placements(groups, uid, ii, mi, inst.model, rows, arr_worlds, None)
+                self._group_placements(groups, uid, ii, mi, inst.model, rows, arr_worlds, None, world, e)
         # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
         # done before reading the pool ranges below, which a removal re-packs.
         used = {key[0] for key in groups} | hidden
@@ -179,7 +197,7 @@ class SceneGPU:
         self._rest_poses = {u: hit for u, hit in self._rest_poses.items() if u in used}
         self.materials.end_poses()
         base_of = self._layout_deformed(groups)
-        batches, rows, locals_, mats, bases, boxes = [], [], [], [], [], []
+        batches, rows, locals_, mats, bases, boxes, sizes, ents, labels = [], [], [], [], [], [], [], [], []
         posed, self._copy_draws = [], []
         tris = verts = total = 0
         for key, items in groups.items():
@@ -191,17 +209,18 @@ class SceneGPU:
             base, target = base_of.get(key, (rng.base_vertex, None))
             if target is not None:
                 self._copy_draws.append((target, total, count))
-            features = mat.features(prim)
+            features = batch_features(mat, prim)
             if pose is not None and prim.material >= 0:  # values a pointer animates may need more features
                 features = features | animated_features(mat, prim.material, pose.rig)
+            tri = prim.mode == MODE_TRIANGLES
             batches.append(Batch(
                 features=features, double_sided=mat.double_sided, mirrored=mirrored_local,
-                blend=mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
-                base_vertex=base, first_draw=total, count=count, center=(lo + hi) / 2,
-                transmission=FEATURE_TRANSMISSION in features,
+                blend=tri and mat.alpha_mode == "BLEND", first_index=rng.first_index, index_count=rng.index_count,
+                base_vertex=base, first_draw=total, count=count, center=(lo + hi) / 2, mode=prim.mode,
+                transmission=tri and FEATURE_TRANSMISSION in features,
             ))
             box = np.array([lo, hi], np.float64)
-            for row, local, mat_index, _, _, pose, mi, model, deform, offsets in items:  # arrays per placement run
+            for row, local, mat_index, _, _, pose, mi, model, deform, offsets, e, label in items:  # per placement run
                 k = len(local)
                 if pose is not None:
                     skinned = deform is not None and deform[0] >= 0
@@ -212,8 +231,11 @@ class SceneGPU:
                 mats.append(np.full(k, self.materials.index_of(uid, mat_index, pose), np.uint32))
                 bases.append(np.full(k, base, np.uint32))
                 boxes.append(np.broadcast_to(box, (k, 2, 3)))
+                sizes.append(np.full(k, prim.size, np.float32))
+                ents.append(np.full(k, e, np.uint32))
+                labels.extend([label] * k)
                 total += k
-            tris += rng.index_count // 3 * count
+            tris += rng.index_count // 3 * count if tri else 0
             verts += rng.vertex_count * count
         self.batches = batches
 
@@ -229,17 +251,21 @@ class SceneGPU:
         self._draw_material = joined(mats, np.zeros(0, np.uint32))
         self._draw_base_vertex = joined(bases, np.zeros(0, np.uint32))
         self._draw_box = joined(boxes, np.zeros((0, 2, 3)))
+        self._draw_size = joined(sizes, np.zeros(0, np.float32))
+        self.draw_entities = joined(ents, np.zeros(0, np.uint32))
+        self.draw_labels = labels
         self._draw_mirrored = np.repeat([b.mirrored for b in batches], [b.count for b in batches]).astype(bool)
         self._posed = PosedDraws(posed)
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(total, 1) * DRAW.size, STORAGE, "draws")
         self.structure_version += 1
 
-    def _group_placements(self, groups, uid, ii, mi, model, rows, row_worlds, pose):
+    def _group_placements(self, groups, uid, ii, mi, model, rows, row_worlds, pose, world, entity):
         """Add the draws of mesh instance ``mi`` at each of ``rows`` (an entity's one row, or a TransformArray's
         n rows; ``row_worlds`` their (n, 4, 4) world matrices now) to the batch ``groups``: rows x the instance's
         k placements (one node, or an EXT_mesh_gpu_instancing node's (k, 4, 4) array), as arrays (millions
-        of them must not be a Python loop), row-major, split by winding. ``pose`` only with one row."""
+        of them must not be a Python loop), row-major, split by winding. ``pose`` only with one row.
+        ``entity`` (of ``world``) owns them: the instance and semantic outputs' tables."""
         rest = mi.matrices()  # model-space placements as the file has them
         n, k = len(rows), len(rest)
         node_pose = pose if pose is not None and mi.node >= 0 else None
@@ -250,10 +276,9 @@ class SceneGPU:
         draw_rest = rest if n == 1 else np.tile(rest, (n, 1, 1))
         flips = None
         for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
-            if prim.mode != MODE_TRIANGLES:
-                continue  # points and lines are kept in the model but not drawn yet
             mat = model.material_for(prim)
-            deform = deform_of(pose, model, mi, prim) if node_pose is not None else None
+            tri = prim.mode == MODE_TRIANGLES  # points and lines follow their node, undeformed
+            deform = deform_of(pose, model, mi, prim) if node_pose is not None and tri else None
             skinned = deform is not None and deform[0] >= 0
             # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline. A skinned
             # draw is placed by its anchor (a translation), so only the entity's matrix can mirror it.
@@ -273,7 +298,8 @@ class SceneGPU:
                 groups.setdefault(key, []).append((
                     draw_rows if whole else draw_rows[mask], draw_rest if whole else draw_rest[mask],
                     prim.material, mat, prim, node_pose, mi, model, deform,
-                    None if offsets is None else (offsets if whole else offsets[mask])))
+                    None if offsets is None else (offsets if whole else offsets[mask]), entity,
+                    draw_label(world, entity, model, mi, prim)))
 
     def _write_draws(self, ts):
         n = len(self._draw_entity_rows)
@@ -284,7 +310,7 @@ class SceneGPU:
         self._local_now = self._posed_local()
         local = None if self._local_identity and self._local_now is self._draw_local else self._local_now
         mirrored = self._records.write(self.draw_buffer, worlds, self._draw_rows, local,
-                                       self._draw_material, self._draw_base_vertex)
+                                       self._draw_material, self._draw_base_vertex, self._draw_size)
         # A transform that started or stopped mirroring changes a draw's winding: regroup next frame.
         if np.any(mirrored != self._draw_mirrored):  # one comparison, not a loop over batches
             self._world_key = None
@@ -302,7 +328,7 @@ class SceneGPU:
             if len(key) == 4:
                 continue
             uid, mesh, pi = key[:3]
-            _, _, _, _, prim, pose, mi, _, (skin, t), _ = items[0]
+            _, _, _, _, prim, pose, mi, _, (skin, t) = items[0][:9]
             keys.append(key)
             self._copy_sources.append((uid, mesh, pi))
             src = self.geometry.ranges[(uid, mesh, pi)].base_vertex
@@ -357,12 +383,17 @@ class SceneGPU:
 
             def perms(blend, transmission=False):
                 return tuple(sorted({b.features for b in self.batches
-                                     if b.blend == blend and b.transmission == transmission}, key=sorted))
+                                     if b.triangles and b.blend == blend and b.transmission == transmission},
+                                    key=sorted))
 
+            lines_points = [b for b in self.batches if not b.triangles]
             cached = self._summary_cache = (self.structure_version, perms(False), perms(True),
                                             any(FEATURE_EMISSIVE in b.features for b in self.batches),
-                                            [b for b in self.batches if not b.blend and not b.transmission],
-                                            perms(False, True) + perms(True, True))
+                                            [b for b in self.batches if b.triangles and not b.blend
+                                             and not b.transmission],
+                                            perms(False, True) + perms(True, True),
+                                            lines_points,
+                                            tuple(sorted({(b.mode, tuple(sorted(b.features))) for b in lines_points})))
         return cached
 
     @property
@@ -389,7 +420,17 @@ class SceneGPU:
         return self._summary()[3]
 
     def opaque_batches(self):
+        """The opaque triangle batches (what SceneDraws records)."""
         return self._summary()[4]
+
+    def point_line_batches(self):
+        """The point and line batches (drawn by passes/points_lines.py)."""
+        return self._summary()[6]
+
+    @property
+    def point_line_permutations(self) -> tuple:
+        """Sorted (mode, sorted features) of the point and line batches: that pass's shader permutations."""
+        return self._summary()[7]
 
     def blend_batches_sorted(self, ts, camera_position, transmission: bool = False):
         """Transparent batches far to near (by the first instance's world-space centre); the transmission

@@ -32,15 +32,19 @@ LDR_FORMAT = "rgba8unorm"  # FXAA's input: the tonemapped, sRGB-encoded image (s
 
 
 def add_antialiased_output(add, f, hdr_in: str, hdr: str, output: str):
-    """The passes after lighting for ``f.antialias`` != "none": ``hdr_in`` -> [resolve ->] ``hdr`` -> output."""
+    """The passes after lighting for ``f.antialias`` != "none": ``hdr_in`` -> [resolve ->] ``hdr`` -> output.
+
+    A transparent background's alpha (the HDR coverage) goes through as colour: resolved with RGB, kept
+    in ``ldr``'s alpha and blended by FXAA like RGB."""
     if f.antialias == "fxaa":
         ldr = "ldr"
         add(TonemapPass(hdr, ldr, LDR_FORMAT, compute=f.lighting == "compute", operator=f.tonemap,
-                        create_size=f.output_size))
+                        create_size=f.output_size, alpha=f.transparent_background))
         add(FxaaPass(ldr, output, f.output_format, compute=f.tonemap_compute))
         return
     add(SsaaResolvePass(hdr_in, hdr, f.output_size))
-    add(TonemapPass(hdr, output, f.output_format, compute=f.tonemap_compute, operator=f.tonemap))
+    add(TonemapPass(hdr, output, f.output_format, compute=f.tonemap_compute, operator=f.tonemap,
+                    alpha=f.transparent_background))
 
 
 class SsaaResolvePass:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from ...gpu.pipelines import ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ...scene.model import FEATURE_ALPHA_MASK
-from ..bindings import DEPTH_FORMAT, TEXTURE_TABLES
+from ..bindings import DEPTH_FORMAT, TEXTURE_TABLES, IDS_FORMAT
 from ..graph import BufferDesc, TextureDesc
 from ..raster import ComputeRasterizer, RasterBatches, RasterTargets
 from ..raster.batches import compute_rasterized
@@ -78,12 +78,14 @@ class CellsResolvePass:
     name = "vis.resolve"
 
     def __init__(self, gbuffer, features, raster: ComputeVisPass, hw_vis: str | None = None,
-                 hw_depth: str | None = None):
+                 hw_depth: str | None = None, ids: str | None = None):
         self.gbuffer = gbuffer
         self.raster = raster
         self.hw_vis, self.hw_depth = hw_vis, hw_depth
+        self.ids = ids  # also write the r32uint draw + 1 texture of that name (the id outputs read it)
         d = {f: 1 for f in features if f in SHADER_FEATURES and f not in RUNTIME_FEATURES}
-        self.defines = {**d, **gbuffer.define_dict, "VIS_BUFFER": 1, **({"HW_MERGE": 1} if hw_vis else {})}
+        self.defines = {**d, **gbuffer.define_dict, "VIS_BUFFER": 1, **({"HW_MERGE": 1} if hw_vis else {}),
+                        **({"IDS_OUT": 1} if ids else {})}
         self._group_key = self._group = None
 
     def add_to(self, graph):
@@ -98,6 +100,8 @@ class CellsResolvePass:
         for name, fmt in self.gbuffer.formats:
             b.write(b.create_texture(name, TextureDesc(fmt)), "storage")
         b.write(b.create_texture(self.gbuffer.depth, TextureDesc(CELLS_DEPTH_FORMAT)), "storage")
+        if self.ids:
+            b.write(b.create_texture(self.ids, TextureDesc(IDS_FORMAT)), "storage")
         b.shader("vis_resolve.wgsl", self.defines)
 
     def prepare(self, ctx, _):
@@ -112,6 +116,8 @@ class CellsResolvePass:
                **{s: ctx.view(n) for s, n in names.items() if n}}
         if self.hw_vis:
             res.update(hw_vis=ctx.view(self.hw_vis), hw_depth=ctx.view(self.hw_depth))
+        if self.ids:
+            res["out_vis"] = ctx.view(self.ids)
         return pipe, res, ctx.texture(self.gbuffer.depth).size
 
     def execute(self, ctx, prepared):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from ...gpu.pipelines import defines_tuple
 from ...scene.model import EXT_FEATURES
-from ..bindings import DEPTH_FORMAT
+from ..bindings import DEPTH_FORMAT, IDS_FORMAT
 from ..graph import TextureDesc
 from .common import SceneDraws, scene_draw_config
 
@@ -42,8 +42,9 @@ class GBufferPass:
     def __init__(self, gbuffer, permutations):
         self.gbuffer = gbuffer
         self.permutations = permutations
-        self.defines = gbuffer.define_dict
-        formats = [f for _, f in gbuffer.formats]
+        ids = {"IDS_TARGET": 1, "GB_IDS_LOCATION": len(gbuffer.formats)} if gbuffer.ids else {}
+        self.defines = {**gbuffer.define_dict, **ids}
+        formats = [f for _, f in gbuffer.formats] + ([IDS_FORMAT] if gbuffer.ids else [])
         self.draws = SceneDraws("gbuffer", formats, DEPTH_FORMAT, self.pipeline_config)
 
     @property
@@ -57,6 +58,8 @@ class GBufferPass:
     def setup(self, b):
         for name, fmt in self.gbuffer.formats:
             b.write(b.create_texture(name, TextureDesc(fmt, clear=(0, 0, 0, 0))), "attachment")
+        if self.gbuffer.ids:  # instance/semantic outputs: draw + 1 per pixel, 0 = background
+            b.write(b.create_texture(self.gbuffer.ids, TextureDesc(IDS_FORMAT, clear=(0, 0, 0, 0))), "attachment")
         b.write(b.create_texture(self.gbuffer.depth, TextureDesc(DEPTH_FORMAT, clear=(0.0,))), "attachment")
         for perm in self.permutations:
             b.shader("gbuffer.wgsl", {**self.defines, **material_defines(perm)})
@@ -68,5 +71,5 @@ class GBufferPass:
     def execute(self, ctx, _):
         state = ctx.extra
         groups = (state.frame_group, state.scene_group, state.textures_group)
-        self.draws.execute(ctx, state, groups, [ctx.attachment(n) for n in self.gbuffer.colors],
-                           ctx.attachment(self.gbuffer.depth))
+        targets = self.gbuffer.colors + ([self.gbuffer.ids] if self.gbuffer.ids else [])
+        self.draws.execute(ctx, state, groups, [ctx.attachment(n) for n in targets], ctx.attachment(self.gbuffer.depth))

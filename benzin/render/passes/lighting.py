@@ -87,7 +87,7 @@ class LightingPass:
         for n in self.gbuffer.reads():
             b.read(n, "sampled")
         declare_lights_env(b, self.lights, self.env, self.sky, self.lut)
-        b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 1)))
+        b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 0)))
         b.write(self.output, "storage" if self.mode == "compute" else "attachment")
         b.shader(self.shader, self.defines)
 

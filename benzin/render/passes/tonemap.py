@@ -18,12 +18,13 @@ from .common import dispatch_2d, draw_fullscreen
 
 
 class TonemapPass:
-    """``compute=True`` needs an rgba8unorm ``target`` with STORAGE_BINDING."""
+    """``compute=True`` needs an rgba8unorm ``target`` with STORAGE_BINDING; ``alpha=True`` writes the
+    source's alpha (coverage) instead of an opaque 1."""
 
     name = "tonemap"
 
     def __init__(self, source: str, target: str, target_format: str, compute: bool, operator: str = "neutral",
-                 create_size=None):
+                 create_size=None, alpha: bool = False):
         self.source, self.target = source, target
         self.create_size = create_size  # make ``target`` a transient of this size (an intermediate, e.g. for FXAA)
         self.compute = compute
@@ -34,6 +35,8 @@ class TonemapPass:
         self.defines["TONEMAP_OP"] = TONEMAPS.index(operator)
         if compute:
             self.defines["TONEMAP_CS"] = 1
+        if alpha:  # a transparent background: the output's alpha is the coverage
+            self.defines["TRANSPARENT_BG"] = 1
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="compute" if self.compute else "render",

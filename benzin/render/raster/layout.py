@@ -11,8 +11,8 @@ from __future__ import annotations
 from ...gpu.bindings import Group, ShaderLayout, Slot, register_generated
 from ...gpu.layout import WgslStruct
 from ...gpu.pipelines import COMPUTE, FRAGMENT
-from ..bindings import (FRAME_GROUP, GBUFFER_EXT, SCENE_GROUP, TEXTURE_TABLES, VIS_ALBEDO, VIS_EMISSIVE, VIS_MATERIAL,
-                        VIS_NORMAL)
+from ..bindings import (FRAME_GROUP, GBUFFER_EXT, IDS_FORMAT, SCENE_GROUP, TEXTURE_TABLES, VIS_ALBEDO, VIS_EMISSIVE,
+                        VIS_MATERIAL, VIS_NORMAL)
 
 # One batch of the rasterizer: its elements are [element_offset, element_offset + count * triangle_count).
 RASTER_BATCH = WgslStruct("RasterBatch", [
@@ -88,6 +88,8 @@ VIS_CELLS_GROUP = Group(
     Slot("out_depth", "storage-texture", format=CELLS_DEPTH_FORMAT, **_C),
     Slot("hw_vis", "uint-texture", when="HW_MERGE", **_C),
     Slot("hw_depth", "unfilterable-texture", when="HW_MERGE", **_C),
+    # the frame's instance/semantic outputs (and its points and lines) read the ids (draw + 1) of every pixel
+    Slot("out_vis", "storage-texture", format=IDS_FORMAT, when="IDS_OUT", **_C),
 )
 VIS_CELLS_LAYOUT = ShaderLayout("vis_resolve_cells", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, VIS_CELLS_GROUP,
                                 includes=("gen_structs.wgsl", "gen_raster_structs.wgsl"))
