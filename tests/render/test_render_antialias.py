@@ -175,7 +175,8 @@ def test_api_argument(ref, renders):
 
     world, cam = edge_scene(ref)
     base = RenderSettings(tonemap="none", ambient=0.0)
-    hdr = render_to_array(world, cam, (W, H), settings=base, hdr=True, antialias="ssaa4")
+    # lighting "none": the scene as built (the API's default preset would add the sky and a key light)
+    hdr = render_to_array(world, cam, (W, H), settings=base, output="hdr", antialias="ssaa4", lighting="none")
     np.testing.assert_array_equal(hdr[..., 0], renders["ssaa4"][0])
     with pytest.raises(ConfigError, match="antialias mode 'msaa'"):
         render_to_array(world, cam, (W, H), settings=base, antialias="msaa")
