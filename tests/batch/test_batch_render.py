@@ -266,7 +266,7 @@ def test_pose_draws_animated_models_at_the_given_time(models_dir, bt, tmp_path):
 @pytest.mark.parametrize("antialias", ["none", "ssaa4"])
 def test_every_output_of_the_renderer_is_written(models_dir, bt, tmp_path, antialias):
     """One view of a labelled sphere with all twelve outputs: files decode to the declared dtypes and
-    shapes, ids and depth agree with the coverage, supersampling point-samples what is not colour."""
+    shapes, ids and depth agree with the coverage, anti-aliasing point-samples what is not colour."""
     import imageio.v3 as iio
 
     from benzin.batch import run
@@ -286,9 +286,10 @@ def test_every_output_of_the_renderer_is_written(models_dir, bt, tmp_path, antia
     covered = np.isfinite(arrays["depth"])
     assert 50 < covered.sum() < 32 * 32 - 50
     assert np.array_equal(arrays["instance"] > 0, covered) and np.array_equal(arrays["semantic"] == 1, covered)
-    inner = covered.copy()
-    for axis in (0, 1):
-        inner &= np.roll(covered, 1, axis) & np.roll(covered, -1, axis)
+    inner = covered.copy()  # pixels whose 3x3 neighbours are covered: the SSAA resolve's footprint (radius 1 pixel)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            inner &= np.roll(covered, (dy, dx), (0, 1))
     assert np.all(arrays["alpha"][inner] == 255) and np.all(arrays["alpha"][~covered] < 255)
     n = arrays["normal"][covered]
     assert np.allclose(np.linalg.norm(n, axis=-1), 1.0, atol=2e-3) and np.all(arrays["normal"][~covered] == 0)
