@@ -144,6 +144,8 @@ def test_the_progress_bar_shows_on_a_terminal_only_when_slow(tmp_path, cube):
         pass
     os.close(master)
     assert p.returncode == 0
-    assert b"benzin render: " in seen and b"3/3" in seen and b"first frame" in seen, seen
+    # the bar's stages, then cleared (leave=False); its last step is drawn only if it outlasts tqdm's 0.1 s
+    assert b"benzin render: " in seen and b"1/3" in seen and b"first frame" in seen, seen
+    assert seen.endswith(b"\r") and seen.split(b"\r")[-2].strip() == b"", seen
     piped = _benzin(args, env)
     assert piped.stderr == "", piped.stderr
