@@ -288,3 +288,28 @@ def test_ssaa_leaves_depth_and_ids_unfiltered_and_filters_colour(ref, aa_ref):
     assert np.abs(out["hdr"] - big["hdr"][1::2, 1::2]).max() > 0.1  # edges mixed: a real filter
     srgb = np.round(linear_to_srgb(np.clip(want, 0.0, 1.0)) * 255)  # tonemap "none"
     assert np.abs(out["color"][..., :3].astype(np.float64) - srgb).max() <= 1
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+def test_ids_beside_the_material_extension_target(ref, geometry):
+    """Ids with a clearcoat (gb.ext) and an emissive (gb.emissive) material: the ids attachment comes after
+    every G-buffer target (GB_IDS_LOCATION), so the instance image equals the one without extensions."""
+    from benzin.scene.material_ext import Clearcoat
+
+    def boxes(ext):
+        kw = dict(clearcoat=Clearcoat(1.0, roughness=0.3)) if ext else {}
+        return ref.world_of((cube(1.0), ref.material((0.8, 0.2, 0.2), **kw), Transform(translation=(-0.35, 0.1, -1.0))),
+                            (cube(0.8), ref.material((0.2, 0.8, 0.2), emissive_factor=(0.5, 0.5, 0.5) if ext else
+                                                     (0.0, 0.0, 0.0)), Transform(translation=(0.3, -0.1, 0.6))))
+
+    cam = ref.camera((0.6, 0.9, 4.0), (0.0, 0.0, 0.0), aspect=W / H, znear=0.05)
+    got = {}
+    for ext in (False, True):
+        r = ref.renderer((W, H), keep_gbuffer=False, geometry=geometry)
+        r.render(boxes(ext), cam, outputs=("color", "instance"))
+        assert ("gb.ext" in r.describe()) == ext
+        got[ext] = r.read()["instance"]
+        r.close()
+    assert len(np.unique(got[True])) == 3 and np.array_equal(got[True] > 0, got[False] > 0)
+    assert np.array_equal(np.unique(got[True], return_inverse=True)[1], np.unique(got[False], return_inverse=True)[1])
