@@ -53,7 +53,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 #ifdef CLUSTER_CHECK
         textureStore(hdr_out, p, vec4<f32>(0.0, 0.0, 0.0, 1.0));
 #else
-        textureStore(hdr_out, p, vec4<f32>(sky(vec2<f32>(p)), 1.0));
+        textureStore(hdr_out, p, vec4<f32>(sky(vec2<f32>(p)), 0.0));  // alpha = coverage (0: background)
 #endif
         return;
     }

@@ -13,7 +13,7 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
 #ifdef CLUSTER_CHECK
         return vec4<f32>(0.0, 0.0, 0.0, 1.0);
 #else
-        return vec4<f32>(frame.background, 1.0);
+        return vec4<f32>(frame.background, 0.0);  // alpha = coverage (0: background)
 #endif
     }
     let s = read_surface(p);

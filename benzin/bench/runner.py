@@ -37,6 +37,7 @@ class Options:
     geometry_scale: float = 1.0  # the geometry suite's field and instance counts (CPU smoke runs: 0.01)
     knobs: tuple | None = None  # the knob suite's knobs to run (None: all, antialias included)
     repeats: int = 3  # orbit: interleaved runs per engine
+    output_geometries: tuple = ("raster", "visibility", "compute")  # the outputs suite's geometry paths
     log: list = field(default_factory=list)
 
 
@@ -61,7 +62,8 @@ def make_renderer(device, size, **settings):
     return r
 
 
-def run_config(opts, label, build, settings=None, per_frame=None, want_hdr=False, frames=None, capture=False) -> dict:
+def run_config(opts, label, build, settings=None, per_frame=None, want_hdr=False, frames=None, capture=False,
+               min_frames: int = 3) -> dict:
     """Build the scene (fresh device), measure it; an exception becomes an ``error`` entry."""
     settings = settings or {}
     t0 = time.perf_counter()
@@ -72,7 +74,7 @@ def run_config(opts, label, build, settings=None, per_frame=None, want_hdr=False
         r = make_renderer(dev, opts.size, **settings)
         res = measure(r, spec, frames=frames or opts.frames, warmup=opts.warmup, sync_frames=opts.sync_frames,
                       budget_s=opts.budget_s, per_frame=per_frame and (lambda i: per_frame(spec.world, i)),
-                      want_hdr=want_hdr)
+                      want_hdr=want_hdr, min_frames=min_frames)
         if capture:  # the last frame's images (camera and scene are static), kept out of the JSON
             out = r.render(spec.world, spec.camera, want_hdr=True)
             res["_images"] = (r.read_hdr(), out.read())

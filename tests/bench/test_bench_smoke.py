@@ -79,7 +79,7 @@ def test_bench_rejects_bad_options(tmp_path, capsys):
 def test_image_errors_and_upsample():
     import numpy as np
 
-    from benzin.bench.knobs import image_errors, upsample_bilinear
+    from benzin.bench.knob_metrics import image_errors, upsample_bilinear
 
     img = np.random.default_rng(1).random((4, 6, 4)).astype(np.float32)
     up = upsample_bilinear(img, (12, 8))
@@ -119,3 +119,43 @@ def test_animation_gpu_bench_config_and_report():
     meta = {"device": "x", "backend": "y", "size": [1, 1], "started": "-", "frames": 3, "warmup": 1,
             "timer_mode": "gpu", "assets": "-"}
     assert "## Animation on the GPU" in markdown({"meta": meta, "animation_gpu": [r]})
+
+
+@pytest.mark.gpu
+def test_knob_rows_against_a_supersampled_reference():
+    """A knob row family runs against its supersampled reference: errors, residual, p5..p95 timings."""
+    from benzin.bench.knobs import Knob, run_knob
+    from benzin.bench.report import knobs_markdown
+    from benzin.bench.runner import Options
+
+    opts = Options(size=(32, 18), frames=3, warmup=1, budget_s=1.0, quiet=True)
+    knob = Knob("render_scale", (1.0, 0.5), 1.0, lambda v: ({"render_scale": v, "cube_size": 16}, {}), spp=4)
+    out = run_knob(opts, knob, 2, None)
+    ref_row, half = out["rows"]
+    assert ref_row["frames_timed"] >= 30 and ref_row["gpu_p5_ms"] <= ref_row["gpu_median_ms"] <= ref_row["gpu_p95_ms"]
+    # the 1-spp render differs from the 4-spp truth by its aliasing; half resolution differs more
+    assert 0 < ref_row["errors"]["ldr_psnr_db"] and half["errors"]["ldr_psnr_db"] < ref_row["errors"]["ldr_psnr_db"]
+    assert out["reference_residual"]["ldr_psnr_db"] > 0
+    assert "### render_scale (reference 1.0 at 4 spp" in "\n".join(knobs_markdown({"render_scale": out}))
+
+
+@pytest.mark.gpu
+def test_bench_outputs_smoke(tmp_path):
+    """The outputs suite on lavapipe: four sets on the raster and compute paths (visibility is the same
+    suite with the same code), each with GPU time, read-back time and its plan."""
+    from benzin.cli import main
+
+    rc = main(["bench", "--scene", "outputs", "--size", "64x36", "--frames", "2", "--warmup", "1", "--lights", "6",
+               "--assets", "bundled", "--budget", "5", "--no-plots", "--quiet", "--out", str(tmp_path),
+               "--outputs-geometry", "raster,compute"])
+    assert rc == 0
+    res = json.loads((tmp_path / "results.json").read_text())
+    every = {(r["geometry"], r["set"]): r for r in res["outputs"]}
+    assert set(every) == {(g, s) for g in ("raster", "compute") for s in ("color", "depth", "ids", "all")}
+    assert not any("error" in r for r in every.values()), [r["error"] for r in every.values() if "error" in r]
+    for g in ("raster", "compute"):
+        rows = {s: r for (gg, s), r in every.items() if gg == g}
+        assert "lighting" not in rows["depth"]["live_passes"] and "depth.linear" in rows["depth"]["live_passes"]
+        assert rows["all"]["output_bytes"] > rows["depth"]["output_bytes"] == 64 * 36 * 4
+        assert all(r["readback_ms"]["median"] > 0 and r["gpu_total_ms"]["median"] > 0 for r in rows.values())
+    assert "## Outputs" in (tmp_path / "results.md").read_text()

@@ -81,9 +81,10 @@ def _prefilter_config(samples: int):
 class EnvironmentMaps:
     """GPU environment resources built from an equirect HDR (path or array).
 
-    Attributes: ``cube`` (radiance, ``cube_size``, full mips), ``specular`` (prefiltered, ``specular_mips``
-    levels), ``sh`` (9, 3) float32 E/pi coefficients of the unscaled radiance, ``sh_packed`` (9, 4)
-    float32 with intensity applied (see sh.pack_sh), ``intensity``, ``built``, ``nbytes``.
+    Attributes: ``cube`` (radiance x ``radiance_scale``, ``cube_size``, full mips), ``specular``
+    (prefiltered, ``specular_mips`` levels, also x ``radiance_scale``), ``sh`` (9, 3) float32 E/pi
+    coefficients of the unscaled radiance, ``sh_packed`` (9, 4) float32 with intensity applied (see
+    sh.pack_sh; its w, the cubes' factor, is intensity / radiance_scale), ``intensity``, ``built``, ``nbytes``.
     """
 
     def __init__(self, device, equirect, cube_size: int = 256, intensity: float = 1.0,
@@ -104,6 +105,7 @@ class EnvironmentMaps:
         self.built = False
         self._scratch = []
         self.on_record = None  # called with the build's encoder once the build is recorded
+        self.radiance_scale = 1.0  # what the cubes' texels are the radiance times (set below / from_levels)
         self.specular_size, self.requested_specular_mips = spec, specular_mips
         if equirect is _CACHED:  # from_levels fills in the rest
             self._make_cubes(cube_size, spec, specular_mips)
@@ -115,8 +117,13 @@ class EnvironmentMaps:
         self.sh = prepared.sh.astype(np.float32)
 
         h, w = img.shape[:2]
+        # The cubes hold radiance x radiance_scale: an environment brighter than f16 (a real sun reaches
+        # 1e5..1e9) is scaled down as a whole instead of clipped, so reflections keep the sun's energy;
+        # the renderer divides it back out through Frame.env_intensity (and multiplies the SH by it).
+        peak = float(img.max()) if img.size else 0.0
+        self.radiance_scale = F16_SAFE_MAX / peak if peak > F16_SAFE_MAX else 1.0
         rgba = np.empty((h, w, 4), dtype=np.float16)
-        rgba[..., :3] = np.minimum(img, F16_SAFE_MAX)  # sun pixels above f16 range would become Inf
+        rgba[..., :3] = np.minimum(img * np.float32(self.radiance_scale), F16_SAFE_MAX)
         rgba[..., 3] = 1.0
         self.equirect = Texture(device, w, h, "rgba16float", usage=SAMPLED | COPY_DST, mips=1,
                                 label=f"{label}.equirect")
@@ -126,7 +133,7 @@ class EnvironmentMaps:
     @classmethod
     def from_levels(cls, device, cube_levels, specular_levels, sh, source_shape, cube_size: int = 256,
                     intensity: float = 1.0, specular_size: int | None = None, specular_mips: int = 6,
-                    prefilter_samples: int = 64, label: str = "env"):
+                    prefilter_samples: int = 64, label: str = "env", radiance_scale: float = 1.0):
         """Built maps from the mip levels a build produced (``environment/disk.py``): nothing to build."""
         maps = cls(device, _CACHED, cube_size, intensity, specular_size, specular_mips, prefilter_samples, label)
         if len(cube_levels) != maps.cube.mips or len(specular_levels) != maps.specular.mips:
@@ -138,6 +145,7 @@ class EnvironmentMaps:
             maps.specular.upload_layers(level, mip)
         maps.sh = np.asarray(sh, np.float32).reshape(9, 3)
         maps.source_shape = tuple(int(x) for x in source_shape)
+        maps.radiance_scale = float(radiance_scale)
         maps.equirect = None
         maps.built = True
         return maps
@@ -174,7 +182,9 @@ class EnvironmentMaps:
 
     @property
     def sh_packed(self) -> np.ndarray:
-        return pack_sh(self.sh, self.intensity)
+        packed = pack_sh(self.sh, self.intensity)
+        packed[0, 3] = self.intensity / self.radiance_scale  # what the cubes' texels are multiplied by
+        return packed
 
     @property
     def nbytes(self) -> int:

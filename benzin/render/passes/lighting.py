@@ -11,6 +11,7 @@ the punctual lights instead of the image (the "cluster_error" view, for tests an
 from __future__ import annotations
 
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ..environment.dfg import dfg_view
 from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
                         LIGHTS_ENV_GROUP)
 from ..graph import TextureDesc
@@ -54,6 +55,7 @@ def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None,
         res["env_cube"] = ctx.view(env)
         res["env_sampler"] = ctx.device.samplers.linear_clamp
         res["env_sh"] = ctx.extra.env_sh_buffer
+        res["env_dfg"] = dfg_view(ctx.device)
     if sky:
         res["sky_cube"] = ctx.view(sky)
     return res
@@ -101,7 +103,7 @@ class LightingPass:
         for n in self.gbuffer.reads():
             b.read(n, "sampled")
         declare_lights_env(b, self.clusters, self.env, self.sky, self.lut)
-        b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 1)))
+        b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 0)))
         b.write(self.output, "storage" if self.mode == "compute" else "attachment")
         b.shader(self.shader, self.defines)
 
