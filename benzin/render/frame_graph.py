@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 
 from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK
 from .bindings import IDS_FORMAT, IDS_NAME, VIS_FORMAT, raster_gbuffer, visibility_gbuffer
-from .gpu_structs import CLUSTER_VIEWS
+from .gpu_structs import CLUSTER_VIEWS, LIT_VIEWS
 from .outputs import DEPTH_LINEAR, HDR, ID_OUTPUTS, OUTPUT, plan_outputs
 from .passes.antialias import add_antialiased_output
 from .passes.cluster_debug import ClusterHeatPass, ClusterStatsPass
@@ -123,7 +123,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
     gb = f.gbuffer()
     depth_attachment = gb.depth  # what hardware depth tests (BLEND, the fragment path's sky) use
-    lit = f.view in ("final", "cluster_error")
+    lit = f.view in LIT_VIEWS
     check = f.view == "cluster_error"  # clustered minus brute-force lighting, no sky
     sky = ENV_CUBE if env and not check and not f.transparent_background else None
     if f.geometry == "visibility":

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from .output_decode import FrameRecord, decode_all
+from .gpu_structs import LIT_VIEWS
 from .outputs import DEFAULT_OUTPUTS, LIT_OUTPUTS, OUTPUT, OUTPUT_NAMES, check_outputs, sources
 from .uniforms import camera_projection
 
@@ -21,7 +22,7 @@ def requested(outputs, settings, want_hdr: bool) -> frozenset:
     names = check_outputs(DEFAULT_OUTPUTS if outputs is None else outputs)
     if want_hdr and "hdr" not in names:
         names = names + ("hdr",)
-    if settings.view != "final":
+    if settings.view not in LIT_VIEWS:
         lit = [n for n in names if n in LIT_OUTPUTS - {"color"}]
         if lit:
             raise ConfigError(f"outputs {', '.join(lit)} need view 'final' (the debug view {settings.view!r} "

@@ -197,6 +197,7 @@ VIEW_MODES = ("final", "albedo", "normal", "emissive", "roughness", "metalness",
 # and of the candidates its clusters hold; "cluster_error" is the lit frame's punctual-light sum against brute
 # force (relative difference per channel, in the HDR image).
 CLUSTER_VIEWS = ("lights", "clusters")
+LIT_VIEWS = ("final", "cluster_error")  # the views that run the lighting (and write the HDR image)
 TONEMAPS = ("none", "reinhard", "aces", "neutral")
 
 
