@@ -45,8 +45,12 @@ import os, resource, sys
 resource.setrlimit(resource.RLIMIT_AS, (6 << 30, 6 << 30))  # a safety net far above RSS_CAP, not the check
 from benzin.cli import main
 rc = main(["inspect", "--json", *sys.argv[1:]])
+# VmHWM, this process's own peak: ru_maxrss is not, Linux carries the parent's peak into a child across
+# vfork + exec (subprocess's default), so a pytest process that once grew past RSS_CAP failed every batch
+with open("/proc/self/status") as status:
+    peak_kib = next(int(line.split()[1]) for line in status if line.startswith("VmHWM:"))
 with open(os.environ["FUZZ_RSS_FILE"], "w") as fh:
-    fh.write(str(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024))
+    fh.write(str(peak_kib * 1024))
 sys.exit(rc)
 """
 
