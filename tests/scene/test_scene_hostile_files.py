@@ -231,3 +231,19 @@ def test_gpu_instancing_is_one_array_not_an_object_per_instance(builder, tmp_pat
     assert np.allclose(lo, 0) and np.allclose(hi, [1, 1, 0])
     refuse(_instanced(type(builder)(), tmp_path, 2_000_000), "/nodes/0/extensions/EXT_mesh_gpu_instancing",
            "2000000 instance matrices", max_decoded_bytes=256 << 20)
+
+
+def test_instance_matrices_are_charged_before_their_float64_copies(builder, tmp_path):
+    """4M instances whose TRANSLATION is zeros: the 48 MiB float32 column fits a 64 MiB budget, the
+    matrices do not. The float64 copy of the column (96 MiB) used to be made before the matrices were
+    charged, so the refusal came after allocating over twice the budget (the fuzz run's tiny files with
+    16M instances peaked at 430 MiB for a 384 MiB budget); now the charge comes first."""
+    p = _instanced(builder, tmp_path, 1 << 22)
+    tracemalloc.start()
+    try:
+        refuse(p, "/nodes/0/extensions/EXT_mesh_gpu_instancing", "4194304 instance matrices",
+               max_decoded_bytes=64 << 20)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 1.25 * (64 << 20), peak

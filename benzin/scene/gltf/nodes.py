@@ -167,8 +167,7 @@ def mesh_instances(doc: Document, nodes: list) -> list:
                                    ("SCALE", "VEC3", (1, 1, 1))):
             if name in attrs:
                 acc = doc.ref(attrs, name, ep + "/attributes", "accessors", required=True)
-                cols[name] = read_float(doc, acc, f"{ep}/attributes/{name}", (typ,),
-                                        (5126, 5120, 5121, 5122, 5123)).astype(np.float64)
+                cols[name] = read_float(doc, acc, f"{ep}/attributes/{name}", (typ,), (5126, 5120, 5121, 5122, 5123))
         counts = {len(v) for v in cols.values()}
         if len(counts) > 1:
             doc.fail(ep + "/attributes", f"instance attribute counts differ: { {k: len(v) for k, v in cols.items()} }")
@@ -176,8 +175,10 @@ def mesh_instances(doc: Document, nodes: list) -> list:
             out.append(MeshInstance(mesh=node.mesh, world=node.world, node=ni))
             continue
         n = counts.pop()
-        # the matrices and compose_trs's temporaries (about 6 (N, 4, 4)-sized float64 arrays)
-        doc.budget.charge(n * 768, ep, f"{n} instance matrices")
+        # charged before any float64 copy is made: the matrices and compose_trs's temporaries (about 6
+        # (N, 4, 4)-sized float64 arrays), and the T, R, S columns in float64 (10 doubles an instance)
+        doc.budget.charge(n * (768 + 80), ep, f"{n} instance matrices")
+        cols = {k: v.astype(np.float64) for k, v in cols.items()}
         t = cols.get("TRANSLATION", np.zeros((n, 3)))
         r = cols.get("ROTATION", np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
         s = cols.get("SCALE", np.ones((n, 3)))
