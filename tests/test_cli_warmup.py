@@ -2,8 +2,17 @@
 where the driver keeps one), says where it is, and does nothing but say so when caching is off."""
 
 import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+# the built-in scene's permutations: the environment's cube and prefilter, three G-buffer material
+# variants, lighting, and tonemap for the offscreen output and for the window's format
+MIN_WGSL = 8
 
 
 def test_where_and_off(monkeypatch, tmp_path, capsys):
@@ -18,16 +27,20 @@ def test_where_and_off(monkeypatch, tmp_path, capsys):
 
 
 @pytest.mark.gpu
-def test_warmup_fills_the_cache(monkeypatch, tmp_path, capsys):
-    from benzin.cli import main
-
-    monkeypatch.setenv("BENZIN_CACHE", str(tmp_path))
-    assert main(["warmup", "--json"]) == 0
-    res = json.loads(capsys.readouterr().out)
+def test_warmup_fills_the_cache(tmp_path):
+    """In a fresh process, as a user runs it: in this one, earlier tests' shaders are already preprocessed
+    in memory (the device is shared) and would not be written again."""
+    env = dict(os.environ, BENZIN_CACHE=str(tmp_path),
+               PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.run([sys.executable, "-m", "benzin.cli", "warmup", "--json"], capture_output=True, text=True,
+                          env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    res = json.loads(proc.stdout)
     assert res["cache"] == str(tmp_path) and res["scenes"] == ["built-in scene"] and res["pipelines"] > 0
-    # (>= 1 WGSL entry: after other tests in the same process, shaders already preprocessed in memory
-    # are not written again; alone, a fresh process writes every one)
-    assert res["after"]["env"]["files"] == 1 and res["after"]["wgsl"]["files"] >= 1
     assert all(v["files"] == 0 for v in res["before"].values())  # it started empty
+    # one WGSL entry per (file, defines) that warmup preprocessed, at least the built-in scene's
+    wgsl = res["after"]["wgsl"]["files"]
+    assert wgsl == res["shaders"]["preprocessed"] and wgsl >= MIN_WGSL, res["shaders"]
+    assert res["after"]["env"]["files"] == 1
     entries = list((tmp_path / "env").rglob("*.bzc"))
     assert len(entries) == 1 and entries[0].stat().st_size > 1 << 20  # the prefiltered cubes

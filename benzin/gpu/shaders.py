@@ -131,7 +131,10 @@ class ShaderManager:
 
     @property
     def stats(self) -> dict:
-        return {"modules": len(self._modules), "hits": self.hits, "misses": self.misses}
+        """modules compiled, their hits and misses, and the (file, defines) sources preprocessed (or read
+        from disk) since the device was made or a ``register`` last changed a virtual file."""
+        return {"modules": len(self._modules), "hits": self.hits, "misses": self.misses,
+                "preprocessed": len(self._sources)}
 
 
 def _freeze(defines):

@@ -51,7 +51,8 @@ def warmup(models=(), size=(64, 64), settings: RenderSettings | None = None, dev
         r.render(world, camera, target=window).read()  # the window format; the read waits for the GPU
         drawn.append(name)
     pipelines = r.device.pipelines.count
+    shaders = r.device.shaders.stats  # in a fresh process (the CLI's) what these scenes needed, no more
     r.close()  # writes the environment entries still pending
     window.destroy()
-    return {"cache": str(root) if root else None, "scenes": drawn, "pipelines": pipelines,
+    return {"cache": str(root) if root else None, "scenes": drawn, "pipelines": pipelines, "shaders": shaders,
             "seconds": round(time.perf_counter() - t0, 3), "before": before, "after": _entries(root)}

@@ -104,7 +104,7 @@ def test_shader_cache_hits(device, tmp_path):
     m2 = sm.module("a.wgsl", {"VALUE": "1.0"})
     m3 = sm.module("a.wgsl", {"VALUE": "2.0"})
     assert m1 is m2 and m3 is not m1
-    assert sm.stats["hits"] == 1 and sm.stats["misses"] == 2
+    assert sm.stats["hits"] == 1 and sm.stats["misses"] == 2 and sm.stats["preprocessed"] == 2
 
 
 def test_bad_wgsl_is_reported_at_its_own_file_and_line(device, tmp_path):
