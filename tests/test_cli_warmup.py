@@ -41,6 +41,9 @@ def test_warmup_fills_the_cache(tmp_path):
     # one WGSL entry per (file, defines) that warmup preprocessed, at least the built-in scene's
     wgsl = res["after"]["wgsl"]["files"]
     assert wgsl == res["shaders"]["preprocessed"] and wgsl >= MIN_WGSL, res["shaders"]
-    assert res["after"]["env"]["files"] == 1
     entries = list((tmp_path / "env").rglob("*.bzc"))
+    if res["backend"].lower() in ("gl", "opengl"):  # kept nowhere on GL (render/environment/disk.py says why)
+        assert res["after"]["env"]["files"] == 0 and not entries
+        return
+    assert res["after"]["env"]["files"] == 1
     assert len(entries) == 1 and entries[0].stat().st_size > 1 << 20  # the prefiltered cubes

@@ -52,7 +52,9 @@ def warmup(models=(), size=(64, 64), settings: RenderSettings | None = None, dev
         drawn.append(name)
     pipelines = r.device.pipelines.count
     shaders = r.device.shaders.stats  # in a fresh process (the CLI's) what these scenes needed, no more
+    backend = r.device.backend  # on GL the environment is not kept (render/environment/disk.py says why)
     r.close()  # writes the environment entries still pending
     window.destroy()
     return {"cache": str(root) if root else None, "scenes": drawn, "pipelines": pipelines, "shaders": shaders,
+            "backend": backend,
             "seconds": round(time.perf_counter() - t0, 3), "before": before, "after": _entries(root)}
