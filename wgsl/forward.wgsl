@@ -37,6 +37,9 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     s.ext.transmitted = refracted_radiance(s, v, in.pos_rel);
 #endif
 #endif
+#ifdef SHADOWS
+    shadow_begin((view.view_from_world * vec4<f32>(in.world_pos, 1.0)).xyz, s.normal, in.position.xy);
+#endif
     var c = shade_base(s, v);
 #ifdef LIGHTS
     let vp = (view.view_from_rel * vec4<f32>(in.pos_rel, 1.0)).xyz;

@@ -33,6 +33,9 @@ fn shade_pixel(p: vec2<i32>, depth: f32) -> vec3<f32> {
 #ifdef CLUSTER_CHECK
     return cluster_check(s, pos_rel, vp, v, vec2<u32>(p));
 #else
+#ifdef SHADOWS
+    shadow_begin(vp, s.normal, vec2<f32>(p) + vec2<f32>(0.5));
+#endif
     var c = shade_base(s, v);
 #ifdef LIGHTS
     c = c + shade_lights(s, pos_rel, vp, v, vec2<u32>(p));

@@ -30,6 +30,9 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
 #ifdef CLUSTER_CHECK
     return vec4<f32>(clamp_hdr(cluster_check(s, pos_rel, vp, v, vec2<u32>(pos.xy))), 1.0);
 #else
+#ifdef SHADOWS
+    shadow_begin(vp, s.normal, pos.xy);
+#endif
     var c = shade_base(s, v);
 #ifdef LIGHTS
     c = c + shade_lights(s, pos_rel, vp, v, vec2<u32>(pos.xy));

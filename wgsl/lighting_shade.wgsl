@@ -10,6 +10,9 @@
 #ifdef SHADE_EXT
 #include "lighting_shade_ext.wgsl"
 #endif
+#ifdef SHADOWS
+#include "common_shadow.wgsl"
+#endif
 
 #ifdef LIGHTS
 #include "common_clusters.wgsl"
@@ -32,6 +35,11 @@ fn shade_light(s: Surface, p: vec3<f32>, v: vec3<f32>, light: Light) -> vec3<f32
         let cone = spots[light.spot];
         att = att * spot_attenuation(cone.direction, -l, cone.scale, cone.offset);
     }
+#ifdef SHADOWS
+    if (att > 0.0 && dot(s.normal, l) > 0.0) {
+        att = att * light_shadow(light, l);
+    }
+#endif
     return brdf_direct(s, v, l, (light.color * frame.exposure) * att);
 }
 
@@ -42,7 +50,13 @@ fn shade_light(s: Surface, p: vec3<f32>, v: vec3<f32>, light: Light) -> vec3<f32
 fn shade_base(s: Surface, v: vec3<f32>) -> vec3<f32> {
     var c = vec3<f32>(0.0);
     if (frame.sun_intensity > 0.0) {
-        c = c + brdf_direct(s, v, -frame.sun_direction, frame.sun_color * frame.sun_intensity);
+        var sun = frame.sun_color * frame.sun_intensity;
+#ifdef SHADOWS
+        if (dot(s.normal, -frame.sun_direction) > 0.0) {
+            sun = sun * sun_shadow();
+        }
+#endif
+        c = c + brdf_direct(s, v, -frame.sun_direction, sun);
     }
 #ifdef SHADE_EXT
     c = c + ibl_ext_terms(s, v) * s.occlusion;  // lighting_shade_ext.wgsl

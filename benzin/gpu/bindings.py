@@ -77,6 +77,8 @@ class Slot:
             var = f"var {self.name}: texture_storage_{dim}<{self.format}, {_ACCESS[self.access]}>"
         elif k in ("sampler", "nonfiltering-sampler"):
             var = f"var {self.name}: sampler"
+        elif k == "comparison-sampler":
+            var = f"var {self.name}: sampler_comparison"
         else:
             raise GpuError(f"slot {self.name!r}: unknown binding kind {k!r}")
         return f"@group({group}) @binding({index}) {var};"

@@ -43,7 +43,8 @@ BLENDS = {
 @dataclass(frozen=True)
 class Binding:
     """One bind group layout entry. ``kind``: uniform, storage, read-only-storage, texture,
-    unfilterable-texture, depth-texture, uint-texture, storage-texture, sampler, nonfiltering-sampler."""
+    unfilterable-texture, depth-texture, uint-texture, storage-texture, sampler, nonfiltering-sampler,
+    comparison-sampler (depth compare: ``textureSampleCompare``, shadow maps)."""
 
     binding: int
     kind: str
@@ -67,8 +68,9 @@ class Binding:
             e["texture"] = {"sample_type": sample, "view_dimension": self.view_dimension, "multisampled": False}
         elif k == "storage-texture":
             e["storage_texture"] = {"access": self.access, "format": self.format, "view_dimension": self.view_dimension}
-        elif k in ("sampler", "nonfiltering-sampler"):
-            e["sampler"] = {"type": "filtering" if k == "sampler" else "non-filtering"}
+        elif k in ("sampler", "nonfiltering-sampler", "comparison-sampler"):
+            e["sampler"] = {"type": {"sampler": "filtering", "nonfiltering-sampler": "non-filtering",
+                                     "comparison-sampler": "comparison"}[k]}
         else:
             raise GpuError(f"unknown binding kind {k!r}")
         return e

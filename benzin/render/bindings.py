@@ -48,7 +48,9 @@ GBUFFER_GROUP = Group(
     Slot("material_ext", "read-only-storage", "array<MaterialExt>", when="MATERIAL_EXT"),
 )
 # Punctual lights with their clusters and the environment (specular cube, its sampler, SH irradiance),
-# each only when the frame has them; with SKY also the radiance cube the sky is drawn from (common_sky.wgsl).
+# each only when the frame has them; with SKY also the radiance cube the sky is drawn from (common_sky.wgsl);
+# with SHADOWS the shadow atlas (compared, and with SHADOW_RAW also read raw, for the PCSS blocker search:
+# two views of one depth texture), its views and knobs (common_shadow.wgsl).
 LIGHTS_ENV_GROUP = Group(
     "lights_env",
     Slot("lights", "read-only-storage", "array<Light>", when="LIGHTS"),
@@ -67,6 +69,11 @@ LIGHTS_ENV_GROUP = Group(
     Slot("brdf_lut", "texture", when="BRDF_LUT"),
     Slot("lut_sampler", "sampler", when="BRDF_LUT"),
     Slot("transmission_src", "texture", when="TRANSMISSION"),
+    Slot("shadow_atlas", "depth-texture", when="SHADOWS"),
+    Slot("shadow_compare", "comparison-sampler", when="SHADOWS"),
+    Slot("shadow_info", "uniform", "ShadowInfo", when="SHADOWS"),
+    Slot("shadow_views", "read-only-storage", "array<ShadowView>", when="SHADOWS"),
+    Slot("shadow_depth", "unfilterable-texture", when="SHADOW_RAW"),
 )
 
 # --- pass-private groups --------------------------------------------------------------------------
@@ -123,6 +130,8 @@ CLUSTER_SCAN_GROUP = Group(
     Slot("sums", "storage", "array<u32>", visibility=COMPUTE),
     Slot("params", "uniform", "vec4<u32>", visibility=COMPUTE),  # x: values to read, y: values to write
 )
+# The shadow pass: the culled draw indices of every tile (the vertex shader reads its draw through them).
+SHADOW_CASTERS_GROUP = Group("shadow_casters", Slot("shadow_casters", "read-only-storage", "array<u32>"))
 SKY_GROUP = Group("sky", Slot("sky_cube", "texture", view_dimension="cube", visibility=FRAGMENT),
                   Slot("env_sampler", "sampler", visibility=FRAGMENT))
 
@@ -249,6 +258,7 @@ def visibility_gbuffer(normal_encoding: str, emissive: bool, ext: bool = False) 
 # --- shader layouts (one per entry shader; the WGSL includes gen_layout_<name>.wgsl) --------------
 # gbuffer.wgsl, vis.wgsl, points_lines.wgsl
 GEOMETRY_LAYOUT = ShaderLayout("geometry", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES)
+SHADOW_LAYOUT = ShaderLayout("shadow", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, SHADOW_CASTERS_GROUP)
 FORWARD_LAYOUT = ShaderLayout("forward", FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES, LIGHTS_ENV_GROUP)
 VIS_RESOLVE_GROUP = Group(
     "resolve_out",
@@ -268,6 +278,7 @@ CLUSTER_SCAN_LAYOUT = ShaderLayout("cluster_scan", CLUSTER_SCAN_GROUP)
 CLUSTER_STATS_GROUP = Group("cluster_stats", Slot("stats", "storage", "array<atomic<u32>>", visibility=COMPUTE,
                                                  when="STATS"))
 CLUSTER_DEBUG_LAYOUT = ShaderLayout("cluster_debug", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP, CLUSTER_STATS_GROUP)
+SHADOW_DEBUG_LAYOUT = ShaderLayout("shadow_debug", FRAME_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP)
 TONEMAP_LAYOUT = ShaderLayout("tonemap", FRAME_GROUP, TONEMAP_GROUP)
 SKY_LAYOUT = ShaderLayout("sky", FRAME_GROUP, SKY_GROUP)
 DEFORM_LAYOUT = ShaderLayout("deform", DEFORM_GROUP)
@@ -279,5 +290,5 @@ DEPTH_LINEAR_GROUP = Group("depth_linear", Slot("depth", "unfilterable-texture",
                            Slot("out_depth", "storage-texture", format=DEPTH_LINEAR_FORMAT, visibility=COMPUTE))
 DEPTH_LINEAR_LAYOUT = ShaderLayout("depth_linear", FRAME_GROUP, DEPTH_LINEAR_GROUP)
 
-for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT):
+for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT, SHADOW_LAYOUT):
     assert _layout.index("textures") == TEXTURE_TABLES_INDEX, _layout.name

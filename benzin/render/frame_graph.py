@@ -28,6 +28,8 @@ from .passes.env_build import EnvBuildPass
 from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
 from .passes.points_lines import PointsLinesPass
+from .passes.shadow import SHADOW_INFO, SHADOW_VIEWS, ShadowInputs, ShadowPass, shadow_defines
+from .passes.shadow_debug import SHADOW_DEBUG_VIEWS, ShadowDebugPass
 from .passes.sky import SkyPass
 from .passes.tonemap import TonemapPass
 from .passes.transmission import TransmissionCopyPass, TransmissionPass
@@ -44,6 +46,7 @@ BRDF_LUT = "brdf_lut"  # the BRDF lookup table (render/brdf_lut.py): only frames
 VERTICES = "scene.vertices"  # the geometry pool's vertex buffer (the deformation pass writes its deformed region)
 __all__ = ["DEPTH_LINEAR", "ENV_CUBE", "ENV_SPECULAR", "HDR", "LIGHTS", "OUTPUT", "VERTICES", "FrameFeatures",
            "build_frame_graph"]
+SHADOW_IMPORTS = (SHADOW_INFO, SHADOW_VIEWS)  # the shadow system's records (render/shadows/system.py)
 
 
 @dataclass(frozen=True)
@@ -77,6 +80,7 @@ class FrameFeatures:
     light_capacity: int = 0  # lights the cluster buffers hold (clusters.light_capacity: a power of two)
     cluster_stats: bool = False  # lights-per-pixel statistics into "clusters.stats" (the benchmark's)
     light_loop: str = "compacted"  # "compacted" | "direct" (resolved from "auto" per adapter)
+    shadows: object = None  # shadows.ShadowFeatures (atlas size, filter), None when no light casts
 
     @property
     def ext_features(self) -> frozenset:
@@ -149,7 +153,12 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
     if lights and (lit or f.view in CLUSTER_VIEWS):
         clusters = ClusterNames(lights=LIGHTS, spots=SPOTS)
         passes["clusters"] = ClusterPasses(f.size, f.light_capacity, clusters).add_to(graph)
-    if f.view in CLUSTER_VIEWS:
+    shadows = None
+    if f.shadows is not None and (f.view == "final" or f.view in SHADOW_DEBUG_VIEWS):
+        shadows = ShadowInputs(shadow_defines(f.shadows), add(ShadowPass(f.shadows.atlas, f.opaque_permutations)).atlas)
+    if f.view in SHADOW_DEBUG_VIEWS:
+        add(ShadowDebugPass(f.view, gb, shadows, OUTPUT, f.output_format))
+    elif f.view in CLUSTER_VIEWS:
         add(ClusterHeatPass(gb, clusters, OUTPUT, f.output_format))
     elif not lit:
         add(DebugViewPass(gb, OUTPUT, f.output_format))
@@ -157,16 +166,16 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
         lut = BRDF_LUT if f.needs_lut else None
         add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut, ext_features=f.ext_features,
-                         clusters=clusters, check=check, light_loop=f.light_loop))
+                         clusters=clusters, check=check, light_loop=f.light_loop, shadows=shadows))
         if sky and f.lighting == "fragment":
             add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
         if f.transmission_permutations and not check:  # (cluster_error: the error of the other passes)
             add(TransmissionCopyPass(hdr))
             add(TransmissionPass(f.transmission_permutations, lights, env, hdr, depth_attachment, lut,
-                                 clusters=clusters, light_loop=f.light_loop))
+                                 clusters=clusters, light_loop=f.light_loop, shadows=shadows))
         if f.blend:
             add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut, clusters=clusters,
-                                check=check, light_loop=f.light_loop))
+                                check=check, light_loop=f.light_loop, shadows=shadows))
         if f.cluster_stats and clusters is not None:
             add(ClusterStatsPass(gb, clusters))
         if f.antialias == "none":

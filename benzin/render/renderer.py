@@ -29,8 +29,8 @@ from . import readback_frames
 from .brdf_lut import brdf_lut_texture
 from .clusters import default_light_loop, light_capacity
 from .frame_keys import UNSET, Memo, snapshot
-from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, SPOTS, VERTICES, FrameFeatures,
-                          build_frame_graph)
+from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, SHADOW_IMPORTS, SPOTS, VERTICES,
+                          FrameFeatures, build_frame_graph)
 from .frame_outputs import capture, read, requested
 from .frame_state import FrameState
 from .id_tables import IdTables
@@ -40,6 +40,7 @@ from .passes.env_build import EnvBuildPass
 from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
+from .shadows import ShadowSystem
 from .uniforms import camera_view, exposure_scale, pack_frame
 
 
@@ -56,6 +57,7 @@ class Renderer:
         self.envs = EnvironmentCache(self.device)
         self.pool = TransientPool(self.device)
         self.state = FrameState(self.device, self.scene)
+        self.shadows = self.state.shadows = ShadowSystem(self.device)
         self.timers = GpuTimers(self.device) if timers else None
         # The CPU may record at most 3 frames ahead of the GPU (the thesis's frames in flight).
         self.frames = FramesInFlight(self.device.queues.graphics, count=3)
@@ -128,7 +130,8 @@ class Renderer:
         return (w, h)
 
     # --- what the frame needs -----------------------------------------------------------------
-    def frame_features(self, env, out_format, out_storage, want_hdr, outputs=frozenset({"color"})) -> FrameFeatures:
+    def frame_features(self, env, out_format, out_storage, want_hdr, outputs=frozenset({"color"}),
+                       shadows=None) -> FrameFeatures:
         s, scene = self.settings, self.scene
         return FrameFeatures(
             size=self.internal_size, output_size=self.size, output_format=out_format, output_storage=out_storage,
@@ -144,7 +147,7 @@ class Renderer:
             transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats,
             light_loop=default_light_loop(self.device) if s.light_loop == "auto" else s.light_loop, outputs=outputs,
             point_line_permutations=scene.point_line_permutations,
-            transparent_background=s.transparent_background)
+            transparent_background=s.transparent_background, shadows=shadows)
 
     def _imports(self, env, out_obj, features=None):
         """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""
@@ -159,6 +162,8 @@ class Renderer:
             objs[VERTICES] = self.scene.geometry.vertices
             deform = self.scene.deformer.buffers()
             objs.update({name: deform[slot] for slot, name in DEFORM_INPUTS.items()})
+        if self.shadows.features is not None:
+            objs.update(zip(SHADOW_IMPORTS, (self.shadows.info, self.shadows.views)))
         return objs
 
     def _plan_for(self, features, imports, out_format):
@@ -268,14 +273,17 @@ class Renderer:
             return None
         out_obj, out_format, out_storage = resolved
         scene = self.scene
+        # Shadows are planned every frame (camera or lights may have moved; the system caches what is still).
+        shadows = self.shadows.update(self.settings, scene, self.lights, camera, self.internal_size, self._sun())
         features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
                         self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
                         env is not None and env.built, self.keep_gbuffer,
-                        scene.deformer.active, raster_mode(self.device), names)  # (a device fact, but tests vary it)
+                        scene.deformer.active, raster_mode(self.device), names,  # (a device fact, but tests vary it)
+                        shadows)
         features = self._features_memo.get(features_key)
         if features is UNSET:
             features = self._features_memo.put(features_key, self.frame_features(env, out_format, out_storage,
-                                                                                 want_hdr, names))
+                                                                                 want_hdr, names, shadows))
         self._plan_for(features, self._imports(env, out_obj, features), out_format)
         self.frames.begin_frame()
         timers = self.timers
@@ -315,6 +323,14 @@ class Renderer:
             target.present()
         return out_obj
 
+    def _sun(self):
+        """The frame's sun: the settings' when it shines, else the world's strongest directional light."""
+        sun = self.settings.sun
+        if self.lights.sun is not None and sun.intensity <= 0:
+            d, c, i = self.lights.sun
+            sun = type(sun)(direction=tuple(d), color=tuple(c), intensity=i, shadow=self.lights.sun_shadow)
+        return sun
+
     def _write_uniforms(self, camera, ts, env, settings_key):
         """Frame + View into the one uniform record, each packed again only when its inputs changed."""
         s, lights = self.settings, self.lights
@@ -322,10 +338,7 @@ class Renderer:
         frame_key = (settings_key, self.size, lights.count, id(sun), env, self.envs.intensity)
         if self._frame_memo.get(frame_key) is UNSET:
             self._frame_memo.put(frame_key, sun)  # holds the sun tuple: its id is not reused while keyed
-            sun_setting = s.sun
-            if sun is not None and sun_setting.intensity <= 0:
-                d, c, i = sun
-                sun_setting = type(sun_setting)(direction=tuple(d), color=tuple(c), intensity=i)
+            sun_setting = self._sun()
             # the cubes and SH hold radiance x radiance_scale (environment/maps.py: suns beyond f16)
             env_intensity = s.env_intensity * (self.envs.intensity / env.radiance_scale if env is not None else 0.0)
             packed = s.copy(background=(0.0, 0.0, 0.0)) if s.transparent_background else s  # empty: 0, alpha 0
@@ -363,6 +376,7 @@ class Renderer:
             self.readback = None
         self.scene.release()
         self.lights.release()
+        self.shadows.release()
         self.envs.clear()
         self.state.destroy()
         self.pool.clear()

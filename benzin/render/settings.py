@@ -11,6 +11,7 @@ from ..errors import ConfigError
 from ..scene import limits
 from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
 from .gpu_structs import TONEMAPS, VIEW_MODES
+from .shadows.config import SHADOW_MODES, ShadowSettings
 
 NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
 LIGHTING_MODES = ("auto", "compute", "fragment")
@@ -24,7 +25,7 @@ LIGHT_LOOPS = ("auto", "compacted", "direct")  # how a pixel walks its clusters'
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
            "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS,
-           "light_loop": LIGHT_LOOPS}
+           "light_loop": LIGHT_LOOPS, "shadows": SHADOW_MODES}
 
 
 @dataclass
@@ -34,6 +35,7 @@ class Sun:
     direction: tuple = (-0.3, -1.0, -0.4)
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 0.0
+    shadow: bool = True  # casts cascaded shadows when it shines (and ``RenderSettings.shadows`` allows)
 
 
 @dataclass
@@ -58,12 +60,14 @@ class RenderSettings:
     prefilter_samples: int = 64  # GGX samples per specular texel (quality knob; 4096 = the converged reference)
     specular_mips: int = 6  # prefiltered roughness levels, r = m / (mips - 1) (quality knob)
     transparent_background: bool = False  # empty pixels: colour 0, alpha 0 (no sky, no background colour)
+    shadows: str = "all"  # which lights cast: all (those that ask) | sun | none (see shadows/config.py)
+    shadow: ShadowSettings = field(default_factory=ShadowSettings)  # the shadow knobs
 
     def validated(self) -> RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
                            ("geometry", "geometry mode"), ("lighting", "lighting mode"),
                            ("antialias", "antialias mode"), ("mip_filter", "mip filter"),
-                           ("light_loop", "light loop")):
+                           ("light_loop", "light loop"), ("shadows", "shadow mode")):
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")
@@ -83,6 +87,12 @@ class RenderSettings:
         if not (1 <= int(self.prefilter_samples) <= 65535 and 2 <= int(self.specular_mips) <= 16):
             raise ConfigError(f"prefilter_samples {self.prefilter_samples} (1..65535) or specular_mips "
                               f"{self.specular_mips} (2..16) out of range")
+        if isinstance(self.shadow, dict):  # from JSON / keyword arguments: RenderSettings(shadow={"taps": 4})
+            try:
+                self.shadow = ShadowSettings(**self.shadow)
+            except TypeError as exc:
+                raise ConfigError(f"RenderSettings.shadow: {exc}") from None
+        self.shadow.validated()
         return self
 
     def copy(self, **changes) -> RenderSettings:

@@ -180,6 +180,7 @@ class PointLight(_Checked):
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0  # candela
     range: float | None = None  # None = infinite (inverse-square falloff only)
+    shadow: bool = False  # cast shadows (six faces in the renderer's shadow atlas; docs/shadows.md)
 
     _checks = _LIGHT_CHECKS
 
@@ -192,6 +193,7 @@ class SpotLight(_Checked):
     inner_cone_angle: float = 0.0
     outer_cone_angle: float = np.pi / 4
     direction: tuple = (0.0, 0.0, -1.0)  # used only when the entity has no Transform
+    shadow: bool = False  # cast shadows (one tile of the shadow atlas; six when the cone is wide)
 
     _checks = {**_LIGHT_CHECKS, "inner_cone_angle": limits.number, "outer_cone_angle": limits.number}
 
@@ -205,6 +207,7 @@ class DirectionalLight(_Checked):
     color: tuple = (1.0, 1.0, 1.0)
     intensity: float = 1.0  # lux
     direction: tuple = (0.0, -1.0, 0.0)  # direction light travels; replaced by Transform's -Z
+    shadow: bool = True  # the sun casts cascaded shadows (RenderSettings.shadows can turn them off)
 
     _checks = _LIGHT_CHECKS
 

@@ -27,6 +27,7 @@ class LightView:
     range: float | None = None
     inner_cone_angle: float = 0.0
     outer_cone_angle: float = 0.0
+    shadow: bool = False  # the light asks to cast shadows
 
 
 def _world(world: World, transforms, e):
@@ -56,7 +57,7 @@ def gather_lights(world: World, transforms=None) -> list:
                 d = normalize(np.asarray(light.direction, dtype=np.float64))
             lv = LightView(entity=e, type=typ, color=tuple(light.color), intensity=float(light.intensity), position=pos,
                            direction=d,
-                           range=getattr(light, "range", None))
+                           range=getattr(light, "range", None), shadow=bool(getattr(light, "shadow", False)))
             if typ == "spot":
                 lv.inner_cone_angle, lv.outer_cone_angle = light.inner_cone_angle, light.outer_cone_angle
             out.append(lv)

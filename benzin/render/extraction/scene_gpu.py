@@ -61,6 +61,7 @@ class Batch:
     center: np.ndarray  # model-space centre of the primitive (for back-to-front sorting)
     transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
     mode: str = MODE_TRIANGLES  # "points" and "lines" are drawn by their own pass (passes/points_lines.py)
+    radius: float = 0.0  # model-space radius of the primitive's box around ``center`` (shadow caster culling)
 
     @property
     def triangles(self) -> bool:
@@ -107,6 +108,8 @@ class SceneGPU:
         self._array_versions = ()
         self._records = DrawRecords()  # the draw records' numpy mirror, reused frame to frame
         self._draw_rows = self._draw_entity_rows  # or a slice when the rows are consecutive
+        self.draws_version = 0  # bumps whenever the draw records are rewritten (draw_world)
+        self._draw_world_cache = (-1, np.zeros((0, 4, 4)))
         self.triangles = 0
         self.vertices = 0
 
@@ -311,6 +314,7 @@ class SceneGPU:
         local = None if self._local_identity and self._local_now is self._draw_local else self._local_now
         mirrored = self._records.write(self.draw_buffer, worlds, self._draw_rows, local,
                                        self._draw_material, self._draw_base_vertex, self._draw_size)
+        self.draws_version += 1
         # A transform that started or stopped mirroring changes a draw's winding: regroup next frame.
         if np.any(mirrored != self._draw_mirrored):  # one comparison, not a loop over batches
             self._world_key = None
@@ -375,6 +379,18 @@ class SceneGPU:
     @property
     def draw_count(self) -> int:
         return len(self._draw_entity_rows)
+
+    @property
+    def draw_world(self) -> np.ndarray:
+        """(D, 4, 4) float64 world matrix per draw as last written: made when asked (the shadow system's
+        caster bounds), once per rewrite of the draw records (``draws_version``)."""
+        version, w = self._draw_world_cache
+        if version != self.draws_version:
+            w = self._worlds_now[self._draw_rows]
+            if not (self._local_identity and self._local_now is self._draw_local):
+                w = np.matmul(w, self._local_now)
+            self._draw_world_cache = (self.draws_version, w)
+        return w
 
     def _summary(self):
         """Facts about the batches the renderer asks every frame, computed once per structure change."""

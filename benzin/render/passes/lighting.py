@@ -23,8 +23,11 @@ TILE = 8  # compute lighting: 8x8 pixels per workgroup, so each 32-wide subgroup
 
 
 def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool = False, lut: bool = False,
-                       light_loop: str = "compacted") -> dict:
-    d = {"BRDF_LUT": 1} if lut else {}
+                       light_loop: str = "compacted", shadows=None) -> dict:
+    """LIGHTS_ENV_GROUP's defines; ``shadows`` is the frame's ShadowInputs (or None)."""
+    d = dict(shadows.defines) if shadows else {}
+    if lut:
+        d["BRDF_LUT"] = 1
     if lights:
         d["LIGHTS"] = 1
         if check:
@@ -39,11 +42,11 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool =
 
 
 def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None, lut: str | None = None,
-                         transmission: str | None = None) -> dict:
+                         transmission: str | None = None, shadows=None) -> dict:
     """LIGHTS_ENV_GROUP's slots from the graph resources: the lights and their ``clusters`` (ClusterNames),
-    ``env`` (specular cube), ``sky`` (radiance cube), ``lut`` (brdf_lut) and ``transmission`` (the opaque
-    image behind)."""
-    res = {}
+    ``env`` (specular cube), ``sky`` (radiance cube), ``lut`` (brdf_lut), ``transmission`` (the opaque
+    image behind) and ``shadows`` (ShadowInputs: the atlas and its records)."""
+    res = shadows.resources(ctx) if shadows else {}
     if lut:
         res["brdf_lut"] = ctx.view(lut)
         res["lut_sampler"] = ctx.device.samplers.linear_clamp
@@ -61,7 +64,10 @@ def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None,
     return res
 
 
-def declare_lights_env(b, clusters, env: str | None, sky: str | None = None, lut: str | None = None):
+def declare_lights_env(b, clusters, env: str | None, sky: str | None = None, lut: str | None = None,
+                       shadows=None):
+    if shadows:
+        shadows.declare(b)
     for name, usage in clusters.reads() if clusters is not None else ():
         b.read(name, usage)
     for cube in (env, sky, lut):
@@ -73,21 +79,23 @@ class LightingPass:
     """``gbuffer`` (+ ``lights``, ``env``) -> ``output`` (HDR), by compute or a fullscreen triangle.
 
     ``sky`` (the radiance cube; compute only) makes the kernel shade empty pixels with the sky.
-    ``clusters`` (ClusterNames) must be given with ``lights``.
+    ``clusters`` (ClusterNames) must be given with ``lights``; ``shadows`` (ShadowInputs) shadows the sun
+    and the local lights that cast.
     """
 
     name = "lighting"
 
     def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
                  sky: str | None = None, lut: str | None = None, ext_features=frozenset(), clusters=None,
-                 check: bool = False, light_loop: str = "compacted"):
+                 check: bool = False, light_loop: str = "compacted", shadows=None):
         self.mode = mode  # "compute" | "fragment"
-        self.gbuffer, self.lights, self.env, self.output = gbuffer, lights, env, output
+        self.gbuffer, self.lights, self.env, self.output, self.shadows = gbuffer, lights, env, output, shadows
         self.clusters = clusters if lights else None
         self.sky = sky if mode == "compute" else None
         self.lut = lut if gbuffer.ext else None  # the KHR_materials_* lobes (ext_features) need the LUT
         self.defines = {**gbuffer.define_dict,
-                        **lights_env_defines(bool(lights), bool(env), bool(self.sky), check, light_loop=light_loop),
+                        **lights_env_defines(bool(lights), bool(env), bool(self.sky), check, light_loop=light_loop,
+                                             shadows=shadows),
                         **(shade_ext_defines(ext_features) if self.lut else {})}
 
     @property
@@ -102,7 +110,7 @@ class LightingPass:
     def setup(self, b):
         for n in self.gbuffer.reads():
             b.read(n, "sampled")
-        declare_lights_env(b, self.clusters, self.env, self.sky, self.lut)
+        declare_lights_env(b, self.clusters, self.env, self.sky, self.lut, self.shadows)
         b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 0)))
         b.write(self.output, "storage" if self.mode == "compute" else "attachment")
         b.shader(self.shader, self.defines)
@@ -119,9 +127,9 @@ class LightingPass:
         dev, state = ctx.device, ctx.extra
         groups = [state.frame_group,
                   GBUFFER_GROUP.bind(dev, self.gbuffer.resources(ctx), self.defines, label="lighting gbuffer"),
-                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.clusters, self.env, self.sky, self.lut),
-                                        self.defines,
-                                        label="lighting lights+env")]
+                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.clusters, self.env, self.sky, self.lut,
+                                                                  shadows=self.shadows),
+                                        self.defines, label="lighting lights+env")]
         if self.mode == "compute":
             groups.append(HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.output)}, label="lighting output"))
         return dev.pipelines.get(self.config()), groups, ctx.texture(self.output).size

@@ -23,15 +23,15 @@ class TransparentPass:
 
     def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
                  depth: str = "depth", lut: str | None = None, clusters=None, check: bool = False,
-                 light_loop: str = "compacted"):
+                 light_loop: str = "compacted", shadows=None):
         self.permutations = permutations
-        self.lights, self.env, self.target, self.depth = lights, env, target, depth
+        self.lights, self.env, self.target, self.depth, self.shadows = lights, env, target, depth, shadows
         self.clusters = clusters if lights else None
         self.check = check and bool(lights)
         ext = any(f in EXT_FEATURES for p in permutations for f in p)
         self.lut = lut if ext else None  # KHR_materials_* lobes: the LUT, bound for every batch of the pass
         self.defines = lights_env_defines(bool(lights), bool(env), check=self.check, lut=bool(self.lut),
-                                          light_loop=light_loop)
+                                          light_loop=light_loop, shadows=shadows)
         self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
 
     def add_to(self, graph):
@@ -45,7 +45,7 @@ class TransparentPass:
             b.write(self.depth, "attachment")
         else:
             b.read(self.depth, "attachment-read")
-        declare_lights_env(b, self.clusters, self.env, lut=self.lut)
+        declare_lights_env(b, self.clusters, self.env, lut=self.lut, shadows=self.shadows)
         b.write(self.target, "attachment")
         for perm in self.permutations:
             b.shader("forward.wgsl", self.batch_defines(perm))
@@ -61,7 +61,8 @@ class TransparentPass:
                                  depth_write=False)
 
     def prepare(self, ctx, _):
-        return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.clusters, self.env, lut=self.lut),
+        return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.clusters, self.env, lut=self.lut,
+                                                                      shadows=self.shadows),
                                      self.defines, label="transparent lights+env")
 
     def _pipeline(self, device, batch, layout):

@@ -1,0 +1,68 @@
+"""Casters culled per shadow view: every draw's world-space bounding sphere against the view's planes.
+
+The scene's draws are instanced batches (consecutive draw records); a view draws, per batch, only
+its instances that pass, through a list of draw indices the shadow vertex shader reads
+(``shadow_casters[instance_index]``), so 10,000 instances of one mesh are culled one by one and still
+cost one draw call per view. Spheres are recomputed only when transforms or batches change, lists
+only when a view's planes or the spheres change.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...scene.model import FEATURE_ALPHA_MASK
+
+
+def draw_spheres(batches, draw_world, draw_count: int):
+    """(centres (D, 3), radii (D,)) in world space; a batch's primitive sphere through each draw's matrix.
+
+    The radius scales by the largest column norm of the matrix (exact for translate-rotate-scale)."""
+    centre_local = np.zeros((draw_count, 3))
+    radius_local = np.zeros(draw_count)
+    for b in batches:
+        centre_local[b.first_draw:b.first_draw + b.count] = b.center
+        radius_local[b.first_draw:b.first_draw + b.count] = b.radius
+    w = np.asarray(draw_world, np.float64).reshape(-1, 4, 4)[:draw_count]
+    centres = np.einsum("dij,dj->di", w[:, :3, :3], centre_local) + w[:, :3, 3]
+    scale = np.max(np.linalg.norm(w[:, :3, :3], axis=1), axis=1)
+    return centres, radius_local * scale
+
+
+def scene_bounds(centres, radii):
+    """World AABB (lo, hi) of the spheres, or None without any."""
+    if len(radii) == 0:
+        return None
+    return (centres - radii[:, None]).min(0), (centres + radii[:, None]).max(0)
+
+
+def caster_batches(batches):
+    """The batches that cast: opaque and MASK (cut out in the shadow pass); BLEND casts no shadow."""
+    return [b for b in batches if not b.blend]
+
+
+def visible(view, centres, radii) -> np.ndarray:
+    """Boolean per draw: the sphere meets the view's frustum (and the light's reach)."""
+    ok = np.ones(len(radii), bool)
+    if view.planes is not None and len(radii):
+        ok &= np.all(np.c_[centres, np.ones(len(radii))] @ view.planes.T >= -radii[:, None], axis=1)
+    if view.reach is not None:
+        pos, r = view.reach
+        ok &= np.linalg.norm(centres - pos, axis=1) <= r + radii
+    return ok
+
+
+def draw_ranges(mask, batches):
+    """[(batch, first index into the caster list, count)] for one view, and the view's draw indices."""
+    idx = np.nonzero(mask)[0]
+    ranges = []
+    for b in batches:
+        lo = np.searchsorted(idx, b.first_draw)
+        hi = np.searchsorted(idx, b.first_draw + b.count)
+        if hi > lo:
+            ranges.append((b, int(lo), int(hi - lo)))
+    return ranges, idx.astype(np.uint32)
+
+
+def is_mask(batch) -> bool:
+    return FEATURE_ALPHA_MASK in batch.features

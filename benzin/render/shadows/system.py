@@ -1,0 +1,261 @@
+"""ShadowSystem: per frame, which lights cast, their views and atlas tiles, culled casters, GPU records.
+
+``update(...)`` runs on the CPU before the frame's graph is chosen and returns the frame's
+``ShadowFeatures`` (None when nothing casts: then there is no shadow pass, no atlas and no SHADOWS
+permutation). It writes:
+
+- ``info`` (uniform ShadowInfo) and ``views`` (storage array<ShadowView>), which the lighting reads;
+- ``view_buffer``: one View record per rendered tile (256-byte aligned slots), which the shadow pass
+  binds in place of the camera's;
+- ``caster_buffer``: the culled draw indices of every tile, concatenated (``render_views`` holds each
+  tile's rectangle, View slot and per-batch ranges);
+- the ``shadow`` field of the shadowed lights' records in the light buffer (1 + first view; 0 none),
+  patched in place: only assignments that changed are written, all of them after a rewrite.
+
+Atlas layout: the sun's cascades (2 x 2 tiles of ``resolution``, fewer when fewer are used) on the
+left, the local lights' square of ``atlas`` texels on the right (only when a local light casts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...gpu.buffer import STORAGE, UNIFORM, grow_buffer
+from ..gpu_structs import LIGHT, SHADOW_INFO, SHADOW_VIEW, VIEW
+from ..uniforms import camera_projection, pack_view
+from . import culling
+from .atlas import Atlas
+from .cascades import fit_cascades
+from .local import choose_lights, influence_radius, light_views, screen_coverage, tile_size
+from .views import CUBE, light_from_camera_view
+
+VIEW_STRIDE = 512  # View records at 256-byte aligned offsets (minUniformBufferOffsetAlignment)
+MAX_TAN = 10.0  # slope bias and receiver-plane gradients stop growing beyond ~84 degrees
+
+
+@dataclass(frozen=True)
+class ShadowFeatures:
+    """What the frame's graph depends on (the plan cache key part): atlas size and the filter's permutation."""
+
+    atlas: tuple  # (width, height) texels
+    pcss: bool
+
+    def defines(self) -> dict:
+        return {"SHADOWS": 1, **({"SHADOW_PCSS": 1, "SHADOW_RAW": 1} if self.pcss else {})}
+
+
+@dataclass
+class RenderView:
+    """One tile the shadow pass draws: its atlas rectangle, its View slot, its casters per batch."""
+
+    rect: tuple  # x, y, w, h texels
+    slot: int
+    ranges: list  # [(batch, first index into the caster list, count)]
+
+
+class ShadowSystem:
+    def __init__(self, device):
+        self.device = device
+        self.info = None
+        self.views = None
+        self.view_buffer = None
+        self.caster_buffer = None
+        self.render_views = []
+        self.shadow_views = []  # the frame's ShadowViews (CPU), sun cascades first
+        self.cascades = 0
+        self.local_lights = []  # light-buffer indices shadowed this frame
+        self.features = None
+        self._spheres_key = None
+        self._spheres = (np.zeros((0, 3)), np.zeros(0))
+        self._cull = {}
+        self._assigned = {}  # light index -> value written into its record's shadow field
+        self._lights_version = None
+        self._sun_direction = np.array([0.0, -1.0, 0.0])
+
+    # --- per frame -------------------------------------------------------------------------------
+    def update(self, settings, scene, lights, camera, size, sun) -> ShadowFeatures | None:
+        """Plan this frame's shadows; ``sun`` is the frame's Sun (direction, intensity, shadow)."""
+        s = settings.shadow
+        mode = settings.shadows
+        batches = culling.caster_batches(scene.batches)
+        views, local = [], []
+        if mode != "none" and batches and scene.draw_count:
+            centres, radii = self._draw_spheres(scene)
+            bounds = culling.scene_bounds(centres, radii)
+            cam_view = np.asarray(camera.view_from_world, np.float64)
+            cam_proj = camera_projection(camera, size[0] / size[1])
+            guard = s.radius * (4 if s.filter == "pcss" else 1) + 2
+            self._sun_direction = np.asarray(sun.direction, np.float64)
+            if sun.shadow and sun.intensity > 0 and np.linalg.norm(self._sun_direction) > 0:
+                views = fit_cascades(cam_view, cam_proj, getattr(camera, "znear", 0.0), self._sun_direction, *bounds, s,
+                                     guard)
+            if mode == "all" and lights.count:
+                local = self._local_views(lights, bounds, cam_view, cam_proj, size, s, guard)
+        self.cascades = len(views)
+        if not views and not local:
+            self._clear_lights(lights)
+            self.features = None
+            return None
+        atlas = self._layout(views, local, s)
+        self.shadow_views = views + [v for _, vs in local for v in vs]
+        self.local_lights = [i for i, _ in local]
+        self._write(settings, camera, scene, lights, atlas)
+        self.features = ShadowFeatures(atlas, s.filter == "pcss")
+        return self.features
+
+    def _draw_spheres(self, scene):
+        key = (scene.structure_version, scene.draws_version)
+        if key != self._spheres_key:
+            self._spheres = culling.draw_spheres(scene.batches, scene.draw_world, scene.draw_count)
+            self._spheres_key, self._cull = key, {}
+        return self._spheres
+
+    def _local_views(self, lights, bounds, cam_view, cam_proj, size, s, guard) -> list:
+        rec = lights.records
+        radius = influence_radius(rec, *bounds)
+        pos = lights.positions
+        coverage = screen_coverage(pos, radius, cam_view, cam_proj)
+        brightness = rec["color"].astype(np.float64).max(axis=1)
+        chosen = choose_lights(lights.wants_shadow, coverage, brightness, s.important_lights, s.max_lights)
+        out = []
+        for i in chosen:
+            tile = tile_size(coverage[i], max(size), s.atlas)
+            out.append((i, light_views(rec[i], pos[i], i, radius[i], tile, guard)))
+        return out
+
+    def _layout(self, views, local, s):
+        """Place every tile; returns the atlas size (width, height). Local lights that find no room drop out."""
+        res = s.resolution
+        cw = res * min(len(views), 2) if views else 0
+        ch = res * ((len(views) + 1) // 2) if views else 0
+        for k, v in enumerate(views):
+            v.tile, v.rect = res, ((k % 2) * res, (k // 2) * res, res, res)
+        if not local:
+            return (cw, ch)
+        side = s.atlas
+        limit = int(self.device.limits.get("max-texture-dimension-2d", 8192))
+        side = min(side, limit - cw) if limit > cw else side
+        tiles = [(li, v) for li, (_, vs) in enumerate(local) for v in vs if v.kind != CUBE]
+        atlas = Atlas(side, side)
+        dropped = set()
+        while True:
+            atlas = Atlas(side, side)
+            placed = {}
+            for li, v in sorted(tiles, key=lambda t: (-t[1].tile, t[0])):
+                xy = atlas.allocate(v.tile)
+                if xy is None:
+                    break
+                placed[id(v)] = xy
+            else:
+                break
+            if all(v.tile <= 64 for _, v in tiles):  # the smallest: drop the least important light
+                last = max(li for li, _ in tiles)
+                dropped.add(last)
+                tiles = [t for t in tiles if t[0] != last]
+                continue
+            for _, v in tiles:
+                v.tile = max(v.tile // 2, 64)
+        for _, v in tiles:
+            x, y = placed[id(v)]
+            v.rect = (cw + x, y, v.tile, v.tile)
+        local[:] = [entry for li, entry in enumerate(local) if li not in dropped]
+        return (cw + side, max(ch, side))
+
+    # --- GPU records ---------------------------------------------------------------------------
+    def _write(self, settings, camera, scene, lights, atlas):
+        s = settings.shadow
+        world_from_view = np.asarray(camera.world_from_view, np.float64)
+        aw, ah = atlas
+        rec = SHADOW_VIEW.zeros(len(self.shadow_views))
+        render, casters, first_of_light = [], [], {}
+        centres, radii = self._spheres
+        caster_mask = np.zeros(len(radii), bool)
+        for b in culling.caster_batches(scene.batches):
+            caster_mask[b.first_draw:b.first_draw + b.count] = True
+        batches = culling.caster_batches(scene.batches)
+        offset = 0
+        for k, v in enumerate(self.shadow_views):
+            r = rec[k]
+            r["light_from_view"] = light_from_camera_view(v.light_from_world, world_from_view).T
+            x, y, w, h = v.rect
+            r["rect"] = (x / aw, y / ah, w / aw, h / ah)
+            r["scale"] = (v.clip_from_light[0, 0], v.clip_from_light[1, 1])
+            r["near"], r["far"], r["kind"], r["tile"] = v.near, v.far, v.kind, v.tile
+            r["texel"] = v.texel() if v.tile else 0.0
+            if v.light >= 0:
+                first_of_light.setdefault(v.light, k)
+            if v.kind == CUBE:
+                continue
+            ranges, idx = self._culled(v, batches, caster_mask)
+            render.append(RenderView(v.rect, len(render), [(b, first + offset, n) for b, first, n in ranges]))
+            casters.append(idx)
+            offset += len(idx)
+        info = SHADOW_INFO.zeros()
+        splits = np.full(4, 0.0)
+        splits[:self.cascades] = [v.split for v in self.shadow_views[:self.cascades]]
+        info["splits"] = splits
+        if self.cascades:
+            d = -self._sun_direction / np.linalg.norm(self._sun_direction)
+            info["sun_dir"] = np.asarray(camera.view_from_world, np.float64)[:3, :3] @ d
+        info["cascades"] = self.cascades
+        info["bias"] = (s.bias, s.slope_bias, s.normal_bias, MAX_TAN)
+        info["kernel"] = (s.radius, s.taps, np.tan(np.radians(s.sun_angle) / 2), s.light_radius)
+        info["atlas"] = (aw, ah, 1.0 / aw, 1.0 / ah)
+        far = splits[max(self.cascades - 1, 0)]
+        info["fade"] = (far * 0.9, far, 32.0, 0.0)
+        dev = self.device
+        self.info = grow_buffer(self.info, dev, SHADOW_INFO.size, UNIFORM, "shadow info")
+        self.info.write(info)
+        self.views = grow_buffer(self.views, dev, max(rec.nbytes, SHADOW_VIEW.size), STORAGE, "shadow views")
+        self.views.write(rec)
+        self._write_render_views(render)
+        ids = np.concatenate(casters) if casters else np.zeros(0, np.uint32)
+        self.caster_buffer = grow_buffer(self.caster_buffer, dev, max(ids.nbytes, 16), STORAGE, "shadow casters")
+        if ids.size:
+            self.caster_buffer.write(ids)
+        self.render_views = render
+        self._patch_lights(lights, {i: k + 1 for i, k in first_of_light.items()})
+
+    def _write_render_views(self, render):
+        data = np.zeros(max(len(render), 1) * VIEW_STRIDE, np.uint8)
+        drawn = [v for v in self.shadow_views if v.kind != CUBE]
+        for k, v in enumerate(drawn):
+            light_from_world, clip = v.render_view()
+            data[k * VIEW_STRIDE:k * VIEW_STRIDE + VIEW.size] = pack_view(
+                light_from_world, clip, (v.tile, v.tile), near=v.near).reshape(1).view(np.uint8)
+        self.view_buffer = grow_buffer(self.view_buffer, self.device, data.nbytes, UNIFORM, "shadow views (render)")
+        self.view_buffer.write(data)
+
+    def _culled(self, view, batches, caster_mask):
+        key = (view.planes.tobytes() if view.planes is not None else b"", repr(view.reach))
+        hit = self._cull.get(key)
+        if hit is None:
+            centres, radii = self._spheres
+            hit = self._cull[key] = culling.draw_ranges(culling.visible(view, centres, radii) & caster_mask, batches)
+        return hit
+
+    def _patch_lights(self, lights, assigned: dict):
+        """Write the shadow field of the records whose assignment changed (all after a light-buffer rewrite)."""
+        if lights.buffer is None:
+            self._assigned = {}
+            return
+        fresh = lights.version != self._lights_version
+        old = {} if fresh else self._assigned
+        field = LIGHT.dtype.fields["shadow"][1]
+        for i in set(old) | set(assigned):
+            value = assigned.get(i, 0)
+            if old.get(i, 0) != value or (fresh and value):
+                lights.buffer.write(np.array([value], np.uint32), offset=i * LIGHT.size + field)
+        self._assigned, self._lights_version = assigned, lights.version
+
+    def _clear_lights(self, lights):
+        self._patch_lights(lights, {})
+        self.render_views, self.shadow_views, self.local_lights = [], [], []
+
+    def release(self):
+        for b in (self.info, self.views, self.view_buffer, self.caster_buffer):
+            if b is not None:
+                b.destroy()
+        self.info = self.views = self.view_buffer = self.caster_buffer = None
