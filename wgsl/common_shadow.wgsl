@@ -1,7 +1,7 @@
 // Shadow sampling: how much of a light reaches a shaded point (1 lit, 0 shadowed), from the shadow
 // atlas written by the shadow pass (benzin/render/passes/shadow.py, render/shadows/). Included by
 // lighting_shade.wgsl under SHADOWS; the includer binds shadow_atlas, shadow_compare, shadow_info,
-// shadow_views (and shadow_depth under SHADOW_PCSS) and calls shadow_begin() once per pixel before
+// shadow_views (and shadow_depth under SHADOW_RAW) and calls shadow_begin() once per pixel before
 // shading; then shade_base asks sun_shadow() and shade_light asks light_shadow(light, l).
 //
 // Positions are in the camera's view space (ShadowView.light_from_view was composed in float64 on
@@ -25,14 +25,17 @@ const GOLDEN_ANGLE: f32 = 2.39996323;
 
 struct ShadowPixel {
     p: vec3<f32>,    // camera view space position
-    n: vec3<f32>,    // unit normal, camera view space
+    n: vec3<f32>,    // unit shading normal, camera view space
     depth: f32,      // view depth (distance in front of the camera)
     spin: f32,       // per-pixel rotation of the filter disc (radians)
 };
 
 var<private> shadow_px: ShadowPixel;
 
-// Call once per shaded pixel: view-space position, world normal, pixel coordinate (for the noise).
+// Call once per shaded pixel: view-space position, the shading normal (world), the pixel (for the
+// noise). Bias and the receiver plane follow the shading normal: measured against the ray-traced
+// reference it beats the geometric normal rebuilt from depth (which bends at every depth edge) on
+// every test scene, normal-mapped DamagedHelmet included (docs/shadows.md).
 fn shadow_begin(vp: vec3<f32>, n_world: vec3<f32>, pixel: vec2<f32>) {
     shadow_px.p = vp;
     shadow_px.n = safe_normalize((view.view_from_world * vec4<f32>(n_world, 0.0)).xyz, vec3<f32>(0.0, 0.0, 1.0));
@@ -91,8 +94,16 @@ fn shadow_view_visibility(v: ShadowView, l: vec3<f32>) -> f32 {
     let uv = shadow_uv(v, q, dist);
     let ref_dist = dist - texel * (shadow_info.bias.x + shadow_info.bias.y * tan_t);
     // Receiver plane in light space: distance change per texel of tap offset (x right, y up in the map).
+    // A tap moves along the map by d(xy) at the receiver's distance; the receiver's plane n.(dq) = 0
+    // then lies d(dist) = (n.xy . d(xy)) / (n . r) further along the tap's ray, r = the ray towards
+    // the light per unit of distance: (0, 0, 1) for ortho, (-x / dist, -y / dist, 1) for perspective
+    // (to first order in the offset).
     let nl = (v.light_from_view * vec4<f32>(n, 0.0)).xyz;
-    var grad = nl.xy / max(nl.z, 1e-4);  // n.(dq) = 0: d(dist) = (n.xy / n.z) . d(xy)
+    var towards = vec3<f32>(0.0, 0.0, 1.0);
+    if (v.kind != SHADOW_ORTHO) {
+        towards = vec3<f32>(-q.xy / dist, 1.0);
+    }
+    var grad = nl.xy / max(dot(nl, towards), 1e-4);
     let g = length(grad);
     if (g > shadow_info.bias.w) {
         grad = grad * (shadow_info.bias.w / g);

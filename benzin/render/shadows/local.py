@@ -5,8 +5,8 @@ range, or its cut-off radius, or the distance to the far side of the scene for u
 zero when that sphere is outside the camera's frustum. A light that asks (``shadow=True``) casts
 when it covers any of the image; with ``important_lights = N`` the N lights with the largest
 coverage x intensity cast too; at most ``max_lights`` in all, the most important first. The tile
-side is the light's covered share of the image's longer side, rounded to a power of two in
-[MIN_TILE, MAX_TILE]; each cube face gets half of that.
+side is TEXELS_PER_PIXEL x the side of the image share the light covers, rounded to a power of two
+in [MIN_TILE, MAX_TILE] (each cube face as well); the atlas halves them all when they do not fit.
 
 Spot lights look along their axis with a field of view of the outer cone plus a guard band of
 filter texels; spots wider than WIDE_SPOT radians (a perspective tile would waste most texels, and
@@ -22,6 +22,7 @@ from .views import CUBE, PERSPECTIVE, ShadowView, light_basis, perspective_proje
 
 MIN_TILE = 64
 MAX_TILE = 2048
+TEXELS_PER_PIXEL = 2.0  # a shadow texel per half pixel of the light's share of the image
 WIDE_SPOT = 1.0  # radians of outer cone angle above which a spot light is shadowed with six faces
 FACE_AXES = [np.array(a, np.float64) for a in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))]
 
@@ -63,7 +64,7 @@ def choose_lights(wants, coverage, brightness, important: int, limit: int) -> li
 
 
 def tile_size(coverage: float, image_side: int, atlas: int) -> int:
-    side = np.sqrt(max(coverage, 0.0)) * image_side
+    side = np.sqrt(max(coverage, 0.0)) * image_side * TEXELS_PER_PIXEL
     t = 2 ** int(np.round(np.log2(max(side, 1.0))))
     return int(np.clip(t, MIN_TILE, min(MAX_TILE, atlas // 2)))
 
@@ -102,7 +103,7 @@ def light_views(rec, position, index: int, radius: float, tile: int, guard: floa
     if int(rec["kind"]) == 1 and outer <= WIDE_SPOT:
         views = [spot_view(pos, rec["direction"].astype(np.float64), outer, radius, tile, guard, index)]
     else:
-        views = cube_views(pos, radius, max(tile // 2, MIN_TILE), guard, index)
+        views = cube_views(pos, radius, tile, guard, index)
     for v in views:
         v.reach = (pos, float(radius))  # casters beyond the light's reach cannot shadow what it lights
     return views
