@@ -6,7 +6,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from benzin.render.frame_graph import ENV_CUBE, ENV_SPECULAR, LIGHTS, OUTPUT, SPOTS, FrameFeatures, build_frame_graph
+from benzin.render.frame_graph import (ENV_CUBE, ENV_SPECULAR, LIGHTS, OUTPUT, SHADOW_IMPORTS, SPOTS, FrameFeatures,
+                                      build_frame_graph)
+from benzin.render.shadows import ShadowFeatures
 from benzin.render.graph import MockAllocator, RenderGraph
 
 BASE = FrameFeatures(
@@ -30,6 +32,8 @@ def plan_for(f: FrameFeatures):
         g.import_buffer(name, type("FakeBuffer", (), {"size": 256})(), read_only=True)
     g.import_texture(ENV_CUBE, Fake())
     g.import_texture(ENV_SPECULAR, Fake())
+    for name in SHADOW_IMPORTS:
+        g.import_buffer(name, type("FakeBuffer", (), {"size": 256})(), read_only=True)
     passes = build_frame_graph(g, f)
     return passes, g.compile(None, screen_size=f.size, pool=MockAllocator())
 
@@ -43,6 +47,12 @@ def plan_for(f: FrameFeatures):
     ({"view": "normal"}, ["gbuffer", "debug_view"]),
     ({"antialias": "ssaa4", "size": (128, 96)}, ["gbuffer", "lighting", "aa.resolve", "tonemap"]),
     ({"antialias": "fxaa", "lighting": "fragment"}, ["gbuffer", "lighting", "tonemap", "fxaa"]),
+    ({"shadows": ShadowFeatures((2048, 1024), False)}, ["gbuffer", "shadow", "lighting", "tonemap"]),
+    ({"shadows": ShadowFeatures((512, 512), False), "blend_permutations": (frozenset({"ALPHA_BLEND"}),)},
+     ["gbuffer", "shadow", "lighting", "transparent", "tonemap"]),
+    ({"shadows": ShadowFeatures((512, 512), False), "view": "normal"}, ["gbuffer", "debug_view"]),
+    ({"shadows": ShadowFeatures((512, 512), False), "view": "cascades"}, ["gbuffer", "shadow", "shadow_debug"]),
+    ({"view": "shadow_atlas"}, ["gbuffer", "shadow_debug"]),
 ])
 def test_features_decide_the_passes(changes, live):
     passes, plan = plan_for(dataclasses.replace(BASE, **changes))
@@ -101,3 +111,17 @@ def test_prepare_runs_once_per_plan_and_again_only_for_a_swapped_import(ref):
     assert r.plan is plan and plan.prepares == prepared + 1
     assert np.array_equal(images[0], images[1]) and images[0][..., :3].max() > 0
     r.close()
+
+
+def test_shadows_are_left_out_unless_a_light_casts():
+    """No ShadowFeatures: no shadow pass, no atlas, no SHADOWS permutation; with them all three, the
+    atlas at the size the shadow system chose, PCSS adding its permutation and the raw-depth slot."""
+    _, plain = plan_for(BASE)
+    assert "shadow.atlas" not in plain.resources and not any(n in plain.resources for n in SHADOW_IMPORTS)
+    assert all("SHADOWS" not in dict(p.defines) for ps in plain.permutations.values() for p in ps)
+    _, shadowed = plan_for(dataclasses.replace(BASE, shadows=ShadowFeatures((2048, 1024), True)))
+    atlas = shadowed.resources["shadow.atlas"]
+    assert (atlas.format, atlas.size) == ("depth32float", (2048, 1024))
+    (perm,) = shadowed.permutations["lighting"]
+    assert {"SHADOWS", "SHADOW_PCSS", "SHADOW_RAW"} <= set(dict(perm.defines))
+    assert set(SHADOW_IMPORTS) <= set(shadowed.resources)
