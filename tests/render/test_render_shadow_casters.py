@@ -1,0 +1,108 @@
+"""Which surfaces cast, and how (issue #13): MASK casts its cut-out, BLEND casts nothing, a
+single-sided surface casts from its front only (as the camera sees it), a double-sided one from both,
+a mirrored (negative-scale) one exactly like its unmirrored twin. Analytic: a 2 m quad 1 m above a
+floor, the sun at 45 degrees, so the shadow is the quad moved 1 m along +x (and a floor point's ray
+to the sun meets the quad's plane at (x - 1, 1, z))."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from benzin.bench import shadow_reference as R
+from benzin.bench import shadow_scenes as S
+from benzin.scene import DirectionalLight, ModelInstance, Transform, World, quad
+from benzin.scene.model import Image, Material, Mesh, MeshInstance, Model, Sampler, TextureRef
+
+pytestmark = pytest.mark.gpu
+
+SUN = (1.0, -1.0, 0.0)
+CHECKS = 4  # the alpha texture's squares per side
+
+
+def checker_model(mode: str, double_sided=False, alpha=None) -> Model:
+    prim = quad(2.0, plane="xz")
+    prim.material = 0
+    tex = np.full((CHECKS, CHECKS, 4), 200, np.uint8)
+    i, j = np.meshgrid(np.arange(CHECKS), np.arange(CHECKS), indexing="ij")
+    tex[..., 3] = np.where((i + j) % 2 == 0, 255, 0)  # rows = v (z), columns = u (x)
+    mat = Material(base_color_factor=(1, 1, 1, 1.0 if alpha is None else alpha), metallic_factor=0.0,
+                   roughness_factor=0.9, alpha_mode=mode, double_sided=double_sided,
+                   base_color_texture=TextureRef(image=0, sampler=0) if alpha is None else None)
+    return Model(path=f"checker {mode}", meshes=[Mesh("q", [prim])], materials=[mat], images=[Image("a", tex)],
+                 samplers=[Sampler(mag_filter="nearest", min_filter="nearest", mipmap_filter="nearest",
+                                   use_mipmaps=False)], instances=[MeshInstance(0, np.eye(4))])
+
+
+def world_with(model, transform=None):
+    w = World()
+    S.add(w, quad(16.0, plane="xz"), S.grey())
+    w.create_entity(transform or Transform(translation=np.array([0.0, 1.0, 0.0])), ModelInstance(model))
+    w.create_entity(DirectionalLight(intensity=3.0, direction=SUN))
+    return w
+
+
+def floor_visibility(ref, world, size=(128, 128)):
+    cam = ref.camera((5.0, 1.2, 0.3), (1.0, 0.0, 0.0), yfov=np.radians(50.0))
+    r = ref.renderer(size)
+    ours = R.renderer_visibility(r, world, cam)
+    assert ours["finite"]
+    p = ours["position"]
+    floor = np.isfinite(ours["visibility"]) & (np.abs(np.nan_to_num(p[..., 1], nan=1.0)) < 1e-3)
+    return ours["visibility"], p, floor
+
+
+def quad_uv(p):
+    """Where the floor point's ray to the sun meets the quad's plane, in the quad's uv (0..1 inside)."""
+    p = np.nan_to_num(p, nan=-9.0)
+    return (p[..., 0] - 1.0 + 1.0) / 2.0, (p[..., 2] + 1.0) / 2.0
+
+
+def test_mask_casts_its_cut_out(ref):
+    vis, p, floor = floor_visibility(ref, world_with(checker_model("MASK")))
+    u, v = quad_uv(p)
+    inside = floor & (u > 0) & (u < 1) & (v > 0) & (v < 1)
+    cu, cv = u * CHECKS, v * CHECKS
+    interior = inside & (np.abs(cu - np.round(cu)) > 0.2) & (np.abs(cv - np.round(cv)) > 0.2)
+    solid = ((np.floor(cv).astype(int) + np.floor(cu).astype(int)) % 2) == 0
+    assert interior.sum() > 200
+    shadowed = vis < 0.5
+    assert np.all(shadowed[interior & solid]) and not np.any(shadowed[interior & ~solid])
+
+
+def test_blend_casts_no_shadow(ref):
+    vis, _, floor = floor_visibility(ref, world_with(checker_model("BLEND", alpha=0.5)))
+    assert floor.sum() > 2000 and vis[floor].min() >= 0.999
+
+
+@pytest.mark.parametrize("double_sided, casts", [(False, False), (True, True)])
+def test_facing_away_from_the_light(ref, double_sided, casts):
+    """The quad turned over (its front faces the floor): only a double-sided one casts."""
+    flip = Transform(translation=np.array([0.0, 1.0, 0.0]), rotation=np.array([1.0, 0.0, 0.0, 0.0]))
+    vis, p, floor = floor_visibility(ref, world_with(checker_model("OPAQUE", double_sided, alpha=1.0), flip))
+    u, v = quad_uv(p)
+    under = floor & (u > 0.1) & (u < 0.9) & (v > 0.1) & (v < 0.9)
+    assert under.sum() > 200
+    assert np.all(vis[under] < 0.5) if casts else np.all(vis[under] > 0.999)
+
+
+def test_a_mirrored_caster_casts_like_its_twin(ref):
+    """Scale (-1, 1, 1) mirrors the quad onto itself: the same shadow (its winding is flipped back)."""
+    plain, _, floor = floor_visibility(ref, world_with(checker_model("OPAQUE", alpha=1.0)))
+    mirrored = Transform(translation=np.array([0.0, 1.0, 0.0]), scale=np.array([-1.0, 1.0, 1.0]))
+    mirror, _, floor2 = floor_visibility(ref, world_with(checker_model("OPAQUE", alpha=1.0), mirrored))
+    both = floor & floor2
+    assert np.sum(plain[both] < 0.5) > 200
+    assert np.array_equal(plain[both] < 0.5, mirror[both] < 0.5)
+
+
+@pytest.mark.parametrize("case, limit", [("spot_box_hole", 0.008), ("point_room", 0.004)])
+def test_local_lights_against_the_ray_traced_reference(ref, case, limit):
+    """A spot light through a box's hole and a point light in a room (all six faces), 128 x 128."""
+    c = getattr(S, case)()
+    r = ref.renderer((128, 128))
+    ours = R.renderer_visibility(r, c.world, c.camera)
+    m = R.compare(ours, R.trace_reference(c.world, c.camera, (128, 128), c.light))
+    print(f"\n{case}: {m}")
+    assert m["finite"] and m["pixels"] > 8000
+    assert m["disagree_share"] <= limit and m["max_edge_distance_px"] <= 2.0, m
