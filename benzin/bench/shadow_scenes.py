@@ -64,12 +64,13 @@ SPHERE_CENTRE = np.array([0.0, 1.0, 0.0])
 SPHERE_RADIUS = 0.5
 
 
-def sphere_over_plane(sun=(0.3, -1.0, 0.2), scale=1.0, lux=3.0, eye=(0.0, 4.0, 5.0), segments=128) -> ShadowCase:
+def sphere_over_plane(sun=(0.3, -1.0, 0.2), scale=1.0, lux=3.0, eye=(0.0, 4.0, 5.0), segments=128, plane=12.0,
+                      target=(0.0, 0.3, 0.0)) -> ShadowCase:
     w = World()
     add(w, uv_sphere(SPHERE_RADIUS * scale, segments // 2, segments), grey(), SPHERE_CENTRE * scale)
-    add(w, quad(12.0 * scale, plane="xz"), grey())
+    add(w, quad(plane * scale, plane="xz"), grey())
     w.create_entity(DirectionalLight(intensity=lux, direction=tuple(_unit(sun))))
-    return ShadowCase("sphere over plane", w, _camera(eye, (0, 0.3, 0), scale), Light("sun", tuple(_unit(sun))))
+    return ShadowCase("sphere over plane", w, _camera(eye, target, scale), Light("sun", tuple(_unit(sun))))
 
 
 def sphere_umbra(points, sun, scale=1.0) -> np.ndarray:
@@ -80,6 +81,30 @@ def sphere_umbra(points, sun, scale=1.0) -> np.ndarray:
     along = rel @ -d
     perp = np.linalg.norm(rel - np.outer(along, -d), axis=-1)
     return (along > 0) & (perp < SPHERE_RADIUS * scale)
+
+
+def sphere_metrics(ours, ref, sun, scale=1.0, band=2.5) -> dict:
+    """The renderer's visibility (``shadow_reference.renderer_visibility``) on the plane against the
+    analytic umbra: pixels whose shadowing disagrees, the farthest of them from the umbra's edge
+    (pixels), and outside ``band`` pixels of the edge the lit pixels not fully lit (acne) and the
+    umbra pixels not fully dark (leaks, peter-panning)."""
+    from .shadow_reference import edge_distance
+
+    p = ref["position"]
+    y = np.nan_to_num(ours["position"][..., 1], nan=1e30)
+    on_plane = ref["hit"] & (np.abs(p[..., 1]) < 1e-4 * scale) & np.isfinite(ours["visibility"]) & (
+        np.abs(y) < 1e-3 * scale)
+    umbra = np.zeros(on_plane.shape, bool)
+    umbra[on_plane] = sphere_umbra(p[on_plane], sun, scale)
+    lit_ref = on_plane & ~umbra
+    vis = ours["visibility"]
+    wrong = on_plane & ((vis < 0.5) != umbra)
+    dist = edge_distance(on_plane, lit_ref, np.argwhere(wrong))
+    far = np.zeros(on_plane.shape, bool)
+    far[on_plane] = edge_distance(on_plane, lit_ref, np.argwhere(on_plane)) > band
+    return {"plane": int(on_plane.sum()), "umbra": int(umbra.sum()), "wrong": int(wrong.sum()),
+            "max_edge_px": float(dist.max()) if len(dist) else 0.0,
+            "acne": int((far & lit_ref & (vis < 0.99)).sum()), "leak": int((far & umbra & (vis > 0.01)).sum())}
 
 
 def spot_box_hole(scale=1.0, cd=40.0) -> ShadowCase:
@@ -132,17 +157,17 @@ def helmet_floor(sun=(0.4, -1.0, -0.3), lux=3.0) -> ShadowCase:
 
 
 def casters_grid(count=10_000, sun=(0.35, -1.0, 0.25), lux=3.0) -> ShadowCase:
-    """``count`` 4 cm cubes (one mesh: one instanced batch) 0.3 m above a plane, on a square grid."""
+    """``count`` 6 cm cubes (one mesh: one instanced batch) 0.3 m above a plane, 12 cm apart on a square grid."""
     w = World()
-    add(w, quad(12.0, plane="xz"), grey())
-    model = model_from_primitives([cube(0.04)], [grey(0.6)])
+    add(w, quad(16.0, plane="xz"), grey())
+    model = model_from_primitives([cube(0.06)], [grey(0.6)])
     model.meshes[0].primitives[0].material = 0
     side = int(np.ceil(np.sqrt(count)))
-    spacing = 6.0 / side
+    spacing = 0.12
     for k in range(count):
         i, j = k % side, k // side
         w.create_entity(Transform(translation=np.array([(i - side / 2) * spacing, 0.3, (j - side / 2) * spacing])),
                         ModelInstance(model))
     w.create_entity(DirectionalLight(intensity=lux, direction=tuple(_unit(sun))))
-    cam = _camera((0.0, 3.0, 3.2), (0.0, 0.0, 0.0), 1.0, yfov=50.0)
+    cam = _camera((0.0, 2.5, 4.0), (0.0, 0.0, 0.5), 1.0, yfov=50.0)
     return ShadowCase(f"{count} casters", w, cam, Light("sun", tuple(_unit(sun))))

@@ -25,31 +25,11 @@ pytestmark = pytest.mark.gpu
 SIZE = (256, 256)
 
 
-def plane_pixels(ours, ref):
-    """Pixels that see the plane (y = 0) in both the renderer and the reference."""
-    p = ref["position"]
-    return ref["hit"] & (np.abs(p[..., 1]) < 1e-4) & np.isfinite(ours["visibility"]) & np.isfinite(
-        ours["position"][..., 1]) & (np.abs(np.nan_to_num(ours["position"][..., 1], nan=1.0)) < 1e-3)
-
-
-def analytic_check(ref_mod, case, sun, renderer, scale=1.0, band=2.5):
+def analytic_check(case, sun, renderer, scale=1.0, band=2.5):
     ours = R.renderer_visibility(renderer, case.world, case.camera)
     assert ours["finite"], "NaN or Inf in the image"
     ref = R.trace_reference(case.world, case.camera, SIZE, case.light)  # primary hits: the plane's points
-    on_plane = plane_pixels(ours, ref)
-    umbra = np.zeros(on_plane.shape, bool)
-    umbra[on_plane] = S.sphere_umbra(ref["position"][on_plane], sun, scale)
-    lit_ref = on_plane & ~umbra
-    shadowed = ours["visibility"] < 0.5
-    wrong = on_plane & (shadowed != umbra)
-    dist = R.edge_distance(on_plane, lit_ref, np.argwhere(wrong))
-    all_dist = R.edge_distance(on_plane, lit_ref, np.argwhere(on_plane))
-    far = np.zeros(on_plane.shape, bool)
-    far[on_plane] = all_dist > band
-    acne = far & lit_ref & (ours["visibility"] < 0.99)
-    leak = far & umbra & (ours["visibility"] > 0.01)
-    return {"plane": int(on_plane.sum()), "umbra": int(umbra.sum()), "wrong": int(wrong.sum()),
-            "max_edge_px": float(dist.max()) if len(dist) else 0.0, "acne": int(acne.sum()), "leak": int(leak.sum())}
+    return S.sphere_metrics(ours, ref, sun, scale, band)
 
 
 @pytest.mark.parametrize("mode", ["compute", "fragment"])
@@ -57,7 +37,7 @@ def test_sphere_shadow_matches_the_analytic_umbra(ref, mode):
     sun = (0.3, -1.0, 0.2)
     case = S.sphere_over_plane(sun)
     r = ref.renderer(SIZE, lighting=mode)
-    m = analytic_check(ref, case, sun, r)
+    m = analytic_check(case, sun, r)
     print(f"\n{mode}: {m}")
     assert m["umbra"] > 1000, m  # the shadow is on screen and large
     assert m["max_edge_px"] <= 1.5, m

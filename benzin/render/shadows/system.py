@@ -27,7 +27,7 @@ from ..gpu_structs import LIGHT, SHADOW_INFO, SHADOW_VIEW, VIEW
 from ..uniforms import camera_projection, pack_view
 from . import culling
 from .atlas import Atlas
-from .cascades import fit_cascades
+from .cascades import fit_cascades, scene_depth_range
 from .local import choose_lights, influence_radius, light_views, screen_coverage, tile_size
 from .views import CUBE, light_from_camera_view
 
@@ -73,6 +73,7 @@ class ShadowSystem:
         self._assigned = {}  # light index -> value written into its record's shadow field
         self._lights_version = None
         self._sun_direction = np.array([0.0, -1.0, 0.0])
+        self._scene_far = 0.0  # the scene's farthest view depth this frame
 
     # --- per frame -------------------------------------------------------------------------------
     def update(self, settings, scene, lights, camera, size, sun) -> ShadowFeatures | None:
@@ -88,6 +89,7 @@ class ShadowSystem:
             cam_proj = camera_projection(camera, size[0] / size[1])
             guard = s.radius * (4 if s.filter == "pcss" else 1) + 2
             self._sun_direction = np.asarray(sun.direction, np.float64)
+            self._scene_far = scene_depth_range(cam_view, *bounds)[1]
             if sun.shadow and sun.intensity > 0 and np.linalg.norm(self._sun_direction) > 0:
                 views = fit_cascades(cam_view, cam_proj, getattr(camera, "znear", 0.0), self._sun_direction, *bounds, s,
                                      guard)
@@ -203,8 +205,11 @@ class ShadowSystem:
         info["bias"] = (s.bias, s.slope_bias, s.normal_bias, MAX_TAN)
         info["kernel"] = (s.radius, s.taps, np.tan(np.radians(s.sun_angle) / 2), s.light_radius)
         info["atlas"] = (aw, ah, 1.0 / aw, 1.0 / ah)
+        # Sun shadows fade out over the last 10% before ``distance`` when it cuts the scene short (else
+        # the cascades reach past the scene's far end and nothing fades).
         far = splits[max(self.cascades - 1, 0)]
-        info["fade"] = (far * 0.9, far, 32.0, 0.0)
+        fade = (far * 0.9, far) if 0 < s.distance < self._scene_far else (3e38, 3e38)
+        info["fade"] = (*fade, 32.0, 0.0)
         dev = self.device
         self.info = grow_buffer(self.info, dev, SHADOW_INFO.size, UNIFORM, "shadow info")
         self.info.write(info)
