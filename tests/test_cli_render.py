@@ -382,3 +382,29 @@ def test_variant_selects_materials(tmp_path, capsys):
     assert dominant == {"red": 0, "green": 1, "blue": 2, None: None}, dominant
     code, _, err = run([*args, "-o", tmp_path / "x.png", "--variant", "purple"], capsys)
     assert_clean_error(code, err, "purple", "red")
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("mode, planned", [("all", True), ("sun", True), ("none", False)])
+def test_shadows_option_and_the_setup_files_shadow_key(cube, tmp_path, capsys, mode, planned):
+    """``--shadows`` decides whether the sun (its setup entry asks with "shadow": true) casts; a point
+    light that asks casts only under "all"; the plan shows the shadow pass or leaves it out."""
+    setup = tmp_path / "setup.json"
+    setup.write_text(json.dumps({"lights": [
+        {"type": "directional", "direction": [0.3, -1, 0.2], "intensity": 2.0, "shadow": True},
+        {"type": "point", "position": [0, 2, 0], "intensity": 3.0, "shadow": True}]}))
+    code, out, err = run([cube, "-o", tmp_path / "s.png", "--size", "32x24", "--env", "none", "--setup", setup,
+                          "--shadows", mode, "--explain"], capsys)
+    assert code == 0, err
+    assert ("shadow.atlas" in out) == planned
+    if planned:  # the sun's cascades (2 x 2 tiles), and under "all" the local lights' square beside them
+        atlas = next(l for l in out.splitlines() if l.strip().startswith("shadow.atlas")).split()[2]
+        w, h = (int(v) for v in atlas.split("x"))
+        assert (w > h) == (mode == "all"), atlas
+
+
+def test_setup_shadow_key_must_be_a_boolean(cube, tmp_path, capsys):
+    setup = tmp_path / "setup.json"
+    setup.write_text(json.dumps({"lights": [{"type": "point", "position": [0, 2, 0], "shadow": "yes"}]}))
+    code, _, err = run([cube, "-o", tmp_path / "s.png", "--size", "32x24", "--setup", setup], capsys)
+    assert_clean_error(code, err, "lights[0].shadow", "true or false")

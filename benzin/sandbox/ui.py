@@ -15,6 +15,7 @@ from wgpu.utils.imgui import ImguiRenderer
 from benzin.render.settings import CHOICES
 
 from .lights import MAX_LIGHTS
+from .shadow_panel import shadow_panel
 
 # The light-cluster heat maps (docs/rendering.md): off (the image), lights reaching each pixel, candidates.
 HEAT_VIEWS = ("final", "lights", "clusters")
@@ -52,6 +53,7 @@ class SandboxUI:
             for title, panel in (("Camera", self._camera), ("Animation", self._animation),
                                  ("Material variants", self._variants), ("Sun", self._sun),
                                  ("Point lights", self._lights),
+                                 ("Shadows", lambda: shadow_panel(self.app.settings, self.window.renderer)),
                                  ("Environment & output", self._output), ("Scene stats", self._scene_stats),
                                  ("Frame stats", self._frame_stats), ("Adapter", self._adapter)):
                 if imgui.collapsing_header(title,

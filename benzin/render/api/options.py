@@ -37,6 +37,9 @@ def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
     p.add_argument("--normal-encoding", default=None, choices=CHOICES["normal_encoding"])
     p.add_argument("--antialias", default=default.antialias, choices=CHOICES["antialias"],
                    help="fxaa (post filter) or ssaa4/ssaa16 supersampling (2x2/4x4 samples per pixel, filtered)")
+    p.add_argument("--shadows", default=None, choices=CHOICES["shadows"],
+                   help="which lights cast shadows: all (the sun and the lights that ask), sun, none "
+                        f"(default {default.shadows})")
     p.add_argument("--setup", default=None, help="JSON render setup in glTF conventions (see docs/rendering.md)")
     p.add_argument("--allow-outside-assets", action="store_true",
                    help="let the model's buffer/image URIs name files outside its folder (refused by default)")
@@ -124,6 +127,8 @@ def build_scene(args):
                               antialias=getattr(args, "antialias", "none"))
     if args.normal_encoding:
         settings.normal_encoding = args.normal_encoding
+    if getattr(args, "shadows", None):
+        settings.shadows = args.shadows
     env = args.env
     preset = getattr(args, "preset", "default")
     if args.scene is None:

@@ -4,11 +4,12 @@ and compared with other renderers.
     {"width", "height",
      "camera": {"eye": [x,y,z], "target": [x,y,z], "up": [x,y,z], "yfov": radians, "znear", "zfar"},
      "lights": [{"type": "directional"|"point"|"spot", "color", "intensity", "direction" | "position",
-                 "range", "innerConeAngle", "outerConeAngle"}],
+                 "range", "innerConeAngle", "outerConeAngle", "shadow": true|false}],
      "ambient": intensity, "env": path or null, "tonemap", "exposure", "background": [r,g,b]}
 
 Units follow KHR_lights_punctual (lux for directional, candela for point/spot), no hidden factors.
-Lights given here replace the file's own lights and the default lights. Every key is optional.
+Lights given here replace the file's own lights and the default lights. Every key is optional;
+"shadow" defaults to true for directional lights and false for point and spot lights (docs/shadows.md).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ KNOWN = {"width", "height", "camera", "lights", "ambient", "env", "tonemap", "ex
 MAX_JSON_BYTES = 16 << 20
 CAMERA_KEYS = {"eye", "target", "up", "yfov", "znear", "zfar"}
 LIGHT_KEYS = {"type", "color", "intensity", "direction", "position", "range", "innerConeAngle",
-              "outerConeAngle", "name"}
+              "outerConeAngle", "name", "shadow"}
 
 
 @dataclass
@@ -138,6 +139,10 @@ def _check_light(light, i, file):
         raise ConfigError(f"{file}: {where}.type must be directional, point or spot, got {t!r}")
     out = {"type": t, "color": tuple(_vec(light.get("color", [1, 1, 1]), 3, f"{where}.color", file, lo=0.0, hi=1.0)),
            "intensity": _num(light.get("intensity", 1.0), f"{where}.intensity", file, lo=0.0)}
+    shadow = light.get("shadow", t == "directional")
+    if not isinstance(shadow, bool):
+        raise ConfigError(f"{file}: {where}.shadow must be true or false, got {shadow!r}")
+    out["shadow"] = shadow
     if t == "directional":
         out["direction"] = _vec(light.get("direction", [0, -1, 0]), 3, f"{where}.direction", file, nonzero=True)
     else:
@@ -199,11 +204,12 @@ def apply_lights(world, lights):
             world.remove_component(e, cls)
     for l in lights:
         if l["type"] == "directional":
-            world.create_entity(DirectionalLight(l["color"], l["intensity"], tuple(l["direction"])))
+            world.create_entity(DirectionalLight(l["color"], l["intensity"], tuple(l["direction"]),
+                                                 shadow=l.get("shadow", True)))
         elif l["type"] == "point":
             world.create_entity(Transform(translation=l["position"]),
-                                PointLight(l["color"], l["intensity"], l["range"]))
+                                PointLight(l["color"], l["intensity"], l["range"], shadow=l.get("shadow", False)))
         else:
             world.create_entity(Transform(translation=l["position"], rotation=rotation_towards(l["direction"])),
                                 SpotLight(l["color"], l["intensity"], l["range"], l["inner"], l["outer"],
-                                          tuple(l["direction"])))
+                                          tuple(l["direction"]), shadow=l.get("shadow", False)))
