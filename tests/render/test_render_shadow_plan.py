@@ -102,3 +102,18 @@ def test_a_small_scene_uses_one_cascade(ref):
     r = ref.renderer((48, 48), sun=type(ref.renderer((8, 8)).settings.sun)(intensity=2.0))
     r.render(w, ref.camera((0.0, 5.0, 8.0), (0.0, 0.0, 0.0)))
     assert r.shadows.cascades == 1
+
+
+@pytest.mark.parametrize("view", ["cascades", "shadow_atlas"])
+def test_debug_views(ref, view):
+    """The cascade view tints the plane by cascade (all four seen from this camera), the atlas view
+    shows four tiles' depths; both without the lighting pass."""
+    case = S.sphere_over_plane()
+    r = ref.renderer((96, 96), view=view, shadow={"resolution": 256})
+    img = r.render(case.world, case.camera).read()[..., :3].astype(int)
+    assert r.plan.live_passes == ["gbuffer", "shadow", "shadow_debug"]
+    colours = {tuple(c) for c in (img[::4, ::4].reshape(-1, 3) // 32)}
+    assert len(colours) >= 4, colours
+    if view == "cascades":
+        splits = [v.split for v in r.shadows.shadow_views]
+        assert len(splits) == 4 and splits == sorted(splits)

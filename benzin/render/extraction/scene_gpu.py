@@ -61,7 +61,6 @@ class Batch:
     center: np.ndarray  # model-space centre of the primitive (for back-to-front sorting)
     transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
     mode: str = MODE_TRIANGLES  # "points" and "lines" are drawn by their own pass (passes/points_lines.py)
-    radius: float = 0.0  # model-space radius of the primitive's box around ``center`` (shadow caster culling)
 
     @property
     def triangles(self) -> bool:

@@ -2,9 +2,9 @@
 
 Fitting (float64 throughout):
 
-1. the depth range is the part of the camera's frustum the scene occupies: from max(znear, the
-   scene's nearest depth) to min(``distance``, its farthest), the far end quantised to 1/8 octave so
-   it stays put while the camera moves;
+1. the depth range is what the camera sees of the draws' boxes (``visible_draws_depth_range``):
+   from its nearest depth to min(``distance``, its farthest), the far end quantised to 1/8 octave
+   so it stays put while the camera moves;
 2. splits: the practical split scheme (Zhang et al. 2006), ``lambda`` between uniform and logarithmic;
 3. each slice is covered by its bounding sphere (rotation-invariant: its radius does not change as the
    camera turns, so the texel size stays fixed), unless the whole scene's bounding sphere is smaller:
@@ -72,9 +72,82 @@ def scene_depth_range(view_from_world, lo, hi):
     return float(z.min()), float(z.max())
 
 
+_BOX_FACES = ((0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3))
+
+
+def _clip(poly, plane):
+    """Sutherland-Hodgman: the part of a convex polygon (K, 3) where plane . (p, 1) >= 0."""
+    out = []
+    d = poly @ plane[:3] + plane[3]
+    for i in range(len(poly)):
+        a, b, da, db = poly[i], poly[(i + 1) % len(poly)], d[i], d[(i + 1) % len(poly)]
+        if da >= 0:
+            out.append(a)
+        if (da >= 0) != (db >= 0):
+            out.append(a + (b - a) * (da / (da - db)))
+    return np.array(out) if out else np.zeros((0, 3))
+
+
+def visible_depth_range(view_from_world, clip_from_view, znear, lo, hi):
+    """(nearest, farthest) view depth of the part of the scene box inside the camera's frustum (its
+    faces clipped by the side and near planes), or None when none of it is in view. The cascades cover
+    this range, so no texel is spent on what the camera cannot see."""
+    from .views import planes_from_clip
+
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    v = np.c_[corners, np.ones(8)] @ np.asarray(view_from_world, np.float64).T
+    planes = list(planes_from_clip(clip_from_view, ortho=True)[:4]) + [np.array([0.0, 0.0, -1.0, -max(znear, 0.0)])]
+    depths = []
+    for face in _BOX_FACES:
+        poly = v[list(face), :3]
+        for plane in planes:
+            poly = _clip(poly, plane)
+            if not len(poly):
+                break
+        depths.extend(-poly[:, 2])
+    if not depths:
+        return None
+    return float(min(depths)), float(max(depths))
+
+
+EXACT_BOXES = 64  # the largest visible draws get their boxes clipped by the frustum; the rest use corners
+
+
+def visible_draws_depth_range(view_from_world, clip_from_view, znear, centres, half, radii):
+    """(nearest, farthest) view depth of what the camera can see of the draws' boxes, or None.
+
+    Tighter than the scene's box (empty space above a floor is no depth to cover): each draw whose
+    sphere meets the frustum adds its box's range; the EXACT_BOXES largest are clipped by the
+    frustum (a floor reaching behind the camera), the others add their corners' depths."""
+    from .views import planes_from_clip
+
+    view = np.asarray(view_from_world, np.float64)
+    sides = planes_from_clip(np.asarray(clip_from_view, np.float64) @ view, ortho=True)[:4]
+    h = np.c_[centres, np.ones(len(centres))]
+    depth = -(h @ view.T)[:, 2]
+    seen = np.all(h @ sides.T >= -radii[:, None], axis=1) & (depth + radii > znear)
+    idx = np.nonzero(seen)[0]
+    if not len(idx):
+        return None
+    big = idx[np.argsort(-radii[idx], kind="stable")[:EXACT_BOXES]]
+    lo_d, hi_d = np.inf, -np.inf
+    for i in big:
+        r = visible_depth_range(view, clip_from_view, znear, centres[i] - half[i], centres[i] + half[i])
+        if r is not None:
+            lo_d, hi_d = min(lo_d, r[0]), max(hi_d, r[1])
+    rest = np.setdiff1d(idx, big)
+    if len(rest):
+        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], np.float64)
+        corners = centres[rest, None, :] + signs[None] * half[rest, None, :]
+        d = -(np.c_[corners.reshape(-1, 3), np.ones(corners.shape[0] * 8)] @ view.T)[:, 2]
+        lo_d, hi_d = min(lo_d, max(float(d.min()), znear)), max(hi_d, float(d.max()))
+    return (lo_d, hi_d) if hi_d > lo_d else None
+
+
 def fit_cascades(camera_view, camera_proj, znear: float, sun_direction, scene_lo, scene_hi, settings,
-                 guard_texels: float) -> list:
-    """The sun's ShadowViews (one per cascade used) for a camera (view_from_world, clip_from_view)."""
+                 guard_texels: float, seen=None) -> list:
+    """The sun's ShadowViews (one per cascade used) for a camera (view_from_world, clip_from_view);
+    ``seen``: the visible depth range (default: the scene box's, clipped by the frustum)."""
     lo, hi = np.asarray(scene_lo, np.float64), np.asarray(scene_hi, np.float64)
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))) or np.any(hi < lo):
         return []
@@ -84,7 +157,11 @@ def fit_cascades(camera_view, camera_proj, znear: float, sun_direction, scene_lo
     ortho = abs(camera_proj[3, 3] - 1.0) < 1e-12 and abs(camera_proj[3, 2]) < 1e-12
     view_from_clip = np.linalg.inv(camera_proj)
     world_from_view = np.linalg.inv(camera_view)
-    zmin, zmax = scene_depth_range(camera_view, lo, hi)
+    if seen is None:
+        seen = visible_depth_range(camera_view, camera_proj, znear, lo, hi)
+    if seen is None:
+        return []  # no part of the scene is in view
+    zmin, zmax = seen
     near = max(znear if znear > 0 else 1e-6 * scene_r, zmin)
     far = zmax if settings.distance <= 0 else min(zmax, settings.distance)
     if far <= 0:

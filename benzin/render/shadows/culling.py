@@ -14,26 +14,27 @@ import numpy as np
 from ...scene.model import FEATURE_ALPHA_MASK
 
 
-def draw_spheres(batches, draw_world, draw_count: int):
-    """(centres (D, 3), radii (D,)) in world space; a batch's primitive sphere through each draw's matrix.
+def draw_bounds(batches, draw_world, draw_count: int):
+    """Per draw, world space: (box centres (D, 3), box half sizes (D, 3), sphere radii (D,)).
 
-    The radius scales by the largest column norm of the matrix (exact for translate-rotate-scale)."""
+    A batch's primitive box through each draw's matrix: the exact box of the transformed box
+    (|M| x half size) and the sphere around it, which the culling tests."""
     centre_local = np.zeros((draw_count, 3))
-    radius_local = np.zeros(draw_count)
+    half_local = np.zeros((draw_count, 3))
     for b in batches:
         centre_local[b.first_draw:b.first_draw + b.count] = b.center
-        radius_local[b.first_draw:b.first_draw + b.count] = b.radius
+        half_local[b.first_draw:b.first_draw + b.count] = b.half_size
     w = np.asarray(draw_world, np.float64).reshape(-1, 4, 4)[:draw_count]
     centres = np.einsum("dij,dj->di", w[:, :3, :3], centre_local) + w[:, :3, 3]
-    scale = np.max(np.linalg.norm(w[:, :3, :3], axis=1), axis=1)
-    return centres, radius_local * scale
+    half = np.einsum("dij,dj->di", np.abs(w[:, :3, :3]), half_local)
+    return centres, half, np.linalg.norm(half, axis=1)
 
 
-def scene_bounds(centres, radii):
-    """World AABB (lo, hi) of the spheres, or None without any."""
-    if len(radii) == 0:
+def scene_bounds(centres, half):
+    """World AABB (lo, hi) of the draws' boxes, or None without any."""
+    if len(centres) == 0:
         return None
-    return (centres - radii[:, None]).min(0), (centres + radii[:, None]).max(0)
+    return (centres - half).min(0), (centres + half).max(0)
 
 
 def caster_batches(batches):

@@ -27,7 +27,7 @@ from ..gpu_structs import LIGHT, SHADOW_INFO, SHADOW_VIEW, VIEW
 from ..uniforms import camera_projection, pack_view
 from . import culling
 from .atlas import Atlas
-from .cascades import fit_cascades, scene_depth_range
+from .cascades import fit_cascades, visible_draws_depth_range
 from .local import choose_lights, influence_radius, light_views, screen_coverage, tile_size
 from .views import CUBE, light_from_camera_view
 
@@ -67,8 +67,8 @@ class ShadowSystem:
         self.cascades = 0
         self.local_lights = []  # light-buffer indices shadowed this frame
         self.features = None
-        self._spheres_key = None
-        self._spheres = (np.zeros((0, 3)), np.zeros(0))
+        self._bounds_key = None
+        self._bounds = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
         self._cull = {}
         self._assigned = {}  # light index -> value written into its record's shadow field
         self._lights_version = None
@@ -83,16 +83,17 @@ class ShadowSystem:
         batches = culling.caster_batches(scene.batches)
         views, local = [], []
         if mode != "none" and batches and scene.draw_count:
-            centres, radii = self._draw_spheres(scene)
-            bounds = culling.scene_bounds(centres, radii)
+            centres, half, _ = self._draw_bounds(scene)
+            bounds = culling.scene_bounds(centres, half)
             cam_view = np.asarray(camera.view_from_world, np.float64)
             cam_proj = camera_projection(camera, size[0] / size[1])
             guard = s.radius * (4 if s.filter == "pcss" else 1) + 2
             self._sun_direction = np.asarray(sun.direction, np.float64)
-            self._scene_far = scene_depth_range(cam_view, *bounds)[1]
-            if sun.shadow and sun.intensity > 0 and np.linalg.norm(self._sun_direction) > 0:
-                views = fit_cascades(cam_view, cam_proj, getattr(camera, "znear", 0.0), self._sun_direction, *bounds, s,
-                                     guard)
+            znear = getattr(camera, "znear", 0.0)
+            seen = visible_draws_depth_range(cam_view, cam_proj, znear, *self._bounds)
+            self._scene_far = seen[1] if seen else 0.0
+            if sun.shadow and sun.intensity > 0 and np.linalg.norm(self._sun_direction) > 0 and seen:
+                views = fit_cascades(cam_view, cam_proj, znear, self._sun_direction, *bounds, s, guard, seen)
             if mode == "all" and lights.count:
                 local = self._local_views(lights, bounds, cam_view, cam_proj, size, s, guard)
         self.cascades = len(views)
@@ -107,12 +108,12 @@ class ShadowSystem:
         self.features = ShadowFeatures(atlas, s.filter == "pcss")
         return self.features
 
-    def _draw_spheres(self, scene):
+    def _draw_bounds(self, scene):
         key = (scene.structure_version, scene.draws_version)
-        if key != self._spheres_key:
-            self._spheres = culling.draw_spheres(scene.batches, scene.draw_world, scene.draw_count)
-            self._spheres_key, self._cull = key, {}
-        return self._spheres
+        if key != self._bounds_key:
+            self._bounds = culling.draw_bounds(scene.batches, scene.draw_world, scene.draw_count)
+            self._bounds_key, self._cull = key, {}
+        return self._bounds
 
     def _local_views(self, lights, bounds, cam_view, cam_proj, size, s, guard) -> list:
         rec = lights.records
@@ -172,8 +173,7 @@ class ShadowSystem:
         aw, ah = atlas
         rec = SHADOW_VIEW.zeros(len(self.shadow_views))
         render, casters, first_of_light = [], [], {}
-        centres, radii = self._spheres
-        caster_mask = np.zeros(len(radii), bool)
+        caster_mask = np.zeros(len(self._bounds[2]), bool)
         for b in culling.caster_batches(scene.batches):
             caster_mask[b.first_draw:b.first_draw + b.count] = True
         batches = culling.caster_batches(scene.batches)
@@ -237,7 +237,7 @@ class ShadowSystem:
         key = (view.planes.tobytes() if view.planes is not None else b"", repr(view.reach))
         hit = self._cull.get(key)
         if hit is None:
-            centres, radii = self._spheres
+            centres, _, radii = self._bounds
             hit = self._cull[key] = culling.draw_ranges(culling.visible(view, centres, radii) & caster_mask, batches)
         return hit
 
