@@ -7,15 +7,15 @@ import re
 from pathlib import Path
 
 # "peer": only the side-by-side; "cpuside": cpu, transforms, readback and firstframe (issue #17's suites)
-SCENE_CHOICES = ("A", "B", "C", "lights", "knobs", "instances", "animation", "geometry", "orbit", "outputs", "peer",
-                 "cpu", "transforms", "readback", "firstframe", "cpuside", "all")
+SCENE_CHOICES = ("A", "B", "C", "lights", "knobs", "shadows", "instances", "animation", "geometry", "orbit", "outputs",
+                 "peer", "cpu", "transforms", "readback", "firstframe", "cpuside", "all")
 CPU_SIDE = ("cpu", "transforms", "readback", "firstframe")
 
 
 def add_arguments(p, default_scene="all"):
     p.add_argument("--scene", default=default_scene,
-                   help="A, B, C, lights, knobs, instances, animation, geometry, orbit (benzin vs pygfx, issue 21), "
-                        "outputs, cpu, transforms, readback, firstframe, cpuside (the last four) or all; "
+                   help="A, B, C, lights, knobs, shadows, instances, animation, geometry, orbit (benzin vs pygfx, "
+                        "issue 21), outputs, cpu, transforms, readback, firstframe, cpuside (the last four) or all; "
                         "comma-separated for several")
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
     p.add_argument("--frames", type=int, default=200, help="timed frames per configuration (default 200)")
@@ -34,7 +34,8 @@ def add_arguments(p, default_scene="all"):
     p.add_argument("--geometry-scale", type=float, default=1.0,
                    help="geometry suite: scale the 10M-triangle field and the 50,000 instances (e.g. 0.01 on a CPU)")
     p.add_argument("--knobs", default=None,
-                   help="knobs suite: only these knobs, comma-separated (e.g. antialias; default all)")
+                   help="knobs suite: only these knobs, comma-separated (e.g. antialias, shadow_bias; "
+                        "'shadow' = every shadow knob; default all)")
     p.add_argument("--repeats", type=int, default=3, help="orbit: interleaved runs per engine (default 3)")
     p.add_argument("--outputs-geometry", default="raster,visibility,compute",
                    help="geometry paths of the outputs suite (default raster,visibility,compute)")
@@ -81,10 +82,12 @@ def options_from_args(args):
     knobs = tuple(k.strip() for k in args.knobs.split(",") if k.strip()) if getattr(args, "knobs", None) else None
     if knobs:
         from .knobs import KNOBS
+        from .shadow_bench import SHADOW_KNOBS
 
-        bad = [k for k in knobs if k not in KNOBS and k != "antialias"]
+        known = (*KNOBS, "antialias", *SHADOW_KNOBS, "shadow")
+        bad = [k for k in knobs if k not in known]
         if bad:
-            raise ConfigError(f"--knobs {','.join(bad)}: choose from {', '.join(KNOBS)}, antialias")
+            raise ConfigError(f"--knobs {','.join(bad)}: choose from {', '.join(known)}")
     return Options(scenes=scenes, size=size, frames=args.frames, warmup=args.warmup, sync_frames=args.sync_frames,
                    budget_s=args.budget, assets=args.assets, lights=lights, modes=modes, peer=peer,
                    out=Path(args.out), plots=not args.no_plots, quiet=args.quiet,

@@ -163,6 +163,10 @@ def markdown(res) -> str:
     from .report_cpu import markdown as cpu_markdown
 
     md += cpu_markdown(res)
+    if res.get("shadow_knobs") or res.get("shadows"):
+        from .shadow_bench import markdown as shadow_markdown
+
+        md.append(shadow_markdown(res))
     return "\n".join(md)
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from .timing import measure, p
 
 MODES = ("compute", "fragment")
-ALL = ("A", "B", "C", "lights", "knobs", "instances", "animation")
+ALL = ("A", "B", "C", "lights", "knobs", "shadows", "instances", "animation")
 
 
 @dataclass
@@ -35,7 +35,8 @@ class Options:
     plots: bool = True
     quiet: bool = False
     geometry_scale: float = 1.0  # the geometry suite's field and instance counts (CPU smoke runs: 0.01)
-    knobs: tuple | None = None  # the knob suite's knobs to run (None: all, antialias included)
+    knobs: tuple | None = None  # the knob suite's knobs to run (None: all, antialias and shadows included;
+                                # "shadow": every shadow knob)
     repeats: int = 3  # orbit: interleaved runs per engine
     output_geometries: tuple = ("raster", "visibility", "compute")  # the outputs suite's geometry paths
     log: list = field(default_factory=list)

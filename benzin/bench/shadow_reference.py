@@ -82,12 +82,15 @@ def intersector(vertices, faces):
 
 
 def camera_rays(camera, size):
-    """(origins (H*W, 3), unit directions) through every pixel centre, from two points on each ray."""
+    """(origins (H*W, 3), unit directions) through every pixel centre, from two points on each ray;
+    a perspective camera at the image's aspect ratio, as the renderer draws it."""
+    from ..render.uniforms import camera_projection
+
     w, h = size
     x = (np.arange(w) + 0.5) / w * 2 - 1
     y = 1 - (np.arange(h) + 0.5) / h * 2
     xx, yy = np.meshgrid(x, y)
-    world_from_clip = np.linalg.inv(np.asarray(camera.clip_from_view, np.float64) @ camera.view_from_world)
+    world_from_clip = np.linalg.inv(camera_projection(camera, w / h) @ np.asarray(camera.view_from_world))
     pts = []
     for depth in (1.0, 0.5):
         p = np.stack([xx, yy, np.full_like(xx, depth), np.ones_like(xx)], -1).reshape(-1, 4) @ world_from_clip.T
@@ -182,8 +185,9 @@ def _light_components(world):
 
 def renderer_visibility(renderer, world, camera, shadows="all", floor: float = 1e-3) -> dict:
     """benzin's visibility: (with shadows - lights off) / (without shadows - lights off), where the
-    unshadowed light exceeds ``floor`` x its maximum (emission and ambient cancel; shading is linear in
-    the light); and the world position of each pixel (from the depth buffer)."""
+    unshadowed light exceeds ``floor`` x its 90th percentile (emission and ambient cancel; shading is
+    linear in the light; a percentile, so a specular glint does not raise the floor); and the world
+    position of each pixel (from the depth buffer)."""
     s = renderer.settings
     mode = s.shadows
     images = {}
@@ -207,7 +211,8 @@ def renderer_visibility(renderer, world, camera, shadows="all", floor: float = 1
     base = images["off"]
     lit, unlit = images[shadows] - base, images["none"] - base
     luminance = unlit.sum(-1)
-    ok = luminance > floor * max(float(luminance.max()), 1e-30)
+    positive = luminance[luminance > 0]
+    ok = luminance > floor * max(float(np.percentile(positive, 90)) if positive.size else 0.0, 1e-30)
     vis = np.clip(np.where(ok, lit.sum(-1) / np.where(ok, luminance, 1.0), np.nan), 0.0, 1.0)
     h, w = depth.shape[:2]
     world_from_clip = np.linalg.inv(np.asarray(renderer_camera_clip(renderer, camera), np.float64))

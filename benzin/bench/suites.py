@@ -138,12 +138,24 @@ def run(opts: Options) -> dict:
         say(opts, "lights: clustered shading against the light count")
         results["lights"] = run_lights_suite(opts)
     if "knobs" in opts.scenes:
-        say(opts, "knobs: quality against GPU time")
-        results["knobs"] = run_knobs(opts, assets, knobs=opts.knobs)
-        if not opts.knobs or "antialias" in opts.knobs:
-            from .antialias import run_antialias
+        from .shadow_bench import run_shadow_knobs
 
-            results["knobs"]["antialias"] = run_antialias(opts, assets, opts.lights[0] if opts.lights else 192)
+        say(opts, "knobs: quality against GPU time")
+        plain = [k for k in (opts.knobs or ()) if not k.startswith("shadow")]
+        if not opts.knobs or plain:
+            results["knobs"] = run_knobs(opts, assets, knobs=plain or None)
+            if not opts.knobs or "antialias" in plain:
+                from .antialias import run_antialias
+
+                results["knobs"]["antialias"] = run_antialias(opts, assets, opts.lights[0] if opts.lights else 192)
+        if not opts.knobs or any(k.startswith("shadow") for k in opts.knobs):
+            say(opts, "shadow knobs: GPU time against error from a ray-traced reference")
+            results["shadow_knobs"] = run_shadow_knobs(opts, opts.knobs)
+    if "shadows" in opts.scenes:
+        from .shadow_bench import run_shadow_cost
+
+        say(opts, "shadows: the cost of sun shadows on scene A")
+        results["shadows"] = run_shadow_cost(opts, assets)
     if "instances" in opts.scenes:
         say(opts, "instances: CPU encode scaling")
         results["instances"] = run_instances(opts)

@@ -29,9 +29,9 @@ class ShadowSettings:
     filter: str = "pcf"
     taps: int = 16  # PCF taps (a Vogel disc, rotated per pixel); 1 = one bilinear 2x2 comparison
     radius: float = 1.5  # PCF radius in texels (PCSS: the smallest radius)
-    bias: float = 1.0  # constant depth bias in texels
-    slope_bias: float = 1.0  # depth bias in texels x tan(angle between normal and light)
-    normal_bias: float = 1.0  # receiver offset along its normal in texels x sin(angle)
+    bias: float = 0.5  # constant depth bias in texels (0.5: least error in the bias rows of docs/shadows.md)
+    slope_bias: float = 0.5  # depth bias in texels x tan(angle between normal and light)
+    normal_bias: float = 0.5  # receiver offset along its normal in texels x sin(angle)
     atlas: int = 4096  # side of the atlas holding the local lights' tiles (and the cascades with them)
     max_lights: int = 16  # local lights with shadows at most (the least important lose theirs)
     important_lights: int = 0  # also shadow the N local lights that matter most for the view
