@@ -122,12 +122,12 @@ def run_shadow_knobs(opts, knobs=None) -> dict:
 # --- the cost of sun shadows on scene A -------------------------------------------------------
 COST_ROWS = [
     ("sun, no shadows", "none", {}),
-    ("sun shadows (defaults)", "all", {}),
-    ("4 cascades x 1024", "all", {"resolution": 1024}),
-    ("2 cascades x 2048", "all", {"cascades": 2}),
-    ("4 x 2048, 4 taps", "all", {"taps": 4}),
-    ("4 x 2048, PCSS", "all", {"filter": "pcss"}),
-    ("sun + 4 point lights", "all", {"important_lights": 4}),
+    ("sun shadows (defaults: 4 x 1024, 16 taps)", "all", {}),
+    ("4 cascades x 2048", "all", {"resolution": 2048}),
+    ("2 cascades x 1024", "all", {"cascades": 2}),
+    ("4 x 1024, 4 taps", "all", {"taps": 4}),
+    ("4 x 1024, PCSS", "all", {"filter": "pcss"}),
+    ("sun + the 4 most important point lights", "all", {"important_lights": 4}),
 ]
 
 

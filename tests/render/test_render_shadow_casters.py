@@ -96,9 +96,10 @@ def test_a_mirrored_caster_casts_like_its_twin(ref):
     assert np.array_equal(plain[both] < 0.5, mirror[both] < 0.5)
 
 
-@pytest.mark.parametrize("case, limit", [("spot_box_hole", 0.008), ("point_room", 0.004)])
+@pytest.mark.parametrize("case, limit", [("spot_box_hole", 0.012), ("point_room", 0.006)])
 def test_local_lights_against_the_ray_traced_reference(ref, case, limit):
-    """A spot light through a box's hole and a point light in a room (all six faces), 128 x 128."""
+    """A spot light through a box's hole and a point light in a room (all six faces), 128 x 128: tiles of
+    about a texel a pixel (importance), so what disagrees is the 2 px along the edges."""
     c = getattr(S, case)()
     r = ref.renderer((128, 128))
     ours = R.renderer_visibility(r, c.world, c.camera)

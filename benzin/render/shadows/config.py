@@ -25,7 +25,7 @@ def _pow2(v) -> bool:
 @dataclass
 class ShadowSettings:
     cascades: int = 4  # sun cascades (1..4); fewer are used when the scene is small (fitted to its bounds)
-    resolution: int = 2048  # texels per side of one sun cascade
+    resolution: int = 1024  # texels per side of one sun cascade (raster cost: see docs/shadows.md)
     filter: str = "pcf"
     taps: int = 16  # PCF taps (a Vogel disc, rotated per pixel); 1 = one bilinear 2x2 comparison
     radius: float = 1.5  # PCF radius in texels (PCSS: the smallest radius)

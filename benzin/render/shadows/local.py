@@ -21,8 +21,8 @@ import numpy as np
 from .views import CUBE, PERSPECTIVE, ShadowView, light_basis, perspective_projection, planes_from_clip, view_matrix
 
 MIN_TILE = 64
-MAX_TILE = 2048
-TEXELS_PER_PIXEL = 2.0  # a shadow texel per half pixel of the light's share of the image
+MAX_TILE = 1024
+TEXELS_PER_PIXEL = 1.0  # a shadow texel per pixel of the light's share of the image
 WIDE_SPOT = 1.0  # radians of outer cone angle above which a spot light is shadowed with six faces
 FACE_AXES = [np.array(a, np.float64) for a in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))]
 
