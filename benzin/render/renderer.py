@@ -402,7 +402,7 @@ class Renderer:
                 f"{self.scene.triangles:,} triangles, {self.lights.count} punctual lights, "
                 f"{self.scene.materials.count} materials"
                 + (f", {self.scene.deformer.job_count} deformed copies ({self.scene.deformer.vertex_count:,} vertices)"
-                   if self.scene.deformer.active else "") + "\n")
+                   if self.scene.deformer.active else "") + f"\n{self.shadows.summary()}\n")
         return head + self.plan.describe()
 
     def gpu_timings(self) -> dict:

@@ -56,3 +56,21 @@ def test_the_plane_alone_is_fully_lit(ref):
     ours = R.renderer_visibility(r, w, cam)
     v = ours["visibility"][np.isfinite(ours["visibility"])]
     assert v.size > 5000 and v.min() >= 0.999, (v.size, v.min())
+
+
+def test_pcss_penumbra_against_an_area_sun(ref):
+    """A sun of 3 degrees (the reference: 64 rays a pixel over its disc) seen from near the shadow:
+    PCSS's penumbra has less than 0.1 mean visibility error there and less than 0.7 x that of
+    fixed-radius PCF."""
+    case = S.sphere_over_plane(eye=(1.5, 2.5, 2.5), target=(0.4, 0.0, 0.3))
+    case.light.size = np.radians(3.0)
+    soft = R.trace_reference(case.world, case.camera, (128, 128), case.light, samples=64)
+    errors = {}
+    for f in ("pcss", "pcf"):
+        r = ref.renderer((128, 128), shadow={"filter": f, "sun_angle": 3.0})
+        m = R.compare(R.renderer_visibility(r, case.world, case.camera), soft)
+        errors[f] = m
+    print("\n", {f: (m["penumbra_pixels"], m["penumbra_mean_abs_error"]) for f, m in errors.items()})
+    pcss, pcf = errors["pcss"]["penumbra_mean_abs_error"], errors["pcf"]["penumbra_mean_abs_error"]
+    assert errors["pcss"]["penumbra_pixels"] > 100
+    assert pcss < 0.1 and pcss < 0.7 * pcf, (pcss, pcf)

@@ -32,12 +32,13 @@ def test_nothing_casts_nothing_is_planned(ref):
     r = ref.renderer((48, 48))
     cam = ref.camera((0, 3, 4), (0, 0, 0))
     r.render(scene(PointLight(intensity=5.0)), cam)
-    text = r.describe()
+    text = r.plan.describe()
     assert r.features.shadows is None and "shadow" not in text and "SHADOWS" not in text
+    assert "shadows: none" in r.describe()
     r.settings.sun.intensity = 2.0
     r.settings.shadows = "none"
     r.render(scene(PointLight(intensity=5.0)), cam)
-    assert r.features.shadows is None and "shadow" not in r.describe()
+    assert r.features.shadows is None and "shadow" not in r.plan.describe()
 
 
 def test_a_light_that_asks_casts_and_its_record_says_where(ref):
@@ -46,6 +47,7 @@ def test_a_light_that_asks_casts_and_its_record_says_where(ref):
     w = scene(PointLight(intensity=5.0, shadow=True))
     r.render(w, cam)
     assert r.features.shadows is not None and "shadow.atlas" in r.describe()
+    assert "sun 0 cascade(s), 1 local light(s), 6 tiles" in r.describe()
     kinds = [v.kind for v in r.shadows.shadow_views]
     assert kinds == [CUBE] + [PERSPECTIVE] * 6  # a header and six faces
     assert shadow_fields(r) == [1]  # 1 + the index of its first view

@@ -259,6 +259,16 @@ class ShadowSystem:
         self._patch_lights(lights, {})
         self.render_views, self.shadow_views, self.local_lights = [], [], []
 
+    def summary(self) -> str:
+        """One line for ``Renderer.describe()``."""
+        if self.features is None:
+            return "shadows: none (no light casts: no shadow pass, atlas or SHADOWS permutation)"
+        w, h = self.features.atlas
+        drawn = sum(n for v in self.render_views for _, _, n in v.ranges)
+        return (f"shadows: sun {self.cascades} cascade(s), {len(self.local_lights)} local light(s), "
+                f"{len(self.render_views)} tiles in a {w}x{h} atlas, {drawn:,} caster instances drawn, "
+                f"{'PCSS' if self.features.pcss else 'PCF'}")
+
     def release(self):
         for b in (self.info, self.views, self.view_buffer, self.caster_buffer):
             if b is not None:
