@@ -14,16 +14,15 @@ import numpy as np
 from ...scene.model import FEATURE_ALPHA_MASK
 
 
-def draw_bounds(batches, draw_world, draw_count: int):
+def draw_bounds(box_lo, box_hi, draw_world, draw_count: int):
     """Per draw, world space: (box centres (D, 3), box half sizes (D, 3), sphere radii (D,)).
 
-    A batch's primitive box through each draw's matrix: the exact box of the transformed box
-    (|M| x half size) and the sphere around it, which the culling tests."""
-    centre_local = np.zeros((draw_count, 3))
-    half_local = np.zeros((draw_count, 3))
-    for b in batches:
-        centre_local[b.first_draw:b.first_draw + b.count] = b.center
-        half_local[b.first_draw:b.first_draw + b.count] = b.half_size
+    Each draw's model-space box (``SceneGPU.draw_bounds``: its primitive's, posed for a deformed
+    draw) through its matrix: the exact box of the transformed box (|M| x half size) and the sphere
+    around it, which the culling tests."""
+    lo = np.asarray(box_lo, np.float64)[:draw_count]
+    hi = np.asarray(box_hi, np.float64)[:draw_count]
+    centre_local, half_local = (lo + hi) / 2, (hi - lo) / 2
     w = np.asarray(draw_world, np.float64).reshape(-1, 4, 4)[:draw_count]
     centres = np.einsum("dij,dj->di", w[:, :3, :3], centre_local) + w[:, :3, 3]
     half = np.einsum("dij,dj->di", np.abs(w[:, :3, :3]), half_local)

@@ -109,9 +109,10 @@ class ShadowSystem:
         return self.features
 
     def _draw_bounds(self, scene):
-        key = (scene.structure_version, scene.draws_version)
+        lo, hi = scene.draw_bounds()  # cached there until a pose moves (posed boxes of deformed draws)
+        key = (scene.structure_version, scene.draws_version, id(lo.base if lo.base is not None else lo))
         if key != self._bounds_key:
-            self._bounds = culling.draw_bounds(scene.batches, scene.draw_world, scene.draw_count)
+            self._bounds = culling.draw_bounds(lo, hi, scene.draw_world, scene.draw_count)
             self._bounds_key, self._cull = key, {}
         return self._bounds
 
