@@ -115,6 +115,7 @@ def render_benzin(path, setup: dict, renderer) -> np.ndarray:
     settings = renderer.settings
     settings.ambient, settings.tonemap, settings.exposure = s.ambient, s.tonemap, s.exposure
     settings.background = s.background
+    settings.shadows = "none"  # the Sample Renderer draws no shadows: compare like with like
     w, h = renderer.size
     renderer.render(world, make_camera(s.camera, w / h, s.source), want_hdr=True)
     return to_oracle_space(renderer.read_hdr() * 2.0 ** s.exposure)

@@ -99,7 +99,8 @@ def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
     first = ["vis.raster", "vis.resolve"] if mode.endswith("visibility") else ["gbuffer"]
     if light != "sun":  # punctual lights: the cluster passes sort them before the lighting reads them
         first += ["clusters.count", "clusters.scan", "clusters.fill"]
-    assert r.plan.live_passes[:len(first) + 1] == first + ["lighting"]
+    drawn = [p for p in r.plan.live_passes if p != "shadow"]  # the sun casts (onto the sphere only)
+    assert drawn[:len(first) + 1] == first + ["lighting"]
     eye = ref.eye_of(cam)
     p = ref.world_from_depth(depth, cam)
     covered = depth > 0

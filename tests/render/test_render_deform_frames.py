@@ -32,8 +32,10 @@ def shoot(world, r):
 
 
 def renderer(ref, geometry):
+    # No shadows: their cascades are fitted to the draws' bounds, which differ (posed box against the
+    # baked mesh's exact box) while the geometry is the same; this compares the deformation.
     return ref.renderer((48, 48), keep_gbuffer=False, geometry=geometry, ambient=0.05, background=(0.0, 0.0, 0.0),
-                        sun=Sun(direction=(-0.3, -1.0, -0.5), intensity=2.5))
+                        sun=Sun(direction=(-0.3, -1.0, -0.5), intensity=2.5), shadows="none")
 
 
 def baked(model, pose):
