@@ -13,7 +13,7 @@ from dataclasses import fields
 
 from ..errors import ConfigError
 from ..render.gpu_structs import TONEMAPS
-from ..render.settings import GEOMETRY_MODES, LIGHTING_MODES, NORMAL_ENCODINGS, RenderSettings
+from ..render.settings import CHOICES, GEOMETRY_MODES, LIGHTING_MODES, NORMAL_ENCODINGS, RenderSettings
 from .outputs import FORMATS, OUTPUTS
 
 ANTIALIAS = {"none": 1, "ssaa4": 2, "ssaa16": 4}  # the job's RenderSettings.antialias -> samples per side
@@ -63,7 +63,7 @@ _RANDOM_LIGHTING = _closed({"count": _INT1, "seed": {"type": "integer", "minimum
 # "view" (debug views), "sun", "render_scale" and "antialias" (the job's own "antialias" key) are left out.
 _SETTING_TYPES = {float: "number", int: "integer", str: "string", tuple: "array", bool: "boolean"}
 _RENDER_ENUMS = {"tonemap": TONEMAPS, "lighting": LIGHTING_MODES, "geometry": GEOMETRY_MODES,
-                 "normal_encoding": tuple(NORMAL_ENCODINGS)}
+                 "normal_encoding": tuple(NORMAL_ENCODINGS), "shadows": CHOICES["shadows"]}
 RENDER_KEYS = tuple(f.name for f in fields(RenderSettings)
                     if f.name not in ("view", "sun", "render_scale", "antialias"))
 
@@ -72,6 +72,9 @@ def _render_schema() -> dict:
     props = {}
     defaults = RenderSettings()
     for name in RENDER_KEYS:
+        if name == "shadow":  # the shadow knobs: an object RenderSettings turns into ShadowSettings and checks
+            props[name] = {"type": "object"}
+            continue
         kind = _SETTING_TYPES[type(getattr(defaults, name))]
         props[name] = {"enum": list(_RENDER_ENUMS[name])} if name in _RENDER_ENUMS else {"type": kind}
         if name == "background":

@@ -5,7 +5,7 @@ Knob rows (``benzin bench --scene knobs``; ``--knobs shadow`` runs only these): 
 alone on one of the issue's scenes (benzin.bench.shadow_scenes), the others at their defaults.
 GPU time is measured at the bench size (``timing.measure``: median and p95 of the frame, and of the
 shadow and lighting passes); the error at ERROR_SIZE against the CPU ray-traced reference
-(benzin.bench.shadow_reference), traced once per scene: the share of pixels whose shadowing
+(benzin.bench.shadow_reference; the bench size where that is smaller), traced once per scene: the share of pixels whose shadowing
 disagrees, false shadows (acne) and leaks (peter-panning) apart, the mean visibility error, and for
 PCSS the penumbra's error against an area light (the sun's disc of SOFT_SUN degrees, 64 rays a pixel).
 
@@ -94,14 +94,15 @@ def run_shadow_knobs(opts, knobs=None) -> dict:
         if knobs and knob not in knobs and "shadow" not in knobs:
             continue
         case = build()
+        size = min(ERROR_SIZE, tuple(opts.size), key=lambda wh: wh[0] * wh[1])  # a smoke run stays small
         t0 = time.perf_counter()
-        ref = R.trace_reference(case.world, case.camera, ERROR_SIZE, case.light, samples=samples)
+        ref = R.trace_reference(case.world, case.camera, size, case.light, samples=samples)
         trace_s = time.perf_counter() - t0
         entries = []
         for label, settings in rows:
             try:
                 row = {"value": label, "settings": settings, **_timed(opts, dev, case, settings)}
-                r = Renderer(dev, ERROR_SIZE, RenderSettings(tonemap="none", ambient=0.0, cube_size=32,
+                r = Renderer(dev, size, RenderSettings(tonemap="none", ambient=0.0, cube_size=32,
                                                              shadow=ShadowSettings(**settings)), timers=False,
                              keep_gbuffer=True)
                 ours = R.renderer_visibility(r, case.world, case.camera)
@@ -114,7 +115,7 @@ def run_shadow_knobs(opts, knobs=None) -> dict:
             say(opts, f"  {knob}={label}: gpu {row.get('gpu_median_ms')} ms (shadow pass "
                       f"{row.get('shadow_pass_ms')}), disagree {p(row, 'errors', 'disagree_share')}")
             entries.append(row)
-        out[knob] = {"scene": case.name, "reference": f"ray traced at {ERROR_SIZE[0]}x{ERROR_SIZE[1]}, "
+        out[knob] = {"scene": case.name, "reference": f"ray traced at {size[0]}x{size[1]}, "
                      f"{samples} ray(s) a pixel", "trace_s": round(trace_s, 2), "rows": entries}
     return out
 

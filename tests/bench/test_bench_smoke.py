@@ -159,3 +159,22 @@ def test_bench_outputs_smoke(tmp_path):
         assert rows["all"]["output_bytes"] > rows["depth"]["output_bytes"] == 64 * 36 * 4
         assert all(r["readback_ms"]["median"] > 0 and r["gpu_total_ms"]["median"] > 0 for r in rows.values())
     assert "## Outputs" in (tmp_path / "results.md").read_text()
+
+
+def test_shadow_knobs_smoke(tmp_path):
+    """One shadow knob (taps) against the ray-traced reference at 64x36: rows with errors and the
+    shadow pass timed, and their table in results.md."""
+    from benzin.cli import main
+
+    rc = main(["bench", "--scene", "knobs", "--knobs", "shadow_taps", "--size", "64x36", "--frames", "3",
+               "--warmup", "1", "--budget", "5", "--no-plots", "--quiet", "--out", str(tmp_path)])
+    assert rc == 0
+    res = json.loads((tmp_path / "results.json").read_text())
+    assert "knobs" not in res and list(res["shadow_knobs"]) == ["shadow_taps"]
+    rows = res["shadow_knobs"]["shadow_taps"]["rows"]
+    assert [r["value"] for r in rows] == ["32", "16", "8", "4", "1"]
+    for r in rows:
+        assert "error" not in r, r
+        assert r["errors"]["pixels"] > 100 and 0 <= r["errors"]["disagree_share"] < 0.2
+        assert r["shadow_pass_ms"] is not None and r["cascades"] >= 1
+    assert "Shadow knobs" in (tmp_path / "results.md").read_text()
