@@ -76,16 +76,20 @@ _BOX_FACES = ((0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 
 
 
 def _clip(poly, plane):
-    """Sutherland-Hodgman: the part of a convex polygon (K, 3) where plane . (p, 1) >= 0."""
+    """Sutherland-Hodgman: the part of a convex polygon (list of 3-tuples) where plane . (p, 1) >= 0.
+    Plain floats: a box face has a handful of vertices, where numpy's per-call cost would dominate."""
+    a0, a1, a2, a3 = plane
     out = []
-    d = poly @ plane[:3] + plane[3]
-    for i in range(len(poly)):
-        a, b, da, db = poly[i], poly[(i + 1) % len(poly)], d[i], d[(i + 1) % len(poly)]
+    n = len(poly)
+    d = [a0 * p[0] + a1 * p[1] + a2 * p[2] + a3 for p in poly]
+    for i in range(n):
+        a, b, da, db = poly[i], poly[(i + 1) % n], d[i], d[(i + 1) % n]
         if da >= 0:
             out.append(a)
         if (da >= 0) != (db >= 0):
-            out.append(a + (b - a) * (da / (da - db)))
-    return np.array(out) if out else np.zeros((0, 3))
+            t = da / (da - db)
+            out.append((a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t))
+    return out
 
 
 def visible_depth_range(view_from_world, clip_from_view, znear, lo, hi):
@@ -95,30 +99,31 @@ def visible_depth_range(view_from_world, clip_from_view, znear, lo, hi):
     from .views import planes_from_clip
 
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    v = np.c_[corners, np.ones(8)] @ np.asarray(view_from_world, np.float64).T
-    planes = list(planes_from_clip(clip_from_view, ortho=True)[:4]) + [np.array([0.0, 0.0, -1.0, -max(znear, 0.0)])]
+    v = (np.c_[corners, np.ones(8)] @ np.asarray(view_from_world, np.float64).T)[:, :3].tolist()
+    planes = [tuple(p) for p in planes_from_clip(clip_from_view, ortho=True)[:4]] + [(0.0, 0.0, -1.0, -max(znear, 0.0))]
     depths = []
     for face in _BOX_FACES:
-        poly = v[list(face), :3]
+        poly = [tuple(v[i]) for i in face]
         for plane in planes:
             poly = _clip(poly, plane)
-            if not len(poly):
+            if not poly:
                 break
-        depths.extend(-poly[:, 2])
+        depths.extend(-p[2] for p in poly)
     if not depths:
         return None
     return float(min(depths)), float(max(depths))
 
 
-EXACT_BOXES = 64  # the largest visible draws get their boxes clipped by the frustum; the rest use corners
+EXACT_BOXES = 4  # the largest boxes crossing the frustum's sides are clipped by it; the rest use corners
 
 
 def visible_draws_depth_range(view_from_world, clip_from_view, znear, centres, half, radii):
     """(nearest, farthest) view depth of what the camera can see of the draws' boxes, or None.
 
     Tighter than the scene's box (empty space above a floor is no depth to cover): each draw whose
-    sphere meets the frustum adds its box's range; the EXACT_BOXES largest are clipped by the
-    frustum (a floor reaching behind the camera), the others add their corners' depths."""
+    sphere meets the frustum adds its box's range; the EXACT_BOXES largest of those crossing the
+    frustum's sides are clipped by it (a floor reaching behind the camera), the others add their
+    corners' depths (exact for a box wholly inside)."""
     from .views import planes_from_clip
 
     view = np.asarray(view_from_world, np.float64)
@@ -129,7 +134,8 @@ def visible_draws_depth_range(view_from_world, clip_from_view, znear, centres, h
     idx = np.nonzero(seen)[0]
     if not len(idx):
         return None
-    big = idx[np.argsort(-radii[idx], kind="stable")[:EXACT_BOXES]]
+    crossing = idx[np.any(h[idx] @ sides.T < radii[idx, None], axis=1) | (depth[idx] - radii[idx] < znear)]
+    big = crossing[np.argsort(-radii[crossing], kind="stable")[:EXACT_BOXES]]
     lo_d, hi_d = np.inf, -np.inf
     for i in big:
         r = visible_depth_range(view, clip_from_view, znear, centres[i] - half[i], centres[i] + half[i])

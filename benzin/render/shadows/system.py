@@ -74,6 +74,7 @@ class ShadowSystem:
         self._lights_version = None
         self._sun_direction = np.array([0.0, -1.0, 0.0])
         self._scene_far = 0.0  # the scene's farthest view depth this frame
+        self._seen, self._seen_key = None, None  # the visible depth range and what it was computed for
 
     # --- per frame -------------------------------------------------------------------------------
     def update(self, settings, scene, lights, camera, size, sun) -> ShadowFeatures | None:
@@ -90,7 +91,11 @@ class ShadowSystem:
             guard = s.radius * (4 if s.filter == "pcss" else 1) + 2
             self._sun_direction = np.asarray(sun.direction, np.float64)
             znear = getattr(camera, "znear", 0.0)
-            seen = visible_draws_depth_range(cam_view, cam_proj, znear, *self._bounds)
+            key = (cam_view.tobytes(), np.asarray(cam_proj).tobytes(), znear, self._bounds_key)
+            if key != self._seen_key:  # a still camera over a still scene: nothing to redo
+                self._seen = visible_draws_depth_range(cam_view, cam_proj, znear, *self._bounds)
+                self._seen_key = key
+            seen = self._seen
             self._scene_far = seen[1] if seen else 0.0
             if sun.shadow and sun.intensity > 0 and np.linalg.norm(self._sun_direction) > 0 and seen:
                 views = fit_cascades(cam_view, cam_proj, znear, self._sun_direction, *bounds, s, guard, seen)
