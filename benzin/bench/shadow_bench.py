@@ -5,9 +5,10 @@ Knob rows (``benzin bench --scene knobs``; ``--knobs shadow`` runs only these): 
 alone on one of the issue's scenes (benzin.bench.shadow_scenes), the others at their defaults.
 GPU time is measured at the bench size (``timing.measure``: median and p95 of the frame, and of the
 shadow and lighting passes); the error at ERROR_SIZE against the CPU ray-traced reference
-(benzin.bench.shadow_reference; the bench size where that is smaller), traced once per scene: the share of pixels whose shadowing
-disagrees, false shadows (acne) and leaks (peter-panning) apart, the mean visibility error, and for
-PCSS the penumbra's error against an area light (the sun's disc of SOFT_SUN degrees, 64 rays a pixel).
+(benzin.bench.shadow_reference; the bench size where that is smaller), traced once per scene: the
+share of pixels whose shadowing disagrees, false shadows (acne) and leaks (peter-panning) apart, the
+mean visibility error, and for PCSS the penumbra's error against an area light (the sun's disc of
+SOFT_SUN degrees, 64 rays a pixel).
 
 Cost rows (``--scene shadows``): scene A at the bench size with a 3 lux sun, without shadows and
 with them at several settings; the shadow cost is the shadow pass plus what the lighting pass gains.
