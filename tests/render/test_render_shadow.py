@@ -32,13 +32,16 @@ def analytic_check(case, sun, renderer, scale=1.0, band=2.5):
     return S.sphere_metrics(ours, ref, sun, scale, band)
 
 
-@pytest.mark.parametrize("mode", ["compute", "fragment"])
-def test_sphere_shadow_matches_the_analytic_umbra(ref, mode):
+# Both lighting paths; the G-buffer written by raster, by the visibility pass and by the compute
+# rasterizer (the shadow atlas and its sampling are the same, the receiver's position comes from each).
+@pytest.mark.parametrize("mode,geometry", [("compute", "raster"), ("fragment", "raster"),
+                                           ("compute", "visibility"), ("compute", "compute")])
+def test_sphere_shadow_matches_the_analytic_umbra(ref, mode, geometry):
     sun = (0.3, -1.0, 0.2)
     case = S.sphere_over_plane(sun)
-    r = ref.renderer(SIZE, lighting=mode)
+    r = ref.renderer(SIZE, lighting=mode, geometry=geometry)
     m = analytic_check(case, sun, r)
-    print(f"\n{mode}: {m}")
+    print(f"\n{mode} {geometry}: {m}")
     assert m["umbra"] > 1000, m  # the shadow is on screen and large
     assert m["max_edge_px"] <= 1.5, m
     assert m["acne"] == 0 and m["leak"] == 0, m
