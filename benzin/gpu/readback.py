@@ -6,7 +6,8 @@ the frame path: copies recorded into the frame's own encoder, a ring of mappable
 ``map_async`` after the submit, so the GPU renders frames N+1..N+depth while Python reads frame N
 (``Renderer.render_async`` / ``render_many``). Either way the copy goes through a buffer whose rows
 are padded to WebGPU's 256-byte ``bytes_per_row`` rule; the padding is stripped on the CPU, so any
-width works. Depth formats copy their depth aspect.
+width works. Depth formats copy their depth aspect (on GL, which cannot copy depth to buffers,
+``read_texture`` loads it with a compute shader: depth_readback.py).
 """
 
 from __future__ import annotations
@@ -15,12 +16,15 @@ import numpy as np
 import wgpu
 
 from ..errors import GpuError
+from .depth_readback import depth_copies_unsupported, read_depth_by_compute
 from .formats import format_info, is_depth, mip_size
 
 
 def read_texture(device, texture, layer: int = 0, mip: int = 0) -> np.ndarray:
     """One mip of one layer of a ``GPUTexture`` as (H, W[, C]) numpy (blocks until the GPU is done)."""
     fmt = str(texture.format)
+    if is_depth(fmt) and depth_copies_unsupported(device):  # GL: no depth-to-buffer copies
+        return read_depth_by_compute(device, texture, layer, mip)
     bpp, dtype, channels = format_info(fmt)
     w, h = mip_size(int(texture.size[0]), int(texture.size[1]), mip)
     row = w * bpp
