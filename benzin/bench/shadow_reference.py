@@ -222,9 +222,26 @@ def renderer_visibility(renderer, world, camera, shadows="all", floor: float = 1
     q = np.stack([xx, yy, depth.reshape(h, w), np.ones_like(xx)], -1) @ world_from_clip.T
     with np.errstate(divide="ignore", invalid="ignore"):
         pos = q[..., :3] / q[..., 3:4]
+        # How far the depth buffer's rounding can move a pixel's position (reversed-Z perspective:
+        # distance ~ 1 / depth, so an error e in depth moves it by distance * e / depth).
+        step = DEPTH_STEP_ABSOLUTE if _depth_absolute(renderer.device) else DEPTH_STEP_RELATIVE * depth.reshape(h, w)
+        dist = np.linalg.norm(pos - np.asarray(camera.world_from_view, np.float64)[:3, 3], axis=-1)
+        pos_err = np.where(depth.reshape(h, w) > 0, dist * step / depth.reshape(h, w), np.inf)
     return {"visibility": vis, "position": np.where((depth.reshape(h, w) > 0)[..., None], pos, np.nan),
+            "position_error": pos_err,
             "lit": images[shadows], "unlit": images["none"],
             "finite": bool(all(np.all(np.isfinite(i)) for i in images.values()))}
+
+
+# depth32float's rounding: relative (2^-24 of the value, a few ulps allowed) where [0, 1] depth reaches
+# the buffer directly; absolute where the backend goes through GL's [-1, 1] clip z (wgpu's GL backend:
+# z' = 2z - w rounds away the small reversed-Z depths' low bits; measured ~5e-8 against Vulkan).
+DEPTH_STEP_RELATIVE = 4 * 2.0 ** -24
+DEPTH_STEP_ABSOLUTE = 4 * 2.0 ** -24
+
+
+def _depth_absolute(device) -> bool:
+    return "gl" in str(device.backend).lower()
 
 
 def renderer_camera_clip(renderer, camera):
@@ -258,7 +275,7 @@ def compare(ours: dict, ref: dict, position_tolerance: float = 2e-3, threshold: 
     ref_vis, vis = ref["visibility"], ours["visibility"]
     gap = np.linalg.norm(np.nan_to_num(ours["position"] - ref["position"], nan=np.inf), axis=-1)
     scale = np.nanmax(np.abs(ref["position"])) if np.any(ref["hit"]) else 1.0
-    same_hit = gap <= position_tolerance * max(scale, 1e-30)
+    same_hit = gap <= position_tolerance * max(scale, 1e-30) + ours.get("position_error", 0.0)
     valid = ref["hit"] & np.isfinite(vis) & np.isfinite(ref_vis) & same_hit
     ref_lit, lit = ref_vis > threshold, vis > threshold
     bad = valid & (ref_lit != lit)

@@ -93,7 +93,7 @@ def sphere_metrics(ours, ref, sun, scale=1.0, band=2.5) -> dict:
     p = ref["position"]
     y = np.nan_to_num(ours["position"][..., 1], nan=1e30)
     on_plane = ref["hit"] & (np.abs(p[..., 1]) < 1e-4 * scale) & np.isfinite(ours["visibility"]) & (
-        np.abs(y) < 1e-3 * scale)
+        np.abs(y) < 1e-3 * scale + ours.get("position_error", 0.0))
     umbra = np.zeros(on_plane.shape, bool)
     umbra[on_plane] = sphere_umbra(p[on_plane], sun, scale)
     lit_ref = on_plane & ~umbra

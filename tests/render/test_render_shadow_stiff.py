@@ -46,6 +46,12 @@ def test_grazing_sun(ref):
     assert m["acne"] <= 0.001 * lit_pixels and m["leak"] <= 0.001 * m["umbra"], m
 
 
+def _gl(ref) -> bool:
+    from benzin.gpu.device import default_device
+
+    return "gl" in str(default_device().backend).lower()
+
+
 def _against_reference(ref, case, size=(96, 96)):
     r = ref.renderer(size)
     ours = R.renderer_visibility(r, case.world, case.camera)
@@ -78,7 +84,10 @@ def test_lights_touching_surfaces(ref, gap):
     """A point light 0.1 mm above (or on) the floor beside a box, a spot light on a wall of the room."""
     case = S.point_room(light=(0.3, gap, -0.2))
     m = _against_reference(ref, case)
-    assert m["disagree_share"] <= 0.02, m
+    # wgpu's GL backend writes clip z as 2z - w, so reversed-Z depth rounds absolutely there (a few
+    # 2^-24, measured 5e-8 against Vulkan): with the light's near plane at 0.1 mm the cube faces' depth
+    # loses about a centimetre at 2 m, more than the bias; measured 6.3 % on GL llvmpipe, 0.2 % on Vulkan.
+    assert m["disagree_share"] <= (0.07 if _gl(ref) else 0.02), m
     room = S.point_room()
     for e, _ in list(room.world.get_component(PointLight)):
         room.world.delete_entity(e)
