@@ -5,7 +5,8 @@
 // shading; then shade_base asks sun_shadow() and shade_light asks light_shadow(light, l).
 //
 // Positions are in the camera's view space (ShadowView.light_from_view was composed in float64 on
-// the CPU), so nothing here sees a large world coordinate. Each view stores reversed-Z depth:
+// the CPU: light_from_world @ world_from_view, which is camera_relative.rebase's translation between
+// the two eyes), so nothing here sees a large world coordinate, wherever the scene lies. Each view stores reversed-Z depth:
 // ortho (sun cascades) depth = (far - dist) / (far - near); perspective depth = near / dist, dist
 // being the distance along the light's axis.
 //
@@ -38,7 +39,7 @@ var<private> shadow_px: ShadowPixel;
 // every test scene, normal-mapped DamagedHelmet included (docs/shadows.md).
 fn shadow_begin(vp: vec3<f32>, n_world: vec3<f32>, pixel: vec2<f32>) {
     shadow_px.p = vp;
-    shadow_px.n = safe_normalize((view.view_from_world * vec4<f32>(n_world, 0.0)).xyz, vec3<f32>(0.0, 0.0, 1.0));
+    shadow_px.n = safe_normalize((view.view_from_rel * vec4<f32>(n_world, 0.0)).xyz, vec3<f32>(0.0, 0.0, 1.0));
     shadow_px.depth = -vp.z;
     // Interleaved gradient noise (Jimenez 2014): a different disc rotation per pixel, no banding.
     shadow_px.spin = 6.2831853 * fract(52.9829189 * fract(dot(pixel, vec2<f32>(0.06711056, 0.00583715))));
@@ -201,7 +202,7 @@ fn light_shadow(light: Light, l_world: vec3<f32>) -> f32 {
         return 1.0;
     }
     var i = light.shadow - 1u;
-    let l = (view.view_from_world * vec4<f32>(l_world, 0.0)).xyz;
+    let l = (view.view_from_rel * vec4<f32>(l_world, 0.0)).xyz;
     if (shadow_views[i].kind == SHADOW_CUBE) {
         // Face 2 x axis + (negative): the major axis of the light -> point offset (world-aligned axes).
         let o = (shadow_views[i].light_from_view * vec4<f32>(shadow_px.p, 1.0)).xyz;

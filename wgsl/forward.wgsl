@@ -38,7 +38,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
 #endif
 #endif
 #ifdef SHADOWS
-    shadow_begin((view.view_from_world * vec4<f32>(in.world_pos, 1.0)).xyz, s.normal, in.position.xy);
+    shadow_begin((view.view_from_rel * vec4<f32>(in.pos_rel, 1.0)).xyz, s.normal, in.position.xy);
 #endif
     var c = shade_base(s, v);
 #ifdef LIGHTS

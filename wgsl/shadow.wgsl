@@ -4,6 +4,7 @@
 // out below their alpha cutoff exactly as the G-buffer does (base colour factor x texture x vertex colour).
 #include "gen_layout_shadow.wgsl"
 #include "geometry_vertex.wgsl"
+#include "geometry_transform.wgsl"
 #include "geometry_material.wgsl"
 
 struct ShadowOut {
@@ -22,7 +23,7 @@ fn vs_shadow(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -
     let d = draws[di];
     let v = vertices[vi];
     var out: ShadowOut;
-    out.position = view.clip_from_world * (d.world_from_model * vec4<f32>(v.px, v.py, v.pz, 1.0));
+    out.position = clip_position(d, vec3<f32>(v.px, v.py, v.pz));  // relative to the light's eye (its View)
 #ifdef ALPHA_MASK
     out.uv0 = vec2<f32>(v.u0, v.v0);
     out.uv1 = vec2<f32>(v.u1, v.v1);

@@ -65,12 +65,16 @@ SPHERE_RADIUS = 0.5
 
 
 def sphere_over_plane(sun=(0.3, -1.0, 0.2), scale=1.0, lux=3.0, eye=(0.0, 4.0, 5.0), segments=128, plane=12.0,
-                      target=(0.0, 0.3, 0.0)) -> ShadowCase:
+                      target=(0.0, 0.3, 0.0), offset=(0.0, 0.0, 0.0)) -> ShadowCase:
+    """``offset`` (metres, float64) moves the whole scene, camera included: far-from-the-origin cases."""
+    o = np.asarray(offset, np.float64)
     w = World()
-    add(w, uv_sphere(SPHERE_RADIUS * scale, segments // 2, segments), grey(), SPHERE_CENTRE * scale)
-    add(w, quad(plane * scale, plane="xz"), grey())
+    add(w, uv_sphere(SPHERE_RADIUS * scale, segments // 2, segments), grey(), SPHERE_CENTRE * scale + o)
+    add(w, quad(plane * scale, plane="xz"), grey(), o)
     w.create_entity(DirectionalLight(intensity=lux, direction=tuple(_unit(sun))))
-    return ShadowCase("sphere over plane", w, _camera(eye, target, scale), Light("sun", tuple(_unit(sun))))
+    cam = PerspectiveCamera(yfov=np.radians(40.0), aspect=1.0, znear=1e-3 * scale)
+    cam.look_at(np.asarray(eye, np.float64) * scale + o, np.asarray(target, np.float64) * scale + o)
+    return ShadowCase("sphere over plane", w, cam, Light("sun", tuple(_unit(sun))))
 
 
 def sphere_umbra(points, sun, scale=1.0) -> np.ndarray:

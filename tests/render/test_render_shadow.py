@@ -9,7 +9,10 @@ per pixel, on the pixels that see the plane. At 256 x 256:
   1.5 px of the umbra's edge;
 - outside a 2.5 px band around that edge (the PCF kernel and the bias), the plane is fully lit
   where the reference has light (no acne: visibility >= 0.99) and fully dark where it has none;
-- every pixel of every image is finite.
+- every pixel of every image is finite;
+- far from the origin (the whole scene, camera included, moved 1e5 and 1e7 m) the same holds, and the
+  shadowing matches the origin's render: the shadow pass draws relative to each light view's eye and
+  the lighting looks up from camera view space (camera-relative rendering, docs/rendering.md).
 """
 
 from __future__ import annotations
@@ -45,6 +48,45 @@ def test_sphere_shadow_matches_the_analytic_umbra(ref, mode, geometry):
     assert m["umbra"] > 1000, m  # the shadow is on screen and large
     assert m["max_edge_px"] <= 1.5, m
     assert m["acne"] == 0 and m["leak"] == 0, m
+
+
+FAR_DIRECTION = np.array([1.0, 0.2, -0.3])  # offsets along every axis
+
+
+def test_sphere_shadow_far_from_the_origin(ref):
+    """The analytic umbra test with the scene 1e5 and 1e7 m out (float32 world positions there are 8 mm
+    and 1 m apart): the same bounds as at the origin, and per plane pixel the same shadowing as the
+    origin's render but within 1.5 px of the umbra's edge (the cascades' texel grid is snapped to whole
+    texels of world space, so it sits differently under the moved scene)."""
+    sun = (0.3, -1.0, 0.2)
+    r = ref.renderer(SIZE)
+    base = S.sphere_over_plane(sun)
+    traced = R.trace_reference(base.world, base.camera, SIZE, base.light)  # the moved scene's too, less the offset
+    origin = R.renderer_visibility(r, base.world, base.camera)
+    results = {}
+    for offset in (1e5, 1e7):
+        o = FAR_DIRECTION / np.linalg.norm(FAR_DIRECTION) * offset
+        case = S.sphere_over_plane(sun, offset=o)
+        ours = R.renderer_visibility(r, case.world, case.camera)
+        assert ours["finite"], f"NaN or Inf at {offset:g} m"
+        ours["position"] = ours["position"] - o
+        m = S.sphere_metrics(ours, traced, sun)
+        both = np.isfinite(ours["visibility"]) & np.isfinite(origin["visibility"])
+        differ = both & ((ours["visibility"] < 0.5) != (origin["visibility"] < 0.5))
+        on_plane = traced["hit"] & (np.abs(traced["position"][..., 1]) < 1e-4)
+        lit_ref = on_plane & ~S.sphere_umbra(np.nan_to_num(traced["position"]).reshape(-1, 3), sun).reshape(SIZE)
+        from benzin.bench.shadow_reference import edge_distance
+
+        far_from_edge = edge_distance(on_plane, lit_ref, np.argwhere(differ & on_plane))
+        m["differ_from_origin"] = int(differ.sum())
+        m["differ_max_edge_px"] = float(far_from_edge.max()) if len(far_from_edge) else 0.0
+        m["mean_abs_diff"] = float(np.abs(ours["visibility"] - origin["visibility"])[both].mean())
+        results[offset] = m
+    print(f"\nfar from the origin: {results}")
+    for offset, m in results.items():
+        assert m["umbra"] > 1000, (offset, m)
+        assert m["max_edge_px"] <= 1.5 and m["acne"] == 0 and m["leak"] == 0, (offset, m)
+        assert m["differ_max_edge_px"] <= 1.5 and m["mean_abs_diff"] < 0.01, (offset, m)
 
 
 def test_the_plane_alone_is_fully_lit(ref):

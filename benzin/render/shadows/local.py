@@ -27,9 +27,10 @@ WIDE_SPOT = 1.0  # radians of outer cone angle above which a spot light is shado
 FACE_AXES = [np.array(a, np.float64) for a in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))]
 
 
-def influence_radius(records, scene_lo, scene_hi) -> np.ndarray:
-    """Per light: where it stops lighting (range or cut-off radius), else the far side of the scene."""
-    pos = records["position"].astype(np.float64)
+def influence_radius(records, positions, scene_lo, scene_hi) -> np.ndarray:
+    """Per light (LIGHT ``records``, float64 ``positions``): where it stops lighting (range or cut-off
+    radius), else the far side of the scene."""
+    pos = np.asarray(positions, np.float64)
     r = records["cull_radius"].astype(np.float64)
     centre = (np.asarray(scene_lo) + np.asarray(scene_hi)) / 2
     reach = np.linalg.norm(pos - centre, axis=1) + np.linalg.norm(np.asarray(scene_hi) - scene_lo) / 2
@@ -98,9 +99,11 @@ def _perspective(rot, position, half, near, tile, light) -> ShadowView:
 def light_views(rec, position, index: int, radius: float, tile: int, guard: float) -> list:
     """The ShadowViews of light ``index`` (its LIGHT record ``rec``, float64 ``position``): a spot tile or a cube."""
     pos = np.asarray(position, np.float64)
-    cos_out = -float(rec["spot_offset"]) / float(rec["spot_scale"]) if rec["spot_scale"] else -1.0
-    outer = float(np.arccos(np.clip(cos_out, -1.0, 1.0)))
-    if int(rec["kind"]) == 1 and outer <= WIDE_SPOT:
+    spot = float(rec["spot_scale"]) > 0.0  # a point light has spot_scale 0 (extraction/lights.py)
+    # spot_offset = u_outer x spot_scale with u = 1 - cos(angle) (extraction/lights.spot_cone)
+    u_out = float(rec["spot_offset"]) / float(rec["spot_scale"]) if spot else 2.0
+    outer = 2.0 * float(np.arcsin(np.sqrt(np.clip(u_out / 2.0, 0.0, 1.0))))  # 1 - cos a = 2 sin^2(a / 2)
+    if spot and outer <= WIDE_SPOT:
         views = [spot_view(pos, rec["direction"].astype(np.float64), outer, radius, tile, guard, index)]
     else:
         views = cube_views(pos, radius, tile, guard, index)

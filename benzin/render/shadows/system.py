@@ -123,8 +123,8 @@ class ShadowSystem:
 
     def _local_views(self, lights, bounds, cam_view, cam_proj, size, s, guard) -> list:
         rec = lights.records
-        radius = influence_radius(rec, *bounds)
         pos = lights.positions
+        radius = influence_radius(rec, pos, *bounds)
         coverage = screen_coverage(pos, radius, cam_view, cam_proj)
         brightness = rec["color"].astype(np.float64).max(axis=1)
         chosen = choose_lights(lights.wants_shadow, coverage, brightness, s.important_lights, s.max_lights)
@@ -175,7 +175,7 @@ class ShadowSystem:
     # --- GPU records ---------------------------------------------------------------------------
     def _write(self, settings, camera, scene, lights, atlas):
         s = settings.shadow
-        world_from_view = np.asarray(camera.world_from_view, np.float64)
+        camera_view = np.asarray(camera.view_from_world, np.float64)
         aw, ah = atlas
         rec = SHADOW_VIEW.zeros(len(self.shadow_views))
         render, casters, first_of_light = [], [], {}
@@ -186,7 +186,7 @@ class ShadowSystem:
         offset = 0
         for k, v in enumerate(self.shadow_views):
             r = rec[k]
-            r["light_from_view"] = light_from_camera_view(v.light_from_world, world_from_view).T
+            r["light_from_view"] = light_from_camera_view(v.light_from_world, camera_view).T
             x, y, w, h = v.rect
             r["rect"] = (x / aw, y / ah, w / aw, h / ah)
             r["scale"] = (v.clip_from_light[0, 0], v.clip_from_light[1, 1])

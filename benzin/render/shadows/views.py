@@ -7,10 +7,11 @@ reversed-Z like the camera (stored depth 1 nearest the light, the atlas cleared 
 - ortho (sun cascades): NDC depth = (far - dist) / (far - near), dist = -z in light space;
 - perspective with an infinite far plane (spot lights, point-light cube faces): NDC depth = near / dist.
 
-``light_from_camera_view`` is the world -> shadow transform the lighting uses: composed here with the
-camera's ``world_from_view`` so the shader goes straight from camera view space (small numbers near
-the eye, however far the scene is from the origin) to light space. Camera-relative rendering (#10A)
-changes only this function and ``render_view`` below.
+``light_from_camera_view`` is the shadow transform the lighting uses: composed here with the camera's
+view so the shader goes straight from camera view space (small numbers near the eye, however far the
+scene is from the origin) to light space: the translation between the two eyes is taken in float64
+(``camera_relative.rebase``). The shadow pass's View (``render_view``
+through ``uniforms.pack_view``) has the light's origin as its eye, so casters are drawn relative to it.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..camera_relative import eye_position, rebase, relative_view
 
 ORTHO, PERSPECTIVE, CUBE = 0, 1, 2  # ShadowView.kind (gpu_structs.SHADOW_VIEW)
 
@@ -84,9 +87,14 @@ class ShadowView:
         return self.light_from_world, self.clip_from_light
 
 
-def light_from_camera_view(light_from_world, world_from_view) -> np.ndarray:
-    """The world -> shadow transform, from the camera's view space (float64; camera-relative in the shader)."""
-    return np.asarray(light_from_world, np.float64) @ np.asarray(world_from_view, np.float64)
+def light_from_camera_view(light_from_world, camera_view_from_world) -> np.ndarray:
+    """The shadow transform from the camera's view space, float64: camera view -> camera-relative
+    (a rotation) -> relative to the light's eye (``camera_relative.rebase``: the eyes' difference in
+    float64) -> light space. No large coordinate survives into the float32 record."""
+    light = np.asarray(light_from_world, np.float64)
+    cam = np.asarray(camera_view_from_world, np.float64)
+    light_from_rel = rebase(relative_view(light), eye_position(light), eye_position(cam))
+    return light_from_rel @ relative_view(cam).T  # rel_from_view: the inverse of a pure rotation
 
 
 def planes_from_clip(clip_from_world, ortho: bool) -> np.ndarray:
