@@ -74,7 +74,7 @@ def render8(r, world, cam, sun, ev, op="neutral", **kw):
 @pytest.mark.gpu
 def test_intensity_sweep_with_compensating_exposure(ref):
     cam = ref.camera((0.0, 0.35, 3.5), (0.0, 0.0, 0.0))
-    r = ref.renderer(SIZE, lighting="compute")
+    r = ref.renderer(SIZE, lighting="compute", shadows="none")  # the float64 reference is unshadowed
     want, mask = reference(ref, cam, 3.0, 6.0)
     want8 = display8(want, "neutral")
     images = {}

@@ -22,6 +22,9 @@ def sky():
 def render(ref, world, cam, mode="compute", size=(64, 64), **kw):
     """``mode``: a lighting mode, with "+visibility" for the visibility-buffer geometry path."""
     lighting, _, geometry = mode.partition("+")
+    # The references are the unshadowed float64 BRDF: shadows off (their own stiff cases, 1 cm to 10 km
+    # scenes, are test_render_shadow_stiff.py's; the degenerate scene's disk truly shadows its triangle).
+    kw.setdefault("shadows", "none")
     r = ref.renderer(size, lighting=lighting, geometry=geometry or "raster", sun=kw.pop("sun", SUN), **kw)
     r.render(world, cam, want_hdr=True)
     depth = ref.read_depth(r) if ref.depth_readable(r.device) else None  # None on GL (no depth copies)
