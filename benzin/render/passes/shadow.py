@@ -84,11 +84,11 @@ class ShadowPass:
 
     def groups(self, state, system):
         """(per-tile frame groups, the caster group), rebuilt when a buffer behind them was replaced."""
-        key = (id(state.frame_buffer), id(system.view_buffer), id(system.caster_buffer), len(system.render_views))
+        key = (id(state.uniform_buffer), id(system.view_buffer), id(system.caster_buffer), len(system.render_views))
         if self._groups.get("key") != key:
             dev, vb = state.device, system.view_buffer
-            views = [FRAME_GROUP.bind(dev, {"frame": state.frame_buffer, "view": vb.binding(rv.slot * VIEW_STRIDE,
-                                                                                                VIEW.size)},
+            views = [FRAME_GROUP.bind(dev, {"frame": state.frame_binding, "view": vb.binding(rv.slot * VIEW_STRIDE,
+                                                                                                 VIEW.size)},
                                       label=f"shadow view {k}") for k, rv in enumerate(system.render_views)]
             casters = SHADOW_CASTERS_GROUP.bind(dev, {"shadow_casters": system.caster_buffer}, label="shadow casters")
             self._groups = {"key": key, "views": views, "casters": casters}
