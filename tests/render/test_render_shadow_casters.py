@@ -11,7 +11,8 @@ import pytest
 
 from benzin.bench import shadow_reference as R
 from benzin.bench import shadow_scenes as S
-from benzin.scene import DirectionalLight, ModelInstance, Transform, World, quad
+from benzin.scene import (DirectionalLight, ModelInstance, Transform, World, lines_from_arrays, points_from_arrays,
+                          quad)
 from benzin.scene.model import Image, Material, Mesh, MeshInstance, Model, Sampler, TextureRef
 
 pytestmark = pytest.mark.gpu
@@ -72,6 +73,24 @@ def test_mask_casts_its_cut_out(ref):
 
 def test_blend_casts_no_shadow(ref):
     vis, _, floor = floor_visibility(ref, world_with(checker_model("BLEND", alpha=0.5)))
+    assert floor.sum() > 2000 and vis[floor].min() >= 0.999
+
+
+def test_points_and_lines_cast_no_shadow(ref):
+    """Points and lines are screen-space sprites (passes/points_lines.py), no surfaces: they cast no
+    shadow (the shadow pass draws triangle batches only). A 9 x 9 grid of 12-pixel points and 18 wide
+    lines 1 m over the floor, under the sun: every floor pixel stays lit (before the fix, drawn by the
+    shadow pass as triangles, they shadowed part of it)."""
+    g = np.linspace(-1.0, 1.0, 9)
+    xs, zs = np.meshgrid(g, g)
+    grid = np.c_[xs.ravel(), np.zeros(xs.size), zs.ravel()]
+    ends = [((x, 0.0, -1.0), (x, 0.0, 1.0)) for x in g] + [((-1.0, 0.0, z), (1.0, 0.0, z)) for z in g]
+    w = World()
+    S.add(w, quad(16.0, plane="xz"), S.grey())
+    for model in (points_from_arrays(grid, size=12.0), lines_from_arrays(np.array(ends).reshape(-1, 3), width=6.0)):
+        w.create_entity(Transform(translation=np.array([0.0, 1.0, 0.0])), ModelInstance(model))
+    w.create_entity(DirectionalLight(intensity=3.0, direction=SUN))
+    vis, _, floor = floor_visibility(ref, w)
     assert floor.sum() > 2000 and vis[floor].min() >= 0.999
 
 

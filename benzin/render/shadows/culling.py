@@ -37,8 +37,9 @@ def scene_bounds(centres, half):
 
 
 def caster_batches(batches):
-    """The batches that cast: opaque and MASK (cut out in the shadow pass); BLEND casts no shadow."""
-    return [b for b in batches if not b.blend]
+    """The batches that cast: opaque and MASK triangles (cut out in the shadow pass); BLEND casts no
+    shadow, nor do points and lines (screen-space sprites: no surface to cast, passes/points_lines.py)."""
+    return [b for b in batches if not b.blend and b.triangles]
 
 
 def visible(view, centres, radii) -> np.ndarray:
