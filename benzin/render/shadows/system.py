@@ -81,9 +81,13 @@ class ShadowSystem:
         """Plan this frame's shadows; ``sun`` is the frame's Sun (direction, intensity, shadow)."""
         s = settings.shadow
         mode = settings.shadows
+        sun_casts = bool(sun.shadow) and sun.intensity > 0
+        local_may = mode == "all" and lights.count > 0 and (s.important_lights > 0 or bool(lights.wants_shadow.any()))
+        if mode == "none" or not (sun_casts or local_may) or not scene.draw_count:
+            return self._no_shadows(lights)  # decided before any bounds or camera work: most frames
         batches = culling.caster_batches(scene.batches)
         views, local = [], []
-        if mode != "none" and batches and scene.draw_count:
+        if batches:
             centres, half, _ = self._draw_bounds(scene)
             bounds = culling.scene_bounds(centres, half)
             cam_view = np.asarray(camera.view_from_world, np.float64)
@@ -97,15 +101,13 @@ class ShadowSystem:
                 self._seen_key = key
             seen = self._seen
             self._scene_far = seen[1] if seen else 0.0
-            if sun.shadow and sun.intensity > 0 and np.linalg.norm(self._sun_direction) > 0 and seen:
+            if sun_casts and np.linalg.norm(self._sun_direction) > 0 and seen:
                 views = fit_cascades(cam_view, cam_proj, znear, self._sun_direction, *bounds, s, guard, seen)
             if mode == "all" and lights.count:
                 local = self._local_views(lights, bounds, cam_view, cam_proj, size, s, guard)
-        self.cascades = len(views)
         if not views and not local:
-            self._clear_lights(lights)
-            self.features = None
-            return None
+            return self._no_shadows(lights)
+        self.cascades = len(views)
         atlas = self._layout(views, local, s)
         self.shadow_views = views + [v for _, vs in local for v in vs]
         self.local_lights = [i for i, _ in local]
@@ -261,9 +263,12 @@ class ShadowSystem:
                 lights.buffer.write(np.array([value], np.uint32), offset=i * LIGHT.size + field)
         self._assigned, self._lights_version = assigned, lights.version
 
-    def _clear_lights(self, lights):
-        self._patch_lights(lights, {})
+    def _no_shadows(self, lights):
+        if self._assigned:  # records still name tiles (a rewritten buffer holds none: lights.py writes 0)
+            self._patch_lights(lights, {})
         self.render_views, self.shadow_views, self.local_lights = [], [], []
+        self.cascades, self.features = 0, None
+        return None
 
     def summary(self) -> str:
         """One line for ``Renderer.describe()``."""
