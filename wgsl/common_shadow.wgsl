@@ -196,12 +196,13 @@ fn sun_shadow() -> f32 {
     return mix(vis, 1.0, smoothstep(shadow_info.fade.x, shadow_info.fade.y, z));
 }
 
-// A spot or point light with a shadow (light.shadow = 1 + its first view); `l_world` towards the light.
+// A spot or point light with a shadow (light.shadow: its first view, NO_SHADOW for none); `l_world`
+// towards the light.
 fn light_shadow(light: Light, l_world: vec3<f32>) -> f32 {
-    if (light.shadow == 0u) {
+    if (light.shadow == NO_SHADOW) {
         return 1.0;
     }
-    var i = light.shadow - 1u;
+    var i = light.shadow;
     let l = (view.view_from_rel * vec4<f32>(l_world, 0.0)).xyz;
     if (shadow_views[i].kind == SHADOW_CUBE) {
         // Face 2 x axis + (negative): the major axis of the light -> point offset (world-aligned axes).

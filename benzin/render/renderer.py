@@ -274,7 +274,8 @@ class Renderer:
         out_obj, out_format, out_storage = resolved
         scene = self.scene
         # Shadows are planned every frame (camera or lights may have moved; the system caches what is still).
-        shadows = self.shadows.update(self.settings, scene, self.lights, camera, self.internal_size, self._sun())
+        size = self.internal_size  # (a property: computed once a frame)
+        shadows = self.shadows.update(self.settings, scene, self.lights, camera, size, self._sun())
         features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
                         self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
                         env is not None and env.built, self.keep_gbuffer,
@@ -288,7 +289,7 @@ class Renderer:
         self.frames.begin_frame()
         timers = self.timers
         try:
-            self._write_uniforms(camera, ts, env, settings_key)
+            self._write_uniforms(camera, ts, env, settings_key, size)
             if timers is not None:
                 timers.begin_frame()
             with self.device.guard(f"frame {self.frame_index}"):
@@ -331,7 +332,7 @@ class Renderer:
             sun = type(sun)(direction=tuple(d), color=tuple(c), intensity=i, shadow=self.lights.sun_shadow)
         return sun
 
-    def _write_uniforms(self, camera, ts, env, settings_key):
+    def _write_uniforms(self, camera, ts, env, settings_key, size):
         """Frame + View into the one uniform record, each packed again only when its inputs changed."""
         s, lights = self.settings, self.lights
         sun = lights.sun
@@ -348,10 +349,10 @@ class Renderer:
                                             frame_index=self.frame_index, env_intensity=env_intensity,
                                             sun=sun_setting))
         view_key = snapshot(camera)
-        view_key = None if view_key is None else (view_key, self.internal_size, self.size, tuple(self.jitter))
+        view_key = None if view_key is None else (view_key, size, self.size, tuple(self.jitter))
         if self._view_memo.get(view_key) is UNSET:
             self._view_memo.put(view_key, None)
-            self.state.set_view(camera_view(camera, self.internal_size, aspect=self.size[0] / self.size[1],
+            self.state.set_view(camera_view(camera, size, aspect=self.size[0] / self.size[1],
                                            jitter=self.jitter))
         self.state.update(s, ts, env, lights.count, self.frame_index, light_bounds=lights.bounds)
 

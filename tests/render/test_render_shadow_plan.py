@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from benzin.bench import shadow_scenes as S
-from benzin.render.gpu_structs import LIGHT
+from benzin.render.gpu_structs import LIGHT, NO_SHADOW
 from benzin.render.shadows.views import CUBE, ORTHO, PERSPECTIVE
 from benzin.scene import PointLight, PointLightArray, Transform, World, cube, quad, uv_sphere
 
@@ -50,18 +50,18 @@ def test_a_light_that_asks_casts_and_its_record_says_where(ref):
     assert "sun 0 cascade(s), 1 local light(s), 6 tiles" in r.describe()
     kinds = [v.kind for v in r.shadows.shadow_views]
     assert kinds == [CUBE] + [PERSPECTIVE] * 6  # a header and six faces
-    assert shadow_fields(r) == [1]  # 1 + the index of its first view
+    assert shadow_fields(r) == [0]  # the index of its first view
     r.settings.sun.intensity = 2.0
     r.render(w, cam)
     kinds = [v.kind for v in r.shadows.shadow_views]
     assert kinds[0] == ORTHO and kinds.count(CUBE) == 1
-    assert shadow_fields(r) == [kinds.index(CUBE) + 1]
-    r.settings.shadows = "sun"  # the sun only: the point light's record is patched back to 0
+    assert shadow_fields(r) == [kinds.index(CUBE)]
+    r.settings.shadows = "sun"  # the sun only: the point light's record is patched back to NO_SHADOW
     r.render(w, cam)
-    assert shadow_fields(r) == [0] and CUBE not in [v.kind for v in r.shadows.shadow_views]
+    assert shadow_fields(r) == [NO_SHADOW] and CUBE not in [v.kind for v in r.shadows.shadow_views]
     r.settings.shadows = "none"
     r.render(w, cam)
-    assert r.features.shadows is None and shadow_fields(r) == [0]
+    assert r.features.shadows is None and shadow_fields(r) == [NO_SHADOW]
 
 
 def test_the_most_important_lights_get_shadows(ref):
@@ -74,7 +74,7 @@ def test_the_most_important_lights_get_shadows(ref):
     cam = ref.camera((0, 1.5, 3.0), (0, 0.3, 0))
     r.render(w, cam)
     assert sorted(r.shadows.local_lights) == [0, 1]
-    assert [f > 0 for f in shadow_fields(r)] == [True, True, False, False, False]
+    assert [f != NO_SHADOW for f in shadow_fields(r)] == [True, True, False, False, False]
 
 
 def test_casters_are_culled_per_view(ref):

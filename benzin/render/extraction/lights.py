@@ -214,6 +214,15 @@ class LightBuffer:
         self.spots = None  # GPU buffer of the spot cones (at least one record, so it can always be bound)
         self.count = 0
         self.sun = None  # (direction, color, intensity) of the strongest directional light, or None
+        self.sun_shadow = True  # whether that light asks for shadows
+        # For the shadow system (render/shadows/): the light entities' spot cones and which ask for shadows
+        # (PointLightArray lights never ask; ``important_lights`` may still pick them), and a version that
+        # bumps whenever records are written again (their shadow words are NO_SHADOW then: the shadow system
+        # patches them).
+        self.entity_spots = SPOT.zeros(0)
+        self.entity_wants_shadow = np.zeros(0, bool)
+        self.version = 0
+        self._candidates = (None, None)
         self.bounds = None  # world (lo, hi) of the ranged lights' spheres, or None
         self.last_upload = {"bytes": 0, "pack_ms": 0.0, "upload_ms": 0.0}
         self._entity_key = None
@@ -222,6 +231,20 @@ class LightBuffer:
         self._segments = {}  # entity -> ArraySegment
         self._layout = None
         self._cutoff = None
+
+    def shadow_candidates(self):
+        """(records (count, FLOATS) float32 in buffer order, float64 positions (hi + lo), which ask for
+        shadows) of every light, for the shadow system; cached until the records change."""
+        key, value = self._candidates
+        if key != (self.version, self.count):
+            segs = [self._segments[e].records for e, _ in self._layout[1]] if self._layout else []
+            rec = np.concatenate([self._entity] + segs) if segs else self._entity
+            pos = rec[:, POS_HI].astype(np.float64) + rec[:, POS_LO].astype(np.float64)
+            wants = np.zeros(len(rec), bool)
+            wants[:len(self.entity_wants_shadow)] = self.entity_wants_shadow
+            value = (rec, pos, wants)
+            self._candidates = ((self.version, self.count), value)
+        return value
 
     def invalidate(self, arrays: bool = True):
         """Repack the light entities next update, and with ``arrays`` every PointLightArray too (after
@@ -242,8 +265,12 @@ class LightBuffer:
         if suns:
             s = max(suns, key=lambda v: v.intensity)
             self.sun = (s.direction, s.color, s.intensity)
-        rec, spots = pack_entity_lights([v for v in views if v.type != "directional"])
+            self.sun_shadow = s.shadow
+        punctual = [v for v in views if v.type != "directional"]
+        rec, spots = pack_entity_lights(punctual)
         self._entity = rec
+        self.entity_spots = spots
+        self.entity_wants_shadow = np.array([v.shadow for v in punctual], bool)
         radius = cull_radius(rec[:, COLOR].max(axis=1), rec[:, RANGE], cutoff) if len(rec) else np.zeros(0)
         finite = radius > 0
         pos, rad = rec[finite, POS_HI].astype(np.float64), radius[finite, None]
@@ -293,6 +320,7 @@ class LightBuffer:
                     self.buffer.write(rec, offset)
                     uploaded += rec.nbytes
                 offset += rec.nbytes
+        self.version += bool(full or uploaded)  # records written again: their shadow words are NO_SHADOW
         self.last_upload = {"bytes": uploaded, "pack_ms": round((t1 - t0) * 1e3, 3),
                             "upload_ms": round((time.perf_counter() - t1) * 1e3, 3)}
         return self.count

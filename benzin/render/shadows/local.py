@@ -27,11 +27,11 @@ WIDE_SPOT = 1.0  # radians of outer cone angle above which a spot light is shado
 FACE_AXES = [np.array(a, np.float64) for a in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))]
 
 
-def influence_radius(records, positions, scene_lo, scene_hi) -> np.ndarray:
-    """Per light (LIGHT ``records``, float64 ``positions``): where it stops lighting (range or cut-off
-    radius), else the far side of the scene."""
+def influence_radius(cull, positions, scene_lo, scene_hi) -> np.ndarray:
+    """Per light (its ``cull`` radius, extraction/lights.cull_radius, 0 = never; float64 ``positions``):
+    where it stops lighting (range or cut-off radius), else the far side of the scene."""
     pos = np.asarray(positions, np.float64)
-    r = records["cull_radius"].astype(np.float64)
+    r = np.asarray(cull, np.float64)
     centre = (np.asarray(scene_lo) + np.asarray(scene_hi)) / 2
     reach = np.linalg.norm(pos - centre, axis=1) + np.linalg.norm(np.asarray(scene_hi) - scene_lo) / 2
     return np.where(r > 0, r, np.maximum(reach, 1e-6))
@@ -96,15 +96,16 @@ def _perspective(rot, position, half, near, tile, light) -> ShadowView:
                       planes=planes_from_clip(proj @ light_from_world, ortho=False), light=light)
 
 
-def light_views(rec, position, index: int, radius: float, tile: int, guard: float) -> list:
-    """The ShadowViews of light ``index`` (its LIGHT record ``rec``, float64 ``position``): a spot tile or a cube."""
+def light_views(cone, position, index: int, radius: float, tile: int, guard: float) -> list:
+    """The ShadowViews of light ``index`` (its Spot record ``cone`` or None for a point light, float64
+    ``position``): a spot tile or a cube."""
     pos = np.asarray(position, np.float64)
-    spot = float(rec["spot_scale"]) > 0.0  # a point light has spot_scale 0 (extraction/lights.py)
-    # spot_offset = u_outer x spot_scale with u = 1 - cos(angle) (extraction/lights.spot_cone)
-    u_out = float(rec["spot_offset"]) / float(rec["spot_scale"]) if spot else 2.0
+    spot = cone is not None
+    # offset = u_outer x scale with u = 1 - cos(angle) (extraction/lights.spot_cone)
+    u_out = float(cone["offset"]) / float(cone["scale"]) if spot else 2.0
     outer = 2.0 * float(np.arcsin(np.sqrt(np.clip(u_out / 2.0, 0.0, 1.0))))  # 1 - cos a = 2 sin^2(a / 2)
     if spot and outer <= WIDE_SPOT:
-        views = [spot_view(pos, rec["direction"].astype(np.float64), outer, radius, tile, guard, index)]
+        views = [spot_view(pos, cone["direction"].astype(np.float64), outer, radius, tile, guard, index)]
     else:
         views = cube_views(pos, radius, tile, guard, index)
     for v in views:

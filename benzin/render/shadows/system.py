@@ -9,7 +9,7 @@ permutation). It writes:
   binds in place of the camera's;
 - ``caster_buffer``: the culled draw indices of every tile, concatenated (``render_views`` holds each
   tile's rectangle, View slot and per-batch ranges);
-- the ``shadow`` field of the shadowed lights' records in the light buffer (1 + first view; 0 none),
+- the ``shadow`` word of the shadowed lights' records in the light buffer (first view; NO_SHADOW none),
   patched in place: only assignments that changed are written, all of them after a rewrite.
 
 Atlas layout: the sun's cascades (2 x 2 tiles of ``resolution``, fewer when fewer are used) on the
@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...gpu.buffer import STORAGE, UNIFORM, grow_buffer
-from ..gpu_structs import LIGHT, SHADOW_INFO, SHADOW_VIEW, VIEW
+from ..extraction.lights import COLOR, RANGE, SHADOW, SPOT_INDEX, cull_radius
+from ..gpu_structs import LIGHT, NO_SHADOW, NO_SPOT, SHADOW_INFO, SHADOW_VIEW, VIEW
 from ..uniforms import camera_projection, pack_view
 from . import culling
 from .atlas import Atlas
@@ -82,7 +83,8 @@ class ShadowSystem:
         s = settings.shadow
         mode = settings.shadows
         sun_casts = bool(sun.shadow) and sun.intensity > 0
-        local_may = mode == "all" and lights.count > 0 and (s.important_lights > 0 or bool(lights.wants_shadow.any()))
+        local_may = mode == "all" and lights.count > 0 and (s.important_lights > 0
+                                                              or bool(lights.entity_wants_shadow.any()))
         if mode == "none" or not (sun_casts or local_may) or not scene.draw_count:
             return self._no_shadows(lights)  # decided before any bounds or camera work: most frames
         batches = culling.caster_batches(scene.batches)
@@ -104,7 +106,7 @@ class ShadowSystem:
             if sun_casts and np.linalg.norm(self._sun_direction) > 0 and seen:
                 views = fit_cascades(cam_view, cam_proj, znear, self._sun_direction, *bounds, s, guard, seen)
             if mode == "all" and lights.count:
-                local = self._local_views(lights, bounds, cam_view, cam_proj, size, s, guard)
+                local = self._local_views(lights, bounds, cam_view, cam_proj, size, s, guard, settings.light_cutoff)
         if not views and not local:
             return self._no_shadows(lights)
         self.cascades = len(views)
@@ -123,17 +125,18 @@ class ShadowSystem:
             self._bounds_key, self._cull = key, {}
         return self._bounds
 
-    def _local_views(self, lights, bounds, cam_view, cam_proj, size, s, guard) -> list:
-        rec = lights.records
-        pos = lights.positions
-        radius = influence_radius(rec, pos, *bounds)
+    def _local_views(self, lights, bounds, cam_view, cam_proj, size, s, guard, cutoff) -> list:
+        rec, pos, wants = lights.shadow_candidates()  # (n, 12) float32 columns (extraction/lights.py)
+        brightness = rec[:, COLOR].astype(np.float64).max(axis=1)
+        radius = influence_radius(cull_radius(brightness, rec[:, RANGE], cutoff), pos, *bounds)
         coverage = screen_coverage(pos, radius, cam_view, cam_proj)
-        brightness = rec["color"].astype(np.float64).max(axis=1)
-        chosen = choose_lights(lights.wants_shadow, coverage, brightness, s.important_lights, s.max_lights)
+        chosen = choose_lights(wants, coverage, brightness, s.important_lights, s.max_lights)
+        spot = rec.view(np.uint32)[:, SPOT_INDEX]
         out = []
         for i in chosen:
             tile = tile_size(coverage[i], max(size), s.atlas)
-            out.append((i, light_views(rec[i], pos[i], i, radius[i], tile, guard)))
+            cone = lights.entity_spots[spot[i]] if spot[i] != NO_SPOT else None
+            out.append((i, light_views(cone, pos[i], i, radius[i], tile, guard)))
         return out
 
     def _layout(self, views, local, s):
@@ -229,7 +232,7 @@ class ShadowSystem:
         if ids.size:
             self.caster_buffer.write(ids)
         self.render_views = render
-        self._patch_lights(lights, {i: k + 1 for i, k in first_of_light.items()})
+        self._patch_lights(lights, dict(first_of_light))
 
     def _write_render_views(self, render):
         data = np.zeros(max(len(render), 1) * VIEW_STRIDE, np.uint8)
@@ -250,16 +253,17 @@ class ShadowSystem:
         return hit
 
     def _patch_lights(self, lights, assigned: dict):
-        """Write the shadow field of the records whose assignment changed (all after a light-buffer rewrite)."""
+        """Write the shadow word (its first view, or NO_SHADOW) of the entity records whose assignment changed
+        (all after the entity segment was written again: it holds NO_SHADOW then)."""
         if lights.buffer is None:
             self._assigned = {}
             return
         fresh = lights.version != self._lights_version
         old = {} if fresh else self._assigned
-        field = LIGHT.dtype.fields["shadow"][1]
+        field = SHADOW * 4  # the record's shadow word (extraction/lights.py columns)
         for i in set(old) | set(assigned):
-            value = assigned.get(i, 0)
-            if old.get(i, 0) != value or (fresh and value):
+            value = assigned.get(i, NO_SHADOW)
+            if old.get(i, NO_SHADOW) != value or (fresh and value != NO_SHADOW):
                 lights.buffer.write(np.array([value], np.uint32), offset=i * LIGHT.size + field)
         self._assigned, self._lights_version = assigned, lights.version
 
