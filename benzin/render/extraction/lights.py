@@ -232,18 +232,19 @@ class LightBuffer:
         self._layout = None
         self._cutoff = None
 
-    def shadow_candidates(self):
-        """(records (count, FLOATS) float32 in buffer order, float64 positions (hi + lo), which ask for
-        shadows) of every light, for the shadow system; cached until the records change."""
+    def shadow_candidates(self, arrays: bool = True):
+        """(records (n, FLOATS) float32 in buffer order, float64 positions (hi + lo), which ask for
+        shadows) of every light, or without ``arrays`` of the light entities only (the buffer's first
+        segment: no PointLightArray light asks), for the shadow system; cached until the records change."""
         key, value = self._candidates
-        if key != (self.version, self.count):
-            segs = [self._segments[e].records for e, _ in self._layout[1]] if self._layout else []
+        if key != (self.version, self.count, arrays):
+            segs = [self._segments[e].records for e, _ in self._layout[1]] if self._layout and arrays else []
             rec = np.concatenate([self._entity] + segs) if segs else self._entity
             pos = rec[:, POS_HI].astype(np.float64) + rec[:, POS_LO].astype(np.float64)
             wants = np.zeros(len(rec), bool)
             wants[:len(self.entity_wants_shadow)] = self.entity_wants_shadow
             value = (rec, pos, wants)
-            self._candidates = ((self.version, self.count), value)
+            self._candidates = ((self.version, self.count, arrays), value)
         return value
 
     def invalidate(self, arrays: bool = True):

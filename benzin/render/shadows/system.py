@@ -126,7 +126,9 @@ class ShadowSystem:
         return self._bounds
 
     def _local_views(self, lights, bounds, cam_view, cam_proj, size, s, guard, cutoff) -> list:
-        rec, pos, wants = lights.shadow_candidates()  # (n, 12) float32 columns (extraction/lights.py)
+        # (n, 12) float32 columns (extraction/lights.py); the arrays' lights only when the N most important
+        # may pick them (a million-light array costs nothing per frame otherwise)
+        rec, pos, wants = lights.shadow_candidates(arrays=s.important_lights > 0)
         brightness = rec[:, COLOR].astype(np.float64).max(axis=1)
         radius = influence_radius(cull_radius(brightness, rec[:, RANGE], cutoff), pos, *bounds)
         coverage = screen_coverage(pos, radius, cam_view, cam_proj)
