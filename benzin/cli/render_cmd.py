@@ -128,6 +128,8 @@ def run(args) -> int:
             write_json(camera_json_path(out), camera.to_dict(*size))
         bar.update()
     finally:
+        if not bar.disable:  # (a terminal) tqdm's close() skips the clearing when its last print came from
+            bar.clear()      # set_postfix_str's refresh inside the delay window: the line would stay
         bar.close()
     if args.explain:
         print(json.dumps(renderer.plan.to_dict(), indent=2) if args.json else renderer.describe())
