@@ -34,11 +34,14 @@ from pathlib import Path
 from .batch_throughput import REPO, ROWS, _env, make_models
 
 
-def _job(name: str, models, views: int, size: int, outputs: dict, out: Path, workers: int | None = None) -> dict:
+def _job(name: str, models, views: int, size: int, outputs: dict, out: Path, workers: int | None = None,
+         gpus: float | None = None) -> dict:
     job = {"name": name, "models": [str(p) for p in models], "output": str(out), "size": size,
            "cameras": {"type": "random", "count": views, "seed": 1, "distance": [1.0, 1.4]}, "outputs": outputs}
     if workers:
-        job["cluster"] = {"workers": workers, "num_gpus": 0, "num_cpus": 1}
+        job["cluster"] = {"workers": workers, "num_cpus": 1}  # a CPU-only cluster: one lavapipe device each
+        if gpus:
+            job["cluster"]["num_gpus"] = gpus  # e.g. 0.5: two actors sharing one GPU
     return job
 
 
@@ -75,12 +78,12 @@ def run_processes(models, k: int, adapters: list[str], views: int, size: int, ou
     return row
 
 
-def run_ray(models, k: int, views: int, size: int, outputs: dict, work: Path) -> dict:
+def run_ray(models, k: int, views: int, size: int, outputs: dict, work: Path, gpus: float | None = None) -> dict:
     """The job through ``benzin batch --ray`` with K workers on a local cluster (Ray's own start-up included)."""
     root = work / f"ray{k}"
     root.mkdir(parents=True, exist_ok=True)
     path = root / "job.json"
-    path.write_text(json.dumps(_job(f"ray{k}", models, views, size, outputs, root / "out", workers=k)))
+    path.write_text(json.dumps(_job(f"ray{k}", models, views, size, outputs, root / "out", workers=k, gpus=gpus)))
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "benzin.cli", "batch", str(path), "--ray", "--json", "--no-progress"],
                           capture_output=True, text=True, cwd=str(REPO), env=_env())
@@ -127,6 +130,7 @@ def main(argv=None) -> int:
     p.add_argument("--adapters", default="", help="BENZIN_ADAPTER per process, comma-separated (cycled)")
     p.add_argument("--rows", default="benzin-color-hdr", choices=tuple(ROWS))
     p.add_argument("--no-ray", action="store_true", help="skip the Ray rows")
+    p.add_argument("--ray-gpus", type=float, default=None, help="GPUs per Ray actor (default: none, CPU actors)")
     p.add_argument("--out", default="bench-batch-scaling")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
@@ -145,7 +149,7 @@ def main(argv=None) -> int:
         except ImportError:
             have_ray = False
         if have_ray and not args.no_ray:
-            rows += [run_ray(models, k, args.views, args.size, outputs, work) for k in counts]
+            rows += [run_ray(models, k, args.views, args.size, outputs, work, args.ray_gpus) for k in counts]
         from ..gpu.backend import adapter_summary, choose_adapter
 
         a = adapter_summary(choose_adapter())
