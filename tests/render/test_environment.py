@@ -348,3 +348,22 @@ def test_record_build_into_callers_encoder(device):
     env.release_source()
     with pytest.raises(ConfigError):
         env.record_build(device.wgpu.create_command_encoder())
+
+
+def test_cache_never_serves_a_freed_arrays_maps(device):
+    """An array source is keyed by its id; once freed, Python may give that id to a new array (seen in the full
+    suite: an environment x 1e5 was lit with the x 1 cubes, 250 levels off). The cache holds a weak reference
+    and rebuilds when the id's array is another one."""
+    import weakref
+
+    from benzin.render.environment import EnvironmentCache
+
+    cache = EnvironmentCache(device)
+    a, other = np.ones((8, 16, 3), np.float32), np.ones((8, 16, 3), np.float32)
+    first = cache.get(a, 16, 16, 3)
+    assert cache.get(a, 16, 16, 3) is first  # the same live array: a cache hit
+    key = (id(a), 16, 16, 3)
+    cache._arrays[key] = weakref.ref(other)  # as if `a` had died and its id now named another array
+    second = cache.get(a, 16, 16, 3)
+    assert second is not first and cache.get(a, 16, 16, 3) is second
+    cache.clear()

@@ -24,6 +24,7 @@ class EnvironmentCache:
         self.device = device
         self.capacity = max(1, int(capacity))
         self._maps = {}  # key -> EnvironmentMaps, least recently used first
+        self._arrays = {}  # key of an array source -> weak reference to that array (its id may be reused)
         self.intensity = 1.0
         self.disk = EnvDisk(device)
         self._recorded = []  # disk entries recorded into the current frame's encoder
@@ -41,11 +42,19 @@ class EnvironmentCache:
     def get(self, source, cube_size: int, prefilter_samples: int = 64, specular_mips: int = 6):
         key = (str(source) if not hasattr(source, "shape") else id(source), cube_size, prefilter_samples,
                specular_mips)
+        if hasattr(source, "shape"):
+            held = self._arrays.get(key)
+            if held is not None and held() is not source:  # a freed array's id, now another array's
+                stale = self._maps.pop(key, None)
+                if stale is not None:
+                    stale.destroy()
+            self._arrays[key] = weakref.ref(source)
         maps = self._maps.pop(key, None)
         if maps is None:
             while len(self._maps) >= self.capacity:
                 oldest = next(iter(self._maps))
                 self._maps.pop(oldest).destroy()
+                self._arrays.pop(oldest, None)
             spec = min(cube_size, 256)
             dkey = source_key(self.device, source, cube_size, spec, specular_mips, prefilter_samples)
             maps = self.disk.load(dkey, cube_size, spec, specular_mips, prefilter_samples)
@@ -90,3 +99,4 @@ class EnvironmentCache:
         for maps in self._maps.values():
             maps.destroy()
         self._maps.clear()
+        self._arrays.clear()
