@@ -55,7 +55,12 @@ case "${1:-}" in
         # by itself, when this machine has it: both backends must work.
         if [ $# -eq 0 ] && "$VENV/bin/python" -c 'import sys, wgpu; sys.exit(0 if any(a.info["backend_type"] == "OpenGL" for a in wgpu.gpu.enumerate_adapters_sync()) else 1)' 2>/dev/null; then
             echo "dev.sh: again on the OpenGL backend"
+            # The reference-image suites in their own process: GL has one device per process and at most 8
+            # texture-pool shapes, which the other files' live models would fill.
+            BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra tests/render/test_render_oracle.py \
+                tests/render/test_render_regression.py
             BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra tests/gpu tests/render tests/test_cli_render.py \
+                --ignore=tests/render/test_render_oracle.py --ignore=tests/render/test_render_regression.py \
                 "tests/batch/test_batch_render.py::test_small_job_renders_every_frame_once" \
                 "tests/batch/test_batch_render.py::test_intrinsics_match_the_rasterised_edges"
         fi

@@ -68,7 +68,10 @@ def test_matches_reference_renderer(models, name, geometry):
     setup = json.loads((refs.OUT / f"{name}.setup.json").read_text())
     want = iio.imread(refs.OUT / f"{name}.png")[..., :3]
     r = Renderer(None, (setup["width"], setup["height"]), RenderSettings(geometry=geometry), timers=False)
-    got = render_benzin(models[name], setup, r)
+    try:
+        got = render_benzin(models[name], setup, r)
+    finally:
+        r.close()  # its textures leave the device's pools now (GL: one device per process, 8 pool shapes)
     e = errors(got, want)
     print(f"\n{name} {geometry}: {e}")
     assert e["psnr_inner_db"] is None or e["psnr_inner_db"] >= INNER_DB[name], e  # None: identical
