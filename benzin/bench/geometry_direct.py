@@ -13,7 +13,7 @@ from ..gpu.texture import COPY_SRC, SAMPLED, TARGET, Texture
 from ..gpu.timers import GpuTimers
 from ..render.bindings import DEPTH_FORMAT, FRAME_GROUP, SCENE_GROUP, TEXTURE_TABLES_INDEX, VIS_FORMAT
 from ..render.extraction.geometry import pack_vertices
-from ..render.extraction.scene_gpu import Batch
+from ..render.extraction.batch import Batch
 from ..render.camera_relative import split_hi_lo
 from ..render.gpu_structs import DRAW, FRAME, MATERIAL, VIEW
 from ..render.passes.common import scene_draw_config

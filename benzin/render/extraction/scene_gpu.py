@@ -7,7 +7,7 @@ hi/lo float32 pairs, camera_relative.py): a moving camera rewrites none of them.
 primitive with one pipeline form one batch = one instanced draw (``first_instance`` selects their
 consecutive records), so 10,000 copies of a mesh cost one draw call.
 
-One path draws "an entity with N placements" (``_group_placements``): the draws of a mesh instance are
+One path draws "an entity with N placements" (``placement_groups.py``): the draws of a mesh instance are
 its rows (an entity's one row of the transform system, or a ``TransformArray``'s N rows, appended to
 the transform system's by ``draw_records.ArrayWorlds``) times its model-space placements (one node, or
 an EXT_mesh_gpu_instancing node's (K, 4, 4) array, ``MeshInstance.matrices()``), kept as arrays: a
@@ -23,56 +23,27 @@ entities sharing a Pose still draw instanced.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ...gpu.buffer import STORAGE, grow_buffer
 from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
-from ...scene.model import FEATURE_EMISSIVE, FEATURE_TRANSMISSION, FEATURE_UNLIT, MODE_TRIANGLES
-from ...scene.pose import Pose, instance_offsets
+from ...scene.model import FEATURE_TRANSMISSION, MODE_TRIANGLES
+from ...scene.pose import Pose
 from ...scene.pose_bounds import copy_bounds
 from ...scene.pose_pointers import animated_features
 from ...scene.transform_array import TransformArray
-from ...scene.semantic import draw_label
+from .batch import Batch, batch_features
+from .batch_order import far_to_near
+from .batch_summary import BatchSummary
 from .deform import Deformer
-from .deform_data import DeformTarget, deform_of, needs_rest_deform
+from .deform_data import DeformTarget, needs_rest_deform
 from .draw_records import ArrayWorlds, DrawRecords
 from .geometry import GeometryPool
 from .posed_draws import PosedDraws
 from ..gpu_structs import DRAW
 from .materials import MaterialTable
-
-
-@dataclass
-class Batch:
-    """Consecutive draw records sharing one primitive and one pipeline permutation."""
-
-    features: frozenset
-    double_sided: bool
-    mirrored: bool
-    blend: bool
-    first_index: int
-    index_count: int
-    base_vertex: int
-    first_draw: int
-    count: int
-    center: np.ndarray  # model-space centre of the primitive (for back-to-front sorting)
-    transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
-    mode: str = MODE_TRIANGLES  # "points" and "lines" are drawn by their own pass (passes/points_lines.py)
-
-    @property
-    def triangles(self) -> bool:
-        return self.mode == MODE_TRIANGLES
-
-
-def batch_features(mat, prim) -> frozenset:
-    """The shader features of ``prim`` drawn with ``mat``: points and lines without normals are unlit."""
-    f = mat.features(prim)
-    if prim.mode != MODE_TRIANGLES and prim.normals is None:
-        f = f | {FEATURE_UNLIT}
-    return f
+from .placement_groups import group_placements
 
 
 class SceneGPU:
@@ -178,8 +149,7 @@ class SceneGPU:
             if pose is not None:
                 self.materials.add_pose(pose, uid)
             for ii, mi in enumerate(model.instances):
-                self._group_placements(groups, uid, ii, mi, model, np.array([row]), worlds[row:row + 1], pose,
-                                       world, e)
+                group_placements(groups, uid, ii, mi, model, np.array([row]), worlds[row:row + 1], pose, world, e)
         for e, (inst, arr) in world.get_components(ModelInstance, TransformArray):
             if not inst.visible or len(arr) == 0:
                 hidden.add(id(inst.model))
@@ -187,7 +157,7 @@ class SceneGPU:
             uid = self._ensure_model(inst.model)
             rows, arr_worlds = self._arrays.add(arr, row_of.get(e), worlds)
             for ii, mi in enumerate(inst.model.instances):  # (a TransformArray is never posed: rest matrices)
-                self._group_placements(groups, uid, ii, mi, inst.model, rows, arr_worlds, None, world, e)
+                group_placements(groups, uid, ii, mi, inst.model, rows, arr_worlds, None, world, e)
         # Models no entity shows any more leave the GPU (their pool space and texture layers are reused);
         # done before reading the pool ranges below, which a removal re-packs.
         used = {key[0] for key in groups} | hidden
@@ -261,47 +231,6 @@ class SceneGPU:
         self.triangles, self.vertices = tris, verts
         self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(total, 1) * DRAW.size, STORAGE, "draws")
         self.structure_version += 1
-
-    def _group_placements(self, groups, uid, ii, mi, model, rows, row_worlds, pose, world, entity):
-        """Add the draws of mesh instance ``mi`` at each of ``rows`` (an entity's one row, or a TransformArray's
-        n rows; ``row_worlds`` their (n, 4, 4) world matrices now) to the batch ``groups``: rows x the instance's
-        k placements (one node, or an EXT_mesh_gpu_instancing node's (k, 4, 4) array), as arrays (millions
-        of them must not be a Python loop), row-major, split by winding. ``pose`` only with one row.
-        ``entity`` (of ``world``) owns them: the instance and semantic outputs' tables."""
-        rest = mi.matrices()  # model-space placements as the file has them
-        n, k = len(rows), len(rest)
-        node_pose = pose if pose is not None and mi.node >= 0 else None
-        offsets = instance_offsets(model, mi) if node_pose is not None else None
-        # where the placements are at the pose of this rebuild (the draw matrices follow it every frame)
-        now = rest if node_pose is None else np.matmul(pose.node_world[mi.node], offsets)
-        draw_rows = np.repeat(np.asarray(rows, np.int64), k)
-        draw_rest = rest if n == 1 else np.tile(rest, (n, 1, 1))
-        flips = None
-        for pi, prim in enumerate(model.meshes[mi.mesh].primitives):
-            mat = model.material_for(prim)
-            tri = prim.mode == MODE_TRIANGLES  # points and lines follow their node, undeformed
-            deform = deform_of(pose, model, mi, prim) if node_pose is not None and tri else None
-            skinned = deform is not None and deform[0] >= 0
-            # Mirrored (negative determinant) draws wind clockwise: their own batch and pipeline. A skinned
-            # draw is placed by its anchor (a translation), so only the entity's matrix can mirror it.
-            if skinned:
-                mirrored = np.repeat(np.linalg.det(row_worlds[:, :3, :3]) < 0, k)
-            else:
-                if flips is None:
-                    flips = (np.linalg.det(row_worlds[:, None, :3, :3] @ now[None, :, :3, :3]) < 0).reshape(-1)
-                mirrored = flips
-            for side in (False, True):
-                mask = mirrored == side
-                if not mask.any():
-                    continue
-                whole = bool(mask.all())
-                # a deformed primitive draws its pose's own copy: one batch per (pose, instance, primitive)
-                key = (uid, mi.mesh, pi, side) + ((id(pose), ii) if deform is not None else ())
-                groups.setdefault(key, []).append((
-                    draw_rows if whole else draw_rows[mask], draw_rest if whole else draw_rest[mask],
-                    prim.material, mat, prim, node_pose, mi, model, deform,
-                    None if offsets is None else (offsets if whole else offsets[mask]), entity,
-                    draw_label(world, entity, model, mi, prim)))
 
     def _write_draws(self, ts):
         n = len(self._draw_entity_rows)
@@ -391,40 +320,27 @@ class SceneGPU:
             self._draw_world_cache = (self.draws_version, w)
         return w
 
-    def _summary(self):
+    def _summary(self) -> BatchSummary:
         """Facts about the batches the renderer asks every frame, computed once per structure change."""
         cached = getattr(self, "_summary_cache", None)
         if cached is None or cached[0] != self.structure_version:
-
-            def perms(blend, transmission=False):
-                return tuple(sorted({b.features for b in self.batches
-                                     if b.triangles and b.blend == blend and b.transmission == transmission},
-                                    key=sorted))
-
-            lines_points = [b for b in self.batches if not b.triangles]
-            cached = self._summary_cache = (self.structure_version, perms(False), perms(True),
-                                            any(FEATURE_EMISSIVE in b.features for b in self.batches),
-                                            [b for b in self.batches if b.triangles and not b.blend
-                                             and not b.transmission],
-                                            perms(False, True) + perms(True, True),
-                                            lines_points,
-                                            tuple(sorted({(b.mode, tuple(sorted(b.features))) for b in lines_points})))
-        return cached
+            cached = self._summary_cache = (self.structure_version, BatchSummary.of(self.batches))
+        return cached[1]
 
     @property
     def opaque_permutations(self) -> tuple:
         """The material feature sets (frozensets, sorted) of the opaque batches: their shader permutations."""
-        return self._summary()[1]
+        return self._summary().opaque_permutations
 
     @property
     def blend_permutations(self) -> tuple:
         """The same for the BLEND batches (the transparent pass's permutations)."""
-        return self._summary()[2]
+        return self._summary().blend_permutations
 
     @property
     def transmission_permutations(self) -> tuple:
         """The feature sets of the KHR_materials_transmission batches (the transmission pass's permutations)."""
-        return self._summary()[5]
+        return self._summary().transmission_permutations
 
     def transmission_batches_sorted(self, ts, camera_position):
         """Transmission batches far to near, like the transparent ones (the reference renderer sorts them too)."""
@@ -432,36 +348,27 @@ class SceneGPU:
 
     @property
     def has_emissive(self) -> bool:
-        return self._summary()[3]
+        return self._summary().has_emissive
 
     def opaque_batches(self):
         """The opaque triangle batches (what SceneDraws records)."""
-        return self._summary()[4]
+        return self._summary().opaque_batches
 
     def point_line_batches(self):
         """The point and line batches (drawn by passes/points_lines.py)."""
-        return self._summary()[6]
+        return self._summary().point_line_batches
 
     @property
     def point_line_permutations(self) -> tuple:
         """Sorted (mode, sorted features) of the point and line batches: that pass's shader permutations."""
-        return self._summary()[7]
+        return self._summary().point_line_permutations
 
     def blend_batches_sorted(self, ts, camera_position, transmission: bool = False):
         """Transparent batches far to near (by the first instance's world-space centre); the transmission
         batches instead with ``transmission``."""
-        worlds = self._worlds_now
-        lo, hi = self.draw_bounds() if self._copy_draws else (None, None)
-        out = []
-        for b in self.batches:
-            if b.transmission != transmission or not (b.blend or transmission):
-                continue
-            w = worlds[self._draw_entity_rows[b.first_draw]] @ self._local_now[b.first_draw]
-            centre = b.center if lo is None else (lo[b.first_draw] + hi[b.first_draw]) / 2  # posed when deformed
-            c = w[:3, :3] @ centre + w[:3, 3]
-            out.append((float(np.sum((c - camera_position) ** 2)), b))
-        out.sort(key=lambda x: -x[0])
-        return [b for _, b in out]
+        bounds = self.draw_bounds() if self._copy_draws else None
+        return far_to_near(self.batches, self._worlds_now, self._draw_entity_rows, self._local_now, bounds,
+                           camera_position, transmission)
 
     @property
     def gpu_bytes(self) -> int:

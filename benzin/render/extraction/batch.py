@@ -1,0 +1,40 @@
+"""One draw batch: consecutive draw records sharing one primitive and one pipeline permutation, and the
+shader features it is drawn with. ``SceneGPU`` makes them (scene_gpu.py); the passes record them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...scene.model import FEATURE_UNLIT, MODE_TRIANGLES
+
+
+@dataclass
+class Batch:
+    """Consecutive draw records sharing one primitive and one pipeline permutation."""
+
+    features: frozenset
+    double_sided: bool
+    mirrored: bool
+    blend: bool
+    first_index: int
+    index_count: int
+    base_vertex: int
+    first_draw: int
+    count: int
+    center: np.ndarray  # model-space centre of the primitive (for back-to-front sorting)
+    transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
+    mode: str = MODE_TRIANGLES  # "points" and "lines" are drawn by their own pass (passes/points_lines.py)
+
+    @property
+    def triangles(self) -> bool:
+        return self.mode == MODE_TRIANGLES
+
+
+def batch_features(mat, prim) -> frozenset:
+    """The shader features of ``prim`` drawn with ``mat``: points and lines without normals are unlit."""
+    f = mat.features(prim)
+    if prim.mode != MODE_TRIANGLES and prim.normals is None:
+        f = f | {FEATURE_UNLIT}
+    return f
