@@ -17,7 +17,7 @@ from ..gpu.commands import CommandList
 from ..gpu.device import default_device
 from ..gpu.queues import FramesInFlight
 from ..gpu.readback import ReadbackRing
-from ..gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
+from ..gpu.texture import Texture
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
 from ..scene.ecs import World
@@ -37,6 +37,7 @@ from .id_tables import IdTables
 from .graph import RenderGraph, TransientPool
 from .passes.deform import DEFORM_INPUTS
 from .passes.env_build import EnvBuildPass
+from .output_target import OutputTarget
 from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
@@ -69,7 +70,7 @@ class Renderer:
         self.plan = None
         self.features: FrameFeatures | None = None  # what the compiled plan was built for
         self.passes = {}
-        self._offscreen = None
+        self.output_target = OutputTarget(self.device)  # resolves the colour target; owns the offscreen one
         self._frame_exposure = 1.0
         self.jitter = (0.0, 0.0)  # sub-pixel camera offset in internal pixels (jittered reference renders, TAA)
         # Last inputs -> result of the per-frame derivations (frame_keys.py): a static frame re-does none.
@@ -184,41 +185,6 @@ class Renderer:
         self.plan = g.compile(self.device, screen_size=features.size, pool=self.pool)
         self.features = features
 
-    # --- targets --------------------------------------------------------------------------------
-    def _offscreen_target(self, compute_tonemap: bool):
-        fmt = "rgba8unorm" if compute_tonemap else "rgba8unorm-srgb"
-        t = self._offscreen
-        if t is None or t.size != self.size or t.format != fmt:
-            if t is not None:
-                t.destroy()
-            usage = TARGET | SAMPLED | COPY_SRC | (STORAGE if compute_tonemap else 0)
-            t = self._offscreen = Texture(self.device, self.size[0], self.size[1], fmt, usage, label="offscreen output")
-        return t
-
-    def _resolve_target(self, target):
-        """(object, format, storage-capable) of the output; None when a window is not drawable."""
-        if target is None:
-            t = self._offscreen_target(self.lighting_mode == "compute" and self.settings.view == "final")
-            return t, t.format, t.format == "rgba8unorm"
-        if isinstance(target, Texture):
-            if target.size != self.size:
-                self.resize(target.size)
-            return target, target.format, bool(target.usage & STORAGE) and target.format == "rgba8unorm"
-        if hasattr(target, "acquire"):  # a SwapChain
-            tex = target.acquire()
-            if tex is None:
-                return None
-            size = tuple(target.size)
-            if size != self.size:
-                self.resize(size)
-            return tex, target.format, False
-        if hasattr(target, "create_view") and hasattr(target, "format"):  # raw GPUTexture
-            size = (target.size[0], target.size[1])
-            if size != self.size:
-                self.resize(size)
-            return target, target.format, False
-        raise ConfigError(f"render target must be a Texture, a SwapChain or a GPUTexture, got {type(target).__name__}")
-
     # --- a frame -----------------------------------------------------------------------------------
     def render(self, world, camera=None, target=None, want_hdr: bool = False, present: bool = True, outputs=None):
         """Draw one frame of ``world`` seen by ``camera`` into ``target`` (None: an offscreen texture).
@@ -268,7 +234,8 @@ class Renderer:
         env = self.envs.for_world(world, self.settings.cube_size, self.settings.prefilter_samples,
                                   self.settings.specular_mips)
         self.lights.update(world, ts, self.settings.light_cutoff)
-        resolved = self._resolve_target(target)
+        compute_tonemap = target is None and self.lighting_mode == "compute" and self.settings.view == "final"
+        resolved = self.output_target.resolve(target, self.size, self.resize, compute_tonemap)
         if resolved is None:
             return None
         out_obj, out_format, out_storage = resolved
@@ -381,9 +348,7 @@ class Renderer:
         self.envs.clear()
         self.state.destroy()
         self.pool.clear()
-        if self._offscreen is not None:
-            self._offscreen.destroy()
-            self._offscreen = None
+        self.output_target.release()
         if self.timers is not None:
             self.timers.destroy()
             self.timers = None
