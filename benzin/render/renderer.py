@@ -3,8 +3,8 @@
 Per frame: sync the scene (version checks; buffer writes only for what changed), compute the
 frame's ``FrameFeatures``; if they differ from the last frame's, build the graph
 (``frame_graph.build_frame_graph``) and compile it, else rebind the imported objects (output target,
-light buffer, environment cubes); write the Frame and View uniforms; execute the plan into one
-command list; submit.
+light buffer, environment cubes: ``frame_plan.py``); write the Frame and View uniforms; execute the plan
+into one command list; submit.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ConfigError
-from ..gpu.buffer import Buffer
 from ..gpu.commands import CommandList
 from ..gpu.device import default_device
 from ..gpu.queues import FramesInFlight
@@ -26,16 +25,14 @@ from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
 from . import readback_frames
-from .brdf_lut import brdf_lut_texture
 from .clusters import default_light_loop, light_capacity
 from .frame_keys import UNSET, Memo, snapshot
-from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, HDR, LIGHTS, OUTPUT, SHADOW_IMPORTS, SPOTS, VERTICES,
-                          FrameFeatures, build_frame_graph)
+from .frame_graph import HDR, FrameFeatures
+from .frame_plan import frame_imports, plan_for
 from .frame_outputs import capture, read, requested
 from .frame_state import FrameState
 from .id_tables import IdTables
-from .graph import RenderGraph, TransientPool
-from .passes.deform import DEFORM_INPUTS
+from .graph import TransientPool
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
 from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter
@@ -150,41 +147,6 @@ class Renderer:
             point_line_permutations=scene.point_line_permutations,
             transparent_background=s.transparent_background, shadows=shadows)
 
-    def _imports(self, env, out_obj, features=None):
-        """name -> object of everything this frame may bind from outside the graph (unused ones cost nothing)."""
-        objs = {OUTPUT: out_obj}
-        if features is not None and features.needs_lut:
-            objs[BRDF_LUT] = brdf_lut_texture(self.device)
-        if self.lights.buffer is not None:
-            objs[LIGHTS], objs[SPOTS] = self.lights.buffer, self.lights.spots
-        if env is not None:
-            objs[ENV_CUBE], objs[ENV_SPECULAR] = env.cube, env.specular
-        if self.scene.deformer.active:
-            objs[VERTICES] = self.scene.geometry.vertices
-            deform = self.scene.deformer.buffers()
-            objs.update({name: deform[slot] for slot, name in DEFORM_INPUTS.items()})
-        if self.shadows.features is not None:
-            objs.update(zip(SHADOW_IMPORTS, (self.shadows.info, self.shadows.views)))
-        return objs
-
-    def _plan_for(self, features, imports, out_format):
-        if features == self.features:
-            for name, obj in imports.items():
-                if name in self.plan.resources:
-                    self.plan.rebind(name, obj)
-            return
-        g = RenderGraph()
-        for name, obj in imports.items():
-            if name == OUTPUT:
-                g.import_texture(name, obj, format=out_format, size=self.size)
-            elif isinstance(obj, Buffer):
-                g.import_buffer(name, obj, read_only=name != VERTICES)  # the deformation pass writes the pool
-            else:
-                g.import_texture(name, obj)
-        self.passes = build_frame_graph(g, features)
-        self.plan = g.compile(self.device, screen_size=features.size, pool=self.pool)
-        self.features = features
-
     # --- a frame -----------------------------------------------------------------------------------
     def render(self, world, camera=None, target=None, want_hdr: bool = False, present: bool = True, outputs=None):
         """Draw one frame of ``world`` seen by ``camera`` into ``target`` (None: an offscreen texture).
@@ -252,7 +214,7 @@ class Renderer:
         if features is UNSET:
             features = self._features_memo.put(features_key, self.frame_features(env, out_format, out_storage,
                                                                                  want_hdr, names, shadows))
-        self._plan_for(features, self._imports(env, out_obj, features), out_format)
+        plan_for(self, features, frame_imports(self, env, out_obj, features), out_format)
         self.frames.begin_frame()
         timers = self.timers
         try:
