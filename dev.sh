@@ -60,6 +60,7 @@ case "${1:-}" in
             BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra tests/render/test_render_oracle.py \
                 tests/render/test_render_regression.py
             BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra tests/gpu tests/render tests/test_cli_render.py \
+                tests/test_cli_animation.py \
                 --ignore=tests/render/test_render_oracle.py --ignore=tests/render/test_render_regression.py \
                 "tests/batch/test_batch_render.py::test_small_job_renders_every_frame_once" \
                 "tests/batch/test_batch_render.py::test_intrinsics_match_the_rasterised_edges"

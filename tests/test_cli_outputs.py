@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from test_cli_render import CUBE_OBJ, assert_clean_error, run
+from cli_support import assert_clean_error, run, write_cube
 
 SIZE = ["--size", "40x30"]
 FAST = ["--env", "none"]  # no environment prefilter: the suite stays lean
@@ -20,9 +20,7 @@ FAST = ["--env", "none"]  # no environment prefilter: the suite stays lean
 
 @pytest.fixture(scope="module")
 def cube(tmp_path_factory):
-    p = tmp_path_factory.mktemp("cli-outputs") / "cube.obj"
-    p.write_text(CUBE_OBJ)
-    return p
+    return write_cube(tmp_path_factory.mktemp("cli-outputs"))
 
 
 @pytest.mark.gpu
