@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...gpu.formats import is_srgb
-from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from ..bindings import CLUSTER_DEBUG_LAYOUT, CLUSTER_STATS_GROUP, GBUFFER_GROUP, LIGHTS_ENV_GROUP
 from ..graph import BufferDesc
-from .common import dispatch_2d, draw_fullscreen
+from .common import GBufferView, dispatch_2d
 from .lighting import declare_lights_env, lights_env_resources
 
 STATS = "clusters.stats"
@@ -35,36 +34,18 @@ class ClusterHeatPass:
     name = "cluster_heat"
 
     def __init__(self, gbuffer, clusters, target: str, target_format: str):
-        self.gbuffer, self.clusters, self.target, self.target_format = gbuffer, clusters, target, target_format
-        self.defines = _defines(gbuffer, clusters)
-        if not is_srgb(target_format):
-            self.defines["MANUAL_SRGB"] = 1
+        def lights(ctx, defines):
+            return [LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, clusters, None), defines,
+                                          label="cluster_heat lights")]
+
+        self.view = GBufferView(self.name, "cluster_debug.wgsl", CLUSTER_DEBUG_LAYOUT, gbuffer, target,
+                                target_format, _defines(gbuffer, clusters),
+                                declare=lambda b: declare_lights_env(b, clusters, None), groups=lights)
+        self.defines = self.view.defines
 
     def add_to(self, graph):
-        graph.add_pass(self.name, self.setup, self.execute, kind="render", prepare=self.prepare)
+        self.view.add_to(graph)
         return self
-
-    def setup(self, b):
-        for n in self.gbuffer.reads():
-            b.read(n, "sampled")
-        declare_lights_env(b, self.clusters, None)
-        b.write(self.target, "attachment")
-        b.shader("cluster_debug.wgsl", self.defines)
-
-    def prepare(self, ctx, _):
-        dev = ctx.device
-        cfg = RenderPipelineConfig("cluster_debug.wgsl", (ColorTarget(self.target_format),),
-                                   defines=defines_tuple(self.defines),
-                                   groups=CLUSTER_DEBUG_LAYOUT.groups(self.defines), label="cluster_heat")
-        groups = [ctx.extra.frame_group,
-                  GBUFFER_GROUP.bind(dev, self.gbuffer.resources(ctx), self.defines, label="cluster_heat gbuffer"),
-                  LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.clusters, None), self.defines,
-                                        label="cluster_heat lights")]
-        return dev.pipelines.get(cfg), groups
-
-    def execute(self, ctx, prepared):
-        pipe, groups = prepared
-        draw_fullscreen(ctx, pipe, groups, ctx.attachment(self.target, load_op="clear"))
 
 
 class ClusterStatsPass:

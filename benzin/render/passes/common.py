@@ -1,4 +1,5 @@
-"""What passes share: the fullscreen draw, the 2D dispatch, and recording the scene's opaque batches.
+"""What passes share: the fullscreen draw, the 2D dispatch, the G-buffer debug views' skeleton
+(``GBufferView``), and recording the scene's opaque batches.
 
 ``SceneDraws`` is the one recorder of "every opaque batch of the scene" (composition, not a base
 class): a pass gives it a pipeline-config function and a draw function, and gets back a render
@@ -13,9 +14,10 @@ import inspect
 import weakref
 
 from ...gpu.commands import bundle_encoder
-from ...gpu.pipelines import ColorTarget, RenderPipelineConfig
+from ...gpu.formats import is_srgb
+from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
 from ...scene.model import FEATURE_DOUBLE_SIDED
-from ..bindings import DEPTH_FORMAT, GEOMETRY_LAYOUT, TEXTURE_TABLES
+from ..bindings import DEPTH_FORMAT, GBUFFER_GROUP, GEOMETRY_LAYOUT, TEXTURE_TABLES
 
 
 def draw_fullscreen(ctx, pipeline, groups, color_attachment, depth_attachment=None):
@@ -36,6 +38,50 @@ def dispatch_2d(ctx, pipeline, groups, size, tile: int = 16):
         cp.set_bind_group(i, g)
     cp.dispatch_workgroups((size[0] + tile - 1) // tile, (size[1] + tile - 1) // tile, 1)
     cp.end()
+
+
+class GBufferView:
+    """What the debug views (debug_view.py, cluster_debug.py, shadow_debug.py) share: one fullscreen draw
+    of ``shader`` reading the G-buffer straight into the display ``target`` (cleared first; sRGB encoded
+    by hand where the target's format does not), bound as Frame, G-buffer, then the owning pass's groups.
+
+    ``declare(builder)`` declares what the pass reads besides the G-buffer; ``groups(ctx, defines)`` binds
+    its groups after the G-buffer's. Plain functions, not the pass's methods: no pass <-> view cycle."""
+
+    def __init__(self, name: str, shader: str, layout, gbuffer, target: str, target_format: str, defines: dict,
+                 declare=None, groups=None):
+        self.name, self.shader, self.layout = name, shader, layout
+        self.gbuffer, self.target, self.target_format = gbuffer, target, target_format
+        self.defines = dict(defines)
+        if not is_srgb(target_format):
+            self.defines["MANUAL_SRGB"] = 1
+        self._declare, self._groups = declare, groups
+
+    def add_to(self, graph):
+        graph.add_pass(self.name, self.setup, self.execute, kind="render", prepare=self.prepare)
+
+    def setup(self, b):
+        for n in self.gbuffer.reads():
+            b.read(n, "sampled")
+        if self._declare is not None:
+            self._declare(b)
+        b.write(self.target, "attachment")
+        b.shader(self.shader, self.defines)
+
+    def prepare(self, ctx, _):
+        dev = ctx.device
+        cfg = RenderPipelineConfig(self.shader, (ColorTarget(self.target_format),),
+                                   defines=defines_tuple(self.defines), groups=self.layout.groups(self.defines),
+                                   label=self.name)
+        groups = [ctx.extra.frame_group,
+                  GBUFFER_GROUP.bind(dev, self.gbuffer.resources(ctx), self.defines, label=f"{self.name} gbuffer")]
+        if self._groups is not None:
+            groups += self._groups(ctx, self.defines)
+        return dev.pipelines.get(cfg), groups
+
+    def execute(self, ctx, prepared):
+        pipe, groups = prepared
+        draw_fullscreen(ctx, pipe, groups, ctx.attachment(self.target, load_op="clear"))
 
 
 def scene_draw_config(batch, texture_layout, shader: str, color_formats, defines=(), label: str = "",

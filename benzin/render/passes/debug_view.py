@@ -6,10 +6,8 @@ not in the plan.
 
 from __future__ import annotations
 
-from ...gpu.formats import is_srgb
-from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
-from ..bindings import DEBUG_VIEW_LAYOUT, GBUFFER_GROUP
-from .common import draw_fullscreen
+from ..bindings import DEBUG_VIEW_LAYOUT
+from .common import GBufferView
 
 
 class DebugViewPass:
@@ -18,28 +16,10 @@ class DebugViewPass:
     name = "debug_view"
 
     def __init__(self, gbuffer, target: str, target_format: str):
-        self.gbuffer, self.target, self.target_format = gbuffer, target, target_format
-        self.defines = gbuffer.define_dict
-        if not is_srgb(target_format):
-            self.defines["MANUAL_SRGB"] = 1
+        self.view = GBufferView(self.name, "debug_view.wgsl", DEBUG_VIEW_LAYOUT, gbuffer, target, target_format,
+                                gbuffer.define_dict)
+        self.defines = self.view.defines
 
     def add_to(self, graph):
-        graph.add_pass(self.name, self.setup, self.execute, kind="render", prepare=self.prepare)
+        self.view.add_to(graph)
         return self
-
-    def setup(self, b):
-        for n in self.gbuffer.reads():
-            b.read(n, "sampled")
-        b.write(self.target, "attachment")
-        b.shader("debug_view.wgsl", self.defines)
-
-    def prepare(self, ctx, _):
-        cfg = RenderPipelineConfig("debug_view.wgsl", (ColorTarget(self.target_format),),
-                                   defines=defines_tuple(self.defines), groups=DEBUG_VIEW_LAYOUT.groups(self.defines),
-                                   label="debug_view")
-        gb = GBUFFER_GROUP.bind(ctx.device, self.gbuffer.resources(ctx), self.defines, label="debug_view gbuffer")
-        return ctx.device.pipelines.get(cfg), [ctx.extra.frame_group, gb]
-
-    def execute(self, ctx, prepared):
-        pipe, groups = prepared
-        draw_fullscreen(ctx, pipe, groups, ctx.attachment(self.target, load_op="clear"))
