@@ -21,10 +21,10 @@ one sample per pixel (``supersampling`` 1) and a G-buffer read at SSAA size take
 from __future__ import annotations
 
 from ...gpu.formats import is_srgb
-from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from ..bindings import (AA_RESOLVE_GROUP, AA_RESOLVE_LAYOUT, FXAA_GROUP, FXAA_LAYOUT, HDR_FORMAT, HDR_OUT_GROUP)
 from ..graph import TextureDesc
-from .common import dispatch_2d, draw_fullscreen
+from .common import dispatch_2d, image_pass_config, run_image_pass
 from .tonemap import TonemapPass
 
 RESOLVE_RADIUS = 1.0  # Blackman-Harris half-width in output pixels (a 2-pixel-wide window, Cycles' default is 1.5)
@@ -100,11 +100,7 @@ class FxaaPass:
         b.shader("aa_fxaa.wgsl", self.defines)
 
     def config(self):
-        groups, d = FXAA_LAYOUT.groups(self.defines), defines_tuple(self.defines)
-        if self.compute:
-            return ComputePipelineConfig("aa_fxaa.wgsl", "main", d, groups, label="fxaa")
-        return RenderPipelineConfig("aa_fxaa.wgsl", (ColorTarget(self.target_format),), defines=d, groups=groups,
-                                    label="fxaa")
+        return image_pass_config("aa_fxaa.wgsl", FXAA_LAYOUT, self.defines, self.compute, self.target_format, "fxaa")
 
     def prepare(self, ctx, _):
         res = {"ldr": ctx.view(self.source), "ldr_sampler": ctx.device.samplers.linear_clamp}
@@ -114,8 +110,4 @@ class FxaaPass:
         return ctx.device.pipelines.get(self.config()), [group]
 
     def execute(self, ctx, prepared):
-        pipe, groups = prepared
-        if self.compute:
-            dispatch_2d(ctx, pipe, groups, ctx.texture(self.target).size)
-        else:
-            draw_fullscreen(ctx, pipe, groups, ctx.attachment(self.target, load_op="clear"))
+        run_image_pass(ctx, prepared, self.target, self.compute)

@@ -1,5 +1,6 @@
-"""What passes share: the fullscreen draw, the 2D dispatch, the G-buffer debug views' skeleton
-(``GBufferView``), and recording the scene's opaque batches.
+"""What passes share: the fullscreen draw, the 2D dispatch, the display passes' compute-or-fragment
+pipeline and run (tonemap, FXAA), the G-buffer debug views' skeleton (``GBufferView``), and recording the
+scene's opaque batches.
 
 ``SceneDraws`` is the one recorder of "every opaque batch of the scene" (composition, not a base
 class): a pass gives it a pipeline-config function and a draw function, and gets back a render
@@ -15,7 +16,7 @@ import weakref
 
 from ...gpu.commands import bundle_encoder
 from ...gpu.formats import is_srgb
-from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
+from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ...scene.model import FEATURE_DOUBLE_SIDED
 from ..bindings import DEPTH_FORMAT, GBUFFER_GROUP, GEOMETRY_LAYOUT, TEXTURE_TABLES
 
@@ -38,6 +39,25 @@ def dispatch_2d(ctx, pipeline, groups, size, tile: int = 16):
         cp.set_bind_group(i, g)
     cp.dispatch_workgroups((size[0] + tile - 1) // tile, (size[1] + tile - 1) // tile, 1)
     cp.end()
+
+
+def image_pass_config(shader: str, layout, defines: dict, compute: bool, target_format: str, label: str):
+    """The pipeline of a pass writing a whole image (the tonemap, FXAA): the compute entry ``main`` (into a
+    storage target) or a fullscreen fragment pass into ``target_format``."""
+    groups, d = layout.groups(defines), defines_tuple(defines)
+    if compute:
+        return ComputePipelineConfig(shader, "main", d, groups, label=label)
+    return RenderPipelineConfig(shader, (ColorTarget(target_format),), defines=d, groups=groups, label=label)
+
+
+def run_image_pass(ctx, prepared, target: str, compute: bool):
+    """Run an ``image_pass_config`` pipeline: 16 x 16 workgroups over ``target``, or one fullscreen draw
+    into it (cleared first)."""
+    pipe, groups = prepared
+    if compute:
+        dispatch_2d(ctx, pipe, groups, ctx.texture(target).size)
+    else:
+        draw_fullscreen(ctx, pipe, groups, ctx.attachment(target, load_op="clear"))
 
 
 class GBufferView:

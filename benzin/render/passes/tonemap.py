@@ -10,11 +10,10 @@ are names given by the caller, so the pass serves any HDR image (Granite's
 from __future__ import annotations
 
 from ...gpu.formats import is_srgb
-from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ..bindings import TONEMAP_GROUP, TONEMAP_LAYOUT
 from ..gpu_structs import TONEMAPS
 from ..graph import TextureDesc
-from .common import dispatch_2d, draw_fullscreen
+from .common import image_pass_config, run_image_pass
 
 
 class TonemapPass:
@@ -51,11 +50,8 @@ class TonemapPass:
         b.shader("tonemap.wgsl", self.defines)
 
     def config(self):
-        groups, d = TONEMAP_LAYOUT.groups(self.defines), defines_tuple(self.defines)
-        if self.compute:
-            return ComputePipelineConfig("tonemap.wgsl", "main", d, groups, label="tonemap")
-        return RenderPipelineConfig("tonemap.wgsl", (ColorTarget(self.target_format),), defines=d, groups=groups,
-                                    label="tonemap")
+        return image_pass_config("tonemap.wgsl", TONEMAP_LAYOUT, self.defines, self.compute, self.target_format,
+                                 "tonemap")
 
     def prepare(self, ctx, _):
         res = {"hdr": ctx.view(self.source), "hdr_sampler": ctx.device.samplers.linear_clamp}
@@ -65,8 +61,4 @@ class TonemapPass:
         return ctx.device.pipelines.get(self.config()), [ctx.extra.frame_group, io]
 
     def execute(self, ctx, prepared):
-        pipe, groups = prepared
-        if self.compute:
-            dispatch_2d(ctx, pipe, groups, ctx.texture(self.target).size)
-        else:
-            draw_fullscreen(ctx, pipe, groups, ctx.attachment(self.target, load_op="clear"))
+        run_image_pass(ctx, prepared, self.target, self.compute)
