@@ -29,7 +29,9 @@ CONFIGS = (
 )
 
 
-def _world(instances, vertices, joints, morphs):
+def animated_tubes(instances, vertices, joints, morphs, place):
+    """A World of ``instances`` skinned tubes (one shared model), instance ``i`` at ``place(i)`` (its
+    translation) playing the model's clip at its own speed (0.5 to 2), so every frame every pose differs."""
     from ..scene import ModelInstance, Transform, World
     from ..scene.animation import Animator
     from ..scene.procedural_rig import skinned_tube
@@ -37,15 +39,32 @@ def _world(instances, vertices, joints, morphs):
     model = skinned_tube(vertices=vertices, joints=joints, morph_targets=morphs)
     world = World()
     for i in range(instances):
-        e = world.create_entity(Transform(translation=np.array([i % 10, 0.0, i // 10])), ModelInstance(model))
+        e = world.create_entity(Transform(translation=place(i)), ModelInstance(model))
         Animator(world, e).play(speed=0.5 + 1.5 * i / max(instances, 1))
     return world, model
+
+
+def run_configs(configs, measure, opts, summary, prefix: str = "") -> list:
+    """``measure(label, instances, vertices, joints, morphs, frames=, warmup=, budget_s=)`` of each of
+    ``configs``; a configuration that fails is an error row, not the end of the run. Unless ``opts.quiet``,
+    prints a line per configuration: ``summary(result)`` or its error."""
+    out = []
+    for label, n, v, j, m in configs:
+        try:
+            res = measure(label, n, v, j, m, frames=opts.frames, warmup=min(opts.warmup, 20), budget_s=opts.budget_s)
+        except Exception as exc:  # one broken configuration must not end the run
+            res = {"label": label, "error": f"{type(exc).__name__}: {exc}"}
+        if not opts.quiet:
+            print(f"  {prefix}{label}: {res.get('error') or summary(res)}", flush=True)
+        out.append(res)
+    return out
 
 
 def measure_config(label, instances, vertices, joints, morphs, frames=200, warmup=20, budget_s=10.0) -> dict:
     from ..scene import animation
 
-    world, model = _world(instances, vertices, joints, morphs)
+    world, model = animated_tubes(instances, vertices, joints, morphs,
+                                  lambda i: np.array([i % 10, 0.0, i // 10]))
     system = animation.update(world, 0.0)
     dt = 1.0 / 60.0
     for _ in range(warmup):
@@ -78,16 +97,6 @@ def measure_config(label, instances, vertices, joints, morphs, frames=200, warmu
 
 
 def run_animation(opts) -> list:
-    out = []
-    for label, n, v, j, m in CONFIGS:
-        try:
-            res = measure_config(label, n, v, j, m, frames=opts.frames, warmup=min(opts.warmup, 20),
-                                 budget_s=opts.budget_s)
-        except Exception as exc:  # one broken configuration must not end the run
-            res = {"label": label, "error": f"{type(exc).__name__}: {exc}"}
-        if not opts.quiet:
-            line = res.get("error") or (f"{res['frame_ms']['median']} ms/frame (p95 {res['frame_ms']['p95']}), "
-                                        f"cpu {res['frame_cpu_ms']['median']} ms")
-            print(f"  {label}: {line}", flush=True)
-        out.append(res)
-    return out
+    return run_configs(CONFIGS, measure_config, opts,
+                       lambda res: f"{res['frame_ms']['median']} ms/frame (p95 {res['frame_ms']['p95']}), "
+                                   f"cpu {res['frame_cpu_ms']['median']} ms")

@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from .animation import animated_tubes, run_configs
 from .timing import RecordingTimers, stats
 
 SIZE = (320, 180)
@@ -37,17 +38,11 @@ TARGETS = {"deform_gpu_ms": 1.0, "cpu_ms": 2.0}  # the issue's budget for 100 ch
 
 
 def _scene(instances, vertices, joints, morphs):
-    from ..scene import ModelInstance, PerspectiveCamera, Transform, World
-    from ..scene.animation import Animator
-    from ..scene.procedural_rig import skinned_tube
+    from ..scene import PerspectiveCamera
 
-    model = skinned_tube(vertices=vertices, joints=joints, morph_targets=morphs)
-    world = World()
     side = int(np.ceil(np.sqrt(instances)))
-    for i in range(instances):
-        e = world.create_entity(Transform(translation=np.array([i % side, 0.0, -(i // side)], np.float64)),
-                                ModelInstance(model))
-        Animator(world, e).play(speed=0.5 + 1.5 * i / max(instances, 1))
+    world, model = animated_tubes(instances, vertices, joints, morphs,
+                                  lambda i: np.array([i % side, 0.0, -(i // side)], np.float64))
     cam = PerspectiveCamera(yfov=np.radians(50.0), aspect=SIZE[0] / SIZE[1], znear=0.1)
     cam.look_at((side / 2, side * 0.6, side * 0.9), (side / 2, 0.5, -side / 2))
     return world, cam, model
@@ -117,17 +112,7 @@ def measure_gpu_config(label, instances, vertices, joints, morphs, frames=200, w
 
 
 def run_animation_gpu(opts) -> list:
-    out = []
-    for label, n, v, j, m in CONFIGS:
-        try:
-            res = measure_gpu_config(label, n, v, j, m, frames=opts.frames, warmup=min(opts.warmup, 20),
-                                     budget_s=opts.budget_s)
-        except Exception as exc:  # one broken configuration must not end the run
-            res = {"label": label, "error": f"{type(exc).__name__}: {exc}"}
-        if not opts.quiet:
-            line = res.get("error") or (f"deform GPU {res['deform_gpu_ms']['median']} ms (p95 "
-                                        f"{res['deform_gpu_ms']['p95']}), CPU animate+sync {res['cpu_ms']['median']}"
-                                        f" ms, render() {res['render_cpu_ms']['median']} ms")
-            print(f"  GPU {label}: {line}", flush=True)
-        out.append(res)
-    return out
+    return run_configs(CONFIGS, measure_gpu_config, opts,
+                       lambda res: f"deform GPU {res['deform_gpu_ms']['median']} ms (p95 "
+                                   f"{res['deform_gpu_ms']['p95']}), CPU animate+sync {res['cpu_ms']['median']}"
+                                   f" ms, render() {res['render_cpu_ms']['median']} ms", prefix="GPU ")
