@@ -24,7 +24,7 @@ from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from ..bindings import (AA_RESOLVE_GROUP, AA_RESOLVE_LAYOUT, FXAA_GROUP, FXAA_LAYOUT, HDR_FORMAT, HDR_OUT_GROUP)
 from ..graph import TextureDesc
-from .common import dispatch_2d, image_pass_config, run_image_pass
+from .common import add_image_pass, dispatch_2d, image_pass_config, run_image_pass
 from .tonemap import TonemapPass
 
 RESOLVE_RADIUS = 1.0  # Blackman-Harris half-width in output pixels (a 2-pixel-wide window, Cycles' default is 1.5)
@@ -90,9 +90,7 @@ class FxaaPass:
         self.defines = {"FXAA_CS": 1} if compute else ({"DECODE_SRGB": 1} if is_srgb(target_format) else {})
 
     def add_to(self, graph):
-        graph.add_pass(self.name, self.setup, self.execute, kind="compute" if self.compute else "render",
-                       prepare=self.prepare)
-        return self
+        return add_image_pass(graph, self)
 
     def setup(self, b):
         b.read(self.source, "sampled")

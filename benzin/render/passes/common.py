@@ -41,6 +41,12 @@ def dispatch_2d(ctx, pipeline, groups, size, tile: int = 16):
     cp.end()
 
 
+def add_image_pass(graph, p):
+    """Add ``p``, a pass writing a whole image (its ``compute`` picks the variant), to ``graph``; returns ``p``."""
+    graph.add_pass(p.name, p.setup, p.execute, kind="compute" if p.compute else "render", prepare=p.prepare)
+    return p
+
+
 def image_pass_config(shader: str, layout, defines: dict, compute: bool, target_format: str, label: str):
     """The pipeline of a pass writing a whole image (the tonemap, FXAA): the compute entry ``main`` (into a
     storage target) or a fullscreen fragment pass into ``target_format``."""

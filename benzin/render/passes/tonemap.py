@@ -13,7 +13,7 @@ from ...gpu.formats import is_srgb
 from ..bindings import TONEMAP_GROUP, TONEMAP_LAYOUT
 from ..gpu_structs import TONEMAPS
 from ..graph import TextureDesc
-from .common import image_pass_config, run_image_pass
+from .common import add_image_pass, image_pass_config, run_image_pass
 
 
 class TonemapPass:
@@ -38,9 +38,7 @@ class TonemapPass:
             self.defines["TRANSPARENT_BG"] = 1
 
     def add_to(self, graph):
-        graph.add_pass(self.name, self.setup, self.execute, kind="compute" if self.compute else "render",
-                       prepare=self.prepare)
-        return self
+        return add_image_pass(graph, self)
 
     def setup(self, b):
         b.read(self.source, "sampled")
