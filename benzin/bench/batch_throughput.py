@@ -18,6 +18,7 @@ temporary folder and are deleted (``--keep`` keeps them); results.json and resul
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import os
@@ -25,12 +26,14 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import statistics
 import threading
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
-ROWS = {"benzin-color-hdr": {"color": "png", "hdr": "exr"}, "benzin-color": {"color": "png"}}  # label -> outputs
+ROWS = {"benzin-color-hdr": {"color": "png", "hdr": "exr"}, "benzin-color": {"color": "png"},  # label -> outputs
+        "benzin-color-depth-instance": {"color": "png", "depth": "npy", "instance": "png16"}}
 
 
 def make_models(folder: Path, count: int) -> list:
@@ -92,6 +95,7 @@ def run_benzin(models, views: int, size: int, outputs: dict, work: Path, label: 
            "cameras": {"type": "random", "count": views, "seed": 1, "distance": [1.0, 1.4]}, "outputs": outputs,
            "fsync": fsync}
     (work / f"{label}.json").write_text(json.dumps(job))
+    shutil.rmtree(work / label, ignore_errors=True)  # a repeat starts from an empty folder
     watch = _Watch(work / label / "manifest.jsonl")
     watch.start()
     t0 = time.perf_counter()
@@ -120,7 +124,12 @@ def _round(x):
     return None if x is None else round(x, 2)
 
 
-def run_pygfx(models, views: int, size: int, work: Path, budget_s: float) -> dict:
+PEERS = {"pygfx": ("benzin.bench.batch_pygfx", "benzin-color"),  # peer -> (its loop, the benzin row it matches)
+         "pyrender": ("benzin.bench.batch_pyrender", "benzin-color-depth-instance")}
+
+
+def peer_config(models, views: int, size: int, work: Path, budget_s: float) -> Path:
+    """The job as the peers' loops read it: the same files and cameras benzin renders, and the sky."""
     from ..batch.cameras import make_cameras
     from ..batch.job import CameraSpec
     from ..render.api.default_scene import asset_path
@@ -131,38 +140,88 @@ def run_pygfx(models, views: int, size: int, work: Path, budget_s: float) -> dic
     for p in models:  # the same views benzin renders (the generator is seeded per model key)
         cams = make_cameras(spec, Path(p).stem, load_model(p), (size, size))
         views_ = [{"eye": c.position.tolist(), "target": (c.position + c.forward).tolist(),
+                   "world_from_camera": c.world_from_view.tolist(),
                    "yfov_deg": math.degrees(c.yfov), "znear": c.znear} for c, _ in cams]
         jobs.append({"path": str(p), "cameras": views_})
-    cfg = {"size": size, "models": jobs, "hdr": str(asset_path("venice_sunset_1k.hdr")), "out": str(work / "pygfx"),
-           "budget_s": budget_s}
-    (work / "pygfx.json").write_text(json.dumps(cfg))
+    cfg = {"size": size, "models": jobs, "hdr": str(asset_path("venice_sunset_1k.hdr")), "budget_s": budget_s,
+           "outputs": list(ROWS["benzin-color-depth-instance"])}
+    path = work / "peers.json"
+    path.write_text(json.dumps(cfg))
+    return path
+
+
+def run_peer(peer: str, config: Path, work: Path, label: str) -> dict:
+    """One peer loop in a fresh process; ``skipped`` (with pyrender's reason) when it cannot run here."""
+    module, _ = PEERS[peer]
+    if peer == "pyrender" and importlib.util.find_spec("pyrender") is None:
+        return {"renderer": peer, "label": label, "skipped": "pyrender not installed (pip install 'benzin[compare]')"}
+    cfg = dict(json.loads(config.read_text()), out=str(work / label))
+    shutil.rmtree(work / label, ignore_errors=True)
+    (work / f"{label}.json").write_text(json.dumps(cfg))
+    env = _env()
+    if peer == "pyrender":
+        env.setdefault("PYOPENGL_PLATFORM", "egl")
     try:
-        proc = subprocess.run([sys.executable, "-m", "benzin.bench.batch_pygfx", str(work / "pygfx.json")],
-                              capture_output=True, text=True, timeout=budget_s * 3 + 120, env=_env(), cwd=str(REPO))
+        proc = subprocess.run([sys.executable, "-m", module, str(work / f"{label}.json")], capture_output=True,
+                              text=True, timeout=cfg["budget_s"] * 3 + 120, env=env, cwd=str(REPO))
     except subprocess.TimeoutExpired:
-        return {"renderer": "pygfx", "error": "timeout"}
+        return {"renderer": peer, "label": label, "error": "timeout"}
     for line in reversed(proc.stdout.splitlines()):
         if line.startswith("BENCH_JSON "):
-            return {"renderer": "pygfx", "label": "pygfx color", "outputs": ["color"], **json.loads(line[11:])}
+            res = {"renderer": peer, "label": label, "outputs": ["color"], **json.loads(line[11:])}
+            res.pop("traceback", None)
+            return res
     tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
-    return {"renderer": "pygfx", "error": f"exit {proc.returncode}: {' | '.join(tail)[:400]}"}
+    return {"renderer": peer, "label": label, "error": f"exit {proc.returncode}: {' | '.join(tail)[:400]}"}
+
+
+def aggregate(runs: list) -> dict:
+    """One row from repeated runs: the median run's numbers, frames/s of every run and their range."""
+    ok = [r for r in runs if not r.get("error") and not r.get("skipped")]
+    if not ok:
+        return runs[0]
+    row = dict(sorted(ok, key=lambda r: r["frames_per_s"])[len(ok) // 2])
+    fps = [r["frames_per_s"] for r in ok]
+    row.update(frames_per_s=round(statistics.median(fps), 2), runs=fps, spread=[min(fps), max(fps)],
+               failed_runs=len(runs) - len(ok))
+    steady = [r["steady_frames_per_s"] for r in ok if r.get("steady_frames_per_s")]
+    row["steady_frames_per_s"] = round(statistics.median(steady), 2) if steady else None
+    return row
+
+
+def ratios(rows: list) -> dict:
+    """benzin / peer frames/s (end to end and steady) for each peer against the benzin row with its outputs."""
+    by = {r["label"]: r for r in rows if not r.get("error") and not r.get("skipped")}
+    out = {}
+    for peer, (_, match) in PEERS.items():
+        if peer in by and match in by:
+            b, g = by[match], by[peer]
+            out[peer] = {"benzin_row": match, "end_to_end": round(b["frames_per_s"] / g["frames_per_s"], 2),
+                         "steady": _round(b["steady_frames_per_s"] / g["steady_frames_per_s"]
+                                          if b["steady_frames_per_s"] and g.get("steady_frames_per_s") else None)}
+    return out
 
 
 def markdown(res: dict) -> str:
     m = res["meta"]
     lines = [f"# Batch throughput: {m['models']} models x {m['views']} views at {m['size']}x{m['size']}",
-             "", f"Adapter: {m['adapter']}; {m['cpus']} CPU cores; frames/s end to end (files on disk).", "",
-             "| renderer | outputs | frames | seconds | frames/s | steady frames/s | MB written |",
-             "|---|---|---|---|---|---|---|"]
+             "", f"Adapter: {m['adapter']}; {m['cpus']} CPU cores; load average {m['load_before']} before, "
+                 f"{m['load_after']} after; {m['repeat']} run(s) per row, interleaved; frames/s end to end "
+                 "(files on disk), the median run, the range over the runs.", "",
+             "| renderer | outputs | frames | seconds | frames/s | range | steady frames/s | MB written |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in res["rows"]:
-        if r.get("error"):
-            lines.append(f"| {r['renderer']} | | | | error: {r['error']} | | |")
+        if r.get("error") or r.get("skipped"):
+            why = f"error: {r['error']}" if r.get("error") else f"skipped: {r['skipped']}"
+            lines.append(f"| {r['renderer']} | | | | {why} | | | |")
             continue
+        spread = r.get("spread") or [r["frames_per_s"]] * 2
         lines.append(f"| {r['renderer']} | {'+'.join(r['outputs'])} | {r['frames']} | {r['seconds']} | "
-                     f"{r['frames_per_s']} | {r.get('steady_frames_per_s')} | {r.get('bytes', 0) / 1e6:.1f} |")
-    if res.get("ratio_color"):
-        lines += ["", f"benzin / pygfx, color only, end to end: **{res['ratio_color']}x** "
-                      f"(steady: {res.get('ratio_color_steady')}x)"]
+                     f"{r['frames_per_s']} | {spread[0]}-{spread[1]} | {r.get('steady_frames_per_s')} | "
+                     f"{r.get('bytes', 0) / 1e6:.1f} |")
+    for peer, q in res.get("ratios", {}).items():
+        lines += ["", f"benzin / {peer} ({'+'.join(ROWS[q['benzin_row']])}), end to end: **{q['end_to_end']}x** "
+                      f"(steady: {q['steady']}x)"]
     return "\n".join(lines) + "\n"
 
 
@@ -173,13 +232,21 @@ def main(argv=None) -> int:
     p.add_argument("--views", type=int, default=50)
     p.add_argument("--size", type=int, default=512)
     p.add_argument("--model-dir", default=None, help="use these model files instead of the generated ones")
-    p.add_argument("--peer", default="pygfx", choices=("pygfx", "none"))
-    p.add_argument("--pygfx-budget", type=float, default=20.0, help="seconds of pygfx frames at most (it stops early)")
+    p.add_argument("--peer", default="pygfx,pyrender", help=f"peer loops, from {', '.join(PEERS)}, or none")
+    p.add_argument("--pygfx-budget", "--peer-budget", dest="peer_budget", type=float, default=20.0,
+                   help="seconds of peer frames at most per run (a peer stops early)")
+    p.add_argument("--repeat", type=int, default=1, help="runs per row, interleaved (median and range)")
     p.add_argument("--out", default="bench-batch")
     p.add_argument("--keep", action="store_true", help="keep the rendered datasets (in --out/datasets)")
-    p.add_argument("--rows", default=",".join(ROWS), help=f"benzin rows, from {', '.join(ROWS)}")
+    p.add_argument("--rows", default="benzin-color-hdr,benzin-color",
+                   help=f"benzin rows, from {', '.join(ROWS)} (a peer adds the row it is compared with)")
     p.add_argument("--no-fsync", action="store_true", help="benzin rows without fsync per file (the job's 'fsync')")
     args = p.parse_args(argv)
+    peers = [q for q in args.peer.split(",") if q and q != "none"]
+    labels = [r for r in args.rows.split(",") if r]
+    if unknown := [q for q in peers if q not in PEERS] + [r for r in labels if r not in ROWS]:
+        p.error(f"unknown row or peer: {', '.join(unknown)}")
+    labels += [PEERS[q][1] for q in peers if PEERS[q][1] not in labels]
     os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
     os.makedirs(os.environ["XDG_RUNTIME_DIR"], exist_ok=True)
     out = Path(args.out)
@@ -194,23 +261,22 @@ def main(argv=None) -> int:
             models = found[:args.models]
         else:
             models = make_models(work / "models", args.models)
-        sync = not args.no_fsync
-        rows = [run_benzin(models, args.views, args.size, ROWS[r], work, r, sync) for r in args.rows.split(",")]
-        if args.peer == "pygfx":
-            rows.append(run_pygfx(models, args.views, args.size, work, args.pygfx_budget))
+        sync, load_before = not args.no_fsync, _load()
+        config = peer_config(models, args.views, args.size, work, args.peer_budget) if peers else None
+        runs = {label: [] for label in labels + peers}
+        for _ in range(max(1, args.repeat)):  # interleaved: a change in the machine's load hits every row alike
+            for label in labels:
+                runs[label].append(run_benzin(models, args.views, args.size, ROWS[label], work, label, sync))
+            for q in peers:
+                runs[q].append(run_peer(q, config, work, q))
+        rows = [aggregate(r) for r in runs.values()]
         from ..gpu.backend import adapter_summary, choose_adapter
 
         a = adapter_summary(choose_adapter())
         res = {"meta": {"models": len(models), "views": args.views, "size": args.size, "cpus": os.cpu_count(),
-                        "fsync": sync,
-                        "adapter": f"{a['name']} ({a['backend']}, {a['driver']})",
-                        "started": time.strftime("%Y-%m-%d %H:%M:%S")}, "rows": rows}
-        g = rows[-1] if rows[-1]["renderer"] == "pygfx" and not rows[-1].get("error") else None
-        b = next((r for r in rows if r.get("label") == "benzin-color" and not r.get("error")), None)
-        if g and b:
-            res["ratio_color"] = round(b["frames_per_s"] / g["frames_per_s"], 2)
-            if b["steady_frames_per_s"] and g.get("steady_frames_per_s"):
-                res["ratio_color_steady"] = round(b["steady_frames_per_s"] / g["steady_frames_per_s"], 2)
+                        "fsync": sync, "repeat": max(1, args.repeat), "load_before": load_before,
+                        "load_after": _load(), "adapter": f"{a['name']} ({a['backend']}, {a['driver']})",
+                        "started": time.strftime("%Y-%m-%d %H:%M:%S")}, "rows": rows, "ratios": ratios(rows)}
         (out / "results.json").write_text(json.dumps(res, indent=1))
         (out / "results.md").write_text(markdown(res))
         if not args.quiet:
@@ -219,6 +285,10 @@ def main(argv=None) -> int:
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)
     return 0
+
+
+def _load() -> str:
+    return " ".join(f"{x:.1f}" for x in os.getloadavg())
 
 
 if __name__ == "__main__":
