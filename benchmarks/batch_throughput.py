@@ -1,6 +1,6 @@
-"""benzin benchmark: dataset throughput, frames/s end to end (benzin batch vs a pygfx 0.17 loop).
+"""benzin benchmark: dataset throughput, frames/s end to end (benzin batch vs pygfx 0.17 and pyrender 0.1.45 loops).
 
-Usage: python benchmarks/batch_throughput.py --out DIR [--models 20 --views 50 --size 512] [--peer none]
+Usage: python benchmarks/batch_throughput.py --out DIR [--models 20 --views 50 --size 512] [--peer pygfx,pyrender|none]
 (see --help; method and results: docs/batch.md)
 """
 

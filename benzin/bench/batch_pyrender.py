@@ -80,8 +80,9 @@ def open_renderer(size: int):
         import OpenGL
 
         renderer.delete()
-        return None, f"pyrender cannot draw with PyOpenGL {OpenGL.__version__} on Python " \
-                     f"{sys.version_info[0]}.{sys.version_info[1]} ({type(exc).__name__}); pip install 'PyOpenGL==3.1.10'"
+        py = f"{sys.version_info[0]}.{sys.version_info[1]}"
+        return None, f"pyrender cannot draw with PyOpenGL {OpenGL.__version__} on Python {py} " \
+                     f"({type(exc).__name__}); pip install 'PyOpenGL==3.1.10'"
     return renderer, None
 
 
@@ -169,7 +170,8 @@ def run(cfg) -> dict:
 
     written = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
     return {"pyrender": _version("pyrender"), "pyopengl": OpenGL.__version__,
-            "platform": os.environ["PYOPENGL_PLATFORM"], "gl_renderer": gl_renderer, "frames": frames, "seconds": round(end - t0, 3),
+            "platform": os.environ["PYOPENGL_PLATFORM"], "gl_renderer": gl_renderer, "frames": frames,
+            "seconds": round(end - t0, 3),
             "frames_per_s": round(frames / (end - t0), 2),
             "steady_frames_per_s": None if steady is None else round(steady, 2),
             "models_done": m + 1, "bytes": written, "outputs": outputs}

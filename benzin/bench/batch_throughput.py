@@ -1,18 +1,22 @@
-"""Batch throughput: frames/s end to end (files fsync'd on disk) for a dataset job, benzin vs pygfx.
+"""Batch throughput: frames/s end to end (files on disk) for a dataset job, benzin vs pygfx vs pyrender.
 
-The job (the issue's): 20 models x 50 random views at 512x512 under the bundled sky, outputs
-color PNG + HDR EXR (color + depth + instance once the renderer delivers them). Models: the
+The job (the issue's): 20 models x 50 random views at 512x512 under the bundled sky. Models: the
 bundled DamagedHelmet + 19 procedural glTF files written here (boxes, spheres, tori, cylinders,
-capsules, cones: 1k-20k triangles each, own PBR colours), or ``--models DIR``.
+capsules, cones: 1k-20k triangles each, own PBR colours), or ``--model-dir DIR``.
 
-Rows: benzin with the job's outputs, benzin color only, and pygfx 0.17 color only (``--peer
-none`` drops it) in the loop a pygfx user writes: load a model, set the camera, ``canvas.draw()``,
-write the PNG, in a subprocess (``batch_pygfx.py``), same files and cameras. Each row reports
+Rows (``--rows``): benzin (``benzin batch``, files fsync'd) with colour + HDR EXR, colour only, or
+colour + depth + instance; and the loops a user of a peer writes, each in a subprocess on the same
+files and cameras (``--peer``): pygfx 0.17 colour only (``batch_pygfx.py``: ``canvas.draw()``, PNG)
+and pyrender 0.1.45 colour + depth + instance (``batch_pyrender.py``: ``OffscreenRenderer.render``
+plus its segmentation pass, PNG / NPY / PNG16; skipped with its reason where pyrender or its GL
+platform is missing). A peer brings in the benzin row with its outputs. Each row reports
 ``frames_per_s`` over the whole run (model loading and first-frame pipeline compilation included)
-and ``steady_frames_per_s`` after the first model (what a long job converges to). Datasets go to a
+and ``steady_frames_per_s`` after the first model (what a long job converges to); ``--repeat N``
+runs every row N times, interleaved, and reports the median run and the range. Datasets go to a
 temporary folder and are deleted (``--keep`` keeps them); results.json and results.md go to ``--out``.
 
-    python benchmarks/batch_throughput.py --out DIR [--models 20 --views 50 --size 512] [--peer none]
+    python benchmarks/batch_throughput.py --out DIR [--models 20 --views 50 --size 512]
+        [--rows benzin-color] [--peer pygfx,pyrender|none] [--peer-budget S] [--repeat N]
 """
 
 from __future__ import annotations
@@ -219,6 +223,9 @@ def markdown(res: dict) -> str:
         lines.append(f"| {r['renderer']} | {'+'.join(r['outputs'])} | {r['frames']} | {r['seconds']} | "
                      f"{r['frames_per_s']} | {spread[0]}-{spread[1]} | {r.get('steady_frames_per_s')} | "
                      f"{r.get('bytes', 0) / 1e6:.1f} |")
+    for r in res["rows"]:
+        if r.get("gl_renderer"):
+            lines += ["", f"pyrender {r['pyrender']}, PyOpenGL {r['pyopengl']}, {r['platform']}: {r['gl_renderer']}"]
     for peer, q in res.get("ratios", {}).items():
         lines += ["", f"benzin / {peer} ({'+'.join(ROWS[q['benzin_row']])}), end to end: **{q['end_to_end']}x** "
                       f"(steady: {q['steady']}x)"]
