@@ -5,7 +5,7 @@ instance, through pyrender's EGL platform (Mesa llvmpipe here). Checked per fram
 that needs neither renderer: every covered pixel's depth lies within the model's bounding sphere seen
 from that camera (view-axis distance to the centre +- radius), the background has infinite depth and
 id 0, the covered pixels' colour is not the background's; and against benzin's own frames of the same
-job: the two coverage masks agree to a few edge pixels (the cameras are the same). Skips with pyrender's
+job (the procedural model): the two coverage masks agree to a few edge pixels (the cameras are the same). Skips with pyrender's
 reason when pyrender (the ``compare`` extra) or an OpenGL platform for it is missing.
 """
 
@@ -92,7 +92,7 @@ def test_pyrender_sees_what_benzin_sees(job):
     from benzin.bench.batch_throughput import ROWS
 
     work, models, _ = job
-    out = work / "benzin"
+    out, models = work / "benzin", models[1:]  # the procedural model: the helmet's textures only cost time here
     res = run({"models": [str(p) for p in models], "output": str(out), "size": SIZE,
                "cameras": {"type": "random", "count": VIEWS, "seed": 1, "distance": [1.0, 1.4]},
                "outputs": ROWS["benzin-color-depth-instance"], "render": {"cube_size": 32}})
