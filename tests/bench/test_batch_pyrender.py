@@ -5,7 +5,8 @@ instance, through pyrender's EGL platform (Mesa llvmpipe here). Checked per fram
 that needs neither renderer: every covered pixel's depth lies within the model's bounding sphere seen
 from that camera (view-axis distance to the centre +- radius), the background has infinite depth and
 id 0, the covered pixels' colour is not the background's; and against benzin's own frames of the same
-job (the procedural model): the two coverage masks agree to a few edge pixels (the cameras are the same). Skips with pyrender's
+job (the procedural model): the two coverage masks agree to a few edge pixels (the cameras are the
+same). Skips with pyrender's
 reason when pyrender (the ``compare`` extra) or an OpenGL platform for it is missing.
 """
 
