@@ -1,12 +1,11 @@
 """The batch benchmark's pyrender loop renders the job benzin renders: same cameras, plausible pixels.
 
-2 models (DamagedHelmet + a procedural torus) x 2 of the job's random views at 48x48, colour + depth +
+2 of the job's procedural models (a torus, a box) x 2 of its random views at 48x48, colour + depth +
 instance, through pyrender's EGL platform (Mesa llvmpipe here). Checked per frame against ground truth
 that needs neither renderer: every covered pixel's depth lies within the model's bounding sphere seen
 from that camera (view-axis distance to the centre +- radius), the background has infinite depth and
 id 0, the covered pixels' colour is not the background's; and against benzin's own frames of the same
-job (the procedural model): the two coverage masks agree to a few edge pixels (the cameras are the
-same). Skips with pyrender's
+job: the two coverage masks agree to a few edge pixels (the cameras are the same). Skips with pyrender's
 reason when pyrender (the ``compare`` extra) or an OpenGL platform for it is missing.
 """
 
@@ -32,7 +31,7 @@ def job(tmp_path_factory):
     if importlib.util.find_spec("pyrender") is None:
         pytest.skip("pyrender not installed (pip install 'benzin[compare]')")
     work = tmp_path_factory.mktemp("pyrender-job")
-    models = make_models(work / "models", 2)
+    models = make_models(work / "models", 3)[1:]  # two procedural models (the helmet's textures: time only)
     row = run_peer("pyrender", peer_config(models, VIEWS, SIZE, work, budget_s=60.0), work, "pyrender")
     if row.get("skipped"):
         pytest.skip(row["skipped"])
@@ -93,7 +92,7 @@ def test_pyrender_sees_what_benzin_sees(job):
     from benzin.bench.batch_throughput import ROWS
 
     work, models, _ = job
-    out, models = work / "benzin", models[1:]  # the procedural model: the helmet's textures only cost time here
+    out = work / "benzin"
     res = run({"models": [str(p) for p in models], "output": str(out), "size": SIZE,
                "cameras": {"type": "random", "count": VIEWS, "seed": 1, "distance": [1.0, 1.4]},
                "outputs": ROWS["benzin-color-depth-instance"], "render": {"cube_size": 32}})
