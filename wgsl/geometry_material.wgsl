@@ -2,6 +2,7 @@
 // Material permutations (defines, compiled only when a scene's material uses them):
 //   BASE_COLOR_MAP METAL_ROUGH_MAP NORMAL_MAP TANGENTS OCCLUSION_MAP EMISSIVE ALPHA_MASK
 //   VERTEX_COLOR TEXTURE_TRANSFORM UV1 DOUBLE_SIDED UNLIT
+#include "common_specular_aa.wgsl"
 // A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
 // flow, then every sample uses textureSampleGrad (trilinear through the pools; no anisotropic
 // filtering, which the reference renderer uses: 16x made lavapipe take minutes on ToyCar).
@@ -106,15 +107,19 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
 #else
     let uv1 = uv0;
 #endif
-    return evaluate_material_grad(in, front, uv0, uv1, dpdx(in.pos_rel), dpdy(in.pos_rel));
+    let n_vertex = safe_normalize(in.normal, vec3<f32>(0.0));  // the specular AA's normal (common_specular_aa)
+    return evaluate_material_grad(in, front, uv0, uv1, dpdx(in.pos_rel), dpdy(in.pos_rel), dpdx(n_vertex),
+                                  dpdy(n_vertex));
 }
 #endif
 
 // The material with explicit screen-space derivatives (the fragment path takes them from dpdx/dpdy,
-// the visibility-buffer resolve computes them analytically from neighbouring pixel rays).
+// the visibility-buffer resolve computes them analytically from neighbouring pixel rays); dn_dx, dn_dy: those
+// of the unit interpolated vertex normal, for the geometric specular anti-aliasing.
 // UBER (the resolve's single kernel for every material of a scene): the features that change the
 // result for materials that do not use them are decided per material at run time instead.
-fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_dx: vec3<f32>, dp_dy: vec3<f32>) -> MaterialSample {
+fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_dx: vec3<f32>, dp_dy: vec3<f32>,
+                          dn_dx: vec3<f32>, dn_dy: vec3<f32>) -> MaterialSample {
     let d = draws[in.draw];
     let m = materials[d.material];
 #ifdef UBER
@@ -200,7 +205,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
 
     var ms: MaterialSample;
     ms.base = base;
-    ms.roughness = clamp(roughness, 0.0, 1.0);
+    ms.roughness = specular_aa_roughness(clamp(roughness, 0.0, 1.0), dn_dx, dn_dy, frame.specular_aa_variance);
     ms.metallic = clamp(metallic, 0.0, 1.0);
     ms.occlusion = clamp(occlusion, 0.0, 1.0);
     ms.normal = n;

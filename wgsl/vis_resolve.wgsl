@@ -85,7 +85,15 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var in: VsOut;
     in.position = vec4<f32>(centre, 0.0, 1.0);
     in.pos_rel = mix3(b, w0, w1, w2);
-    in.normal = d.normal_from_model * mix3(b, vec3<f32>(v0.nx, v0.ny, v0.nz), vec3<f32>(v1.nx, v1.ny, v1.nz), vec3<f32>(v2.nx, v2.ny, v2.nz));
+    let n0 = vec3<f32>(v0.nx, v0.ny, v0.nz);
+    let n1 = vec3<f32>(v1.nx, v1.ny, v1.nz);
+    let n2 = vec3<f32>(v2.nx, v2.ny, v2.nz);
+    in.normal = d.normal_from_model * mix3(b, n0, n1, n2);
+    // The unit vertex normal's screen-space differences (what dpdx/dpdy give the raster path) for the
+    // geometric specular anti-aliasing (common_specular_aa.wgsl).
+    let n_vertex = safe_normalize(in.normal, vec3<f32>(0.0));
+    let dn_dx = safe_normalize(d.normal_from_model * mix3(bx, n0, n1, n2), vec3<f32>(0.0)) - n_vertex;
+    let dn_dy = safe_normalize(d.normal_from_model * mix3(by, n0, n1, n2), vec3<f32>(0.0)) - n_vertex;
     let t0 = vec2<f32>(v0.u0, v0.v0);
     let t1 = vec2<f32>(v1.u0, v1.v0);
     let t2 = vec2<f32>(v2.u0, v2.v0);
@@ -119,7 +127,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let mirrored = (d.flags & 1u) == 1u;
     let front = (dot(cross(w1 - w0, w2 - w0), r.dir) < 0.0) != mirrored;
 
-    let ms = evaluate_material_grad(in, front, g0, g1, dp_dx, dp_dy);
+    let ms = evaluate_material_grad(in, front, g0, g1, dp_dx, dp_dy, dn_dx, dn_dy);
     textureStore(out_albedo, p, vec4<f32>(clamp(ms.base.rgb, vec3<f32>(0.0), vec3<f32>(1.0)), ms.occlusion));
 #ifdef NORMAL_OCT
     textureStore(out_normal, p, vec4<f32>(oct_encode(ms.normal), 0.0, 0.0));

@@ -83,6 +83,8 @@ add_knob(Knob("cube_size", (512, 256, 128, 64), 512))
 add_knob(Knob("prefilter_samples", (4096, 256, 64, 16), 4096, note="4096: the converged Monte Carlo prefilter"))
 add_knob(Knob("specular_mips", (8, 6, 4), 8))
 add_knob(Knob("geometry", ("raster", "visibility"), "raster"))
+add_knob(Knob("specular_aa", (True, False), False,
+              note="the truth is the unfiltered BRDF integrated over the pixel (off, 64 spp)"))
 
 
 def timing_row(res) -> dict:

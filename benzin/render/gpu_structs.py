@@ -50,7 +50,7 @@ FRAME = WgslStruct("Frame", [
     ("tonemap", "u32"),
     ("light_cutoff", "f32"),  # irradiance below which an unranged light is culled (0 = exact)
     ("frame_index", "u32"),
-    ("pad0", "u32"),
+    ("specular_aa_variance", "f32"),  # the pixel filter's variance of the specular AA, 0 = off (common_specular_aa)
 ])
 
 # The environment's 9 SH irradiance coefficients (rgb in xyz), a uniform of its own.

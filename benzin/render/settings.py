@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from ..errors import ConfigError
 from ..scene import limits
 from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
@@ -59,6 +61,10 @@ class RenderSettings:
     cube_size: int = 256  # environment cubemap size (quality knob)
     prefilter_samples: int = 64  # GGX samples per specular texel (quality knob; 4096 = the converged reference)
     specular_mips: int = 6  # prefiltered roughness levels, r = m / (mips - 1) (quality knob)
+    # geometric specular AA: roughness widened by the normal's variance over the pixel (quality knob). Off by
+    # default, as measured against the 64-spp truth: it removes the firefly but brightens the highlight's
+    # surroundings (scene A: HDR PSNR +1.2 dB, 8-bit -2.1 dB; docs/rendering.md "Numerical guards")
+    specular_aa: bool = False
     transparent_background: bool = False  # empty pixels: colour 0, alpha 0 (no sky, no background colour)
     shadows: str = "all"  # which lights cast: all (those that ask) | sun | none (see shadows/config.py)
     shadow: ShadowSettings = field(default_factory=ShadowSettings)  # the shadow knobs
@@ -87,6 +93,8 @@ class RenderSettings:
         if not (1 <= int(self.prefilter_samples) <= 65535 and 2 <= int(self.specular_mips) <= 16):
             raise ConfigError(f"prefilter_samples {self.prefilter_samples} (1..65535) or specular_mips "
                               f"{self.specular_mips} (2..16) out of range")
+        if not isinstance(self.specular_aa, (bool, np.bool_)):
+            raise ConfigError(f"setting specular_aa must be true or false, got {self.specular_aa!r}")
         if isinstance(self.shadow, dict):  # from JSON / keyword arguments: RenderSettings(shadow={"taps": 4})
             try:
                 self.shadow = ShadowSettings(**self.shadow)

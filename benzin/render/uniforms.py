@@ -14,6 +14,10 @@ from ..errors import ConfigError
 from .camera_relative import F32_MAX, eye_position, relative_view, split_hi_lo
 from .gpu_structs import FRAME, TONEMAPS, VIEW, VIEW_MODES
 
+# Geometric specular AA (wgsl/common_specular_aa.wgsl): the variance of the Gaussian pixel filter whose
+# area is one pixel, 1 / (2 pi) (Tokuyoshi & Kaplanyan 2019's SIGMA2).
+SPECULAR_AA_VARIANCE = 1.0 / (2.0 * np.pi)
+
 
 def camera_projection(camera, aspect: float) -> np.ndarray:
     """The camera's clip_from_view for a viewport of ``aspect`` (width / height), without changing it.
@@ -134,4 +138,5 @@ def pack_frame(settings, output_size, light_count: int, env_mips: int = 0, frame
     f["tonemap"] = TONEMAPS.index(settings.tonemap)
     f["light_cutoff"] = settings.light_cutoff
     f["frame_index"] = frame_index
+    f["specular_aa_variance"] = SPECULAR_AA_VARIANCE if settings.specular_aa else 0.0
     return finite_in_float32(f, "frame")
