@@ -85,6 +85,9 @@ add_knob(Knob("specular_mips", (8, 6, 4), 8))
 add_knob(Knob("geometry", ("raster", "visibility"), "raster"))
 add_knob(Knob("specular_aa", (True, False), False,
               note="the truth is the unfiltered BRDF integrated over the pixel (off, 64 spp)"))
+add_knob(Knob("dfg", ("table", "fit"), "table",
+              note="table: the float64 DFG of the glTF BRDF (furnace within 0.3 %); fit: Karis 2014 (furnace: metal "
+                   "46 % off at roughness 1; test_ibl_energy.py)"))
 
 
 def timing_row(res) -> dict:

@@ -81,6 +81,7 @@ class FrameFeatures:
     cluster_stats: bool = False  # lights-per-pixel statistics into "clusters.stats" (the benchmark's)
     light_loop: str = "compacted"  # "compacted" | "direct" (resolved from "auto" per adapter)
     shadows: object = None  # shadows.ShadowFeatures (atlas size, filter), None when no light casts
+    dfg: str = "table"  # the IBL's DFG source bound as env_dfg (environment/dfg.py DFG_MODES)
 
     @property
     def ext_features(self) -> frozenset:

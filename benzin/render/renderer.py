@@ -145,7 +145,7 @@ class Renderer:
             transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats,
             light_loop=default_light_loop(self.device) if s.light_loop == "auto" else s.light_loop, outputs=outputs,
             point_line_permutations=scene.point_line_permutations,
-            transparent_background=s.transparent_background, shadows=shadows)
+            transparent_background=s.transparent_background, shadows=shadows, dfg=s.dfg)
 
     # --- a frame -----------------------------------------------------------------------------------
     def render(self, world, camera=None, target=None, want_hdr: bool = False, present: bool = True, outputs=None):

@@ -12,6 +12,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..scene import limits
 from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
+from .environment.dfg import DFG_MODES
 from .gpu_structs import TONEMAPS, VIEW_MODES
 from .shadows.config import SHADOW_MODES, ShadowSettings
 
@@ -27,7 +28,7 @@ LIGHT_LOOPS = ("auto", "compacted", "direct")  # how a pixel walks its clusters'
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
            "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS,
-           "light_loop": LIGHT_LOOPS, "shadows": SHADOW_MODES}
+           "light_loop": LIGHT_LOOPS, "shadows": SHADOW_MODES, "dfg": DFG_MODES}
 
 
 @dataclass
@@ -65,6 +66,7 @@ class RenderSettings:
     # default, as measured against the 64-spp truth: it removes the firefly but brightens the highlight's
     # surroundings (scene A: HDR PSNR +1.2 dB, 8-bit -2.1 dB; docs/rendering.md "Numerical guards")
     specular_aa: bool = False
+    dfg: str = "table"  # IBL split-sum DFG: the float64 table | Karis's 2014 analytic fit (quality knob)
     transparent_background: bool = False  # empty pixels: colour 0, alpha 0 (no sky, no background colour)
     shadows: str = "all"  # which lights cast: all (those that ask) | sun | none (see shadows/config.py)
     shadow: ShadowSettings = field(default_factory=ShadowSettings)  # the shadow knobs
@@ -73,7 +75,7 @@ class RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
                            ("geometry", "geometry mode"), ("lighting", "lighting mode"),
                            ("antialias", "antialias mode"), ("mip_filter", "mip filter"),
-                           ("light_loop", "light loop"), ("shadows", "shadow mode")):
+                           ("light_loop", "light loop"), ("shadows", "shadow mode"), ("dfg", "DFG source")):
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")

@@ -68,10 +68,9 @@ def test_dfg_table_matches_the_brdf(ref):
     assert worst < 0.005
 
 
-@pytest.mark.gpu
-@pytest.mark.parametrize("geometry", ["raster", "visibility"])
-def test_white_furnace(ref, geometry):
-    """Every sphere pixel with N.V > 0.1 within 1 % of the float64 directional albedo."""
+def furnace_errors(ref, geometry, **settings) -> dict:
+    """(metallic, roughness) -> the worst relative error of a white sphere's pixels with N.V > 0.1 in a
+    uniform environment of radiance 1 against the float64 directional albedo."""
     cols = len(ROUGHNESS)
     cam = ref.camera((0.0, 0.0, 12.0), (0.0, 0.0, 0.0), yfov=np.radians(20.0), aspect=SIZE[0] / SIZE[1])
     items, centres = [], []
@@ -83,21 +82,39 @@ def test_white_furnace(ref, geometry):
             centres.append((metallic, r, c))
     world = ref.world_of(*items)
     world.create_entity(Environment(np.ones((16, 32, 3), np.float32)))
-    rend = ref.renderer(SIZE, geometry=geometry, sun=Sun(intensity=0.0), cube_size=32)
+    rend = ref.renderer(SIZE, geometry=geometry, sun=Sun(intensity=0.0), cube_size=32, **settings)
     rend.render(world, cam, want_hdr=True)
     hdr = rend.read_hdr()[..., :3].astype(np.float64)
+    rend.close()
     origins, dirs = ref.camera_rays(cam, *SIZE)
-    worst = 0.0
+    errors = {}
     for metallic, r, c in centres:
         _, normal, hit = ref.ray_sphere(origins, dirs, c, 0.4)
         nv = np.sum(normal * -dirs, -1)
         mask = ref.erode(hit, 1) & (nv > 0.1)
         grid = np.linspace(0.09, 1.0, 48)
         want = np.interp(nv[mask], grid, furnace_albedo(ref, metallic, r, grid))
-        err = np.abs(hdr[mask] / want[:, None] - 1).max()
-        print(f"\n{geometry} metallic {metallic:g} roughness {r:g}: {mask.sum()} px, worst {err:.4f}")
-        worst = max(worst, err)
-    assert worst < 0.01
+        errors[metallic, r] = float(np.abs(hdr[mask] / want[:, None] - 1).max())
+        print(f"\n{geometry} {settings} metallic {metallic:g} roughness {r:g}: {mask.sum()} px, "
+              f"worst {errors[metallic, r]:.4f}")
+    return errors
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+def test_white_furnace(ref, geometry):
+    """Every sphere pixel with N.V > 0.1 within 1 % of the float64 directional albedo."""
+    assert max(furnace_errors(ref, geometry).values()) < 0.01
+
+
+@pytest.mark.gpu
+def test_white_furnace_of_the_dfg_fit(ref):
+    """The ``dfg="fit"`` knob (Karis 2014's analytic fit, made for another G term and roughness mapping)
+    against the same analytic furnace: its error measured (metal 47 % at roughness 1: the issue's figure),
+    and the table's < 1 % beside it, so the setting is what changes the image."""
+    fit = furnace_errors(ref, "raster", dfg="fit")
+    print(f"\nfit: worst {max(fit.values()):.4f}, metal roughness 1 {fit[1.0, 1.0]:.4f}")
+    assert 0.3 < fit[1.0, 1.0] < 0.6 and max(fit.values()) < 0.6
 
 
 # --- the environment build's energy: int L dw of every cube level against the float64 equirect ---------

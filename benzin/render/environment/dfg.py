@@ -93,16 +93,43 @@ def save_table(path: Path = _ASSET):
     np.save(path, compute_table().astype(np.float32))
 
 
-def dfg_view(device):
-    """The DFG texture of ``device`` (one per device, made on first use) as a 2d view."""
-    tex = getattr(device, "_benzin_dfg", None)
+# RenderSettings.dfg: where the split sum's (A, B) come from (a quality knob, measured by the knobs bench)
+DFG_MODES = ("table", "fit")
+
+
+def karis_fit(n_dot_v, roughness):
+    """(A, B) of Karis's analytic fit ("Physically Based Shading on Mobile", Unreal Engine blog, 2014:
+    EnvBRDFApprox), a function of perceptual roughness and n.v; the mobile renderers' table-free DFG."""
+    nv = np.asarray(n_dot_v, np.float64)
+    r = np.asarray(roughness, np.float64)
+    r0 = r * -1.0 + 1.0
+    r1 = r * -0.0275 + 0.0425
+    a004 = np.minimum(r0 * r0, np.exp2(-9.28 * nv)) * r0 + r1
+    return a004 * -1.04 + (r * -0.572 + 1.04), a004 * 1.04 + (r * 0.022 - 0.04)
+
+
+def fit_table(size: int = TABLE_SIZE) -> np.ndarray:
+    """The table layout with (A, B) from ``karis_fit`` at the grid (W, which the fit lacks, from the float64
+    table): what ``dfg="fit"`` binds, so the fit's error is measured through the same lookup."""
+    table = load_table().astype(np.float64)
+    rough, nv = np.meshgrid(grid(size), np.maximum(grid(size), 1e-3), indexing="ij")
+    table[..., 0], table[..., 1] = karis_fit(nv, rough)
+    return table
+
+
+def dfg_view(device, mode: str = "table"):
+    """The DFG texture of ``device`` for ``mode`` (DFG_MODES; one per device and mode, made on first use)."""
+    cache = getattr(device, "_benzin_dfg", None)
+    if cache is None:
+        cache = device._benzin_dfg = {}
+    tex = cache.get(mode)
     if tex is None:
         from ...gpu.texture import COPY_DST, SAMPLED, Texture
 
-        table = load_table()
+        table = load_table() if mode == "table" else fit_table()
         rgba = np.ones((TABLE_SIZE, TABLE_SIZE, 4), np.float16)
         rgba[..., :3] = table
-        tex = Texture(device, TABLE_SIZE, TABLE_SIZE, TABLE_FORMAT, usage=SAMPLED | COPY_DST, label="env.dfg")
+        tex = Texture(device, TABLE_SIZE, TABLE_SIZE, TABLE_FORMAT, usage=SAMPLED | COPY_DST, label=f"env.dfg.{mode}")
         tex.upload(rgba)
-        device._benzin_dfg = tex
+        cache[mode] = tex
     return tex.view("2d")

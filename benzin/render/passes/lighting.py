@@ -58,7 +58,7 @@ def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None,
         res["env_cube"] = ctx.view(env)
         res["env_sampler"] = ctx.device.samplers.linear_clamp
         res["env_sh"] = ctx.extra.env_sh_buffer
-        res["env_dfg"] = dfg_view(ctx.device)
+        res["env_dfg"] = dfg_view(ctx.device, ctx.extra.settings.dfg)  # FrameFeatures.dfg: a new one re-plans
     if sky:
         res["sky_cube"] = ctx.view(sky)
     return res
