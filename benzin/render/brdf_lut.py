@@ -6,8 +6,10 @@ Indexed like the Khronos Sample Viewer's LUTs: u = N.V, v = perceptual roughness
 
 - r, g: the split-sum DFG terms of GGX with height-correlated Smith visibility (Karis 2013):
   f0 * A + f90 * B is the directional albedo of the specular lobe, with
-  A = E[(1 - Fc) V 4 (V.H)(N.L) / (N.H)], B = E[Fc ...], Fc = (1 - V.H)^5, over GGX-sampled half vectors
-  (Hammersley points, GGX_SAMPLES of them, as the viewer's table).
+  A = E[(1 - Fc) V 4 (V.H)(N.L) / (N.H)], B = E[Fc ...], Fc = (1 - V.H)^5, from the one float64 integrator
+  of the IBL's DFG table (environment/dfg.py ``specular_ab``), here at this LUT's texel centres with
+  GGX_THETA x GGX_PHI stratified half vectors (within 5.8e-3 of its converged 512 x 48 at grazing N.V;
+  the 1024 Hammersley points this replaced: 7.8e-3).
 - b: E_sheen(N.V, r), the directional albedo of the Charlie sheen lobe (Estevez & Kulla 2017, with the
   viewer's V_Sheen), by midpoint quadrature over the hemisphere of light directions. It is both the
   sheen IBL's DFG term and the albedo-scaling term 1 - max(sheenColor) E(N.V) of KHR_materials_sheen.
@@ -22,20 +24,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from .environment.dfg import specular_ab
+
 SIZE = 64
-GGX_SAMPLES = 1024
+GGX_THETA, GGX_PHI = 256, 8  # stratified GGX half vectors per texel for specular_ab (2048)
 SHEEN_QUAD = 96  # midpoints per angle (theta in [0, pi/2], phi in [0, pi] by symmetry)
-
-
-def _hammersley(n: int) -> np.ndarray:
-    i = np.arange(n, dtype=np.uint64)
-    b = i.copy()
-    b = ((b << np.uint64(16)) | (b >> np.uint64(16))) & np.uint64(0xFFFFFFFF)
-    b = ((b & np.uint64(0x55555555)) << np.uint64(1)) | ((b & np.uint64(0xAAAAAAAA)) >> np.uint64(1))
-    b = ((b & np.uint64(0x33333333)) << np.uint64(2)) | ((b & np.uint64(0xCCCCCCCC)) >> np.uint64(2))
-    b = ((b & np.uint64(0x0F0F0F0F)) << np.uint64(4)) | ((b & np.uint64(0xF0F0F0F0)) >> np.uint64(4))
-    b = ((b & np.uint64(0x00FF00FF)) << np.uint64(8)) | ((b & np.uint64(0xFF00FF00)) >> np.uint64(8))
-    return np.stack([i / n, b.astype(np.float64) / 2.0 ** 32], -1)
 
 
 def v_ggx(n_dot_l, n_dot_v, alpha):
@@ -45,25 +38,6 @@ def v_ggx(n_dot_l, n_dot_v, alpha):
     gl = n_dot_v * np.sqrt(n_dot_l * n_dot_l * (1 - a2) + a2)
     s = gv + gl
     return np.where(s > 0, 0.5 / np.where(s > 0, s, 1), 0.0)
-
-
-def ggx_dfg(n_dot_v, roughness, samples: int = GGX_SAMPLES):
-    """(A, B) of the split sum for arrays of N.V and perceptual roughness (broadcast)."""
-    mu = np.asarray(n_dot_v, np.float64)[..., None]
-    alpha = (np.asarray(roughness, np.float64) ** 2)[..., None]
-    u, w = _hammersley(samples).T
-    cos_h = np.sqrt((1 - u) / (1 + (alpha * alpha - 1) * u))
-    sin_h = np.sqrt(np.maximum(1 - cos_h * cos_h, 0))
-    phi = 2 * np.pi * w
-    hx, hz = sin_h * np.cos(phi), cos_h
-    vx, vz = np.sqrt(np.maximum(1 - mu * mu, 0)), mu
-    v_dot_h = vx * hx + vz * hz
-    n_dot_l = 2 * v_dot_h * hz - vz
-    ok = n_dot_l > 0
-    g = v_ggx(np.maximum(n_dot_l, 0), mu, alpha) * 4 * np.maximum(n_dot_l, 0) * v_dot_h / hz
-    g = np.where(ok, g, 0.0)
-    fc = (1 - np.clip(v_dot_h, 0, 1)) ** 5
-    return np.mean((1 - fc) * g, -1), np.mean(fc * g, -1)
 
 
 def d_charlie(sheen_roughness, n_dot_h):
@@ -121,8 +95,8 @@ def lut_pixels() -> np.ndarray:
     c = (np.arange(SIZE) + 0.5) / SIZE
     mu, rough = np.meshgrid(c, c)  # [row = roughness, column = N.V]
     out = np.ones((SIZE, SIZE, 4), np.float64)
-    out[..., 0], out[..., 1] = ggx_dfg(mu, rough)
     for i in range(SIZE):  # row by row: bounded memory (SIZE x quad^2 floats)
+        out[i, :, 0], out[i, :, 1] = specular_ab(mu[i], c[i], GGX_THETA, GGX_PHI)
         out[i, :, 2] = sheen_albedo(mu[i], rough[i])
     return out.astype(np.float32)
 

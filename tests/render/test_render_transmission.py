@@ -7,7 +7,7 @@ renderer's layering, wgsl/transmission_sample.wgsl and shade_ibl_ext):
     transmitted = (1 - R) x base x backdrop x attenuationColor^(thickness / attenuationDistance)
     out = (1 - R) x mix(0, transmitted, transmission)        R = F0 A(N.V, r) + B(N.V, r)
 
-with (A, B) the GGX split-sum integrals (benzin.render.brdf_lut.ggx_dfg at 8x its LUT's samples) and the
+with (A, B) the GGX split-sum integrals (benzin.render.environment.dfg.specular_ab, converged) and the
 backdrop's G-buffer value (rgba8unorm-srgb). A uniform backdrop makes the result independent of where the
 refracted ray lands and of the blur, so this checks the weighting, the attenuation and the thickness scale;
 the refraction offset is checked against the reference renderer (TransmissionTest in test_render_oracle.py).
@@ -17,7 +17,7 @@ Tolerance: 2/255 (the LUT's bilinear interpolation and the rgba16float copy are 
 import numpy as np
 import pytest
 
-from benzin.render.brdf_lut import ggx_dfg
+from benzin.render.environment.dfg import specular_ab
 from benzin.render.settings import Sun
 from benzin.scene.material_ext import Transmission, Volume
 
@@ -67,7 +67,7 @@ def test_transmitted_light_matches_reference(ref, case, geometry):
     n_dot_v = -d[inside][:, 2]
     ior = kw.get("ior", 1.5)
     f0 = ((ior - 1) / (ior + 1)) ** 2
-    a, b = ggx_dfg(n_dot_v, np.full_like(n_dot_v, rough), samples=8192)
+    a, b = specular_ab(n_dot_v, rough)
     one_minus_r = (1 - (f0 * a + b))[:, None]
     backdrop = ref.srgb8_roundtrip(BACKDROP)
     want = one_minus_r * factor * one_minus_r * np.asarray(GLASS) * backdrop * atten
