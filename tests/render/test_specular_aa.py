@@ -98,3 +98,13 @@ def test_specular_aa_tails(ref, scene):
     on = figures(shoot(ref, w, cam, ev=EV_PEAK + 5, specular_aa=True), truth, at)
     print(f"\noverexposed x32: off {off}\non {on}")
     assert off["halo8"] <= 40 and on["halo8"] <= 125 and on["mean8"] <= 1.0, (off, on)  # 26, 107-109, 0.80
+
+
+def test_bad_knob_values_are_refused():
+    from benzin.errors import ConfigError
+    from benzin.render.settings import RenderSettings
+
+    with pytest.raises(ConfigError, match="specular_aa"):
+        RenderSettings(specular_aa="yes").validated()
+    with pytest.raises(ConfigError, match="DFG source 'lut'"):
+        RenderSettings(dfg="lut").validated()
