@@ -43,8 +43,10 @@ def test_close_frees_every_gpu_object_the_renderer_made(ref, monkeypatch):
         r.render(world, cam, want_hdr=True)
     r.close()
     assert timers._slots == [] and r.timers is None
-    # The descriptor tables belong to the device (shared by every renderer on it), not to one renderer.
-    leaked = [obj.label for obj in made if id(obj) not in destroyed and not obj.label.startswith("descriptor")]
+    # The descriptor tables and the DFG tables belong to the device (shared by every renderer on it, made by
+    # whichever renderer first needs them), not to one renderer.
+    device_owned = ("descriptor", "env.dfg.")
+    leaked = [obj.label for obj in made if id(obj) not in destroyed and not obj.label.startswith(device_owned)]
     assert leaked == [], "\n".join(leaked)
     assert len(made) > 10  # the scene, lights, environment, uniforms and transients were all seen
 
