@@ -60,28 +60,35 @@ fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     if (id == NO_TEXTURE) {
         return vec4<f32>(1.0);
     }
-    if (sampler_bits == 0u) {
-        return sample_texture_grad(id, g.uv, g.ddx, g.ddy);  // repeat, trilinear: the pools' own sampler
-    }
-    let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
-    let rho = max(length(g.ddx * size), length(g.ddy * size));  // mip-0 texels per pixel
-    let no_mips = (sampler_bits & 32u) != 0u;
-    // Keep the filter footprint off the far edge: one texel of the mip the gradients select
-    // (rho texels of mip 0; half a texel of mip 0 when only mip 0 is sampled).
-    let half = vec2<f32>(select(max(rho, 0.5), 0.5, no_mips)) / size;
-    let uv = vec2<f32>(wrap_coord(g.uv.x, sampler_bits & 3u, half.x),
+    // One texture sample per slot, whatever the sampler state: the state only changes its coordinates and
+    // gradients. CPU rasterizers (llvmpipe) pay for every sample in a shader's branches whether or not a
+    // pixel takes them: three sample calls here (repeat, wrap emulated, nearest) made DamagedHelmet's
+    // G-buffer ~1.9x slower on lavapipe than this one (docs/benchmarks.md, CPU adapters).
+    var uv = g.uv;
+    var ddx = g.ddx;
+    var ddy = g.ddy;
+    if (sampler_bits != 0u) {  // 0: repeat, trilinear, the pools' own sampler
+        let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
+        let rho = max(length(g.ddx * size), length(g.ddy * size));  // mip-0 texels per pixel
+        let no_mips = (sampler_bits & 32u) != 0u;
+        // Keep the filter footprint off the far edge: one texel of the mip the gradients select
+        // (rho texels of mip 0; half a texel of mip 0 when only mip 0 is sampled).
+        let half = vec2<f32>(select(max(rho, 0.5), 0.5, no_mips)) / size;
+        uv = vec2<f32>(wrap_coord(g.uv.x, sampler_bits & 3u, half.x),
                        wrap_coord(g.uv.y, (sampler_bits >> 2u) & 3u, half.y));
-    let magnified = rho <= 1.0;
-    if ((sampler_bits & 16u) != 0u && (magnified || no_mips)) {
-        // Nearest: a texel load (the GL backend forbids one texture with two samplers, so no second
-        // sampler) from mip 0. Minified without mipmaps this stands for minFilter NEAREST and LINEAR alike.
-        let texel = clamp(vec2<i32>(floor(fract(uv) * size)), vec2<i32>(0), vec2<i32>(size) - vec2<i32>(1));
-        return load_texture(id, texel, 0);
+        let magnified = rho <= 1.0;
+        if ((sampler_bits & 16u) != 0u && (magnified || no_mips)) {
+            // Nearest: bilinear at the centre of the texel the point falls in is that texel exactly (its
+            // weights are 0 and 1). Minified without mipmaps this stands for minFilter NEAREST and LINEAR alike.
+            let texel = clamp(floor(fract(uv) * size), vec2<f32>(0.0), size - vec2<f32>(1.0));
+            uv = (texel + vec2<f32>(0.5)) / size;
+        }
+        if (no_mips || ((sampler_bits & 16u) != 0u && magnified)) {
+            ddx = vec2<f32>(0.0);  // mip 0 (bilinear, or the nearest texel's centre)
+            ddy = vec2<f32>(0.0);
+        }
     }
-    if (no_mips) {
-        return sample_texture_grad(id, uv, vec2<f32>(0.0), vec2<f32>(0.0));  // bilinear from mip 0
-    }
-    return sample_texture_grad(id, uv, g.ddx, g.ddy);
+    return sample_texture_grad(id, uv, ddx, ddy);
 }
 
 struct MaterialSample {
