@@ -1,7 +1,8 @@
 // glTF metallic-roughness material evaluation for one fragment (shared by G-buffer and forward passes).
 // Material permutations (defines, compiled only when a scene's material uses them):
 //   BASE_COLOR_MAP METAL_ROUGH_MAP NORMAL_MAP TANGENTS OCCLUSION_MAP EMISSIVE ALPHA_MASK
-//   VERTEX_COLOR TEXTURE_TRANSFORM UV1 DOUBLE_SIDED UNLIT
+//   VERTEX_COLOR TEXTURE_TRANSFORM UV1 DOUBLE_SIDED UNLIT SAMPLER_STATE (a texture's glTF sampler is not
+//   repeat + trilinear: its wrap and filters emulated below)
 #include "common_specular_aa.wgsl"
 // A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
 // flow, then every sample uses textureSampleGrad (trilinear through the pools; no anisotropic
@@ -67,6 +68,7 @@ fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     var uv = g.uv;
     var ddx = g.ddx;
     var ddy = g.ddy;
+#ifdef SAMPLER_STATE
     if (sampler_bits != 0u) {  // 0: repeat, trilinear, the pools' own sampler
         let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
         let rho = max(length(g.ddx * size), length(g.ddy * size));  // mip-0 texels per pixel
@@ -88,6 +90,7 @@ fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
             ddy = vec2<f32>(0.0);
         }
     }
+#endif
     return sample_texture_grad(id, uv, ddx, ddy);
 }
 

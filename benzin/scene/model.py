@@ -39,6 +39,9 @@ FEATURE_UV1 = "UV1"
 FEATURE_TANGENTS = "TANGENTS"
 FEATURE_DOUBLE_SIDED = "DOUBLE_SIDED"
 FEATURE_UNLIT = "UNLIT"
+# A texture of the material has a glTF sampler other than repeat + trilinear (its wrap and filters are emulated
+# in the shader; set by the renderer, which holds the model's samplers: render/extraction/materials.py).
+FEATURE_SAMPLER_STATE = "SAMPLER_STATE"
 # PBR extensions (benzin.scene.material_ext). The first four are shaded by the deferred lighting (their
 # per-pixel values ride in the G-buffer's extension target); TRANSMISSION materials are drawn by the
 # forward transmission pass over the lit opaque image (docs/rendering.md "Material extensions").

@@ -52,6 +52,26 @@ def test_wrap_modes(wrap, geometry, mag):
     got = [tuple(img[16, 8 + 16 * k]) for k in range(6)]
     for g, want in zip(got, EXPECT[wrap]):
         assert np.abs(np.array(g) - want).max() <= 2, (wrap, geometry, got)
+    # the wrap/filter emulation is compiled in only where a sampler needs it (wrap_t is clamp here)
+    assert all("SAMPLER_STATE" in b.features for b in r.scene.batches)
+
+
+@pytest.mark.gpu
+def test_default_sampler_leaves_emulation_out():
+    """glTF's default sampler (repeat, trilinear) is the pools' own: no SAMPLER_STATE permutation, and the
+    repeat pattern still comes out (R B R B R B)."""
+    world = World()
+    model = quad_model("repeat")
+    model.samplers[0].wrap_t = "repeat"
+    world.create_entity(Transform(), ModelInstance(model))
+    cam = OrthographicCamera(1.0, 1.0, 0.01, 10.0)
+    cam.look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0))
+    r = Renderer(None, (96, 32), RenderSettings(view="albedo"), timers=False)
+    img = r.render(world, cam).read()[..., :3].astype(int)
+    got = [tuple(img[16, 8 + 16 * k]) for k in range(6)]
+    for g, want in zip(got, EXPECT["repeat"]):
+        assert np.abs(np.array(g) - want).max() <= 2, got
+    assert not any("SAMPLER_STATE" in b.features for b in r.scene.batches)
 
 
 @pytest.mark.gpu

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...scene.model import FEATURE_UNLIT, MODE_TRIANGLES
+from ...scene.model import FEATURE_SAMPLER_STATE, FEATURE_UNLIT, MODE_TRIANGLES
+from .materials import uses_sampler_state
 
 
 @dataclass
@@ -32,9 +33,12 @@ class Batch:
         return self.mode == MODE_TRIANGLES
 
 
-def batch_features(mat, prim) -> frozenset:
-    """The shader features of ``prim`` drawn with ``mat``: points and lines without normals are unlit."""
+def batch_features(mat, prim, samplers=()) -> frozenset:
+    """The shader features of ``prim`` drawn with ``mat`` (``samplers``: its model's): points and lines
+    without normals are unlit."""
     f = mat.features(prim)
+    if uses_sampler_state(mat, samplers):
+        f = f | {FEATURE_SAMPLER_STATE}
     if prim.mode != MODE_TRIANGLES and prim.normals is None:
         f = f | {FEATURE_UNLIT}
     return f

@@ -90,6 +90,13 @@ def sampler_bits(refs, samplers) -> int:
     return bits
 
 
+def uses_sampler_state(mat, samplers) -> bool:
+    """Whether a texture of ``mat`` (core or KHR_materials_*) needs the shader's sampler emulation
+    (FEATURE_SAMPLER_STATE): left out otherwise, since CPU rasterizers pay for its code on every pixel."""
+    refs = [ref for _, ref in mat.textures()] + [ref for ref in ext_texture_refs(mat) if ref is not None]
+    return any(sampler_bits([ref], samplers) != 0 for ref in refs)
+
+
 def _uv_rows(ref):
     """The 2x3 affine uv transform of a texture slot as two vec4 rows."""
     rows = np.zeros((2, 4), np.float32)

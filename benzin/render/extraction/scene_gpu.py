@@ -181,7 +181,7 @@ class SceneGPU:
             base, target = base_of.get(key, (rng.base_vertex, None))
             if target is not None:
                 self._copy_draws.append((target, total, count))
-            features = batch_features(mat, prim)
+            features = batch_features(mat, prim, items[0][7].samplers)
             if pose is not None and prim.material >= 0:  # values a pointer animates may need more features
                 features = features | animated_features(mat, prim.material, pose.rig)
             tri = prim.mode == MODE_TRIANGLES

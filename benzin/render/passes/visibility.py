@@ -21,7 +21,7 @@ from .gbuffer import SHADER_FEATURES
 # Features the resolve's UBER kernel decides per material at run time (or, for MASK, the raster pass did).
 RUNTIME_FEATURES = {FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT}
 # Features that change the vis pass's own shader: only the alpha test.
-MASK_FEATURES = ("ALPHA_MASK", "BASE_COLOR_MAP", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1")
+MASK_FEATURES = ("ALPHA_MASK", "BASE_COLOR_MAP", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1", "SAMPLER_STATE")
 
 
 def mask_defines(features) -> tuple:
