@@ -56,7 +56,8 @@ def summarize(label: str, runs: list) -> dict:
     ok = [r for r in runs if "error" not in r]
     row = {"label": label, "runs": runs, "fps": _spread(r["fps"] for r in ok),
            "first_frame_s": _spread(r["first_frame_s"] for r in ok),
-           "cpu_ms_per_frame": _spread(r.get("cpu_ms_per_frame") for r in ok)}
+           "cpu_ms_per_frame": _spread(r.get("cpu_ms_per_frame") for r in ok),
+           "first_frame_cpu_s": _spread(r.get("first_frame_cpu_s") for r in ok)}
     passes = sorted({k for r in ok for k in r.get("gpu_pass_ms", {})})
     row["gpu_pass_ms"] = {k: _spread(r["gpu_pass_ms"].get(k) for r in ok) for k in passes}
     if not ok:
@@ -95,15 +96,16 @@ def markdown(res: dict) -> list:
            f"interleaved runs, {res.get('adapter')} ({res.get('backend')}), load average {la} on "
            f"{res.get('cpus')} CPUs\n",
            "| engine | frames/s median (min..max) | x pygfx | CPU ms/frame, all threads | first frame s median "
-           "(min..max) | GPU ms per pass |",
-           "|---|---|---|---|---|---|"]
+           "(min..max) | first frame CPU s | GPU ms per pass |",
+           "|---|---|---|---|---|---|---|"]
     for r in res["rows"]:
         if r.get("error"):
-            out.append(f"| {r['label']} | error: {str(r['error'])[:80]} | | | | |")
+            out.append(f"| {r['label']} | error: {str(r['error'])[:80]} | | | | | |")
             continue
         f, s, c = r["fps"], r["first_frame_s"], r["cpu_ms_per_frame"]
+        fc = r.get("first_frame_cpu_s") or {}
         passes = ", ".join(f"{k} {v['median']}" for k, v in r["gpu_pass_ms"].items() if v["median"] is not None)
         out.append(f"| {r['label']} | {f['median']} ({f['min']}..{f['max']}) | {r.get('fps_over_pygfx')} | "
                    f"{c['median']} ({c['min']}..{c['max']}) | "
-                   f"{s['median']} ({s['min']}..{s['max']}) | {passes or '-'} |")
+                   f"{s['median']} ({s['min']}..{s['max']}) | {fc.get('median')} | {passes or '-'} |")
     return out + [""]

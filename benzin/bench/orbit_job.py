@@ -4,7 +4,9 @@ The job (issue 21): DamagedHelmet (bundled), one sun + constant ambient, no envi
 orbiting it; every frame is rendered and read back whole into numpy. ``engine`` is ``benzin`` or
 ``pygfx`` (0.17, 1 spp, ``ppaa="none"``, ``pixel_scale=1``). The clock starts before the renderer's
 import, so ``first_frame_s`` is what a user waits for: import, device, model load, first frame in numpy.
-``cpu_ms_per_frame`` (CPU time of every thread per frame) is the load-robust figure on a CPU adapter.
+``cpu_ms_per_frame`` (CPU time of every thread per frame) is the load-robust figure on a CPU adapter, and
+``first_frame_cpu_s`` (the process's CPU seconds up to the first frame in numpy) the load-robust first frame.
+The sun casts no shadow in either engine (pygfx's lights cast none by default; benzin's sun would).
 Prints one line ``BENCH_JSON {...}``. benzin also reports GPU ms per pass (timestamps) over the timed frames.
 """
 
@@ -54,7 +56,7 @@ def run_benzin(cfg) -> dict:
         model = load_model(asset_path("DamagedHelmet.glb"))
     world = World()
     world.create_entity(fit_transform(model, (0.0, 0.0, 0.0), 2.0), ModelInstance(model))
-    world.create_entity(DirectionalLight(SUN, SUN_INTENSITY, (-0.4, -0.8, -0.45)))
+    world.create_entity(DirectionalLight(SUN, SUN_INTENSITY, (-0.4, -0.8, -0.45), shadow=False))
     settings = dict(cfg.get("settings") or {})
     r = Renderer(dev, (w, h), RenderSettings(ambient=AMBIENT, **settings), timers=bool(cfg.get("timers", True)))
     cam = PerspectiveCamera(yfov=math.radians(40.0), aspect=w / h, znear=0.05)
@@ -66,7 +68,7 @@ def run_benzin(cfg) -> dict:
         return np.asarray(img)
 
     img = frame(0)
-    first = time.perf_counter() - T0
+    first, first_cpu = time.perf_counter() - T0, cpu_s()
     for i in range(int(cfg.get("warmup", 2))):
         frame(i + 1)
     if r.timers is not None:
@@ -80,7 +82,8 @@ def run_benzin(cfg) -> dict:
     if r.timers is not None:
         r.timers.collect(wait=True)
         passes = {k: round(float(v), 3) for k, v in r.timers.medians().items()}
-    out = {"engine": "benzin", "first_frame_s": round(first, 3), "fps": round(frames / wall, 3),
+    out = {"engine": "benzin", "first_frame_s": round(first, 3), "first_frame_cpu_s": round(first_cpu, 3),
+           "fps": round(frames / wall, 3),
            "frame_ms": round(wall / frames * 1e3, 2),
            "cpu_ms_per_frame": round(cpu / frames * 1e3, 2), "gpu_pass_ms": passes, "adapter": dev.name,
            "backend": dev.backend, "lighting": r.lighting_mode, "geometry": getattr(r, "geometry_mode", None),
@@ -125,7 +128,7 @@ def run_pygfx(cfg) -> dict:
         return np.frombuffer(data, np.uint8).reshape(h, w, 4)
 
     img = frame(0)
-    first = time.perf_counter() - T0
+    first, first_cpu = time.perf_counter() - T0, cpu_s()
     for i in range(int(cfg.get("warmup", 2))):
         frame(i + 1)
     t, c = time.perf_counter(), cpu_s()
@@ -133,6 +136,7 @@ def run_pygfx(cfg) -> dict:
         img = frame(i)
     wall, cpu = time.perf_counter() - t, cpu_s() - c
     return {"engine": "pygfx", "pygfx": gfx.__version__, "first_frame_s": round(first, 3),
+            "first_frame_cpu_s": round(first_cpu, 3),
             "fps": round(frames / wall, 3), "frame_ms": round(wall / frames * 1e3, 2),
             "cpu_ms_per_frame": round(cpu / frames * 1e3, 2), "mean_pixel": float(img[..., :3].mean()) / 255.0}
 
