@@ -12,6 +12,12 @@ permutation). It writes:
 - the ``shadow`` word of the shadowed lights' records in the light buffer (first view; NO_SHADOW none),
   patched in place: only assignments that changed are written, all of them after a rewrite.
 
+A still frame plans, packs and uploads nothing: ``update`` returns the last frame's features while
+its inputs are equal (the shadow settings, the sun, the camera, the image size, the draws and their
+bounds, the light records' version; ``_inputs_key``). When they differ everything is planned again,
+but each buffer is written only when its bytes changed (a camera moving under local lights alone
+rewrites their camera-relative ``views`` only: their tiles, casters and render views stay).
+
 Atlas layout: the sun's cascades (2 x 2 tiles of ``resolution``, fewer when fewer are used) on the
 left, the local lights' square of ``atlas`` texels on the right (only when a local light casts).
 """
@@ -24,6 +30,7 @@ import numpy as np
 
 from ...gpu.buffer import STORAGE, UNIFORM, grow_buffer
 from ..extraction.lights import COLOR, RANGE, SHADOW, SPOT_INDEX, cull_radius
+from ..frame_keys import snapshot
 from ..gpu_structs import LIGHT, NO_SHADOW, NO_SPOT, SHADOW_INFO, SHADOW_VIEW, VIEW
 from ..uniforms import camera_projection, pack_view
 from . import culling
@@ -76,6 +83,8 @@ class ShadowSystem:
         self._sun_direction = np.array([0.0, -1.0, 0.0])
         self._scene_far = 0.0  # the scene's farthest view depth this frame
         self._seen, self._seen_key = None, None  # the visible depth range and what it was computed for
+        self._frame_key, self._held = None, None  # the last planned frame's inputs (_inputs_key)
+        self._written = {}  # buffer attribute -> the bytes last written into it
 
     # --- per frame -------------------------------------------------------------------------------
     def update(self, settings, scene, lights, camera, size, sun) -> ShadowFeatures | None:
@@ -87,6 +96,10 @@ class ShadowSystem:
                                                               or bool(lights.entity_wants_shadow.any()))
         if mode == "none" or not (sun_casts or local_may) or not scene.draw_count:
             return self._no_shadows(lights)  # decided before any bounds or camera work: most frames
+        inputs = self._inputs_key(settings, scene, lights, camera, size, sun)
+        if inputs is not None and inputs == self._frame_key:
+            return self.features  # a still frame: nothing to plan, pack or upload
+        self._frame_key = inputs
         batches = culling.caster_batches(scene.batches)
         views, local = [], []
         if batches:
@@ -116,6 +129,17 @@ class ShadowSystem:
         self._write(settings, camera, scene, lights, atlas)
         self.features = ShadowFeatures(atlas, s.filter == "pcss")
         return self.features
+
+    def _inputs_key(self, settings, scene, lights, camera, size, sun):
+        """Everything a frame's shadow records are made of (None: not comparable, plan again). The
+        draw boxes are held while keyed, so their id cannot be reused by another array."""
+        cam = snapshot(camera)
+        if cam is None:
+            return None
+        self._held = scene.draw_bounds()[0]
+        return (snapshot(settings.shadow), settings.shadows, settings.light_cutoff, snapshot(sun), cam, tuple(size),
+                scene.structure_version, scene.draws_version, scene.draw_count, id(self._held),
+                lights.version, lights.count, id(lights.buffer))
 
     def _draw_bounds(self, scene):
         lo, hi = scene.draw_bounds()  # cached there until a pose moves (posed boxes of deformed draws)
@@ -223,16 +247,11 @@ class ShadowSystem:
         far = splits[max(self.cascades - 1, 0)]
         fade = (far * 0.9, far) if 0 < s.distance < self._scene_far else (3e38, 3e38)
         info["fade"] = (*fade, 32.0, 0.0)
-        dev = self.device
-        self.info = grow_buffer(self.info, dev, SHADOW_INFO.size, UNIFORM, "shadow info")
-        self.info.write(info)
-        self.views = grow_buffer(self.views, dev, max(rec.nbytes, SHADOW_VIEW.size), STORAGE, "shadow views")
-        self.views.write(rec)
+        self._put("info", info, UNIFORM, "shadow info", SHADOW_INFO.size)
+        self._put("views", rec, STORAGE, "shadow views", SHADOW_VIEW.size)
         self._write_render_views(render)
         ids = np.concatenate(casters) if casters else np.zeros(0, np.uint32)
-        self.caster_buffer = grow_buffer(self.caster_buffer, dev, max(ids.nbytes, 16), STORAGE, "shadow casters")
-        if ids.size:
-            self.caster_buffer.write(ids)
+        self._put("caster_buffer", ids, STORAGE, "shadow casters", 16)
         self.render_views = render
         self._patch_lights(lights, dict(first_of_light))
 
@@ -243,8 +262,18 @@ class ShadowSystem:
             light_from_world, clip = v.render_view()
             data[k * VIEW_STRIDE:k * VIEW_STRIDE + VIEW.size] = pack_view(
                 light_from_world, clip, (v.tile, v.tile), near=v.near).reshape(1).view(np.uint8)
-        self.view_buffer = grow_buffer(self.view_buffer, self.device, data.nbytes, UNIFORM, "shadow views (render)")
-        self.view_buffer.write(data)
+        self._put("view_buffer", data, UNIFORM, "shadow views (render)", data.nbytes)
+
+    def _put(self, attr: str, data, usage, label: str, min_size: int):
+        """Write ``data`` into the buffer ``attr`` (grown to hold it) unless it holds these bytes already."""
+        old = getattr(self, attr)
+        buf = grow_buffer(old, self.device, max(data.nbytes, min_size), usage, label)
+        setattr(self, attr, buf)
+        raw = data.tobytes()
+        if buf is not old or self._written.get(attr) != raw:
+            if data.nbytes:
+                buf.write(data)
+            self._written[attr] = raw
 
     def _culled(self, view, batches, caster_mask):
         key = (view.planes.tobytes() if view.planes is not None else b"", repr(view.reach))
@@ -270,6 +299,7 @@ class ShadowSystem:
         self._assigned, self._lights_version = assigned, lights.version
 
     def _no_shadows(self, lights):
+        self._frame_key = None
         if self._assigned:  # records still name tiles (a rewritten buffer holds none: lights.py writes 0)
             self._patch_lights(lights, {})
         self.render_views, self.shadow_views, self.local_lights = [], [], []
@@ -291,3 +321,4 @@ class ShadowSystem:
             if b is not None:
                 b.destroy()
         self.info = self.views = self.view_buffer = self.caster_buffer = None
+        self._frame_key, self._held, self._written = None, None, {}

@@ -1,0 +1,78 @@
+"""A still frame repacks and uploads no shadow record (issue #13): the shadow system's buffers are
+written only when what they are made of changes (the camera, a light, a shadow setting), and then
+only the buffers whose bytes changed. Counted with a spy on ``Buffer.write`` (labels and bytes)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from benzin.bench import shadow_scenes as S
+from benzin.gpu.buffer import Buffer
+from benzin.render.api.setup_file import rotation_towards
+from benzin.scene import PointLight, SpotLight, Transform, World, quad, uv_sphere
+
+pytestmark = pytest.mark.gpu
+
+
+def scene():
+    w = World()
+    S.add(w, quad(8.0, plane="xz"), S.grey())
+    S.add(w, uv_sphere(0.4, 16, 32), S.grey(), (0.0, 0.8, 0.0))
+    w.create_entity(Transform(translation=np.array([0.5, 2.0, 0.3])), PointLight(intensity=5.0, shadow=True))
+    spot = w.create_entity(Transform(translation=np.array([-1.0, 3.0, 0.0]), rotation=rotation_towards((0, -1, 0))),
+                           SpotLight(intensity=40.0, range=8.0, outer_cone_angle=0.5, shadow=True))
+    return w, spot
+
+
+def writes(monkeypatch, render) -> dict:
+    """label -> bytes written by ``render()``."""
+    out = {}
+    plain = Buffer.write
+
+    def spy(self, array, offset=0):
+        out[self.label] = out.get(self.label, 0) + np.asarray(array).nbytes
+        return plain(self, array, offset)
+
+    monkeypatch.setattr(Buffer, "write", spy)
+    try:
+        render()
+    finally:
+        monkeypatch.setattr(Buffer, "write", plain)
+    return out
+
+
+def shadow_writes(w: dict) -> dict:
+    return {k: v for k, v in w.items() if k.startswith("shadow") or k in ("lights", "spots")}
+
+
+@pytest.mark.parametrize("sun", [0.0, 2.0])
+def test_a_still_frame_writes_no_shadow_buffer(ref, monkeypatch, sun):
+    w, spot = scene()
+    r = ref.renderer((48, 48))
+    r.settings.sun.intensity = sun
+    cam = ref.camera((0, 3, 4), (0, 0, 0))
+    for _ in range(3):
+        r.render(w, cam)
+    assert r.features.shadows is not None and len(r.shadows.local_lights) == 2
+    assert (r.shadows.cascades == 0) == (sun == 0)
+    before = r.shadows.summary()
+    assert shadow_writes(writes(monkeypatch, lambda: r.render(w, cam))) == {}  # (before: all four, every frame)
+    assert r.shadows.summary() == before
+
+    # A shadow setting: the ShadowInfo record only (the views, their tiles and casters stay).
+    r.settings.shadow.bias = 0.75
+    assert set(shadow_writes(writes(monkeypatch, lambda: r.render(w, cam)))) == {"shadow info"}
+
+    # The camera moves: the camera-relative views (and with a sun its view-space direction and the
+    # cascades); without a sun the tiles, casters and ShadowInfo stay.
+    cam2 = ref.camera((0.5, 3, 4), (0, 0, 0))
+    moved = set(shadow_writes(writes(monkeypatch, lambda: r.render(w, cam2))))
+    assert moved == {"shadow views"} if sun == 0 else {"shadow info", "shadow views"} <= moved
+    assert shadow_writes(writes(monkeypatch, lambda: r.render(w, cam2))) == {}
+
+    # A light moves: its record, its views and its tile's casters.
+    w.component_for_entity(spot, Transform).translation = np.array([-1.5, 3.0, 0.0])
+    moved = shadow_writes(writes(monkeypatch, lambda: r.render(w, cam2)))
+    assert "lights" in moved and "shadow views" in moved and "shadow views (render)" in moved
+    assert shadow_writes(writes(monkeypatch, lambda: r.render(w, cam2))) == {}
