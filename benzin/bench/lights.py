@@ -85,9 +85,12 @@ def run_one(opts, dev, label, build, settings, per_frame=None, capture=False, fr
         return {"label": label, "settings": dict(settings), "error": f"{type(exc).__name__}: {exc}"}
 
 
-def run_upload(device, count: int = UPLOAD_LIGHTS, repeats: int = 5) -> dict:
+def run_upload(device, count: int = UPLOAD_LIGHTS, repeats: int = 7) -> dict:
     """CPU ms of LightBuffer.update for a PointLightArray of ``count`` lights: fresh, all fields
-    changed, positions only, nothing changed (medians)."""
+    changed, positions only (split on the GPU: extraction/light_split.py), nothing changed (medians).
+    Each update starts with the GPU idle (the previous one's work finished), so it is measured alone:
+    ``median_ms`` wall, ``cpu_ms`` process CPU time (every thread: the packing pool's, and on a CPU
+    adapter such as lavapipe the driver's too), the bytes uploaded."""
     from ..render.extraction import LightBuffer
     from ..scene import Transform, World
     from ..scene.transforms import update as update_transforms
@@ -99,14 +102,16 @@ def run_upload(device, count: int = UPLOAD_LIGHTS, repeats: int = 5) -> dict:
     arr = next(a for _, a in world.get_component(L.PointLightArray))
 
     def timed(change):
-        out = []
+        wall, cpu = [], []
         for _ in range(repeats):
             change()
-            t0 = time.perf_counter()
+            lb.buffer.read(np.uint8, 0, 16)  # waits for the GPU (a mapped read-back)
+            t0, c0 = time.perf_counter(), time.process_time()
             lb.update(world, ts, 0.0)
-            out.append((time.perf_counter() - t0) * 1e3)
-        return {"median_ms": round(statistics.median(out), 3), "max_ms": round(max(out), 3),
-                "bytes": lb.last_upload["bytes"]}
+            wall.append((time.perf_counter() - t0) * 1e3)
+            cpu.append((time.process_time() - c0) * 1e3)
+        return {"median_ms": round(statistics.median(wall), 3), "max_ms": round(max(wall), 3),
+                "cpu_ms": round(statistics.median(cpu), 3), "bytes": lb.last_upload["bytes"]}
 
     t0 = time.perf_counter()
     lb.update(world, ts, 0.0)
@@ -161,7 +166,8 @@ def run_lights_suite(opts) -> dict:
         res["errors"] = image_errors(ref, images, opts.size) if ref is not None and images is not None else None
         out["cutoff"].append({**res, "cutoff": cutoff, "lights_n": n_cut})
     out["upload"] = run_upload(dev, UPLOAD_LIGHTS if not opts.lights else max(opts.lights))
-    say(opts, f"  upload of {out['upload']['lights']:,} lights: all fields {out['upload']['all_fields']['median_ms']} "
-              f"ms, positions {out['upload']['positions']['median_ms']} ms, "
-              f"unchanged {out['upload']['unchanged']['median_ms']} ms")
+    up = out["upload"]
+    say(opts, f"  upload of {up['lights']:,} lights (wall / CPU ms): all fields {up['all_fields']['median_ms']} / "
+              f"{up['all_fields']['cpu_ms']}, positions {up['positions']['median_ms']} / {up['positions']['cpu_ms']}, "
+              f"unchanged {up['unchanged']['median_ms']} / {up['unchanged']['cpu_ms']}")
     return out

@@ -58,8 +58,9 @@ def markdown(res) -> list:
                    f"({m['bytes_per_light']} B per light, {m['bytes_per_cell']} B per cell).\n")
     u = res.get("upload")
     if u:
-        out += [f"### Light upload ({u['lights']:,}-light PointLightArray, CPU ms)\n",
-                _table(["first", "all fields changed", "positions changed", "nothing changed"],
-                       [[f(u["first_ms"]), f(u["all_fields"]["median_ms"]), f(u["positions"]["median_ms"]),
-                         f(u["unchanged"]["median_ms"])]])]
+        rows = [u["all_fields"], u["positions"], u["unchanged"]]
+        out += [f"### Light upload ({u['lights']:,}-light PointLightArray: wall ms / process CPU ms, bytes)\n",
+                _table(["first", "all fields changed", "positions changed (GPU split)", "nothing changed"],
+                       [[f(u["first_ms"])] + [f"{f(r['median_ms'])} / {f(r.get('cpu_ms'))}, {r['bytes']:,} B"
+                                              for r in rows]])]
     return out

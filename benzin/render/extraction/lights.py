@@ -33,6 +33,7 @@ from ...scene.components import PointLightArray, Transform
 from ...scene.lights import gather_lights
 from ..camera_relative import F32_MAX
 from ..gpu_structs import LIGHT, NO_SHADOW, NO_SPOT, SPOT
+from .light_split import PositionSplitter
 
 # A record as 12 float32 columns (gpu_structs.LIGHT, asserted below): the columns each field occupies.
 FLOATS = LIGHT.size // 4
@@ -42,7 +43,20 @@ assert [f for f, _ in LIGHT.fields] == ["position_hi", "range", "position_lo", "
 _ARRAY_FIELDS = ("positions", "colors", "intensities", "ranges")
 BOUNDS_SAMPLE = 65_536
 PARALLEL_ROWS = 131_072
+PACK_ROWS = 8_192  # records packed per piece: 384 KiB, so every column of a piece is written while it is in cache
+GPU_SPLIT_ROWS = 16_384  # arrays from this size whose positions alone changed are split on the GPU (light_split.py)
+_TRIPLE = np.dtype((np.void, 12))
 _POOL = None
+
+
+def _triples(records, column: int) -> np.ndarray:
+    """The records' three float32 words from ``column`` as one (n,) 12-byte item each: copying whole
+    triples is one strided copy, where a (n, 3) column slice loops three floats at a time."""
+    return records.view(np.uint8)[:, column * 4:column * 4 + 12].view(_TRIPLE).reshape(-1)
+
+
+def _as_triples(a) -> np.ndarray:
+    return a.view(_TRIPLE).reshape(-1)
 
 
 def _pool():
@@ -146,42 +160,83 @@ class ArraySegment:
         self.records = empty_records(len(array))
         self.versions = dict.fromkeys(_ARRAY_FIELDS, None)
         self.matrix = None
+        self.identity = True
         self.revision = 0  # counts repacks (the bounds' cache key)
         self.bounds_key = None
         self.bounds = None
+        self.stale_positions = False  # the GPU split wrote the positions: the CPU records' are older
 
-    def refresh(self, matrix) -> bool:
-        """Repack the fields that moved; True when anything was repacked."""
-        a, rec = self.array, self.records
+    def changes(self, matrix) -> tuple:
+        """(positions, ranges, colours): which columns moved since the last call (which then counts as packed)."""
+        a = self.array
         versions = {name: a.field_version(name) for name in _ARRAY_FIELDS}
         moved = self.matrix is None or not np.array_equal(self.matrix, matrix)
         positions = moved or versions["positions"] != self.versions["positions"]
         ranges = versions["ranges"] != self.versions["ranges"]
         colors = any(versions[k] != self.versions[k] for k in ("colors", "intensities"))
-        identity = np.array_equal(matrix, np.eye(4))
+        if moved:
+            self.matrix, self.identity = np.array(matrix, copy=True), bool(np.array_equal(matrix, np.eye(4)))
+        self.versions = versions
+        self.revision += positions or ranges or colors
+        return positions, ranges, colors
 
-        def pack(i, j):
-            if positions:
-                pos = a.positions[i:j]  # float64: the hi/lo split keeps its precision
-                pack_positions(rec[i:j], pos if identity else pos @ matrix[:3, :3].T + matrix[:3, 3])
-            if ranges:
-                np.maximum(a.ranges[i:j], 0.0, out=rec[i:j, RANGE], casting="same_kind")
-            if colors:  # colours <= 1 (PointLightArray's checks): the product stays within float32
-                np.multiply(a.colors[i:j], a.intensities[i:j, None], out=rec[i:j, COLOR], casting="same_kind")
+    def refresh(self, matrix) -> bool:
+        """Repack on the CPU the columns that moved; True when anything was repacked."""
+        changed = self.changes(matrix)
+        self.pack(*changed)
+        return any(changed)
 
-        changed = positions or ranges or colors
-        if changed:
+    def world_positions(self, i: int = 0, j: int | None = None, step: int = 1) -> np.ndarray:
+        """Float64 world positions of lights i:j:step (the array's, through its entity's matrix; clipped to
+        float32's range, as split_hi_lo saturates; the array's own are checked there already)."""
+        pos = self.array.positions[i:j:step]
+        if self.identity:
+            return pos
+        m = self.matrix
+        return np.clip(pos @ m[:3, :3].T + m[:3, 3], -F32_MAX, F32_MAX)
+
+    def pack(self, positions: bool, ranges: bool, colors: bool) -> None:
+        """Repack those columns of every record (row blocks on the pool, each packed in cache-sized pieces)."""
+        a, rec = self.array, self.records
+
+        def pack(start, stop):
+            hi, d = np.empty((PACK_ROWS, 3), np.float32), np.empty((PACK_ROWS, 3))
+            hi_v, lo_v, color_v = (_triples(rec, c) for c in (POS_HI.start, POS_LO.start, COLOR.start))
+            for i in range(start, stop, PACK_ROWS):
+                j = min(i + PACK_ROWS, stop)
+                h, dd = hi[:j - i], d[:j - i]
+                if positions:  # float64 in, the hi/lo split of pack_positions: float32(x - hi) taken in float64
+                    p = self.world_positions(i, j)
+                    np.copyto(h, p, casting="same_kind")
+                    hi_v[i:j] = _as_triples(h)
+                    np.subtract(p, h, out=dd)
+                    np.copyto(h, dd, casting="same_kind")
+                    lo_v[i:j] = _as_triples(h)
+                if ranges:
+                    np.maximum(a.ranges[i:j], 0.0, out=rec[i:j, RANGE], casting="same_kind")
+                if colors:  # colours <= 1 (PointLightArray's checks): the product stays within float32
+                    np.multiply(a.colors[i:j], a.intensities[i:j, None], out=dd)
+                    np.copyto(h, dd, casting="same_kind")
+                    color_v[i:j] = _as_triples(h)
+
+        if positions or ranges or colors:
             _in_blocks(len(rec), pack)
-        self.versions, self.matrix = versions, np.array(matrix, copy=True)
-        self.revision += changed
-        return changed
+        if positions:
+            self.stale_positions = False
+
+    def cpu_records(self) -> np.ndarray:
+        """The records, their positions packed on the CPU first if the GPU split wrote the newer ones."""
+        if self.stale_positions:
+            self.pack(True, False, False)
+        return self.records
 
     def sphere_bounds(self, cutoff: float, key):
         """A world box around the lights' cull spheres (None when no light has a finite one), from at most
         BOUNDS_SAMPLE of them: the positions' box grown by the largest radius."""
         if key == self.bounds_key:
             return self.bounds
-        rec = self.records[::max(1, -(-len(self.records) // BOUNDS_SAMPLE))]
+        step = max(1, -(-len(self.records) // BOUNDS_SAMPLE))
+        rec = self.records[::step]
         self.bounds = None
         if len(rec):
             ranges = rec[:, RANGE]
@@ -192,9 +247,8 @@ class ArraySegment:
             else:
                 radius = float(ranges.max())
             if radius > 0:
-                lo = np.array([rec[:, k].min() for k in range(3)], np.float64)
-                hi = np.array([rec[:, k].max() for k in range(3)], np.float64)
-                self.bounds = (lo - radius, hi + radius)
+                pos = self.world_positions(step=step)
+                self.bounds = (pos.min(axis=0) - radius, pos.max(axis=0) + radius)
         self.bounds_key = key
         return self.bounds
 
@@ -231,6 +285,7 @@ class LightBuffer:
         self._segments = {}  # entity -> ArraySegment
         self._layout = None
         self._cutoff = None
+        self._split = None  # light_split.PositionSplitter, made when an array first moves on the GPU
 
     def shadow_candidates(self, arrays: bool = True):
         """(records (n, FLOATS) float32 in buffer order, float64 positions (hi + lo), which ask for
@@ -238,7 +293,7 @@ class LightBuffer:
         segment: no PointLightArray light asks), for the shadow system; cached until the records change."""
         key, value = self._candidates
         if key != (self.version, self.count, arrays):
-            segs = [self._segments[e].records for e, _ in self._layout[1]] if self._layout and arrays else []
+            segs = [self._segments[e].cpu_records() for e, _ in self._layout[1]] if self._layout and arrays else []
             rec = np.concatenate([self._entity] + segs) if segs else self._entity
             pos = rec[:, POS_HI].astype(np.float64) + rec[:, POS_LO].astype(np.float64)
             wants = np.zeros(len(rec), bool)
@@ -285,52 +340,72 @@ class LightBuffer:
         t0 = time.perf_counter()
         entities_changed = self._update_entities(world, transforms, cutoff)
         arrays = list(world.get_component(PointLightArray))
-        segments, dirty = [], []
+        segments, dirty = [], {}  # dirty: segment -> (positions, ranges, colours) changed
         for e, arr in arrays:
             seg = self._segments.get(e)
             if seg is None or seg.array is not arr or len(seg.records) != len(arr):
                 seg = self._segments[e] = ArraySegment(arr)
             m = transforms.world_matrix(e) if world.try_component(e, Transform) is not None else np.eye(4)
-            if seg.refresh(m):
-                dirty.append(seg)
+            changed = seg.changes(m)
+            if any(changed):
+                dirty[seg] = changed
             segments.append((e, seg))
         for e in set(self._segments) - {e for e, _ in segments}:
             del self._segments[e]
         layout = (len(self._entity), tuple((e, len(seg.records)) for e, seg in segments))
-        pack_ms = (time.perf_counter() - t0) * 1e3
         if layout == self._layout and not entities_changed and not dirty and cutoff == self._cutoff:
-            self.last_upload = {"bytes": 0, "pack_ms": round(pack_ms, 3), "upload_ms": 0.0}
+            self.last_upload = {"bytes": 0, "pack_ms": round((time.perf_counter() - t0) * 1e3, 3), "upload_ms": 0.0}
             return self.count
+        self.count = len(self._entity) + sum(len(seg.records) for _, seg in segments)
+        old = self.buffer
+        if self.count:
+            self.buffer = grow_buffer(self.buffer, self.device, self.count * LIGHT.size, STORAGE, "lights")
+        full = layout != self._layout or self.buffer is not old
+        # Positions alone moved in a large array, its records already on the GPU: the GPU splits them.
+        on_gpu = {seg for seg, (p, r, c) in dirty.items()
+                  if p and not (r or c) and not full and len(seg.records) >= GPU_SPLIT_ROWS}
+        for seg, changed in dirty.items():
+            if seg not in on_gpu:
+                seg.pack(*changed)
+        for seg in on_gpu:
+            seg.stale_positions = True
         bounds = self._entity_bounds
         for e, seg in segments:
             bounds = _union(bounds, seg.sphere_bounds(cutoff, (cutoff, seg.revision)))
         self.bounds, self._cutoff = bounds, cutoff
         t1 = time.perf_counter()
-        self.count = len(self._entity) + sum(len(seg.records) for _, seg in segments)
-        full = layout != self._layout
         self._layout = layout
-        uploaded = 0
+        uploaded, offset = 0, 0
         if self.count:
-            old = self.buffer
-            self.buffer = grow_buffer(self.buffer, self.device, self.count * LIGHT.size, STORAGE, "lights")
-            full = full or self.buffer is not old
-            offset = 0
-            for rec, write in [(self._entity, full or entities_changed)] + [
-                    (seg.records, full or seg in dirty) for _, seg in segments]:
-                if write and len(rec):
-                    self.buffer.write(rec, offset)
-                    uploaded += rec.nbytes
-                offset += rec.nbytes
+            if full or entities_changed:
+                if len(self._entity):
+                    self.buffer.write(self._entity, 0)
+                uploaded += self._entity.nbytes
+            offset = len(self._entity)
+            for _, seg in segments:
+                if seg in on_gpu:
+                    uploaded += self._splitter().split(self.buffer, offset, seg.world_positions())
+                elif full or seg in dirty:
+                    self.buffer.write(seg.cpu_records(), offset * LIGHT.size)
+                    uploaded += seg.records.nbytes
+                offset += len(seg.records)
         self.version += bool(full or uploaded)  # records written again: their shadow words are NO_SHADOW
         self.last_upload = {"bytes": uploaded, "pack_ms": round((t1 - t0) * 1e3, 3),
-                            "upload_ms": round((time.perf_counter() - t1) * 1e3, 3)}
+                            "upload_ms": round((time.perf_counter() - t1) * 1e3, 3), "gpu_split": len(on_gpu)}
         return self.count
+
+    def _splitter(self):
+        if self._split is None:
+            self._split = PositionSplitter(self.device)
+        return self._split
 
     def release(self):
         """Free the light buffers (the renderer is being closed)."""
         for b in (self.buffer, self.spots):
             if b is not None:
                 b.destroy()
-        self.buffer = self.spots = None
+        if self._split is not None:
+            self._split.release()
+        self.buffer = self.spots = self._split = None
         self.count = 0
         self.invalidate()
