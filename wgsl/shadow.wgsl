@@ -1,7 +1,9 @@
 // Shadow pass: casters drawn depth-only from a light's View into one tile of the shadow atlas
 // (benzin/render/passes/shadow.py). The instance index walks the tile's culled caster list, which
 // names each instance's draw record. No fragment stage, except for ALPHA_MASK materials, which cut
-// out below their alpha cutoff exactly as the G-buffer does (base colour factor x texture x vertex colour).
+// out below their alpha cutoff exactly as the G-buffer does (base colour factor x texture x vertex colour),
+// and BLEND materials (ALPHA_MASK and ALPHA_HASH), which cast a share alpha of the texels of every
+// 4 x 4 block (an ordered dither): the shadow filter's taps average it into a shadow of opacity alpha.
 #include "gen_layout_shadow.wgsl"
 #include "geometry_vertex.wgsl"
 #include "geometry_transform.wgsl"
@@ -33,6 +35,18 @@ fn vs_shadow(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -
     return out;
 }
 
+#ifdef ALPHA_HASH
+// The 4 x 4 Bayer threshold of an atlas texel, (0.5 ... 15.5) / 16: every 4 x 4 block holds each once, so
+// a block casts round(16 alpha) of its texels. Atlas texels are fixed to the light (cascades are texel-
+// snapped), so the pattern does not crawl as the camera moves. M(i, j) = bit-reverse(interleave(i ^ j, i)).
+fn bayer4(p: vec2<u32>) -> f32 {
+    let i = p.x & 3u;
+    let a = i ^ (p.y & 3u);
+    let v = ((a & 1u) << 3u) | ((i & 1u) << 2u) | (a & 2u) | ((i & 2u) >> 1u);
+    return (f32(v) + 0.5) / 16.0;
+}
+#endif
+
 @fragment
 fn fs_shadow(in: ShadowOut) {
 #ifdef ALPHA_MASK
@@ -46,8 +60,14 @@ fn fs_shadow(in: ShadowOut) {
     if (m.textures0.x != NO_TEXTURE) {
         alpha = alpha * sample_slot(m.textures0.x, slot_uv(m, 0u, g0, g1), slot_sampler(m, 0u)).a;
     }
+#ifdef ALPHA_HASH
+    if (alpha <= bayer4(vec2<u32>(in.position.xy))) {
+        discard;
+    }
+#else
     if (alpha < m.alpha_cutoff) {
         discard;
     }
+#endif
 #endif
 }

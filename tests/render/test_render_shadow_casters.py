@@ -1,4 +1,4 @@
-"""Which surfaces cast, and how (issue #13): MASK casts its cut-out, BLEND casts nothing, a
+"""Which surfaces cast, and how (issue #13): MASK casts its cut-out, BLEND a shadow of opacity alpha, a
 single-sided surface casts from its front only (as the camera sees it), a double-sided one from both,
 a mirrored (negative-scale) one exactly like its unmirrored twin. Analytic: a 2 m quad 1 m above a
 floor, the sun at 45 degrees, so the shadow is the quad moved 1 m along +x (and a floor point's ray
@@ -71,9 +71,42 @@ def test_mask_casts_its_cut_out(ref):
     assert np.all(shadowed[interior & solid]) and not np.any(shadowed[interior & ~solid])
 
 
-def test_blend_casts_no_shadow(ref):
-    vis, _, floor = floor_visibility(ref, world_with(checker_model("BLEND", alpha=0.5)))
-    assert floor.sum() > 2000 and vis[floor].min() >= 0.999
+@pytest.mark.parametrize("alpha", [0.0, 0.25, 0.5, 0.75, 1.0])
+def test_blend_casts_a_shadow_of_opacity_alpha(ref, alpha):
+    """BLEND casts a dithered share alpha of the texels (4 x 4 ordered dither), which the PCF taps average:
+    under the quad's middle the mean visibility is 1 - alpha (limit 0.02; measured <= 0.002 on lavapipe
+    and GL, pixels within +-0.085), alpha 0 and 1 exact, and outside the shadow the floor is lit."""
+    vis, p, floor = floor_visibility(ref, world_with(checker_model("BLEND", alpha=alpha)))
+    u, v = quad_uv(p)
+    under = floor & (u > 0.15) & (u < 0.85) & (v > 0.15) & (v < 0.85)
+    outside = floor & ((u < -0.15) | (u > 1.15) | (v < -0.15) | (v > 1.15))
+    assert under.sum() > 200 and outside.sum() > 2000
+    assert vis[outside].min() >= 0.999
+    mean = float(vis[under].mean())
+    print(f"\nalpha {alpha}: mean visibility {mean:.4f} (want {1 - alpha}), min {vis[under].min():.3f}, "
+          f"max {vis[under].max():.3f}")
+    if alpha in (0.0, 1.0):
+        assert np.all(np.abs(vis[under] - (1 - alpha)) < 1e-3)
+    else:
+        assert abs(mean - (1 - alpha)) <= 0.02 and 0 < vis[under].max() and vis[under].min() < 1
+
+
+def transmissive_model():
+    from benzin.scene.material_ext import Transmission
+
+    m = checker_model("OPAQUE", alpha=1.0)
+    m.materials[0].transmission = Transmission(factor=1.0)
+    return m
+
+
+def test_transmissive_surfaces_cast_like_opaque_ones(ref):
+    """KHR_materials_transmission in OPAQUE mode casts as opaque (docs/shadows.md: a shadow map holds
+    no transmittance and the refracted light goes elsewhere; Filament does the same)."""
+    plain, _, floor = floor_visibility(ref, world_with(checker_model("OPAQUE", alpha=1.0)))
+    glass, _, floor2 = floor_visibility(ref, world_with(transmissive_model()))
+    both = floor & floor2
+    assert np.sum(plain[both] < 0.5) > 200
+    assert np.array_equal(plain[both] < 0.5, glass[both] < 0.5)
 
 
 def test_points_and_lines_cast_no_shadow(ref):

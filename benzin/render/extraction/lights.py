@@ -10,14 +10,17 @@ The buffer is one run of segments: the light entities (PointLight/SpotLight, few
 transform or the world's structure changes), then one segment per PointLightArray. An array's segment
 is repacked, and only that segment uploaded, when its own fields move (``PointLightArray.field_version``:
 new positions repack only the positions) or its entity's world matrix does; nothing is packed or
-uploaded in a frame where nothing changed. Light components edited in place without any of those
-changing need ``renderer.invalidate_lights()``.
+uploaded in a frame where nothing changed. When only the positions of an array of GPU_SPLIT_ROWS lights
+or more moved, they go up as the float64 array itself and the GPU splits them (light_split.py: 24 bytes
+a light instead of 48, no CPU split; the CPU records catch up only when read: ``cpu_records``). Light
+components edited in place without any of those changing need ``renderer.invalidate_lights()``.
 
 ``bounds`` is a world box around the ranged lights' spheres (with the irradiance cutoff, the cutoff
 radii), from at most BOUNDS_SAMPLE lights of each array: the cluster passes spread their depth slices
 over it, and only how tight the slices are depends on it (render/clusters.py), so a sample will do.
 Arrays of more than PARALLEL_ROWS lights are packed in row blocks on a thread pool (numpy releases the
-GIL): a million lights pack and upload in tens of milliseconds, not hundreds.
+GIL), each block in pieces of PACK_ROWS records so that all columns of a piece are written while it is
+in cache (memory traffic, not arithmetic, is the cost: docs/benchmarks.md "upload").
 """
 
 from __future__ import annotations

@@ -6,7 +6,8 @@ camera's, and draws each batch's culled instances (``ShadowSystem.render_views``
 instanced draw reading its draw records through the caster list. That function is the whole
 rasterisation of shadow maps: a compute rasteriser (issue #19) can take its place without touching
 anything else. MASK batches run a fragment shader that cuts out below the alpha cutoff; BLEND
-batches cast no shadow. Culling and winding are the material's and the instance's, as in the
+batches the same shader with ALPHA_HASH: an ordered dither casts a share alpha of the texels, which
+the shadow filter averages into a shadow of opacity alpha (Filament's transparent shadows do the same). Culling and winding are the material's and the instance's, as in the
 G-buffer pass (double-sided casters cast from both sides; mirrored instances wind clockwise).
 
 ``ShadowInputs`` names what the lighting reads: the atlas and the two record buffers.
@@ -22,7 +23,7 @@ from ..graph import TextureDesc
 from ..gpu_structs import VIEW
 from ..shadows.system import VIEW_STRIDE
 from .common import scene_draw_config
-from .visibility import mask_defines
+from .visibility import MASK_FEATURES, mask_defines
 
 ATLAS = "shadow.atlas"
 SHADOW_INFO = "shadow.info"  # imported uniform buffer (ShadowSystem.info)
@@ -67,16 +68,16 @@ class ShadowPass:
 
     def setup(self, b):
         b.write(b.create_texture(self.atlas, TextureDesc(DEPTH_FORMAT, size=self.size, clear=(0.0,))), "attachment")
-        for perm in sorted({mask_defines(p) for p in self.permutations}):
+        for perm in sorted({mask_defines(p) for p in self.permutations}):  # (BLEND casters: made when drawn)
             b.shader("shadow.wgsl", dict(perm))
 
     def config(self, batch, texture_layout):
-        defines = mask_defines(batch.features)
+        defines = caster_defines(batch)
         return scene_draw_config(batch, texture_layout, "shadow.wgsl", (), defines, "shadow", layout=SHADOW_LAYOUT,
                                  vertex_entry="vs_shadow", fragment_entry="fs_shadow" if defines else None)
 
     def pipeline(self, device, batch, layout):
-        key = (batch.features, batch.mirrored, id(layout))
+        key = (batch.features, batch.blend, batch.mirrored, id(layout))
         pipe = self._pipelines.get(key)
         if pipe is None:
             pipe = self._pipelines[key] = device.pipelines.get(self.config(batch, layout))
@@ -122,6 +123,14 @@ def render_shadow_views(ctx, shadow_pass, state, depth_attachment):
                 current = pipe
             rp.draw_indexed(batch.index_count, count, batch.first_index, batch.base_vertex, first)
     rp.end()
+
+
+def caster_defines(batch) -> tuple:
+    """The shadow shader's defines for one caster batch: MASK's alpha test, or for BLEND its dither."""
+    if not batch.blend:
+        return mask_defines(batch.features)
+    return tuple(sorted({("ALPHA_MASK", "1"), ("ALPHA_HASH", "1")}
+                        | {(f, "1") for f in batch.features if f in MASK_FEATURES}))
 
 
 def shadow_defines(features) -> tuple:

@@ -37,9 +37,10 @@ def scene_bounds(centres, half):
 
 
 def caster_batches(batches):
-    """The batches that cast: opaque and MASK triangles (cut out in the shadow pass); BLEND casts no
-    shadow, nor do points and lines (screen-space sprites: no surface to cast, passes/points_lines.py)."""
-    return [b for b in batches if not b.blend and b.triangles]
+    """The batches that cast: triangles, opaque, MASK (cut out in the shadow pass) and BLEND (a dithered
+    share alpha of the texels, passes/shadow.py), KHR_materials_transmission ones as opaque (docs/shadows.md);
+    points and lines cast none (screen-space sprites: no surface to cast, passes/points_lines.py)."""
+    return [b for b in batches if b.triangles]
 
 
 def visible(view, centres, radii) -> np.ndarray:
