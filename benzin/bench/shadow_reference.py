@@ -43,7 +43,8 @@ class Light:
 
 
 def world_triangles(world):
-    """(vertices (N, 3) float64, faces (M, 3)) of every visible, non-BLEND triangle in world space."""
+    """(vertices (N, 3) float64, faces (M, 3)) of every visible, non-BLEND triangle in world space (BLEND casts
+    a shadow of opacity alpha, no binary visibility: the reference scenes have no BLEND surface)."""
     ts = transform_system.update(world)
     verts, faces, n = [], [], 0
     for e, inst in world.get_component(ModelInstance):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from benzin.bench import shadow_scenes as S
+from benzin.bench.callcount import count_calls
 from benzin.gpu.buffer import Buffer
 from benzin.render.api.setup_file import rotation_towards
 from benzin.scene import PointLight, SpotLight, Transform, World, quad, uv_sphere
@@ -59,6 +60,11 @@ def test_a_still_frame_writes_no_shadow_buffer(ref, monkeypatch, sun):
     before = r.shadows.summary()
     assert shadow_writes(writes(monkeypatch, lambda: r.render(w, cam))) == {}  # (before: all four, every frame)
     assert r.shadows.summary() == before
+    # ... and nothing is planned again: no cascade fit, no light choice, no culling, no packing
+    calls = count_calls(lambda: r.render(w, cam)).by_function
+    planned = {name for (f, name) in calls if f in ("cascades.py", "local.py", "culling.py", "atlas.py")
+               or (f == "system.py" and name not in ("update", "_inputs_key", "_sun"))}
+    assert not planned, planned  # (measured: 4,524 -> 1,705 Python calls a still frame, sun and a point light)
 
     # A shadow setting: the ShadowInfo record only (the views, their tiles and casters stay).
     r.settings.shadow.bias = 0.75

@@ -136,7 +136,8 @@ class ShadowSystem:
         cam = snapshot(camera)
         if cam is None:
             return None
-        self._held = scene.draw_bounds()[0]
+        lo = scene.draw_bounds()[0]  # a view of the cached boxes, made again each call: key their array
+        self._held = lo.base if lo.base is not None else lo
         return (snapshot(settings.shadow), settings.shadows, settings.light_cutoff, snapshot(sun), cam, tuple(size),
                 scene.structure_version, scene.draws_version, scene.draw_count, id(self._held),
                 lights.version, lights.count, id(lights.buffer))
