@@ -7,8 +7,9 @@ instanced draw reading its draw records through the caster list. That function i
 rasterisation of shadow maps: a compute rasteriser (issue #19) can take its place without touching
 anything else. MASK batches run a fragment shader that cuts out below the alpha cutoff; BLEND
 batches the same shader with ALPHA_HASH: an ordered dither casts a share alpha of the texels, which
-the shadow filter averages into a shadow of opacity alpha (Filament's transparent shadows do the same). Culling and winding are the material's and the instance's, as in the
-G-buffer pass (double-sided casters cast from both sides; mirrored instances wind clockwise).
+the shadow filter averages into a shadow of opacity alpha (Filament's transparent shadows do the
+same). Culling and winding are the material's and the instance's, as in the G-buffer pass
+(double-sided casters cast from both sides; mirrored instances wind clockwise).
 
 ``ShadowInputs`` names what the lighting reads: the atlas and the two record buffers.
 """
