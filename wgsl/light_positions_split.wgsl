@@ -1,11 +1,11 @@
 // split_positions: float64 light positions (as numpy holds them: two u32 words each, low word first)
 // into the Light records' camera-independent hi/lo pair, bit for bit what the CPU writes
-// (extraction/lights.py pack_positions: hi = float32(x), lo = float32(x - hi), both round to nearest
+// (extraction/light_records.py pack_positions: hi = float32(x), lo = float32(x - hi), both round to nearest
 // even). WGSL has no f64, so the split is done on the words: hi keeps the top 23 of the 52 mantissa
 // bits (rounded), and x - hi is exactly (the other 29 bits - the rounding's carry) x 2^(e - 52), an
 // integer of at most 2^28 in magnitude, converted to f32 in two exact halves whose one addition is
 // the correctly rounded result. |x| below 2^-126 gives (+-0, 0) (1e-38 m); |x| below 2^-74 a zero lo
-// (ldexp may flush it). Positions are within float32's range here: lights.py checks or clips them.
+// (ldexp may flush it). Positions are within float32's range here: light_records.py checks or clips.
 // Bindings: declared in benzin/render/extraction/light_split.py.
 #include "gen_layout_light_positions_split.wgsl"
 

@@ -1,6 +1,6 @@
 """Moving lights on the GPU: a PointLightArray's new float64 positions uploaded as they are (24 bytes a
 light, no packing), split into the light records' hi/lo pair by one compute dispatch
-(wgsl/light_positions_split.wgsl, bit for bit ``lights.pack_positions``).
+(wgsl/light_positions_split.wgsl, bit for bit ``light_records.pack_positions``).
 
 ``LightBuffer`` uses it when only an array's positions changed (the every-frame case of a million
 moving lights): half the bytes of repacking its 48-byte records and none of the CPU's splitting.
