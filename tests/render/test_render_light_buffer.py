@@ -81,8 +81,14 @@ def test_records_are_packed_and_only_what_moved_is_uploaded(device):
 
 
 @pytest.mark.gpu
-def test_lights_moved_every_frame_render_like_a_fresh_renderer(ref):
+@pytest.mark.parametrize("gpu_split", [False, True])
+def test_lights_moved_every_frame_render_like_a_fresh_renderer(ref, monkeypatch, gpu_split):
+    """(gpu_split: the moved positions are split on the GPU, light_split.py, as for big arrays.)"""
+    from benzin.render.extraction import lights as light_buffer
     from benzin.scene.primitives import quad
+
+    if gpu_split:
+        monkeypatch.setattr(light_buffer, "GPU_SPLIT_ROWS", 64)
 
     rng = np.random.default_rng(4)
     n = 500
@@ -95,6 +101,7 @@ def test_lights_moved_every_frame_render_like_a_fresh_renderer(ref):
     for frame in range(3):
         arr.positions = arr.positions + rng.normal(0, 0.3, (n, 3)) * (1, 0, 1)
         moving.render(w, cam, want_hdr=True)
+        assert moving.lights.last_upload["gpu_split"] == (gpu_split and frame > 0)  # frame 0: a new segment
         got = moving.read_hdr()[..., :3].astype(np.float64)
         fresh = ref.renderer((32, 24), lighting="compute")
         fresh.render(w, cam, want_hdr=True)

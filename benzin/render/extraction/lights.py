@@ -109,7 +109,7 @@ class LightBuffer:
         self.version = 0
         self._candidates = (None, None)
         self.bounds = None  # world (lo, hi) of the ranged lights' spheres, or None
-        self.last_upload = {"bytes": 0, "pack_ms": 0.0, "upload_ms": 0.0}
+        self.last_upload = {"bytes": 0, "pack_ms": 0.0, "upload_ms": 0.0, "gpu_split": 0}
         self._entity_key = None
         self._entity = empty_records(0)
         self._entity_bounds = None
@@ -185,7 +185,8 @@ class LightBuffer:
             del self._segments[e]
         layout = (len(self._entity), tuple((e, len(seg.records)) for e, seg in segments))
         if layout == self._layout and not entities_changed and not dirty and cutoff == self._cutoff:
-            self.last_upload = {"bytes": 0, "pack_ms": round((time.perf_counter() - t0) * 1e3, 3), "upload_ms": 0.0}
+            self.last_upload = {"bytes": 0, "pack_ms": round((time.perf_counter() - t0) * 1e3, 3), "upload_ms": 0.0,
+                                "gpu_split": 0}
             return self.count
         self.count = len(self._entity) + sum(len(seg.records) for _, seg in segments)
         old = self.buffer
