@@ -7,7 +7,10 @@
 //   sheen: base * min(1 - max(sheenColor) E(N.V), 1 - max(sheenColor) E(N.L)) + sheen lobe (Charlie D, V_sheen)
 //   clearcoat: mix(base, coat GGX lobe, factor * F_coat(N_coat.V))
 //   transmission (forward pass only): diffuse' = mix(Lambert, BTDF, transmission)
+//   anisotropy: the specular lobe (dielectric and metal) is anisotropic GGX, alpha_t = mix(alpha, 1, s^2)
+//   along the direction, alpha_b = alpha; the environment is sampled along the bent normal
 // Included by common_brdf.wgsl under SHADE_EXT; lobe defines CLEARCOAT SHEEN SPECULAR IRIDESCENCE TRANSMISSION
+// ANISOTROPY
 // leave out what no material of the permutation has. E(.) is brdf_lut.wgsl's sheen albedo.
 #include "brdf_lut.wgsl"
 #include "material_ext_sample.wgsl"
@@ -35,6 +38,8 @@ struct SurfaceExt {
     attenuation_distance: f32,   // 0: no attenuation
     transmitted: vec3<f32>,      // refracted radiance of the scene behind (transmission pass), 0 elsewhere
     dispersion: f32,             // KHR_materials_dispersion (20 / Abbe number)
+    anisotropy: f32,             // KHR_materials_anisotropy strength (factor x texture B); 0: isotropic
+    aniso_dir: vec3<f32>,        // its direction (world; made orthogonal to the shading normal where used)
 };
 
 fn max3(v: vec3<f32>) -> f32 {
@@ -86,6 +91,13 @@ fn surface_ext(x: ExtSample) -> SurfaceExt {
         if (t.iridescence_thickness == 0.0) {
             t.iridescence = 0.0;
         }
+    }
+#endif
+    t.anisotropy = 0.0;
+    t.aniso_dir = x.aniso_dir;
+#ifdef ANISOTROPY
+    if ((t.flags & EXT_ANISOTROPY) != 0u) {
+        t.anisotropy = clamp(e.anisotropy.z * x.aniso, 0.0, 1.0);
     }
 #endif
     t.transmission = 0.0;
@@ -152,6 +164,54 @@ fn ggx_lobe(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, alpha: f32) -> f32 {
     return d_ggx(n, h, n_dot_h, alpha) * vis_smith_ggx_correlated(n_dot_l, n_dot_v, alpha) * n_dot_l;
 }
 
+#ifdef ANISOTROPY
+// The anisotropy tangent t (unit, orthogonal to n) and bitangent b = n x t of a surface.
+fn aniso_frame(n: vec3<f32>, dir: vec3<f32>) -> array<vec3<f32>, 2> {
+    let any_t = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(n.x) > 0.9);
+    let t = safe_normalize(dir - n * dot(n, dir), safe_normalize(cross(n, any_t), any_t));
+    return array<vec3<f32>, 2>(t, cross(n, t));
+}
+
+// KHR_materials_anisotropy's specular lobe D V (N.L) (the extension's anisotropic GGX and height-correlated
+// visibility, Kulla & Conty 2017): alpha_t = mix(alpha, 1, strength^2) along t, alpha_b = alpha along b.
+//   D = a^2 w^2 / pi with a = alpha_t alpha_b, f = (alpha_b T.H, alpha_t B.H, a N.H), w = a / |f|^2
+//   V = 0.5 / (N.L |(alpha_t T.V, alpha_b B.V, N.V)| + N.V |(alpha_t T.L, alpha_b B.L, N.L)|)
+// a w w is evaluated left to right ((a w) stays <= 1 / (N.H)^2), so alpha_b down to ~1e-5 stays finite;
+// alpha_b 0 (a mirror across the grooves) gives 0, as the isotropic lobe at alpha 0.
+fn ggx_aniso_lobe(n: vec3<f32>, tb: array<vec3<f32>, 2>, l: vec3<f32>, v: vec3<f32>, alpha: f32,
+                  strength: f32) -> f32 {
+    let t = tb[0];
+    let b = tb[1];
+    let n_dot_l = clamp(dot(n, l), 0.0, 1.0);
+    let n_dot_v = max(dot(n, v), MIN_DOT);
+    let h = safe_normalize(l + v, n);
+    let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
+    let at = mix(alpha, 1.0, strength * strength);
+    let ab = alpha;
+    let a2 = at * ab;
+    let f = vec3<f32>(ab * dot(t, h), at * dot(b, h), a2 * n_dot_h);
+    let w2 = a2 / max(dot(f, f), 1e-30);
+    let d = a2 * w2 * w2 / PI;
+    let gv = n_dot_l * length(vec3<f32>(at * dot(t, v), ab * dot(b, v), n_dot_v));
+    let gl = n_dot_v * length(vec3<f32>(at * dot(t, l), ab * dot(b, l), n_dot_l));
+    return d * (0.5 / max(gv + gl, 1e-12)) * n_dot_l;
+}
+
+// The reflection direction for the environment: the viewer's bent normal (its getIBLRadianceAnisotropy),
+// the normal turned towards the plane of the grooves by (1 - strength (1 - roughness))^4.
+fn aniso_reflect(s: Surface, v: vec3<f32>) -> vec3<f32> {
+    let n = s.normal;
+    if (s.ext.anisotropy <= 0.0) {
+        return reflect(-v, n);
+    }
+    let b = aniso_frame(n, s.ext.aniso_dir)[1];
+    let a_normal = cross(cross(b, v), b);
+    let bend = 1.0 - s.ext.anisotropy * (1.0 - s.roughness);
+    let b2 = bend * bend;
+    return reflect(-v, safe_normalize(mix(a_normal, n, b2 * b2), n));
+}
+#endif
+
 // Radiance towards v from light `light` along l: common_brdf.wgsl's brdf_direct with the extension lobes.
 fn brdf_direct_ext(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> vec3<f32> {
     let x = s.ext;
@@ -167,7 +227,12 @@ fn brdf_direct_ext(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> 
         diffuse = mix(diffuse, transmission_btdf(s, v, l) * attenuation_ext(x, x.thickness), x.transmission);
     }
 #endif
-    let spec = vec3<f32>(ggx_lobe(n, l, v, alpha));
+    var spec = vec3<f32>(ggx_lobe(n, l, v, alpha));
+#ifdef ANISOTROPY
+    if (x.anisotropy > 0.0) {  // strength 0 is the isotropic lobe exactly
+        spec = vec3<f32>(ggx_aniso_lobe(n, aniso_frame(n, x.aniso_dir), l, v, alpha, x.anisotropy));
+    }
+#endif
     let f_d = f_schlick_f90(x.f0 * x.specular_weight, vec3<f32>(x.specular_weight), v_dot_h);
     let f_m = f_schlick(s.base_color, v_dot_h);
     var dielectric = mix(diffuse, spec, f_d);

@@ -2,7 +2,7 @@
 // Included by geometry_material.wgsl under MATERIAL_EXT. The factors stay in the MaterialExt row; only
 // texture values are per pixel (1 where a slot has no texture), so the lighting combines them:
 // value = factor x texture (the extensions' definitions). Lobe defines: CLEARCOAT SHEEN SPECULAR
-// IRIDESCENCE TRANSMISSION VOLUME (a permutation without one never samples its slots).
+// IRIDESCENCE TRANSMISSION VOLUME ANISOTROPY (a permutation without one never samples its slots).
 //
 #include "material_ext_sample.wgsl"
 
@@ -30,7 +30,7 @@ fn ext_sampler_bits(e: MaterialExt, slot: u32) -> u32 {
     if (slot < 10u) {
         return (e.info.w >> ((slot - 5u) * 6u)) & 63u;
     }
-    return e.info2.x & 63u;
+    return (e.info2.x >> ((slot - 10u) * 6u)) & 63u;
 }
 
 // Texture value of ext slot `slot` (1 without a texture).
@@ -39,7 +39,8 @@ fn ext_tex(e: MaterialExt, slot: u32, uv0: UvGrad, uv1: UvGrad) -> vec4<f32> {
     return sample_slot(id, ext_slot_uv(e, slot, uv0, uv1), ext_sampler_bits(e, slot));
 }
 
-// The geometric tangent frame for the clearcoat normal texture: vertex tangents (TANGENTS) or the
+// A tangent-space vector in the geometric tangent frame (the clearcoat normal texture, the anisotropy
+// direction): vertex tangents (TANGENTS) or the
 // derivative frame (Schueler 2006), as the base normal map (geometry_material.wgsl).
 fn ext_normal_from_texture(tn_in: vec3<f32>, scale: f32, in: VsOut, ng: vec3<f32>, facing: f32, flags: u32,
                            g: UvGrad, dp_dx: vec3<f32>, dp_dy: vec3<f32>) -> vec3<f32> {
@@ -72,6 +73,8 @@ fn evaluate_material_ext(in: VsOut, row: u32, ng: vec3<f32>, facing: f32, uv0: U
     x.specular = vec4<f32>(1.0);
     x.tr = vec2<f32>(1.0);
     x.irid = vec2<f32>(1.0);
+    x.aniso_dir = vec3<f32>(0.0);
+    x.aniso = 1.0;
     let flags = e.info.x;
 #ifdef CLEARCOAT
     if ((flags & EXT_CLEARCOAT) != 0u) {
@@ -102,6 +105,24 @@ fn evaluate_material_ext(in: VsOut, row: u32, ng: vec3<f32>, facing: f32, uv0: U
 #ifdef IRIDESCENCE
     if ((flags & EXT_IRIDESCENCE) != 0u) {
         x.irid = vec2<f32>(ext_tex(e, 9u, uv0, uv1).r, ext_tex(e, 10u, uv0, uv1).g);
+    }
+#endif
+#ifdef ANISOTROPY
+    if ((flags & EXT_ANISOTROPY) != 0u) {
+        // KHR_materials_anisotropy: direction = rotation x (texture RG x 2 - 1, else +u), in the tangent frame
+        // (the viewer's mat3(t, b, n) x normalize(vec3(direction, 0))); strength texture B.
+        let g = ext_slot_uv(e, 11u, uv0, uv1);
+        var dir = vec2<f32>(1.0, 0.0);
+        if (e.tex[2].w != NO_TEXTURE) {
+            let a = sample_slot(e.tex[2].w, g, ext_sampler_bits(e, 11u));
+            dir = a.xy * 2.0 - vec2<f32>(1.0);
+            x.aniso = a.z;
+        }
+        let c = e.anisotropy.x;
+        let s = e.anisotropy.y;
+        let d = vec2<f32>(c * dir.x - s * dir.y, s * dir.x + c * dir.y);
+        x.aniso_dir = ext_normal_from_texture(vec3<f32>(d, 0.0), 1.0, in, ng, facing, draws[in.draw].flags, g,
+                                              dp_dx, dp_dy);
     }
 #endif
     return x;

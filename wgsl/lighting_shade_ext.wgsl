@@ -13,7 +13,12 @@ fn ibl_ext_terms(s: Surface, v: vec3<f32>) -> vec3<f32> {
     sh[5] = env_sh.c5; sh[6] = env_sh.c6; sh[7] = env_sh.c7; sh[8] = env_sh.c8;
     let k = frame.env_intensity;
     irradiance = ibl_irradiance_sh(s.normal, sh) * k;
-    specular = ibl_specular(env_cube, env_sampler, reflect(-v, s.normal), s.roughness, frame.env_mips) * k;
+#ifdef ANISOTROPY
+    let r = aniso_reflect(s, v);  // the bent normal's reflection (common_brdf_ext.wgsl)
+#else
+    let r = reflect(-v, s.normal);
+#endif
+    specular = ibl_specular(env_cube, env_sampler, r, s.roughness, frame.env_mips) * k;
 #ifdef CLEARCOAT
     let cn = s.ext.clearcoat_normal;
     coat = ibl_specular(env_cube, env_sampler, reflect(-v, cn), s.ext.clearcoat_roughness, frame.env_mips) * k;

@@ -4,7 +4,8 @@ renderer's material table uploads. Defaults are the specifications' (an absent e
 Each texture is a ``model.TextureRef`` (its ``scale`` carries clearcoatNormalTexture.scale). Which
 channel each texture's value is read from follows the specifications (R: clearcoat, transmission,
 iridescence; G: clearcoat roughness, thickness, iridescence thickness; A: specular, sheen roughness;
-RGB: sheen colour, specular colour). sRGB: sheen colour and specular colour; the rest are linear.
+RGB: sheen colour, specular colour; anisotropy: RG the direction in tangent space, B the strength).
+sRGB: sheen colour and specular colour; the rest are linear.
 """
 
 from __future__ import annotations
@@ -63,6 +64,13 @@ class Iridescence:  # KHR_materials_iridescence
     thickness_texture: object = None
 
 
+@dataclass
+class Anisotropy:  # KHR_materials_anisotropy
+    strength: float = 0.0  # [0, 1]: alpha_t = mix(alpha, 1, strength^2) along the direction, alpha_b = alpha
+    rotation: float = 0.0  # radians, counter-clockwise from the tangent (+u) towards the bitangent
+    texture: object = None  # RG: direction (x 2 - 1) in tangent space, B: strength
+
+
 # The extension texture slots in the order of the GPU record (render/extraction/material_ext.py) and
 # whether each is sRGB-encoded colour.
 EXT_SLOTS = (
@@ -70,7 +78,7 @@ EXT_SLOTS = (
     ("clearcoat", "normal_texture", False), ("sheen", "color_texture", True), ("sheen", "roughness_texture", False),
     ("specular", "texture", False), ("specular", "color_texture", True), ("transmission", "texture", False),
     ("volume", "thickness_texture", False), ("iridescence", "texture", False),
-    ("iridescence", "thickness_texture", False),
+    ("iridescence", "thickness_texture", False), ("anisotropy", "texture", False),
 )
 
 

@@ -49,12 +49,13 @@ FEATURE_CLEARCOAT = "CLEARCOAT"
 FEATURE_SHEEN = "SHEEN"
 FEATURE_SPECULAR = "SPECULAR"
 FEATURE_IRIDESCENCE = "IRIDESCENCE"
+FEATURE_ANISOTROPY = "ANISOTROPY"
 FEATURE_IOR = "IOR"  # a non-default KHR_materials_ior (factor only)
 FEATURE_TRANSMISSION = "TRANSMISSION"
 FEATURE_VOLUME = "VOLUME"
 FEATURE_DISPERSION = "DISPERSION"
 DEFERRED_EXT_FEATURES = frozenset({FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_SPECULAR, FEATURE_IRIDESCENCE,
-                                   FEATURE_IOR})
+                                   FEATURE_IOR, FEATURE_ANISOTROPY})
 EXT_FEATURES = DEFERRED_EXT_FEATURES | {FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION}
 
 # Primitive.mode values and how many indices make one element of each.
@@ -127,6 +128,7 @@ class Material:
     transmission: object = None
     volume: object = None  # only with transmission (the spec: volume needs it)
     iridescence: object = None
+    anisotropy: object = None  # KHR_materials_anisotropy (needs the tangent frame: TANGENT or generated)
     dispersion: float = 0.0  # KHR_materials_dispersion (with volume)
 
     def textures(self):
@@ -179,7 +181,7 @@ class Material:
             return f  # KHR_materials_unlit ignores every lobe
         for name, ext in ((FEATURE_CLEARCOAT, self.clearcoat), (FEATURE_SHEEN, self.sheen),
                           (FEATURE_SPECULAR, self.specular), (FEATURE_IRIDESCENCE, self.iridescence),
-                          (FEATURE_TRANSMISSION, self.transmission)):
+                          (FEATURE_TRANSMISSION, self.transmission), (FEATURE_ANISOTROPY, self.anisotropy)):
             if ext is not None:
                 f.add(name)
         if self.ior != 1.5:
@@ -194,7 +196,7 @@ class Material:
         if any(r.texcoord == 1 for r in refs):
             f.add(FEATURE_UV1)
         cc_normal = self.clearcoat is not None and self.clearcoat.normal_texture is not None
-        if cc_normal and primitive is not None and primitive.tangents is not None:
+        if (cc_normal or self.anisotropy is not None) and primitive is not None and primitive.tangents is not None:
             f.add(FEATURE_TANGENTS)
         return f
 

@@ -5,6 +5,8 @@ Sample Viewer layers them (see wgsl/common_brdf_ext.wgsl), for one punctual ligh
     iridescence (Belcour & Barla 2017): F replaced by the thin-film Fresnel, by the iridescence factor
     sheen: c x min(1 - max(C) E(N.V), 1 - max(C) E(N.L)) + C D_charlie V_sheen N.L      (E: the exact integral)
     clearcoat: mix(c, GGX_coat(N_c), factor F(f0_coat; N_c.V))
+    anisotropy: GGX replaced by the anisotropic GGX of KHR_materials_anisotropy (alpha_t = mix(alpha, 1, s^2)
+    along the direction t, alpha_b = alpha along b = n x t)
 """
 
 from __future__ import annotations
@@ -35,6 +37,24 @@ def ggx(n, v, l, alpha):
     nl = np.clip(_dot(n, l), 0, 1)
     nv = np.maximum(_dot(n, v), 1e-4)
     return d_ggx(np.clip(_dot(n, h), 0, 1), alpha) * v_ggx(nl, nv, alpha) * nl
+
+
+def ggx_aniso(n, v, l, t, alpha, strength):
+    """D V N.L of KHR_materials_anisotropy's lobe about n, direction t (unit, orthogonal to n): the
+    specification's D = a^2 w^2 / pi, f = (ab T.H, at B.H, a N.H), w = a / |f|^2, a = at ab, and
+    V = 0.5 / (N.L |(at T.V, ab B.V, N.V)| + N.V |(at T.L, ab B.L, N.L)|)."""
+    b = np.cross(n, t)
+    h = _unit(l + v)
+    nl = np.clip(_dot(n, l), 0, 1)
+    nv = np.maximum(_dot(n, v), 1e-4)
+    at = alpha + (1 - alpha) * strength * strength
+    ab = alpha
+    a2 = at * ab
+    f2 = (ab * _dot(t, h)) ** 2 + (at * _dot(b, h)) ** 2 + (a2 * np.clip(_dot(n, h), 0, 1)) ** 2
+    d = a2 ** 3 / f2 ** 2 / np.pi
+    gv = nl * np.sqrt((at * _dot(t, v)) ** 2 + (ab * _dot(b, v)) ** 2 + nv ** 2)
+    gl = nv * np.sqrt((at * _dot(t, l)) ** 2 + (ab * _dot(b, l)) ** 2 + nl ** 2)
+    return d * 0.5 / (gv + gl) * nl
 
 
 def schlick(f0, f90, c):
@@ -84,7 +104,7 @@ def iridescence_fresnel(cos1, thickness, film_ior, base_f0, outside=1.0):
 
 def shade_ext(base, metallic, rough, n, v, l, light, ext: dict):
     """Outgoing radiance (..., 3); ``ext`` keys: f0, specular_weight, clearcoat (factor, roughness, f0),
-    sheen (colour, roughness), iridescence (factor, thickness nm, ior)."""
+    sheen (colour, roughness), iridescence (factor, thickness nm, ior), anisotropy (strength, direction (..., 3))."""
     base = np.asarray(base, np.float64)
     h = _unit(l + v)
     v_dot_h = np.clip(_dot(v, h), 0, 1)
@@ -94,6 +114,9 @@ def shade_ext(base, metallic, rough, n, v, l, light, ext: dict):
     f0 = np.asarray(ext.get("f0", 0.04), np.float64) * np.ones(3)
     diffuse = base / np.pi * nl
     spec = ggx(n, v, l, rough * rough)
+    if "anisotropy" in ext:
+        strength, t = ext["anisotropy"]
+        spec = ggx_aniso(n, v, l, t, rough * rough, strength)
     fd = schlick(f0 * w, w, v_dot_h)
     fm = schlick(base, 1.0, v_dot_h)
     dielectric = (1 - fd) * diffuse + fd * spec

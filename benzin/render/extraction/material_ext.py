@@ -28,7 +28,8 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
     flags = 0
     cc, sh, sp, tr, vo, ir = mat.clearcoat, mat.sheen, mat.specular, mat.transmission, mat.volume, mat.iridescence
     for name, ext in (("CLEARCOAT", cc), ("SHEEN", sh), ("SPECULAR", sp), ("TRANSMISSION", tr),
-                      ("VOLUME", vo if tr is not None else None), ("IRIDESCENCE", ir)):
+                      ("VOLUME", vo if tr is not None else None), ("IRIDESCENCE", ir),
+                      ("ANISOTROPY", mat.anisotropy)):
         if ext is not None and not mat.unlit:
             flags |= EXT_FLAGS[name]
     if vo is not None and mat.dispersion > 0:
@@ -53,6 +54,9 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
         r["attenuation"] = (*(vo.attenuation_color if vo is not None else (1.0, 1.0, 1.0)), 0.0)
     if ir is not None:
         r["iridescence"] = (ir.factor, ir.ior, ir.thickness_min, ir.thickness_max)
+    if mat.anisotropy is not None:
+        an = mat.anisotropy
+        r["anisotropy"] = (math.cos(an.rotation), math.sin(an.rotation), an.strength, 0.0)
     for i, ref in enumerate(refs):
         r["xuv"][2 * i: 2 * i + 2] = uv_rows(ref)
     return r

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import math
 
-from ..material_ext import Clearcoat, Iridescence, Sheen, Specular, Transmission, Volume
+from ..material_ext import Anisotropy, Clearcoat, Iridescence, Sheen, Specular, Transmission, Volume
 from .document import Document
 
 PBR_EXTENSIONS = frozenset({
     "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_specular", "KHR_materials_ior",
     "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_iridescence",
-    "KHR_materials_dispersion", "KHR_materials_variants",
+    "KHR_materials_dispersion", "KHR_materials_variants", "KHR_materials_anisotropy",
 })
 
 
@@ -84,6 +84,11 @@ def parse_material_ext(doc: Document, m: dict, where: str, out, tex):
             thickness_min=_num(doc, e, "iridescenceThicknessMinimum", w, 100.0, 0.0),
             thickness_max=_num(doc, e, "iridescenceThicknessMaximum", w, 400.0, 0.0),
             thickness_texture=tex(e, "iridescenceThicknessTexture", w))
+    if isinstance(ext.get("KHR_materials_anisotropy"), dict):
+        e, w = ext["KHR_materials_anisotropy"], base + "KHR_materials_anisotropy"
+        out.anisotropy = Anisotropy(strength=_num(doc, e, "anisotropyStrength", w, 0.0, 0.0, 1.0),
+                                    rotation=_num(doc, e, "anisotropyRotation", w, 0.0),
+                                    texture=tex(e, "anisotropyTexture", w))
 
 
 def parse_variant_names(doc: Document) -> list:

@@ -75,6 +75,18 @@ def _read_attr(doc, attrs, name, pw, types, ctypes, draco=None):
     return a
 
 
+
+def _tangent_frame_uv(mat) -> int | None:
+    """The texcoord set whose tangent frame a material needs (a normal map's, KHR_materials_anisotropy's
+    direction: its texture's set, else 0), or None when it needs none."""
+    if mat is None:
+        return None
+    if mat.normal_texture is not None:
+        return mat.normal_texture.texcoord
+    if mat.anisotropy is not None:
+        return mat.anisotropy.texture.texcoord if mat.anisotropy.texture is not None else 0
+    return None
+
 def _parse_primitive(doc, prim, pw, materials, quantized):
     mode = doc.get(prim, "mode", pw, "int", 4)
     if mode not in MODE_NAMES:
@@ -160,10 +172,12 @@ def _parse_primitive(doc, prim, pw, materials, quantized):
         normals = flat_normals(pos, idx)
     generated = 0
     mat = materials[material] if material >= 0 else None
-    if tangents is None and kind == MODE_TRIANGLES and mat is not None and mat.normal_texture is not None:
-        uv = uv1 if mat.normal_texture.texcoord == 1 else uv0
+    frame_uv = _tangent_frame_uv(mat)
+    if tangents is None and kind == MODE_TRIANGLES and frame_uv is not None:
+        uv = uv1 if frame_uv == 1 else uv0
         if uv is None:
-            warnings.warn(f"{doc.path}: {pw} has a normal map but no texture coordinates; no tangents", stacklevel=3)
+            warnings.warn(f"{doc.path}: {pw} has a normal map or anisotropy but no texture coordinates; no tangents",
+                          stacklevel=3)
         elif len(idx):
             doc.budget.charge(len(pos) * 16 + len(idx) * 32, pw, "generating tangents")
             tangents = generate_tangents(pos, normals, uv, idx)

@@ -1,0 +1,144 @@
+"""KHR_materials_anisotropy against a float64 numpy reference of the extension's BRDF (brdf_ext_reference.py).
+
+A unit sphere (uv_sphere(1, 128, 256): its tangent is dP/dphi, T = (-sin phi, 0, -cos phi), bitangent
+N x T towards +v's north) lit by one point light (inverse square, no range) at 96x96; positions and normals
+are the analytic ray-sphere hits, the direction T rotated by anisotropyRotation towards the bitangent.
+The material is taken as the G-buffer stores it (base colour through rgba8unorm-srgb, roughness through
+rgba8unorm); the direction rides in gb.ext as 2 x 16-bit octahedral (~3e-5 rad).
+
+Tolerance (as the other lobes, test_render_material_ext.py): display max |clamp(gpu) - clamp(ref)| <= 2/255,
+HDR |gpu - ref| <= 3/255 x max(1, ref). The stiff case (roughness 0.1, strength 1: alpha_b 0.01, a line
+of highlight whose peak is 21 in HDR) is bounded by display 8/255, HDR 14/255 x max(1, ref): there the
+reference itself moves by 5.9/255 when the normals are perturbed by 1e-4 rad (the G-buffer's oct16f normals
+and the 256-segment mesh's interpolated normals are that far from the analytic ones) and by 18/255 when
+the direction turns by 5e-4 rad (why it gets 16 bits).
+Mask: N.V > 0.2, 2 pixels from the silhouette. The measured errors are printed (docs/rendering.md).
+"""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from benzin.scene import PointLight, Transform, uv_sphere
+from benzin.scene.material_ext import Anisotropy, Clearcoat
+
+_spec = importlib.util.spec_from_file_location("brdf_ext_reference", Path(__file__).parent / "brdf_ext_reference.py")
+X = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(X)
+
+SIZE = (96, 96)
+EYE = (0.0, 0.35, 3.5)
+LIGHT = dict(position=(1.6, 1.4, 2.4), color=(1.0, 0.95, 0.9), intensity=18.0)
+BASE = (0.6, 0.1, 0.08)
+
+CASES = {  # name -> (metallic, roughness, strength, rotation, (display, HDR) bounds /255)
+    "dielectric_s0.6": (0.0, 0.4, 0.6, 0.0, (2.0, 3.0)),
+    "dielectric_s1_rot45": (0.0, 0.3, 1.0, np.pi / 4, (2.0, 3.0)),
+    "metal_s0.8_rot90": (1.0, 0.35, 0.8, np.pi / 2, (2.0, 3.0)),
+    "stiff_metal_r0.1_s1": (1.0, 0.1, 1.0, np.pi / 6, (8.0, 14.0)),
+}
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return uv_sphere(1.0, 128, 256)
+
+
+def _hit(ref, cam):
+    eye, d = ref.pixel_rays(cam, *SIZE)
+    b = d @ eye
+    disc = b * b - (eye @ eye - 1.0)
+    t = -b - np.sqrt(np.maximum(disc, 0))
+    p = eye + d * t[..., None]
+    return p, p / np.linalg.norm(p, axis=-1, keepdims=True), -d, disc > 0
+
+
+def _direction(n, rotation):
+    """uv_sphere's tangent frame at unit normals n, the direction rotated from T towards B."""
+    phi = np.arctan2(-n[..., 2], n[..., 0])
+    t = np.stack([-np.sin(phi), np.zeros_like(phi), -np.cos(phi)], -1)
+    b = np.cross(n, t)
+    return np.cos(rotation) * t + np.sin(rotation) * b
+
+
+def render(ref, sphere, mat_kw, metallic, rough, geometry="raster", lighting="compute"):
+    from benzin.scene.model import Primitive
+
+    r = ref.renderer(SIZE, lighting=lighting, geometry=geometry, shadows="none")
+    cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
+    world = ref.world_of((Primitive(**{**sphere.__dict__}), ref.material(BASE, metallic, rough, **mat_kw)))
+    world.create_entity(Transform(translation=np.array(LIGHT["position"])),
+                        PointLight(LIGHT["color"], LIGHT["intensity"], None))
+    r.render(world, cam, want_hdr=True)
+    return r, cam, r.read_hdr()[..., :3].astype(np.float64)
+
+
+def _reference(ref, cam, metallic, rough, ext):
+    p, n, v, covered = _hit(ref, cam)
+    mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
+    to_l = np.asarray(LIGHT["position"]) - p[mask]
+    d2 = np.sum(to_l * to_l, -1, keepdims=True)
+    light = np.asarray(LIGHT["color"]) * LIGHT["intensity"] / d2
+    base_q, rough_q = ref.srgb8_roundtrip(BASE), float(ref.unorm8(rough))
+    ext = dict(ext)
+    if "anisotropy" in ext:
+        ext["anisotropy"] = (ext["anisotropy"][0], _direction(n[mask], ext["anisotropy"][1]))
+    out = X.shade_ext(base_q, metallic, rough_q, n[mask], v[mask], to_l / np.sqrt(d2), light, ext)
+    return mask, out
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("case,geometry", [(c, g) for c in sorted(CASES) for g in ("raster", "visibility")]
+                         + [("dielectric_s1_rot45", "compute")])
+def test_anisotropy_matches_specification(ref, sphere, case, geometry):
+    metallic, rough, strength, rotation, (disp_bound, hdr_bound) = CASES[case]
+    r, cam, hdr = render(ref, sphere, dict(anisotropy=Anisotropy(strength, rotation)), metallic, rough, geometry)
+    text = r.plan.describe()
+    assert "ANISOTROPY=1" in text and "gb.ext" in text
+    mask, want = _reference(ref, cam, metallic, rough, {"anisotropy": (strength, rotation)})
+    _, plain = _reference(ref, cam, metallic, rough, {})
+    got = hdr[mask]
+    disp = np.abs(np.clip(got, 0, 1) - np.clip(want, 0, 1))
+    rel = np.abs(got - want) / np.maximum(1.0, want)
+    effect = np.abs(np.clip(want, 0, 1) - np.clip(plain, 0, 1)).max()
+    print(f"\n{case} {geometry}: display max {disp.max() * 255:.3f}/255 mean {disp.mean() * 255:.4f}/255, "
+          f"HDR max {rel.max() * 255:.3f}/255; anisotropy changes the image by up to {effect * 255:.1f}/255")
+    assert effect > 20 / 255, "the case must actually exercise the anisotropic lobe"
+    assert disp.max() <= disp_bound / 255 and rel.max() <= hdr_bound / 255
+
+
+def test_reference_at_strength_zero_is_isotropic_ggx():
+    """The float64 formulas themselves: strength 0 is the isotropic GGX lobe (any direction in the plane)."""
+    rng = np.random.default_rng(3)
+    n = np.tile([0.0, 0.0, 1.0], (2000, 1))
+    v, l = (X._unit(rng.normal(size=(2000, 3)) * [1, 1, 0] + [0, 0, 1.2]) for _ in range(2))
+    t = X._unit(np.cross(n, rng.normal(size=(2000, 3))))
+    for alpha in (0.01, 0.2, 0.7, 1.0):
+        a, b = X.ggx_aniso(n, v, l, t, alpha, 0.0), X.ggx(n, v, l, alpha)
+        assert np.allclose(a, b, rtol=1e-12, atol=0), alpha
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+def test_strength_zero_renders_the_isotropic_material(ref, sphere, geometry):
+    """anisotropyStrength 0 (rotation and all) shades as the same material without the extension, through
+    the extension permutation (gb.ext, SHADE_EXT); a clearcoat-0 material is the same extension path without
+    anisotropy, so the two must agree to float32 rounding."""
+    _, _, a = render(ref, sphere, dict(anisotropy=Anisotropy(0.0, 1.0), clearcoat=Clearcoat(0.0)), 0.0, 0.4,
+                     geometry)
+    _, _, b = render(ref, sphere, dict(clearcoat=Clearcoat(0.0)), 0.0, 0.4, geometry)
+    _, _, c = render(ref, sphere, {}, 0.0, 0.4, geometry)
+    print(f"\n{geometry}: |strength 0 - clearcoat 0| max {np.abs(a - b).max():.3g}, "
+          f"|strength 0 - plain| max {np.abs(a - c).max():.3g} (HDR)")
+    assert np.array_equal(a, b)
+    assert np.abs(a - c).max() <= 1e-5 * max(1.0, c.max())
+
+
+@pytest.mark.gpu
+def test_plain_scene_and_other_extensions_leave_anisotropy_out(ref, sphere):
+    """The permutation costs nothing where no material has the extension: no ANISOTROPY define anywhere."""
+    for kw in ({}, dict(clearcoat=Clearcoat(1.0, roughness=0.3))):
+        r, _, _ = render(ref, sphere, kw, 0.0, 0.4)
+        assert "ANISOTROPY" not in r.plan.describe()
