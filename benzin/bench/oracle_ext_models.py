@@ -12,6 +12,8 @@ specification; the Khronos sample assets for these extensions are not needed:
 - ``TransmissionTest``: glass spheres (transmission 1 / 0.5, roughness 0 / 0.3, tinted) before an opaque
   textured backdrop, one with KHR_materials_volume (thickness, attenuation).
 - ``IridescenceTest``: thin films of 200 / 400 / 800 nm (ior 1.3) on a dark dielectric and on a metal.
+- ``AnisotropyTest``: KHR_materials_anisotropy strength 0 / 0.4 / 0.8 / 1 on a dielectric, then rotation
+  0 / 45 / 90 degrees and a direction + strength texture on a metal (the uv spheres' tangents: +u).
 - ``VariantsTest``: one sphere with KHR_materials_variants "red" / "green" / "blue" mappings.
 """
 
@@ -139,6 +141,31 @@ def iridescence_test(path) -> Path:
     return b.write(path)
 
 
+def _swirl(n=64) -> np.ndarray:
+    """An anisotropy texture: RG the direction turning by 180 degrees across u, B the strength rising along v."""
+    u = (np.arange(n) + 0.5) / n
+    a = np.pi * u[None, :].repeat(n, 0)
+    strength = ((np.arange(n) + 0.5) / n)[:, None].repeat(n, 1)
+    img = np.dstack([np.cos(a) * 0.5 + 0.5, np.sin(a) * 0.5 + 0.5, strength])
+    return np.dstack([np.round(img * 255).astype(np.uint8), np.full((n, n), 255, np.uint8)])
+
+
+def anisotropy_test(path) -> Path:
+    b = GltfBuilder("benzin oracle_ext_models")
+    an = "KHR_materials_anisotropy"
+    b.extensions |= {an}
+    base = _pbr((0.5, 0.05, 0.05), roughness=0.3)
+    _row(b, [b.material({"pbrMetallicRoughness": base, "extensions": {an: {"anisotropyStrength": s}}})
+             for s in (0.0, 0.4, 0.8, 1.0)], 0.5)
+    metal = _pbr((0.9, 0.9, 0.9), 1.0, 0.3)
+    mats = [b.material({"pbrMetallicRoughness": metal, "extensions": {an: {
+        "anisotropyStrength": 0.8, "anisotropyRotation": r}}}) for r in (0.0, np.pi / 4, np.pi / 2)]
+    mats.append(b.material({"pbrMetallicRoughness": metal, "extensions": {an: {
+        "anisotropyStrength": 1.0, "anisotropyTexture": {"index": b.texture(_swirl(), wrap="clamp")}}}}))
+    _row(b, mats, -0.5)
+    return b.write(path)
+
+
 def variants_test(path) -> Path:
     """One sphere, default grey; variants red / green / blue map its primitive to other materials."""
     from ..scene.primitives import uv_sphere
@@ -163,6 +190,7 @@ EXT_MODELS = {
     "SpecularIorTest": specular_ior_test,
     "TransmissionTest": transmission_test,
     "IridescenceTest": iridescence_test,
+    "AnisotropyTest": anisotropy_test,
 }
 # Models whose reference image needs the oracle's environment LUTs loaded (its transmission and sheen
 # shaders sample them even without IBL; ../shared/oracle/README.md).

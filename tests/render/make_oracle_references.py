@@ -23,7 +23,8 @@ OUT = HERE / "oracle"
 SIZE = 128
 SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures", "ToyCar")
 GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV",
-             "ClearcoatTest", "SheenTest", "SpecularIorTest", "TransmissionTest", "IridescenceTest")
+             "ClearcoatTest", "SheenTest", "SpecularIorTest", "TransmissionTest", "IridescenceTest",
+             "AnisotropyTest")
 NAMES = SHARED_MODELS + GENERATED
 
 
