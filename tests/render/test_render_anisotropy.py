@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from benzin.render.settings import Sun
 from benzin.scene import PointLight, Transform, uv_sphere
 from benzin.scene.material_ext import Anisotropy, Clearcoat
 
@@ -142,3 +143,49 @@ def test_plain_scene_and_other_extensions_leave_anisotropy_out(ref, sphere):
     for kw in ({}, dict(clearcoat=Clearcoat(1.0, roughness=0.3))):
         r, _, _ = render(ref, sphere, kw, 0.0, 0.4)
         assert "ANISOTROPY" not in r.plan.describe()
+
+
+def _bent_reflection(n, v, t, strength, roughness):
+    """The reference renderer's environment direction for anisotropy (getIBLRadianceAnisotropy): the normal
+    bent towards v's projection on the plane across the grooves, by (1 - strength (1 - roughness))^4."""
+    b = np.cross(n, t)
+    a_normal = np.cross(np.cross(b, v), b)
+    k = (1 - strength * (1 - roughness)) ** 4
+    bent = X._unit(a_normal + k * (n - a_normal))
+    return 2 * np.sum(bent * v, -1, keepdims=True) * bent - v
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+def test_environment_uses_the_bent_normal(ref, sphere, geometry):
+    """A mirror metal (roughness 0: the cube's mip 0) under an environment linear in y, L = 0.6 + 0.4 y, no
+    other light: each pixel is L at the reflected direction times the split-sum factor of N.V alone, so the
+    ratio anisotropic / isotropic (strength 0, the same extension path) is the ratio of L at the bent-normal
+    reflection to L at the mirror reflection. Tolerance 0.02 on the ratio (the 32-texel cube's bilinear
+    lookup of a linear function; measured is printed)."""
+    from benzin.scene import Environment
+    from benzin.scene.model import Primitive
+
+    equirect_y = np.cos(np.pi * (np.arange(32) + 0.5) / 32)  # rows from +y (top) to -y
+    sky = np.repeat((0.6 + 0.4 * equirect_y)[:, None, None], 64, 1).repeat(3, 2).astype(np.float32)
+    strength, rotation = 0.7, np.pi / 3
+    images = []
+    for s in (strength, 0.0):
+        r = ref.renderer(SIZE, geometry=geometry, shadows="none", sun=Sun(intensity=0.0), cube_size=64)
+        cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
+        world = ref.world_of((Primitive(**{**sphere.__dict__}),
+                              ref.material((1.0, 1.0, 1.0), 1.0, 0.0, anisotropy=Anisotropy(s, rotation))))
+        world.create_entity(Environment(sky))
+        r.render(world, cam, want_hdr=True)
+        images.append(r.read_hdr()[..., :3].astype(np.float64))
+    p, n, v, covered = _hit(ref, cam)
+    mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
+    nm, vm = n[mask], v[mask]
+    want = (0.6 + 0.4 * _bent_reflection(nm, vm, _direction(nm, rotation), strength, 0.0)[:, 1]) / (
+        0.6 + 0.4 * (2 * np.sum(nm * vm, -1) * nm[:, 1] - vm[:, 1]))
+    got = images[0][mask].mean(-1) / np.maximum(images[1][mask].mean(-1), 1e-6)
+    err = np.abs(got - want)
+    print(f"\n{geometry}: ratio error max {err.max():.4f} mean {err.mean():.5f}; the bend changes it by up to "
+          f"{np.abs(want - 1).max():.3f}")
+    assert np.abs(want - 1).max() > 0.3, "the bent normal must change the image"
+    assert err.max() <= 0.02
