@@ -9,9 +9,10 @@
 //   transmission (forward pass only): diffuse' = mix(Lambert, BTDF, transmission)
 //   anisotropy: the specular lobe (dielectric and metal) is anisotropic GGX, alpha_t = mix(alpha, 1, s^2)
 //   along the direction, alpha_b = alpha; the environment is sampled along the bent normal
+//   diffuse transmission: diffuse' = mix(Lambert(base) N.L, Lambert(colour) max(-N.L, 0), factor) (light from
+//   behind a thin surface); the environment's diffuse mixes E(n) base with E(-n) colour likewise
 // Included by common_brdf.wgsl under SHADE_EXT; lobe defines CLEARCOAT SHEEN SPECULAR IRIDESCENCE TRANSMISSION
-// ANISOTROPY
-// leave out what no material of the permutation has. E(.) is brdf_lut.wgsl's sheen albedo.
+// ANISOTROPY DIFFUSE_TRANSMISSION leave out what no material of the permutation has. E(.) is brdf_lut.wgsl's sheen albedo.
 #include "brdf_lut.wgsl"
 #include "material_ext_sample.wgsl"
 #ifdef IRIDESCENCE
@@ -40,6 +41,8 @@ struct SurfaceExt {
     dispersion: f32,             // KHR_materials_dispersion (20 / Abbe number)
     anisotropy: f32,             // KHR_materials_anisotropy strength (factor x texture B); 0: isotropic
     aniso_dir: vec3<f32>,        // its direction (world; made orthogonal to the shading normal where used)
+    dt_factor: f32,              // KHR_materials_diffuse_transmission factor x texture A; 0: none
+    dt_color: vec3<f32>,         // its colour factor x texture RGB
 };
 
 fn max3(v: vec3<f32>) -> f32 {
@@ -98,6 +101,14 @@ fn surface_ext(x: ExtSample) -> SurfaceExt {
 #ifdef ANISOTROPY
     if ((t.flags & EXT_ANISOTROPY) != 0u) {
         t.anisotropy = clamp(e.anisotropy.z * x.aniso, 0.0, 1.0);
+    }
+#endif
+    t.dt_factor = 0.0;
+    t.dt_color = vec3<f32>(1.0);
+#ifdef DIFFUSE_TRANSMISSION
+    if ((t.flags & EXT_DIFFUSE_TRANSMISSION) != 0u) {
+        t.dt_factor = clamp(e.diffuse_transmission.a * x.dt.a, 0.0, 1.0);
+        t.dt_color = e.diffuse_transmission.rgb * x.dt.rgb;
     }
 #endif
     t.transmission = 0.0;
@@ -222,6 +233,11 @@ fn brdf_direct_ext(s: Surface, v: vec3<f32>, l: vec3<f32>, light: vec3<f32>) -> 
     let v_dot_h = clamp(dot(v, h), 0.0, 1.0);
     let alpha = s.roughness * s.roughness;
     var diffuse = s.base_color * (n_dot_l / PI);
+#ifdef DIFFUSE_TRANSMISSION
+    if (x.dt_factor > 0.0) {  // the viewer's diffuse_btdf: Lambert of the colour, lit from the other side
+        diffuse = mix(diffuse, x.dt_color * (clamp(-dot(n, l), 0.0, 1.0) / PI), x.dt_factor);
+    }
+#endif
 #ifdef TRANSMISSION
     if (x.transmission > 0.0) {
         diffuse = mix(diffuse, transmission_btdf(s, v, l) * attenuation_ext(x, x.thickness), x.transmission);
@@ -304,11 +320,15 @@ fn ibl_reflectance(f0: vec3<f32>, f90: f32, n_dot_v: f32, roughness: f32) -> vec
 // Everything image-based of an extended surface (the viewer's IBL block), before occlusion:
 // `irradiance` (diffuse, E/pi) and `specular`(n-reflected, prefiltered at the roughness) and `coat` (the
 // clearcoat's prefiltered radiance) are radiance already scaled by the environment intensity (0 without one).
+// `irradiance_back` is the diffuse radiance about -n (diffuse transmission; 0 without it).
 fn shade_ibl_ext(s: Surface, v: vec3<f32>, irradiance: vec3<f32>, specular: vec3<f32>, coat: vec3<f32>,
-                 sheen_light: vec3<f32>) -> vec3<f32> {
+                 sheen_light: vec3<f32>, irradiance_back: vec3<f32>) -> vec3<f32> {
     let x = s.ext;
     let n_dot_v = max(dot(s.normal, v), MIN_DOT);
     var diffuse = irradiance * s.base_color;
+#ifdef DIFFUSE_TRANSMISSION
+    diffuse = mix(diffuse, irradiance_back * x.dt_color, x.dt_factor);
+#endif
 #ifdef TRANSMISSION
     diffuse = mix(diffuse, x.transmitted, x.transmission);
 #endif

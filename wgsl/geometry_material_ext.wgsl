@@ -2,7 +2,7 @@
 // Included by geometry_material.wgsl under MATERIAL_EXT. The factors stay in the MaterialExt row; only
 // texture values are per pixel (1 where a slot has no texture), so the lighting combines them:
 // value = factor x texture (the extensions' definitions). Lobe defines: CLEARCOAT SHEEN SPECULAR
-// IRIDESCENCE TRANSMISSION VOLUME ANISOTROPY (a permutation without one never samples its slots).
+// IRIDESCENCE TRANSMISSION VOLUME ANISOTROPY DIFFUSE_TRANSMISSION (a permutation without one never samples its slots).
 //
 #include "material_ext_sample.wgsl"
 
@@ -75,6 +75,7 @@ fn evaluate_material_ext(in: VsOut, row: u32, ng: vec3<f32>, facing: f32, uv0: U
     x.irid = vec2<f32>(1.0);
     x.aniso_dir = vec3<f32>(0.0);
     x.aniso = 1.0;
+    x.dt = vec4<f32>(1.0);
     let flags = e.info.x;
 #ifdef CLEARCOAT
     if ((flags & EXT_CLEARCOAT) != 0u) {
@@ -105,6 +106,11 @@ fn evaluate_material_ext(in: VsOut, row: u32, ng: vec3<f32>, facing: f32, uv0: U
 #ifdef IRIDESCENCE
     if ((flags & EXT_IRIDESCENCE) != 0u) {
         x.irid = vec2<f32>(ext_tex(e, 9u, uv0, uv1).r, ext_tex(e, 10u, uv0, uv1).g);
+    }
+#endif
+#ifdef DIFFUSE_TRANSMISSION
+    if ((flags & EXT_DIFFUSE_TRANSMISSION) != 0u) {
+        x.dt = vec4<f32>(ext_tex(e, 13u, uv0, uv1).rgb, ext_tex(e, 12u, uv0, uv1).a);
     }
 #endif
 #ifdef ANISOTROPY

@@ -7,12 +7,16 @@ fn ibl_ext_terms(s: Surface, v: vec3<f32>) -> vec3<f32> {
     var specular = vec3<f32>(0.0);
     var coat = vec3<f32>(0.0);
     var sheen = vec3<f32>(0.0);
+    var irradiance_back = vec3<f32>(0.0);
 #ifdef ENV
     var sh: array<vec4<f32>, 9>;
     sh[0] = env_sh.c0; sh[1] = env_sh.c1; sh[2] = env_sh.c2; sh[3] = env_sh.c3; sh[4] = env_sh.c4;
     sh[5] = env_sh.c5; sh[6] = env_sh.c6; sh[7] = env_sh.c7; sh[8] = env_sh.c8;
     let k = frame.env_intensity;
     irradiance = ibl_irradiance_sh(s.normal, sh) * k;
+#ifdef DIFFUSE_TRANSMISSION
+    irradiance_back = ibl_irradiance_sh(-s.normal, sh) * k;
+#endif
 #ifdef ANISOTROPY
     let r = aniso_reflect(s, v);  // the bent normal's reflection (common_brdf_ext.wgsl)
 #else
@@ -27,5 +31,5 @@ fn ibl_ext_terms(s: Surface, v: vec3<f32>) -> vec3<f32> {
     sheen = ibl_specular(env_cube, env_sampler, reflect(-v, s.normal), s.ext.sheen_roughness, frame.env_mips) * k;
 #endif
 #endif
-    return shade_ibl_ext(s, v, irradiance, specular, coat, sheen);
+    return shade_ibl_ext(s, v, irradiance, specular, coat, sheen, irradiance_back);
 }

@@ -4,7 +4,9 @@
 // G-buffer word layout (gb.ext, rgba32uint, 16 B/pixel; decoded in common_brdf_ext.wgsl):
 //   x: material row (bits 0-15) | clearcoat texture R (16-23) | clearcoat roughness texture G (24-31)
 //   y: sheen colour texture rgb (sqrt-encoded unorm8) | sheen roughness texture A    (sheen materials)
+//      diffuse transmission colour texture rgb (sqrt-encoded) | its factor texture A  (else, diffuse transmission)
 //      iridescence texture R | iridescence thickness texture G                        (else)
+//      (a material whose lobes compete for y reads the later ones' textures as 1 in the deferred path)
 //   z: specular colour texture rgb (sqrt-encoded) | specular texture A                (else)
 //      anisotropy direction, world space, octahedral 2 x 16 bits (without an anisotropy texture), or
 //      2 x 12 bits | strength texture B (with one)                                     (anisotropy materials;
@@ -20,6 +22,7 @@ struct ExtSample {
     irid: vec2<f32>,       // iridescence texture R, iridescence thickness texture G
     aniso_dir: vec3<f32>,  // anisotropy direction (world, unit, in the tangent plane of the geometric normal)
     aniso: f32,            // anisotropy strength texture B
+    dt: vec4<f32>,         // diffuse transmission colour texture rgb, factor texture a
 };
 
 // A unit vector as octahedral 2 x 12 bits and an unorm8 (the anisotropy word): ~5e-4 rad steps.
@@ -60,6 +63,8 @@ fn pack_ext(x: ExtSample, flags: u32) -> vec4<u32> {
     var w1 = pack4x8unorm(vec4<f32>(x.irid, 0.0, 0.0));
     if ((flags & EXT_SHEEN) != 0u) {
         w1 = pack_sqrt4(x.sheen);
+    } else if ((flags & EXT_DIFFUSE_TRANSMISSION) != 0u) {
+        w1 = pack_sqrt4(x.dt);
     }
     var w2 = pack_sqrt4(x.specular);
     if ((flags & EXT_ANISOTROPY) != 0u) {
@@ -75,8 +80,11 @@ fn unpack_ext(w: vec4<u32>, flags: u32) -> ExtSample {
     x.cc = vec2<f32>(f32((w.x >> 16u) & 255u), f32(w.x >> 24u)) / 255.0;
     x.sheen = vec4<f32>(1.0);
     x.irid = vec2<f32>(1.0);
+    x.dt = vec4<f32>(1.0);
     if ((flags & EXT_SHEEN) != 0u) {
         x.sheen = unpack_sqrt4(w.y);
+    } else if ((flags & EXT_DIFFUSE_TRANSMISSION) != 0u) {
+        x.dt = unpack_sqrt4(w.y);
     } else {
         x.irid = unpack4x8unorm(w.y).xy;
     }

@@ -102,12 +102,12 @@ MATERIAL = WgslStruct("Material", [
 
 # The PBR extensions of a material (KHR_materials_*; benzin.scene.material_ext), one row per Material row
 # (row 0 and every material without extensions: flags 0). Texture slots are scene.material_ext.EXT_SLOTS.
-EXT_SLOT_COUNT = 12
+EXT_SLOT_COUNT = 14
 MATERIAL_EXT = WgslStruct("MaterialExt", [
     ("info", "vec4<u32>"),  # flags (EXT_*), texcoord-set bits (bit i: slot i uses TEXCOORD_1), sampler bits
                             # of slots 0-4 and 5-9 (6 a slot, as Material.textures1.w)
-    ("info2", "vec4<u32>"),  # sampler bits of slots 10-11, -, -, -
-    ("tex", "array<vec4<u32>, 3>"),  # texture ids of the 12 slots (slot i: tex[i / 4][i % 4])
+    ("info2", "vec4<u32>"),  # sampler bits of slots 10-13, -, -, -
+    ("tex", "array<vec4<u32>, 4>"),  # texture ids of the 14 slots (slot i: tex[i / 4][i % 4])
     ("clearcoat", "vec4<f32>"),  # factor, roughness, normal scale, F0 of the coat (from the ior)
     ("sheen", "vec4<f32>"),  # colour factor, roughness factor
     ("specular", "vec4<f32>"),  # colour factor (may exceed 1), specular factor
@@ -116,10 +116,12 @@ MATERIAL_EXT = WgslStruct("MaterialExt", [
     ("attenuation", "vec4<f32>"),  # attenuation colour, -
     ("iridescence", "vec4<f32>"),  # factor, ior, thickness minimum, thickness maximum (nm)
     ("anisotropy", "vec4<f32>"),  # cos(rotation), sin(rotation), strength, -
+    ("diffuse_transmission", "vec4<f32>"),  # colour factor, factor
     ("xuv", f"array<vec4<f32>, {2 * EXT_SLOT_COUNT}>"),  # KHR_texture_transform: slot i's rows 2i, 2i + 1
 ])
 EXT_FLAGS = {"CLEARCOAT": 1, "SHEEN": 2, "SPECULAR": 4, "TRANSMISSION": 8, "VOLUME": 16, "IRIDESCENCE": 32,
-             "DISPERSION": 64, "ANISOTROPY": 128}
+             "DISPERSION": 64, "ANISOTROPY": 128,
+             "DIFFUSE_TRANSMISSION": 256}
 
 MATERIAL_FLAG_DOUBLE_SIDED = 1
 MATERIAL_FLAG_UNLIT = 2

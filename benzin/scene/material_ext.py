@@ -4,8 +4,9 @@ renderer's material table uploads. Defaults are the specifications' (an absent e
 Each texture is a ``model.TextureRef`` (its ``scale`` carries clearcoatNormalTexture.scale). Which
 channel each texture's value is read from follows the specifications (R: clearcoat, transmission,
 iridescence; G: clearcoat roughness, thickness, iridescence thickness; A: specular, sheen roughness;
-RGB: sheen colour, specular colour; anisotropy: RG the direction in tangent space, B the strength).
-sRGB: sheen colour and specular colour; the rest are linear.
+RGB: sheen colour, specular colour; anisotropy: RG the direction in tangent space, B the strength;
+diffuse transmission: A the factor, RGB the colour). sRGB: sheen, specular and diffuse transmission colour;
+the rest are linear.
 """
 
 from __future__ import annotations
@@ -71,6 +72,14 @@ class Anisotropy:  # KHR_materials_anisotropy
     texture: object = None  # RG: direction (x 2 - 1) in tangent space, B: strength
 
 
+@dataclass
+class DiffuseTransmission:  # KHR_materials_diffuse_transmission
+    factor: float = 0.0  # the share of the diffuse lobe transmitted to the other side (texture A)
+    texture: object = None
+    color: tuple = (1.0, 1.0, 1.0)  # the transmitted light's colour (texture RGB, sRGB)
+    color_texture: object = None
+
+
 # The extension texture slots in the order of the GPU record (render/extraction/material_ext.py) and
 # whether each is sRGB-encoded colour.
 EXT_SLOTS = (
@@ -79,6 +88,7 @@ EXT_SLOTS = (
     ("specular", "texture", False), ("specular", "color_texture", True), ("transmission", "texture", False),
     ("volume", "thickness_texture", False), ("iridescence", "texture", False),
     ("iridescence", "thickness_texture", False), ("anisotropy", "texture", False),
+    ("diffuse_transmission", "texture", False), ("diffuse_transmission", "color_texture", True),
 )
 
 

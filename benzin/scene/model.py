@@ -50,12 +50,13 @@ FEATURE_SHEEN = "SHEEN"
 FEATURE_SPECULAR = "SPECULAR"
 FEATURE_IRIDESCENCE = "IRIDESCENCE"
 FEATURE_ANISOTROPY = "ANISOTROPY"
+FEATURE_DIFFUSE_TRANSMISSION = "DIFFUSE_TRANSMISSION"
 FEATURE_IOR = "IOR"  # a non-default KHR_materials_ior (factor only)
 FEATURE_TRANSMISSION = "TRANSMISSION"
 FEATURE_VOLUME = "VOLUME"
 FEATURE_DISPERSION = "DISPERSION"
 DEFERRED_EXT_FEATURES = frozenset({FEATURE_CLEARCOAT, FEATURE_SHEEN, FEATURE_SPECULAR, FEATURE_IRIDESCENCE,
-                                   FEATURE_IOR, FEATURE_ANISOTROPY})
+                                   FEATURE_IOR, FEATURE_ANISOTROPY, FEATURE_DIFFUSE_TRANSMISSION})
 EXT_FEATURES = DEFERRED_EXT_FEATURES | {FEATURE_TRANSMISSION, FEATURE_VOLUME, FEATURE_DISPERSION}
 
 # Primitive.mode values and how many indices make one element of each.
@@ -129,6 +130,7 @@ class Material:
     volume: object = None  # only with transmission (the spec: volume needs it)
     iridescence: object = None
     anisotropy: object = None  # KHR_materials_anisotropy (needs the tangent frame: TANGENT or generated)
+    diffuse_transmission: object = None  # KHR_materials_diffuse_transmission
     dispersion: float = 0.0  # KHR_materials_dispersion (with volume)
 
     def textures(self):
@@ -181,7 +183,8 @@ class Material:
             return f  # KHR_materials_unlit ignores every lobe
         for name, ext in ((FEATURE_CLEARCOAT, self.clearcoat), (FEATURE_SHEEN, self.sheen),
                           (FEATURE_SPECULAR, self.specular), (FEATURE_IRIDESCENCE, self.iridescence),
-                          (FEATURE_TRANSMISSION, self.transmission), (FEATURE_ANISOTROPY, self.anisotropy)):
+                          (FEATURE_TRANSMISSION, self.transmission), (FEATURE_ANISOTROPY, self.anisotropy),
+                          (FEATURE_DIFFUSE_TRANSMISSION, self.diffuse_transmission)):
             if ext is not None:
                 f.add(name)
         if self.ior != 1.5:

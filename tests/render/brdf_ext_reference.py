@@ -7,6 +7,7 @@ Sample Viewer layers them (see wgsl/common_brdf_ext.wgsl), for one punctual ligh
     clearcoat: mix(c, GGX_coat(N_c), factor F(f0_coat; N_c.V))
     anisotropy: GGX replaced by the anisotropic GGX of KHR_materials_anisotropy (alpha_t = mix(alpha, 1, s^2)
     along the direction t, alpha_b = alpha along b = n x t)
+    diffuse transmission: Lambert N.L replaced by mix(base/pi max(N.L, 0), colour/pi max(-N.L, 0), factor)
 """
 
 from __future__ import annotations
@@ -104,7 +105,8 @@ def iridescence_fresnel(cos1, thickness, film_ior, base_f0, outside=1.0):
 
 def shade_ext(base, metallic, rough, n, v, l, light, ext: dict):
     """Outgoing radiance (..., 3); ``ext`` keys: f0, specular_weight, clearcoat (factor, roughness, f0),
-    sheen (colour, roughness), iridescence (factor, thickness nm, ior), anisotropy (strength, direction (..., 3))."""
+    sheen (colour, roughness), iridescence (factor, thickness nm, ior), anisotropy (strength, direction (..., 3)),
+    diffuse_transmission (factor, colour)."""
     base = np.asarray(base, np.float64)
     h = _unit(l + v)
     v_dot_h = np.clip(_dot(v, h), 0, 1)
@@ -113,6 +115,10 @@ def shade_ext(base, metallic, rough, n, v, l, light, ext: dict):
     w = ext.get("specular_weight", 1.0)
     f0 = np.asarray(ext.get("f0", 0.04), np.float64) * np.ones(3)
     diffuse = base / np.pi * nl
+    if "diffuse_transmission" in ext:  # the diffuse lobe's share lit from the other side, in its colour
+        factor, color = ext["diffuse_transmission"]
+        back = np.asarray(color, np.float64) / np.pi * np.clip(-_dot(n, l), 0, 1)
+        diffuse = diffuse + factor * (back - diffuse)
     spec = ggx(n, v, l, rough * rough)
     if "anisotropy" in ext:
         strength, t = ext["anisotropy"]

@@ -29,7 +29,7 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
     cc, sh, sp, tr, vo, ir = mat.clearcoat, mat.sheen, mat.specular, mat.transmission, mat.volume, mat.iridescence
     for name, ext in (("CLEARCOAT", cc), ("SHEEN", sh), ("SPECULAR", sp), ("TRANSMISSION", tr),
                       ("VOLUME", vo if tr is not None else None), ("IRIDESCENCE", ir),
-                      ("ANISOTROPY", mat.anisotropy)):
+                      ("ANISOTROPY", mat.anisotropy), ("DIFFUSE_TRANSMISSION", mat.diffuse_transmission)):
         if ext is not None and not mat.unlit:
             flags |= EXT_FLAGS[name]
     if vo is not None and mat.dispersion > 0:
@@ -38,8 +38,8 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
     bits = [sampler_bits(refs[i:i + 5]) for i in (0, 5, 10)]
     r["info"] = (flags, uv1, bits[0], bits[1])
     r["info2"] = (bits[2], 0, 0, 0)
-    ids = list(ids) + [NO_TEXTURE] * (12 - len(ids))
-    r["tex"] = np.asarray(ids, np.uint32).reshape(3, 4)
+    ids = list(ids) + [NO_TEXTURE] * (16 - len(ids))
+    r["tex"] = np.asarray(ids, np.uint32).reshape(4, 4)
     ior = mat.ior
     f0 = ((ior - 1) / (ior + 1)) ** 2 if ior > 0 else 1.0  # ior 0: the spec's "infinite" ior, a full mirror
     if cc is not None:
@@ -57,6 +57,9 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
     if mat.anisotropy is not None:
         an = mat.anisotropy
         r["anisotropy"] = (math.cos(an.rotation), math.sin(an.rotation), an.strength, 0.0)
+    if mat.diffuse_transmission is not None:
+        dt = mat.diffuse_transmission
+        r["diffuse_transmission"] = (*dt.color, dt.factor)
     for i, ref in enumerate(refs):
         r["xuv"][2 * i: 2 * i + 2] = uv_rows(ref)
     return r

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import math
 
-from ..material_ext import Anisotropy, Clearcoat, Iridescence, Sheen, Specular, Transmission, Volume
+from ..material_ext import Anisotropy, Clearcoat, DiffuseTransmission, Iridescence, Sheen, Specular, Transmission, Volume
 from .document import Document
 
 PBR_EXTENSIONS = frozenset({
     "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_specular", "KHR_materials_ior",
     "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_iridescence",
     "KHR_materials_dispersion", "KHR_materials_variants", "KHR_materials_anisotropy",
+    "KHR_materials_diffuse_transmission",
 })
 
 
@@ -89,6 +90,16 @@ def parse_material_ext(doc: Document, m: dict, where: str, out, tex):
         out.anisotropy = Anisotropy(strength=_num(doc, e, "anisotropyStrength", w, 0.0, 0.0, 1.0),
                                     rotation=_num(doc, e, "anisotropyRotation", w, 0.0),
                                     texture=tex(e, "anisotropyTexture", w))
+    if isinstance(ext.get("KHR_materials_diffuse_transmission"), dict):
+        e, w = ext["KHR_materials_diffuse_transmission"], base + "KHR_materials_diffuse_transmission"
+        color = doc.numbers(e, "diffuseTransmissionColorFactor", w, 3, (1.0, 1.0, 1.0))
+        if min(color) < 0 or max(color) > 1:
+            doc.fail(w + "/diffuseTransmissionColorFactor", f"diffuseTransmissionColorFactor {list(color)} is "
+                     "outside [0, 1]")
+        out.diffuse_transmission = DiffuseTransmission(
+            factor=_num(doc, e, "diffuseTransmissionFactor", w, 0.0, 0.0, 1.0),
+            texture=tex(e, "diffuseTransmissionTexture", w), color=tuple(color),
+            color_texture=tex(e, "diffuseTransmissionColorTexture", w))
 
 
 def parse_variant_names(doc: Document) -> list:

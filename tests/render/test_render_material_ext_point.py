@@ -1,4 +1,5 @@
-"""KHR_materials_anisotropy against a float64 numpy reference of the extension's BRDF (brdf_ext_reference.py).
+"""KHR_materials_anisotropy and KHR_materials_diffuse_transmission against float64 numpy references of the
+extensions' BRDFs (brdf_ext_reference.py), under a point light.
 
 A unit sphere (uv_sphere(1, 128, 256): its tangent is dP/dphi, T = (-sin phi, 0, -cos phi), bitangent
 N x T towards +v's north) lit by one point light (inverse square, no range) at 96x96; positions and normals
@@ -13,6 +14,8 @@ reference itself moves by 5.9/255 when the normals are perturbed by 1e-4 rad (th
 and the 256-segment mesh's interpolated normals are that far from the analytic ones) and by 18/255 when
 the direction turns by 5e-4 rad (why it gets 16 bits).
 Mask: N.V > 0.2, 2 pixels from the silhouette. The measured errors are printed (docs/rendering.md).
+Diffuse transmission: the same sphere lit from behind (most visible pixels have N.L < 0, the left limb
+N.L > 0) and from the front, bounds as the other lobes (display 2/255, HDR 3/255 x max(1, ref)).
 """
 
 import importlib.util
@@ -23,7 +26,7 @@ import pytest
 
 from benzin.render.settings import Sun
 from benzin.scene import PointLight, Transform, uv_sphere
-from benzin.scene.material_ext import Anisotropy, Clearcoat
+from benzin.scene.material_ext import Anisotropy, Clearcoat, DiffuseTransmission
 
 _spec = importlib.util.spec_from_file_location("brdf_ext_reference", Path(__file__).parent / "brdf_ext_reference.py")
 X = importlib.util.module_from_spec(_spec)
@@ -32,6 +35,7 @@ _spec.loader.exec_module(X)
 SIZE = (96, 96)
 EYE = (0.0, 0.35, 3.5)
 LIGHT = dict(position=(1.6, 1.4, 2.4), color=(1.0, 0.95, 0.9), intensity=18.0)
+BEHIND = dict(LIGHT, position=(-2.2, 0.8, -2.4))
 BASE = (0.6, 0.1, 0.08)
 
 CASES = {  # name -> (metallic, roughness, strength, rotation, (display, HDR) bounds /255)
@@ -64,29 +68,29 @@ def _direction(n, rotation):
     return np.cos(rotation) * t + np.sin(rotation) * b
 
 
-def render(ref, sphere, mat_kw, metallic, rough, geometry="raster", lighting="compute"):
+def render(ref, sphere, mat_kw, metallic, rough, geometry="raster", lighting="compute", light=LIGHT):
     from benzin.scene.model import Primitive
 
     r = ref.renderer(SIZE, lighting=lighting, geometry=geometry, shadows="none")
     cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
     world = ref.world_of((Primitive(**{**sphere.__dict__}), ref.material(BASE, metallic, rough, **mat_kw)))
-    world.create_entity(Transform(translation=np.array(LIGHT["position"])),
-                        PointLight(LIGHT["color"], LIGHT["intensity"], None))
+    world.create_entity(Transform(translation=np.array(light["position"])),
+                        PointLight(light["color"], light["intensity"], None))
     r.render(world, cam, want_hdr=True)
     return r, cam, r.read_hdr()[..., :3].astype(np.float64)
 
 
-def _reference(ref, cam, metallic, rough, ext):
+def _reference(ref, cam, metallic, rough, ext, light=LIGHT):
     p, n, v, covered = _hit(ref, cam)
     mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
-    to_l = np.asarray(LIGHT["position"]) - p[mask]
+    to_l = np.asarray(light["position"]) - p[mask]
     d2 = np.sum(to_l * to_l, -1, keepdims=True)
-    light = np.asarray(LIGHT["color"]) * LIGHT["intensity"] / d2
+    radiance = np.asarray(light["color"]) * light["intensity"] / d2
     base_q, rough_q = ref.srgb8_roundtrip(BASE), float(ref.unorm8(rough))
     ext = dict(ext)
     if "anisotropy" in ext:
         ext["anisotropy"] = (ext["anisotropy"][0], _direction(n[mask], ext["anisotropy"][1]))
-    out = X.shade_ext(base_q, metallic, rough_q, n[mask], v[mask], to_l / np.sqrt(d2), light, ext)
+    out = X.shade_ext(base_q, metallic, rough_q, n[mask], v[mask], to_l / np.sqrt(d2), radiance, ext)
     return mask, out
 
 
@@ -189,3 +193,35 @@ def test_environment_uses_the_bent_normal(ref, sphere, geometry):
           f"{np.abs(want - 1).max():.3f}")
     assert np.abs(want - 1).max() > 0.3, "the bent normal must change the image"
     assert err.max() <= 0.02
+
+
+DT_CASES = {  # name -> (factor, colour, metallic, roughness, light)
+    "dt_half_behind": (0.5, (0.2, 0.9, 0.3), 0.0, 0.5, BEHIND),
+    "dt_full_behind": (1.0, (1.0, 0.5, 0.2), 0.0, 0.8, BEHIND),
+    "dt_half_front": (0.5, (0.2, 0.9, 0.3), 0.0, 0.5, LIGHT),
+}
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("case,geometry", [(c, g) for c in sorted(DT_CASES) for g in ("raster", "visibility")])
+def test_diffuse_transmission_matches_specification(ref, sphere, case, geometry):
+    factor, color, metallic, rough, light = DT_CASES[case]
+    kw = dict(diffuse_transmission=DiffuseTransmission(factor, color=color))
+    r, cam, hdr = render(ref, sphere, kw, metallic, rough, geometry, light=light)
+    assert "DIFFUSE_TRANSMISSION=1" in r.plan.describe()
+    mask, want = _reference(ref, cam, metallic, rough, {"diffuse_transmission": (factor, color)}, light)
+    _, plain = _reference(ref, cam, metallic, rough, {}, light)
+    got = hdr[mask]
+    disp = np.abs(np.clip(got, 0, 1) - np.clip(want, 0, 1))
+    rel = np.abs(got - want) / np.maximum(1.0, want)
+    effect = np.abs(np.clip(want, 0, 1) - np.clip(plain, 0, 1)).max()
+    print(f"\n{case} {geometry}: display max {disp.max() * 255:.3f}/255 mean {disp.mean() * 255:.4f}/255, "
+          f"HDR max {rel.max() * 255:.3f}/255; diffuse transmission changes the image by up to {effect * 255:.1f}/255")
+    assert effect > 20 / 255, "the case must actually exercise the transmitted lobe"
+    assert disp.max() <= 2 / 255 and rel.max() <= 3 / 255
+
+
+@pytest.mark.gpu
+def test_plain_scene_leaves_diffuse_transmission_out(ref, sphere):
+    r, _, _ = render(ref, sphere, dict(anisotropy=Anisotropy(0.5)), 0.0, 0.4)
+    assert "DIFFUSE_TRANSMISSION" not in r.plan.describe()
