@@ -68,7 +68,29 @@ def test_defaults_are_the_specifications(builder, tmp_path):
     assert FEATURE_IOR not in m.features()
 
 
+def test_anisotropy_and_diffuse_transmission_are_read(builder, tmp_path):
+    from benzin.scene.model import FEATURE_ANISOTROPY, FEATURE_DIFFUSE_TRANSMISSION, FEATURE_TANGENTS
+
+    ext = {"KHR_materials_anisotropy": {"anisotropyStrength": 0.6, "anisotropyRotation": 1.2},
+           "KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 0.4,
+                                                  "diffuseTransmissionColorFactor": [0.2, 0.9, 0.3]}}
+    model = load_model(_one_material(builder, tmp_path, {"extensions": ext}, sorted(ext), NORMAL=[[0, 0, 1]] * 3,
+                                     TEXCOORD_0=[[0, 0], [1, 0], [0, 1]]))
+    m, prim = model.materials[0], model.meshes[0].primitives[0]
+    assert (m.anisotropy.strength, m.anisotropy.rotation, m.anisotropy.texture) == (0.6, 1.2, None)
+    assert (m.diffuse_transmission.factor, m.diffuse_transmission.color) == (0.4, (0.2, 0.9, 0.3))
+    # the anisotropy direction lives in the tangent frame: generated (MikkTSpace-style) when the file has none
+    assert prim.tangents is not None and np.allclose(prim.tangents[:, :3], [1, 0, 0], atol=1e-6)
+    assert {FEATURE_ANISOTROPY, FEATURE_DIFFUSE_TRANSMISSION, FEATURE_TANGENTS} <= m.features(prim)
+    d = load_model(_one_material(builder, tmp_path, {"extensions": {"KHR_materials_anisotropy": {}}},
+                                 ["KHR_materials_anisotropy"], name="d.gltf")).materials[-1]
+    assert d.anisotropy.strength == 0.0 and d.anisotropy.rotation == 0.0  # the specification's defaults
+
+
 @pytest.mark.parametrize("ext, value, pointer", [
+    ({"KHR_materials_anisotropy": {"anisotropyStrength": 1.5}}, None, "KHR_materials_anisotropy/anisotropyStrength"),
+    ({"KHR_materials_diffuse_transmission": {"diffuseTransmissionColorFactor": [0, 2, 0]}}, None,
+     "KHR_materials_diffuse_transmission/diffuseTransmissionColorFactor"),
     ({"KHR_materials_clearcoat": {"clearcoatFactor": 1.5}}, None, "KHR_materials_clearcoat/clearcoatFactor"),
     ({"KHR_materials_ior": {"ior": 0.5}}, None, "KHR_materials_ior/ior"),
     ({"KHR_materials_sheen": {"sheenColorFactor": [2, 0, 0]}}, None, "KHR_materials_sheen/sheenColorFactor"),
