@@ -14,6 +14,8 @@ specification; the Khronos sample assets for these extensions are not needed:
 - ``IridescenceTest``: thin films of 200 / 400 / 800 nm (ior 1.3) on a dark dielectric and on a metal.
 - ``AnisotropyTest``: KHR_materials_anisotropy strength 0 / 0.4 / 0.8 / 1 on a dielectric, then rotation
   0 / 45 / 90 degrees and a direction + strength texture on a metal (the uv spheres' tangents: +u).
+- ``DiffuseTransmissionTest``: diffuse transmission factor 0 / 0.5 / 1 (green transmitted colour) on a red
+  base, rough and smooth, lit from behind by the sun (``SETUP_LIGHTS``) and from the front by the point light.
 - ``VariantsTest``: one sphere with KHR_materials_variants "red" / "green" / "blue" mappings.
 """
 
@@ -166,6 +168,18 @@ def anisotropy_test(path) -> Path:
     return b.write(path)
 
 
+def diffuse_transmission_test(path) -> Path:
+    b = GltfBuilder("benzin oracle_ext_models")
+    dt = "KHR_materials_diffuse_transmission"
+    b.extensions |= {dt}
+    for y, rough in ((0.5, 0.7), (-0.5, 0.25)):
+        base = _pbr((0.8, 0.2, 0.1), roughness=rough)
+        _row(b, [b.material({"pbrMetallicRoughness": base, "extensions": {dt: {
+            "diffuseTransmissionFactor": f, "diffuseTransmissionColorFactor": [0.2, 0.9, 0.3]}}})
+            for f in (0.0, 0.5, 1.0)], y)
+    return b.write(path)
+
+
 def variants_test(path) -> Path:
     """One sphere, default grey; variants red / green / blue map its primitive to other materials."""
     from ..scene.primitives import uv_sphere
@@ -191,7 +205,12 @@ EXT_MODELS = {
     "TransmissionTest": transmission_test,
     "IridescenceTest": iridescence_test,
     "AnisotropyTest": anisotropy_test,
+    "DiffuseTransmissionTest": diffuse_transmission_test,
 }
+# Models whose setup replaces framing()'s sun (oracle.py): diffuse transmission needs light from behind
+# (the sun travels towards the camera, from above); the point light stays in front.
+SETUP_SUN = {"DiffuseTransmissionTest": {"type": "directional", "color": [1.0, 1.0, 1.0], "intensity": 3.0,
+                                         "direction": [0.3, -0.4, 1.0]}}
 # Models whose reference image needs the oracle's environment LUTs loaded (its transmission and sheen
 # shaders sample them even without IBL; ../shared/oracle/README.md).
 NEEDS_ENV_LUTS = {"SheenTest", "TransmissionTest"}

@@ -24,7 +24,7 @@ SIZE = 128
 SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures", "ToyCar")
 GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV",
              "ClearcoatTest", "SheenTest", "SpecularIorTest", "TransmissionTest", "IridescenceTest",
-             "AnisotropyTest")
+             "AnisotropyTest", "DiffuseTransmissionTest")
 NAMES = SHARED_MODELS + GENERATED
 
 
@@ -42,6 +42,7 @@ def main(argv=None) -> int:
     sys.path.insert(0, str(HERE.parents[1]))
     from benzin.bench.oracle import framing, needs_env_luts, oracle_config, render_oracle
     from benzin.bench.oracle_cli import SHARED_GLTF
+    from benzin.bench.oracle_ext_models import SETUP_SUN
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("names", nargs="*", default=list(NAMES))
@@ -56,6 +57,8 @@ def main(argv=None) -> int:
                 print(f"skip {name}: not available (shared models at {SHARED_GLTF}?)")
                 continue
             setups[name] = dict(framing(paths[name]), width=SIZE, height=SIZE)
+            if name in SETUP_SUN:  # lit from behind (oracle_ext_models.SETUP_SUN)
+                setups[name]["lights"] = [SETUP_SUN[name]] + setups[name]["lights"][1:]
             cfg = oracle_config(setups[name], str(paths[name]), SIZE, needs_env_luts(paths[name]))
             jobs.append(dict(cfg, path=str(paths[name]),
                              out=str(Path(tmp) / f"{name}.png")))
