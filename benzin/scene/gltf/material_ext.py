@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 
-from ..material_ext import Anisotropy, Clearcoat, DiffuseTransmission, Iridescence, Sheen, Specular, Transmission, Volume
+from ..material_ext import (Anisotropy, Clearcoat, DiffuseTransmission, Iridescence, Sheen, Specular, Transmission,
+                            Volume)
 from .document import Document
 
 PBR_EXTENSIONS = frozenset({
