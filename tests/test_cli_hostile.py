@@ -122,10 +122,10 @@ def test_warnings_are_one_line(tmp_path, capsys):
                              "bufferViews": [{"buffer": 0, "byteLength": 36}],
                              "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
                              "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-                             "extensionsUsed": ["KHR_materials_diffuse_transmission"],
+                             "extensionsUsed": ["KHR_materials_pbrSpecularGlossiness"],
                              "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]}))
     code, out, err = cli(["inspect", p], capsys)
-    assert code == 0 and err.count("\n") == 1 and "KHR_materials_diffuse_transmission" in err, err
+    assert code == 0 and err.count("\n") == 1 and "KHR_materials_pbrSpecularGlossiness" in err, err
 
 
 def test_view_without_a_display_is_an_error_not_an_abort(capsys, monkeypatch):

@@ -120,5 +120,6 @@ def test_scenes_without_extensions_pay_nothing(ref, sphere):
     world = ref.world_of((Primitive(**{**sphere.__dict__}), ref.material(BASE, 0.0, ROUGH)))
     r.render(world, ref.camera(EYE, (0, 0, 0)))
     text = r.describe()
-    for absent in ("gb.ext", "brdf_lut", "SHADE_EXT", "transmission", "MATERIAL_EXT"):
+    for absent in ("gb.ext", "brdf_lut", "SHADE_EXT", "transmission", "MATERIAL_EXT", "ANISOTROPY",
+                   "DIFFUSE_TRANSMISSION"):
         assert absent not in text, absent
