@@ -225,3 +225,17 @@ def test_diffuse_transmission_matches_specification(ref, sphere, case, geometry)
 def test_plain_scene_leaves_diffuse_transmission_out(ref, sphere):
     r, _, _ = render(ref, sphere, dict(anisotropy=Anisotropy(0.5)), 0.0, 0.4)
     assert "DIFFUSE_TRANSMISSION" not in r.plan.describe()
+
+
+@pytest.mark.gpu
+def test_forward_and_fragment_paths_agree(ref, sphere):
+    """Anisotropy and diffuse transmission together: the fragment lighting variant and a BLEND material
+    (forward pass: no G-buffer quantisation) shade like the compute lighting."""
+    kw = dict(anisotropy=Anisotropy(0.8, 0.5), diffuse_transmission=DiffuseTransmission(0.5, color=(0.2, 0.9, 0.3)))
+    _, _, a = render(ref, sphere, kw, 0.0, 0.4)
+    _, _, b = render(ref, sphere, kw, 0.0, 0.4, lighting="fragment")
+    _, _, c = render(ref, sphere, dict(kw, alpha_mode="BLEND"), 0.0, 0.4)
+    covered = ref.erode(a.max(-1) > 0, 2)
+    print(f"\nfragment {np.abs(a - b).max() * 255:.3f}/255, forward {np.abs(a - c)[covered].max() * 255:.3f}/255")
+    assert np.abs(a - b).max() <= 1 / 255
+    assert np.abs(a - c)[covered].max() <= 3 / 255
