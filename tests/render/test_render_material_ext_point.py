@@ -122,7 +122,8 @@ def test_reference_at_strength_zero_is_isotropic_ggx():
     t = X._unit(np.cross(n, rng.normal(size=(2000, 3))))
     for alpha in (0.01, 0.2, 0.7, 1.0):
         a, b = X.ggx_aniso(n, v, l, t, alpha, 0.0), X.ggx(n, v, l, alpha)
-        assert np.allclose(a, b, rtol=1e-12, atol=0), alpha
+        # 1e-10: the isotropic form's 1 - (N.H)^2 (1 - alpha^2) cancels to ~4e-12 relative at alpha 0.01
+        assert np.allclose(a, b, rtol=1e-10, atol=0), alpha
 
 
 @pytest.mark.gpu
