@@ -203,9 +203,10 @@ fn ggx_aniso_lobe(n: vec3<f32>, tb: array<vec3<f32>, 2>, l: vec3<f32>, v: vec3<f
     let f = vec3<f32>(ab * dot(t, h), at * dot(b, h), a2 * n_dot_h);
     let w2 = a2 / max(dot(f, f), 1e-30);
     let d = a2 * w2 * w2 / PI;
-    let gv = n_dot_l * length(vec3<f32>(at * dot(t, v), ab * dot(b, v), n_dot_v));
-    let gl = n_dot_v * length(vec3<f32>(at * dot(t, l), ab * dot(b, l), n_dot_l));
-    return d * (0.5 / max(gv + gl, 1e-12)) * n_dot_l;
+    // (not "gl": naga's GLSL output renames it into the reserved gl_ prefix)
+    let vis_v = n_dot_l * length(vec3<f32>(at * dot(t, v), ab * dot(b, v), n_dot_v));
+    let vis_l = n_dot_v * length(vec3<f32>(at * dot(t, l), ab * dot(b, l), n_dot_l));
+    return d * (0.5 / max(vis_v + vis_l, 1e-12)) * n_dot_l;
 }
 
 // The reflection direction for the environment: the viewer's bent normal (its getIBLRadianceAnisotropy),
