@@ -12,7 +12,8 @@
 //   diffuse transmission: diffuse' = mix(Lambert(base) N.L, Lambert(colour) max(-N.L, 0), factor) (light from
 //   behind a thin surface); the environment's diffuse mixes E(n) base with E(-n) colour likewise
 // Included by common_brdf.wgsl under SHADE_EXT; lobe defines CLEARCOAT SHEEN SPECULAR IRIDESCENCE TRANSMISSION
-// ANISOTROPY DIFFUSE_TRANSMISSION leave out what no material of the permutation has. E(.) is brdf_lut.wgsl's sheen albedo.
+// ANISOTROPY DIFFUSE_TRANSMISSION leave out what no material of the permutation has. E(.) is brdf_lut.wgsl's
+// sheen albedo.
 #include "brdf_lut.wgsl"
 #include "material_ext_sample.wgsl"
 #ifdef IRIDESCENCE
@@ -188,7 +189,8 @@ fn aniso_frame(n: vec3<f32>, dir: vec3<f32>) -> array<vec3<f32>, 2> {
 //   D = a^2 w^2 / pi with a = alpha_t alpha_b, f = (alpha_b T.H, alpha_t B.H, a N.H), w = a / |f|^2
 //   V = 0.5 / (N.L |(alpha_t T.V, alpha_b B.V, N.V)| + N.V |(alpha_t T.L, alpha_b B.L, N.L)|)
 // a w w is evaluated left to right ((a w) stays <= 1 / (N.H)^2), so alpha_b down to ~1e-5 stays finite;
-// alpha_b 0 (a mirror across the grooves) gives 0, as the isotropic lobe at alpha 0.
+// As the extension's sample code and the Sample Renderer: alpha_b is clamped to >= 1e-3 (a roughness-0
+// material keeps a streak of highlight) and V to <= 1 (grazing N.L N.V would exceed the lobe's energy).
 fn ggx_aniso_lobe(n: vec3<f32>, tb: array<vec3<f32>, 2>, l: vec3<f32>, v: vec3<f32>, alpha: f32,
                   strength: f32) -> f32 {
     let t = tb[0];
@@ -198,7 +200,7 @@ fn ggx_aniso_lobe(n: vec3<f32>, tb: array<vec3<f32>, 2>, l: vec3<f32>, v: vec3<f
     let h = safe_normalize(l + v, n);
     let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
     let at = mix(alpha, 1.0, strength * strength);
-    let ab = alpha;
+    let ab = max(alpha, 1e-3);
     let a2 = at * ab;
     let f = vec3<f32>(ab * dot(t, h), at * dot(b, h), a2 * n_dot_h);
     let w2 = a2 / max(dot(f, f), 1e-30);
@@ -206,7 +208,7 @@ fn ggx_aniso_lobe(n: vec3<f32>, tb: array<vec3<f32>, 2>, l: vec3<f32>, v: vec3<f
     // (not "gl": naga's GLSL output renames it into the reserved gl_ prefix)
     let vis_v = n_dot_l * length(vec3<f32>(at * dot(t, v), ab * dot(b, v), n_dot_v));
     let vis_l = n_dot_v * length(vec3<f32>(at * dot(t, l), ab * dot(b, l), n_dot_l));
-    return d * (0.5 / max(vis_v + vis_l, 1e-12)) * n_dot_l;
+    return d * min(0.5 / max(vis_v + vis_l, 1e-12), 1.0) * n_dot_l;
 }
 
 // The reflection direction for the environment: the viewer's bent normal (its getIBLRadianceAnisotropy),

@@ -59,7 +59,8 @@ fn ibl_irradiance_sh(n: vec3<f32>, sh: array<vec4<f32>, 9>) -> vec3<f32> {
 // Mip m of the prefiltered cube holds perceptual roughness m / (mips - 1), so the level is linear
 // in roughness. Returns radiance (unscaled by intensity: multiply by sh[0].w, see sh_packed) to be
 // weighted by the split-sum DFG term, f0 * A + B from ibl_dfg().
-fn ibl_specular(cube: texture_cube<f32>, samp: sampler, r: vec3<f32>, perceptual_roughness: f32, mips: f32) -> vec3<f32> {
+fn ibl_specular(cube: texture_cube<f32>, samp: sampler, r: vec3<f32>, perceptual_roughness: f32,
+                mips: f32) -> vec3<f32> {
     let dir = select(vec3<f32>(0.0, 1.0, 0.0), r, dot(r, r) > 1e-30);
     let lod = clamp(perceptual_roughness, 0.0, 1.0) * max(mips - 1.0, 0.0);
     let c = textureSampleLevel(cube, samp, dir, lod).rgb;

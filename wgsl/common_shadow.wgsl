@@ -6,9 +6,9 @@
 //
 // Positions are in the camera's view space (ShadowView.light_from_view was composed in float64 on
 // the CPU: light_from_world @ world_from_view, which is camera_relative.rebase's translation between
-// the two eyes), so nothing here sees a large world coordinate, wherever the scene lies. Each view stores reversed-Z depth:
-// ortho (sun cascades) depth = (far - dist) / (far - near); perspective depth = near / dist, dist
-// being the distance along the light's axis.
+// the two eyes), so nothing here sees a large world coordinate, wherever the scene lies. Each view stores
+// reversed-Z depth: ortho (sun cascades) depth = (far - dist) / (far - near); perspective depth =
+// near / dist, dist being the distance along the light's axis.
 //
 // Bias (ShadowInfo.bias, in texels of the view at the receiver; theta = angle between normal and light):
 //   normal offset: the receiver moves along its normal by normal_bias x texel x sin(theta);

@@ -1,8 +1,9 @@
 // equirect_to_cube: resample the equirect radiance map into mip 0 of a cube (one invocation per
 // face texel, z = face). Cube views cannot be storage bindings, so the cube is written through a
 // 2d-array view of mip 0 (6 layers). The same texels also go to `dst_copy`, a single-mip scratch
-// cube that the first downsample reads (see env_downsample.wgsl for why). SS x SS stratified samples per texel (a define) keep a small
-// cube from aliasing a large equirect; the box average is what the texel's footprint integrates.
+// cube that the first downsample reads (see env_downsample.wgsl for why). SS x SS stratified samples per
+// texel (a define) keep a small cube from aliasing a large equirect; the box average is what the texel's
+// footprint integrates.
 #include "common_ibl.wgsl"
 
 #ifndef SS

@@ -36,7 +36,8 @@ fn prefilter(@builtin(global_invocation_id) id: vec3<u32>) {
     let max_lod = params.src_mips - 1.0;
     if (params.roughness <= 0.0) {  // alpha = 0 is a mirror: the lobe is a delta along n
         let c = textureSampleLevel(src, src_sampler, n, base_lod).rgb;
-        textureStore(dst, vec2<i32>(id.xy), i32(id.z), vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(IBL_F16_MAX)), 1.0));
+        let clamped = clamp(c, vec3<f32>(0.0), vec3<f32>(IBL_F16_MAX));
+        textureStore(dst, vec2<i32>(id.xy), i32(id.z), vec4<f32>(clamped, 1.0));
         return;
     }
     let a = params.roughness * params.roughness;

@@ -102,7 +102,7 @@ def run_upload(device, count: int = UPLOAD_LIGHTS, repeats: int = 7) -> dict:
     arr = next(a for _, a in world.get_component(L.PointLightArray))
 
     def timed(change):
-        wall, cpu = [], []
+        wall, cpu, done = [], [], []
         for _ in range(repeats):
             change()
             lb.buffer.read(np.uint8, 0, 16)  # waits for the GPU (a mapped read-back)
@@ -110,8 +110,13 @@ def run_upload(device, count: int = UPLOAD_LIGHTS, repeats: int = 7) -> dict:
             lb.update(world, ts, 0.0)
             wall.append((time.perf_counter() - t0) * 1e3)
             cpu.append((time.process_time() - c0) * 1e3)
+            # until the GPU has done it too: the position split's dispatch (and on a CPU adapter the copy)
+            # runs after update() returns; done_ms counts it (plus one 16-byte read-back)
+            lb.buffer.read(np.uint8, 0, 16)
+            done.append((time.perf_counter() - t0) * 1e3)
         return {"median_ms": round(statistics.median(wall), 3), "max_ms": round(max(wall), 3),
-                "cpu_ms": round(statistics.median(cpu), 3), "bytes": lb.last_upload["bytes"]}
+                "cpu_ms": round(statistics.median(cpu), 3), "done_ms": round(statistics.median(done), 3),
+                "bytes": lb.last_upload["bytes"]}
 
     t0 = time.perf_counter()
     lb.update(world, ts, 0.0)

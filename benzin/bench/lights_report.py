@@ -59,8 +59,9 @@ def markdown(res) -> list:
     u = res.get("upload")
     if u:
         rows = [u["all_fields"], u["positions"], u["unchanged"]]
-        out += [f"### Light upload ({u['lights']:,}-light PointLightArray: wall ms / process CPU ms, bytes)\n",
+        out += [f"### Light upload ({u['lights']:,}-light PointLightArray: wall ms / process CPU ms / wall ms "
+                "until the GPU has done it, bytes)\n",
                 _table(["first", "all fields changed", "positions changed (GPU split)", "nothing changed"],
-                       [[f(u["first_ms"])] + [f"{f(r['median_ms'])} / {f(r.get('cpu_ms'))}, {r['bytes']:,} B"
-                                              for r in rows]])]
+                       [[f(u["first_ms"])] + [f"{f(r['median_ms'])} / {f(r.get('cpu_ms'))} / {f(r.get('done_ms'))}, "
+                                              f"{r['bytes']:,} B" for r in rows]])]
     return out

@@ -43,19 +43,20 @@ def ggx(n, v, l, alpha):
 def ggx_aniso(n, v, l, t, alpha, strength):
     """D V N.L of KHR_materials_anisotropy's lobe about n, direction t (unit, orthogonal to n): the
     specification's D = a^2 w^2 / pi, f = (ab T.H, at B.H, a N.H), w = a / |f|^2, a = at ab, and
-    V = 0.5 / (N.L |(at T.V, ab B.V, N.V)| + N.V |(at T.L, ab B.L, N.L)|)."""
+    V = min(0.5 / (N.L |(at T.V, ab B.V, N.V)| + N.V |(at T.L, ab B.L, N.L)|), 1), ab = max(alpha, 1e-3)
+    (the extension's sample code clamps V to [0, 1]; the Sample Renderer clamps alpha_b to [0.001, 1])."""
     b = np.cross(n, t)
     h = _unit(l + v)
     nl = np.clip(_dot(n, l), 0, 1)
     nv = np.maximum(_dot(n, v), 1e-4)
     at = alpha + (1 - alpha) * strength * strength
-    ab = alpha
+    ab = np.maximum(alpha, 1e-3)
     a2 = at * ab
     f2 = (ab * _dot(t, h)) ** 2 + (at * _dot(b, h)) ** 2 + (a2 * np.clip(_dot(n, h), 0, 1)) ** 2
     d = a2 ** 3 / f2 ** 2 / np.pi
     gv = nl * np.sqrt((at * _dot(t, v)) ** 2 + (ab * _dot(b, v)) ** 2 + nv ** 2)
     gl = nv * np.sqrt((at * _dot(t, l)) ** 2 + (ab * _dot(b, l)) ** 2 + nl ** 2)
-    return d * 0.5 / (gv + gl) * nl
+    return d * np.minimum(0.5 / (gv + gl), 1.0) * nl
 
 
 def schlick(f0, f90, c):

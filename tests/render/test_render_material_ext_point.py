@@ -115,15 +115,23 @@ def test_anisotropy_matches_specification(ref, sphere, case, geometry):
 
 
 def test_reference_at_strength_zero_is_isotropic_ggx():
-    """The float64 formulas themselves: strength 0 is the isotropic GGX lobe (any direction in the plane)."""
+    """The float64 formulas themselves: strength 0 is the isotropic GGX lobe (any direction in the plane)
+    wherever the extension's clamp of V at 1 is inactive (the shader takes the isotropic branch at strength 0;
+    where V > 1, grazing N.L N.V, the anisotropic lobe is the clamped one)."""
     rng = np.random.default_rng(3)
     n = np.tile([0.0, 0.0, 1.0], (2000, 1))
     v, l = (X._unit(rng.normal(size=(2000, 3)) * [1, 1, 0] + [0, 0, 1.2]) for _ in range(2))
     t = X._unit(np.cross(n, rng.normal(size=(2000, 3))))
+    nl, nv = np.clip(X._dot(n, l), 0, 1), np.maximum(X._dot(n, v), 1e-4)
     for alpha in (0.01, 0.2, 0.7, 1.0):
         a, b = X.ggx_aniso(n, v, l, t, alpha, 0.0), X.ggx(n, v, l, alpha)
+        a2 = alpha * alpha
+        vis = 0.5 / (nl * np.sqrt(nv * nv * (1 - a2) + a2) + nv * np.sqrt(nl * nl * (1 - a2) + a2))
+        free = vis <= 1.0
+        assert free.mean() > 0.5 and ((~free).any() or alpha > 0.5), alpha  # both regimes where V can pass 1
         # 1e-10: the isotropic form's 1 - (N.H)^2 (1 - alpha^2) cancels to ~4e-12 relative at alpha 0.01
-        assert np.allclose(a, b, rtol=1e-10, atol=0), alpha
+        assert np.allclose(a[free], b[free], rtol=1e-10, atol=0), alpha
+        assert np.allclose(a[~free], (b / vis)[~free], rtol=1e-10, atol=0), alpha  # the clamped lobe: V = 1
 
 
 @pytest.mark.gpu

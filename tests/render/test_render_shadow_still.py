@@ -82,3 +82,30 @@ def test_a_still_frame_writes_no_shadow_buffer(ref, monkeypatch, sun):
     moved = shadow_writes(writes(monkeypatch, lambda: r.render(w, cam2)))
     assert "lights" in moved and "shadow views" in moved and "shadow views (render)" in moved
     assert shadow_writes(writes(monkeypatch, lambda: r.render(w, cam2))) == {}
+
+
+def test_an_upload_that_keeps_shadow_words_still_clears_the_old_assignment():
+    """A light shadowed last frame and not now must get NO_SHADOW back even when the frame's upload did not
+    rewrite its record (the GPU position split and a clean entity segment keep the shadow words): otherwise
+    it samples an atlas tile that another light owns. CPU only: the light buffer is a recorder."""
+    from types import SimpleNamespace
+
+    from benzin.render.gpu_structs import LIGHT, NO_SHADOW
+    from benzin.render.shadows.system import SHADOW, ShadowSystem
+
+    writes = {}
+    buffer = SimpleNamespace(write=lambda data, offset: writes.__setitem__(offset, int(data[0])))
+    lights = SimpleNamespace(buffer=buffer, version=1, count=8)
+    system = ShadowSystem(device=None)
+    system._patch_lights(lights, {3: 0, 5: 6})
+    assert writes == {3 * LIGHT.size + SHADOW * 4: 0, 5 * LIGHT.size + SHADOW * 4: 6}
+    writes.clear()
+    lights.version = 2  # an upload happened; light 3 is no longer shadowed, light 5 keeps its views
+    system._patch_lights(lights, {5: 6})
+    assert writes[3 * LIGHT.size + SHADOW * 4] == NO_SHADOW
+    assert writes[5 * LIGHT.size + SHADOW * 4] == 6
+    writes.clear()
+    lights.count = 4  # fewer lights: light 5's record is past the buffer's end and is never written
+    lights.version = 3
+    system._patch_lights(lights, {1: 2})
+    assert writes == {1 * LIGHT.size + SHADOW * 4: 2}

@@ -102,8 +102,8 @@ class LightBuffer:
         self.sun_shadow = True  # whether that light asks for shadows
         # For the shadow system (render/shadows/): the light entities' spot cones and which ask for shadows
         # (PointLightArray lights never ask; ``important_lights`` may still pick them), and a version that
-        # bumps whenever records are written again (their shadow words are NO_SHADOW then: the shadow system
-        # patches them).
+        # bumps whenever records are written again (a rewritten record's shadow word is NO_SHADOW, a GPU
+        # position split keeps it: the shadow system rewrites the words it assigned before and now).
         self.entity_spots = SPOT.zeros(0)
         self.entity_wants_shadow = np.zeros(0, bool)
         self.version = 0
@@ -221,7 +221,7 @@ class LightBuffer:
                     self.buffer.write(seg.cpu_records(), offset * LIGHT.size)
                     uploaded += seg.records.nbytes
                 offset += len(seg.records)
-        self.version += bool(full or uploaded)  # records written again: their shadow words are NO_SHADOW
+        self.version += bool(full or uploaded)  # records written again (the shadow system rewrites its words)
         self.last_upload = {"bytes": uploaded, "pack_ms": round((t1 - t0) * 1e3, 3),
                             "upload_ms": round((time.perf_counter() - t1) * 1e3, 3), "gpu_split": len(on_gpu)}
         return self.count

@@ -285,17 +285,18 @@ class ShadowSystem:
         return hit
 
     def _patch_lights(self, lights, assigned: dict):
-        """Write the shadow word (its first view, or NO_SHADOW) of the entity records whose assignment changed
-        (all after the entity segment was written again: it holds NO_SHADOW then)."""
+        """Write the shadow word (its first view, or NO_SHADOW) of the records whose assignment changed; after
+        any upload (a new ``lights.version``) every record assigned before or now, since an upload does not
+        rewrite every record (the GPU position split and a clean entity segment keep their shadow words)."""
         if lights.buffer is None:
             self._assigned = {}
             return
         fresh = lights.version != self._lights_version
-        old = {} if fresh else self._assigned
+        old = self._assigned
         field = SHADOW * 4  # the record's shadow word (extraction/lights.py columns)
         for i in set(old) | set(assigned):
             value = assigned.get(i, NO_SHADOW)
-            if old.get(i, NO_SHADOW) != value or (fresh and value != NO_SHADOW):
+            if i < lights.count and (fresh or old.get(i, NO_SHADOW) != value):
                 lights.buffer.write(np.array([value], np.uint32), offset=i * LIGHT.size + field)
         self._assigned, self._lights_version = assigned, lights.version
 
