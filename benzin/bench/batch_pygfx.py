@@ -12,8 +12,9 @@ from __future__ import annotations
 import json
 import sys
 import time
-import traceback
 from pathlib import Path
+
+from .child import run_and_report
 
 
 def run(cfg) -> dict:
@@ -71,14 +72,7 @@ def run(cfg) -> dict:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    cfg = json.loads(Path(argv[0]).read_text())
-    try:
-        res = run(cfg)
-    except BaseException as exc:  # noqa: BLE001 - report pygfx's own failure as the row's error
-        res = {"error": f"{type(exc).__name__}: {str(exc).strip().splitlines()[:1]}"[:400],
-               "traceback": traceback.format_exc(limit=4)[-2000:]}
-    print("BENCH_JSON " + json.dumps(res), flush=True)
-    return 0
+    return run_and_report(run, json.loads(Path(argv[0]).read_text()))
 
 
 if __name__ == "__main__":

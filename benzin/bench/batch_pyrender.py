@@ -23,8 +23,9 @@ import json
 import os
 import sys
 import time
-import traceback
 from pathlib import Path
+
+from .child import first_line, run_and_report
 
 OUTPUTS = ("color", "depth", "instance")  # what this loop can write
 
@@ -66,12 +67,12 @@ def open_renderer(size: int):
     try:
         import pyrender
     except Exception as exc:  # noqa: BLE001 - PyOpenGL failing to load its platform's library (libEGL, libOSMesa)
-        return None, f"pyrender's OpenGL platform {platform} not available ({type(exc).__name__}: {_first_line(exc)})"
+        return None, f"pyrender's OpenGL platform {platform} not available ({type(exc).__name__}: {first_line(exc)})"
     try:
         renderer = pyrender.OffscreenRenderer(size, size)
     except Exception as exc:  # noqa: BLE001 - no EGL display / no libOSMesa: the row is skipped, not failed
         return None, f"no OpenGL context for pyrender on PYOPENGL_PLATFORM={platform} ({type(exc).__name__}: " \
-                     f"{_first_line(exc)})"
+                     f"{first_line(exc)})"
     try:
         from OpenGL.GL import glDeleteTextures, glGenTextures
 
@@ -84,11 +85,6 @@ def open_renderer(size: int):
         return None, f"pyrender cannot draw with PyOpenGL {OpenGL.__version__} on Python {py} " \
                      f"({type(exc).__name__}); pip install 'PyOpenGL==3.1.10'"
     return renderer, None
-
-
-def _first_line(exc) -> str:
-    text = str(exc).strip().splitlines()
-    return (text[0] if text else "")[:200]
 
 
 def load_scene(pyrender, trimesh, path, bg, ambient):
@@ -185,14 +181,7 @@ def _version(dist: str) -> str:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    cfg = json.loads(Path(argv[0]).read_text())
-    try:
-        res = run(cfg)
-    except BaseException as exc:  # noqa: BLE001 - report pyrender's own failure as the row's error
-        res = {"error": f"{type(exc).__name__}: {_first_line(exc)}"[:400],
-               "traceback": traceback.format_exc(limit=4)[-2000:]}
-    print("BENCH_JSON " + json.dumps(res), flush=True)
-    return 0
+    return run_and_report(run, json.loads(Path(argv[0]).read_text()))
 
 
 if __name__ == "__main__":

@@ -150,6 +150,17 @@ def pixel_rays(cam, w, h):
     return eye, d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
+def unit_sphere_hits(cam, w, h):
+    """Analytic hits of every pixel ray on the unit sphere at the origin: positions, normals, view vectors
+    (H, W, 3) and coverage (H, W), float64."""
+    eye, d = pixel_rays(cam, w, h)
+    b = d @ eye
+    disc = b * b - (eye @ eye - 1.0)
+    t = -b - np.sqrt(np.maximum(disc, 0))
+    p = eye + d * t[..., None]
+    return p, p / np.linalg.norm(p, axis=-1, keepdims=True), -d, disc > 0
+
+
 def camera_rays(cam, w, h):
     """(origins (H, W, 3), unit directions (H, W, 3)) of every pixel centre's camera ray, float64, for
     perspective (origins at the eye) and orthographic (origins on the near plane) cameras alike."""

@@ -53,16 +53,6 @@ def sphere():
     return uv_sphere(1.0, 128, 256)
 
 
-def _hit(ref, cam):
-    """Analytic unit-sphere hits of every pixel ray: positions, normals, view vectors, coverage."""
-    eye, d = ref.pixel_rays(cam, *SIZE)
-    b = d @ eye
-    disc = b * b - (eye @ eye - 1.0)
-    t = -b - np.sqrt(np.maximum(disc, 0))
-    p = eye + d * t[..., None]
-    return p, p / np.linalg.norm(p, axis=-1, keepdims=True), -d, disc > 0
-
-
 def render(ref, sphere, mat_kw, geometry="raster", lighting="compute"):
     from benzin.scene.model import Primitive
 
@@ -81,7 +71,7 @@ def test_lobe_matches_specification(ref, sphere, case, geometry):
     r, cam, hdr = render(ref, sphere, mat_kw, geometry)
     lighting = next(p for p in r.plan.describe().splitlines() if " lighting " in p)
     assert "SHADE_EXT=1" in lighting and "gb.ext" in r.plan.describe()
-    p, n, v, covered = _hit(ref, cam)
+    p, n, v, covered = ref.unit_sphere_hits(cam, *SIZE)
     mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
     l = -np.asarray(SUN.direction, np.float64)
     l = np.broadcast_to(l / np.linalg.norm(l), n.shape)

@@ -51,15 +51,6 @@ def sphere():
     return uv_sphere(1.0, 128, 256)
 
 
-def _hit(ref, cam):
-    eye, d = ref.pixel_rays(cam, *SIZE)
-    b = d @ eye
-    disc = b * b - (eye @ eye - 1.0)
-    t = -b - np.sqrt(np.maximum(disc, 0))
-    p = eye + d * t[..., None]
-    return p, p / np.linalg.norm(p, axis=-1, keepdims=True), -d, disc > 0
-
-
 def _direction(n, rotation):
     """uv_sphere's tangent frame at unit normals n, the direction rotated from T towards B."""
     phi = np.arctan2(-n[..., 2], n[..., 0])
@@ -81,7 +72,7 @@ def render(ref, sphere, mat_kw, metallic, rough, geometry="raster", lighting="co
 
 
 def _reference(ref, cam, metallic, rough, ext, light=LIGHT):
-    p, n, v, covered = _hit(ref, cam)
+    p, n, v, covered = ref.unit_sphere_hits(cam, *SIZE)
     mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
     to_l = np.asarray(light["position"]) - p[mask]
     d2 = np.sum(to_l * to_l, -1, keepdims=True)
@@ -192,7 +183,7 @@ def test_environment_uses_the_bent_normal(ref, sphere, geometry):
         world.create_entity(Environment(sky))
         r.render(world, cam, want_hdr=True)
         images.append(r.read_hdr()[..., :3].astype(np.float64))
-    p, n, v, covered = _hit(ref, cam)
+    p, n, v, covered = ref.unit_sphere_hits(cam, *SIZE)
     mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
     nm, vm = n[mask], v[mask]
     want = (0.6 + 0.4 * _bent_reflection(nm, vm, _direction(nm, rotation), strength, 0.0)[:, 1]) / (

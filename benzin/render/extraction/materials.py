@@ -19,7 +19,8 @@ from PIL import Image as PILImage
 
 from ...color import linear_to_srgb, srgb_to_linear
 from ...gpu.buffer import STORAGE, Buffer
-from ...gpu.descriptors import DescriptorManager, mip_levels
+from ...gpu.descriptors import DescriptorManager
+from ...gpu.mips import mip_levels
 from ...scene.material_ext import ext_texture_refs
 from ...scene.model import DEFAULT_MATERIAL
 from ...workers import thread_map
