@@ -5,7 +5,7 @@ original float64 steps. No GPU needed."""
 import numpy as np
 
 from benzin import color
-from benzin.gpu import descriptors
+from benzin.gpu import mips
 
 
 def test_srgb8_tables_reproduce_the_float64_encode_at_every_threshold():
@@ -29,8 +29,8 @@ def _reference_chain(level0, srgb):
     if srgb:
         lin[..., 3] = level0[..., 3] * (1.0 / 255.0)
     out = []
-    for _ in range(1, descriptors.mip_count(*level0.shape[1::-1])):
-        lin = descriptors._box2x2(lin)
+    for _ in range(1, mips.mip_count(*level0.shape[1::-1])):
+        lin = mips._box2x2(lin)
         enc = lin.copy()
         if srgb:
             enc[..., :3] = color.linear_to_srgb(enc[..., :3])
@@ -42,7 +42,7 @@ def test_mip_chains_are_unchanged():
     rng = np.random.default_rng(3)
     img = rng.integers(0, 256, (64, 32, 4), dtype=np.uint8)
     for fmt, srgb in (("rgba8unorm-srgb", True), ("rgba8unorm", False)):
-        got, want = descriptors.mip_levels(img, fmt), _reference_chain(img, srgb)
+        got, want = mips.mip_levels(img, fmt), _reference_chain(img, srgb)
         assert len(got) == len(want) == 6
         for level, (g, w) in enumerate(zip(got, want), start=1):
             assert np.array_equal(g, w), f"{fmt} mip {level}"
