@@ -8,14 +8,21 @@ on ``platformdirs``, which the GPU hosts' package kit lacks). Layout::
 
     <cache>/wgsl/ab/ab12....bzc        preprocessed WGSL + line map (gpu/shaders.py)
     <cache>/env/cd/cd34....bzc         prefiltered environment cubes + SH (render/environment/disk.py)
+    <cache>/images/ef/ef56....bzc      decoded glTF images (scene/gltf/image_cache.py; size-bounded)
+    <cache>/texture-levels/...         their resized mip chains (render/extraction/texture_levels.py; bounded)
     <cache>/driver/nvidia, driver/mesa the drivers' own shader/pipeline caches (gpu/driver_cache.py)
 
-An entry file is ``BZC1`` + a JSON header (the full key, the payload's length and BLAKE2b digest) +
-the payload. ``put`` writes a temporary file beside the entry and ``os.replace``-s it into place,
-so concurrent processes only ever see a whole old or a whole new entry (two writers of one key
-both write valid data; the last rename wins). ``get`` checks magic, key, length and digest: a
-torn, truncated or foreign file is deleted and reported as a miss, so the caller rebuilds it. No
-cache error (read-only disk, full disk, permissions) ever reaches the caller.
+An entry file is ``BZC1`` + a JSON header (the full key, the payload's length and SHA-256 digest; entries of
+earlier versions carry a BLAKE2b one, still read) + the payload (SHA-256: 3x BLAKE2b's speed where the CPU
+has SHA instructions, and a warm texture load checks ~100 MB). ``put`` writes a temporary file beside the
+entry and ``os.replace``-s it into place, so concurrent processes only ever see a whole old or a whole new
+entry (two writers of one key both write valid data; the last rename wins). ``get`` checks magic, key,
+length and digest: a torn, truncated or foreign file is deleted and reported as a miss, so the caller
+rebuilds it. No cache error (read-only disk, full disk, permissions) ever reaches the caller. A namespace
+made with ``max_bytes`` stays under it: after each write the least recently used entries (a hit refreshes an
+entry's mtime) are deleted, with temporary files older than an hour (a writer killed mid-write). The digest
+finds damage, not forgery: whoever can write the cache folder can also write the drivers' shader caches in
+it; callers still check what an entry decodes to (shapes, dtypes) before using it.
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ import os
 import struct
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -60,6 +68,16 @@ def digest(data: bytes) -> str:
     return hashlib.blake2b(data, digest_size=20).hexdigest()
 
 
+def content_digest(data) -> str:
+    """SHA-256 of a bytes-like object (a numpy array's buffer too): large content keys and payload checks."""
+    return hashlib.sha256(memoryview(data).cast("B")).hexdigest()
+
+
+# the payload digests an entry header may name (first: what ``put`` writes)
+_PAYLOAD_DIGESTS = {"sha256": content_digest, "blake2b": digest}
+STALE_TMP_S = 3600.0
+
+
 def file_digest(path) -> tuple[str, int]:
     """(``digest`` of a file's bytes, its size), read in 1 MiB blocks (an 8k HDRI is not held in memory)."""
     h, size = hashlib.blake2b(digest_size=20), 0
@@ -71,12 +89,14 @@ def file_digest(path) -> tuple[str, int]:
 
 
 class DiskCache:
-    """One namespace of the cache (``wgsl``, ``env``): ``get(key) -> bytes | None``, ``put(key, bytes)``."""
+    """One namespace of the cache (``wgsl``, ``env``): ``get(key) -> bytes | None``, ``put(key, bytes)``;
+    ``max_bytes``: the namespace's size bound (None: unbounded)."""
 
-    def __init__(self, namespace: str, root: Path | None = None):
+    def __init__(self, namespace: str, root: Path | None = None, max_bytes: int | None = None):
         self.namespace = namespace
         self._root = root
-        self.hits = self.misses = self.writes = self.rebuilt = 0
+        self.max_bytes = max_bytes
+        self.hits = self.misses = self.writes = self.rebuilt = self.evicted = 0
 
     @property
     def folder(self) -> Path | None:
@@ -110,13 +130,18 @@ class DiskCache:
             self.misses += 1
             return None
         self.hits += 1
+        if self.max_bytes is not None:
+            try:
+                os.utime(path)  # recently used: evicted last
+            except OSError:
+                pass
         return payload
 
     def put(self, key: str, payload: bytes) -> bool:
         path = self.path(key)
         if path is None:
             return False
-        header = json.dumps({"key": key, "size": len(payload), "blake2b": digest(payload)}).encode()
+        header = json.dumps({"key": key, "size": len(payload), "sha256": content_digest(payload)}).encode()
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem[:8]}.", suffix=".tmp")
@@ -135,7 +160,34 @@ class DiskCache:
             _log.warning("benzin cache: cannot write %s (%s); continuing without it", path, exc)
             return False
         self.writes += 1
+        if self.max_bytes is not None:
+            self._evict(path)
         return True
+
+    def _evict(self, keep: Path) -> None:
+        """Delete least recently used entries (never ``keep``, just written) until under ``max_bytes``."""
+        entries, total, now = [], 0, time.time()
+        try:
+            for sub in os.scandir(self.folder):
+                if not sub.is_dir():
+                    continue
+                for e in os.scandir(sub.path):
+                    st = e.stat()
+                    if e.name.endswith(".tmp"):
+                        if now - st.st_mtime > STALE_TMP_S:
+                            _unlink(e.path)
+                        continue
+                    total += st.st_size
+                    if e.path != str(keep):
+                        entries.append((st.st_mtime, st.st_size, e.path))
+        except OSError:
+            return
+        for _, size, p in sorted(entries):
+            if total <= self.max_bytes:
+                break
+            if _unlink(p):
+                total -= size
+                self.evicted += 1
 
     # --- numpy arrays (np.savez: no pickles are ever loaded from the cache) -----------------------
     def get_arrays(self, key: str) -> dict | None:
@@ -161,15 +213,26 @@ class DiskCache:
         return self.put(key, buf.getvalue())
 
 
+def _unlink(path) -> bool:
+    try:
+        os.unlink(path)
+        return True
+    except OSError:
+        return False
+
+
 def _unpack(raw: bytes, key: str) -> bytes | None:
     try:
         if raw[:4] != MAGIC:
             return None
         (n,) = struct.unpack("<I", raw[4:8])
         header = json.loads(raw[8:8 + n])
-        payload = raw[8 + n:]
-        if header.get("key") != key or header.get("size") != len(payload) or header.get("blake2b") != digest(payload):
+        payload = memoryview(raw)[8 + n:]
+        if header.get("key") != key or header.get("size") != len(payload):
             return None
-        return payload
+        name = next((k for k in _PAYLOAD_DIGESTS if k in header), None)
+        if name is None or header[name] != _PAYLOAD_DIGESTS[name](payload):
+            return None
+        return payload.tobytes()
     except Exception:  # noqa: BLE001  (any malformed header is a damaged entry)
         return None

@@ -102,3 +102,38 @@ def test_concurrent_writers_never_show_a_torn_entry(tmp_path):
     assert c.rebuilt == 0  # never a damaged file, only whole ones
     assert c.get(key_text("shared")) is not None
     assert not list((tmp_path / "t").rglob("*.tmp"))  # no temporary file left behind
+
+
+def test_a_bounded_namespace_evicts_the_least_recently_used(tmp_path):
+    c = DiskCache("t", root=tmp_path)
+    keys = [key_text("k", i) for i in range(4)]
+    c.put(keys[0], bytes(1000))
+    c.max_bytes = 3 * c.path(keys[0]).stat().st_size  # room for three entries
+    for i, k in enumerate(keys[:3]):
+        assert c.put(k, bytes(1000))
+        os.utime(c.path(k), (1000.0 + i, 1000.0 + i))  # written in order, seconds apart
+    assert c.get(keys[0]) is not None  # a hit: now the most recently used
+    stale = c.path(keys[0]).parent / ".dead.tmp"
+    stale.write_bytes(b"x")
+    os.utime(stale, (1.0, 1.0))  # a writer killed mid-write long ago
+    assert c.put(keys[3], bytes(1000))
+    assert c.get(keys[1]) is None and c.evicted == 1  # the oldest untouched one went
+    assert all(c.get(k) is not None for k in (keys[0], keys[2], keys[3]))
+    assert not stale.exists()
+
+
+def test_entries_with_a_blake2b_digest_are_still_read(tmp_path):
+    import json
+    import struct
+
+    from benzin.cache import MAGIC, digest
+
+    c = DiskCache("t", root=tmp_path)
+    key, payload = key_text("old"), b"older entry"
+    header = json.dumps({"key": key, "size": len(payload), "blake2b": digest(payload)}).encode()
+    c.path(key).parent.mkdir(parents=True)
+    c.path(key).write_bytes(MAGIC + struct.pack("<I", len(header)) + header + payload)
+    assert c.get(key) == payload
+    header = json.dumps({"key": key, "size": len(payload)}).encode()  # no digest at all: damaged
+    c.path(key).write_bytes(MAGIC + struct.pack("<I", len(header)) + header + payload)
+    assert c.get(key) is None and c.rebuilt == 1

@@ -95,6 +95,7 @@ def run_firstframe(opts, assets) -> list:
         for label in RUNS:
             env = dict(os.environ, BENZIN_CACHE=cache,
                        PYTHONPATH=os.pathsep.join([str(root)] + [x for x in [os.environ.get("PYTHONPATH")] if x]))
+            env.pop("PYTHONDONTWRITEBYTECODE", None)  # start from compiled bytecode, as an installed package
             t0 = time.perf_counter()
             run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
             wall = time.perf_counter() - t0

@@ -29,6 +29,9 @@ def run_job(cfg: dict, timeout_s: float) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(REPO)] + [x for x in env.get("PYTHONPATH", "").split(os.pathsep) if x])
     env.setdefault("XDG_RUNTIME_DIR", "/tmp/xdg")
+    # Both engines start from compiled bytecode, as installed packages do (pip compiles pygfx's; a
+    # PYTHONDONTWRITEBYTECODE shell left benzin's source recompiled in every run: +0.6 CPU s of first frame).
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     backend = (env.get("BENZIN_BACKEND") or "").lower()
     if backend in WGPU_BACKEND:
         env["WGPU_BACKEND_TYPE"] = WGPU_BACKEND[backend]

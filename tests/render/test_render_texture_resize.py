@@ -6,7 +6,7 @@ values darkens every mix (Khronos' TextureLinearInterpolationTest). References a
 
 import numpy as np
 
-from benzin.render.extraction.materials import prepare_image
+from benzin.render.extraction.texture_levels import prepare_image
 from benzin.color import srgb_to_linear
 
 

@@ -15,63 +15,20 @@ values (scene/pose_pointers.py); its draws index them instead of the model's.
 from __future__ import annotations
 
 import numpy as np
-from PIL import Image as PILImage
 
-from ...color import linear_to_srgb, srgb_to_linear
 from ...gpu.buffer import STORAGE, Buffer
 from ...gpu.descriptors import DescriptorManager
-from ...gpu.mips import mip_levels
 from ...scene.material_ext import ext_texture_refs
 from ...scene.model import DEFAULT_MATERIAL
 from ...workers import thread_map
 from ...scene.pose_pointers import animated_materials, posed_material
 from .material_ext import ext_record, ext_slot_srgb, ext_table
+from .texture_levels import texture_chain
 from ..gpu_structs import (
     MATERIAL, MATERIAL_FLAG_BLEND, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_MASK, MATERIAL_FLAG_UNLIT, NO_TEXTURE,
 )
 
 SLOTS = ("base_color", "metallic_roughness", "normal", "occlusion", "emissive")
-
-
-def _pow2(n: int, limit: int) -> int:
-    p = 1 << max(0, int(round(np.log2(max(n, 1)))))
-    return int(min(max(p, 4), limit))
-
-
-_SRGB_DECODE = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
-
-
-def prepare_image(pixels: np.ndarray, limit: int, srgb: bool = False) -> np.ndarray:
-    """RGBA8 image resized to power-of-two sides, contiguous.
-
-    Resampling is a weighted average, so it is done on linear values: sRGB-encoded colour (base
-    colour, emissive) is decoded first and encoded again after (averaging encoded values darkens
-    every mixed texel: a black/white checkerboard would average to 0.21 instead of 0.5). Each axis
-    that shrinks uses Lanczos (anti-aliasing); an axis that grows uses the triangle filter, whose
-    samples are the GPU's bilinear interpolation of the original texels (Lanczos would ring).
-    """
-    h, w = pixels.shape[:2]
-    tw, th = _pow2(w, limit), _pow2(h, limit)
-    if (tw, th) == (w, h):
-        return np.ascontiguousarray(pixels)
-    values = pixels.astype(np.float32) * np.float32(1 / 255)
-    if srgb:
-        values[..., :3] = np.take(_SRGB_DECODE, pixels[..., :3])
-    fx, fy = (PILImage.LANCZOS if new < old else PILImage.BILINEAR for old, new in ((w, tw), (h, th)))
-    if fx == fy or h == th or w == tw:
-        values = _resample(values, (tw, th), fx if w != tw else fy)
-    else:
-        values = _resample(_resample(values, (tw, h), fx), (tw, th), fy)
-    if srgb:
-        values[..., :3] = linear_to_srgb(values[..., :3])
-    return np.ascontiguousarray(np.clip(np.round(values * 255.0), 0, 255).astype(np.uint8))
-
-
-def _resample(values: np.ndarray, size, resample) -> np.ndarray:
-    """Resize float (H, W, C) values to ``size`` (w, h), per channel in PIL's float mode (no 8-bit steps)."""
-    chans = [np.asarray(PILImage.fromarray(np.ascontiguousarray(values[..., c]), "F").resize(size, resample))
-             for c in range(values.shape[2])]
-    return np.stack(chans, -1)
 
 
 WRAP_CODES = {"repeat": 0, "clamp-to-edge": 1, "mirror-repeat": 2}
@@ -143,11 +100,9 @@ class MaterialTable:
                     pixels = model.images[ref.image].pixels
                     wanted.setdefault((id(pixels), is_srgb), pixels)
 
-        def prepare(item):  # resize + the whole mip chain: numpy and PIL without the GIL, on the worker threads
+        def prepare(item):  # resize + the whole mip chain (or the disk cache's): on the worker threads
             (_, is_srgb), pixels = item
-            data = prepare_image(pixels, self.max_texture_size, is_srgb)
-            fmt = "rgba8unorm-srgb" if is_srgb else "rgba8unorm"
-            return data, fmt, mip_levels(data, fmt)
+            return texture_chain(pixels, self.max_texture_size, is_srgb)
 
         handles, uploaded = [], {}
         items = list(wanted.items())

@@ -8,6 +8,7 @@ import numpy as np
 
 from ...errors import AssetError
 from ..model import Image
+from . import image_cache
 from .container import decode_data_uri, load_buffer_view, read_uri_file, resolve_uri
 from .document import Document
 from .image_sources import undecodable_reason
@@ -75,7 +76,11 @@ def decode_bytes(raw, budget=None, where=None) -> np.ndarray:
 
 def check_canvas(raw: bytes, budget=None, where=None) -> None:
     """The header's canvas against ``MAX_PIXELS`` and the decode budget (charged here)."""
-    h, w = image_shape(raw)
+    check_size(*image_shape(raw), budget, where)
+
+
+def check_size(h: int, w: int, budget=None, where=None) -> None:
+    """A canvas of h x w against ``MAX_PIXELS`` and the decode budget (charged here)."""
     if h * w > MAX_PIXELS:
         raise ImageTooLarge(f"image of {w}x{h} pixels is larger than the {MAX_PIXELS} pixels benzin decodes")
     if budget is not None:
@@ -106,6 +111,8 @@ def load_images(doc: Document, count: int, parallel_map=None) -> list:
     order, on this thread (the first refusal raises, as before); only the decoding itself is handed to
     ``parallel_map`` (``workers.thread_map``: PIL decodes without the GIL), with library warnings
     silenced on this thread for the whole map; the undecodable ones are then warned about in file order.
+    A source decoded before comes from the disk cache (``image_cache``): same checks and budget charge,
+    its canvas taken from the cached pixels; the ones decoded here are stored for the next load.
     """
     refs, todo = [], {}  # per image (name, cache key); key -> (raw, source, where) still to decode
     for index in range(count):
@@ -132,25 +139,35 @@ def load_images(doc: Document, count: int, parallel_map=None) -> list:
         if reason is not None:  # only reached through an extension benzin skips (the loader warned once)
             doc.cache[key] = (np.full((1, 1, 4), 255, np.uint8), f"{source} ({reason})", where, None)
             continue
+        disk_key = image_cache.image_key(raw)
+        pixels = image_cache.cached_pixels(disk_key, MAX_PIXELS)
         try:
-            check_canvas(raw, doc.budget, where)
+            if pixels is not None:
+                check_size(pixels.shape[0], pixels.shape[1], doc.budget, where)
+            else:
+                check_canvas(raw, doc.budget, where)
         except (AssetError, ImageTooLarge) as exc:
             doc.fail(where, str(exc.cause if isinstance(exc, AssetError) else exc))
         except Exception as exc:  # an unreadable header: undecodable (below)
             doc.cache[key] = (None, source, where, exc)
             continue
-        todo[key] = (raw, source, where)
+        if pixels is not None:
+            doc.cache[key] = (pixels, source, where, None)
+            continue
+        todo[key] = (raw, source, where, disk_key)
 
     def decode(item):
         try:
-            return _decode_checked(item[0]), None
+            pixels = _decode_checked(item[0])
         except Exception as exc:  # imageio raises many types for bad data; all mean "undecodable"
             return None, exc
+        image_cache.store_pixels(item[3], pixels)
+        return pixels, None
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         decoded = (parallel_map or (lambda fn, xs: [fn(x) for x in xs]))(decode, list(todo.values()))
-    for (key, (_, source, where)), (pixels, exc) in zip(todo.items(), decoded):
+    for (key, (_, source, where, _)), (pixels, exc) in zip(todo.items(), decoded):
         doc.cache[key] = (pixels, source, where, exc)
     out, warned = [], set()
     for name, key in refs:

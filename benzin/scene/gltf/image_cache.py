@@ -1,0 +1,53 @@
+"""Decoded glTF images on disk (``benzin.cache`` namespace ``images``): a known file skips the PNG/JPEG decode.
+
+A first frame of DamagedHelmet on a CPU spent ~1 CPU s decoding its five 2048² images (and 0.5 s
+importing imageio to read their headers); from this cache the same pixels cost one read and one
+SHA-256 check. The key is the encoded bytes' SHA-256 and length, the Pillow version (libjpeg
+versions may round differently) and ``FORMAT`` (bump it when ``images.to_rgba8`` changes). What an
+entry holds is checked before it is trusted: one uint8 (H, W, 4) array within ``limit_pixels``; any
+other content is a miss, and the image is decoded and its entry written again. Small images (under
+``MIN_PIXELS``) are decoded every time: their decode is cheaper than a file. The namespace is bounded
+(``MAX_BYTES``, least recently used entries go first).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...cache import DiskCache, content_digest, key_text
+
+FORMAT = 1
+MIN_PIXELS = 256 * 256
+MAX_BYTES = 1 << 30  # ~60 decoded 2048² images
+_disk = None
+
+
+def _cache() -> DiskCache:
+    global _disk
+    if _disk is None:
+        _disk = DiskCache("images", max_bytes=MAX_BYTES)
+    return _disk
+
+
+def image_key(raw: bytes) -> str:
+    import PIL  # the package's version only (Image is not imported: a warm load needs no decoder)
+
+    return key_text("decoded-image", FORMAT, PIL.__version__, len(raw), content_digest(raw))
+
+
+def cached_pixels(key: str, limit_pixels: int) -> np.ndarray | None:
+    """The decoded (H, W, 4) uint8 pixels of ``key``, or None (not cached, disabled, or not a valid image)."""
+    arrays = _cache().get_arrays(key)
+    if arrays is None:
+        return None
+    a = arrays.get("pixels")
+    if (len(arrays) != 1 or a is None or a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] != 4
+            or min(a.shape[:2]) < 1 or a.shape[0] * a.shape[1] > limit_pixels):
+        return None  # a readable entry that is no image of ours: decoded again and overwritten
+    return a
+
+
+def store_pixels(key: str, pixels: np.ndarray) -> None:
+    """Keep ``pixels`` (decoded from ``key``'s bytes) when large enough to be worth a file."""
+    if pixels.shape[0] * pixels.shape[1] >= MIN_PIXELS:
+        _cache().put_arrays(key, {"pixels": np.ascontiguousarray(pixels)})
