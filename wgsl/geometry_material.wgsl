@@ -61,6 +61,29 @@ fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     if (id == NO_TEXTURE) {
         return vec4<f32>(1.0);
     }
+    let c = sampled_coords(id, g, sampler_bits);
+    return sample_texture_grad(id, c.uv, c.ddx, c.ddy);
+}
+
+// A core material slot's sample through its pinned call site (gpu/texture_pins.py: compiled against the one
+// pool its textures live in where the renderer pins, else the switch). ``site`` is a constant at every call,
+// so only its case is compiled in.
+fn sample_core(site: u32, id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
+    if (id == NO_TEXTURE) {
+        return vec4<f32>(1.0);
+    }
+    let c = sampled_coords(id, g, sampler_bits);
+    switch site {
+        case 0u: { return sample_texture_grad_pin0(id, c.uv, c.ddx, c.ddy); }
+        case 1u: { return sample_texture_grad_pin1(id, c.uv, c.ddx, c.ddy); }
+        case 2u: { return sample_texture_grad_pin2(id, c.uv, c.ddx, c.ddy); }
+        case 3u: { return sample_texture_grad_pin3(id, c.uv, c.ddx, c.ddy); }
+        default: { return sample_texture_grad_pin4(id, c.uv, c.ddx, c.ddy); }
+    }
+}
+
+// The coordinates and gradients a slot's sample uses, after its glTF sampler state.
+fn sampled_coords(id: u32, g: UvGrad, sampler_bits: u32) -> UvGrad {
     // One texture sample per slot, whatever the sampler state: the state only changes its coordinates and
     // gradients. CPU rasterizers (llvmpipe) pay for every sample in a shader's branches whether or not a
     // pixel takes them: three sample calls here (repeat, wrap emulated, nearest) made DamagedHelmet's
@@ -91,7 +114,7 @@ fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
         }
     }
 #endif
-    return sample_texture_grad(id, uv, ddx, ddy);
+    return UvGrad(uv, ddx, ddy);
 }
 
 struct MaterialSample {
@@ -146,7 +169,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
 
     var base = m.base_color;
 #ifdef BASE_COLOR_MAP
-    base = base * sample_slot(m.textures0.x, slot_uv(m, 0u, uv0, uv1), slot_sampler(m, 0u));
+    base = base * sample_core(0u, m.textures0.x, slot_uv(m, 0u, uv0, uv1), slot_sampler(m, 0u));
 #endif
 #ifdef VERTEX_COLOR
     base = base * in.color;
@@ -162,14 +185,14 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
     var roughness = m.roughness;
     var metallic = m.metallic;
 #ifdef METAL_ROUGH_MAP
-    let mr = sample_slot(m.textures0.y, slot_uv(m, 1u, uv0, uv1), slot_sampler(m, 1u));
+    let mr = sample_core(1u, m.textures0.y, slot_uv(m, 1u, uv0, uv1), slot_sampler(m, 1u));
     roughness = roughness * mr.g;
     metallic = metallic * mr.b;
 #endif
 
     var occlusion = 1.0;
 #ifdef OCCLUSION_MAP
-    let ao = sample_slot(m.textures0.w, slot_uv(m, 3u, uv0, uv1), slot_sampler(m, 3u)).r;
+    let ao = sample_core(3u, m.textures0.w, slot_uv(m, 3u, uv0, uv1), slot_sampler(m, 3u)).r;
     occlusion = 1.0 + m.occlusion_strength * (ao - 1.0);
 #endif
 
@@ -189,7 +212,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
 #ifdef NORMAL_MAP
     if (has_normal_map) {
     let ng = slot_uv(m, 2u, uv0, uv1);
-    var tn = sample_slot(m.textures0.z, ng, slot_sampler(m, 2u)).xyz * 2.0 - vec3<f32>(1.0);
+    var tn = sample_core(2u, m.textures0.z, ng, slot_sampler(m, 2u)).xyz * 2.0 - vec3<f32>(1.0);
     tn = vec3<f32>(tn.xy * m.normal_scale, tn.z);
 #ifdef TANGENTS
     var t = safe_normalize(in.tangent.xyz - n * dot(n, in.tangent.xyz), vec3<f32>(1.0, 0.0, 0.0));
@@ -233,7 +256,7 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
     emissive = m.emissive;
     let emissive_tex = m.textures1.x;
     if (emissive_tex != NO_TEXTURE) {
-        emissive = emissive * sample_slot(emissive_tex, slot_uv(m, 4u, uv0, uv1), slot_sampler(m, 4u)).rgb;
+        emissive = emissive * sample_core(4u, emissive_tex, slot_uv(m, 4u, uv0, uv1), slot_sampler(m, 4u)).rgb;
     }
 #endif
     ms.emissive = clamp_hdr(emissive * frame.exposure);  // pre-exposed, as the HDR target (gpu_structs.py Frame)

@@ -28,6 +28,7 @@ from ..errors import GpuError
 from .buffer import Buffer
 from .formats import format_info, is_depth, mip_count, mip_size
 from .mips import mip_chain
+from .texture_pins import pinned_wgsl
 from .texture import COPY_DST, COPY_SRC, SAMPLED, Texture
 
 DEFAULT_MAX_POOLS = 24
@@ -154,6 +155,7 @@ class DescriptorManager:
         self._dummy.upload(np.array([[[255, 0, 255, 255]]], np.uint8))
         self._mip_filter = None
         self.mip_filter = "linear"
+        self._pin_pools = False
         self.nearest_sampler = device.wgpu.create_sampler(
             label="descriptor nearest", address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge")
         self._layout = None
@@ -176,6 +178,18 @@ class DescriptorManager:
                 label=f"descriptor linear (mip {mode})", address_mode_u="repeat", address_mode_v="repeat",
                 mag_filter="linear", min_filter="linear", mipmap_filter=mode)
             self._mip_filter = mode
+            self._dirty = True
+
+    @property
+    def pin_pools(self) -> bool:
+        """Whether scene shaders compile their core material samples against one pool each (texture_pins.py);
+        a change rebuilds the bind group, so recorded draws are recorded again with the new pipelines."""
+        return self._pin_pools
+
+    @pin_pools.setter
+    def pin_pools(self, on: bool):
+        if bool(on) != self._pin_pools:
+            self._pin_pools = bool(on)
             self._dirty = True
 
     @classmethod
@@ -372,5 +386,11 @@ class DescriptorManager:
         lines += fn("texture_size(id: u32)", "textureDimensions({pool})", default="vec2<u32>(0u, 0u)", ret="vec2<u32>")
         lines.append("fn sample_texture(id: u32, uv: vec2<f32>) -> vec4<f32> "
                      "{ return sample_texture_level(id, uv, 0.0); }")
+        lines += pinned_wgsl(self.max_pools, preprocessor=cases_define)  # call sites compiled against one pool
         return "\n".join(lines) + "\n"
+
+    def pool_of(self, texture_id: int) -> int | None:
+        """The pool slot holding texture ``texture_id`` (None: not allocated)."""
+        handle = self._entries.get(int(texture_id))
+        return None if handle is None else handle.pool
 

@@ -69,3 +69,18 @@ def default_mip_filter(device) -> str:
 
 
 MIP_FILTER_MEASURED = (("llvmpipe", "nearest"),)
+
+
+def default_texture_pins(device) -> bool:
+    """Whether scene shaders compile each core material sample against the one pool its textures live in
+    (gpu/texture_pins.py; the image is the same, only the switch cases that cannot be taken are left out).
+
+    lavapipe (llvmpipe 15, 2 shared cores): llvmpipe runs every case of the pool switch for every pixel;
+    numbers in PIN_MEASURED's comment. GPUs take one case of a uniform switch, so nothing is pinned there
+    (each scene change of a slot's pool would only recompile pipelines).
+    """
+    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    return any(key in name for key in PIN_MEASURED)
+
+
+PIN_MEASURED = ("llvmpipe",)

@@ -35,7 +35,7 @@ from .id_tables import IdTables
 from .graph import TransientPool
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
-from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter
+from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter, default_texture_pins
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
 from .shadows import ShadowSystem
@@ -105,6 +105,11 @@ class Renderer:
     def mip_filter(self) -> str:
         mode = self.settings.mip_filter
         return default_mip_filter(self.device) if mode == "auto" else mode
+
+    @property
+    def texture_pins(self) -> bool:
+        mode = self.settings.texture_pins
+        return default_texture_pins(self.device) if mode == "auto" else mode == "on"
 
     @property
     def geometry_mode(self) -> str:
@@ -193,6 +198,7 @@ class Renderer:
             self.lights.invalidate(arrays=False)  # the light entities only: big arrays keep their packing
         ts = self.scene.sync(world)
         self.scene.materials.descriptors.mip_filter = self.mip_filter  # a change rebuilds the textures group
+        self.scene.materials.descriptors.pin_pools = self.texture_pins  # (so does this)
         env = self.envs.for_world(world, self.settings.cube_size, self.settings.prefilter_samples,
                                   self.settings.specular_mips)
         self.lights.update(world, ts, self.settings.light_cutoff)

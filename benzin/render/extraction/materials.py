@@ -72,6 +72,7 @@ class MaterialTable:
         self._default = self._record(DEFAULT_MATERIAL, [NO_TEXTURE] * 5)  # row 0: the default material
         self._model_records = {}  # model uid -> its material records
         self._model_ext = {}  # model uid -> its MATERIAL_EXT rows (parallel to the records)
+        self._core_ids = {}  # model uid -> per material, the texture ids of the five core slots
         self.ext_buffer = None
         self.base = {}  # model uid -> index of its first material
         self.handles = {}  # model uid -> list of descriptor handles (freed with the model)
@@ -116,12 +117,14 @@ class MaterialTable:
                 return NO_TEXTURE
             return uploaded[(id(model.images[ref.image].pixels), is_srgb)]
 
-        records, ext_rows = [], []
+        records, ext_rows, core_ids = [], [], []
         for mat in model.materials:
             xids = [texture_id(ref, ext_srgb[i]) for i, ref in enumerate(ext_texture_refs(mat))]
             ext_rows.append(ext_record(mat, xids, lambda refs: sampler_bits(refs, model.samplers), _uv_rows))
             ids = [texture_id(getattr(mat, name), is_srgb) for name, is_srgb in zip(slots, srgb)]
             records.append(self._record(mat, ids, model.samplers))
+            core_ids.append(ids)
+        self._core_ids[uid] = core_ids
         self._model_records[uid] = records
         self._model_ext[uid] = ext_rows
         self._models[uid] = model
@@ -136,9 +139,21 @@ class MaterialTable:
             self.descriptors.free(h)
         del self._model_records[uid]
         del self._model_ext[uid]
+        del self._core_ids[uid]
         del self._models[uid]
         self._poses = {k: v for k, v in self._poses.items() if v[1] != uid}
         self._layout()
+
+    def slot_pools(self) -> list:
+        """Per core slot, the one pool slot every material's texture in it lives in (None: textures in
+        several pools, or none): what the slot's sampling call site may be pinned to (gpu/texture_pins.py).
+        Posed rows copy their material's ids, so the models' materials cover them."""
+        out = []
+        for k in range(len(SLOTS)):
+            pools = {self.descriptors.pool_of(ids[k]) for rows in self._core_ids.values() for ids in rows
+                     if ids[k] != NO_TEXTURE}
+            out.append(pools.pop() if len(pools) == 1 and None not in pools else None)
+        return out
 
     def _layout(self):
         self.base = {}

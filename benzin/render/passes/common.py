@@ -17,6 +17,7 @@ import weakref
 from ...gpu.commands import bundle_encoder
 from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.texture_pins import pin_defines
 from ...scene.model import FEATURE_DOUBLE_SIDED
 from ..bindings import DEPTH_FORMAT, GBUFFER_GROUP, GEOMETRY_LAYOUT, TEXTURE_TABLES
 
@@ -127,11 +128,14 @@ def scene_draw_config(batch, texture_layout, shader: str, color_formats, defines
 
 def with_texture_cases(config, state):
     """``config`` compiled with only the texture-pool switch cases that exist now (TEXTURE_CASES, see
-    DescriptorManager.cases). A new pool rebuilds the textures bind group, so the bundle is re-recorded
-    and its pipelines get the larger count."""
-    cases = state.scene.materials.descriptors.cases
-    defines = tuple(sorted(dict(config.defines, TEXTURE_CASES=str(cases)).items()))
-    return dataclasses.replace(config, defines=defines)
+    DescriptorManager.cases) and, where the renderer pins, each core slot's call site against the one pool
+    its textures live in. A new pool rebuilds the textures bind group, so the bundle is re-recorded
+    and its pipelines get the larger count (and the pins of the textures then)."""
+    materials = state.scene.materials
+    defines = dict(config.defines, TEXTURE_CASES=str(materials.descriptors.cases))
+    if materials.descriptors.pin_pools:  # the core slots' samples against their one pool (gpu/texture_pins.py)
+        defines.update(pin_defines(materials.slot_pools()))
+    return dataclasses.replace(config, defines=tuple(sorted(defines.items())))
 
 
 def draw_indexed(encoder, batch):

@@ -1,0 +1,37 @@
+"""Pinned texture call sites: ``sample_texture_grad_pin<k>``, a pool-table sample whose pool is fixed when the
+pipeline is made (WGSL generated into the descriptor tables' include).
+
+``sample_texture_grad(id, ...)`` switches over every pool the table may point at. A GPU takes one case (the
+value is uniform per draw); a CPU rasterizer (llvmpipe) runs every case's texture sample for every pixel,
+so DamagedHelmet's five material samples cost ten texture filters with its two pools. A call site whose
+textures all live in one pool can be compiled against that pool alone: define ``TEXTURE_PIN<k>`` = pool slot
++ 1 (0 or undefined: the switch, as before). Same texels, same filter, same image; only the cases that
+cannot be taken are left out. The renderer pins where measured faster (render/lighting_mode.py).
+"""
+
+from __future__ import annotations
+
+PIN_SITES = 5  # call sites: the glTF core material slots (base colour, metal-rough, normal, occlusion, emissive)
+
+
+def pin_defines(pools) -> dict:
+    """``TEXTURE_PIN<k>`` defines for the call sites whose pool is known (``pools[k]``: a slot or None)."""
+    return {f"TEXTURE_PIN{k}": str(p + 1) for k, p in enumerate(pools) if p is not None}
+
+
+def pinned_wgsl(max_pools: int, preprocessor: bool = True, sites: int = PIN_SITES) -> list:
+    """Lines of WGSL defining ``sample_texture_grad_pin0 .. pin<sites-1>`` (without ``preprocessor``: plain
+    WGSL, every site the switch)."""
+    out = []
+    for k in range(sites):
+        name = f"TEXTURE_PIN{k}"
+        head = f"fn sample_texture_grad_pin{k}(id: u32, uv: vec2<f32>, ddx: vec2<f32>, ddy: vec2<f32>) -> vec4<f32> {{"
+        if not preprocessor:
+            out += [head, "    return sample_texture_grad(id, uv, ddx, ddy);", "}"]
+            continue
+        out += [f"#ifndef {name}", f"#define {name} 0", "#endif", head]
+        for i in range(max_pools):
+            out += [f"#{'if' if i == 0 else 'elif'} {name} == {i + 1}",
+                    f"    return textureSampleGrad(bz_pool_{i}, bz_linear, uv, i32(bz_texture_table[id].y), ddx, ddy);"]
+        out += ["#else", "    return sample_texture_grad(id, uv, ddx, ddy);", "#endif", "}"]
+    return out
