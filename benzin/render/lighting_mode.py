@@ -75,9 +75,14 @@ def default_texture_pins(device) -> bool:
     """Whether scene shaders compile each core material sample against the one pool its textures live in
     (gpu/texture_pins.py; the image is the same, only the switch cases that cannot be taken are left out).
 
-    lavapipe (llvmpipe 15, 2 shared cores): llvmpipe runs every case of the pool switch for every pixel;
-    numbers in PIN_MEASURED's comment. GPUs take one case of a uniform switch, so nothing is pinned there
-    (each scene change of a slot's pool would only recompile pipelines).
+    lavapipe (llvmpipe 15, 2 shared cores, load 3-4; the orbit job of ``benzin bench --scene orbit``,
+    DamagedHelmet, whose textures are in two pools, sRGB and linear): llvmpipe runs every case of the pool
+    switch for every pixel, so five samples cost ten filters. CPU ms per frame, 3 interleaved fresh processes:
+    256x256 unpinned (main) 100.9 / 72.9 / 81.9 -> pinned 63.2 / 60.3 / 66.1; 640x360 144.6 / 138.7 / 152.7 ->
+    149.0 / 110.3 / 123.0 (pygfx 67.3 and 139.9 medians). Same-process A/B at 256²: 99.6 / 95.1 unpinned vs
+    72.5 / 81.5. Error: none (8-bit images equal bit for bit; docs/benchmarks.md, third round). GPUs take one
+    case of a uniform switch, so nothing is pinned there until measured (each change of a slot's pools would
+    only recompile pipelines).
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     return any(key in name for key in PIN_MEASURED)
