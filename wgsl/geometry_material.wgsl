@@ -2,7 +2,7 @@
 // Material permutations (defines, compiled only when a scene's material uses them):
 //   BASE_COLOR_MAP METAL_ROUGH_MAP NORMAL_MAP TANGENTS OCCLUSION_MAP EMISSIVE ALPHA_MASK
 //   VERTEX_COLOR TEXTURE_TRANSFORM UV1 DOUBLE_SIDED UNLIT SAMPLER_STATE (a texture's glTF sampler is not
-//   repeat + trilinear: its wrap and filters emulated below)
+//   repeat + trilinear: its wrap and filters emulated below) OCCLUSION_IN_MR (occlusion in metal-rough's R)
 #include "common_specular_aa.wgsl"
 // A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
 // flow, then every sample uses textureSampleGrad (trilinear through the pools; no anisotropic
@@ -192,7 +192,11 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
 
     var occlusion = 1.0;
 #ifdef OCCLUSION_MAP
+#ifdef OCCLUSION_IN_MR
+    let ao = mr.r;  // the metal-rough texture's red channel is the occlusion (render/extraction/orm_pack.py)
+#else
     let ao = sample_core(3u, m.textures0.w, slot_uv(m, 3u, uv0, uv1), slot_sampler(m, 3u)).r;
+#endif
     occlusion = 1.0 + m.occlusion_strength * (ao - 1.0);
 #endif
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from ...scene.model import FEATURE_SAMPLER_STATE, FEATURE_UNLIT, MODE_TRIANGLES
 from .materials import uses_sampler_state
+from .orm_pack import FEATURE_OCCLUSION_IN_MR, occlusion_in_mr
 
 
 @dataclass
@@ -33,10 +34,12 @@ class Batch:
         return self.mode == MODE_TRIANGLES
 
 
-def batch_features(mat, prim, samplers=()) -> frozenset:
-    """The shader features of ``prim`` drawn with ``mat`` (``samplers``: its model's): points and lines
-    without normals are unlit."""
+def batch_features(mat, prim, samplers=(), images=()) -> frozenset:
+    """The shader features of ``prim`` drawn with ``mat`` (``samplers``, ``images``: its model's): points and
+    lines without normals are unlit."""
     f = mat.features(prim)
+    if occlusion_in_mr(mat, images):
+        f = f | {FEATURE_OCCLUSION_IN_MR}
     if uses_sampler_state(mat, samplers):
         f = f | {FEATURE_SAMPLER_STATE}
     if prim.mode != MODE_TRIANGLES and prim.normals is None:

@@ -23,6 +23,7 @@ from ...scene.model import DEFAULT_MATERIAL
 from ...workers import thread_map
 from ...scene.pose_pointers import animated_materials, posed_material
 from .material_ext import ext_record, ext_slot_srgb, ext_table
+from .orm_pack import packed_key, packed_pixels
 from .texture_levels import texture_chain
 from ..gpu_structs import (
     MATERIAL, MATERIAL_FLAG_BLEND, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_MASK, MATERIAL_FLAG_UNLIT, NO_TEXTURE,
@@ -96,14 +97,21 @@ class MaterialTable:
         ext_srgb = ext_slot_srgb()
         for mat in model.materials:
             core = [(getattr(mat, name), is_srgb) for name, is_srgb in zip(slots, srgb)]
+            orm = packed_key(mat, model.images)  # occlusion packed into the metal-rough texture (orm_pack.py)
+            if orm is not None:
+                wanted.setdefault(orm, (model.images[mat.metallic_roughness_texture.image].pixels,
+                                        model.images[mat.occlusion_texture.image].pixels))
+                core = [c for i, c in enumerate(core) if i not in (1, 3)]  # (their own images are not needed)
             for ref, is_srgb in core + list(zip(ext_texture_refs(mat), ext_srgb)):
                 if ref is not None and 0 <= ref.image < len(model.images) and model.images[ref.image] is not None:
                     pixels = model.images[ref.image].pixels
                     wanted.setdefault((id(pixels), is_srgb), pixels)
 
         def prepare(item):  # resize + the whole mip chain (or the disk cache's): on the worker threads
-            (_, is_srgb), pixels = item
-            return texture_chain(pixels, self.max_texture_size, is_srgb)
+            key, pixels = item
+            if key[0] == "orm":
+                return texture_chain(packed_pixels(*pixels), self.max_texture_size, False)
+            return texture_chain(pixels, self.max_texture_size, key[1])
 
         handles, uploaded = [], {}
         items = list(wanted.items())
@@ -121,7 +129,9 @@ class MaterialTable:
         for mat in model.materials:
             xids = [texture_id(ref, ext_srgb[i]) for i, ref in enumerate(ext_texture_refs(mat))]
             ext_rows.append(ext_record(mat, xids, lambda refs: sampler_bits(refs, model.samplers), _uv_rows))
-            ids = [texture_id(getattr(mat, name), is_srgb) for name, is_srgb in zip(slots, srgb)]
+            orm = packed_key(mat, model.images)
+            ids = [uploaded[orm] if orm is not None and i in (1, 3) else texture_id(getattr(mat, name), is_srgb)
+                   for i, (name, is_srgb) in enumerate(zip(slots, srgb))]
             records.append(self._record(mat, ids, model.samplers))
             core_ids.append(ids)
         self._core_ids[uid] = core_ids

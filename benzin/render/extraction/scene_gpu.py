@@ -40,6 +40,7 @@ from .deform import Deformer
 from .deform_data import DeformTarget, needs_rest_deform
 from .draw_records import ArrayWorlds, DrawRecords
 from .geometry import GeometryPool
+from .orm_pack import FEATURE_OCCLUSION_IN_MR
 from .posed_draws import PosedDraws
 from ..gpu_structs import DRAW
 from .materials import MaterialTable
@@ -181,9 +182,10 @@ class SceneGPU:
             base, target = base_of.get(key, (rng.base_vertex, None))
             if target is not None:
                 self._copy_draws.append((target, total, count))
-            features = batch_features(mat, prim, items[0][7].samplers)
+            features = batch_features(mat, prim, items[0][7].samplers, items[0][7].images)
             if pose is not None and prim.material >= 0:  # values a pointer animates may need more features
-                features = features | animated_features(mat, prim.material, pose.rig)
+                # (and one may move one of two shared slots' transforms: the occlusion sampled on its own)
+                features = (features | animated_features(mat, prim.material, pose.rig)) - {FEATURE_OCCLUSION_IN_MR}
             tri = prim.mode == MODE_TRIANGLES
             batches.append(Batch(
                 features=features, double_sided=mat.double_sided, mirrored=mirrored_local,

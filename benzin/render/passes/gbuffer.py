@@ -17,6 +17,7 @@ from .common import SceneDraws, scene_draw_config
 # Material features that change the G-buffer shader (others, e.g. DOUBLE_SIDED, change pipeline state too).
 SHADER_FEATURES = ("BASE_COLOR_MAP", "METAL_ROUGH_MAP", "NORMAL_MAP", "TANGENTS", "OCCLUSION_MAP", "EMISSIVE",
                    "ALPHA_MASK", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1", "DOUBLE_SIDED", "UNLIT", "SAMPLER_STATE",
+                   "OCCLUSION_IN_MR",
                    *sorted(EXT_FEATURES))
 
 

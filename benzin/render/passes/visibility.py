@@ -14,12 +14,15 @@ from __future__ import annotations
 from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from ...scene.model import FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT
 from ..bindings import DEPTH_FORMAT, TEXTURE_TABLES, VIS_FORMAT, VIS_RESOLVE_GROUP, VIS_RESOLVE_LAYOUT
+from ..extraction.orm_pack import FEATURE_OCCLUSION_IN_MR
 from ..graph import TextureDesc
 from .common import SceneDraws, dispatch_2d, scene_draw_config
 from .gbuffer import SHADER_FEATURES
 
-# Features the resolve's UBER kernel decides per material at run time (or, for MASK, the raster pass did).
-RUNTIME_FEATURES = {FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT}
+# Features the resolve's UBER kernel decides per material at run time (or, for MASK, the raster pass did);
+# OCCLUSION_IN_MR holds for some materials only, so the UBER kernel samples the occlusion slot (whose id is the
+# merged texture where one was made: the same values).
+RUNTIME_FEATURES = {FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT, FEATURE_OCCLUSION_IN_MR}
 # Features that change the vis pass's own shader: only the alpha test.
 MASK_FEATURES = ("ALPHA_MASK", "BASE_COLOR_MAP", "VERTEX_COLOR", "TEXTURE_TRANSFORM", "UV1", "SAMPLER_STATE")
 
