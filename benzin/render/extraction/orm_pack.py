@@ -38,9 +38,11 @@ def occlusion_in_mr(mat, images) -> bool:
 
 def packed_key(mat, images):
     """The upload key of ``mat``'s merged texture, or None (one image already, or not shareable)."""
-    if not occlusion_in_mr(mat, images) or mat.metallic_roughness_texture.image == mat.occlusion_texture.image:
+    if not occlusion_in_mr(mat, images):
         return None
     mr, ao = images[mat.metallic_roughness_texture.image], images[mat.occlusion_texture.image]
+    if mr.pixels is ao.pixels:  # one image (or two listing one source, decoded once): one texture already
+        return None
     return ("orm", id(mr.pixels), id(ao.pixels))
 
 
