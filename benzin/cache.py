@@ -20,9 +20,11 @@ entry (two writers of one key both write valid data; the last rename wins). ``ge
 length and digest: a torn, truncated or foreign file is deleted and reported as a miss, so the caller
 rebuilds it. No cache error (read-only disk, full disk, permissions) ever reaches the caller. A namespace
 made with ``max_bytes`` stays under it: after each write the least recently used entries (a hit refreshes an
-entry's mtime) are deleted, with temporary files older than an hour (a writer killed mid-write). The digest
+entry's mtime) are deleted, with temporary files older than an hour (a writer killed mid-write);
+it keeps no entry over half the bound, and reads no file over the bound. The digest
 finds damage, not forgery: whoever can write the cache folder can also write the drivers' shader caches in
-it; callers still check what an entry decodes to (shapes, dtypes) before using it.
+it; callers still check what an entry decodes to (shapes, dtypes) before using it, and ``get_arrays``
+refuses compressed or oversized members (a small file that would unpack to a huge array).
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ import struct
 import sys
 import tempfile
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -115,7 +118,10 @@ class DiskCache:
         if path is None:
             return None
         try:
-            raw = path.read_bytes()
+            if self.max_bytes is not None and path.stat().st_size > self.max_bytes:
+                raw = b""  # larger than the whole namespace may be: not ours (and not read into memory)
+            else:
+                raw = path.read_bytes()
         except OSError:
             self.misses += 1
             return None
@@ -139,8 +145,8 @@ class DiskCache:
 
     def put(self, key: str, payload: bytes) -> bool:
         path = self.path(key)
-        if path is None:
-            return False
+        if path is None or (self.max_bytes is not None and len(payload) > self.max_bytes // 2):
+            return False  # (an entry over half the bound would evict nearly everything, every time)
         header = json.dumps({"key": key, "size": len(payload), "sha256": content_digest(payload)}).encode()
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -195,7 +201,11 @@ class DiskCache:
         if payload is None:
             return None
         try:
-            with np.load(io.BytesIO(payload), allow_pickle=False) as z:
+            buf = io.BytesIO(payload)
+            with zipfile.ZipFile(buf) as zf:  # as put_arrays writes it: stored members, no bigger than the file
+                if any(i.compress_type != zipfile.ZIP_STORED or i.file_size > len(payload) for i in zf.infolist()):
+                    raise ValueError("compressed or oversized member")
+            with np.load(buf, allow_pickle=False) as z:
                 return {k: z[k] for k in z.files}
         except Exception:  # noqa: BLE001  (a valid digest of a payload numpy cannot read: rebuild)
             path = self.path(key)

@@ -137,3 +137,21 @@ def test_entries_with_a_blake2b_digest_are_still_read(tmp_path):
     header = json.dumps({"key": key, "size": len(payload)}).encode()  # no digest at all: damaged
     c.path(key).write_bytes(MAGIC + struct.pack("<I", len(header)) + header + payload)
     assert c.get(key) is None and c.rebuilt == 1
+
+
+def test_an_entry_numpy_could_unpack_huge_is_refused(tmp_path):
+    """A digest-valid entry of compressed arrays (a zip bomb: small file, huge array) is a miss, deleted, and
+    a file larger than a bounded namespace is not read at all."""
+    import io as _io
+
+    c = DiskCache("t", root=tmp_path)
+    buf = _io.BytesIO()
+    np.savez_compressed(buf, x=np.zeros(1 << 22, np.uint8))  # 4 MiB of zeros in a few kB
+    key = key_text("bomb")
+    assert c.put(key, buf.getvalue()) and c.path(key).stat().st_size < 100_000
+    assert c.get_arrays(key) is None and not c.path(key).exists() and c.rebuilt == 1
+    bounded = DiskCache("b", root=tmp_path, max_bytes=1000)
+    assert not bounded.put(key_text("big"), bytes(600))  # over half the bound: not kept
+    bounded.path(key_text("big")).parent.mkdir(parents=True)
+    bounded.path(key_text("big")).write_bytes(bytes(5000))  # a foreign file of more than the bound
+    assert bounded.get(key_text("big")) is None and not bounded.path(key_text("big")).exists()
