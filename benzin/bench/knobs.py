@@ -80,7 +80,8 @@ add_knob(Knob("normal_encoding", ("xyz16f", "oct16f", "oct8"), "xyz16f", _raster
 add_knob(Knob("light_cutoff", (0.0, 0.01, 0.05, 0.2), 0.0, _cutoff))
 add_knob(Knob("light_range", ("none", 4.0), "none", _range))
 add_knob(Knob("cube_size", (512, 256, 128, 64), 512))
-add_knob(Knob("prefilter_samples", (4096, 256, 64, 16), 4096, note="4096: the converged Monte Carlo prefilter"))
+add_knob(Knob("prefilter_samples", (4096, 256, 64, 32, 16), 4096,
+              note="samples at specular mip 1, x2 per mip; 4096: the converged prefilter (every mip 4096)"))
 add_knob(Knob("specular_mips", (8, 6, 4), 8))
 add_knob(Knob("geometry", ("raster", "visibility"), "raster"))
 add_knob(Knob("specular_aa", (True, False), False,

@@ -344,7 +344,8 @@ def test_record_build_into_callers_encoder(device):
         size = 16 >> level
         got = read_cube(device, env.cube, level)[..., :3]
         assert np.abs(got - (cube_directions(size) * 0.5 + 0.5)).max() < 0.6 / size + 0.01
-    assert env.nbytes == env.equirect.nbytes + env.cube.nbytes + env.specular.nbytes + env.params.size
+    buffers = env.params.size + env.samples.size
+    assert env.nbytes == env.equirect.nbytes + env.cube.nbytes + env.specular.nbytes + buffers
     env.release_source()
     with pytest.raises(ConfigError):
         env.record_build(device.wgpu.create_command_encoder())

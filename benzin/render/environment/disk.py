@@ -20,6 +20,7 @@ from ...cache import DiskCache, digest, file_digest, key_text
 from ...gpu.readback import LevelsReadback
 from ...gpu.shaders import shader_root
 from .maps import EnvironmentMaps
+from .prefilter import TABLE_VERSION
 
 _SHADERS = ("env_equirect_to_cube.wgsl", "env_downsample.wgsl", "env_prefilter.wgsl")
 _shader_digest = None
@@ -46,7 +47,7 @@ def source_key(device, source, cube_size: int, specular_size: int, specular_mips
     adapter = "{name}|{backend}|{driver}".format(**device.info)
     # "radiance_scale": entries hold the cubes' scale (maps.py) since the f16-range fix
     return key_text("env", "radiance_scale", hexdigest, size, cube_size, specular_size, specular_mips, samples,
-                    _shaders(), adapter)
+                    _shaders(), TABLE_VERSION, adapter)
 
 
 class EnvDisk:

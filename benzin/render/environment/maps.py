@@ -20,6 +20,7 @@ from ...gpu.commands import CommandList
 from ...gpu.bindings import Group, ShaderLayout, Slot
 from ...gpu.pipelines import COMPUTE, ComputePipelineConfig, defines_tuple
 from ...gpu.texture import COPY_DST, COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
+from .prefilter import MAX_SAMPLES, TABLE_ROWS, mip_sample_counts, sample_table
 from .prepare import EQUIRECT_MAX_WIDTH, Equirect, load_equirect, prepare_equirect
 from .sh import pack_sh
 
@@ -49,11 +50,13 @@ _PREFILTER_GROUP = Group(
     Slot("src_sampler", "sampler", visibility=COMPUTE),
     Slot("dst", "storage-texture", **_CUBE_OUT),
     Slot("params", "uniform", "PrefilterParams", visibility=COMPUTE),
+    Slot("samples", "uniform", f"array<vec4<f32>, {TABLE_ROWS}>", visibility=COMPUTE),  # prefilter.py's rows
 )
 ShaderLayout("env_equirect", _EQUIRECT_GROUP, includes=())
 ShaderLayout("env_downsample", _DOWNSAMPLE_GROUP, includes=())
 ShaderLayout("env_prefilter", _PREFILTER_GROUP, includes=())
 _UNIFORM_STRIDE = 256  # min-uniform-buffer-offset-alignment everywhere
+_ROWS_ALIGN = _UNIFORM_STRIDE // 16  # sample rows (vec4<f32>) per alignment step
 _CACHED = object()  # EnvironmentMaps(equirect=_CACHED): the cubes come from from_levels
 
 
@@ -72,9 +75,8 @@ def _downsample_config():
                                  groups=(_DOWNSAMPLE_GROUP.layout(),), label="env.downsample")
 
 
-def _prefilter_config(samples: int):
-    return ComputePipelineConfig(shader="env_prefilter.wgsl", entry="prefilter",
-                                 defines=defines_tuple({"SAMPLES": samples}), groups=(_PREFILTER_GROUP.layout(),),
+def _prefilter_config():
+    return ComputePipelineConfig(shader="env_prefilter.wgsl", entry="prefilter", groups=(_PREFILTER_GROUP.layout(),),
                                  label="env.prefilter")
 
 
@@ -88,14 +90,14 @@ class EnvironmentMaps:
     """
 
     def __init__(self, device, equirect, cube_size: int = 256, intensity: float = 1.0,
-                 specular_size: int | None = None, specular_mips: int = 6, prefilter_samples: int = 64,
+                 specular_size: int | None = None, specular_mips: int = 6, prefilter_samples: int = 32,
                  label: str = "env"):
         if not isinstance(cube_size, (int, np.integer)) or cube_size < 4 or cube_size & (cube_size - 1):
             raise ConfigError(f"environment cube_size must be a power of two >= 4, got {cube_size!r}")
         spec = int(specular_size or min(cube_size, 256))
         if spec < 1 or spec & (spec - 1) or spec > cube_size:
             raise ConfigError(f"specular_size must be a power of two <= cube_size, got {specular_size!r}")
-        if prefilter_samples < 1 or not math.isfinite(intensity) or intensity < 0:
+        if not 1 <= prefilter_samples <= MAX_SAMPLES or not math.isfinite(intensity) or intensity < 0:
             raise ConfigError(f"bad environment settings: samples={prefilter_samples} intensity={intensity}")
         self.device = device
         self.label = label
@@ -133,7 +135,7 @@ class EnvironmentMaps:
     @classmethod
     def from_levels(cls, device, cube_levels, specular_levels, sh, source_shape, cube_size: int = 256,
                     intensity: float = 1.0, specular_size: int | None = None, specular_mips: int = 6,
-                    prefilter_samples: int = 64, label: str = "env", radiance_scale: float = 1.0):
+                    prefilter_samples: int = 32, label: str = "env", radiance_scale: float = 1.0):
         """Built maps from the mip levels a build produced (``environment/disk.py``): nothing to build."""
         maps = cls(device, _CACHED, cube_size, intensity, specular_size, specular_mips, prefilter_samples, label)
         if len(cube_levels) != maps.cube.mips or len(specular_levels) != maps.specular.mips:
@@ -160,11 +162,25 @@ class EnvironmentMaps:
         self.specular = Texture(device, spec, spec, CUBE_FORMAT, usage=usage, mips=specular_mips, dimension="cube",
                                 label=f"{label}.specular")
         self.specular_mips = self.specular.mips
-        # One 256-byte slot per specular mip: roughness, source size, source mips.
+        # One 256-byte slot per specular mip (row count, 1 / sum of weights, base level) and a 64 KiB uniform
+        # window of GGX sample rows per mip (prefilter.py: made in float64 on the CPU), each window starting
+        # on a 256-byte boundary.
         params = np.zeros((self.specular_mips, _UNIFORM_STRIDE // 4), dtype=np.float32)
-        for m in range(self.specular_mips):
-            params[m, :3] = (m / max(self.specular_mips - 1, 1), self.cube_size, self.cube.mips)
+        tables, self._table_offsets, first = [], [], 0
+        for m, count in enumerate(mip_sample_counts(self.prefilter_samples, self.specular_mips)):
+            dst = max(1, spec >> m)
+            rows, inv_weight = (sample_table(m / max(self.specular_mips - 1, 1), count, cube_size, dst, self.cube.mips)
+                                if count else (np.zeros((0, 4), np.float32), 0.0))
+            params[m, :1].view(np.uint32)[0] = len(rows)
+            params[m, 1:3] = (inv_weight, max(math.log2(cube_size / dst), 0.0))
+            padded = -(-len(rows) // _ROWS_ALIGN) * _ROWS_ALIGN
+            tables.append(np.concatenate([rows, np.zeros((padded - len(rows), 4), np.float32)]))
+            self._table_offsets.append(first * 16)
+            first += padded
+        tables.append(np.zeros((TABLE_ROWS, 4), np.float32))  # the last window's 64 KiB lies inside the buffer
         self.params = Buffer.from_array(device, params, usage=UNIFORM, label=f"{label}.prefilter params")
+        self.samples = Buffer.from_array(device, np.concatenate(tables), usage=UNIFORM,
+                                         label=f"{label}.prefilter samples")
 
     @staticmethod
     def max_width(device) -> int:
@@ -188,9 +204,9 @@ class EnvironmentMaps:
 
     @property
     def nbytes(self) -> int:
-        """GPU memory: the equirect source, both cubes with all mips, the parameter buffer."""
+        """GPU memory: the equirect source, both cubes with all mips, the parameter and sample-row buffers."""
         eq = self.equirect.nbytes if self.equirect is not None else 0
-        return eq + self.cube.nbytes + self.specular.nbytes + self.params.size
+        return eq + self.cube.nbytes + self.specular.nbytes + self.params.size + self.samples.size
 
     def irradiance(self, n) -> np.ndarray:
         """CPU evaluation of the diffuse term for normals n (..., 3): E(n)/pi * intensity."""
@@ -206,7 +222,7 @@ class EnvironmentMaps:
             raise ConfigError(f"{self.label}: cannot rebuild after release_source()")
         self._scratch = []
         ss = max(1, min(4, math.ceil(self.source_shape[1] / 4 / self.cube_size)))
-        configs = (_equirect_config(ss), _downsample_config(), _prefilter_config(self.prefilter_samples))
+        configs = (_equirect_config(ss), _downsample_config(), _prefilter_config())
         dev.pipelines.prefetch(configs)  # the three compiled at once, in parallel
         pipe = dev.pipelines.get(configs[0])
         bg = _EQUIRECT_GROUP.bind(dev, {
@@ -283,16 +299,26 @@ class EnvironmentMaps:
 
     def _record_prefilter(self, encoder):
         dev = self.device
-        pipe = dev.pipelines.get(_prefilter_config(self.prefilter_samples))
-        sampler = dev.samplers.linear_clamp
+        pipe = dev.pipelines.get(_prefilter_config())
+        sampler = dev.samplers.get("clamp-to-edge", "clamp-to-edge", mip="nearest")  # whole levels (prefilter.py)
+        first = 0
+        # Roughness 0 at full size is the radiance's mip 0 as it is: a copy (a fifth of the prefilter's time on
+        # lavapipe), except on wgpu's GL backend, where a copy between cube textures leaves zeros (measured:
+        # tests/render/test_ibl_energy.py), so the shader's count-0 path copies it there.
+        if self.specular.width == self.cube_size and "gl" not in str(dev.backend).lower():
+            encoder.copy_texture_to_texture({"texture": self.cube.wgpu, "mip_level": 0, "origin": (0, 0, 0)},
+                                            {"texture": self.specular.wgpu, "mip_level": 0, "origin": (0, 0, 0)},
+                                            (self.cube_size, self.cube_size, 6))
+            first = 1
         cp = encoder.begin_compute_pass(label="env.prefilter")
         cp.set_pipeline(pipe)
-        for m in range(self.specular_mips):
+        for m in range(first, self.specular_mips):
             bg = _PREFILTER_GROUP.bind(dev, {
                 "src": self.cube_view,
                 "src_sampler": sampler,
                 "dst": self.specular.view("2d-array", base_mip=m, mip_count=1),
                 "params": self.params.binding(m * _UNIFORM_STRIDE, 16),
+                "samples": self.samples.binding(self._table_offsets[m], TABLE_ROWS * 16),
             }, label=f"{self.label}: prefilter {m}")
             size = max(1, self.specular.width >> m)
             cp.set_bind_group(0, bg)
@@ -304,6 +330,7 @@ class EnvironmentMaps:
         for t in (self.cube, self.specular):
             t.destroy()
         self.params.destroy()
+        self.samples.destroy()
         self.built = False
 
     def __repr__(self):
