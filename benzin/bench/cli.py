@@ -8,14 +8,15 @@ from pathlib import Path
 
 # "peer": only the side-by-side; "cpuside": cpu, transforms, readback and firstframe (issue #17's suites)
 SCENE_CHOICES = ("A", "B", "C", "lights", "knobs", "shadows", "instances", "animation", "geometry", "orbit", "outputs",
-                 "peer", "cpu", "transforms", "readback", "firstframe", "cpuside", "all")
+                 "envbuild", "peer", "cpu", "transforms", "readback", "firstframe", "cpuside", "all")
 CPU_SIDE = ("cpu", "transforms", "readback", "firstframe")
 
 
 def add_arguments(p, default_scene="all"):
     p.add_argument("--scene", default=default_scene,
                    help="A, B, C, lights, knobs, shadows, instances, animation, geometry, orbit (benzin vs pygfx, "
-                        "issue 21), outputs, cpu, transforms, readback, firstframe, cpuside (the last four) or all; "
+                        "issue 21), outputs, envbuild (environment build time and prefilter error), cpu, "
+                        "transforms, readback, firstframe, cpuside (the last four) or all; "
                         "comma-separated for several")
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
     p.add_argument("--frames", type=int, default=200, help="timed frames per configuration (default 200)")

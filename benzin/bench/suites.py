@@ -182,6 +182,11 @@ def run(opts: Options) -> dict:
 
         say(opts, "outputs: GPU and read-back cost of each output set")
         results["outputs"] = run_outputs(opts, assets)
+    if "envbuild" in opts.scenes:
+        from .env_build import run_envbuild
+
+        say(opts, "envbuild: environment build time and prefilter error against float64")
+        results["envbuild"] = run_envbuild(opts)
     run_cpu_side(opts, assets, results)
     if opts.peer:
         say(opts, f"peer: {opts.peer}")
@@ -189,6 +194,10 @@ def run(opts: Options) -> dict:
     results["meta"]["total_s"] = round(time.perf_counter() - t_start, 2)
     (out_dir / "results.json").write_text(json.dumps(results, indent=1, default=str))
     md = report.markdown(results)
+    if results.get("envbuild"):
+        from .env_build import envbuild_markdown
+
+        md += "\n".join(envbuild_markdown(results["envbuild"])) + "\n"
     if results.get("lights"):
         from .lights_report import markdown as lights_markdown
 

@@ -178,3 +178,18 @@ def test_shadow_knobs_smoke(tmp_path):
         assert r["errors"]["pixels"] > 100 and 0 <= r["errors"]["disagree_share"] < 0.2
         assert r["shadow_pass_ms"] is not None and r["cascades"] >= 1
     assert "Shadow knobs" in (tmp_path / "results.md").read_text()
+
+
+@pytest.mark.gpu
+def test_envbuild_rows():
+    """The environment build rows: p5 <= median <= p95 build times, per-mip errors against float64 that fall with
+    the sample count (4096 is the converged estimator; tiny sizes: the numbers are not the report's)."""
+    from benzin.bench.env_build import envbuild_markdown, run_envbuild
+    from benzin.bench.runner import Options
+
+    res = run_envbuild(Options(quiet=True, assets="bundled"), timed=((16, (8,)),), accuracy=(4, 4096), runs=3,
+                       accuracy_cube=16)
+    (row,), (few, many) = res["build"], res["accuracy"]
+    assert row["runs"] == 3 and row["build_ms_p5"] <= row["build_ms_median"] <= row["build_ms_p95"]
+    assert len(few["rms_over_mean"]) == 4 and max(many["rms_over_mean"]) < max(few["rms_over_mean"])
+    assert "| 16 | 8 |" in "\n".join(envbuild_markdown(res))

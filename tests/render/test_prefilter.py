@@ -1,37 +1,22 @@
 """The specular prefilter against the truth: a float64 quadrature of the split-sum GGX lobe (issue #10).
 
-The reference integrates D(h)/4 * n.l over every texel of the GPU's own radiance mip 0 with exact texel
-solid angles, so what is measured is the prefilter's estimator alone (filtered importance sampling,
-environment/prefilter.py), not the equirect's resampling. Venice (bundled 1k map, a small bright sun)
-on a 64 cube, the default 32 samples (x2 per mip).
+The reference (benzin/bench/env_reference.py) integrates D(h)/4 * n.l over every texel of the GPU's own
+radiance mip 0 with exact texel solid angles, so what is measured is the prefilter's estimator alone
+(filtered importance sampling, environment/prefilter.py), not the equirect's resampling. Venice (the
+bundled 1k map, a small bright sun) on a 64 cube, the default 32 samples (x2 per mip).
 """
 
 import numpy as np
 import pytest
 
+from benzin.bench.env_reference import prefilter_errors
 from benzin.render.environment import EnvironmentMaps
 from benzin.render.environment.prefilter import hammersley, mip_sample_counts, sample_table
-from benzin.render.environment.readback import read_cube
-from benzin.render.environment.sh import cube_directions, cube_solid_angles
 from benzin.render.settings import RenderSettings
 
 from test_environment import BUNDLED
 
 pytestmark = pytest.mark.gpu
-
-
-def prefilter_reference(cube0, dirs, roughness):
-    """(K, C) float64: sum over the (6, S, S, C) texels of L D(h)/4 n.l omega / sum D(h)/4 n.l omega."""
-    s = cube0.shape[1]
-    l = cube_directions(s).reshape(-1, 3)
-    omega = np.broadcast_to(cube_solid_angles(s)[None], (6, s, s)).reshape(-1)
-    radiance = cube0.reshape(-1, cube0.shape[-1]).astype(np.float64)
-    a2 = roughness ** 4
-    n_l = dirs @ l.T
-    sin2_h = np.maximum((1 - n_l) * 0.5, 0)  # 1 - (n.h)^2 with h = (n + l) / |n + l|, exact near n
-    dd = sin2_h + (1 - sin2_h) * a2
-    w = np.where(n_l > 0, n_l * a2 / (np.pi * dd * dd) * omega, 0.0)
-    return (w @ radiance) / w.sum(1, keepdims=True)
 
 
 @pytest.fixture(scope="module")
@@ -46,37 +31,19 @@ def venice_maps():
     env.destroy()
 
 
-def texels_to_check(size, sun, rng):
-    """Every texel of a mip of at most 2048, else 256 at random and all within 0.25 rad of the sun (where
-    the estimator is worst: a random pick may miss the few texels of the sun's reflection)."""
-    dirs = cube_directions(size).reshape(-1, 3)
-    if len(dirs) <= 2048:
-        return np.arange(len(dirs)), dirs
-    pick = np.union1d(rng.choice(len(dirs), 256, replace=False), np.nonzero(dirs @ sun > np.cos(0.25))[0])
-    return pick, dirs[pick]
-
-
 def test_prefilter_against_the_float64_quadrature(venice_maps):
     """Against the truth, per mip 1..5 (the print): RMS error over the mip's mean radiance and the worst texel over
-    its peak. Measured at cube 64, lavapipe and GL alike: RMS 19, 4.1, 2.1, 2.9, 6.9 %, worst 20, 7.7, 3.1, 3.8,
-    7.1 %; the estimator before (64 samples at every mip, a per-lane level between two mips, Hammersley at the
-    lobe's peak): RMS 16, 5.9, 5.3, 6.8, 12 %, worst 15, 9.8, 6.4, 9.3, 11 %. Mip 1 (roughness 0.2) is the
-    worst: the sun's reflection, 2 texels wide at this size, from 32 samples."""
+    its peak. Measured at cube 64 (lavapipe; GL within 0.1 points): RMS 19, 4.1, 2.1, 1.2, 0.6 %, worst 20, 7.7,
+    3.1, 1.7, 0.7 %; 4096 samples: RMS 1.9, 0.6, 0.4, 0.4, 0.8 %. The estimator before (64 samples at every
+    mip, a per-lane level between two mips, never finer than the destination texel, Hammersley on the lobe's
+    peak): RMS 16, 5.9, 5.3, 6.8, 12 %, worst 15, 9.8, 6.4, 9.3, 11 %. Mip 1 (roughness 0.2) is the worst:
+    the sun's reflection, 2 texels wide at this size, from 32 samples."""
     device, env = venice_maps
-    cube0 = read_cube(device, env.cube, 0)[..., :3].astype(np.float64)
-    sun = cube_directions(64).reshape(-1, 3)[np.argmax(cube0.mean(-1).ravel())]
-    rng = np.random.default_rng(7)
-    rms, worst = [], []
-    for m in range(1, env.specular_mips):
-        pick, dirs = texels_to_check(env.specular.width >> m, sun, rng)
-        want = prefilter_reference(cube0, dirs, m / (env.specular_mips - 1)).mean(1)
-        got = read_cube(device, env.specular, m)[..., :3].reshape(-1, 3)[pick].astype(np.float64).mean(1)
-        rms.append(float(np.sqrt(np.mean((got - want) ** 2)) / want.mean()))
-        worst.append(float(np.abs(got - want).max() / want.max()))
+    rms, worst = prefilter_errors(device, env)
     print("\nprefilter vs float64 quadrature, mips 1..: RMS / mean", np.round(rms, 4), "worst / peak",
           np.round(worst, 4))
     assert rms[0] < 0.22 and worst[0] < 0.22
-    assert max(rms[1:]) < 0.075 and max(worst[1:]) < 0.085
+    assert max(rms[1:]) < 0.05 and max(worst[1:]) < 0.085
 
 
 def test_sample_tables():

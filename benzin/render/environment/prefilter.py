@@ -28,8 +28,9 @@ import numpy as np
 
 MAX_SAMPLES = 4096  # per texel of a mip: the uniform table's rows (64 KiB); also the knobs' converged reference
 TABLE_ROWS = 4096  # rows of one mip's uniform window (array<vec4<f32>, 4096> in env_prefilter.wgsl)
+FINER_LEVELS = 2  # how much finer than the destination texel a sample may read
 LOD_BIAS = 0.5  # levels of extra blur so that neighbouring samples' footprints overlap (0 and 1: more error)
-TABLE_VERSION = "fis-shifted-nearest-x2"  # in the disk cache's key: a change here rebuilds cached cubes
+TABLE_VERSION = "fis-shifted-nearest-x2-finer2"  # in the disk cache's key: a change here rebuilds cached cubes
 
 
 def mip_sample_counts(samples: int, mips: int) -> list[int]:
@@ -65,7 +66,9 @@ def sample_table(roughness: float, count: int, src_size: int, dst_size: int, src
     pdf = np.maximum(a2 / (np.pi * dd * dd) * 0.25, 1e-300)  # D(h) (n.h) / (4 v.h) = D / 4 since v = n
     omega_s = 1.0 / (count * pdf)
     omega_p = 4 * np.pi / (6.0 * src_size * src_size)  # one source texel of mip 0
-    base_lod = max(np.log2(src_size / dst_size), 0.0)  # never finer than the destination texel: aliasing
+    # at most FINER_LEVELS finer than the destination texel: the floor of the mip's own texel cost 13 % RMS at
+    # roughness 0.2 and 7 % at 1 (cube 64, even at 4096 samples); 2 levels: 1.9 % and 0.8 %
+    base_lod = max(np.log2(src_size / dst_size) - FINER_LEVELS, 0.0)
     lod = np.floor(np.clip(0.5 * np.log2(omega_s / omega_p) + lod_bias, base_lod, src_mips - 1) + 0.5)
     # the direction scaled by its weight n.l: a cube lookup ignores the length, the shader takes it as weight
     rows = np.concatenate([l * l[:, 2:3], lod[:, None]], axis=1).astype(np.float32)
