@@ -55,7 +55,8 @@ def run_envbuild(opts, timed=TIMED, accuracy=ACCURACY_SAMPLES, runs=ENV_RUNS, ac
         env = EnvironmentMaps(device, prepared, cube_size=accuracy_cube, prefilter_samples=n).build()
         rms, worst = prefilter_errors(device, env)
         env.destroy()
-        out["accuracy"].append({"cube_size": accuracy_cube, "prefilter_samples": n, "rms_over_mean": [round(x, 4) for x in rms],
+        out["accuracy"].append({"cube_size": accuracy_cube, "prefilter_samples": n,
+                                "rms_over_mean": [round(x, 4) for x in rms],
                                 "worst_over_peak": [round(x, 4) for x in worst]})
         say(opts, f"  prefilter {n} samples vs float64, mips 1..: RMS {np.round(rms, 3)} worst {np.round(worst, 3)}")
     return out
