@@ -49,22 +49,39 @@ case "${1:-}" in
         shift
         system_packages
         python_env
-        # Whole suite on the default adapter (lavapipe where installed) ...
-        "$VENV/bin/python" -m pytest -q -ra "$@"
-        # ... then the GPU layer and the renderer again on OpenGL (llvmpipe), the fallback wgpu finds
-        # by itself, when this machine has it: both backends must work.
+        # The whole suite on the default adapter (lavapipe where installed) and, when this machine has it,
+        # the GPU layer and the renderer again on OpenGL (llvmpipe), the fallback wgpu finds by itself: both
+        # backends must work. The two backends' runs share nothing (each session its own benzin cache), so
+        # they run side by side: on a 2-core machine the suite takes the longer run's time, not the sum.
+        gl=0
         if [ $# -eq 0 ] && "$VENV/bin/python" -c 'import sys, wgpu; sys.exit(0 if any(a.info["backend_type"] == "OpenGL" for a in wgpu.gpu.enumerate_adapters_sync()) else 1)' 2>/dev/null; then
-            echo "dev.sh: again on the OpenGL backend"
-            # The reference-image suites in their own process: GL has one device per process and at most 8
-            # texture-pool shapes, which the other files' live models would fill.
-            BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra tests/render/test_render_oracle.py \
-                tests/render/test_render_regression.py
-            BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra tests/gpu tests/render tests/test_cli_render.py \
-                tests/test_cli_animation.py \
-                --ignore=tests/render/test_render_oracle.py --ignore=tests/render/test_render_regression.py \
-                "tests/batch/test_batch_render.py::test_small_job_renders_every_frame_once" \
-                "tests/batch/test_batch_render.py::test_intrinsics_match_the_rasterised_edges"
+            gl=1
+            gl_log=$(mktemp -t benzin-gl-tests.XXXXXX)
+            (
+                # The reference-image suites in their own process: GL has one device per process and at most
+                # 8 texture-pool shapes, which the other files' live models would fill.
+                rc=0
+                BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra -p no:cacheprovider \
+                    tests/render/test_render_oracle.py tests/render/test_render_regression.py || rc=$?
+                BENZIN_BACKEND=gl "$VENV/bin/python" -m pytest -q -ra -p no:cacheprovider tests/gpu tests/render \
+                    tests/test_cli_render.py tests/test_cli_animation.py \
+                    --ignore=tests/render/test_render_oracle.py --ignore=tests/render/test_render_regression.py \
+                    "tests/batch/test_batch_render.py::test_small_job_renders_every_frame_once" \
+                    "tests/batch/test_batch_render.py::test_intrinsics_match_the_rasterised_edges" || rc=$?
+                exit $rc
+            ) > "$gl_log" 2>&1 &
+            gl_pid=$!
         fi
+        vk=0
+        "$VENV/bin/python" -m pytest -q -ra "$@" || vk=$?
+        if [ $gl = 1 ]; then
+            glrc=0
+            wait $gl_pid || glrc=$?
+            echo "dev.sh: again on the OpenGL backend (run alongside)"
+            cat "$gl_log" && rm -f "$gl_log"
+            [ $glrc = 0 ] || { echo "dev.sh: the OpenGL run failed (exit $glrc)"; exit $glrc; }
+        fi
+        exit $vk
         ;;
     *)
         echo "usage: ./dev.sh render [ARGS] | ./dev.sh test [PYTEST ARGS]" >&2

@@ -34,6 +34,7 @@ print(json.dumps(stats))
 
 def _render(tmp_path, cache, name):
     env = dict(os.environ, BENZIN_CACHE=str(cache), PYTHONPATH=str(Path(__file__).resolve().parents[2]))
+    env.pop("MESA_SHADER_CACHE_DIR", None)  # the suite's shared driver cache (conftest.py): this test's is its own
     out = tmp_path / f"{name}.npy"
     run = subprocess.run([sys.executable, "-c", SCRIPT, str(out)], env=env, capture_output=True, text=True,
                          timeout=300)

@@ -48,6 +48,9 @@ CASES = {  # name -> (Material keyword arguments, reference ext dict)
 }
 
 
+_REFERENCES = {}  # (case, mask) -> (reference, reference without the extension): the sheen integral is costly
+
+
 @pytest.fixture(scope="module")
 def sphere():
     return uv_sphere(1.0, 128, 256)
@@ -73,12 +76,15 @@ def test_lobe_matches_specification(ref, sphere, case, geometry):
     assert "SHADE_EXT=1" in lighting and "gb.ext" in r.plan.describe()
     p, n, v, covered = ref.unit_sphere_hits(cam, *SIZE)
     mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
-    l = -np.asarray(SUN.direction, np.float64)
-    l = np.broadcast_to(l / np.linalg.norm(l), n.shape)
-    light = np.asarray(SUN.color) * SUN.intensity
-    base_q, rough_q = ref.srgb8_roundtrip(BASE), float(ref.unorm8(ROUGH))
-    want = X.shade_ext(base_q, 0.0, rough_q, n[mask], v[mask], l[mask], light, ext)
-    plain = X.shade_ext(base_q, 0.0, rough_q, n[mask], v[mask], l[mask], light, {})
+    key = (case, mask.tobytes())  # the same analytic hits for every geometry path: one float64 reference
+    if key not in _REFERENCES:
+        l = -np.asarray(SUN.direction, np.float64)
+        l = np.broadcast_to(l / np.linalg.norm(l), n.shape)
+        light = np.asarray(SUN.color) * SUN.intensity
+        base_q, rough_q = ref.srgb8_roundtrip(BASE), float(ref.unorm8(ROUGH))
+        _REFERENCES[key] = (X.shade_ext(base_q, 0.0, rough_q, n[mask], v[mask], l[mask], light, ext),
+                            X.shade_ext(base_q, 0.0, rough_q, n[mask], v[mask], l[mask], light, {}))
+    want, plain = _REFERENCES[key]
     got = hdr[mask]
     disp = np.abs(np.clip(got, 0, 1) - np.clip(want, 0, 1))
     rel = np.abs(got - want) / np.maximum(1.0, want)
