@@ -156,7 +156,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         passes["clusters"] = ClusterPasses(f.size, f.light_capacity, clusters).add_to(graph)
     shadows = None
     if f.shadows is not None and (f.view == "final" or f.view in SHADOW_DEBUG_VIEWS):
-        shadows = ShadowInputs(shadow_defines(f.shadows), add(ShadowPass(f.shadows.atlas, f.opaque_permutations)).atlas)
+        shadows = ShadowInputs(shadow_defines(f.shadows), add(ShadowPass(f.shadows.atlas, f.shadows.casters)).atlas)
     if f.view in SHADOW_DEBUG_VIEWS:
         add(ShadowDebugPass(f.view, gb, shadows, OUTPUT, f.output_format))
     elif f.view in CLUSTER_VIEWS:

@@ -162,3 +162,16 @@ def test_local_lights_against_the_ray_traced_reference(ref, case, limit):
     # cube faces' depths move by millimetres: one edge pixel measured 2.33 px off on GL llvmpipe (0.5 on Vulkan).
     gl = "gl" in str(r.device.backend).lower()
     assert m["disagree_share"] <= limit and m["max_edge_distance_px"] <= (2.5 if gl else 2.0), m
+
+
+def test_caster_permutations_are_declared_with_the_plan(ref):
+    """Every caster batch's shadow permutation is declared by the plan (describe() lists it), the BLEND
+    dither's too (it was made on its first draw, unlisted): the floor's plain one, MASK's test, BLEND's dither."""
+    w = world_with(checker_model("BLEND", alpha=0.5))
+    w.create_entity(Transform(translation=np.array([0.0, 1.0, 3.0])), ModelInstance(checker_model("MASK")))
+    r = ref.renderer((32, 32))
+    r.render(w, ref.camera((5.0, 1.2, 0.3), (1.0, 0.0, 0.0)))
+    shaders = r.plan.permutations["shadow"]
+    print(f"\n{shaders}")
+    defines = {tuple(sorted(p.defines)) for p in shaders}
+    assert defines == {(), ("ALPHA_MASK", "BASE_COLOR_MAP", "SAMPLER_STATE"), ("ALPHA_HASH", "ALPHA_MASK")}, defines

@@ -57,9 +57,9 @@ class ShadowPass:
 
     name = "shadow"
 
-    def __init__(self, size, permutations, atlas: str = ATLAS):
+    def __init__(self, size, casters, atlas: str = ATLAS):
         self.size, self.atlas = tuple(size), atlas
-        self.permutations = permutations  # the opaque batches' material feature sets
+        self.casters = casters  # ShadowFeatures.casters: (material features, BLEND) of the caster batches
         self._pipelines = {}
         self._groups = {}
 
@@ -69,11 +69,11 @@ class ShadowPass:
 
     def setup(self, b):
         b.write(b.create_texture(self.atlas, TextureDesc(DEPTH_FORMAT, size=self.size, clear=(0.0,))), "attachment")
-        for perm in sorted({mask_defines(p) for p in self.permutations}):  # (BLEND casters: made when drawn)
+        for perm in sorted({caster_defines(features, blend) for features, blend in self.casters}):
             b.shader("shadow.wgsl", dict(perm))
 
     def config(self, batch, texture_layout):
-        defines = caster_defines(batch)
+        defines = caster_defines(batch.features, batch.blend)
         return scene_draw_config(batch, texture_layout, "shadow.wgsl", (), defines, "shadow", layout=SHADOW_LAYOUT,
                                  vertex_entry="vs_shadow", fragment_entry="fs_shadow" if defines else None)
 
@@ -126,12 +126,12 @@ def render_shadow_views(ctx, shadow_pass, state, depth_attachment):
     rp.end()
 
 
-def caster_defines(batch) -> tuple:
-    """The shadow shader's defines for one caster batch: MASK's alpha test, or for BLEND its dither."""
-    if not batch.blend:
-        return mask_defines(batch.features)
-    return tuple(sorted({("ALPHA_MASK", "1"), ("ALPHA_HASH", "1")}
-                        | {(f, "1") for f in batch.features if f in MASK_FEATURES}))
+def caster_defines(features, blend: bool) -> tuple:
+    """The shadow shader's defines for a caster batch: MASK's alpha test, or for BLEND its dither."""
+    if not blend:
+        return mask_defines(features)
+    dither = {("ALPHA_MASK", "1"), ("ALPHA_HASH", "1")}
+    return tuple(sorted(dither | {(f, "1") for f in features if f in MASK_FEATURES}))
 
 
 def shadow_defines(features) -> tuple:

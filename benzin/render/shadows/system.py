@@ -49,6 +49,9 @@ class ShadowFeatures:
 
     atlas: tuple  # (width, height) texels
     pcss: bool
+    # (material features, BLEND) of the caster batches, sorted: the shadow pass declares each one's caster
+    # permutation with the plan (describe() lists it), not only when first drawn
+    casters: tuple = ()
 
     def defines(self) -> dict:
         return {"SHADOWS": 1, **({"SHADOW_PCSS": 1, "SHADOW_RAW": 1} if self.pcss else {})}
@@ -127,7 +130,8 @@ class ShadowSystem:
         self.shadow_views = views + [v for _, vs in local for v in vs]
         self.local_lights = [i for i, _ in local]
         self._write(settings, camera, scene, lights, atlas)
-        self.features = ShadowFeatures(atlas, s.filter == "pcss")
+        casters = tuple(sorted({(b.features, b.blend) for b in batches}, key=lambda fb: (sorted(fb[0]), fb[1])))
+        self.features = ShadowFeatures(atlas, s.filter == "pcss", casters)
         return self.features
 
     def _inputs_key(self, settings, scene, lights, camera, size, sun):
