@@ -1,7 +1,8 @@
 // The environment's radiance for the extension lobes (shade_ibl_ext in common_brdf_ext.wgsl), scaled by
 // the environment intensity; without an environment only the transmission's refracted light remains
 // (as in the reference renderer, whose transmission block runs without IBL too).
-// Sheen is lit from the GGX-prefiltered cube at the sheen roughness (benzin has no Charlie-prefiltered cube).
+// Sheen is lit from the Charlie-prefiltered sheen cube along the reflection, as the reference renderer
+// (env_sheen, SHEEN_ENV: environment/sheen_cube.py; mip m = sheen roughness m / (mips - 1)).
 fn ibl_ext_terms(s: Surface, v: vec3<f32>) -> vec3<f32> {
     var irradiance = vec3<f32>(0.0);
     var specular = vec3<f32>(0.0);
@@ -28,7 +29,8 @@ fn ibl_ext_terms(s: Surface, v: vec3<f32>) -> vec3<f32> {
     coat = ibl_specular(env_cube, env_sampler, reflect(-v, cn), s.ext.clearcoat_roughness, frame.env_mips) * k;
 #endif
 #ifdef SHEEN
-    sheen = ibl_specular(env_cube, env_sampler, reflect(-v, s.normal), s.ext.sheen_roughness, frame.env_mips) * k;
+    let sheen_mips = f32(textureNumLevels(env_sheen));
+    sheen = ibl_specular(env_sheen, env_sampler, reflect(-v, s.normal), s.ext.sheen_roughness, sheen_mips) * k;
 #endif
 #endif
     return shade_ibl_ext(s, v, irradiance, specular, coat, sheen, irradiance_back);

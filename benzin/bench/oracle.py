@@ -112,6 +112,10 @@ def render_benzin(path, setup: dict, renderer) -> np.ndarray:
     s = parse_setup(setup, f"setup of {path}")
     world, _ = world_from_file(path)
     apply_lights(world, s.lights)
+    if s.env:  # an environment (the oracle's "useIBL" + "envHdr" with the same file)
+        from ..scene.components import Environment
+
+        world.create_entity(Environment(s.env))
     settings = renderer.settings
     settings.ambient, settings.tonemap, settings.exposure = s.ambient, s.tonemap, s.exposure
     settings.background = s.background

@@ -65,6 +65,7 @@ LIGHTS_ENV_GROUP = Group(
     Slot("env_sh", "uniform", "EnvSH", when="ENV"),
     Slot("env_dfg", "texture", when="ENV"),  # the float64 DFG table (environment/dfg.py)
     Slot("sky_cube", "texture", view_dimension="cube", when="SKY"),
+    Slot("env_sheen", "texture", view_dimension="cube", when="SHEEN_ENV"),  # environment/sheen_cube.py
     # the BRDF lookup table (brdf_lut.wgsl) and, for the transmission pass, the opaque image behind
     Slot("brdf_lut", "texture", when="BRDF_LUT"),
     Slot("lut_sampler", "sampler", when="BRDF_LUT"),

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK
+from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK, FEATURE_SHEEN
 from .bindings import IDS_FORMAT, IDS_NAME, VIS_FORMAT, raster_gbuffer, visibility_gbuffer
 from .gpu_structs import CLUSTER_VIEWS, LIT_VIEWS
 from .outputs import DEPTH_LINEAR, HDR, ID_OUTPUTS, OUTPUT, plan_outputs
@@ -25,6 +25,7 @@ from .passes.debug_view import DebugViewPass
 from .passes.deform import DeformPass
 from .passes.depth_output import DepthOutputPass
 from .passes.env_build import EnvBuildPass
+from .passes.env_sheen import SheenEnvPass
 from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
 from .passes.points_lines import PointsLinesPass
@@ -42,10 +43,11 @@ LIGHTS = "lights"
 SPOTS = "spots"  # the spot lights' cones (LightBuffer.spots)
 ENV_CUBE = "env.cube"  # radiance cube: the sky (mip 0)
 ENV_SPECULAR = "env.specular"  # GGX-prefiltered cube: specular IBL
+ENV_SHEEN = "env.sheen"  # Charlie-prefiltered cube: sheen IBL (only frames with sheen and an environment)
 BRDF_LUT = "brdf_lut"  # the BRDF lookup table (render/brdf_lut.py): only frames with material extensions
 VERTICES = "scene.vertices"  # the geometry pool's vertex buffer (the deformation pass writes its deformed region)
-__all__ = ["DEPTH_LINEAR", "ENV_CUBE", "ENV_SPECULAR", "HDR", "LIGHTS", "OUTPUT", "VERTICES", "FrameFeatures",
-           "build_frame_graph"]
+__all__ = ["DEPTH_LINEAR", "ENV_CUBE", "ENV_SHEEN", "ENV_SPECULAR", "HDR", "LIGHTS", "OUTPUT", "VERTICES",
+           "FrameFeatures", "build_frame_graph"]
 SHADOW_IMPORTS = (SHADOW_INFO, SHADOW_VIEWS)  # the shadow system's records (render/shadows/system.py)
 
 
@@ -94,6 +96,12 @@ class FrameFeatures:
         return bool(self.transmission_permutations) or any(f in EXT_FEATURES for p in perms for f in p)
 
     @property
+    def sheen_env(self) -> bool:
+        """An environment lights a sheen material: the frame builds and binds the sheen cube."""
+        perms = self.opaque_permutations + self.blend_permutations + self.transmission_permutations
+        return self.env is not None and any(FEATURE_SHEEN in p for p in perms)
+
+    @property
     def blend(self) -> bool:
         return bool(self.blend_permutations)
 
@@ -126,6 +134,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         add(DeformPass(VERTICES))
     if f.env is not None and not f.env_built:
         add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
+    sheen = add(SheenEnvPass(ENV_CUBE, ENV_SHEEN)).sheen if f.sheen_env else None
     gb = f.gbuffer()
     depth_attachment = gb.depth  # what hardware depth tests (BLEND, the fragment path's sky) use
     lit = f.view in LIT_VIEWS
@@ -167,16 +176,16 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
         lut = BRDF_LUT if f.needs_lut else None
         add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut, ext_features=f.ext_features,
-                         clusters=clusters, check=check, light_loop=f.light_loop, shadows=shadows))
+                         clusters=clusters, check=check, light_loop=f.light_loop, shadows=shadows, sheen=sheen))
         if sky and f.lighting == "fragment":
             add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
         if f.transmission_permutations and not check:  # (cluster_error: the error of the other passes)
             add(TransmissionCopyPass(hdr))
             add(TransmissionPass(f.transmission_permutations, lights, env, hdr, depth_attachment, lut,
-                                 clusters=clusters, light_loop=f.light_loop, shadows=shadows))
+                                 clusters=clusters, light_loop=f.light_loop, shadows=shadows, sheen=sheen))
         if f.blend:
             add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut, clusters=clusters,
-                                check=check, light_loop=f.light_loop, shadows=shadows))
+                                check=check, light_loop=f.light_loop, shadows=shadows, sheen=sheen))
         if f.cluster_stats and clusters is not None:
             add(ClusterStatsPass(gb, clusters))
         if f.antialias == "none":

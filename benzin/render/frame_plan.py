@@ -6,8 +6,9 @@ from __future__ import annotations
 
 from ..gpu.buffer import Buffer
 from .brdf_lut import brdf_lut_texture
-from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SPECULAR, LIGHTS, OUTPUT, SHADOW_IMPORTS, SPOTS, VERTICES,
-                          build_frame_graph)
+from .environment.sheen_cube import sheen_cube
+from .frame_graph import (BRDF_LUT, ENV_CUBE, ENV_SHEEN, ENV_SPECULAR, LIGHTS, OUTPUT, SHADOW_IMPORTS, SPOTS,
+                          VERTICES, build_frame_graph)
 from .graph import RenderGraph
 from .passes.deform import DEFORM_INPUTS
 
@@ -21,6 +22,8 @@ def frame_imports(renderer, env, out_obj, features=None):
         objs[LIGHTS], objs[SPOTS] = renderer.lights.buffer, renderer.lights.spots
     if env is not None:
         objs[ENV_CUBE], objs[ENV_SPECULAR] = env.cube, env.specular
+        if features is not None and features.sheen_env:
+            objs[ENV_SHEEN] = sheen_cube(env).texture
     if renderer.scene.deformer.active:
         objs[VERTICES] = renderer.scene.geometry.vertices
         deform = renderer.scene.deformer.buffers()

@@ -327,6 +327,9 @@ class EnvironmentMaps:
 
     def destroy(self):
         self.release_source()
+        if getattr(self, "sheen", None) is not None:  # the sheen cube made from this one (sheen_cube.py)
+            self.sheen.destroy()
+            self.sheen = None
         for t in (self.cube, self.specular):
             t.destroy()
         self.params.destroy()

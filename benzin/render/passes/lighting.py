@@ -17,15 +17,18 @@ from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LA
 from ..graph import TextureDesc
 from .clusters import cluster_resources
 from .common import dispatch_2d, draw_fullscreen
+from ...scene.model import FEATURE_SHEEN
 from .gbuffer import shade_ext_defines
 
 TILE = 8  # compute lighting: 8x8 pixels per workgroup, so each 32-wide subgroup covers 8x4 pixels
 
 
 def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool = False, lut: bool = False,
-                       light_loop: str = "compacted", shadows=None) -> dict:
-    """LIGHTS_ENV_GROUP's defines; ``shadows`` is the frame's ShadowInputs (or None)."""
+                       light_loop: str = "compacted", shadows=None, sheen: bool = False) -> dict:
+    """LIGHTS_ENV_GROUP's defines; ``shadows`` is the frame's ShadowInputs (or None); ``sheen``: the sheen cube."""
     d = dict(shadows.defines) if shadows else {}
+    if sheen and env:
+        d["SHEEN_ENV"] = 1
     if lut:
         d["BRDF_LUT"] = 1
     if lights:
@@ -42,10 +45,10 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool =
 
 
 def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None, lut: str | None = None,
-                         transmission: str | None = None, shadows=None) -> dict:
+                         transmission: str | None = None, shadows=None, sheen: str | None = None) -> dict:
     """LIGHTS_ENV_GROUP's slots from the graph resources: the lights and their ``clusters`` (ClusterNames),
     ``env`` (specular cube), ``sky`` (radiance cube), ``lut`` (brdf_lut), ``transmission`` (the opaque
-    image behind) and ``shadows`` (ShadowInputs: the atlas and its records)."""
+    image behind), ``shadows`` (ShadowInputs: the atlas and its records) and ``sheen`` (the sheen cube)."""
     res = shadows.resources(ctx) if shadows else {}
     if lut:
         res["brdf_lut"] = ctx.view(lut)
@@ -61,16 +64,18 @@ def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None,
         res["env_dfg"] = dfg_view(ctx.device, ctx.extra.settings.dfg)  # FrameFeatures.dfg: a new one re-plans
     if sky:
         res["sky_cube"] = ctx.view(sky)
+    if sheen and env:
+        res["env_sheen"] = ctx.view(sheen)
     return res
 
 
 def declare_lights_env(b, clusters, env: str | None, sky: str | None = None, lut: str | None = None,
-                       shadows=None):
+                       shadows=None, sheen: str | None = None):
     if shadows:
         shadows.declare(b)
     for name, usage in clusters.reads() if clusters is not None else ():
         b.read(name, usage)
-    for cube in (env, sky, lut):
+    for cube in (env, sky, lut, sheen if env else None):
         if cube:
             b.read(cube, "sampled")
 
@@ -87,15 +92,16 @@ class LightingPass:
 
     def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
                  sky: str | None = None, lut: str | None = None, ext_features=frozenset(), clusters=None,
-                 check: bool = False, light_loop: str = "compacted", shadows=None):
+                 check: bool = False, light_loop: str = "compacted", shadows=None, sheen: str | None = None):
         self.mode = mode  # "compute" | "fragment"
         self.gbuffer, self.lights, self.env, self.output, self.shadows = gbuffer, lights, env, output, shadows
         self.clusters = clusters if lights else None
         self.sky = sky if mode == "compute" else None
         self.lut = lut if gbuffer.ext else None  # the KHR_materials_* lobes (ext_features) need the LUT
+        self.sheen = sheen if env and self.lut and FEATURE_SHEEN in ext_features else None  # the sheen cube
         self.defines = {**gbuffer.define_dict,
                         **lights_env_defines(bool(lights), bool(env), bool(self.sky), check, light_loop=light_loop,
-                                             shadows=shadows),
+                                             shadows=shadows, sheen=bool(self.sheen)),
                         **(shade_ext_defines(ext_features) if self.lut else {})}
 
     @property
@@ -110,7 +116,7 @@ class LightingPass:
     def setup(self, b):
         for n in self.gbuffer.reads():
             b.read(n, "sampled")
-        declare_lights_env(b, self.clusters, self.env, self.sky, self.lut, self.shadows)
+        declare_lights_env(b, self.clusters, self.env, self.sky, self.lut, self.shadows, self.sheen)
         b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 0)))
         b.write(self.output, "storage" if self.mode == "compute" else "attachment")
         b.shader(self.shader, self.defines)
@@ -128,7 +134,7 @@ class LightingPass:
         groups = [state.frame_group,
                   GBUFFER_GROUP.bind(dev, self.gbuffer.resources(ctx), self.defines, label="lighting gbuffer"),
                   LIGHTS_ENV_GROUP.bind(dev, lights_env_resources(ctx, self.clusters, self.env, self.sky, self.lut,
-                                                                  shadows=self.shadows),
+                                                                  shadows=self.shadows, sheen=self.sheen),
                                         self.defines, label="lighting lights+env")]
         if self.mode == "compute":
             groups.append(HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.output)}, label="lighting output"))

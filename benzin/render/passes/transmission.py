@@ -71,9 +71,9 @@ class TransmissionPass(TransparentPass):
     depth_write = True  # an opaque transmissive surface hides what is behind it from the transparent pass
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None,
-                 copy: str = OPAQUE_COPY, clusters=None, light_loop: str = "compacted", shadows=None):
+                 copy: str = OPAQUE_COPY, clusters=None, light_loop: str = "compacted", shadows=None, sheen=None):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
-                         shadows=shadows)
+                         shadows=shadows, sheen=sheen)
         self.copy = copy
         self.defines["TRANSMISSION"] = 1
 
@@ -92,7 +92,7 @@ class TransmissionPass(TransparentPass):
         from .lighting import lights_env_resources
 
         res = lights_env_resources(ctx, self.clusters, self.env, lut=self.lut, transmission=self.copy,
-                                   shadows=self.shadows)
+                                   shadows=self.shadows, sheen=self.sheen)
         return LIGHTS_ENV_GROUP.bind(ctx.device, res, self.defines, label="transmission lights+env")
 
     def batches(self, scene, state):

@@ -11,7 +11,7 @@ from __future__ import annotations
 from ...gpu.pipelines import ColorTarget, defines_tuple
 from ..bindings import FORWARD_LAYOUT, HDR_FORMAT, LIGHTS_ENV_GROUP
 from .common import draw_indexed, scene_draw_config
-from ...scene.model import EXT_FEATURES
+from ...scene.model import EXT_FEATURES, FEATURE_SHEEN
 from .gbuffer import material_defines, shade_ext_defines
 from .lighting import declare_lights_env, lights_env_defines, lights_env_resources
 
@@ -23,15 +23,16 @@ class TransparentPass:
 
     def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
                  depth: str = "depth", lut: str | None = None, clusters=None, check: bool = False,
-                 light_loop: str = "compacted", shadows=None):
+                 light_loop: str = "compacted", shadows=None, sheen: str | None = None):
         self.permutations = permutations
         self.lights, self.env, self.target, self.depth, self.shadows = lights, env, target, depth, shadows
         self.clusters = clusters if lights else None
         self.check = check and bool(lights)
         ext = any(f in EXT_FEATURES for p in permutations for f in p)
         self.lut = lut if ext else None  # KHR_materials_* lobes: the LUT, bound for every batch of the pass
+        self.sheen = sheen if env and any(FEATURE_SHEEN in p for p in permutations) else None  # the sheen cube
         self.defines = lights_env_defines(bool(lights), bool(env), check=self.check, lut=bool(self.lut),
-                                          light_loop=light_loop, shadows=shadows)
+                                          light_loop=light_loop, shadows=shadows, sheen=bool(self.sheen))
         self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
 
     def add_to(self, graph):
@@ -45,7 +46,7 @@ class TransparentPass:
             b.write(self.depth, "attachment")
         else:
             b.read(self.depth, "attachment-read")
-        declare_lights_env(b, self.clusters, self.env, lut=self.lut, shadows=self.shadows)
+        declare_lights_env(b, self.clusters, self.env, lut=self.lut, shadows=self.shadows, sheen=self.sheen)
         b.write(self.target, "attachment")
         for perm in self.permutations:
             b.shader("forward.wgsl", self.batch_defines(perm))
@@ -62,7 +63,7 @@ class TransparentPass:
 
     def prepare(self, ctx, _):
         return LIGHTS_ENV_GROUP.bind(ctx.device, lights_env_resources(ctx, self.clusters, self.env, lut=self.lut,
-                                                                      shadows=self.shadows),
+                                                                      shadows=self.shadows, sheen=self.sheen),
                                      self.defines, label="transparent lights+env")
 
     def _pipeline(self, device, batch, layout):

@@ -1,0 +1,182 @@
+"""KHR_materials_sheen under an environment: the Charlie-prefiltered sheen cube (environment/sheen_cube.py)
+against the closed form of its definition, and its place in the plan.
+
+A mip of the sheen cube is S(n) = E[L(l)] over the Charlie lobe's weight D(h) (n.l) (h = normalize(n + l),
+V = N). That weight depends on theta (the angle from n to l) only; with x = sin(theta / 2) it is
+x^(1/alpha + 1) (1 - 2 x^2) dx on [0, 1/sqrt 2], a polynomial, so the lobe's moments E[cos theta] and
+E[cos^2 theta] are exact rationals (fractions.Fraction: at roughness 0, alpha = 1e-12, float64 cancels).
+For an environment quadratic in the direction, L(d) = a + b.d + d'Qd, the azimuthal mean gives exactly
+    S(n) = a + (b.n) E[cos] + E[cos^2] n'Qn + (1 - E[cos^2]) / 2 (tr Q - n'Qn).
+The GPU cube (taps from the radiance cube's box-filtered mips, stored as f16) is held to that closed form.
+"""
+
+from fractions import Fraction
+from math import comb
+
+import numpy as np
+import pytest
+
+A, B = 1.0, np.array([0.3, 0.5, -0.2])
+Q = np.array([[0.2, 0.1, 0.0], [0.1, -0.1, 0.05], [0.0, 0.05, 0.15]])
+TINT = np.array([1.0, 0.8, 0.6])
+
+
+def lobe_moments(roughness: float):
+    """(E[cos theta], E[cos^2 theta]) of the Charlie lobe's direction weight, exactly."""
+    alpha = Fraction(max(roughness, 1e-6)) ** 2
+    m = 1 / alpha + 1
+
+    def integral(k):  # integral of x^m (1 - 2x^2)^k dx on [0, X] over X^(m + 1), with 2 X^2 = 1
+        return sum(Fraction(comb(k, j) * (-1) ** j) / (m + 2 * j + 1) for j in range(k + 1))
+
+    z = integral(1)
+    return float(integral(2) / z), float(integral(3) / z)
+
+
+def closed_form(n, roughness):
+    c1, c2 = lobe_moments(roughness)
+    nqn = np.einsum("...i,ij,...j->...", n, Q, n)
+    s = A + (n @ B) * c1 + c2 * nqn + (1 - c2) / 2 * (np.trace(Q) - nqn)
+    return s[..., None] * TINT
+
+
+def environment(h=128, w=256):
+    """The quadratic environment as an equirect (benzin's convention, common_ibl.wgsl)."""
+    theta = (np.arange(h) + 0.5) / h * np.pi
+    phi = ((np.arange(w) + 0.5) / w - 0.5) * 2 * np.pi
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    d = np.stack([np.sin(t) * np.sin(p), np.cos(t), -np.sin(t) * np.cos(p)], axis=-1)
+    L = A + d @ B + np.einsum("...i,ij,...j->...", d, Q, d)
+    return (L[..., None] * TINT).astype(np.float32)
+
+
+def cube_dirs(size):
+    """(6, S, S, 3) texel-centre directions (ibl_cube_dir: faces +X, -X, +Y, -Y, +Z, -Z, t down)."""
+    c = (np.arange(size) + 0.5) / size * 2 - 1
+    t, s = np.meshgrid(c, c, indexing="ij")
+    one = np.ones_like(s)
+    faces = [(one, -t, -s), (-one, -t, s), (s, one, t), (s, -one, -t), (s, -t, one), (-s, -t, -one)]
+    d = np.stack([np.stack(f, axis=-1) for f in faces])
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def test_lobe_strata_carry_the_lobes_moments():
+    """The float64 strata the shader taps reproduce the exact moments (a midpoint rule in the lobe's CDF)."""
+    from benzin.render.environment.sheen_cube import MIPS, charlie_nodes, mip_roughness
+
+    for m in range(MIPS):
+        r = mip_roughness(m)
+        theta = charlie_nodes(r)[:, 0]
+        c1, c2 = lobe_moments(r)
+        assert abs(np.mean(np.cos(theta)) - c1) < 2e-3, (r, np.mean(np.cos(theta)), c1)
+        assert abs(np.mean(np.cos(theta) ** 2) - c2) < 2e-3, (r, np.mean(np.cos(theta) ** 2), c2)
+    assert lobe_moments(0.0)[0] < 1e-9  # roughness 0: the ring at the horizon of n
+
+
+@pytest.mark.gpu
+def test_sheen_cube_matches_the_closed_form(device):
+    from benzin.gpu.commands import CommandList
+    from benzin.render.environment import EnvironmentMaps
+    from benzin.render.environment.readback import read_cube
+    from benzin.render.environment.sheen_cube import MIPS, SIZE, mip_roughness, sheen_cube
+
+    env = EnvironmentMaps(device, environment(), cube_size=64).build()
+    try:
+        cube = sheen_cube(env)
+        commands = CommandList(device, "sheen cube")
+        cube.record_build(commands.encoder)
+        commands.submit()
+        worst = []
+        for m in range(MIPS):
+            size = max(1, SIZE >> m)
+            got = read_cube(device, cube.texture, m)[..., :3] / env.radiance_scale
+            want = closed_form(cube_dirs(size), mip_roughness(m))
+            rel = np.abs(got - want) / want
+            worst.append(float(rel.max()))
+            # the lobe's own variation over the sphere, which the bound must be far under
+            spread = float((want.max() - want.min()) / want.mean())
+            print(f"mip {m} roughness {mip_roughness(m):.3f}: max rel error {rel.max():.4f} "
+                  f"mean {rel.mean():.4f}; the filtered environment spans {spread:.2f} of its mean")
+        assert max(worst) < 0.025, worst
+    finally:
+        env.destroy()
+    assert env.sheen is None  # destroyed with its environment
+
+
+SIZE = (32, 32)
+EYE = (0.0, 0.35, 3.5)
+BASE = (0.05, 0.05, 0.08)
+
+
+def render_sphere(ref, sheen, geometry):
+    from benzin.scene import uv_sphere
+    from benzin.scene.components import Environment
+    from benzin.scene.model import Primitive
+
+    r = ref.renderer(SIZE, geometry=geometry)
+    cam = ref.camera(EYE, (0.0, 0.0, 0.0))
+    world = ref.world_of((Primitive(**{**uv_sphere(1.0, 64, 128).__dict__}),
+                          ref.material(BASE, 0.0, 0.8, sheen=sheen)))
+    world.create_entity(Environment(environment()))
+    try:
+        r.render(world, cam, want_hdr=True)
+        return r.describe(), r.read_hdr()[..., :3].astype(np.float64), cam
+    finally:
+        r.close()
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+@pytest.mark.parametrize("color,roughness", [((1.0, 0.3, 0.3), 2 / 3), ((0.4, 1.0, 0.6), 1 / 3)])
+def test_sheen_sphere_under_the_environment(ref, color, roughness, geometry):
+    """A sheen sphere lit only by the quadratic environment against the reference renderer's IBL sheen
+    term, sheen cube taken from the closed form and E(N.V) in float64 (brdf_lut.sheen_albedo):
+        image = base image x (1 - max(C) E) + S(reflect(-v, n)) C E,
+    the base image being the same material with sheen colour 0 (the same permutation and G-buffer).
+    Roughness at mips' own values (between mips the cube interpolates, as the reference renderer's does)."""
+    from benzin.render.brdf_lut import sheen_albedo
+    from benzin.scene.material_ext import Sheen
+
+    text, got, cam = render_sphere(ref, Sheen(color, roughness=roughness), geometry)
+    assert "env.sheen" in text and "SHEEN_ENV=1" in text
+    _, base, _ = render_sphere(ref, Sheen((0.0, 0.0, 0.0), roughness=roughness), geometry)
+    _, n, v, hit = ref.unit_sphere_hits(cam, SIZE[0], SIZE[1])
+    nv = np.clip(np.sum(n * v, -1), 1e-4, 1.0)
+    mask = ref.erode(hit & (nv > 0.2), 2)
+    nv, n, v, got, base = nv[mask], n[mask], v[mask], got[mask], base[mask]
+    refl = 2 * nv[..., None] * n - v
+    e = sheen_albedo(nv, np.full(nv.shape, roughness), quad=48)[..., None]  # within 2e-4 of quad 96
+    c = np.asarray(color)
+    want = base * (1 - c.max() * e) + closed_form(refl, roughness) * c * e
+    err = np.abs(got - want)
+    effect = np.abs(got - base)
+    print(f"\nsheen {color} r {roughness:.3f} {geometry}: max error {err.max() * 255:.2f}/255 HDR, "
+          f"mean {err.mean() * 255:.2f}/255; the sheen's effect up to {effect.max() * 255:.0f}/255")
+    assert err.max() <= 2 / 255, err.max() * 255
+
+
+@pytest.mark.gpu
+def test_only_sheen_under_an_environment_builds_the_sheen_cube(ref):
+    from benzin.scene.material_ext import Clearcoat, Sheen
+
+    text, _, _ = render_sphere_plain(ref, dict(clearcoat=Clearcoat(1.0, roughness=0.3)), env=True)
+    assert "env.sheen" not in text and "SHEEN_ENV" not in text
+    text, _, _ = render_sphere_plain(ref, dict(sheen=Sheen((1.0, 0.3, 0.3), roughness=0.5)), env=False)
+    assert "env.sheen" not in text and "SHEEN_ENV" not in text
+
+
+def render_sphere_plain(ref, mat_kw, env):
+    from benzin.render.settings import Sun
+    from benzin.scene import uv_sphere
+    from benzin.scene.components import Environment
+    from benzin.scene.model import Primitive
+
+    r = ref.renderer((16, 16), sun=Sun(direction=(-0.4, -0.6, -0.7), intensity=3.0))
+    world = ref.world_of((Primitive(**{**uv_sphere(1.0, 16, 32).__dict__}), ref.material(BASE, 0.0, 0.8, **mat_kw)))
+    if env:
+        world.create_entity(Environment(environment(16, 32)))
+    try:
+        r.render(world, ref.camera(EYE, (0.0, 0.0, 0.0)))
+        return r.describe(), None, None
+    finally:
+        r.close()
