@@ -17,6 +17,15 @@ fn draw_vector(d: Draw, v: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(dot(d.model_x.xyz, v), dot(d.model_y.xyz, v), dot(d.model_z.xyz, v));
 }
 
+// A draw's mean axis scale (model_x/y/z are the rows of its 3x4 world-from-model matrix: an axis is a column):
+// what KHR_materials_volume's thickness, given in the mesh's space, is scaled by (the reference renderer's).
+fn draw_mean_scale(d: Draw) -> f32 {
+    let axes = vec3<f32>(length(vec3<f32>(d.model_x.x, d.model_y.x, d.model_z.x)),
+                         length(vec3<f32>(d.model_x.y, d.model_y.y, d.model_z.y)),
+                         length(vec3<f32>(d.model_x.z, d.model_y.z, d.model_z.z)));
+    return (axes.x + axes.y + axes.z) / 3.0;
+}
+
 // A draw's translation relative to the eye.
 fn draw_translation_rel(d: Draw) -> vec3<f32> {
     return rel_from_hi_lo(vec3<f32>(d.model_x.w, d.model_y.w, d.model_z.w), d.translation_lo);

@@ -28,12 +28,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     s.ext = surface_ext(ms.ext);
 #ifdef TRANSMISSION
     // thickness is in the mesh's space: scaled to world units by the draw's mean axis scale (the viewer's)
-    // (model_x/y/z are the rows of the 3x4 world-from-model matrix: an axis is a column)
-    let d = draws[in.draw];
-    let axes = vec3<f32>(length(vec3<f32>(d.model_x.x, d.model_y.x, d.model_z.x)),
-                         length(vec3<f32>(d.model_x.y, d.model_y.y, d.model_z.y)),
-                         length(vec3<f32>(d.model_x.z, d.model_y.z, d.model_z.z)));
-    s.ext.thickness = s.ext.thickness * (axes.x + axes.y + axes.z) / 3.0;
+    s.ext.thickness = s.ext.thickness * draw_mean_scale(draws[in.draw]);
     s.ext.transmitted = refracted_radiance(s, v, in.pos_rel);
 #endif
 #endif

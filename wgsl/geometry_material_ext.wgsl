@@ -111,6 +111,13 @@ fn evaluate_material_ext(in: VsOut, row: u32, ng: vec3<f32>, facing: f32, uv0: U
 #ifdef DIFFUSE_TRANSMISSION
     if ((flags & EXT_DIFFUSE_TRANSMISSION) != 0u) {
         x.dt = vec4<f32>(ext_tex(e, 13u, uv0, uv1).rgb, ext_tex(e, 12u, uv0, uv1).a);
+        // KHR_materials_volume: the diffusely transmitted light crosses the volume's thickness (factor x
+        // texture G x the draw's mean scale), Beer-Lambert attenuationColor^(d / attenuationDistance), as the
+        // reference renderer; it multiplies every term of the lobe, so it is folded into its colour here.
+        let d = e.transmission.y * ext_tex(e, 8u, uv0, uv1).g * draw_mean_scale(draws[in.draw]);
+        if ((flags & EXT_VOLUME) != 0u && e.transmission.z > 0.0 && d > 0.0) {
+            x.dt = vec4<f32>(x.dt.rgb * pow(e.attenuation.rgb, vec3<f32>(d / e.transmission.z)), x.dt.a);
+        }
     }
 #endif
 #ifdef ANISOTROPY

@@ -116,6 +116,7 @@ def render_benzin(path, setup: dict, renderer) -> np.ndarray:
         from ..scene.components import Environment
 
         world.create_entity(Environment(s.env))
+    renderer.settings.transparent_background = bool(s.env)  # the oracle draws no sky (renderEnvironmentMap off)
     settings = renderer.settings
     settings.ambient, settings.tonemap, settings.exposure = s.ambient, s.tonemap, s.exposure
     settings.background = s.background

@@ -214,3 +214,18 @@ SETUP_SUN = {"DiffuseTransmissionTest": {"type": "directional", "color": [1.0, 1
 # Models whose reference image needs the oracle's environment LUTs loaded (its transmission and sheen
 # shaders sample them even without IBL; ../shared/oracle/README.md).
 NEEDS_ENV_LUTS = {"SheenTest", "TransmissionTest"}
+
+
+def gradient_sky(h: int = 32, w: int = 64) -> np.ndarray:
+    """(h, w, 3) float32 equirect of a sky that depends on the height y only (warm above, dim blue below), so
+    the reference renderer's environment rotation (90 degrees about +y) and benzin's agree without a turn."""
+    y = np.cos((np.arange(h) + 0.5) / h * np.pi)[:, None, None]  # row 0 is +y (docs/environment.md)
+    t = (1 + y) / 2
+    rgb = np.array([1.0, 0.75, 0.45]) * (0.08 + 1.2 * t ** 3) + np.array([0.05, 0.1, 0.25]) * (1 - t)
+    return np.broadcast_to(rgb, (h, w, 3)).astype(np.float32)
+
+
+# Environment cases: a model lit by an environment alone (no punctual light), reference name -> (model,
+# environment image, image size). The reference renderer prefilters the environment on SwiftShader for
+# ~12 minutes, whatever the image size; 64^2 keeps benzin's side of the test small.
+ENV_CASES = {"SheenEnvTest": ("SheenTest", gradient_sky, 64)}

@@ -127,7 +127,7 @@ class Material:
     sheen: object = None
     specular: object = None
     transmission: object = None
-    volume: object = None  # only with transmission (the spec: volume needs it)
+    volume: object = None  # with transmission or diffuse transmission (the spec: volume needs one of them)
     iridescence: object = None
     anisotropy: object = None  # KHR_materials_anisotropy (needs the tangent frame: TANGENT or generated)
     diffuse_transmission: object = None  # KHR_materials_diffuse_transmission

@@ -1,4 +1,4 @@
-"""Regenerate the reference renderer's images in tests/render/oracle/ (128x128, no Chromium needed later).
+"""Regenerate the reference renderer's images in tests/render/oracle/ (128x128; environment cases 64x64).
 
     BENZIN_SHARED=/work/shared .venv/bin/python tests/render/make_oracle_references.py [--oracle /tmp/oracle] [NAME ...]
 
@@ -25,7 +25,20 @@ SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures", "ToyCar")
 GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV",
              "ClearcoatTest", "SheenTest", "SpecularIorTest", "TransmissionTest", "IridescenceTest",
              "AnisotropyTest", "DiffuseTransmissionTest")
-NAMES = SHARED_MODELS + GENERATED
+ENV_NAMES = ("SheenEnvTest",)  # lit by an environment alone (oracle_ext_models.ENV_CASES)
+NAMES = SHARED_MODELS + GENERATED + ENV_NAMES
+
+
+def env_setup(setup: dict, folder) -> dict:
+    """An environment case's stored setup with its environment (named by its generator) written under
+    ``folder``: the benzin setup to render it with."""
+    from benzin.bench.oracle_ext_models import ENV_CASES
+    from benzin.render.environment.hdr import encode_rgbe_file
+
+    skies = {sky.__name__ + ".hdr": sky for _, sky, _ in ENV_CASES.values()}
+    path = Path(folder) / setup["env"]
+    path.write_bytes(encode_rgbe_file(skies[setup["env"]]()))
+    return dict(setup, env=str(path))
 
 
 def model_paths(folder, shared_gltf) -> dict:
@@ -42,7 +55,8 @@ def main(argv=None) -> int:
     sys.path.insert(0, str(HERE.parents[1]))
     from benzin.bench.oracle import framing, needs_env_luts, oracle_config, render_oracle
     from benzin.bench.oracle_cli import SHARED_GLTF
-    from benzin.bench.oracle_ext_models import SETUP_SUN
+    from benzin.bench.oracle_ext_models import ENV_CASES, SETUP_SUN
+    from benzin.render.environment.hdr import encode_rgbe_file
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("names", nargs="*", default=list(NAMES))
@@ -53,14 +67,19 @@ def main(argv=None) -> int:
         paths = model_paths(Path(tmp) / "models", SHARED_GLTF)
         jobs, setups = [], {}
         for name in args.names:
-            if name not in paths:
+            model, sky, size = ENV_CASES.get(name, (name, None, SIZE))
+            if model not in paths:
                 print(f"skip {name}: not available (shared models at {SHARED_GLTF}?)")
                 continue
-            setups[name] = dict(framing(paths[name]), width=SIZE, height=SIZE)
+            setups[name] = dict(framing(paths[model]), width=size, height=size)
             if name in SETUP_SUN:  # lit from behind (oracle_ext_models.SETUP_SUN)
                 setups[name]["lights"] = [SETUP_SUN[name]] + setups[name]["lights"][1:]
-            cfg = oracle_config(setups[name], str(paths[name]), SIZE, needs_env_luts(paths[name]))
-            jobs.append(dict(cfg, path=str(paths[name]),
+            cfg = oracle_config(setups[name], str(paths[model]), size, needs_env_luts(paths[model]))
+            if sky is not None:  # the environment alone; the same file on both sides
+                setups[name].update(lights=[], env=sky.__name__ + ".hdr")
+                (Path(args.oracle) / "assets" / setups[name]["env"]).write_bytes(encode_rgbe_file(sky()))
+                cfg.update(lights=[], useIBL=True, envHdr="assets/" + setups[name]["env"])
+            jobs.append(dict(cfg, path=str(paths[model]),
                              out=str(Path(tmp) / f"{name}.png")))
         render_oracle(args.oracle, jobs)
         for name, setup in setups.items():

@@ -223,6 +223,43 @@ def test_diffuse_transmission_matches_specification(ref, sphere, case, geometry)
 
 
 @pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+def test_diffuse_transmission_through_a_volume(ref, geometry):
+    """KHR_materials_diffuse_transmission + KHR_materials_volume: the transmitted lobe attenuated by
+    attenuationColor^(d / attenuationDistance) over d = thicknessFactor x the draw's mean scale (the
+    reference renderer's applyVolumeAttenuation of diffuse_btdf): a sphere of radius 0.5 drawn at scale 2
+    (the unit sphere of the reference), thickness 0.25 (0.5 in the world), distance 0.4: T = colour^1.25."""
+    from benzin.scene.material_ext import Volume
+    from benzin.scene.model import Primitive
+
+    factor, color, rough, att = 1.0, (1.0, 0.9, 0.8), 0.8, np.array([0.9, 0.5, 0.2])
+    vol = Volume(thickness=0.25, attenuation_distance=0.4, attenuation_color=tuple(att))
+    mat = ref.material(BASE, 0.0, rough, diffuse_transmission=DiffuseTransmission(factor, color=color), volume=vol)
+    r = ref.renderer(SIZE, geometry=geometry, shadows="none")
+    cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
+    world = ref.world_of((Primitive(**{**uv_sphere(0.5, 128, 256).__dict__}), mat, Transform(scale=np.full(3, 2.0))))
+    world.create_entity(Transform(translation=np.array(BEHIND["position"])),
+                        PointLight(BEHIND["color"], BEHIND["intensity"], None))
+    r.render(world, cam, want_hdr=True)
+    got_all = r.read_hdr()[..., :3].astype(np.float64)
+    t = att ** (0.25 * 2.0 / 0.4)
+    mask, want = _reference(ref, cam, 0.0, rough, {"diffuse_transmission": (factor, tuple(np.asarray(color) * t))},
+                            BEHIND)
+    _, unattenuated = _reference(ref, cam, 0.0, rough, {"diffuse_transmission": (factor, color)}, BEHIND)
+    _, mesh_scale = _reference(ref, cam, 0.0, rough, {"diffuse_transmission": (factor, tuple(np.asarray(color)
+                                                                                           * att ** 0.625))}, BEHIND)
+    got = got_all[mask]
+    disp = np.abs(np.clip(got, 0, 1) - np.clip(want, 0, 1))
+    rel = np.abs(got - want) / np.maximum(1.0, want)
+    effect = np.abs(np.clip(want, 0, 1) - np.clip(unattenuated, 0, 1)).max()
+    scale_effect = np.abs(np.clip(want, 0, 1) - np.clip(mesh_scale, 0, 1)).max()
+    print(f"\nvolume {geometry}: display max {disp.max() * 255:.3f}/255, HDR max {rel.max() * 255:.3f}/255; the "
+          f"attenuation changes the image by {effect * 255:.1f}/255, the draw's scale by {scale_effect * 255:.1f}/255")
+    assert effect > 20 / 255 and scale_effect > 10 / 255
+    assert disp.max() <= 2 / 255 and rel.max() <= 3 / 255
+
+
+@pytest.mark.gpu
 def test_plain_scene_leaves_diffuse_transmission_out(ref, sphere):
     r, _, _ = render(ref, sphere, dict(anisotropy=Anisotropy(0.5)), 0.0, 0.4)
     assert "DIFFUSE_TRANSMISSION" not in r.plan.describe()

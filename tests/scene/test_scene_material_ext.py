@@ -64,7 +64,7 @@ def test_defaults_are_the_specifications(builder, tmp_path):
     ext = {"KHR_materials_clearcoat": {}, "KHR_materials_sheen": {}, "KHR_materials_volume": {}}
     m = load_model(_one_material(builder, tmp_path, {"extensions": ext}, sorted(ext))).materials[0]
     assert m.clearcoat.factor == 0.0 and m.sheen.color == (0.0, 0.0, 0.0) and m.ior == 1.5
-    assert m.volume is None  # volume without transmission has no effect (the spec)
+    assert m.volume is None  # volume without (diffuse) transmission has no effect (the spec)
     assert FEATURE_IOR not in m.features()
 
 
@@ -85,6 +85,11 @@ def test_anisotropy_and_diffuse_transmission_are_read(builder, tmp_path):
     d = load_model(_one_material(builder, tmp_path, {"extensions": {"KHR_materials_anisotropy": {}}},
                                  ["KHR_materials_anisotropy"], name="d.gltf")).materials[-1]
     assert d.anisotropy.strength == 0.0 and d.anisotropy.rotation == 0.0  # the specification's defaults
+    # a volume under diffuse transmission (no transmission) is kept: its attenuation of the transmitted lobe
+    ext["KHR_materials_volume"] = {"thicknessFactor": 0.5, "attenuationDistance": 0.3, "attenuationColor": [1, 0.5, 0]}
+    v = load_model(_one_material(builder, tmp_path, {"extensions": ext}, sorted(ext), name="v.gltf")).materials[-1]
+    assert (v.volume.thickness, v.volume.attenuation_distance, v.volume.attenuation_color) == (0.5, 0.3, (1, 0.5, 0))
+    assert FEATURE_VOLUME not in v.features()  # no refraction pass: the lobe's permutation does it
 
 
 @pytest.mark.parametrize("ext, value, pointer", [

@@ -28,7 +28,8 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
     flags = 0
     cc, sh, sp, tr, vo, ir = mat.clearcoat, mat.sheen, mat.specular, mat.transmission, mat.volume, mat.iridescence
     for name, ext in (("CLEARCOAT", cc), ("SHEEN", sh), ("SPECULAR", sp), ("TRANSMISSION", tr),
-                      ("VOLUME", vo if tr is not None else None), ("IRIDESCENCE", ir),
+                      ("VOLUME", vo if tr is not None or mat.diffuse_transmission is not None else None),
+                      ("IRIDESCENCE", ir),
                       ("ANISOTROPY", mat.anisotropy), ("DIFFUSE_TRANSMISSION", mat.diffuse_transmission)):
         if ext is not None and not mat.unlit:
             flags |= EXT_FLAGS[name]
@@ -48,9 +49,10 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
         r["sheen"] = (*sh.color, sh.roughness)
     r["specular"] = (*sp.color, sp.factor) if sp is not None else (1.0, 1.0, 1.0, 1.0)
     r["ior"] = (ior, f0, mat.dispersion, 0.0)
-    if tr is not None:
+    if tr is not None or vo is not None:  # a volume without transmission: diffuse transmission's attenuation
         dist = vo.attenuation_distance if vo is not None else math.inf
-        r["transmission"] = (tr.factor, vo.thickness if vo is not None else 0.0, 0.0 if math.isinf(dist) else dist, 0)
+        r["transmission"] = (tr.factor if tr is not None else 0.0, vo.thickness if vo is not None else 0.0,
+                             0.0 if math.isinf(dist) else dist, 0)
         r["attenuation"] = (*(vo.attenuation_color if vo is not None else (1.0, 1.0, 1.0)), 0.0)
     if ir is not None:
         r["iridescence"] = (ir.factor, ir.ior, ir.thickness_min, ir.thickness_max)

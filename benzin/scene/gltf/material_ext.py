@@ -64,7 +64,10 @@ def parse_material_ext(doc: Document, m: dict, where: str, out, tex):
         e, w = ext["KHR_materials_transmission"], base + "KHR_materials_transmission"
         out.transmission = Transmission(factor=_num(doc, e, "transmissionFactor", w, 0.0, 0.0, 1.0),
                                         texture=tex(e, "transmissionTexture", w))
-    if isinstance(ext.get("KHR_materials_volume"), dict) and out.transmission is not None:
+    # the volume is read under either transmission (the refraction, passes/transmission.py) or diffuse
+    # transmission (its Beer-Lambert attenuation); alone it describes nothing (the extension's spec)
+    under = out.transmission is not None or isinstance(ext.get("KHR_materials_diffuse_transmission"), dict)
+    if isinstance(ext.get("KHR_materials_volume"), dict) and under:
         e, w = ext["KHR_materials_volume"], base + "KHR_materials_volume"
         color = doc.numbers(e, "attenuationColor", w, 3, (1.0, 1.0, 1.0))
         if min(color) < 0 or max(color) > 1:
