@@ -204,9 +204,11 @@ class EnvironmentMaps:
 
     @property
     def nbytes(self) -> int:
-        """GPU memory: the equirect source, both cubes with all mips, the parameter and sample-row buffers."""
+        """GPU memory: the equirect source, both cubes with all mips, the parameter and sample-row buffers (and
+        a sheen cube, sheen_cube.py, once made)."""
         eq = self.equirect.nbytes if self.equirect is not None else 0
-        return eq + self.cube.nbytes + self.specular.nbytes + self.params.size + self.samples.size
+        sheen = self.sheen.nbytes if getattr(self, "sheen", None) is not None else 0
+        return eq + self.cube.nbytes + self.specular.nbytes + self.params.size + self.samples.size + sheen
 
     def irradiance(self, n) -> np.ndarray:
         """CPU evaluation of the diffuse term for normals n (..., 3): E(n)/pi * intensity."""

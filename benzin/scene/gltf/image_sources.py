@@ -2,11 +2,12 @@
 
 - EXT_texture_webp: decoded by Pillow (through imageio) when Pillow was built with WebP, which the
   wheels on PyPI are; preferred over the core source (a PNG/JPEG fallback, when the file has one).
-- KHR_texture_basisu (KTX2 with Basis Universal supercompression): no transcoder is available to benzin
-  (the Khronos binding ``pyktx`` ships no wheel and needs a separately built libktx; Debian has no
-  libktx package), so it is not supported: a file requiring it is refused by the loader naming the
-  extension, an optional use falls back to the core source with one warning per file, and a texture
-  with only a KTX2 image is dropped (its material samples the factor alone).
+- KHR_texture_basisu (KTX2 with Basis Universal supercompression): no well-kept transcoder is available to
+  benzin (the Khronos binding ``pyktx`` ships no wheel and needs a separately built libktx, which Debian does
+  not package; ``opengl-basisu`` has only alpha pre-releases; ``alktx2`` declares no license; the packages
+  checked and why: docs/rendering.md "Not decoded / refused"), so it is not supported: a file requiring it is
+  refused by the loader naming the extension, an optional use falls back to the core source with one
+  warning per file, and a texture with only a KTX2 image is dropped (its material samples the factor alone).
 """
 
 from __future__ import annotations
