@@ -10,11 +10,17 @@ For an environment quadratic in the direction, L(d) = a + b.d + d'Qd, the azimut
 The GPU cube (taps from the radiance cube's box-filtered mips, stored as f16) is held to that closed form.
 """
 
+import importlib.util
 from fractions import Fraction
 from math import comb
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+_spec = importlib.util.spec_from_file_location("brdf_ext_reference", Path(__file__).parent / "brdf_ext_reference.py")
+ref_ext = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(ref_ext)
 
 A, B = 1.0, np.array([0.3, 0.5, -0.2])
 Q = np.array([[0.2, 0.1, 0.0], [0.1, -0.1, 0.05], [0.0, 0.05, 0.15]])
@@ -134,7 +140,6 @@ def test_sheen_sphere_under_the_environment(ref, color, roughness, geometry):
         image = base image x (1 - max(C) E) + S(reflect(-v, n)) C E,
     the base image being the same material with sheen colour 0 (the same permutation and G-buffer).
     Roughness at mips' own values (between mips the cube interpolates, as the reference renderer's does)."""
-    from benzin.render.brdf_lut import sheen_albedo
     from benzin.scene.material_ext import Sheen
 
     text, got, cam = render_sphere(ref, Sheen(color, roughness=roughness), geometry)
@@ -145,7 +150,7 @@ def test_sheen_sphere_under_the_environment(ref, color, roughness, geometry):
     mask = ref.erode(hit & (nv > 0.2), 2)
     nv, n, v, got, base = nv[mask], n[mask], v[mask], got[mask], base[mask]
     refl = 2 * nv[..., None] * n - v
-    e = sheen_albedo(nv, np.full(nv.shape, roughness), quad=48)[..., None]  # within 2e-4 of quad 96
+    e = ref_ext._sheen_e(nv, roughness)  # the float64 E per pixel (brdf_lut.sheen_albedo, quad 64)
     c = np.asarray(color)
     want = base * (1 - c.max() * e) + closed_form(refl, roughness) * c * e
     err = np.abs(got - want)
