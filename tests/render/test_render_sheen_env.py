@@ -114,15 +114,15 @@ EYE = (0.0, 0.35, 3.5)
 BASE = (0.05, 0.05, 0.08)
 
 
-def render_sphere(ref, sheen, geometry):
+def render_sphere(ref, sheen, geometry, lighting="compute", **mat_kw):
     from benzin.scene import uv_sphere
     from benzin.scene.components import Environment
     from benzin.scene.model import Primitive
 
-    r = ref.renderer(SIZE, geometry=geometry)
+    r = ref.renderer(SIZE, geometry=geometry, lighting=lighting)
     cam = ref.camera(EYE, (0.0, 0.0, 0.0))
     world = ref.world_of((Primitive(**{**uv_sphere(1.0, 64, 128).__dict__}),
-                          ref.material(BASE, 0.0, 0.8, sheen=sheen)))
+                          ref.material(BASE, 0.0, 0.8, sheen=sheen, **mat_kw)))
     world.create_entity(Environment(environment()))
     try:
         r.render(world, cam, want_hdr=True)
@@ -158,6 +158,23 @@ def test_sheen_sphere_under_the_environment(ref, color, roughness, geometry):
     print(f"\nsheen {color} r {roughness:.3f} {geometry}: max error {err.max() * 255:.2f}/255 HDR, "
           f"mean {err.mean() * 255:.2f}/255; the sheen's effect up to {effect.max() * 255:.0f}/255")
     assert err.max() <= 2 / 255, err.max() * 255
+
+
+@pytest.mark.gpu
+def test_fragment_lighting_and_forward_blend_read_the_sheen_cube(ref):
+    """The fragment lighting variant and a BLEND material (forward pass) shade the sheen IBL as compute."""
+    from benzin.scene.material_ext import Sheen
+
+    sheen = Sheen((1.0, 0.3, 0.3), roughness=2 / 3)
+    _, a, _ = render_sphere(ref, sheen, "raster")
+    _, b, _ = render_sphere(ref, sheen, "raster", lighting="fragment")
+    text, c, _ = render_sphere(ref, sheen, "raster", alpha_mode="BLEND")
+    assert "transparent" in text and "SHEEN_ENV=1" in text
+    covered = ref.erode(a.max(-1) > 0, 2)
+    print(f"\nfragment {np.abs(a - b).max() * 255:.3f}/255, forward {np.abs(a - c)[covered].max() * 255:.3f}/255")
+    assert np.abs(a - b).max() <= 1 / 255
+    # forward: the unquantised base colour and roughness (no G-buffer), so within the 8-bit steps
+    assert np.abs(a - c)[covered].max() <= 3 / 255
 
 
 @pytest.mark.gpu
