@@ -16,6 +16,8 @@ specification; the Khronos sample assets for these extensions are not needed:
   0 / 45 / 90 degrees and a direction + strength texture on a metal (the uv spheres' tangents: +u).
 - ``DiffuseTransmissionTest``: diffuse transmission factor 0 / 0.5 / 1 (green transmitted colour) on a red
   base, rough and smooth, lit from behind by the sun (``SETUP_LIGHTS``) and from the front by the point light.
+- ``DiffuseTransmissionVolumeTest``: diffuse transmission 1 through KHR_materials_volume (thin-walled, and
+  thickness 0.4 at attenuation distance 0.8 / 0.2), the lower row at node scale 1.25; lit as the above.
 - ``VariantsTest``: one sphere with KHR_materials_variants "red" / "green" / "blue" mappings.
 """
 
@@ -180,6 +182,27 @@ def diffuse_transmission_test(path) -> Path:
     return b.write(path)
 
 
+def diffuse_transmission_volume_test(path) -> Path:
+    """Diffuse transmission through a volume: white transmitted colour, attenuation colour (0.9, 0.5, 0.2),
+    thickness 0 (thin-walled: none) / 0.4 / 0.4 at attenuation distance 0.8 / 0.8 / 0.2; the lower row the
+    same spheres at scale 1.25 (the thickness is in the mesh's space)."""
+    from ..scene.primitives import uv_sphere
+
+    b = GltfBuilder("benzin oracle_ext_models")
+    dt, vo = "KHR_materials_diffuse_transmission", "KHR_materials_volume"
+    b.extensions |= {dt, vo}
+    mats = [b.material({"pbrMetallicRoughness": _pbr((0.8, 0.2, 0.1), roughness=0.7), "extensions": {
+        dt: {"diffuseTransmissionFactor": 1.0, "diffuseTransmissionColorFactor": [0.9, 0.9, 0.9]},
+        vo: {"thicknessFactor": t, "attenuationDistance": d, "attenuationColor": [0.9, 0.5, 0.2]}}})
+        for t, d in ((0.0, 0.8), (0.4, 0.8), (0.4, 0.2))]
+    _row(b, mats, 0.55)
+    sphere = uv_sphere(0.4, 32, 64)
+    for i, m in enumerate(mats):
+        node = b.node(b.mesh(sphere, m), (i - 1.0, -0.55, 0.0))
+        b.g.nodes[node].scale = [1.25, 1.25, 1.25]
+    return b.write(path)
+
+
 def variants_test(path) -> Path:
     """One sphere, default grey; variants red / green / blue map its primitive to other materials."""
     from ..scene.primitives import uv_sphere
@@ -206,11 +229,13 @@ EXT_MODELS = {
     "IridescenceTest": iridescence_test,
     "AnisotropyTest": anisotropy_test,
     "DiffuseTransmissionTest": diffuse_transmission_test,
+    "DiffuseTransmissionVolumeTest": diffuse_transmission_volume_test,
 }
 # Models whose setup replaces framing()'s sun (oracle.py): diffuse transmission needs light from behind
 # (the sun travels towards the camera, from above); the point light stays in front.
 SETUP_SUN = {"DiffuseTransmissionTest": {"type": "directional", "color": [1.0, 1.0, 1.0], "intensity": 3.0,
                                          "direction": [0.3, -0.4, 1.0]}}
+SETUP_SUN["DiffuseTransmissionVolumeTest"] = SETUP_SUN["DiffuseTransmissionTest"]
 # Models whose reference image needs the oracle's environment LUTs loaded (its transmission and sheen
 # shaders sample them even without IBL; ../shared/oracle/README.md).
 NEEDS_ENV_LUTS = {"SheenTest", "TransmissionTest"}

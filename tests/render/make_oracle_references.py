@@ -24,7 +24,7 @@ SIZE = 128
 SHARED_MODELS = ("NormalTangentTest", "MetalRoughSpheresNoTextures", "ToyCar")
 GENERATED = ("LinearInterpolationTest", "TextureTransformClampTest", "RoughnessExtremesTest", "NormalTangentMirrorUV",
              "ClearcoatTest", "SheenTest", "SpecularIorTest", "TransmissionTest", "IridescenceTest",
-             "AnisotropyTest", "DiffuseTransmissionTest")
+             "AnisotropyTest", "DiffuseTransmissionTest", "DiffuseTransmissionVolumeTest")
 ENV_NAMES = ("SheenEnvTest",)  # lit by an environment alone (oracle_ext_models.ENV_CASES)
 NAMES = SHARED_MODELS + GENERATED + ENV_NAMES
 

@@ -27,6 +27,7 @@ benzin before it read the extension):
 | DiffuseTransmissionTest | KHR_materials_diffuse_transmission ignored (lit from behind) | 12.6 | 55.4 | 50 |
 | ToyCar (shared) | sheen cloth, clear-coated body, transmissive glass ignored | 18.3 | 36.0 | 31 |
 | SheenEnvTest (64x64) | SheenTest under an environment alone: sheen ignored | 21.6 | 31.7 | 27 |
+| DiffuseTransmissionVolumeTest | KHR_materials_volume ignored under diffuse transmission | 12.6 | 55.1 | 50 |
 
 SheenEnvTest is lit by a height-only sky (oracle_ext_models.gradient_sky) and no punctual light. Its residual
 is the reference's sheen IBL LUT (its 512-sample estimate with V_Ashikhmin and the samples weighted as if
@@ -54,7 +55,7 @@ INNER_DB = {"NormalTangentTest": 42.0, "NormalTangentMirrorUV": 44.0, "MetalRoug
             "RoughnessExtremesTest": 44.0, "LinearInterpolationTest": 48.0, "TextureTransformClampTest": 42.0,
             "ClearcoatTest": 31.0, "SpecularIorTest": 49.0, "IridescenceTest": 47.0, "SheenTest": 31.0,
             "ToyCar": 31.0, "TransmissionTest": 29.0, "AnisotropyTest": 43.0,
-            "DiffuseTransmissionTest": 50.0, "SheenEnvTest": 27.0}
+            "DiffuseTransmissionTest": 50.0, "SheenEnvTest": 27.0, "DiffuseTransmissionVolumeTest": 50.0}
 
 
 @pytest.fixture(scope="module")
