@@ -51,8 +51,10 @@ case "${1:-}" in
         python_env
         # The whole suite on the default adapter (lavapipe where installed) and, when this machine has it,
         # the GPU layer and the renderer again on OpenGL (llvmpipe), the fallback wgpu finds by itself: both
-        # backends must work. The two backends' runs share nothing (each session its own benzin cache), so
-        # they run side by side: on a 2-core machine the suite takes the longer run's time, not the sum.
+        # backends must work. The two runs share no state but Mesa's compiled-shader cache (tests/conftest.py;
+        # safe for concurrent processes) and each session has its own benzin cache, so they run side by side:
+        # on a 2-core machine the suite takes about the longer run's time, not the sum. A signal to this script
+        # stops the OpenGL run too.
         gl=0
         if [ $# -eq 0 ] && "$VENV/bin/python" -c 'import sys, wgpu; sys.exit(0 if any(a.info["backend_type"] == "OpenGL" for a in wgpu.gpu.enumerate_adapters_sync()) else 1)' 2>/dev/null; then
             gl=1
@@ -71,6 +73,7 @@ case "${1:-}" in
                 exit $rc
             ) > "$gl_log" 2>&1 &
             gl_pid=$!
+            trap 'pkill -TERM -P $gl_pid 2>/dev/null; kill $gl_pid 2>/dev/null; rm -f "$gl_log"; exit 130' INT TERM HUP
         fi
         vk=0
         "$VENV/bin/python" -m pytest -q -ra "$@" || vk=$?

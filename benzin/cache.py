@@ -34,6 +34,8 @@ import io
 import json
 import logging
 import os
+import re
+import stat
 import struct
 import sys
 import tempfile
@@ -92,7 +94,8 @@ def file_digest(path) -> tuple[str, int]:
 
 
 class DiskCache:
-    """One namespace of the cache (``wgsl``, ``env``): ``get(key) -> bytes | None``, ``put(key, bytes)``;
+    """One namespace of the cache (``wgsl``, ``env``, ``images``, ``texture-levels``): ``get(key) -> bytes | None``,
+    ``put(key, bytes)``;
     ``max_bytes``: the namespace's size bound (None: unbounded)."""
 
     def __init__(self, namespace: str, root: Path | None = None, max_bytes: int | None = None):
@@ -118,10 +121,7 @@ class DiskCache:
         if path is None:
             return None
         try:
-            if self.max_bytes is not None and path.stat().st_size > self.max_bytes:
-                raw = b""  # larger than the whole namespace may be: not ours (and not read into memory)
-            else:
-                raw = path.read_bytes()
+            raw = _read_bounded(path, self.max_bytes)
         except OSError:
             self.misses += 1
             return None
@@ -142,6 +142,16 @@ class DiskCache:
             except OSError:
                 pass
         return payload
+
+    def entry_size(self, key: str) -> int | None:
+        """The size in bytes of ``key``'s entry file (unread, unchecked), None without one: a caller may
+        weigh an entry against its own budget before reading it."""
+        path = self.path(key)
+        try:
+            st = None if path is None else path.lstat()
+        except OSError:
+            return None
+        return st.st_size if st is not None and stat.S_ISREG(st.st_mode) else None
 
     def put(self, key: str, payload: bytes) -> bool:
         path = self.path(key)
@@ -171,23 +181,36 @@ class DiskCache:
         return True
 
     def _evict(self, keep: Path) -> None:
-        """Delete least recently used entries (never ``keep``, just written) until under ``max_bytes``."""
+        """Delete least recently used entries (never ``keep``, just written) until under ``max_bytes``.
+        Only what ``put`` makes is counted or deleted (``<2 hex>/<40 hex>.bzc`` and its temporary files, regular
+        files, symlinks not followed): a cache folder pointed at a folder of the user's own files deletes none."""
         entries, total, now = [], 0, time.time()
         try:
-            for sub in os.scandir(self.folder):
-                if not sub.is_dir():
-                    continue
-                for e in os.scandir(sub.path):
-                    st = e.stat()
-                    if e.name.endswith(".tmp"):
-                        if now - st.st_mtime > STALE_TMP_S:
-                            _unlink(e.path)
-                        continue
-                    total += st.st_size
-                    if e.path != str(keep):
-                        entries.append((st.st_mtime, st.st_size, e.path))
+            subs = [e for e in os.scandir(self.folder) if _SUB.fullmatch(e.name) and e.is_dir(follow_symlinks=False)]
         except OSError:
             return
+        for sub in subs:
+            try:
+                files = list(os.scandir(sub.path))
+            except OSError:
+                continue
+            for e in files:
+                entry, tmp = _ENTRY.fullmatch(e.name), _TMP.fullmatch(e.name)
+                if not (entry or tmp):
+                    continue
+                try:
+                    st = e.stat(follow_symlinks=False)
+                except OSError:
+                    continue  # (another process evicted it meanwhile)
+                if not stat.S_ISREG(st.st_mode):
+                    continue
+                if tmp:
+                    if now - st.st_mtime > STALE_TMP_S:
+                        _unlink(e.path)
+                    continue
+                total += st.st_size
+                if e.path != str(keep):
+                    entries.append((st.st_mtime, st.st_size, e.path))
         for _, size, p in sorted(entries):
             if total <= self.max_bytes:
                 break
@@ -196,15 +219,16 @@ class DiskCache:
                 self.evicted += 1
 
     # --- numpy arrays (np.savez: no pickles are ever loaded from the cache) -----------------------
-    def get_arrays(self, key: str) -> dict | None:
+    def get_arrays(self, key: str, names=None) -> dict | None:
+        """The arrays ``put_arrays`` kept under ``key``, or None. ``names``: the arrays the caller expects; an
+        entry with others is refused before any array is read."""
         payload = self.get(key)
         if payload is None:
             return None
         try:
             buf = io.BytesIO(payload)
-            with zipfile.ZipFile(buf) as zf:  # as put_arrays writes it: stored members, no bigger than the file
-                if any(i.compress_type != zipfile.ZIP_STORED or i.file_size > len(payload) for i in zf.infolist()):
-                    raise ValueError("compressed or oversized member")
+            _check_archive(payload, buf, names)
+            buf.seek(0)
             with np.load(buf, allow_pickle=False) as z:
                 return {k: z[k] for k in z.files}
         except Exception:  # noqa: BLE001  (a valid digest of a payload numpy cannot read: rebuild)
@@ -221,6 +245,43 @@ class DiskCache:
         buf = io.BytesIO()
         np.savez(buf, **arrays)
         return self.put(key, buf.getvalue())
+
+
+_SUB = re.compile(r"[0-9a-f]{2}")
+_ENTRY = re.compile(r"[0-9a-f]{40}\.bzc")
+_TMP = re.compile(r"\.[0-9a-f]{8}\..+\.tmp")  # put's mkstemp names
+MAX_MEMBERS = 64  # put_arrays' entries hold a handful of arrays (a mip chain: <= 15)
+
+
+def _read_bounded(path: Path, max_bytes: int | None) -> bytes:
+    """A regular file's bytes, or b"" when it is larger than ``max_bytes`` (not ours; never read into memory)."""
+    with open(path, "rb") as f:
+        st = os.fstat(f.fileno())
+        if not stat.S_ISREG(st.st_mode) or (max_bytes is not None and st.st_size > max_bytes):
+            return b""
+        raw = f.read(st.st_size + 1 if max_bytes is None else max_bytes + 1)  # (a file growing meanwhile: cut)
+    return b"" if max_bytes is not None and len(raw) > max_bytes else raw
+
+
+def _check_archive(payload, buf, names) -> None:
+    """Raise unless ``payload`` is a zip as np.savez writes it: at most MAX_MEMBERS stored (uncompressed) members
+    whose bytes lie side by side inside the payload, no two overlapping (overlapping members would let a small
+    file unpack to many times its size), named ``names`` when given. Checked from the end record first, so
+    a forged directory of millions of entries is never parsed."""
+    eocd = payload[-22:]
+    if len(eocd) != 22 or eocd[:4] != b"PK\x05\x06" or struct.unpack("<H", eocd[10:12])[0] > MAX_MEMBERS:
+        raise ValueError("not a small zip archive")
+    with zipfile.ZipFile(buf) as zf:
+        infos = zf.infolist()
+    if names is not None and sorted(i.filename for i in infos) != sorted(f"{n}.npy" for n in names):
+        raise ValueError("unexpected members")
+    end = 0
+    for i in sorted(infos, key=lambda i: i.header_offset):
+        if i.compress_type != zipfile.ZIP_STORED or i.file_size != i.compress_size or i.header_offset < end:
+            raise ValueError("compressed or overlapping member")
+        end = i.header_offset + 30 + len(i.filename.encode()) + i.file_size  # (+ its extra field, >= 0)
+    if end > len(payload) or sum(i.file_size for i in infos) > len(payload):
+        raise ValueError("members larger than the archive")
 
 
 def _unlink(path) -> bool:

@@ -1,6 +1,7 @@
 """benzin.cache: the folder follows BENZIN_CACHE / the platform's convention; entries are atomic under
 concurrent writers, damaged ones are deleted and rebuilt, and no cache failure reaches the caller."""
 
+import io
 import os
 import subprocess
 import sys
@@ -113,7 +114,7 @@ def test_a_bounded_namespace_evicts_the_least_recently_used(tmp_path):
         assert c.put(k, bytes(1000))
         os.utime(c.path(k), (1000.0 + i, 1000.0 + i))  # written in order, seconds apart
     assert c.get(keys[0]) is not None  # a hit: now the most recently used
-    stale = c.path(keys[0]).parent / ".dead.tmp"
+    stale = c.path(keys[0]).parent / f".{c.path(keys[0]).stem[:8]}.k1ll3d.tmp"  # as put's mkstemp names them
     stale.write_bytes(b"x")
     os.utime(stale, (1.0, 1.0))  # a writer killed mid-write long ago
     assert c.put(keys[3], bytes(1000))
@@ -155,3 +156,69 @@ def test_an_entry_numpy_could_unpack_huge_is_refused(tmp_path):
     bounded.path(key_text("big")).parent.mkdir(parents=True)
     bounded.path(key_text("big")).write_bytes(bytes(5000))  # a foreign file of more than the bound
     assert bounded.get(key_text("big")) is None and not bounded.path(key_text("big")).exists()
+
+
+def test_eviction_deletes_only_its_own_entries(tmp_path):
+    """A cache folder pointed at the user's own files (BENZIN_CACHE=~/project with an images/ folder):
+    eviction counts and deletes only ``<2 hex>/<40 hex>.bzc`` regular files, follows no symlink."""
+    outside = tmp_path / "thesis"
+    outside.mkdir()
+    (outside / "thesis.tex").write_bytes(bytes(5000))
+    ns = tmp_path / "root" / "t"
+    (ns / "holiday").mkdir(parents=True)
+    (ns / "holiday" / "p0.jpg").write_bytes(bytes(5000))
+    (ns / "ab").mkdir()
+    (ns / "ab" / "notes.txt").write_bytes(bytes(5000))
+    os.symlink(outside, ns / "cd")
+    c = DiskCache("t", root=tmp_path / "root", max_bytes=4000)
+    for i in range(4):
+        assert c.put(key_text("k", i), bytes(1000))
+    assert c.evicted >= 1
+    assert (outside / "thesis.tex").exists() and (ns / "holiday" / "p0.jpg").exists()
+    assert (ns / "ab" / "notes.txt").exists()
+
+
+def _nested_members_zip(n=8, bulk=1 << 16) -> bytes:
+    """A zip of ``n`` stored members nested in each other: member i's data is its .npy header followed by every
+    later member (local headers included) and a shared bulk, so n arrays of ~``bulk`` bytes come from one file
+    of ~``bulk`` bytes. Each member on its own is stored and no bigger than the file."""
+    import struct
+    import zlib
+
+    from numpy.lib import format as npf
+
+    def npy_header(nbytes):
+        b = io.BytesIO()
+        npf.write_array_header_1_0(b, {"descr": "|u1", "fortran_order": False, "shape": (nbytes,)})
+        return b.getvalue()
+
+    names = [f"a{i:03d}.npy".encode() for i in range(n)]
+    tail, datas = bytes(bulk), [None] * n
+    for i in reversed(range(n)):
+        datas[i] = npy_header(len(tail)) + tail  # the array: the whole tail after its header
+        tail = struct.pack("<IHHHHHIIIHH", 0x04034B50, 20, 0, 0, 0, 0, zlib.crc32(datas[i]), len(datas[i]),
+                           len(datas[i]), len(names[i]), 0) + names[i] + datas[i]
+    blob, cd, pos = tail, b"", 0
+    for i in range(n):
+        cd += struct.pack("<IHHHHHHIIIHHHHHII", 0x02014B50, 20, 20, 0, 0, 0, 0, zlib.crc32(datas[i]), len(datas[i]),
+                          len(datas[i]), len(names[i]), 0, 0, 0, 0, 0, pos) + names[i]
+        pos += 30 + len(names[i]) + len(datas[i]) - (len(datas[i + 1]) + 30 + len(names[i + 1]) if i + 1 < n else 0)
+    return blob + cd + struct.pack("<IHHHHIIH", 0x06054B50, 0, 0, n, n, len(cd), len(blob), 0)
+
+
+def test_overlapping_zip_members_are_refused(tmp_path):
+    """A digest-valid entry of nested stored members (n arrays from one bulk: a small file that would load as
+    many times its size; numpy reads it, checked below) is refused before numpy reads anything, as is an entry
+    with other members than the caller expects."""
+    import zipfile
+
+    c = DiskCache("t", root=tmp_path)
+    assert c.put_arrays(key_text("ok"), {"a": np.arange(1000, dtype=np.uint8)})
+    assert set(c.get_arrays(key_text("ok"), names=("a",))) == {"a"}
+    assert c.get_arrays(key_text("ok"), names=("b",)) is None and c.rebuilt == 1
+    bomb = _nested_members_zip()
+    with np.load(io.BytesIO(bomb)) as z:  # what it would be without the check: 8 arrays of 64 KiB+ each
+        assert sum(z[k].nbytes for k in z.files) > 7 * len(bomb)
+    assert all(i.compress_type == zipfile.ZIP_STORED for i in zipfile.ZipFile(io.BytesIO(bomb)).infolist())
+    assert c.put(key_text("bomb"), bomb)
+    assert c.get_arrays(key_text("bomb")) is None and c.rebuilt == 2

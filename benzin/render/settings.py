@@ -13,6 +13,7 @@ from ..errors import ConfigError
 from ..scene import limits
 from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
 from .environment.dfg import DFG_MODES
+from .environment.prefilter import MAX_SAMPLES
 from .gpu_structs import TONEMAPS, VIEW_MODES
 from .shadows.config import SHADOW_MODES, ShadowSettings
 
@@ -62,7 +63,7 @@ class RenderSettings:
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     antialias: str = "none"  # none | fxaa (post filter on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples)
     cube_size: int = 256  # environment cubemap size (quality knob)
-    prefilter_samples: int = 32  # GGX samples per texel of specular mip 1, x2 per coarser mip (quality knob; 4096 = the
+    prefilter_samples: int = 64  # GGX samples per texel of specular mip 1, x2 per coarser mip (quality knob; 4096 = the
     # converged reference; environment/prefilter.py)
     specular_mips: int = 6  # prefiltered roughness levels, r = m / (mips - 1) (quality knob)
     # geometric specular AA: roughness widened by the normal's variance over the pixel (quality knob). Off by
@@ -96,8 +97,8 @@ class RenderSettings:
             raise ConfigError(f"render_scale {self.render_scale} outside 0.05..4")
         if self.cube_size < 8 or self.cube_size & (self.cube_size - 1):
             raise ConfigError(f"cube_size {self.cube_size} must be a power of two >= 8")
-        if not (1 <= int(self.prefilter_samples) <= 4096 and 2 <= int(self.specular_mips) <= 16):
-            raise ConfigError(f"prefilter_samples {self.prefilter_samples} (1..4096) or specular_mips "
+        if not (1 <= int(self.prefilter_samples) <= MAX_SAMPLES and 2 <= int(self.specular_mips) <= 16):
+            raise ConfigError(f"prefilter_samples {self.prefilter_samples} (1..{MAX_SAMPLES}) or specular_mips "
                               f"{self.specular_mips} (2..16) out of range")
         if not isinstance(self.specular_aa, (bool, np.bool_)):
             raise ConfigError(f"setting specular_aa must be true or false, got {self.specular_aa!r}")

@@ -137,8 +137,11 @@ def test_window_swapchain_under_xvfb(tmp_path):
     env = dict(os.environ, XDG_RUNTIME_DIR=os.environ.get("XDG_RUNTIME_DIR", "/tmp/xdg"))
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
-    proc = subprocess.run(["xvfb-run", "-a", sys.executable, str(script)], capture_output=True, text=True,
-                          timeout=120, env=env)
+    # xvfb-run -a takes the first free display number from -n on: dev.sh runs the OpenGL suite alongside the
+    # Vulkan one, whose window tests start at 99; two starts in the same instant could pick the same number
+    first = "160" if os.environ.get("BENZIN_BACKEND", "").lower() == "gl" else "99"
+    proc = subprocess.run(["xvfb-run", "-a", "-n", first, sys.executable, str(script)], capture_output=True,
+                          text=True, timeout=120, env=env)
     if proc.returncode == 5 and "incompatible" in proc.stdout:
         # The clean refusal is the tested behaviour on GL (instead of wgpu-native aborting).
         pytest.skip(f"adapter cannot present to a glfw window: {proc.stdout.strip()[:200]}")

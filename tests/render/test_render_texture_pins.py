@@ -1,6 +1,7 @@
 """Pinned texture call sites (gpu/texture_pins.py): a core slot whose textures all live in one pool is sampled
 from that pool alone; a slot with textures in two pools keeps the switch; adding a model that splits a slot's
-pools recompiles its draws. Albedo against the textures' colours (+-2/255), pinned against unpinned exact."""
+pools recompiles its draws. Albedo against the textures' colours (+-2/255), and the pinned frame equal to the
+unpinned one (texture_pins="off") bit for bit."""
 
 import numpy as np
 import pytest
@@ -50,3 +51,9 @@ def test_pins_follow_the_pools_and_leave_the_image_unchanged():
     assert np.abs(np.array(left) - RED).max() <= 2 and np.abs(np.array(right) - BLUE).max() <= 2, (left, right)
     pinned_configs = [dict(c.defines) for c in r.device.pipelines._pipelines if "TEXTURE_CASES" in dict(c.defines)]
     assert any(d.get("TEXTURE_PIN1") == str(pools[1] + 1) and "TEXTURE_PIN0" not in d for d in pinned_configs)
+    pinned, _ = albedo(r, world)
+    r.close()
+    off = Renderer(None, (32, 32), RenderSettings(view="albedo", texture_pins="off"), timers=False)
+    unpinned, _ = albedo(off, world)
+    assert np.array_equal(pinned, unpinned)
+    off.close()

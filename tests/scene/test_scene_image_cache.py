@@ -52,11 +52,18 @@ def test_second_load_reads_the_cache(textured, tmp_path, monkeypatch):
     assert decodes == [] and np.array_equal(second, pixels)
 
 
-def test_cached_image_still_meets_the_decode_budget(textured):
+def test_cached_image_still_meets_the_decode_budget(textured, monkeypatch):
+    """Refused as without the cache, and the entry is never read into memory first (its file size says the
+    budget could not pay for what it may hold)."""
     path, _ = textured
     load_model(path)
+    reads = []
+    real = DiskCache.get_arrays
+    monkeypatch.setattr(DiskCache, "get_arrays", lambda self, *a, **k: reads.append(1) or real(self, *a, **k))
     with pytest.raises(AssetError, match="images/0"):
         load_model(path, max_decoded_bytes=256 * 320 * 4)
+    assert reads == []
+    assert np.array_equal(load_model(path).images[0].pixels, textured[1]) and reads == [1]  # (a real hit)
 
 
 @pytest.mark.parametrize("content", ["shape", "dtype", "names"])

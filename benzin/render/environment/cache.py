@@ -32,14 +32,14 @@ class EnvironmentCache:
         ref = weakref.ref(self)
         atexit.register(lambda: ref() is not None and ref().flush())  # a one-frame process still writes
 
-    def for_world(self, world, cube_size: int, prefilter_samples: int = 32, specular_mips: int = 6):
+    def for_world(self, world, cube_size: int, prefilter_samples: int = 64, specular_mips: int = 6):
         """The environment of ``world`` (its first Environment component) or None."""
         for _, env in world.get_component(Environment):
             self.intensity = float(env.intensity)
             return self.get(env.source, cube_size, prefilter_samples, specular_mips)
         return None
 
-    def get(self, source, cube_size: int, prefilter_samples: int = 32, specular_mips: int = 6):
+    def get(self, source, cube_size: int, prefilter_samples: int = 64, specular_mips: int = 6):
         key = (str(source) if not hasattr(source, "shape") else id(source), cube_size, prefilter_samples,
                specular_mips)
         if hasattr(source, "shape"):

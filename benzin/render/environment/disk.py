@@ -22,15 +22,19 @@ from ...gpu.shaders import shader_root
 from .maps import EnvironmentMaps
 from .prefilter import TABLE_VERSION
 
-_SHADERS = ("env_equirect_to_cube.wgsl", "env_downsample.wgsl", "env_prefilter.wgsl")
+_SHADERS = ("env_equirect_to_cube.wgsl", "env_downsample.wgsl", "env_prefilter.wgsl", "common_ibl.wgsl")
+# the Python that decides what the cubes hold (decode, SH, sample tables, mip-0 copy): a change in any of them
+# is a new key without anyone bumping a version by hand
+_CODE = ("hdr.py", "prepare.py", "sh.py", "prefilter.py", "maps.py")
 _shader_digest = None
 
 
 def _shaders() -> str:
     global _shader_digest
     if _shader_digest is None:
-        root = shader_root()
-        _shader_digest = digest(b"".join((root / n).read_bytes() for n in _SHADERS if (root / n).is_file()))
+        root, here = shader_root(), Path(__file__).parent
+        files = [root / n for n in _SHADERS] + [here / n for n in _CODE]
+        _shader_digest = digest(b"".join(f.read_bytes() for f in files if f.is_file()))
     return _shader_digest
 
 

@@ -90,7 +90,7 @@ class EnvironmentMaps:
     """
 
     def __init__(self, device, equirect, cube_size: int = 256, intensity: float = 1.0,
-                 specular_size: int | None = None, specular_mips: int = 6, prefilter_samples: int = 32,
+                 specular_size: int | None = None, specular_mips: int = 6, prefilter_samples: int = 64,
                  label: str = "env"):
         if not isinstance(cube_size, (int, np.integer)) or cube_size < 4 or cube_size & (cube_size - 1):
             raise ConfigError(f"environment cube_size must be a power of two >= 4, got {cube_size!r}")
@@ -135,7 +135,7 @@ class EnvironmentMaps:
     @classmethod
     def from_levels(cls, device, cube_levels, specular_levels, sh, source_shape, cube_size: int = 256,
                     intensity: float = 1.0, specular_size: int | None = None, specular_mips: int = 6,
-                    prefilter_samples: int = 32, label: str = "env", radiance_scale: float = 1.0):
+                    prefilter_samples: int = 64, label: str = "env", radiance_scale: float = 1.0):
         """Built maps from the mip levels a build produced (``environment/disk.py``): nothing to build."""
         maps = cls(device, _CACHED, cube_size, intensity, specular_size, specular_mips, prefilter_samples, label)
         if len(cube_levels) != maps.cube.mips or len(specular_levels) != maps.specular.mips:

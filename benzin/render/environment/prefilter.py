@@ -30,7 +30,7 @@ MAX_SAMPLES = 4096  # per texel of a mip: the uniform table's rows (64 KiB); als
 TABLE_ROWS = 4096  # rows of one mip's uniform window (array<vec4<f32>, 4096> in env_prefilter.wgsl)
 FINER_LEVELS = 2  # how much finer than the destination texel a sample may read
 LOD_BIAS = 0.5  # levels of extra blur so that neighbouring samples' footprints overlap (0 and 1: more error)
-TABLE_VERSION = "fis-shifted-nearest-x2-finer2"  # in the disk cache's key: a change here rebuilds cached cubes
+TABLE_VERSION = "fis-shifted-nearest-x2-finer2"  # (a name: the disk key digests this file itself)
 
 
 def mip_sample_counts(samples: int, mips: int) -> list[int]:

@@ -15,12 +15,12 @@ from __future__ import annotations
 import numpy as np
 
 from ...cache import DiskCache, content_digest, key_text
+from ...scene.gltf.image_cache import MIN_PIXELS
 from ...color import linear_to_srgb, srgb_to_linear
 from ...gpu.formats import mip_count
 from ...gpu.mips import mip_levels
 
 FORMAT = 1
-MIN_PIXELS = 256 * 256
 MAX_BYTES = 1 << 29  # ~75 chains of 2048² (5.3 MB of mips each) plus resized level 0s
 _disk = None
 
@@ -41,11 +41,11 @@ def texture_chain(pixels: np.ndarray, limit: int, srgb: bool) -> tuple:
         data = prepare_image(pixels, limit, srgb)
         return data, fmt, mip_levels(data, fmt)
     pixels = np.ascontiguousarray(pixels)
-    key = key_text("texture-levels", FORMAT, fmt, limit, list(pixels.shape), str(pixels.dtype),
+    key = key_text("texture-levels", FORMAT, _pillow(), fmt, limit, list(pixels.shape), str(pixels.dtype),
                    content_digest(pixels))
     resized = (tw, th) != (w, h)
     shapes = [(max(1, th >> i), max(1, tw >> i), 4) for i in range(mip_count(tw, th))]
-    arrays = _cache().get_arrays(key)
+    arrays = _cache().get_arrays(key, names=[f"l{i}" for i in range(0 if resized else 1, len(shapes))])
     if arrays is not None and _valid(arrays, shapes, resized):
         data = arrays["l0"] if resized else pixels
         return data, fmt, [arrays[f"l{i}"] for i in range(1, len(shapes))]
@@ -56,6 +56,16 @@ def texture_chain(pixels: np.ndarray, limit: int, srgb: bool) -> tuple:
         kept["l0"] = data
     _cache().put_arrays(key, kept)
     return data, fmt, levels
+
+
+def _pillow() -> str:
+    """Pillow's version (its Lanczos/bilinear filters make the resized level 0), without importing it."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("pillow")
+    except PackageNotFoundError:
+        return "none"
 
 
 def _valid(arrays: dict, shapes: list, resized: bool) -> bool:

@@ -126,16 +126,22 @@ def scene_draw_config(batch, texture_layout, shader: str, color_formats, defines
     return RenderPipelineConfig(**fields)
 
 
-def with_texture_cases(config, state):
-    """``config`` compiled with only the texture-pool switch cases that exist now (TEXTURE_CASES, see
-    DescriptorManager.cases) and, where the renderer pins, each core slot's call site against the one pool
-    its textures live in. A new pool rebuilds the textures bind group, so the bundle is re-recorded
-    and its pipelines get the larger count (and the pins of the textures then)."""
+def texture_defines(state) -> dict:
+    """The texture-pool switch cases that exist now (TEXTURE_CASES, see DescriptorManager.cases) and, where the
+    renderer pins, each core slot's call site against the one pool its textures live in (gpu/texture_pins.py)."""
     materials = state.scene.materials
-    defines = dict(config.defines, TEXTURE_CASES=str(materials.descriptors.cases))
-    if materials.descriptors.pin_pools:  # the core slots' samples against their one pool (gpu/texture_pins.py)
+    defines = {"TEXTURE_CASES": str(materials.descriptors.cases)}
+    if materials.descriptors.pin_pools:
         defines.update(pin_defines(materials.slot_pools()))
-    return dataclasses.replace(config, defines=tuple(sorted(defines.items())))
+    return defines
+
+
+def with_texture_cases(config, state, defines=None):
+    """``config`` compiled with ``texture_defines(state)`` (made once per recording by callers with many
+    batches: ``slot_pools`` walks every material). A new pool rebuilds the textures bind group, so the bundle
+    is re-recorded and its pipelines get the larger count (and the pins of the textures then)."""
+    merged = dict(config.defines, **(texture_defines(state) if defines is None else defines))
+    return dataclasses.replace(config, defines=tuple(sorted(merged.items())))
 
 
 def draw_indexed(encoder, batch):
@@ -177,7 +183,8 @@ class SceneDraws:
         layout, current = state.textures_layout, None
         batches = [b for b in scene.opaque_batches() if self.select is None or self.select(b)]
         make_config = self._config()  # (the pass's method, held weakly)
-        configs = [with_texture_cases(make_config(batch, layout), state) for batch in batches]
+        textures = texture_defines(state)
+        configs = [with_texture_cases(make_config(batch, layout), state, textures) for batch in batches]
         device.pipelines.prefetch(configs)  # every permutation compiled at once, in parallel
         for batch, config in zip(batches, configs):
             pipe = device.pipelines.get(config)

@@ -2,7 +2,7 @@
 
 A first frame of DamagedHelmet on a CPU spent ~1 CPU s decoding its five 2048² images (and 0.5 s
 importing imageio to read their headers); from this cache the same pixels cost one read and one
-SHA-256 check. The key is the encoded bytes' SHA-256 and length, the Pillow version (libjpeg
+SHA-256 check. The key is the encoded bytes' SHA-256 and length, the imageio and Pillow versions (libjpeg
 versions may round differently) and ``FORMAT`` (bump it when ``images.to_rgba8`` changes). What an
 entry holds is checked before it is trusted: one uint8 (H, W, 4) array within ``limit_pixels``; any
 other content is a miss, and the image is decoded and its entry written again. Small images (under
@@ -17,7 +17,7 @@ import numpy as np
 from ...cache import DiskCache, content_digest, key_text
 
 FORMAT = 1
-MIN_PIXELS = 256 * 256
+MIN_PIXELS = 256 * 256  # (texture_levels.py imports it: one threshold for both caches)
 MAX_BYTES = 1 << 30  # ~60 decoded 2048² images
 _disk = None
 
@@ -29,15 +29,34 @@ def _cache() -> DiskCache:
     return _disk
 
 
+def decoder_versions() -> str:
+    """imageio's and Pillow's versions (the decode goes through both; libjpeg versions may round differently),
+    read from the installed packages' metadata: a warm load imports no decoder."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = []
+    for name in ("imageio", "pillow"):
+        try:
+            out.append(f"{name}={version(name)}")
+        except PackageNotFoundError:
+            out.append(f"{name}=none")
+    return ",".join(out)
+
+
 def image_key(raw: bytes) -> str:
-    import PIL  # the package's version only (Image is not imported: a warm load needs no decoder)
-
-    return key_text("decoded-image", FORMAT, PIL.__version__, len(raw), content_digest(raw))
+    return key_text("decoded-image", FORMAT, decoder_versions(), len(raw), content_digest(raw))
 
 
-def cached_pixels(key: str, limit_pixels: int) -> np.ndarray | None:
-    """The decoded (H, W, 4) uint8 pixels of ``key``, or None (not cached, disabled, or not a valid image)."""
-    arrays = _cache().get_arrays(key)
+def cached_pixels(key: str, limit_pixels: int, budget=None) -> np.ndarray | None:
+    """The decoded (H, W, 4) uint8 pixels of ``key``, or None (not cached, disabled, or not a valid image).
+    With a decode budget an entry is read only when the budget could pay for the pixels it may hold (its
+    file size / 4; charged 12 bytes each, images.check_size): otherwise the image's own header decides
+    (refused with the usual message, or decoded), and no entry is read into memory first."""
+    if budget is not None:
+        size = _cache().entry_size(key)
+        if size is None or budget.used + 3 * size > budget.limit:
+            return None
+    arrays = _cache().get_arrays(key, names=("pixels",))
     if arrays is None:
         return None
     a = arrays.get("pixels")

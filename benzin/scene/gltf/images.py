@@ -140,7 +140,7 @@ def load_images(doc: Document, count: int, parallel_map=None) -> list:
             doc.cache[key] = (np.full((1, 1, 4), 255, np.uint8), f"{source} ({reason})", where, None)
             continue
         disk_key = image_cache.image_key(raw)
-        pixels = image_cache.cached_pixels(disk_key, MAX_PIXELS)
+        pixels = image_cache.cached_pixels(disk_key, MAX_PIXELS, doc.budget)
         try:
             if pixels is not None:
                 check_size(pixels.shape[0], pixels.shape[1], doc.budget, where)
