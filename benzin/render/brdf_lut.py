@@ -1,5 +1,5 @@
-"""The BRDF lookup table ("brdf_lut"): one small rgba16float texture, computed once per process in numpy
-float64, read by wgsl/brdf_lut.wgsl (the one module that samples it).
+"""The BRDF lookup table ("brdf_lut"): one small rgba16float texture, computed in numpy float64 and shipped
+(benzin/assets/brdf_lut.npy, ``save_lut``), read by wgsl/brdf_lut.wgsl (the one module that samples it).
 
 Indexed like the Khronos Sample Viewer's LUTs: u = N.V, v = perceptual roughness, texel centres at
 (i + 0.5) / SIZE, sampled bilinearly with clamp-to-edge.
@@ -21,6 +21,7 @@ Roughness 0 of the sheen lobe is clamped as the viewer does (sheenRoughness >= 1
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -89,16 +90,36 @@ def sheen_albedo(n_dot_v, sheen_roughness, quad: int = SHEEN_QUAD):
     return np.sum(np.where(ok, f, 0.0) * ds * (2 * np.pi / quad), axis=(-2, -1))
 
 
+# The table as shipped (``save_lut``): computing it costs ~11 CPU s, which every process rendering a material
+# extension paid on its first frame; tests/render/test_brdf_lut_asset.py recomputes rows of it and compares.
+_ASSET = Path(__file__).resolve().parents[1] / "assets" / "brdf_lut.npy"
+
+
+def compute_rows(rows) -> np.ndarray:
+    """(len(rows), SIZE, 4) float32: the LUT's rows ``rows`` (roughness index, v) computed in float64."""
+    c = (np.arange(SIZE) + 0.5) / SIZE
+    out = np.ones((len(rows), SIZE, 4), np.float64)
+    for k, i in enumerate(rows):  # row by row: bounded memory (SIZE x quad^2 floats)
+        out[k, :, 0], out[k, :, 1] = specular_ab(c, c[i], GGX_THETA, GGX_PHI)
+        out[k, :, 2] = sheen_albedo(c, np.full(SIZE, c[i]))
+    return out.astype(np.float32)
+
+
 @lru_cache(maxsize=1)
 def lut_pixels() -> np.ndarray:
-    """(SIZE, SIZE, 4) float32: rows are roughness (v), columns N.V (u)."""
-    c = (np.arange(SIZE) + 0.5) / SIZE
-    mu, rough = np.meshgrid(c, c)  # [row = roughness, column = N.V]
-    out = np.ones((SIZE, SIZE, 4), np.float64)
-    for i in range(SIZE):  # row by row: bounded memory (SIZE x quad^2 floats)
-        out[i, :, 0], out[i, :, 1] = specular_ab(mu[i], c[i], GGX_THETA, GGX_PHI)
-        out[i, :, 2] = sheen_albedo(mu[i], rough[i])
-    return out.astype(np.float32)
+    """(SIZE, SIZE, 4) float32: rows are roughness (v), columns N.V (u); the shipped table, computed when the
+    file is missing or not this table's shape."""
+    try:
+        table = np.load(_ASSET, allow_pickle=False)
+        if table.shape == (SIZE, SIZE, 4) and table.dtype == np.float32:
+            return table
+    except (OSError, ValueError):
+        pass
+    return compute_rows(range(SIZE))
+
+
+def save_lut(path: Path = _ASSET):
+    np.save(path, compute_rows(range(SIZE)))
 
 
 def brdf_lut_texture(device):
