@@ -13,8 +13,10 @@ pytestmark = pytest.mark.gpu
 # Budgets for the default settings with GPU timers (lavapipe: raster G-buffer, compute lighting and
 # tonemap). Measured 32 wgpu / 575 Python calls when these budgets were set (main before issue #17, on
 # the default scene, counted the same way: 39 wgpu / 914 Python calls); a regression past them fails here.
+# Python 620 -> 630 with RenderSettings.texture_pins (issue #21): its per-frame resolution (the setting, the
+# adapter's default, the descriptor manager's setter) measured 624-626 calls.
 WGPU_BUDGET = 34
-PYTHON_BUDGET = 620
+PYTHON_BUDGET = 630
 
 
 def _scene(n):

@@ -50,7 +50,8 @@ def test_sharing_rules():
 def test_views_equal_the_textures(geometry):
     world = World()
     world.create_entity(Transform(), ModelInstance(quad(64, 4, -0.5)))  # merged: one sample
-    world.create_entity(Transform(), ModelInstance(quad(32, 8, 0.5)))  # shapes differ: two samples
+    # (64: a pool shape the GL suite already holds; GL stops at 8 pool shapes per device, one device per process)
+    world.create_entity(Transform(), ModelInstance(quad(32, 64, 0.5)))  # shapes differ: two samples
     cam = OrthographicCamera(1.0, 1.0, 0.01, 10.0)
     cam.look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0))
     r = Renderer(None, (32, 32), RenderSettings(view="occlusion", geometry=geometry), timers=False)

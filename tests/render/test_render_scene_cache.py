@@ -23,7 +23,7 @@ def test_replaced_model_is_freed_and_the_rest_still_renders():
     with_helmet = r.render(world, cam).read()
     pool, mats = r.scene.geometry, r.scene.materials
     assert pool.vertex_count == floor.meshes[0].primitives[0].vertex_count + helmet.meshes[0].primitives[0].vertex_count
-    assert len(mats.descriptors) - layers_before == 5  # the helmet's five textures
+    assert len(mats.descriptors) - layers_before == 4  # the helmet's five images, occlusion merged into metal-rough
 
     world.delete_entity(e, immediate=True)
     floor_only = r.render(world, cam).read()

@@ -44,7 +44,8 @@ def test_pins_follow_the_pools_and_leave_the_image_unchanged():
     pools = r.scene.materials.slot_pools()
     assert pools[0] is not None and pools[1] is not None and pools[2:] == [None, None, None]
     assert np.abs(np.array(left) - RED).max() <= 2
-    world.create_entity(Transform(), ModelInstance(quad(BLUE, 8, 0.5)))  # base colour now in two pools
+    # (64: a pool shape the GL suite already holds; GL stops at 8 pool shapes per device, one device per process)
+    world.create_entity(Transform(), ModelInstance(quad(BLUE, 64, 0.5)))  # base colour now in two pools
     _, (left, right) = albedo(r, world)
     pools = r.scene.materials.slot_pools()
     assert pools[0] is None and pools[1] is not None  # the switch for base colour, metal-rough still pinned
