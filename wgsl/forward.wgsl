@@ -1,7 +1,8 @@
 // Forward shading of BLEND materials (and, with TRANSMISSION, of transmissive ones: passes/transmission.py)
 // after deferred lighting: same geometry, same material evaluation, same BRDF, the lights of the fragment's
 // clusters at its own depth (clustered forward), blended "over" the HDR target with depth test against the
-// opaque depth and no depth writes.
+// opaque depth and no depth writes. With OPAQUE (passes/forward.py: the geometry mode "forward") it shades the
+// opaque batches instead, depth written, alpha 1 (coverage, as the deferred lighting writes).
 #include "gen_layout_forward.wgsl"
 #include "geometry_vertex.wgsl"
 #include "geometry_material.wgsl"
@@ -14,7 +15,11 @@
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let ms = evaluate_material(in, front);
     if (ms.unlit > 0.5) {
+#ifdef OPAQUE
+        return vec4<f32>(clamp_hdr(ms.base.rgb * frame.exposure + ms.emissive), 1.0);
+#else
         return vec4<f32>(clamp_hdr(ms.base.rgb * frame.exposure + ms.emissive), ms.base.a);
+#endif
     }
     var s: Surface;
     s.base_color = ms.base.rgb;
@@ -45,5 +50,9 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     c = c + shade_lights(s, in.pos_rel, vp, v, pixel);
 #endif
 #endif
+#ifdef OPAQUE
+    return vec4<f32>(clamp_hdr(c), 1.0);
+#else
     return vec4<f32>(clamp_hdr(c), clamp(ms.base.a, 0.0, 1.0));
+#endif
 }

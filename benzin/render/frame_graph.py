@@ -26,6 +26,7 @@ from .passes.deform import DeformPass
 from .passes.depth_output import DepthOutputPass
 from .passes.env_build import EnvBuildPass
 from .passes.env_sheen import SheenEnvPass
+from .passes.forward import ForwardOpaquePass
 from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
 from .passes.points_lines import PointsLinesPass
@@ -61,7 +62,8 @@ class FrameFeatures:
     output_storage: bool  # the output can be written by a compute pass (rgba8unorm + STORAGE_BINDING)
     want_hdr: bool  # keep the HDR image readable after the frame
     view: str  # "final" or a debug view
-    geometry: str  # "raster" | "visibility" | "compute" (resolved from "auto" per adapter)
+    geometry: str  # "raster" | "visibility" | "compute" | "forward" (resolved from "auto" per adapter; forward
+    #                only where the frame needs no G-buffer: forward_mode.py)
     lighting: str  # "compute" | "fragment" (resolved from "auto" per adapter)
     normal_encoding: str
     emissive_format: str | None  # None: no material emits
@@ -153,7 +155,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         if f.point_line_permutations or (lit and (f.blend or f.transmission_permutations
                                                   or (sky and f.lighting == "fragment"))):
             depth_attachment = add(DepthAttachmentPass(gb.depth, "depth.attachment")).target
-    else:
+    elif f.geometry != "forward":  # forward: the opaque batches are shaded where the lighting would run
         add(GBufferPass(gb, f.opaque_permutations))
     if f.point_line_permutations:
         ids_format = VIS_FORMAT if f.geometry == "visibility" else (IDS_FORMAT if gb.ids else None)
@@ -175,9 +177,14 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
     else:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
         lut = BRDF_LUT if f.needs_lut else None
-        add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut, ext_features=f.ext_features,
-                         clusters=clusters, check=check, light_loop=f.light_loop, shadows=shadows, sheen=sheen))
-        if sky and f.lighting == "fragment":
+        if f.geometry == "forward":
+            add(ForwardOpaquePass(f.opaque_permutations, lights, env, hdr, gb.depth, lut, clusters=clusters,
+                                  light_loop=f.light_loop, shadows=shadows, sheen=sheen))
+        else:
+            add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut,
+                             ext_features=f.ext_features, clusters=clusters, check=check, light_loop=f.light_loop,
+                             shadows=shadows, sheen=sheen))
+        if sky and (f.lighting == "fragment" or f.geometry == "forward"):
             add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
         if f.transmission_permutations and not check:  # (cluster_error: the error of the other passes)
             add(TransmissionCopyPass(hdr))

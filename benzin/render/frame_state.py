@@ -57,6 +57,11 @@ class FrameState:
         self.camera_position = view_eye(view)  # float64 (hi + lo): sorting, shadow views
 
     @property
+    def background(self) -> tuple:
+        """The pre-exposed background of empty pixels (the forward pass's clear colour)."""
+        return tuple(float(x) for x in self._frame["background"][:3])
+
+    @property
     def view(self):
         """This frame's packed View record (the cluster passes derive their uniform from it)."""
         return self._view

@@ -35,6 +35,7 @@ from .id_tables import IdTables
 from .graph import TransientPool
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
+from .forward_mode import resolve_geometry
 from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter, default_texture_pins
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
@@ -60,6 +61,7 @@ class Renderer:
         # The CPU may record at most 3 frames ahead of the GPU (the thesis's frames in flight).
         self.frames = FramesInFlight(self.device.queues.graphics, count=3)
         self.frame_index = 0
+        self.forward_fallback = None  # why this frame runs raster where "forward" was asked (forward_mode.py)
         self.keep_gbuffer = keep_gbuffer  # mark the G-buffer as graph outputs: never aliased, readable after a frame
         self.readback_depth = readback_depth  # staging buffers of render_async / render_many (frames in flight)
         self.readback = None  # the ReadbackRing, made on the first render_async
@@ -136,9 +138,11 @@ class Renderer:
     def frame_features(self, env, out_format, out_storage, want_hdr, outputs=frozenset({"color"}),
                        shadows=None) -> FrameFeatures:
         s, scene = self.settings, self.scene
+        geometry, self.forward_fallback = resolve_geometry(self.geometry_mode, s.view, outputs, self.keep_gbuffer,
+                                                           self.cluster_stats, bool(scene.point_line_permutations))
         return FrameFeatures(
             size=self.internal_size, output_size=self.size, output_format=out_format, output_storage=out_storage,
-            want_hdr=want_hdr, view=s.view, geometry=self.geometry_mode, lighting=self.lighting_mode,
+            want_hdr=want_hdr, view=s.view, geometry=geometry, lighting=self.lighting_mode,
             normal_encoding=s.normal_encoding,
             emissive_format=emissive_format(self.device) if scene.has_emissive else None,
             lights=self.lights.count > 0, light_capacity=light_capacity(self.lights.count) if self.lights.count else 0,
@@ -330,7 +334,8 @@ class Renderer:
         if self.plan is None:
             return "(no frame rendered yet: the graph is compiled on the first render)"
         head = (f"benzin renderer on {self.device.name} ({self.device.backend}); output {self.size[0]}x{self.size[1]}, "
-                f"internal {self.internal_size[0]}x{self.internal_size[1]}, geometry {self.geometry_mode}, "
+                f"internal {self.internal_size[0]}x{self.internal_size[1]}, geometry {self.features.geometry}"
+                + (f" (forward falls back: {self.forward_fallback})" if self.forward_fallback else "") + ", "
                 f"lighting {self.lighting_mode}, antialias {self.features.antialias}\n"
                 f"scene: {self.scene.draw_count} draws in {len(self.scene.batches)} batches, "
                 f"{self.scene.triangles:,} triangles, {self.lights.count} punctual lights, "
