@@ -39,6 +39,14 @@ def default_geometry_mode(device) -> str:
     compute path beats raster on scene A (84 vs 131 ms at 160x90, 108 vs 192 ms at 320x180) and small
     instances, and loses from about 1M triangles (scene B: 2440 vs 1770 ms), so raster stays there; an
     adapter gets "compute" only where its numbers show it faster (the H100's are pending).
+    Geometry "forward" (passes/forward.py: the opaque batches shaded in one pass, no G-buffer; frames that
+    read a G-buffer fall back to raster, forward_mode.py): on llvmpipe every target write and read is a memory
+    pass of its own, so forward saves the G-buffer's four target writes and the lighting pass's reads. The
+    orbit job (``benzin bench --scene orbit``, DamagedHelmet, sun + ambient, read back each frame; lavapipe,
+    2 shared cores, CPU ms per frame, fresh processes interleaved, docs/benchmarks.md fourth round):
+    256x256 raster 56.9 -> forward 46.8, 640x360 98.1 -> 77.4 (first run, load 4.4-5.5; the final
+    interleaved medians are in the docs). GPUs keep their G-buffer paths: their raster units are few and
+    forward shading pays for every overdrawn fragment (the H100's numbers are pending).
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     for key, mode in GEOMETRY_MEASURED:
@@ -47,7 +55,7 @@ def default_geometry_mode(device) -> str:
     return "raster"
 
 
-GEOMETRY_MEASURED = (("nvidia", "visibility"),)
+GEOMETRY_MEASURED = (("nvidia", "visibility"), ("llvmpipe", "forward"))
 
 
 def default_mip_filter(device) -> str:

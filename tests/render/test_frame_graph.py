@@ -53,6 +53,12 @@ def plan_for(f: FrameFeatures):
     ({"shadows": ShadowFeatures((512, 512), False), "view": "normal"}, ["gbuffer", "debug_view"]),
     ({"shadows": ShadowFeatures((512, 512), False), "view": "cascades"}, ["gbuffer", "shadow", "shadow_debug"]),
     ({"view": "shadow_atlas"}, ["gbuffer", "shadow_debug"]),
+    # forward: one pass shades the opaque batches into HDR (no G-buffer, no lighting pass), the sky after it
+    ({"geometry": "forward"}, ["forward", "tonemap"]),
+    ({"geometry": "forward", "env": 1, "env_built": True, "blend_permutations": (frozenset({"ALPHA_BLEND"}),)},
+     ["forward", "sky", "transparent", "tonemap"]),
+    ({"geometry": "forward", "shadows": ShadowFeatures((512, 512), False), "outputs": frozenset({"color", "depth"})},
+     ["shadow", "forward", "tonemap", "depth.linear"]),
 ])
 def test_features_decide_the_passes(changes, live):
     passes, plan = plan_for(dataclasses.replace(BASE, **changes))

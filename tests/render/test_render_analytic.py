@@ -101,9 +101,33 @@ def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
         first += ["clusters.count", "clusters.scan", "clusters.fill"]
     drawn = [p for p in r.plan.live_passes if p != "shadow"]  # the sun casts (onto the sphere only)
     assert drawn[:len(first) + 1] == first + ["lighting"]
+    check_sphere(ref, cam, hdr, ref.world_from_depth(depth, cam), depth > 0, mode, metallic, light, quantised=True)
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("metallic, light", [(0.5, "sun"), (0.0, "point")])
+def test_sphere_forward_matches_numpy_brdf(ref, sphere, metallic, light):
+    """The geometry mode "forward" (opaque batches shaded in their fragment shader, no G-buffer) against the
+    float64 BRDF within the same 2/255, with the material unquantised (nothing is stored in 8 bits on this
+    path): the sun with metallic 0.5 (the dielectric/metal mix) and a ranged point light through the clusters.
+    """
+    r = ref.renderer(SIZE, keep_gbuffer=False, geometry="forward", sun=SUN if light == "sun" else Sun(intensity=0.0))
+    cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
+    r.render(build(ref, sphere, metallic, light), cam, outputs=("hdr", "range"))  # the positions from the range
+    assert "forward" in r.plan.live_passes
+    assert not {"gbuffer", "lighting"} & set(r.plan.live_passes)
+    out = r.read()
+    origins, dirs = ref.camera_rays(cam, *SIZE)
+    covered = np.isfinite(out["range"])
+    p = origins + dirs * np.where(covered, out["range"], 0.0)[..., None].astype(np.float64)
+    check_sphere(ref, cam, out["hdr"].astype(np.float64), p, covered, "forward", metallic, light, quantised=False)
+
+
+def check_sphere(ref, cam, hdr, p, covered, mode, metallic, light, quantised):
+    """Per-pixel errors of ``hdr`` against the float64 BRDF at the surface points ``p`` of the ``covered`` pixels
+    (module doc); ``quantised``: the reference takes the material as the G-buffer stores it (8-bit), else the
+    material's own values."""
     eye = ref.eye_of(cam)
-    p = ref.world_from_depth(depth, cam)
-    covered = depth > 0
     pn = np.where(covered[..., None], p, 1.0)
     n = pn / np.linalg.norm(pn, axis=-1, keepdims=True)
     v = eye - pn
@@ -111,8 +135,8 @@ def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
     mask = ref.erode(covered & (np.sum(n * v, -1) > 0.2), 2)
     assert mask.sum() > 0.35 * SIZE[0] * SIZE[1] * 0.2  # the sphere covers a good part of the view
     base_q, rough_q, metal_q = ref.srgb8_roundtrip(BASE), float(ref.unorm8(ROUGH)), float(ref.unorm8(metallic))
-    want = reference(ref, pn, n, eye, metal_q, light, base_q, rough_q)
     exact = reference(ref, pn, n, eye, metallic, light, np.asarray(BASE), ROUGH)
+    want = reference(ref, pn, n, eye, metal_q, light, base_q, rough_q) if quantised else exact
     got, want, exact = hdr[mask], want[mask], exact[mask]
     assert want.max() > 0.2, "the light must actually reach the visible surface"
     disp = np.abs(np.clip(got, 0, 1) - np.clip(want, 0, 1))

@@ -66,9 +66,13 @@ def models(ref, tmp_path_factory):
     return dict(paths, **{name: paths[model] for name, (model, _, _) in ENV_CASES.items()})
 
 
+# The geometry mode "forward" (no G-buffer) on two of them: normal maps + tangents, and the clear-coat lobe
+FORWARD_CASES = [("NormalTangentTest", "forward"), ("ClearcoatTest", "forward")]
+
+
 @pytest.mark.gpu
-@pytest.mark.parametrize("geometry", ["raster", "visibility"])
-@pytest.mark.parametrize("name", sorted(INNER_DB))
+@pytest.mark.parametrize("name, geometry", [(n, g) for g in ("raster", "visibility") for n in sorted(INNER_DB)]
+                         + FORWARD_CASES)
 def test_matches_reference_renderer(models, name, geometry, tmp_path):
     import imageio.v3 as iio
 

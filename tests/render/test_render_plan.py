@@ -27,8 +27,9 @@ def scene(ref, env=False, lights=False, blend=False, sky=None):
     return w
 
 
-def plan_of(ref, world, mode="compute", **settings):
-    r = ref.renderer((64, 48), keep_gbuffer=False, lighting=mode, **settings)
+def plan_of(ref, world, mode="compute", geometry="raster", **settings):
+    """The raster G-buffer path's plan (the forward path's: test_frame_graph.py, test_render_forward.py)."""
+    r = ref.renderer((64, 48), keep_gbuffer=False, lighting=mode, geometry=geometry, **settings)
     r.render(world, ref.camera((0, 0.5, 4.0), (0, 0, 0), aspect=64 / 48),
              want_hdr=settings.get("view", "final") == "final")
     return r
