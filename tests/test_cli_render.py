@@ -45,12 +45,12 @@ def test_impossible_size(tmp_path, cube, capsys, size):
 def test_explain_prints_plan(tmp_path, cube, capsys):
     """--explain prints the compiled plan (passes in order, resources) after writing the image; --json parses."""
     code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--lighting",
-                          "fragment"], capsys)
+                          "fragment", "--geometry", "raster"], capsys)
     assert code == 0, err
     assert "passes (in order):" in out and "gbuffer" in out and "lighting" in out and "tonemap" in out
     assert "env.cubemap" not in out and "sky" not in out.split("resources:")[0]
-    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--json"],
-                         capsys)
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.png", "--size", "32x24", "--explain", "--json",
+                          "--geometry", "raster"], capsys)
     assert code == 0, err
     plan = json.loads(out[: out.rindex("}") + 1])
     assert "gbuffer" in json.dumps(plan)

@@ -61,7 +61,7 @@ def run_one(opts, dev, label, build, settings, per_frame=None, capture=False, fr
     t0 = time.perf_counter()
     try:
         spec = build()
-        r = make_renderer(dev, opts.size, **settings)
+        r = make_renderer(dev, opts.size, **{"geometry": "raster", **settings})  # the deferred lighting pass's suite
         res = measure(r, spec, frames=frames or min(opts.frames, 30), warmup=min(opts.warmup, 3),
                       sync_frames=min(opts.sync_frames or 3, 3), budget_s=min(opts.budget_s, 1.0),
                       per_frame=per_frame and (lambda i: per_frame(spec.world, i)))

@@ -86,7 +86,8 @@ def run_benzin(cfg) -> dict:
            "fps": round(frames / wall, 3),
            "frame_ms": round(wall / frames * 1e3, 2),
            "cpu_ms_per_frame": round(cpu / frames * 1e3, 2), "gpu_pass_ms": passes, "adapter": dev.name,
-           "backend": dev.backend, "lighting": r.lighting_mode, "geometry": r.features.geometry if r.features else r.geometry_mode,
+           "backend": dev.backend, "lighting": r.lighting_mode,
+           "geometry": r.features.geometry if r.features else r.geometry_mode,  # what ran (forward may fall back)
            "mean_pixel": float(np.asarray(img, np.float64)[..., :3].mean()), "settings": settings}
     r.close()
     return out
