@@ -45,8 +45,12 @@ def default_geometry_mode(device) -> str:
     orbit job (``benzin bench --scene orbit``, DamagedHelmet, sun + ambient, read back each frame; lavapipe,
     2 shared cores, CPU ms per frame, fresh processes interleaved, docs/benchmarks.md fourth round):
     256x256 raster 56.9 -> forward 46.8, 640x360 98.1 -> 77.4 (first run, load 4.4-5.5; the final
-    interleaved medians are in the docs). GPUs keep their G-buffer paths: their raster units are few and
-    forward shading pays for every overdrawn fragment (the H100's numbers are pending).
+    interleaved medians are in the docs). With punctual lights forward loses: every overdrawn fragment walks
+    its clusters' lights (the default scene at 320x180, same process, CPU ms per frame: 0 lights raster 93.2
+    vs forward 92.4, 16 lights 192.9 vs 242.6, 192 lights 799 vs 1064), so "auto" runs forward only for
+    frames without punctual lights (forward_mode.AUTO_MAX_LIGHTS). GL llvmpipe (orbit, 2 runs): 256x256
+    55.3 / 53.4 -> 47.2 / 49.4, 640x360 102.8 / 96.3 -> 80.9 / 68.6. GPUs keep their G-buffer paths: their
+    raster units are few and forward shades every overdrawn fragment (the H100's numbers are pending).
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     for key, mode in GEOMETRY_MEASURED:

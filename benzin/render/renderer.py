@@ -138,8 +138,9 @@ class Renderer:
     def frame_features(self, env, out_format, out_storage, want_hdr, outputs=frozenset({"color"}),
                        shadows=None) -> FrameFeatures:
         s, scene = self.settings, self.scene
-        geometry, self.forward_fallback = resolve_geometry(self.geometry_mode, s.view, outputs, self.keep_gbuffer,
-                                                           self.cluster_stats, bool(scene.point_line_permutations))
+        geometry, self.forward_fallback = resolve_geometry(
+            self.geometry_mode, s.view, outputs, self.keep_gbuffer, self.cluster_stats,
+            bool(scene.point_line_permutations), auto=s.geometry == "auto", lights=self.lights.count)
         return FrameFeatures(
             size=self.internal_size, output_size=self.size, output_format=out_format, output_storage=out_storage,
             want_hdr=want_hdr, view=s.view, geometry=geometry, lighting=self.lighting_mode,

@@ -66,8 +66,8 @@ def models(ref, tmp_path_factory):
     return dict(paths, **{name: paths[model] for name, (model, _, _) in ENV_CASES.items()})
 
 
-# The geometry mode "forward" (no G-buffer) on two of them: normal maps + tangents, and the clear-coat lobe
-FORWARD_CASES = [("NormalTangentTest", "forward"), ("ClearcoatTest", "forward")]
+# The geometry mode "forward" (no G-buffer) on two of them: normal maps + tangents, and metal-rough spheres
+FORWARD_CASES = [("NormalTangentTest", "forward"), ("MetalRoughSpheresNoTextures", "forward")]
 
 
 @pytest.mark.gpu
