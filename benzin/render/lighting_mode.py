@@ -43,9 +43,9 @@ def default_geometry_mode(device) -> str:
     read a G-buffer fall back to raster, forward_mode.py): on llvmpipe every target write and read is a memory
     pass of its own, so forward saves the G-buffer's four target writes and the lighting pass's reads. The
     orbit job (``benzin bench --scene orbit``, DamagedHelmet, sun + ambient, read back each frame; lavapipe,
-    2 shared cores, CPU ms per frame, fresh processes interleaved, docs/benchmarks.md fourth round):
-    256x256 raster 56.9 -> forward 46.8, 640x360 98.1 -> 77.4 (first run, load 4.4-5.5; the final
-    interleaved medians are in the docs). With punctual lights forward loses: every overdrawn fragment walks
+    2 shared cores, load 5.5-6.2, CPU ms per frame, 3 fresh processes interleaved, medians,
+    docs/benchmarks.md fourth round): 256x256 raster 52.8 -> forward 46.2, 640x360 96.5 -> 76.2 (pygfx 49.7,
+    105.9). With punctual lights forward loses: every overdrawn fragment walks
     its clusters' lights (the default scene at 320x180, same process, CPU ms per frame: 0 lights raster 93.2
     vs forward 92.4, 16 lights 192.9 vs 242.6, 192 lights 799 vs 1064), so "auto" runs forward only for
     frames without punctual lights (forward_mode.AUTO_MAX_LIGHTS). GL llvmpipe (orbit, 2 runs): 256x256
