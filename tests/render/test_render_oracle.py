@@ -66,8 +66,8 @@ def models(ref, tmp_path_factory):
     return dict(paths, **{name: paths[model] for name, (model, _, _) in ENV_CASES.items()})
 
 
-# The geometry mode "forward" (no G-buffer) on two of them: normal maps + tangents, and metal-rough spheres
-FORWARD_CASES = [("NormalTangentTest", "forward"), ("MetalRoughSpheresNoTextures", "forward")]
+# The geometry mode "forward" (no G-buffer) on three of them: normal maps + tangents, metal-rough spheres, sheen IBL
+FORWARD_CASES = [(name, "forward") for name in ("NormalTangentTest", "MetalRoughSpheresNoTextures", "SheenEnvTest")]
 
 
 @pytest.mark.gpu
