@@ -118,8 +118,18 @@ fn spot_attenuation(light_dir: vec3<f32>, to_surface: vec3<f32>, scale: f32, off
     return t * t;
 }
 
-// Keep HDR values inside rgba16float's range: overflow would turn into +Inf.
+// Keep HDR values inside the HDR target's range (overflow would turn into +Inf), NaN mapped to 0. HDR_MAX
+// comes with the target's format (render/hdr_format.py: 65000 for rgba16float, 3e38 for rgba32float).
+#ifndef HDR_MAX
+#define HDR_MAX 65000.0
+#endif
 fn clamp_hdr(c: vec3<f32>) -> vec3<f32> {
+    let finite = select(c, vec3<f32>(0.0), c != c);
+    return clamp(finite, vec3<f32>(0.0), vec3<f32>(HDR_MAX));
+}
+
+// The same for values stored in half-float (or 11-bit float) targets whatever the HDR format: G-buffer emission.
+fn clamp_f16(c: vec3<f32>) -> vec3<f32> {
     let finite = select(c, vec3<f32>(0.0), c != c);
     return clamp(finite, vec3<f32>(0.0), vec3<f32>(65000.0));
 }

@@ -45,7 +45,9 @@ class Slot:
     """One binding: its WGSL variable ``name``, its ``kind`` (as ``pipelines.Binding``) and its WGSL type.
 
     ``type`` is the WGSL type of a buffer variable (``"Frame"``, ``"array<Light>"``); storage textures
-    give ``format``; ``when`` names the define without which the slot does not exist.
+    give ``format``; ``when`` names the define without which the slot does not exist. ``format_define``
+    names a define whose value, when set, replaces ``format`` (a storage format chosen per permutation:
+    the HDR target's); the WGSL then spells the define, which the preprocessor substitutes.
     """
 
     name: str
@@ -56,10 +58,16 @@ class Slot:
     access: str = "write-only"
     when: str = ""
     visibility: int = ALL_STAGES
+    format_define: str = ""
 
-    def binding(self, index: int) -> Binding:
-        return Binding(index, self.kind, self.visibility, view_dimension=self.view_dimension, format=self.format,
-                       access=self.access)
+    def format_for(self, defines=()) -> str:
+        if self.format_define and isinstance(defines, dict) and defines.get(self.format_define):
+            return str(defines[self.format_define])
+        return self.format
+
+    def binding(self, index: int, defines=()) -> Binding:
+        return Binding(index, self.kind, self.visibility, view_dimension=self.view_dimension,
+                       format=self.format_for(defines), access=self.access)
 
     def wgsl(self, group: int, index: int) -> str:
         k, dim = self.kind, _DIMS[self.view_dimension]
@@ -74,7 +82,8 @@ class Slot:
         elif k == "depth-texture":
             var = f"var {self.name}: texture_depth_{dim}"
         elif k == "storage-texture":
-            var = f"var {self.name}: texture_storage_{dim}<{self.format}, {_ACCESS[self.access]}>"
+            fmt = self.format_define or self.format
+            var = f"var {self.name}: texture_storage_{dim}<{fmt}, {_ACCESS[self.access]}>"
         elif k in ("sampler", "nonfiltering-sampler"):
             var = f"var {self.name}: sampler"
         elif k == "comparison-sampler":
@@ -100,10 +109,12 @@ class Group:
 
     def layout(self, defines=()) -> tuple:
         """The ``Binding`` tuple of one permutation (what pipeline configs and the layout cache take)."""
-        return tuple(s.binding(i) for i, s in self.present(defines))
+        return tuple(s.binding(i, defines) for i, s in self.present(defines))
 
     def wgsl(self, group: int) -> str:
         lines = []
+        for d, fmt in dict((s.format_define, s.format) for s in self.slots if s.format_define).items():
+            lines += [f"#ifndef {d}", f"#define {d} {fmt}", "#endif"]  # the default format without the define
         for i, s in enumerate(self.slots):
             if s.when:
                 lines += [f"#ifdef {s.when}", s.wgsl(group, i), "#endif"]

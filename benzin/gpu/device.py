@@ -23,6 +23,7 @@ OPTIONAL_FEATURES = (
     "timestamp-query-inside-passes",
     "immediates",
     "float32-filterable",
+    "float32-blendable",  # with the previous: an rgba32float HDR target (render/hdr_format.py)
     "shader-f16",
     "indirect-first-instance",
     "multi-draw-indirect-count",

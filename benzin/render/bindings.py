@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from ..gpu.bindings import ExternalGroup, Group, ShaderLayout, Slot
 from ..gpu.pipelines import COMPUTE, FRAGMENT
 from . import gpu_structs  # noqa: F401  (registers gen_structs.wgsl, which every layout includes)
+from .hdr_format import DEFAULT_HDR_FORMAT
 
 # --- shared groups ------------------------------------------------------------------------------
 # Frame constants and the view they are drawn from (a shadow pass binds a light's View instead).
@@ -78,8 +79,10 @@ LIGHTS_ENV_GROUP = Group(
 )
 
 # --- pass-private groups --------------------------------------------------------------------------
-HDR_FORMAT = "rgba16float"
-HDR_OUT_GROUP = Group("hdr_out", Slot("hdr_out", "storage-texture", format=HDR_FORMAT, visibility=COMPUTE))
+# The HDR target's storage slots take the frame's format from the HDR_FORMAT define (hdr_format.py hdr_defines)
+HDR_FORMAT = DEFAULT_HDR_FORMAT
+HDR_OUT_GROUP = Group("hdr_out", Slot("hdr_out", "storage-texture", format=HDR_FORMAT, format_define="HDR_FORMAT",
+                                      visibility=COMPUTE))
 TONEMAP_GROUP = Group(
     "tonemap_io",
     Slot("hdr", "texture"),
@@ -110,8 +113,9 @@ DEFORM_GROUP = Group(
 MIPS_GROUP = Group(
     "transmission_mips",
     Slot("mip_src", "texture", visibility=COMPUTE, when="LEVEL0"),
-    Slot("mip_prev", "storage-texture", format=HDR_FORMAT, access="read-only", visibility=COMPUTE, when="LEVELK"),
-    Slot("mip_dst", "storage-texture", format=HDR_FORMAT, visibility=COMPUTE),
+    Slot("mip_prev", "storage-texture", format=HDR_FORMAT, format_define="HDR_FORMAT", access="read-only",
+         visibility=COMPUTE, when="LEVELK"),
+    Slot("mip_dst", "storage-texture", format=HDR_FORMAT, format_define="HDR_FORMAT", visibility=COMPUTE),
 )
 # The cluster passes (render/passes/clusters.py): assignment (both phases) and the prefix sum.
 CLUSTER_ASSIGN_GROUP = Group(

@@ -16,6 +16,7 @@ from dataclasses import dataclass, replace
 from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK, FEATURE_SHEEN
 from .bindings import IDS_FORMAT, IDS_NAME, VIS_FORMAT, raster_gbuffer, visibility_gbuffer
 from .gpu_structs import CLUSTER_VIEWS, LIT_VIEWS
+from .hdr_format import DEFAULT_HDR_FORMAT
 from .outputs import DEPTH_LINEAR, HDR, ID_OUTPUTS, OUTPUT, plan_outputs
 from .passes.antialias import add_antialiased_output
 from .passes.cluster_debug import ClusterHeatPass, ClusterStatsPass
@@ -86,6 +87,7 @@ class FrameFeatures:
     light_loop: str = "compacted"  # "compacted" | "direct" (resolved from "auto" per adapter)
     shadows: object = None  # shadows.ShadowFeatures (atlas size, filter), None when no light casts
     dfg: str = "table"  # the IBL's DFG source bound as env_dfg (environment/dfg.py DFG_MODES)
+    hdr_format: str = DEFAULT_HDR_FORMAT  # the HDR target's (hdr_format.py): every pass that reads or writes it
 
     @property
     def ext_features(self) -> frozenset:
@@ -179,20 +181,23 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         lut = BRDF_LUT if f.needs_lut else None
         if f.geometry == "forward":
             add(ForwardOpaquePass(f.opaque_permutations, lights, env, hdr, gb.depth, lut, clusters=clusters,
-                                  light_loop=f.light_loop, shadows=shadows, sheen=sheen))
+                                  light_loop=f.light_loop, shadows=shadows, sheen=sheen, hdr_format=f.hdr_format))
         else:
             add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut,
                              ext_features=f.ext_features, clusters=clusters, check=check, light_loop=f.light_loop,
-                             shadows=shadows, sheen=sheen))
+                             shadows=shadows, sheen=sheen, hdr_format=f.hdr_format))
         if sky and (f.lighting == "fragment" or f.geometry == "forward"):
-            add(SkyPass(sky, hdr, depth_attachment))  # the compute lighting shades empty pixels itself
+            # (the compute lighting shades empty pixels itself)
+            add(SkyPass(sky, hdr, depth_attachment, hdr_format=f.hdr_format))
         if f.transmission_permutations and not check:  # (cluster_error: the error of the other passes)
-            add(TransmissionCopyPass(hdr))
+            add(TransmissionCopyPass(hdr, hdr_format=f.hdr_format))
             add(TransmissionPass(f.transmission_permutations, lights, env, hdr, depth_attachment, lut,
-                                 clusters=clusters, light_loop=f.light_loop, shadows=shadows, sheen=sheen))
+                                 clusters=clusters, light_loop=f.light_loop, shadows=shadows, sheen=sheen,
+                                 hdr_format=f.hdr_format))
         if f.blend:
             add(TransparentPass(f.blend_permutations, lights, env, hdr, depth_attachment, lut, clusters=clusters,
-                                check=check, light_loop=f.light_loop, shadows=shadows, sheen=sheen))
+                                check=check, light_loop=f.light_loop, shadows=shadows, sheen=sheen,
+                                hdr_format=f.hdr_format))
         if f.cluster_stats and clusters is not None:
             add(ClusterStatsPass(gb, clusters))
         if f.antialias == "none":

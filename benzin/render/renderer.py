@@ -33,6 +33,7 @@ from .frame_outputs import capture, read, requested
 from .frame_state import FrameState
 from .id_tables import IdTables
 from .graph import TransientPool
+from .hdr_format import checked_hdr_format
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
 from .forward_mode import resolve_geometry
@@ -155,7 +156,8 @@ class Renderer:
             transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats,
             light_loop=default_light_loop(self.device) if s.light_loop == "auto" else s.light_loop, outputs=outputs,
             point_line_permutations=scene.point_line_permutations,
-            transparent_background=s.transparent_background, shadows=shadows, dfg=s.dfg)
+            transparent_background=s.transparent_background, shadows=shadows, dfg=s.dfg,
+            hdr_format=checked_hdr_format(self.device, s.hdr_format))
 
     # --- a frame -----------------------------------------------------------------------------------
     def render(self, world, camera=None, target=None, want_hdr: bool = False, present: bool = True, outputs=None):

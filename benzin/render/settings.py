@@ -15,6 +15,7 @@ from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
 from .environment.dfg import DFG_MODES
 from .environment.prefilter import MAX_SAMPLES
 from .gpu_structs import TONEMAPS, VIEW_MODES
+from .hdr_format import DEFAULT_HDR_FORMAT, HDR_FORMATS
 from .shadows.config import SHADOW_MODES, ShadowSettings
 
 NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
@@ -30,7 +31,8 @@ LIGHT_LOOPS = ("auto", "compacted", "direct")  # how a pixel walks its clusters'
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
            "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS,
-           "texture_pins": TEXTURE_PINS, "light_loop": LIGHT_LOOPS, "shadows": SHADOW_MODES, "dfg": DFG_MODES}
+           "texture_pins": TEXTURE_PINS, "light_loop": LIGHT_LOOPS, "shadows": SHADOW_MODES, "dfg": DFG_MODES,
+           "hdr_format": HDR_FORMATS}
 
 
 @dataclass
@@ -72,6 +74,9 @@ class RenderSettings:
     # surroundings (scene A: HDR PSNR +1.2 dB, 8-bit -2.1 dB; docs/rendering.md "Numerical guards")
     specular_aa: bool = False
     dfg: str = "table"  # IBL split-sum DFG: the float64 table | Karis's 2014 analytic fit (quality knob)
+    # the HDR target: rgba16float (6e-5..65000, 11-bit mantissa) | rgba32float (float32; needs float32-filterable
+    # and -blendable, else ConfigError; render/hdr_format.py) (quality knob)
+    hdr_format: str = DEFAULT_HDR_FORMAT
     transparent_background: bool = False  # empty pixels: colour 0, alpha 0 (no sky, no background colour)
     shadows: str = "all"  # which lights cast: all (those that ask) | sun | none (see shadows/config.py)
     shadow: ShadowSettings = field(default_factory=ShadowSettings)  # the shadow knobs
@@ -81,7 +86,7 @@ class RenderSettings:
                            ("geometry", "geometry mode"), ("lighting", "lighting mode"),
                            ("antialias", "antialias mode"), ("mip_filter", "mip filter"),
                            ("texture_pins", "texture pins"), ("light_loop", "light loop"), ("shadows", "shadow mode"),
-                           ("dfg", "DFG source")):
+                           ("dfg", "DFG source"), ("hdr_format", "HDR format")):
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")

@@ -24,6 +24,7 @@ from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from ..bindings import (AA_RESOLVE_GROUP, AA_RESOLVE_LAYOUT, FXAA_GROUP, FXAA_LAYOUT, HDR_FORMAT, HDR_OUT_GROUP)
 from ..graph import TextureDesc
+from ..hdr_format import hdr_defines
 from .common import add_image_pass, dispatch_2d, image_pass_config, run_image_pass
 from .tonemap import TonemapPass
 
@@ -42,7 +43,7 @@ def add_antialiased_output(add, f, hdr_in: str, hdr: str, output: str):
                         create_size=f.output_size, alpha=f.transparent_background))
         add(FxaaPass(ldr, output, f.output_format, compute=f.tonemap_compute))
         return
-    add(SsaaResolvePass(hdr_in, hdr, f.output_size))
+    add(SsaaResolvePass(hdr_in, hdr, f.output_size, hdr_format=f.hdr_format))
     add(TonemapPass(hdr, output, f.output_format, compute=f.tonemap_compute, operator=f.tonemap,
                     alpha=f.transparent_background))
 
@@ -52,9 +53,9 @@ class SsaaResolvePass:
 
     name = "aa.resolve"
 
-    def __init__(self, source: str, target: str, size, radius: float = RESOLVE_RADIUS):
-        self.source, self.target, self.size = source, target, tuple(size)
-        self.defines = {"RESOLVE_RADIUS": f"{float(radius):.6f}"}
+    def __init__(self, source: str, target: str, size, radius: float = RESOLVE_RADIUS, hdr_format: str = HDR_FORMAT):
+        self.source, self.target, self.size, self.hdr_format = source, target, tuple(size), hdr_format
+        self.defines = {"RESOLVE_RADIUS": f"{float(radius):.6f}", **hdr_defines(hdr_format)}
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="compute", prepare=self.prepare)
@@ -62,7 +63,7 @@ class SsaaResolvePass:
 
     def setup(self, b):
         b.read(self.source, "sampled")
-        b.create_texture(self.target, TextureDesc(HDR_FORMAT, size=self.size))
+        b.create_texture(self.target, TextureDesc(self.hdr_format, size=self.size))
         b.write(self.target, "storage")
         b.shader("aa_resolve.wgsl", self.defines)
 
@@ -71,7 +72,8 @@ class SsaaResolvePass:
         config = ComputePipelineConfig("aa_resolve.wgsl", "main", defines_tuple(self.defines),
                                        AA_RESOLVE_LAYOUT.groups(self.defines), label="aa.resolve")
         groups = [AA_RESOLVE_GROUP.bind(dev, {"hdr_samples": ctx.view(self.source)}, label="aa.resolve source"),
-                  HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.target)}, label="aa.resolve target")]
+                  HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.target)}, self.defines,
+                                     label="aa.resolve target")]
         return dev.pipelines.get(config), groups
 
     def execute(self, ctx, prepared):

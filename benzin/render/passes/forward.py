@@ -27,24 +27,24 @@ class ForwardOpaquePass(TransparentPass):
     depth_write = True
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None, clusters=None,
-                 light_loop: str = "compacted", shadows=None, sheen=None):
+                 light_loop: str = "compacted", shadows=None, sheen=None, hdr_format: str = HDR_FORMAT):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
-                         shadows=shadows, sheen=sheen)
+                         shadows=shadows, sheen=sheen, hdr_format=hdr_format)
         self.defines["OPAQUE"] = 1
-        self.draws = SceneDraws("forward", (HDR_FORMAT,), DEPTH_FORMAT, self.config)
+        self.draws = SceneDraws("forward", (hdr_format,), DEPTH_FORMAT, self.config)
 
     @property
     def bundle_recordings(self) -> int:
         return self.draws.recordings
 
     def setup(self, b):
-        b.create_texture(self.target, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 0)))  # cleared to the background
+        b.create_texture(self.target, TextureDesc(self.hdr_format, clear=(0, 0, 0, 0)))  # cleared to the background
         b.create_texture(self.depth, TextureDesc(DEPTH_FORMAT, clear=(0.0,)))
         super().setup(b)
 
     def config(self, batch, texture_layout):
         defines = defines_tuple(self.batch_defines(batch.features))
-        return scene_draw_config(batch, texture_layout, "forward.wgsl", (HDR_FORMAT,), defines, "forward",
+        return scene_draw_config(batch, texture_layout, "forward.wgsl", (self.hdr_format,), defines, "forward",
                                  layout=FORWARD_LAYOUT)
 
     def execute(self, ctx, lights_env):

@@ -15,6 +15,7 @@ from ..environment.dfg import dfg_view
 from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
                         LIGHTS_ENV_GROUP)
 from ..graph import TextureDesc
+from ..hdr_format import hdr_defines
 from .clusters import cluster_resources
 from .common import dispatch_2d, draw_fullscreen
 from ...scene.model import FEATURE_SHEEN
@@ -92,8 +93,10 @@ class LightingPass:
 
     def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
                  sky: str | None = None, lut: str | None = None, ext_features=frozenset(), clusters=None,
-                 check: bool = False, light_loop: str = "compacted", shadows=None, sheen: str | None = None):
+                 check: bool = False, light_loop: str = "compacted", shadows=None, sheen: str | None = None,
+                 hdr_format: str = HDR_FORMAT):
         self.mode = mode  # "compute" | "fragment"
+        self.hdr_format = hdr_format
         self.gbuffer, self.lights, self.env, self.output, self.shadows = gbuffer, lights, env, output, shadows
         self.clusters = clusters if lights else None
         self.sky = sky if mode == "compute" else None
@@ -102,7 +105,7 @@ class LightingPass:
         self.defines = {**gbuffer.define_dict,
                         **lights_env_defines(bool(lights), bool(env), bool(self.sky), check, light_loop=light_loop,
                                              shadows=shadows, sheen=bool(self.sheen)),
-                        **(shade_ext_defines(ext_features) if self.lut else {})}
+                        **(shade_ext_defines(ext_features) if self.lut else {}), **hdr_defines(hdr_format)}
 
     @property
     def shader(self):
@@ -117,7 +120,7 @@ class LightingPass:
         for n in self.gbuffer.reads():
             b.read(n, "sampled")
         declare_lights_env(b, self.clusters, self.env, self.sky, self.lut, self.shadows, self.sheen)
-        b.create_texture(self.output, TextureDesc(HDR_FORMAT, clear=(0, 0, 0, 0)))
+        b.create_texture(self.output, TextureDesc(self.hdr_format, clear=(0, 0, 0, 0)))
         b.write(self.output, "storage" if self.mode == "compute" else "attachment")
         b.shader(self.shader, self.defines)
 
@@ -126,7 +129,7 @@ class LightingPass:
         if self.mode == "compute":
             return ComputePipelineConfig(self.shader, "main", d, LIGHTING_CS_LAYOUT.groups(self.defines),
                                          label="lighting")
-        return RenderPipelineConfig(self.shader, (ColorTarget(HDR_FORMAT),), defines=d,
+        return RenderPipelineConfig(self.shader, (ColorTarget(self.hdr_format),), defines=d,
                                     groups=LIGHTING_FS_LAYOUT.groups(self.defines), label="lighting")
 
     def prepare(self, ctx, _):
@@ -137,7 +140,8 @@ class LightingPass:
                                                                   shadows=self.shadows, sheen=self.sheen),
                                         self.defines, label="lighting lights+env")]
         if self.mode == "compute":
-            groups.append(HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.output)}, label="lighting output"))
+            groups.append(HDR_OUT_GROUP.bind(dev, {"hdr_out": ctx.view(self.output)}, self.defines,
+                                             label="lighting output"))
         return dev.pipelines.get(self.config()), groups, ctx.texture(self.output).size
 
     def execute(self, ctx, prepared):

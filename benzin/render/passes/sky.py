@@ -9,13 +9,15 @@ for its empty pixels: the same cube (the radiance cube, mip 0), the same ``Frame
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ColorTarget, RenderPipelineConfig
+from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
 from ..bindings import DEPTH_FORMAT, HDR_FORMAT, SKY_GROUP, SKY_LAYOUT
+from ..hdr_format import hdr_defines
 from .common import draw_fullscreen
 
 
 def sky_pipeline_config(hdr_format: str = HDR_FORMAT, depth_format: str = DEPTH_FORMAT) -> RenderPipelineConfig:
     return RenderPipelineConfig(shader="sky.wgsl", targets=(ColorTarget(hdr_format),), groups=SKY_LAYOUT.groups(),
+                                defines=defines_tuple(hdr_defines(hdr_format)),
                                 depth_format=depth_format, depth_write=False, depth_compare="equal", label="sky")
 
 
@@ -29,8 +31,8 @@ class SkyPass:
 
     name = "sky"
 
-    def __init__(self, env: str, target: str = "hdr", depth: str = "depth"):
-        self.env, self.target, self.depth = env, target, depth
+    def __init__(self, env: str, target: str = "hdr", depth: str = "depth", hdr_format: str = HDR_FORMAT):
+        self.env, self.target, self.depth, self.hdr_format = env, target, depth, hdr_format
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="render", prepare=self.prepare)
@@ -40,10 +42,10 @@ class SkyPass:
         b.read(self.depth, "attachment-read")
         b.read(self.env, "sampled")
         b.write(self.target, "attachment")
-        b.shader("sky.wgsl", {})
+        b.shader("sky.wgsl", hdr_defines(self.hdr_format))
 
     def prepare(self, ctx, _):
-        pipe = ctx.device.pipelines.get(sky_pipeline_config(ctx.texture(self.target).format, DEPTH_FORMAT))
+        pipe = ctx.device.pipelines.get(sky_pipeline_config(self.hdr_format, DEPTH_FORMAT))
         return pipe, [ctx.extra.frame_group, sky_group(ctx.device, ctx.view(self.env))]
 
     def execute(self, ctx, prepared):

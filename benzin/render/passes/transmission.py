@@ -16,6 +16,7 @@ from __future__ import annotations
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, defines_tuple
 from ..bindings import FORWARD_LAYOUT, HDR_FORMAT, MIPS_GROUP, MIPS_LAYOUT
 from ..graph import TextureDesc
+from ..hdr_format import hdr_defines
 from .common import scene_draw_config
 from .transparent import TransparentPass
 
@@ -25,8 +26,8 @@ class TransmissionCopyPass:
 
     name = "transmission.copy"
 
-    def __init__(self, hdr: str = "hdr", copy: str = OPAQUE_COPY):
-        self.hdr, self.copy = hdr, copy
+    def __init__(self, hdr: str = "hdr", copy: str = OPAQUE_COPY, hdr_format: str = HDR_FORMAT):
+        self.hdr, self.copy, self.hdr_format = hdr, copy, hdr_format
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="compute", prepare=self.prepare)
@@ -34,16 +35,16 @@ class TransmissionCopyPass:
 
     def setup(self, b):
         b.read(self.hdr, "sampled")
-        b.write(b.create_texture(self.copy, TextureDesc(HDR_FORMAT, mips=0)), "storage")
+        b.write(b.create_texture(self.copy, TextureDesc(self.hdr_format, mips=0)), "storage")
         for level in ("LEVEL0", "LEVELK"):
-            b.shader("transmission_mips.wgsl", {level: 1})
+            b.shader("transmission_mips.wgsl", {level: 1, **hdr_defines(self.hdr_format)})
 
     def prepare(self, ctx, _):
         dev = ctx.device
         tex = ctx.texture(self.copy)
         steps = []
         for level in range(tex.mips):
-            d = {"LEVEL0": 1} if level == 0 else {"LEVELK": 1}
+            d = {("LEVEL0" if level == 0 else "LEVELK"): 1, **hdr_defines(self.hdr_format)}
             pipe = dev.pipelines.get(ComputePipelineConfig("transmission_mips.wgsl", "main", defines_tuple(d),
                                                            MIPS_LAYOUT.groups(d), label="transmission mips"))
             res = {"mip_dst": tex.view(base_mip=level, mip_count=1)}
@@ -71,9 +72,10 @@ class TransmissionPass(TransparentPass):
     depth_write = True  # an opaque transmissive surface hides what is behind it from the transparent pass
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None,
-                 copy: str = OPAQUE_COPY, clusters=None, light_loop: str = "compacted", shadows=None, sheen=None):
+                 copy: str = OPAQUE_COPY, clusters=None, light_loop: str = "compacted", shadows=None, sheen=None,
+                 hdr_format: str = HDR_FORMAT):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
-                         shadows=shadows, sheen=sheen)
+                         shadows=shadows, sheen=sheen, hdr_format=hdr_format)
         self.copy = copy
         self.defines["TRANSMISSION"] = 1
 
@@ -83,7 +85,7 @@ class TransmissionPass(TransparentPass):
 
     def config(self, batch, texture_layout):
         defines = defines_tuple(self.batch_defines(batch.features))
-        target = ColorTarget(HDR_FORMAT, blend="alpha") if batch.blend else ColorTarget(HDR_FORMAT)
+        target = ColorTarget(self.hdr_format, blend="alpha") if batch.blend else ColorTarget(self.hdr_format)
         return scene_draw_config(batch, texture_layout, "forward.wgsl", (), defines, "transmission",
                                  layout=FORWARD_LAYOUT, targets=(target,), depth_write=not batch.blend)
 

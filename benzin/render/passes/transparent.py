@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from ...gpu.pipelines import ColorTarget, defines_tuple
 from ..bindings import FORWARD_LAYOUT, HDR_FORMAT, LIGHTS_ENV_GROUP
+from ..hdr_format import hdr_defines
 from .common import draw_indexed, scene_draw_config
 from ...scene.model import EXT_FEATURES, FEATURE_SHEEN
 from .gbuffer import material_defines, shade_ext_defines
@@ -23,8 +24,9 @@ class TransparentPass:
 
     def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
                  depth: str = "depth", lut: str | None = None, clusters=None, check: bool = False,
-                 light_loop: str = "compacted", shadows=None, sheen: str | None = None):
-        self.permutations = permutations
+                 light_loop: str = "compacted", shadows=None, sheen: str | None = None,
+                 hdr_format: str = HDR_FORMAT):
+        self.permutations, self.hdr_format = permutations, hdr_format
         self.lights, self.env, self.target, self.depth, self.shadows = lights, env, target, depth, shadows
         self.clusters = clusters if lights else None
         self.check = check and bool(lights)
@@ -33,6 +35,7 @@ class TransparentPass:
         self.sheen = sheen if env and any(FEATURE_SHEEN in p for p in permutations) else None  # the sheen cube
         self.defines = lights_env_defines(bool(lights), bool(env), check=self.check, lut=bool(self.lut),
                                           light_loop=light_loop, shadows=shadows, sheen=bool(self.sheen))
+        self.defines.update(hdr_defines(hdr_format))
         self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
 
     def add_to(self, graph):
@@ -58,7 +61,7 @@ class TransparentPass:
         defines = defines_tuple(self.batch_defines(batch.features))
         blend = "additive" if self.check else "alpha"  # check: every layer adds its error
         return scene_draw_config(batch, texture_layout, "forward.wgsl", (), defines, "transparent",
-                                 layout=FORWARD_LAYOUT, targets=(ColorTarget(HDR_FORMAT, blend=blend),),
+                                 layout=FORWARD_LAYOUT, targets=(ColorTarget(self.hdr_format, blend=blend),),
                                  depth_write=False)
 
     def prepare(self, ctx, _):
