@@ -91,6 +91,17 @@ add_knob(Knob("dfg", ("table", "fit"), "table",
                    "46 % off at roughness 1; test_ibl_energy.py)"))
 
 
+# The HDR target's format at scene A's own brightness, and with every light and the sky x 1e5 at EV 0 (radiance
+# beyond rgba16float's 65000 where lit: what read_hdr / EXR output keeps). On adapters without float32-filterable
+# and -blendable (OpenGL llvmpipe) the rgba32float rows are a ConfigError, reported as the row's error.
+BRIGHT = 1e5
+add_knob(Knob("hdr_format", ("rgba32float", "rgba16float"), "rgba32float",
+              note="the 8-bit image is pre-exposed (the same in both); the HDR error is the read-back radiance's"))
+add_knob(Knob("hdr_format_bright", ("rgba32float", "rgba16float"), "rgba32float",
+              lambda v: ({"hdr_format": v, "env_intensity": BRIGHT}, {"intensity": S.IMAGE_INTENSITY * BRIGHT}),
+              note=f"lights and sky x {BRIGHT:g} at EV 0: rgba16float clamps the HDR image at 65000"))
+
+
 def timing_row(res) -> dict:
     return {"gpu_median_ms": p(res, "gpu_total_ms", "median"), "gpu_p5_ms": p(res, "gpu_total_ms", "p5"),
             "gpu_p95_ms": p(res, "gpu_total_ms", "p95"), "frames_timed": res.get("frames_timed"),
