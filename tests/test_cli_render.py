@@ -72,6 +72,22 @@ def test_antialias_option(tmp_path, cube, capsys):
 
 
 @pytest.mark.gpu
+def test_hdr_format_option(tmp_path, cube, capsys):
+    """--hdr-format reaches the plan's HDR target; an adapter without float32-filterable / -blendable (OpenGL
+    llvmpipe) answers rgba32float with exit 2 and one line naming the setting."""
+    from benzin.gpu.device import default_device
+
+    dev = default_device()
+    code, out, err = run([cube, "--env", "none", "-o", tmp_path / "x.npy", "--size", "32x24", "--explain",
+                          "--hdr-format", "rgba32float"], capsys)
+    if dev.has("float32-filterable") and dev.has("float32-blendable"):
+        assert code == 0, err
+        assert "HDR_FORMAT=rgba32float" in out and np.load(tmp_path / "x.npy").dtype == np.float32
+    else:
+        assert_clean_error(code, err, "hdr_format", "float32")
+
+
+@pytest.mark.gpu
 def test_setup_file_reproduces_image(tmp_path, cube, capsys):
     """A --setup JSON with camera, lights, ambient, env null and tonemap renders the same bytes
     twice, and its lights matter (a different intensity changes the image)."""

@@ -37,6 +37,9 @@ def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
     p.add_argument("--normal-encoding", default=None, choices=CHOICES["normal_encoding"])
     p.add_argument("--antialias", default=default.antialias, choices=CHOICES["antialias"],
                    help="fxaa (post filter) or ssaa4/ssaa16 supersampling (2x2/4x4 samples per pixel, filtered)")
+    p.add_argument("--hdr-format", default=None, choices=CHOICES["hdr_format"],
+                   help="the HDR target: rgba16float (default) or rgba32float (float32 range for .exr/.npy and "
+                        "--outputs hdr; needs float32-filterable and -blendable)")
     p.add_argument("--shadows", default=None, choices=CHOICES["shadows"],
                    help="which lights cast shadows: all (the sun and the lights that ask), sun, none "
                         f"(default {default.shadows})")
@@ -129,6 +132,8 @@ def build_scene(args):
         settings.normal_encoding = args.normal_encoding
     if getattr(args, "shadows", None):
         settings.shadows = args.shadows
+    if getattr(args, "hdr_format", None):
+        settings.hdr_format = args.hdr_format
     env = args.env
     preset = getattr(args, "preset", "default")
     if args.scene is None:
