@@ -103,9 +103,9 @@ def encode(spec, array: np.ndarray):
 
         return lambda path: write_png16(path, a)
     if fmt == "exr":
-        from ..render.api.exr import write_exr
+        from ..render.api.exr import hdr_half, write_exr
 
-        half = True if spec.name == "hdr" else None  # the HDR buffer is half float; data floats as float32
+        half = hdr_half(a) if spec.name == "hdr" else None  # half when exact (rgba16float); data floats float32
         return lambda path: write_exr(path, a, half=half)
     if fmt == "npy":
         return _npy(a)

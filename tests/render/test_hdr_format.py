@@ -121,6 +121,20 @@ def test_every_hdr_pass_with_rgba32float(ref, device, lighting, antialias):
     assert d <= 1
 
 
+def test_hdr_files_keep_the_float32_range(tmp_path):
+    """An HDR output is written half float only when that loses nothing (an rgba16float image), else float32."""
+    from benzin.render.api.exr import hdr_half
+    from benzin.render.api.files import _exr
+
+    f16 = np.array([[[0.5, 65504.0, 6e-8]]], np.float16).astype(np.float32)
+    f32 = np.array([[[1e6, 1.0 / 3.0, 1e-30]]], np.float32)
+    assert hdr_half(f16) is True and hdr_half(f32) is None
+    OpenEXR = pytest.importorskip("OpenEXR")  # float32 files need the exr extra
+    _exr(tmp_path / "h.exr", f32, "hdr")
+    with OpenEXR.File(str(tmp_path / "h.exr")) as f:
+        assert np.array_equal(f.channels()["RGB"].pixels, f32)
+
+
 def test_rgba32float_refused_without_the_features():
     from benzin.render.hdr_format import checked_hdr_format
 

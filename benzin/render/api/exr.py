@@ -32,6 +32,15 @@ def have_openexr() -> bool:
     return True
 
 
+def hdr_half(image) -> bool | None:
+    """How an HDR output is written: half floats when they hold every value exactly (an rgba16float target at
+    an integer EV: half the file size, nothing lost), else None, float32 where OpenEXR is installed (an
+    rgba32float target, render/hdr_format.py, or a fractional EV)."""
+    a = np.asarray(image, np.float32)
+    with np.errstate(over="ignore"):
+        return True if np.array_equal(a.astype(np.float16).astype(np.float32), a, equal_nan=True) else None
+
+
 def write_exr(path, image, channel: str | None = None, half: bool | None = None) -> Path:
     """Write an (H, W) (one channel, named ``channel``, default "Y") or (H, W, 3|4) float image.
 

@@ -10,7 +10,7 @@ extension               what is written
 .exr                    float outputs (hdr, depth, range, normals, albedo, roughness, metallic):
                         one channel ("Y") for depth-like outputs, RGB otherwise; float32 through
                         the OpenEXR package (the ``exr`` extra), else benzin's half-float writer;
-                        hdr always half float (what the HDR buffer holds)
+                        hdr half float when that holds it exactly (exr.hdr_half)
 .npy                    any output, the array exactly as documented in render/outputs.py
 ======================  =========================================================================
 
@@ -73,11 +73,11 @@ def _png(path, a: np.ndarray) -> None:
 
 
 def _exr(path, a: np.ndarray, name: str) -> None:
-    from .exr import write_exr
+    from .exr import hdr_half, write_exr
 
-    # The HDR buffer is half float already: half-float files hold all of it at half the size.
+    # An rgba16float HDR buffer is half float already: half-float files hold all of it at half the size.
     write_exr(path, np.asarray(a, np.float32), channel="Y" if a.ndim == 2 else None,
-              half=True if name == "hdr" else None)
+              half=hdr_half(a) if name == "hdr" else None)
 
 
 def encode_for_png(name: str, a: np.ndarray) -> np.ndarray:
