@@ -23,8 +23,10 @@ FORMAT_FEATURES = {"rgba32float": ("float32-filterable", "float32-blendable")}  
 
 
 def hdr_defines(fmt: str) -> dict:
-    """The defines of a shader that writes the HDR target: its storage format and its clamp (common_brdf.wgsl)."""
-    return {"HDR_FORMAT": fmt, "HDR_MAX": f"{HDR_MAX[fmt]:.6e}"}
+    """The defines of a shader that writes the HDR target: its storage format and its clamp (common_brdf.wgsl).
+    None for the default, which the generated layouts and common_brdf.wgsl assume without them: the default's
+    shaders (and their cache keys, describe()) are the same as before the knob existed."""
+    return {} if fmt == DEFAULT_HDR_FORMAT else {"HDR_FORMAT": fmt, "HDR_MAX": f"{HDR_MAX[fmt]:.6e}"}
 
 
 def checked_hdr_format(device, fmt: str) -> str:
