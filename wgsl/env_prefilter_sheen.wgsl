@@ -47,8 +47,11 @@ fn prefilter_sheen(@builtin(global_invocation_id) id: vec3<u32>) {
         // every stratum carries the same share of the lobe's weight: a plain mean over the taps
         let omega_s = max(node.y * node.z * dphi, 1e-12);
         let lod = clamp(0.5 * log2(omega_s / omega_p), base_lod, max_lod);
+        // the strata's azimuths rotated by the golden ratio: the same 16 azimuths in every stratum alias at low
+        // roughness, where all strata lie near the horizon ring (a 6-degree sun: 97 % off at roughness 0)
+        let shift = fract(f32(i) * 0.618034 + 0.5);
         for (var j = 0u; j < u32(SHEEN_PHI); j++) {
-            let phi = (f32(j) + 0.5) * dphi;
+            let phi = (f32(j) + shift) * dphi;
             let l = (tx * cos(phi) + ty * sin(phi)) * node.y + n * node.x;
             acc += textureSampleLevel(src, src_sampler, l, lod).rgb;
         }

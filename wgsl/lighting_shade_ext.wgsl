@@ -29,6 +29,8 @@ fn ibl_ext_terms(s: Surface, v: vec3<f32>) -> vec3<f32> {
     coat = ibl_specular(env_cube, env_sampler, reflect(-v, cn), s.ext.clearcoat_roughness, frame.env_mips) * k;
 #endif
 #ifdef SHEEN
+    // (env_sheen exists under SHEEN_ENV, which every pass sets with ENV + SHEEN: a pass without its sheen=
+    // argument fails to compile here, loudly, rather than shading sheen from another cube)
     let sheen_mips = f32(textureNumLevels(env_sheen));
     sheen = ibl_specular(env_sheen, env_sampler, reflect(-v, s.normal), s.ext.sheen_roughness, sheen_mips) * k;
 #endif

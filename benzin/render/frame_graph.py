@@ -86,6 +86,7 @@ class FrameFeatures:
     cluster_stats: bool = False  # lights-per-pixel statistics into "clusters.stats" (the benchmark's)
     light_loop: str = "compacted"  # "compacted" | "direct" (resolved from "auto" per adapter)
     shadows: object = None  # shadows.ShadowFeatures (atlas size, filter), None when no light casts
+    sheen_built: bool = False  # the environment's sheen cube is built (no env.sheen pass in the plan)
     dfg: str = "table"  # the IBL's DFG source bound as env_dfg (environment/dfg.py DFG_MODES)
     hdr_format: str = DEFAULT_HDR_FORMAT  # the HDR target's (hdr_format.py): every pass that reads or writes it
 
@@ -138,7 +139,9 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         add(DeformPass(VERTICES))
     if f.env is not None and not f.env_built:
         add(EnvBuildPass(ENV_CUBE, ENV_SPECULAR))
-    sheen = add(SheenEnvPass(ENV_CUBE, ENV_SHEEN)).sheen if f.sheen_env else None
+    sheen = ENV_SHEEN if f.sheen_env else None
+    if f.sheen_env and not f.sheen_built:  # built once per environment; later plans only read it
+        add(SheenEnvPass(ENV_CUBE, ENV_SHEEN))
     gb = f.gbuffer()
     depth_attachment = gb.depth  # what hardware depth tests (BLEND, the fragment path's sky) use
     lit = f.view in LIT_VIEWS

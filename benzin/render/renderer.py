@@ -150,6 +150,7 @@ class Renderer:
             lights=self.lights.count > 0, light_capacity=light_capacity(self.lights.count) if self.lights.count else 0,
             env=id(env) if env is not None else None,
             env_built=env is not None and env.built, opaque_permutations=scene.opaque_permutations,
+            sheen_built=env is not None and env.sheen is not None and env.sheen.built,
             blend_permutations=scene.blend_permutations,
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
             tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",

@@ -109,6 +109,52 @@ def test_sheen_cube_matches_the_closed_form(device):
     assert env.sheen is None  # destroyed with its environment
 
 
+SUN_DIR = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
+SUN_RADIUS, SUN_L, SKY_L = np.radians(6.0), 40.0, 0.2
+
+
+def sun_environment(h=256, w=512):
+    """A 6-degree sun disc of radiance 40 on a sky of 0.2 (the sharp case the quadratic one cannot show)."""
+    theta = (np.arange(h) + 0.5) / h * np.pi
+    phi = ((np.arange(w) + 0.5) / w - 0.5) * 2 * np.pi
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    d = np.stack([np.sin(t) * np.sin(p), np.cos(t), -np.sin(t) * np.cos(p)], axis=-1)
+    L = np.where(d @ SUN_DIR >= np.cos(SUN_RADIUS), SUN_L, SKY_L)
+    return np.repeat(L[..., None], 3, axis=-1).astype(np.float32)
+
+
+@pytest.mark.gpu
+def test_sheen_cube_under_a_sun_at_roughness_0(device):
+    """Roughness 0 (mip 0): the lobe is the ring of directions perpendicular to n, so the exact value is the sky
+    plus the sun's share of that ring, acos(cos r / sqrt(1 - (n.s)^2)) / pi. Measured where the sun matters
+    (share > 2 %): median relative error of the sun's part 93 % when every theta stratum tapped the same 16
+    azimuths (they alias on the ring), 4.9 % with the strata's azimuths rotated (lavapipe); bound 15 %, and the
+    cube's mean within 5 % (measured 0.3 %; it was 10 % high)."""
+    from benzin.gpu.commands import CommandList
+    from benzin.render.environment import EnvironmentMaps
+    from benzin.render.environment.readback import read_cube
+    from benzin.render.environment.sheen_cube import SIZE as CUBE, sheen_cube
+
+    env = EnvironmentMaps(device, sun_environment(), cube_size=128).build()
+    try:
+        cube = sheen_cube(env)
+        commands = CommandList(device, "sheen cube")
+        cube.record_build(commands.encoder)
+        commands.submit()
+        got = read_cube(device, cube.texture, 0)[..., 0].astype(np.float64) / env.radiance_scale
+    finally:
+        env.destroy()
+    n = cube_dirs(CUBE)
+    ratio = np.cos(SUN_RADIUS) / np.sqrt(np.maximum(1 - (n @ SUN_DIR) ** 2, 1e-12))
+    share = np.arccos(np.minimum(ratio, 1.0)) / np.pi
+    want = SKY_L + (SUN_L - SKY_L) * share
+    lit = share > 0.02
+    rel = np.abs(got[lit] - want[lit]) / ((SUN_L - SKY_L) * share[lit])
+    mean_err = abs(got.mean() / want.mean() - 1)
+    print(f"\nsun part: median rel error {np.median(rel):.3f} over {lit.sum()} texels; mean {mean_err:.4f}")
+    assert lit.sum() > 100 and np.median(rel) < 0.15 and mean_err < 0.05
+
+
 SIZE = (32, 32)
 EYE = (0.0, 0.35, 3.5)
 BASE = (0.05, 0.05, 0.08)
@@ -126,7 +172,11 @@ def render_sphere(ref, sheen, geometry, lighting="compute", **mat_kw):
     world.create_entity(Environment(environment()))
     try:
         r.render(world, cam, want_hdr=True)
-        return r.describe(), r.read_hdr()[..., :3].astype(np.float64), cam
+        text = r.describe()
+        assert "env.sheen" in r.plan.live_passes
+        r.render(world, cam, want_hdr=True)  # the cube is built: the plan only reads it (the image from this frame)
+        assert "env.sheen" not in r.plan.live_passes and "SHEEN_ENV=1" in r.describe()
+        return text, r.read_hdr()[..., :3].astype(np.float64), cam
     finally:
         r.close()
 

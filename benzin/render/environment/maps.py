@@ -101,6 +101,7 @@ class EnvironmentMaps:
             raise ConfigError(f"bad environment settings: samples={prefilter_samples} intensity={intensity}")
         self.device = device
         self.label = label
+        self.sheen = None  # its Charlie-prefiltered cube, made by sheen_cube.py when a frame has a sheen material
         self.intensity = float(intensity)
         self.cube_size = int(cube_size)
         self.prefilter_samples = int(prefilter_samples)
@@ -207,7 +208,7 @@ class EnvironmentMaps:
         """GPU memory: the equirect source, both cubes with all mips, the parameter and sample-row buffers (and
         a sheen cube, sheen_cube.py, once made)."""
         eq = self.equirect.nbytes if self.equirect is not None else 0
-        sheen = self.sheen.nbytes if getattr(self, "sheen", None) is not None else 0
+        sheen = self.sheen.nbytes if self.sheen is not None else 0
         return eq + self.cube.nbytes + self.specular.nbytes + self.params.size + self.samples.size + sheen
 
     def irradiance(self, n) -> np.ndarray:
@@ -329,7 +330,7 @@ class EnvironmentMaps:
 
     def destroy(self):
         self.release_source()
-        if getattr(self, "sheen", None) is not None:  # the sheen cube made from this one (sheen_cube.py)
+        if self.sheen is not None:  # the sheen cube made from this one (sheen_cube.py)
             self.sheen.destroy()
             self.sheen = None
         for t in (self.cube, self.specular):

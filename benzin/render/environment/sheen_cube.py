@@ -1,17 +1,19 @@
 """The sheen cube: the environment prefiltered by the Charlie sheen distribution (KHR_materials_sheen's IBL).
 
 As the Khronos Sample Renderer (its "charlie" cube): mip m holds sheen roughness m / (MIPS - 1) and is read
-along the reflection vector at lod = roughness x (MIPS - 1); the lobe's DFG term is the sheen albedo
-E(N.V, roughness) of brdf_lut.py (the directional albedo of the same D and V the punctual lobe uses). With the
+along the reflection vector at lod = roughness x (MIPS - 1). Unlike it, the lobe's DFG term is the sheen albedo
+E(N.V, roughness) of brdf_lut.py (the directional albedo of the same D and V the punctual lobe uses; the Sample
+Renderer reads a LUT made with V_Ashikhmin that exceeds 1: docs/rendering.md "Environment"). With the
 split-sum V = N assumption a mip is
 
     S(n) = integral L(l) D(h) (n.l) dl / integral D(h) (n.l) dl,    h = normalize(n + l),
 
 so with theta the angle between n and l (theta_h = theta / 2) the weight of a direction depends on theta
 only: p(theta) ~ sin(theta / 2)^(1 / alpha) cos(theta) sin(theta), alpha = roughness^2. ``charlie_nodes``
-splits p into SHEEN_THETA strata of equal mass in float64 (a midpoint rule in the lobe's CDF: exact for the
-lobe at every roughness, including roughness 0, where the lobe is the ring at the horizon of n); the shader
-(wgsl/env_prefilter_sheen.wgsl) averages SHEEN_PHI azimuths per stratum. The Sample Renderer's 64
+splits p into SHEEN_THETA strata of equal mass in float64 (a midpoint rule in the lobe's CDF: the strata's
+moments within 2e-3 of the exact ones at every roughness, including roughness 0, where the lobe is the ring at
+the horizon of n); the shader (wgsl/env_prefilter_sheen.wgsl) averages SHEEN_PHI azimuths per stratum, rotated
+from stratum to stratum (the same azimuths in every stratum alias on a sun). The Sample Renderer's 64
 importance samples leave the low-roughness mips nearly without samples above the horizon; this does not.
 
 The lobe is wide at every roughness (at roughness 0 it is a ring 90 degrees from n), so a SIZE^2 cube of
@@ -131,7 +133,7 @@ class SheenCube:
 
 def sheen_cube(env) -> SheenCube:
     """The environment's sheen cube, made on first use (built by the frame's env.sheen pass)."""
-    cube = getattr(env, "sheen", None)
+    cube = env.sheen
     if cube is None:
         cube = env.sheen = SheenCube(env)
     return cube

@@ -33,7 +33,7 @@ def ext_record(mat, ids, sampler_bits, uv_rows):
                       ("ANISOTROPY", mat.anisotropy), ("DIFFUSE_TRANSMISSION", mat.diffuse_transmission)):
         if ext is not None and not mat.unlit:
             flags |= EXT_FLAGS[name]
-    if vo is not None and mat.dispersion > 0:
+    if vo is not None and tr is not None and mat.dispersion > 0:  # (dispersion bends transmitted light only)
         flags |= EXT_FLAGS["DISPERSION"]
     uv1 = sum(1 << i for i, ref in enumerate(refs) if ref is not None and ref.texcoord == 1)
     bits = [sampler_bits(refs[i:i + 5]) for i in (0, 5, 10)]

@@ -1,12 +1,12 @@
 """The sheen cube's build pass: the environment's radiance cube -> its Charlie-prefiltered cube (compute).
 
-Only in the plans of frames that have a sheen material and an environment (FrameFeatures.sheen_env); it
-records the build once per environment (environment/sheen_cube.py) and nothing on later frames.
+Only in the plans of frames that have a sheen material and an environment whose sheen cube is not built yet
+(FrameFeatures.sheen_env, sheen_built); it records the build once per environment (environment/sheen_cube.py).
 """
 
 from __future__ import annotations
 
-from ..environment.sheen_cube import sheen_cube
+from ..environment.sheen_cube import SHEEN_PHI, SHEEN_THETA, sheen_cube
 
 
 class SheenEnvPass:
@@ -22,7 +22,7 @@ class SheenEnvPass:
     def setup(self, b):
         b.read(self.cube, "sampled")
         b.write(self.sheen, "storage")
-        b.shader("env_prefilter_sheen.wgsl", {})
+        b.shader("env_prefilter_sheen.wgsl", {"SHEEN_THETA": SHEEN_THETA, "SHEEN_PHI": SHEEN_PHI})
 
     def execute(self, ctx, _):
         env = ctx.extra.env
