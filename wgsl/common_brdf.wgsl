@@ -119,7 +119,7 @@ fn spot_attenuation(light_dir: vec3<f32>, to_surface: vec3<f32>, scale: f32, off
 }
 
 // Keep HDR values inside the HDR target's range (overflow would turn into +Inf), NaN mapped to 0. HDR_MAX
-// comes with the target's format (render/hdr_format.py: 65000 for rgba16float, 3e38 for rgba32float).
+// comes with the target's format (render/hdr_format.py: 65000 for rgba16float, 1e36 for rgba32float).
 #ifndef HDR_MAX
 #define HDR_MAX 65000.0
 #endif

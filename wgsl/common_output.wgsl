@@ -51,9 +51,9 @@ fn tonemap_pbr_neutral(color: vec3<f32>) -> vec3<f32> {
 }
 
 // Pre-exposed HDR radiance (radiance x 2^EV: the lighting applied the exposure, gpu_structs.py Frame)
-// -> display-linear [0, 1] with the chosen operator. The HDR target holds at most 65000, so every
-// operator is evaluated far from float32 overflow whatever the exposure (ACES's v * v at 2^126 would
-// be Inf / Inf = NaN).
+// -> display-linear [0, 1] with the chosen operator. Its input is clamped to 65504 first (the HDR target
+// holds up to 1e36 with rgba32float), so every operator is evaluated far from float32 overflow whatever
+// the exposure (ACES's v * v at 2^126 would be Inf / Inf = NaN).
 fn tonemap(exposed: vec3<f32>, op: u32) -> vec3<f32> {
     let c = clamp(exposed, vec3<f32>(0.0), vec3<f32>(65504.0));
     switch op {

@@ -44,7 +44,7 @@ fn gbuffer_out(ms: MaterialSample, draw: u32) -> GBufferOut {
 #endif
     out.material = vec4<f32>(ms.roughness, ms.metallic, ms.unlit, 1.0);
 #ifdef EMISSIVE_TARGET
-    out.emissive = vec4<f32>(ms.emissive, 1.0);
+    out.emissive = vec4<f32>(clamp_f16(ms.emissive), 1.0);  // a half or 11-bit float target, whatever the HDR
 #endif
 #ifdef MATERIAL_EXT
     out.ext = pack_ext(ms.ext, material_ext[ms.ext.row].info.x);

@@ -263,7 +263,9 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
         emissive = emissive * sample_core(4u, emissive_tex, slot_uv(m, 4u, uv0, uv1), slot_sampler(m, 4u)).rgb;
     }
 #endif
-    ms.emissive = clamp_f16(emissive * frame.exposure);  // pre-exposed, as the HDR target (gpu_structs.py Frame)
+    // pre-exposed, as the HDR target (gpu_structs.py Frame), clamped to the HDR format's range: the forward passes
+    // write it to the HDR target; the G-buffer's half/11-bit emissive target clamps again to f16 (clamp_f16)
+    ms.emissive = clamp_hdr(emissive * frame.exposure);
 #ifdef MATERIAL_EXT
     ms.ext = evaluate_material_ext(in, d.material, n_geo, facing, uv0, uv1, dp_dx, dp_dy);
 #endif

@@ -15,9 +15,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 #else
     let prev = vec2<i32>(textureDimensions(mip_prev)) - vec2<i32>(1);
     let q = p * 2;
-    let c = (textureLoad(mip_prev, min(q, prev)) + textureLoad(mip_prev, min(q + vec2<i32>(1, 0), prev))
-        + textureLoad(mip_prev, min(q + vec2<i32>(0, 1), prev)) + textureLoad(mip_prev, min(q + vec2<i32>(1, 1), prev)))
-        * 0.25;
+    // each texel scaled before the sum: four rgba32float values near its HDR_MAX would overflow first
+    let c = textureLoad(mip_prev, min(q, prev)) * 0.25 + textureLoad(mip_prev, min(q + vec2<i32>(1, 0), prev)) * 0.25
+        + textureLoad(mip_prev, min(q + vec2<i32>(0, 1), prev)) * 0.25
+        + textureLoad(mip_prev, min(q + vec2<i32>(1, 1), prev)) * 0.25;
 #endif
     textureStore(mip_dst, p, vec4<f32>(c.rgb, 1.0));
 }

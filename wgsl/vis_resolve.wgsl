@@ -136,7 +136,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 #endif
     textureStore(out_material, p, vec4<f32>(ms.roughness, ms.metallic, ms.unlit, 1.0));
 #ifdef EMISSIVE_TARGET
-    textureStore(out_emissive, p, vec4<f32>(ms.emissive, 1.0));
+    textureStore(out_emissive, p, vec4<f32>(clamp_f16(ms.emissive), 1.0));  // a half / 11-bit float target
 #endif
 #ifdef MATERIAL_EXT
     textureStore(out_ext, p, pack_ext(ms.ext, material_ext[ms.ext.row].info.x));

@@ -40,7 +40,8 @@ def resolve_geometry(mode: str, view: str, outputs, keep_gbuffer: bool = False, 
         return mode, None
     why = forward_fallback(view, outputs, keep_gbuffer, cluster_stats, point_lines)
     if why is None and auto and lights > AUTO_MAX_LIGHTS:
-        why = f"auto, {lights} punctual lights (forward measured slower with lights on this adapter)"
+        noun = "light" if lights == 1 else "lights"
+        why = f"auto, {lights} punctual {noun} (forward measured slower with lights on this adapter)"
     return ("raster", why) if why else ("forward", None)
 
 

@@ -5,9 +5,10 @@ frame's one choice (``FrameFeatures.hdr_format``) and these defines; nothing els
 - ``rgba16float`` (default, 8 B/pixel): radiance x 2^EV within 6e-5..65000 (writes clamped to 65000, just
   under f16's 65504, so overflow never becomes +Inf), 11-bit mantissa (one rounding: 4.9e-4 relative);
 - ``rgba32float`` (16 B/pixel): float32's range and 24-bit mantissa for the read-back HDR (``read_hdr``,
-  outputs "hdr", EXR). Sampled through filtering samplers (tonemap upscaling, transmission mips), so it
-  needs the adapter's ``float32-filterable``; OpenGL llvmpipe lacks it: a ConfigError naming the setting
-  (a precision the caller asked for is never silently dropped).
+  outputs "hdr", EXR), writes clamped to 1e36 (HDR_MAX below). Sampled through filtering samplers (the
+  tonemap's upscaling, the transmission pass reading hdr.opaque) and blended onto (BLEND batches), so it needs
+  the adapter's ``float32-filterable`` and ``float32-blendable``; OpenGL llvmpipe lacks them: a ConfigError
+  naming the setting (a precision the caller asked for is never silently dropped).
 """
 
 from __future__ import annotations
@@ -15,9 +16,10 @@ from __future__ import annotations
 from ..errors import ConfigError
 
 DEFAULT_HDR_FORMAT = "rgba16float"
-# format -> the largest value an HDR write keeps (the shaders' HDR_MAX): f16 stops at 65504; float32 at 3.4e38
-# (3e38 leaves the blend unit's src * alpha + dst room before +Inf)
-HDR_MAX = {"rgba16float": 65000.0, "rgba32float": 3.0e38}
+# format -> the largest value an HDR write keeps (the shaders' HDR_MAX): f16 stops at 65504; float32 at 3.4e38.
+# 1e36 for float32 leaves room for the sums of HDR values made in float32 before they are normalised: the SSAA
+# resolve's weighted sum of up to 16 x 16 samples (aa_resolve.wgsl), the blend unit's src * alpha + dst.
+HDR_MAX = {"rgba16float": 65000.0, "rgba32float": 1.0e36}
 HDR_FORMATS = tuple(HDR_MAX)
 FORMAT_FEATURES = {"rgba32float": ("float32-filterable", "float32-blendable")}  # beyond WebGPU's core
 

@@ -7,7 +7,7 @@ outputs, in_flight)`` keeps ``in_flight`` frames on the GPU while the caller con
 order. Output names:
 
 - ``"color"``: the display image (the offscreen output, RGBA8, sRGB-encoded);
-- ``"hdr"``: the linear HDR image (rgba16float), which the frame then keeps;
+- ``"hdr"``: the linear HDR image (the target's ``hdr_format``; float32 arrays), which the frame then keeps;
 - ``"depth"`` and any other G-buffer name (``"gb.albedo"``, ``"gb.normal"``, ...): the G-buffer as
   stored (depth is reversed-Z NDC depth, 1 at the near plane); asking for one turns on
   ``keep_gbuffer`` (the G-buffer is then never aliased, so it is intact after the frame);

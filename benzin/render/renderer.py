@@ -36,7 +36,7 @@ from .graph import TransientPool
 from .hdr_format import checked_hdr_format
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
-from .forward_mode import resolve_geometry
+from .forward_mode import AUTO_MAX_LIGHTS, resolve_geometry
 from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter, default_texture_pins
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
@@ -51,6 +51,7 @@ class Renderer:
                  keep_gbuffer: bool = False, readback_depth: int = 3, cluster_stats: bool = False):
         self.device = device if device is not None else default_device()
         self.settings = (settings or RenderSettings()).validated()
+        checked_hdr_format(self.device, self.settings.hdr_format)  # refused before anything is built (and per frame)
         self.size = self._check_size(size)
         self.scene = SceneGPU(self.device)
         self.lights = LightBuffer(self.device)
@@ -221,7 +222,8 @@ class Renderer:
         shadows = self.shadows.update(self.settings, scene, self.lights, camera, size, self._sun())
         features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
                         self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
-                        env is not None and env.built, self.keep_gbuffer,
+                        env is not None and env.built, env is not None and env.sheen is not None and env.sheen.built,
+                        self.lights.count > AUTO_MAX_LIGHTS, self.keep_gbuffer,  # (forward_mode's auto rule)
                         scene.deformer.active, raster_mode(self.device), names,  # (a device fact, but tests vary it)
                         shadows)
         features = self._features_memo.get(features_key)

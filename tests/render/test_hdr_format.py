@@ -64,11 +64,16 @@ def test_hdr_readback_over_the_radiance_range(ref, device):
     assert mask.sum() > 200
     errors = {}
     for fmt in ("rgba16float", "rgba32float"):
-        r = ref.renderer(SIZE, lighting="compute", shadows="none", hdr_format=fmt)
-        if fmt == "rgba32float" and not supports_f32(r.device):
+        if fmt == "rgba32float" and not supports_f32(device):
+            with pytest.raises(ConfigError, match="hdr_format"):  # refused before anything is built ...
+                ref.renderer(SIZE, lighting="compute", shadows="none", hdr_format=fmt)
+            r = ref.renderer(SIZE, lighting="compute", shadows="none")
+            r.settings = r.settings.copy(hdr_format=fmt)  # ... and when a live renderer is switched to it
             with pytest.raises(ConfigError, match="hdr_format"):
                 r.render(*lit_sphere(ref, 1.0)[:1], cam)
+            r.close()
             continue
+        r = ref.renderer(SIZE, lighting="compute", shadows="none", hdr_format=fmt)
         images = {k: read_hdr(r, w, cam, sun) for k in SWEEP for w, sun in [lit_sphere(ref, k)]}
         assert r.plan.texture("hdr").format == fmt
         w, sun = lit_sphere(ref, 1e8)
@@ -90,9 +95,12 @@ def test_hdr_readback_over_the_radiance_range(ref, device):
 
 
 @pytest.mark.gpu
-@pytest.mark.parametrize("lighting, antialias", [("compute", "ssaa4"), ("fragment", "none")])
-def test_every_hdr_pass_with_rgba32float(ref, device, lighting, antialias):
-    """Sky, BLEND, transmission, SSAA resolve and tonemap on the 32-bit target: the 16-bit image within 1 level."""
+@pytest.mark.parametrize("geometry, lighting, antialias",
+                         [("raster", "compute", "ssaa4"), ("raster", "fragment", "none"),
+                          ("forward", "compute", "ssaa4")])
+def test_every_hdr_pass_with_rgba32float(ref, device, geometry, lighting, antialias):
+    """Sky, BLEND, transmission, SSAA resolve, tonemap and the forward opaque pass on the 32-bit target: the
+    16-bit image within 1 level, every HDR texture of the plan (hdr, hdr.samples, hdr.opaque) in the format."""
     if not supports_f32(device):
         with pytest.raises(ConfigError, match="hdr_format 'rgba32float'"):
             ref.renderer(SIZE, hdr_format="rgba32float").render(lit_sphere(ref, 1.0)[0],
@@ -107,13 +115,16 @@ def test_every_hdr_pass_with_rgba32float(ref, device, lighting, antialias):
         w, sun = lit_sphere(ref, 1.0, *((uv_sphere(0.3, 16, 32), mat, Transform(translation=(x, 0.0, 1.4)))
                                         for mat, x in ((glass, -0.6), (thin, 0.6))))
         w.create_entity(Environment(sky))
-        r = ref.renderer(SIZE, lighting=lighting, antialias=antialias, shadows="none", hdr_format=fmt,
-                         tonemap="neutral", sun=sun)
+        r = ref.renderer(SIZE, keep_gbuffer=geometry == "raster", geometry=geometry, lighting=lighting,
+                         antialias=antialias, shadows="none", hdr_format=fmt, tonemap="neutral", sun=sun)
         images[fmt] = r.render(w, cam).read()[..., :3].astype(int)
         wanted = {"transparent", "transmission", "transmission.copy"} | (
-            {"aa.resolve"} if antialias != "none" else set()) | ({"sky"} if lighting == "fragment" else set())
+            {"aa.resolve"} if antialias != "none" else set()) | (
+            {"sky"} if lighting == "fragment" or geometry == "forward" else set()) | (
+            {"forward"} if geometry == "forward" else set())
         assert wanted <= set(r.plan.live_passes), sorted(r.plan.live_passes)
-        assert r.plan.texture("hdr").format == fmt
+        for name in ("hdr", "hdr.opaque") + (("hdr.samples",) if antialias != "none" else ()):
+            assert r.plan.texture(name).format == fmt, name
         r.close()
     assert images["rgba16float"].std() > 10
     d = int(np.abs(images["rgba32float"] - images["rgba16float"]).max())
@@ -151,3 +162,23 @@ def test_rgba32float_refused_without_the_features():
     with pytest.raises(ConfigError, match="unknown HDR format 'rgba8unorm'"):
         from benzin.render.settings import RenderSettings
         RenderSettings(hdr_format="rgba8unorm").validated()
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["forward", "raster"])
+def test_emission_keeps_the_float32_range_where_it_is_shaded_forward(ref, device, geometry):
+    """An emitter of 1e8 (emissive_strength) reads back 1e8 on rgba32float when shaded forward; the deferred
+    paths store emission in the G-buffer's half-float target and keep 65000 (the documented limit)."""
+    if not supports_f32(device):
+        pytest.skip("rgba32float needs float32-filterable and -blendable (refused on this adapter: tested above)")
+    w = ref.world_of((uv_sphere(1.0, 16, 32), ref.material((0, 0, 0), 0.0, 0.5, emissive_factor=(1.0, 1.0, 1.0),
+                                                            emissive_strength=1e8)))
+    r = ref.renderer((16, 16), keep_gbuffer=geometry == "raster", geometry=geometry, hdr_format="rgba32float",
+                     shadows="none")
+    r.render(w, ref.camera((0.0, 0.0, 3.0), (0.0, 0.0, 0.0)), want_hdr=True)
+    centre = float(r.read_hdr()[8, 8, 0])
+    assert ("forward" in r.plan.live_passes) == (geometry == "forward")
+    r.close()
+    # (raster: 65000 stored in the emissive target, rg11b10ufloat where the adapter has it: 64512, its step there)
+    want, tol = (1e8, 1e-3) if geometry == "forward" else (65000.0, 0.01)
+    assert abs(centre / want - 1) < tol, centre

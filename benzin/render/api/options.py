@@ -33,7 +33,8 @@ def add_scene_arguments(p, size_help="WxH (default 1280x720)"):
     p.add_argument("--view", default=default.view, choices=CHOICES["view"])
     p.add_argument("--lighting", default=default.lighting, choices=CHOICES["lighting"])
     p.add_argument("--geometry", default=default.geometry, choices=CHOICES["geometry"],
-                   help="G-buffer from the raster pass, or a visibility buffer resolved in compute")
+                   help="raster G-buffer, visibility buffer (ids resolved in compute), compute (ids rasterized in "
+                        "compute), forward (one shading pass, no G-buffer)")
     p.add_argument("--normal-encoding", default=None, choices=CHOICES["normal_encoding"])
     p.add_argument("--antialias", default=default.antialias, choices=CHOICES["antialias"],
                    help="fxaa (post filter) or ssaa4/ssaa16 supersampling (2x2/4x4 samples per pixel, filtered)")

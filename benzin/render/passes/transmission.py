@@ -1,7 +1,7 @@
 """KHR_materials_transmission: the lit opaque image copied with a mip chain, then the transmissive batches
 forward-shaded over it (the reference renderer's approach: screen-space refraction of the scene behind).
 
-``TransmissionCopyPass``: ``hdr`` -> ``hdr.opaque`` (rgba16float, full mip chain), one compute dispatch per
+``TransmissionCopyPass``: ``hdr`` -> ``hdr.opaque`` (the HDR format, full mip chain), one compute dispatch per
 level (level 0 copies, level k averages 2x2 texels of level k - 1 read through a read-only storage view:
 storage views bind one level each, so this works on the GL backend too, where a sampled view of one level
 would disturb the texture's base/max level). ``TransmissionPass``: the transmission batches, far to near,
