@@ -56,6 +56,18 @@ def environment(h=128, w=256):
     return (L[..., None] * TINT).astype(np.float32)
 
 
+def built_sheen_cube(device, env):
+    """The environment's sheen cube, its build recorded and submitted."""
+    from benzin.gpu.commands import CommandList
+    from benzin.render.environment.sheen_cube import sheen_cube
+
+    cube = sheen_cube(env)
+    commands = CommandList(device, "sheen cube")
+    cube.record_build(commands.encoder)
+    commands.submit()
+    return cube
+
+
 def cube_dirs(size):
     """(6, S, S, 3) texel-centre directions (ibl_cube_dir: faces +X, -X, +Y, -Y, +Z, -Z, t down)."""
     c = (np.arange(size) + 0.5) / size * 2 - 1
@@ -81,17 +93,13 @@ def test_lobe_strata_carry_the_lobes_moments():
 
 @pytest.mark.gpu
 def test_sheen_cube_matches_the_closed_form(device):
-    from benzin.gpu.commands import CommandList
     from benzin.render.environment import EnvironmentMaps
     from benzin.render.environment.readback import read_cube
-    from benzin.render.environment.sheen_cube import MIPS, SIZE, mip_roughness, sheen_cube
+    from benzin.render.environment.sheen_cube import MIPS, SIZE, mip_roughness
 
     env = EnvironmentMaps(device, environment(), cube_size=64).build()
     try:
-        cube = sheen_cube(env)
-        commands = CommandList(device, "sheen cube")
-        cube.record_build(commands.encoder)
-        commands.submit()
+        cube = built_sheen_cube(device, env)
         worst = []
         for m in range(MIPS):
             size = max(1, SIZE >> m)
@@ -130,17 +138,13 @@ def test_sheen_cube_under_a_sun_at_roughness_0(device):
     (share > 2 %): median relative error of the sun's part 93 % when every theta stratum tapped the same 16
     azimuths (they alias on the ring), 4.9 % with the strata's azimuths rotated (lavapipe); bound 15 %, and the
     cube's mean within 5 % (measured 0.3 %; it was 10 % high)."""
-    from benzin.gpu.commands import CommandList
     from benzin.render.environment import EnvironmentMaps
     from benzin.render.environment.readback import read_cube
-    from benzin.render.environment.sheen_cube import SIZE as CUBE, sheen_cube
+    from benzin.render.environment.sheen_cube import SIZE as CUBE
 
     env = EnvironmentMaps(device, sun_environment(), cube_size=128).build()
     try:
-        cube = sheen_cube(env)
-        commands = CommandList(device, "sheen cube")
-        cube.record_build(commands.encoder)
-        commands.submit()
+        cube = built_sheen_cube(device, env)
         got = read_cube(device, cube.texture, 0)[..., 0].astype(np.float64) / env.radiance_scale
     finally:
         env.destroy()

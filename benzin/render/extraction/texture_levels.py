@@ -22,14 +22,7 @@ from ...gpu.mips import mip_levels
 
 FORMAT = 1
 MAX_BYTES = 1 << 29  # ~75 chains of 2048² (5.3 MB of mips each) plus resized level 0s
-_disk = None
-
-
-def _cache() -> DiskCache:
-    global _disk
-    if _disk is None:
-        _disk = DiskCache("texture-levels", max_bytes=MAX_BYTES)
-    return _disk
+_DISK = DiskCache("texture-levels", max_bytes=MAX_BYTES)  # (no I/O until used: the folder is resolved per access)
 
 
 def texture_chain(pixels: np.ndarray, limit: int, srgb: bool) -> tuple:
@@ -45,7 +38,7 @@ def texture_chain(pixels: np.ndarray, limit: int, srgb: bool) -> tuple:
                    content_digest(pixels))
     resized = (tw, th) != (w, h)
     shapes = [(max(1, th >> i), max(1, tw >> i), 4) for i in range(mip_count(tw, th))]
-    arrays = _cache().get_arrays(key, names=[f"l{i}" for i in range(0 if resized else 1, len(shapes))])
+    arrays = _DISK.get_arrays(key, names=[f"l{i}" for i in range(0 if resized else 1, len(shapes))])
     if arrays is not None and _valid(arrays, shapes, resized):
         data = arrays["l0"] if resized else pixels
         return data, fmt, [arrays[f"l{i}"] for i in range(1, len(shapes))]
@@ -54,7 +47,7 @@ def texture_chain(pixels: np.ndarray, limit: int, srgb: bool) -> tuple:
     kept = {f"l{i}": lv for i, lv in enumerate(levels, start=1)}
     if resized:
         kept["l0"] = data
-    _cache().put_arrays(key, kept)
+    _DISK.put_arrays(key, kept)
     return data, fmt, levels
 
 

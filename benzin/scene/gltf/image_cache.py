@@ -19,14 +19,7 @@ from ...cache import DiskCache, content_digest, key_text
 FORMAT = 1
 MIN_PIXELS = 256 * 256  # (texture_levels.py imports it: one threshold for both caches)
 MAX_BYTES = 1 << 30  # ~60 decoded 2048² images
-_disk = None
-
-
-def _cache() -> DiskCache:
-    global _disk
-    if _disk is None:
-        _disk = DiskCache("images", max_bytes=MAX_BYTES)
-    return _disk
+_DISK = DiskCache("images", max_bytes=MAX_BYTES)  # (no I/O until used: the folder is resolved per access)
 
 
 def decoder_versions() -> str:
@@ -53,10 +46,10 @@ def cached_pixels(key: str, limit_pixels: int, budget=None) -> np.ndarray | None
     file size / 4; charged 12 bytes each, images.check_size): otherwise the image's own header decides
     (refused with the usual message, or decoded), and no entry is read into memory first."""
     if budget is not None:
-        size = _cache().entry_size(key)
+        size = _DISK.entry_size(key)
         if size is None or budget.used + 3 * size > budget.limit:
             return None
-    arrays = _cache().get_arrays(key, names=("pixels",))
+    arrays = _DISK.get_arrays(key, names=("pixels",))
     if arrays is None:
         return None
     a = arrays.get("pixels")
@@ -69,4 +62,4 @@ def cached_pixels(key: str, limit_pixels: int, budget=None) -> np.ndarray | None
 def store_pixels(key: str, pixels: np.ndarray) -> None:
     """Keep ``pixels`` (decoded from ``key``'s bytes) when large enough to be worth a file."""
     if pixels.shape[0] * pixels.shape[1] >= MIN_PIXELS:
-        _cache().put_arrays(key, {"pixels": np.ascontiguousarray(pixels)})
+        _DISK.put_arrays(key, {"pixels": np.ascontiguousarray(pixels)})
