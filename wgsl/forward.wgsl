@@ -28,7 +28,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     s.occlusion = ms.occlusion;
     s.normal = ms.normal;
     s.emissive = ms.emissive;
-    let v = view_dir_at_pixel(in.position.xy);
+    let v = view_dir_at_point(in.pos_rel);
 #ifdef SHADE_EXT
     s.ext = surface_ext(ms.ext);
 #ifdef TRANSMISSION

@@ -1,6 +1,7 @@
-// The geometry shared by the G-buffer and the forward (transparent) passes: bindings, vertex pulling.
+// The geometry shared by the G-buffer and the forward (transparent) passes: bindings, vertex input.
 // Vertex pulling (as in the thesis): no vertex buffers; the vertex shader reads the geometry pool by
-// vertex index and the per-draw record by instance index. Positions leave it camera-relative.
+// vertex index and the per-draw record by instance index. VERTEX_FETCH (render/vertex_fetch.py) takes the
+// same records as vertex attributes instead. Positions leave it camera-relative.
 #include "gen_structs.wgsl"
 #include "common_brdf.wgsl"
 #include "common_normal.wgsl"
@@ -27,7 +28,11 @@ struct VsOut {
 
 // One pool vertex of draw record ``ii`` -> the vertex stage's outputs (clip position included).
 fn shade_vertex(v: Vertex, ii: u32) -> VsOut {
-    let d = draws[ii];
+    return shade_vertex_of(v, draws[ii], ii);
+}
+
+// The same with the draw record ``d`` already read (VERTEX_FETCH: from the per-instance vertex buffer).
+fn shade_vertex_of(v: Vertex, d: Draw, ii: u32) -> VsOut {
     let rel = draw_point_rel(d, vec3<f32>(v.px, v.py, v.pz));
     var out: VsOut;
     out.position = view.clip_from_rel * vec4<f32>(rel, 1.0);
@@ -48,7 +53,18 @@ fn shade_vertex(v: Vertex, ii: u32) -> VsOut {
     return out;
 }
 
+#ifdef VERTEX_FETCH
+// Vertex and draw record as vertex attributes (render/vertex_fetch.py: the pool and the draw records bound as
+// per-vertex and per-instance buffers), the same bytes the pulling variant below reads.
+#include "gen_vertex_fetch.wgsl"
+
+@vertex
+fn vs_main(in: VertexIn, @builtin(instance_index) ii: u32) -> VsOut {
+    return shade_vertex_of(fetched_vertex(in), fetched_draw(in), ii);
+}
+#else
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VsOut {
     return shade_vertex(vertices[vi], ii);
 }
+#endif

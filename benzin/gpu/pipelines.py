@@ -98,6 +98,9 @@ class RenderPipelineConfig:
     depth_format: str | None = None
     depth_write: bool = False
     depth_compare: str = "always"
+    # Vertex buffers: ((array_stride, step_mode, ((format, offset, shader_location), ...)), ...); empty:
+    # the shader pulls its vertices from storage buffers.
+    vertex_buffers: tuple = ()
     label: str = field(default="", compare=False)
 
 
@@ -109,6 +112,12 @@ class ComputePipelineConfig:
     groups: tuple = ()
     immediate_size: int = 0
     label: str = field(default="", compare=False)
+
+
+def _vertex_buffers(layouts: tuple) -> list:
+    return [{"array_stride": stride, "step_mode": step,
+             "attributes": [{"format": f, "offset": o, "shader_location": loc} for f, o, loc in attributes]}
+            for stride, step, attributes in layouts]
 
 
 def defines_tuple(defines: dict | None) -> tuple:
@@ -217,7 +226,7 @@ class PipelineStates:
         with self.device.guard(f"render pipeline {label!r}"):
             return self.device.wgpu.create_render_pipeline(
                 label=label, layout=layout,
-                vertex={"module": module, "entry_point": c.vertex_entry, "buffers": []},
+                vertex={"module": module, "entry_point": c.vertex_entry, "buffers": _vertex_buffers(c.vertex_buffers)},
                 primitive={"topology": c.topology, "cull_mode": c.cull_mode, "front_face": c.front_face},
                 depth_stencil=depth, multisample={"count": 1}, fragment=fragment,
             )

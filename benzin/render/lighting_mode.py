@@ -101,3 +101,19 @@ def default_texture_pins(device) -> bool:
 
 
 PIN_MEASURED = ("llvmpipe",)
+
+
+def default_vertex_fetch(device) -> bool:
+    """Whether the G-buffer and forward passes take their vertices as vertex buffers (render/vertex_fetch.py)
+    instead of pulling them from the pool in the shader.
+
+    lavapipe (llvmpipe 15, 2 shared cores; the orbit job, DamagedHelmet 15k triangles, 256x256, fresh processes,
+    CPU ms per frame, medians of 3): with every triangle clipped away in the vertex shader the frame still cost
+    13.6 ms, 7.0 without the pool and draw-record loads (4.3 of them the draw record, read per vertex lane);
+    the whole frame: see docs/benchmarks.md (fifth round). GPUs keep pulling until measured.
+    """
+    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    return any(key in name for key in FETCH_MEASURED)
+
+
+FETCH_MEASURED = ("llvmpipe",)

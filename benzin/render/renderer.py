@@ -37,7 +37,8 @@ from .hdr_format import checked_hdr_format
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
 from .forward_mode import AUTO_MAX_LIGHTS, resolve_geometry
-from .lighting_mode import default_geometry_mode, default_lighting_mode, default_mip_filter, default_texture_pins
+from .lighting_mode import (default_geometry_mode, default_lighting_mode, default_mip_filter, default_texture_pins,
+                            default_vertex_fetch)
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
 from .shadows import ShadowSystem
@@ -114,6 +115,12 @@ class Renderer:
     def texture_pins(self) -> bool:
         mode = self.settings.texture_pins
         return default_texture_pins(self.device) if mode == "auto" else mode == "on"
+
+    @property
+    def vertex_fetch(self) -> bool:
+        """Whether the G-buffer and forward passes take their vertices as vertex buffers (render/vertex_fetch.py)."""
+        mode = self.settings.vertex_fetch
+        return default_vertex_fetch(self.device) if mode == "auto" else mode == "attributes"
 
     @property
     def geometry_mode(self) -> str:
@@ -208,6 +215,7 @@ class Renderer:
         ts = self.scene.sync(world)
         self.scene.materials.descriptors.mip_filter = self.mip_filter  # a change rebuilds the textures group
         self.scene.materials.descriptors.pin_pools = self.texture_pins  # (so does this)
+        self.scene.vertex_fetch = self.vertex_fetch  # (a change re-records the bundles)
         env = self.envs.for_world(world, self.settings.cube_size, self.settings.prefilter_samples,
                                   self.settings.specular_mips)
         self.lights.update(world, ts, self.settings.light_cutoff)
@@ -342,7 +350,8 @@ class Renderer:
         head = (f"benzin renderer on {self.device.name} ({self.device.backend}); output {self.size[0]}x{self.size[1]}, "
                 f"internal {self.internal_size[0]}x{self.internal_size[1]}, geometry {self.features.geometry}"
                 + (f" (forward falls back: {self.forward_fallback})" if self.forward_fallback else "") + ", "
-                f"lighting {self.lighting_mode}, antialias {self.features.antialias}\n"
+                f"lighting {self.lighting_mode}, antialias {self.features.antialias}, "
+                f"vertices {'fetched (vertex buffers)' if self.scene.vertex_fetch else 'pulled'}\n"
                 f"scene: {self.scene.draw_count} draws in {len(self.scene.batches)} batches, "
                 f"{self.scene.triangles:,} triangles, {self.lights.count} punctual lights, "
                 f"{self.scene.materials.count} materials"

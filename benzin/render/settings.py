@@ -23,6 +23,7 @@ LIGHTING_MODES = ("auto", "compute", "fragment")
 GEOMETRY_MODES = ("auto", "raster", "visibility", "compute", "forward")
 MIP_FILTERS = ("auto", "linear", "nearest")
 TEXTURE_PINS = ("auto", "on", "off")
+VERTEX_FETCH = ("auto", "attributes", "pulling")
 # Anti-aliasing (docs/rendering.md "Anti-aliasing"): supersampling factor per side of each SSAA mode; "fxaa" is the
 # post filter on the tonemapped image. Names as the batch job's "antialias" key.
 SSAA_FACTORS = {"ssaa4": 2, "ssaa16": 4}
@@ -31,8 +32,8 @@ LIGHT_LOOPS = ("auto", "compacted", "direct")  # how a pixel walks its clusters'
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
            "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS,
-           "texture_pins": TEXTURE_PINS, "light_loop": LIGHT_LOOPS, "shadows": SHADOW_MODES, "dfg": DFG_MODES,
-           "hdr_format": HDR_FORMATS}
+           "texture_pins": TEXTURE_PINS, "vertex_fetch": VERTEX_FETCH, "light_loop": LIGHT_LOOPS,
+           "shadows": SHADOW_MODES, "dfg": DFG_MODES, "hdr_format": HDR_FORMATS}
 
 
 @dataclass
@@ -61,6 +62,7 @@ class RenderSettings:
     #                         outputs that read a G-buffer fall back to raster: forward_mode.py) | auto (per adapter)
     mip_filter: str = "auto"  # material textures between mips: linear (trilinear) | nearest | auto (per adapter)
     texture_pins: str = "auto"  # core material samples compiled against their one pool: on | off | auto (per adapter)
+    vertex_fetch: str = "auto"  # raster passes' vertices: attributes (vertex buffers) | pulling | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
     light_loop: str = "auto"  # compacted (collect hits, then shade) | direct | auto (per adapter)
     render_scale: float = 1.0  # internal resolution factor (quality knob)
@@ -85,8 +87,9 @@ class RenderSettings:
         for name, what in (("tonemap", "tonemapper"), ("view", "view"), ("normal_encoding", "normal encoding"),
                            ("geometry", "geometry mode"), ("lighting", "lighting mode"),
                            ("antialias", "antialias mode"), ("mip_filter", "mip filter"),
-                           ("texture_pins", "texture pins"), ("light_loop", "light loop"), ("shadows", "shadow mode"),
-                           ("dfg", "DFG source"), ("hdr_format", "HDR format")):
+                           ("texture_pins", "texture pins"), ("vertex_fetch", "vertex fetch"),
+                           ("light_loop", "light loop"), ("shadows", "shadow mode"), ("dfg", "DFG source"),
+                           ("hdr_format", "HDR format")):
             value, allowed = getattr(self, name), CHOICES[name]
             if value not in allowed:
                 raise ConfigError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")

@@ -1,8 +1,9 @@
 """The geometry pool: every primitive of every model in one vertex and one index storage buffer.
 
-Vertex pulling (the thesis's design): the G-buffer vertex shader reads ``vertices[vertex_index]``;
-indices stay local to their primitive and each draw passes its ``base_vertex``. One pool means one
-bind group for all draws, so the geometry pass binds once and only changes pipelines.
+Vertex pulling (the thesis's design): the G-buffer vertex shader reads ``vertices[vertex_index]`` (or, with
+render/vertex_fetch.py, the same buffer bound as a vertex buffer); indices stay local to their primitive and
+each draw passes its ``base_vertex``. One pool means one bind group for all draws, so the geometry pass binds
+once and only changes pipelines.
 
 After the models' vertices the buffer holds the **deformed region** (``reserve_deformed``): the
 skinned / morphed copies the deformation pass writes each frame (extraction/deform.py). Its capacity
@@ -17,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import GpuError
-from ...gpu.buffer import INDEX, STORAGE, Buffer
+from ...gpu.buffer import INDEX, STORAGE, VERTEX as VERTEX_USAGE, Buffer
 from ...scene.model import MODE_LINES
 from ..gpu_structs import VERTEX
 
@@ -148,7 +149,8 @@ class GeometryPool:
             if b is not None:
                 b.destroy()
         # the deformed region starts zeroed (new buffers are): see write_copies
-        self.vertices = Buffer.from_array(self.device, verts, STORAGE, "geometry vertices", min_size=nbytes)
+        self.vertices = Buffer.from_array(self.device, verts, STORAGE | VERTEX_USAGE, "geometry vertices",
+                                          min_size=nbytes)  # pulled, or fetched as attributes (vertex_fetch.py)
         self.indices = Buffer.from_array(self.device, idx, INDEX | STORAGE, "geometry indices")
         self._uploaded_version = self.version
         return True

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...gpu.buffer import STORAGE, grow_buffer
+from ...gpu.buffer import STORAGE, VERTEX as VERTEX_USAGE, grow_buffer
 from ...scene import transforms as transform_system
 from ...scene.components import ModelInstance, Transform
 from ...scene.model import FEATURE_TRANSMISSION, MODE_TRIANGLES
@@ -55,6 +55,7 @@ class SceneGPU:
         self.models = {}  # uid -> Model
         self.batches = []
         self.draw_buffer = None
+        self.vertex_fetch = False  # the raster passes' vertices as vertex buffers (the renderer's policy, per frame)
         self.structure_version = 0  # bumps when batches change (the renderer re-records bundles)
         self._world_key = None
         self._transform_version = -1
@@ -231,7 +232,8 @@ class SceneGPU:
         self._draw_mirrored = np.repeat([b.mirrored for b in batches], [b.count for b in batches]).astype(bool)
         self._posed = PosedDraws(posed)
         self.triangles, self.vertices = tris, verts
-        self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(total, 1) * DRAW.size, STORAGE, "draws")
+        self.draw_buffer = grow_buffer(self.draw_buffer, self.device, max(total, 1) * DRAW.size,
+                                       STORAGE | VERTEX_USAGE, "draws")  # storage, and vertex_fetch.py's instances
         self.structure_version += 1
 
     def _write_draws(self, ts):

@@ -20,6 +20,7 @@ from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineC
 from ...gpu.texture_pins import pin_defines
 from ...scene.model import FEATURE_DOUBLE_SIDED
 from ..bindings import DEPTH_FORMAT, GBUFFER_GROUP, GEOMETRY_LAYOUT, TEXTURE_TABLES
+from ..vertex_fetch import with_vertex_fetch
 
 
 def draw_fullscreen(ctx, pipeline, groups, color_attachment, depth_attachment=None):
@@ -157,8 +158,11 @@ class SceneDraws:
     ``groups`` changed; transforms and material edits are buffer writes the bundle sees as they are.
     """
 
-    def __init__(self, label: str, color_formats, depth_format: str, config, draw=draw_indexed, select=None):
+    def __init__(self, label: str, color_formats, depth_format: str, config, draw=draw_indexed, select=None,
+                 fetch: bool = False):
         self.label = label
+        # geometry_vertex.wgsl's pipelines: fed by vertex buffers where the scene asks (SceneGPU.vertex_fetch)
+        self.fetch = fetch
         self.select = select  # None: every opaque batch; else a predicate (the compute path's masked batches)
         self.color_formats = list(color_formats)
         self.depth_format = depth_format
@@ -172,7 +176,10 @@ class SceneDraws:
 
     def bundle(self, state, groups):
         scene = state.scene
-        key = (scene.structure_version, *map(id, groups), id(scene.geometry.indices))
+        fetch = self.fetch and scene.vertex_fetch
+        key = (scene.structure_version, *map(id, groups), id(scene.geometry.indices), fetch)
+        if fetch:  # the bundle binds these two buffers itself
+            key += (id(scene.geometry.vertices), id(scene.draw_buffer))
         if key == self._key:
             return self._bundle
         device = state.device
@@ -180,11 +187,16 @@ class SceneDraws:
         for i, g in enumerate(groups):
             enc.set_bind_group(i, g)
         enc.set_index_buffer(scene.geometry.indices.wgpu, "uint32")
+        if fetch:
+            enc.set_vertex_buffer(0, scene.geometry.vertices.wgpu)
+            enc.set_vertex_buffer(1, scene.draw_buffer.wgpu)
         layout, current = state.textures_layout, None
         batches = [b for b in scene.opaque_batches() if self.select is None or self.select(b)]
         make_config = self._config()  # (the pass's method, held weakly)
         textures = texture_defines(state)
         configs = [with_texture_cases(make_config(batch, layout), state, textures) for batch in batches]
+        if fetch:
+            configs = [with_vertex_fetch(c) for c in configs]
         device.pipelines.prefetch(configs)  # every permutation compiled at once, in parallel
         for batch, config in zip(batches, configs):
             pipe = device.pipelines.get(config)

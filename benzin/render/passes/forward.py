@@ -31,7 +31,7 @@ class ForwardOpaquePass(TransparentPass):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
                          shadows=shadows, sheen=sheen, hdr_format=hdr_format)
         self.defines["OPAQUE"] = 1
-        self.draws = SceneDraws("forward", (hdr_format,), DEPTH_FORMAT, self.config)
+        self.draws = SceneDraws("forward", (hdr_format,), DEPTH_FORMAT, self.config, fetch=True)
 
     @property
     def bundle_recordings(self) -> int:
