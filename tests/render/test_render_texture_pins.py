@@ -36,10 +36,13 @@ def albedo(r, world):
 
 
 @pytest.mark.gpu
-def test_pins_follow_the_pools_and_leave_the_image_unchanged():
+@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+def test_pins_follow_the_pools_and_leave_the_image_unchanged(geometry):
+    """The raster G-buffer's draws and the visibility resolve's compute kernel (passes/common.py
+    MaterialComputePipeline) alike: pinned, then recompiled when a new model splits a slot's pools."""
     world = World()
     world.create_entity(Transform(), ModelInstance(quad(RED, 4, -0.5)))
-    r = Renderer(None, (32, 32), RenderSettings(view="albedo", texture_pins="on"), timers=False)
+    r = Renderer(None, (32, 32), RenderSettings(view="albedo", texture_pins="on", geometry=geometry), timers=False)
     _, (left, _) = albedo(r, world)
     pools = r.scene.materials.slot_pools()
     assert pools[0] is not None and pools[1] is not None and pools[2:] == [None, None, None]
@@ -50,11 +53,13 @@ def test_pins_follow_the_pools_and_leave_the_image_unchanged():
     pools = r.scene.materials.slot_pools()
     assert pools[0] is None and pools[1] is not None  # the switch for base colour, metal-rough still pinned
     assert np.abs(np.array(left) - RED).max() <= 2 and np.abs(np.array(right) - BLUE).max() <= 2, (left, right)
-    pinned_configs = [dict(c.defines) for c in r.device.pipelines._pipelines if "TEXTURE_CASES" in dict(c.defines)]
+    shader = "vis_resolve.wgsl" if geometry == "visibility" else "gbuffer.wgsl"
+    pinned_configs = [dict(c.defines) for c in r.device.pipelines._pipelines
+                      if c.shader == shader and "TEXTURE_CASES" in dict(c.defines)]
     assert any(d.get("TEXTURE_PIN1") == str(pools[1] + 1) and "TEXTURE_PIN0" not in d for d in pinned_configs)
     pinned, _ = albedo(r, world)
     r.close()
-    off = Renderer(None, (32, 32), RenderSettings(view="albedo", texture_pins="off"), timers=False)
+    off = Renderer(None, (32, 32), RenderSettings(view="albedo", texture_pins="off", geometry=geometry), timers=False)
     unpinned, _ = albedo(off, world)
     assert np.array_equal(pinned, unpinned)
     off.close()

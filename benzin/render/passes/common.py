@@ -145,6 +145,28 @@ def with_texture_cases(config, state, defines=None):
     return dataclasses.replace(config, defines=tuple(sorted(merged.items())))
 
 
+class MaterialComputePipeline:
+    """A compute pipeline running the scene's material code (the visibility resolves): its texture defines (the
+    pool switch's cases, the pins: ``texture_defines``) follow the descriptor tables, so it is looked up again
+    when their bind group or the scene's batches change (a new pool, a slot's pools split), never per frame.
+    Without them every sample ran the switch over all of the tables' pools: on llvmpipe, which executes every
+    case, that was most of the resolve (DamagedHelmet at 256x256: 141 -> 80 CPU ms per frame)."""
+
+    def __init__(self, shader: str, defines: dict, layout, label: str):
+        self.shader, self.defines, self.layout, self.label = shader, dict(defines), layout, label
+        self._key = self._pipe = None
+
+    def get(self, ctx, state):
+        key = (id(state.textures_group), state.scene.structure_version)
+        if key != self._key:
+            defines = {**self.defines, **texture_defines(state)}
+            layout = self.layout.groups(defines, {TEXTURE_TABLES.name: state.textures_layout})
+            self._pipe = ctx.device.pipelines.get(ComputePipelineConfig(self.shader, "main", defines_tuple(defines),
+                                                                        layout, label=self.label))
+            self._key = key
+        return self._pipe
+
+
 def draw_indexed(encoder, batch):
     """An instanced indexed draw of one batch (``first_instance`` selects its draw records)."""
     encoder.draw_indexed(batch.index_count, batch.count, batch.first_index, batch.base_vertex, batch.first_draw)

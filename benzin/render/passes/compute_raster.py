@@ -13,15 +13,15 @@ copy from ``DepthAttachmentPass``.
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ComputePipelineConfig, RenderPipelineConfig, defines_tuple
+from ...gpu.pipelines import RenderPipelineConfig
 from ...scene.model import FEATURE_ALPHA_MASK
-from ..bindings import DEPTH_FORMAT, TEXTURE_TABLES, IDS_FORMAT
+from ..bindings import DEPTH_FORMAT, IDS_FORMAT
 from ..graph import BufferDesc, TextureDesc
 from ..raster import ComputeRasterizer, RasterBatches, RasterTargets
 from ..raster.batches import compute_rasterized
 from ..raster.layout import CELLS_DEPTH_FORMAT, DEPTH_COPY_GROUP, DEPTH_COPY_LAYOUT, VIS_CELLS_GROUP, VIS_CELLS_LAYOUT
 from ..raster.rasterizer import target_bytes
-from .common import dispatch_2d, draw_fullscreen
+from .common import MaterialComputePipeline, dispatch_2d, draw_fullscreen
 from .gbuffer import SHADER_FEATURES
 from .visibility import RUNTIME_FEATURES
 
@@ -87,6 +87,7 @@ class CellsResolvePass:
         self.defines = {**d, **gbuffer.define_dict, "VIS_BUFFER": 1, **({"HW_MERGE": 1} if hw_vis else {}),
                         **({"IDS_OUT": 1} if ids else {})}
         self._group_key = self._group = None
+        self.pipeline = MaterialComputePipeline("vis_resolve.wgsl", self.defines, VIS_CELLS_LAYOUT, self.name)
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="compute", prepare=self.prepare)
@@ -105,10 +106,6 @@ class CellsResolvePass:
         b.shader("vis_resolve.wgsl", self.defines)
 
     def prepare(self, ctx, _):
-        state = ctx.extra
-        layout = VIS_CELLS_LAYOUT.groups(self.defines, {TEXTURE_TABLES.name: state.textures_layout})
-        pipe = ctx.device.pipelines.get(ComputePipelineConfig("vis_resolve.wgsl", "main", defines_tuple(self.defines),
-                                                              layout, label=self.name))
         gb = self.gbuffer
         names = {"out_albedo": gb.albedo, "out_normal": gb.normal, "out_material": gb.material,
                  "out_emissive": gb.emissive, "out_ext": gb.ext}
@@ -118,11 +115,12 @@ class CellsResolvePass:
             res.update(hw_vis=ctx.view(self.hw_vis), hw_depth=ctx.view(self.hw_depth))
         if self.ids:
             res["out_vis"] = ctx.view(self.ids)
-        return pipe, res, ctx.texture(self.gbuffer.depth).size
+        return res, ctx.texture(self.gbuffer.depth).size
 
     def execute(self, ctx, prepared):
-        pipe, res, size = prepared
+        res, size = prepared
         state = ctx.extra
+        pipe = self.pipeline.get(ctx, state)
         table = self.raster.batches.buffer  # replaced when the scene's batches change
         if self._group_key is not table:
             self._group = VIS_CELLS_GROUP.bind(ctx.device, {**res, "raster_batches": table}, self.defines,

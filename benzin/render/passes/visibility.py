@@ -11,12 +11,11 @@ fragment path (``geometry_material.wgsl``) and writes the G-buffer the lighting 
 
 from __future__ import annotations
 
-from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
 from ...scene.model import FEATURE_ALPHA_MASK, FEATURE_DOUBLE_SIDED, FEATURE_UNLIT
-from ..bindings import DEPTH_FORMAT, TEXTURE_TABLES, VIS_FORMAT, VIS_RESOLVE_GROUP, VIS_RESOLVE_LAYOUT
+from ..bindings import DEPTH_FORMAT, VIS_FORMAT, VIS_RESOLVE_GROUP, VIS_RESOLVE_LAYOUT
 from ..extraction.orm_pack import FEATURE_OCCLUSION_IN_MR
 from ..graph import TextureDesc
-from .common import SceneDraws, dispatch_2d, scene_draw_config
+from .common import MaterialComputePipeline, SceneDraws, dispatch_2d, scene_draw_config
 from .gbuffer import SHADER_FEATURES
 
 # Features the resolve's UBER kernel decides per material at run time (or, for MASK, the raster pass did);
@@ -79,6 +78,7 @@ class ResolvePass:
         self.vis = vis
         d = {f: 1 for f in features if f in SHADER_FEATURES and f not in RUNTIME_FEATURES}
         self.defines = {**d, **gbuffer.define_dict}
+        self.pipeline = MaterialComputePipeline("vis_resolve.wgsl", self.defines, VIS_RESOLVE_LAYOUT, self.name)
 
     def add_to(self, graph):
         graph.add_pass(self.name, self.setup, self.execute, kind="compute", prepare=self.prepare)
@@ -91,19 +91,15 @@ class ResolvePass:
         b.shader("vis_resolve.wgsl", self.defines)
 
     def prepare(self, ctx, _):
-        state = ctx.extra
-        layout = VIS_RESOLVE_LAYOUT.groups(self.defines, {TEXTURE_TABLES.name: state.textures_layout})
-        pipe = ctx.device.pipelines.get(ComputePipelineConfig("vis_resolve.wgsl", "main", defines_tuple(self.defines),
-                                                              layout, label="vis.resolve"))
         gb = self.gbuffer
         names = {"out_albedo": gb.albedo, "out_normal": gb.normal, "out_material": gb.material,
                  "out_emissive": gb.emissive, "out_ext": gb.ext}
         res = {"vis": ctx.view(self.vis), **{s: ctx.view(n) for s, n in names.items() if n}}
-        return pipe, VIS_RESOLVE_GROUP.bind(ctx.device, res, self.defines,
-                                            label="vis.resolve"), ctx.texture(self.vis).size
+        return VIS_RESOLVE_GROUP.bind(ctx.device, res, self.defines, label="vis.resolve"), ctx.texture(self.vis).size
 
     def execute(self, ctx, prepared):
-        pipe, outputs, size = prepared
+        outputs, size = prepared
         state = ctx.extra
+        pipe = self.pipeline.get(ctx, state)
         groups = (state.frame_group, state.scene_group, state.textures_group, outputs)
         dispatch_2d(ctx, pipe, groups, size, tile=8)
