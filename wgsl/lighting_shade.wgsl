@@ -92,9 +92,9 @@ fn view_dir_at_pixel(pixel_centre: vec2<f32>) -> vec3<f32> {
 // The same at a rasterized surface point ``p`` (camera-relative): towards the eye from ``p`` (perspective) or
 // the view's backward axis (orthographic), without unprojecting the pixel twice as pixel_ray_rel does. The
 // forward passes' choice: on llvmpipe, where every instruction of a fragment shader is paid per lane, the two
-// unprojections cost ~1 ms a frame of DamagedHelmet at 256x256 (docs/benchmarks.md, fifth round).
+// unprojections cost ~1 ms a frame of DamagedHelmet at 256x256 (docs/benchmarks.md, CPU adapters, fifth round).
 fn view_dir_at_point(p: vec3<f32>) -> vec3<f32> {
-    let back = view.rel_from_view[2].xyz;
+    let back = normalize(view.rel_from_view[2].xyz);  // (a camera matrix may carry a scale)
     return select(back, safe_normalize(-p, back), view.perspective == 1u);
 }
 

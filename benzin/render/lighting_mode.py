@@ -109,8 +109,11 @@ def default_vertex_fetch(device) -> bool:
 
     lavapipe (llvmpipe 15, 2 shared cores; the orbit job, DamagedHelmet 15k triangles, 256x256, fresh processes,
     CPU ms per frame, medians of 3): with every triangle clipped away in the vertex shader the frame still cost
-    13.6 ms, 7.0 without the pool and draw-record loads (4.3 of them the draw record, read per vertex lane);
-    the whole frame: see docs/benchmarks.md (fifth round). GPUs keep pulling until measured.
+    13.6 ms, 7.0 without the pool and draw-record loads (4.3 of them the draw record, read per vertex lane).
+    Whole frames with the forward view direction change beside it (docs/benchmarks.md, CPU adapters, fifth
+    round): 256x256 46.2 -> 37.6, 640x360 73.0 -> 65.2 (pygfx 46.5, 101.8); GL llvmpipe 45.7 -> 38.6 and
+    78.1 -> 68.2; the default scene's gbuffer pass at 320x180 91-120 -> 34-35 ms. Same image bit for bit.
+    GPUs keep pulling until measured.
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     return any(key in name for key in FETCH_MEASURED)

@@ -88,3 +88,34 @@ def test_empty_pixels_and_fallback(ref):
     assert "gbuffer" in r.plan.live_passes
     assert "geometry raster (forward falls back: view 'normal' reads the G-buffer)" in r.describe()
     r.close()
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("camera", ["perspective", "orthographic", "scaled orthographic"])
+def test_forward_view_direction_matches_raster(ref, camera):
+    """forward.wgsl takes the view direction at the rasterized point (lighting_shade.wgsl view_dir_at_point),
+    the deferred lighting from the pixel's ray: the same direction for perspective and orthographic cameras,
+    also when the camera matrix carries a scale (an orthographic world_from_view scaled x2 gave max 131/255
+    before the backward axis was normalised; now 2). A glossy sphere under a sun, forward against raster (the
+    G-buffer's quantisation apart): mean <= 0.3, max <= 8 levels."""
+    from benzin.scene import DirectionalLight, OrthographicCamera, uv_sphere
+
+    world = ref.world_of((uv_sphere(0.5, 24, 48), ref.material(roughness=0.25)))
+    world.create_entity(DirectionalLight((1.0, 1.0, 1.0), 3.0, (-0.3, -0.4, -0.9), shadow=False))
+    if camera == "perspective":
+        cam = ref.camera((0.3, 0.2, 2.5), (0.0, 0.0, 0.0))
+    else:
+        cam = OrthographicCamera(0.7, 0.7, 0.05, 10.0)
+        cam.look_at((0.3, 0.2, 2.5), (0.0, 0.0, 0.0))
+        if camera == "scaled orthographic":
+            cam.world_from_view = cam.world_from_view @ np.diag([2.0, 2.0, 2.0, 1.0])
+    r = ref.renderer((48, 48), keep_gbuffer=False, tonemap="neutral", ambient=0.1)
+    out = {}
+    for geometry in ("raster", "forward"):
+        r.settings.geometry = geometry
+        out[geometry] = r.render(world, cam).read().astype(np.int32)
+        assert ("forward" in r.plan.live_passes) == (geometry == "forward")
+    d = np.abs(out["raster"][..., :3] - out["forward"][..., :3])
+    assert out["raster"][..., :3].max() > 150  # the highlight is in the frame
+    assert d.mean() <= 0.3 and d.max() <= 8, (d.mean(), d.max())
+    r.close()

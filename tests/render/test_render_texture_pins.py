@@ -36,9 +36,9 @@ def albedo(r, world):
 
 
 @pytest.mark.gpu
-@pytest.mark.parametrize("geometry", ["raster", "visibility"])
+@pytest.mark.parametrize("geometry", ["raster", "visibility", "compute"])
 def test_pins_follow_the_pools_and_leave_the_image_unchanged(geometry):
-    """The raster G-buffer's draws and the visibility resolve's compute kernel (passes/common.py
+    """The raster G-buffer's draws and the visibility and compute-raster resolves' kernel (passes/common.py
     MaterialComputePipeline) alike: pinned, then recompiled when a new model splits a slot's pools."""
     world = World()
     world.create_entity(Transform(), ModelInstance(quad(RED, 4, -0.5)))
@@ -53,7 +53,7 @@ def test_pins_follow_the_pools_and_leave_the_image_unchanged(geometry):
     pools = r.scene.materials.slot_pools()
     assert pools[0] is None and pools[1] is not None  # the switch for base colour, metal-rough still pinned
     assert np.abs(np.array(left) - RED).max() <= 2 and np.abs(np.array(right) - BLUE).max() <= 2, (left, right)
-    shader = "vis_resolve.wgsl" if geometry == "visibility" else "gbuffer.wgsl"
+    shader = "gbuffer.wgsl" if geometry == "raster" else "vis_resolve.wgsl"
     pinned_configs = [dict(c.defines) for c in r.device.pipelines._pipelines
                       if c.shader == shader and "TEXTURE_CASES" in dict(c.defines)]
     assert any(d.get("TEXTURE_PIN1") == str(pools[1] + 1) and "TEXTURE_PIN0" not in d for d in pinned_configs)

@@ -97,18 +97,19 @@ def test_attributes_give_the_pulled_image(ref, geometry):
     world.create_entity(DirectionalLight((1.0, 0.9, 0.8), 4.0, (-0.3, -0.5, -0.8), shadow=False))
     cam = ref.camera((0.4, 0.3, 6.0), (0.0, 0.0, 0.0))
     images = {}
-    for fetch in ("attributes", "pulling"):
+    for fetch in ("pulling", "attributes"):  # pulling first: no fetched pipeline of this model exists yet
         r = ref.renderer((64, 48), keep_gbuffer=False, geometry=geometry, vertex_fetch=fetch, ambient=0.2,
                          tonemap="neutral")
         images[fetch] = r.render(world, cam).read()
         assert ("forward" in r.plan.live_passes) == (geometry == "forward")
         assert ("vertices fetched" in r.describe()) == (fetch == "attributes")
+        # what the bundle recorded: this model's permutation (every optional attribute; no other test makes
+        # it) with and without vertex buffers (the shared device keeps every pipeline made so far)
         shader = "forward.wgsl" if geometry == "forward" else "gbuffer.wgsl"
-        fetched = [dict(c.defines) for c in r.device.pipelines._pipelines
-                   if c.shader == shader and getattr(c, "vertex_buffers", ()) and "VERTEX_FETCH" in dict(c.defines)]
-        # the permutation with every optional attribute was made (the shared device keeps earlier pipelines, so
-        # pulling is checked by describe() above)
-        assert fetch == "pulling" or any(all(d in f for d in OPTIONAL) for f in fetched), fetched
+        ours = [c for c in r.device.pipelines._pipelines
+                if c.shader == shader and all(d in dict(c.defines) for d in OPTIONAL)]
+        fetched = [c for c in ours if c.vertex_buffers and "VERTEX_FETCH" in dict(c.defines)]
+        assert ours and bool(fetched) == (fetch == "attributes"), [c.defines for c in ours]
         r.close()
     a, p = images["attributes"], images["pulling"]
     covered = np.any(a[..., :3] != a[0, 0, :3], axis=-1)

@@ -150,15 +150,15 @@ class MaterialComputePipeline:
     pool switch's cases, the pins: ``texture_defines``) follow the descriptor tables, so it is looked up again
     when their bind group or the scene's batches change (a new pool, a slot's pools split), never per frame.
     Without them every sample ran the switch over all of the tables' pools: on llvmpipe, which executes every
-    case, that was most of the resolve (DamagedHelmet at 256x256: 141 -> 80 CPU ms per frame)."""
+    case, that was most of the resolve (DamagedHelmet at 256x256: 141 -> 78 CPU ms per frame)."""
 
     def __init__(self, shader: str, defines: dict, layout, label: str):
         self.shader, self.defines, self.layout, self.label = shader, dict(defines), layout, label
         self._key = self._pipe = None
 
     def get(self, ctx, state):
-        key = (id(state.textures_group), state.scene.structure_version)
-        if key != self._key:
+        key = (state.textures_group, state.scene.structure_version)  # the group itself: an id could be reused
+        if self._key is None or key[0] is not self._key[0] or key[1] != self._key[1]:
             defines = {**self.defines, **texture_defines(state)}
             layout = self.layout.groups(defines, {TEXTURE_TABLES.name: state.textures_layout})
             self._pipe = ctx.device.pipelines.get(ComputePipelineConfig(self.shader, "main", defines_tuple(defines),
