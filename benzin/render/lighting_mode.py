@@ -120,3 +120,20 @@ def default_vertex_fetch(device) -> bool:
 
 
 FETCH_MEASURED = ("llvmpipe",)
+
+
+def default_compute_tonemap(device) -> bool:
+    """Whether an offscreen frame of compute lighting tonemaps in compute (into an rgba8unorm storage texture,
+    sRGB encoded by hand) rather than in a fullscreen fragment pass (into rgba8unorm-srgb, which encodes).
+
+    H100: a fullscreen fragment pass alone costs 0.59 ms (2 of its 66 TPCs run pixel work), so compute.
+    lavapipe (llvmpipe 15, 2 cores, quiet; the orbit job, 3 interleaved fresh processes each, CPU ms per frame
+    and wall frames/s, medians): 640x360 compute 66.8 -> fragment 63.8 ms (26.5 -> 28.4 frames/s), 256x256
+    39.4 -> 38.8 ms (41.4 -> 44.4 frames/s): llvmpipe's sRGB store is cheaper than three pow() a pixel, and its
+    fullscreen raster costs nothing special. The 8-bit images differ only by the two encodes' rounding.
+    """
+    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    return not any(key in name for key in FRAGMENT_TONEMAP_MEASURED)
+
+
+FRAGMENT_TONEMAP_MEASURED = ("llvmpipe",)

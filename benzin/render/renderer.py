@@ -37,8 +37,8 @@ from .hdr_format import checked_hdr_format
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
 from .forward_mode import AUTO_MAX_LIGHTS, resolve_geometry
-from .lighting_mode import (default_geometry_mode, default_lighting_mode, default_mip_filter, default_texture_pins,
-                            default_vertex_fetch)
+from .lighting_mode import (default_compute_tonemap, default_geometry_mode, default_lighting_mode, default_mip_filter,
+                            default_texture_pins, default_vertex_fetch)
 from .raster import raster_mode
 from .settings import SSAA_FACTORS, RenderSettings
 from .shadows import ShadowSystem
@@ -219,7 +219,8 @@ class Renderer:
         env = self.envs.for_world(world, self.settings.cube_size, self.settings.prefilter_samples,
                                   self.settings.specular_mips)
         self.lights.update(world, ts, self.settings.light_cutoff)
-        compute_tonemap = target is None and self.lighting_mode == "compute" and self.settings.view == "final"
+        compute_tonemap = (target is None and self.lighting_mode == "compute" and self.settings.view == "final"
+                           and default_compute_tonemap(self.device))
         resolved = self.output_target.resolve(target, self.size, self.resize, compute_tonemap)
         if resolved is None:
             return None
