@@ -119,3 +119,42 @@ def test_forward_view_direction_matches_raster(ref, camera):
     assert out["raster"][..., :3].max() > 150  # the highlight is in the frame
     assert d.mean() <= 0.3 and d.max() <= 8, (d.mean(), d.max())
     r.close()
+
+
+@pytest.mark.gpu
+def test_forward_matches_raster_with_sun_shadows_and_a_mask(ref):
+    """The frames "auto" sends forward on llvmpipe include sun shadows and alpha-MASK cut-outs: a checker
+    quad (4x4 alpha texture, nearest sampler, half its squares cut) 1 m above a floor under a shadowing sun,
+    forward against the raster G-buffer. Both must show the cut-out squares and the checker shadow on the
+    floor, and agree (the G-buffer's quantisation apart): mean <= 0.3, p99 <= 2, max <= 8 levels."""
+    from benzin.bench import shadow_scenes as S
+    from benzin.scene import DirectionalLight, ModelInstance, Transform, World, quad
+    from benzin.scene.model import Image, Material, Mesh, MeshInstance, Model, Sampler, TextureRef
+
+    prim = quad(2.0, plane="xz")
+    prim.material = 0
+    tex = np.full((4, 4, 4), 200, np.uint8)
+    i, j = np.meshgrid(np.arange(4), np.arange(4), indexing="ij")
+    tex[..., 3] = np.where((i + j) % 2 == 0, 255, 0)
+    mat = Material(metallic_factor=0.0, roughness_factor=0.9, alpha_mode="MASK", double_sided=True,
+                   base_color_texture=TextureRef(image=0, sampler=0))
+    checker = Model(path="checker MASK", meshes=[Mesh("q", [prim])], materials=[mat], images=[Image("a", tex)],
+                    samplers=[Sampler(mag_filter="nearest", min_filter="nearest", mipmap_filter="nearest",
+                                      use_mipmaps=False)], instances=[MeshInstance(0, np.eye(4))])
+    world = World()
+    S.add(world, quad(16.0, plane="xz"), S.grey())
+    world.create_entity(Transform(translation=np.array([0.0, 1.0, 0.0])), ModelInstance(checker))
+    world.create_entity(DirectionalLight(intensity=3.0, direction=(1.0, -1.0, 0.0)))  # shadow=True: its default
+    cam = ref.camera((4.0, 3.0, 3.0), (0.5, 0.3, 0.0), yfov=np.radians(50.0))
+    r = ref.renderer((96, 72), keep_gbuffer=False, tonemap="neutral", ambient=0.1)
+    out = {}
+    for geometry in ("raster", "forward"):
+        r.settings.geometry = geometry
+        out[geometry] = r.render(world, cam).read().astype(np.int32)[..., :3]
+        live = set(r.plan.live_passes)
+        assert ("forward" in live) == (geometry == "forward") and "shadow" in " ".join(live), live
+    d = np.abs(out["raster"] - out["forward"])
+    lum = out["raster"].mean(-1)
+    assert np.percentile(lum, 95) - np.percentile(lum, 5) > 60  # lit floor, its checker shadow, the quad
+    assert d.mean() <= 0.3 and np.percentile(d, 99) <= 2 and d.max() <= 8, (d.mean(), np.percentile(d, 99), d.max())
+    r.close()
