@@ -13,9 +13,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from ..errors import ConfigError
 from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK, FEATURE_SHEEN
 from .bindings import IDS_FORMAT, IDS_NAME, VIS_FORMAT, raster_gbuffer, visibility_gbuffer
 from .gpu_structs import CLUSTER_VIEWS, LIT_VIEWS
+from .forward_mode import forward_fallback
 from .hdr_format import DEFAULT_HDR_FORMAT
 from .outputs import DEPTH_LINEAR, HDR, ID_OUTPUTS, OUTPUT, plan_outputs
 from .passes.antialias import add_antialiased_output
@@ -127,6 +129,11 @@ class FrameFeatures:
 
 def build_frame_graph(graph, f: FrameFeatures) -> dict:
     """Add the passes ``f`` needs to ``graph`` (whose imports the renderer made); returns name -> pass."""
+    if f.geometry == "forward":  # the renderer falls back first (forward_mode.resolve_geometry); features made
+        why = forward_fallback(f.view, f.outputs, f.keep_gbuffer, f.cluster_stats,  # otherwise get the reason,
+                               bool(f.point_line_permutations))  # not a graph missing the G-buffer it reads
+        if why:
+            raise ConfigError(f"geometry 'forward' cannot build this frame: {why}")
     passes = {}
 
     def add(p):

@@ -131,3 +131,16 @@ def test_shadows_are_left_out_unless_a_light_casts():
     (perm,) = shadowed.permutations["lighting"]
     assert {"SHADOWS", "SHADOW_PCSS", "SHADOW_RAW"} <= set(dict(perm.defines))
     assert set(SHADOW_IMPORTS) <= set(shadowed.resources)
+
+
+def test_forward_refuses_frames_that_read_a_gbuffer():
+    """geometry "forward" builds no G-buffer: features asking for one anyway get the reason (the renderer
+    falls back to raster before building, render/forward_mode.py), never a graph reading what was not made."""
+    from benzin.errors import ConfigError
+
+    passes, _ = plan_for(dataclasses.replace(BASE, geometry="forward"))
+    assert "forward" in passes and "gbuffer" not in passes
+    for change, why in ((dict(view="normal"), "view 'normal'"), (dict(keep_gbuffer=True), "kept"),
+                        (dict(outputs=frozenset({"color", "instance"})), "'instance'")):
+        with pytest.raises(ConfigError, match=why):
+            plan_for(dataclasses.replace(BASE, geometry="forward", **change))
