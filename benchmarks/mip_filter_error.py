@@ -53,7 +53,7 @@ def main(argv=None) -> int:
         r.close()
         return img
 
-    per = {"linear": [], "nearest": []}
+    per = {"linear": [], "nearest": [], "point": []}
     for v in range(a.views):
         ref = render(n * ss, "linear", v).reshape(n, ss, n, ss, 3).mean(axis=(1, 3))
         mask = ref.max(axis=2) > 0  # helmet pixels (the background is black)

@@ -32,6 +32,7 @@ from .texture_pins import pinned_wgsl
 from .texture import COPY_DST, COPY_SRC, SAMPLED, Texture
 
 DEFAULT_MAX_POOLS = 24
+MIP_FILTERS = ("linear", "nearest", "point")  # DescriptorManager.mip_filter's modes
 INVALID = 0xFFFFFFFF  # table entry of a freed id: the WGSL helper returns magenta for it
 
 # Bindings inside the global group: table, two samplers, then the pools.
@@ -169,14 +170,17 @@ class DescriptorManager:
 
     @mip_filter.setter
     def mip_filter(self, mode: str):
-        """The pools' filter between mips: "linear" (trilinear) or "nearest" (one mip, bilinear: about 1.5x
-        cheaper sampling on CPU rasterizers; the renderer picks it per adapter, render/lighting_mode.py)."""
-        if mode not in ("linear", "nearest"):
-            raise GpuError(f"descriptor pools: mip filter {mode!r} is not 'linear' or 'nearest'")
+        """The pools' filter between mips: "linear" (trilinear), "nearest" (one mip, bilinear: about 1.5x
+        cheaper sampling on CPU rasterizers; the renderer picks it per adapter, render/lighting_mode.py) or
+        "point" (one mip and its nearest texel when minified, bilinear when magnified: ~8 % less CPU per frame
+        than "nearest" on llvmpipe for ~9 % more error; a knob, no adapter's default: docs/benchmarks.md)."""
+        if mode not in MIP_FILTERS:
+            raise GpuError(f"descriptor pools: mip filter {mode!r} is not one of {', '.join(MIP_FILTERS)}")
         if mode != self._mip_filter:
             self.linear_sampler = self.device.wgpu.create_sampler(
                 label=f"descriptor linear (mip {mode})", address_mode_u="repeat", address_mode_v="repeat",
-                mag_filter="linear", min_filter="linear", mipmap_filter=mode)
+                mag_filter="linear", min_filter="nearest" if mode == "point" else "linear",
+                mipmap_filter="linear" if mode == "linear" else "nearest")
             self._mip_filter = mode
             self._dirty = True
 

@@ -21,7 +21,7 @@ from .shadows.config import SHADOW_MODES, ShadowSettings
 NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
 LIGHTING_MODES = ("auto", "compute", "fragment")
 GEOMETRY_MODES = ("auto", "raster", "visibility", "compute", "forward")
-MIP_FILTERS = ("auto", "linear", "nearest")
+MIP_FILTERS = ("auto", "linear", "nearest", "point")
 TEXTURE_PINS = ("auto", "on", "off")
 VERTEX_FETCH = ("auto", "attributes", "pulling")
 # Anti-aliasing (docs/rendering.md "Anti-aliasing"): supersampling factor per side of each SSAA mode; "fxaa" is the
@@ -60,7 +60,7 @@ class RenderSettings:
     geometry: str = "auto"  # raster G-buffer | visibility (hardware ids + resolve) | compute (ids rasterized in
     #                         compute + resolve) | forward (opaque shaded in one pass, no G-buffer; views and
     #                         outputs that read a G-buffer fall back to raster: forward_mode.py) | auto (per adapter)
-    mip_filter: str = "auto"  # material textures between mips: linear (trilinear) | nearest | auto (per adapter)
+    mip_filter: str = "auto"  # material textures: linear (trilinear) | nearest (mip) | point (minified) | auto
     texture_pins: str = "auto"  # core material samples compiled against their one pool: on | off | auto (per adapter)
     vertex_fetch: str = "auto"  # raster passes' vertices: attributes (vertex buffers) | pulling | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)

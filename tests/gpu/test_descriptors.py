@@ -183,8 +183,10 @@ def test_emptied_pool_gives_back_its_texture_and_slot(device):
 
 def test_mip_filter_between_two_mips(device):
     """A 1-texel checkerboard (mip 0: 0 or 1, mip 1: 0.5) sampled at a white texel's centre at LOD 0.5:
-    trilinear ("linear") gives the mean of the two mips, 0.75; "nearest" one mip exactly (1 or 0.5). The
-    renderer picks "nearest" on llvmpipe (render/lighting_mode.py); an unknown mode is refused."""
+    trilinear ("linear") gives the mean of the two mips, 0.75; "nearest" one mip exactly (1 or 0.5). Then
+    0.7 of a texel from a black one towards a white one, at LOD 0.25 (minified, mip 0 the nearest): bilinear
+    in mip 0 ("nearest") 0.7, trilinear 0.65, "point" the white texel itself, 1. The renderer picks "nearest"
+    on llvmpipe (render/lighting_mode.py); an unknown mode is refused."""
     m = DescriptorManager(device, max_pools=1)
     img = solid(4, 4, (0, 0, 0, 255))
     y, x = np.mgrid[0:4, 0:4]
@@ -193,7 +195,10 @@ def test_mip_filter_between_two_mips(device):
     assert hd.id == 0 and m.pools[0].mips == 3
     code = m.wgsl_declarations(0) + """
 @group(1) @binding(0) var<storage, read_write> out: array<vec4<f32>>;
-@compute @workgroup_size(1) fn main() { out[0] = sample_texture_level(0u, vec2<f32>(0.375), 0.5); }
+@compute @workgroup_size(1) fn main() {
+    out[0] = sample_texture_level(0u, vec2<f32>(0.375), 0.5);
+    out[1] = sample_texture_level(0u, vec2<f32>(0.3, 0.375), 0.25);
+}
 """
     raw = device.wgpu
     own = raw.create_bind_group_layout(entries=[
@@ -201,9 +206,9 @@ def test_mip_filter_between_two_mips(device):
     pipe = raw.create_compute_pipeline(layout=raw.create_pipeline_layout(bind_group_layouts=[m.layout, own]),
                                        compute={"module": raw.create_shader_module(code=code), "entry_point": "main"})
     got = {}
-    for mode in ("linear", "nearest"):
+    for mode in ("linear", "nearest", "point"):
         m.mip_filter = mode
-        out = raw.create_buffer(size=16, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
+        out = raw.create_buffer(size=32, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
         bg = raw.create_bind_group(layout=own, entries=[{"binding": 0, "resource": {"buffer": out}}])
         enc = raw.create_command_encoder()
         cp = enc.begin_compute_pass()
@@ -213,8 +218,10 @@ def test_mip_filter_between_two_mips(device):
         cp.dispatch_workgroups(1)
         cp.end()
         device.queues.compute.submit([enc.finish()])
-        got[mode] = float(np.frombuffer(raw.queue.read_buffer(out), np.float32)[0])
-    assert abs(got["linear"] - 0.75) < 0.02, got
-    assert min(abs(got["nearest"] - 0.5), abs(got["nearest"] - 1.0)) < 0.01, got
+        got[mode] = np.frombuffer(raw.queue.read_buffer(out), np.float32).reshape(2, 4)[:, 0].tolist()
+    assert abs(got["linear"][0] - 0.75) < 0.02, got
+    assert min(abs(got["nearest"][0] - 0.5), abs(got["nearest"][0] - 1.0)) < 0.01, got
+    assert abs(got["nearest"][1] - 0.7) < 0.02 and abs(got["linear"][1] - 0.65) < 0.02, got
+    assert abs(got["point"][1] - 1.0) < 0.01, got
     with pytest.raises(GpuError, match="mip filter"):
         m.mip_filter = "cubic"
