@@ -204,6 +204,7 @@ def test_sky_only_on_empty_pixels_and_matches_env(device, dir_env):
     from benzin.gpu.pipelines import RenderPipelineConfig
     from benzin.gpu.texture import COPY_SRC, SAMPLED, TARGET, Texture
     from benzin.render.bindings import FRAME_GROUP
+    from benzin.render.hdr_format import DEFAULT_HDR_FORMAT
     from benzin.render.passes.sky import sky_group, sky_pipeline_config
     from benzin.render.settings import RenderSettings
     from benzin.render.uniforms import camera_view, pack_frame
@@ -224,7 +225,7 @@ def test_sky_only_on_empty_pixels_and_matches_env(device, dir_env):
     frame_buf = Buffer(device, 256, UNIFORM, "test frame")
     view_buf = Buffer.from_array(device, camera_view(cam, (n, n)), UNIFORM, "test view")
     groups = (FRAME_GROUP.bind(device, {"frame": frame_buf, "view": view_buf}), sky_group(device, dir_env.cube_view))
-    pipe = device.pipelines.get(sky_pipeline_config())
+    pipe = device.pipelines.get(sky_pipeline_config(DEFAULT_HDR_FORMAT))
 
     def render(intensity=1.0):
         frame_buf.write(pack_frame(RenderSettings(), (n, n), 0, env_intensity=intensity))

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from ...gpu.formats import is_srgb
 from ...gpu.pipelines import ComputePipelineConfig, defines_tuple
-from ..bindings import (AA_RESOLVE_GROUP, AA_RESOLVE_LAYOUT, FXAA_GROUP, FXAA_LAYOUT, HDR_FORMAT, HDR_OUT_GROUP)
+from ..bindings import (AA_RESOLVE_GROUP, AA_RESOLVE_LAYOUT, FXAA_GROUP, FXAA_LAYOUT, HDR_OUT_GROUP)
 from ..graph import TextureDesc
 from ..hdr_format import hdr_defines
 from .common import add_image_pass, dispatch_2d, image_pass_config, run_image_pass
@@ -53,7 +53,7 @@ class SsaaResolvePass:
 
     name = "aa.resolve"
 
-    def __init__(self, source: str, target: str, size, radius: float = RESOLVE_RADIUS, hdr_format: str = HDR_FORMAT):
+    def __init__(self, source: str, target: str, size, radius: float = RESOLVE_RADIUS, *, hdr_format: str):
         self.source, self.target, self.size, self.hdr_format = source, target, tuple(size), hdr_format
         self.defines = {"RESOLVE_RADIUS": f"{float(radius):.6f}", **hdr_defines(hdr_format)}
 

@@ -14,7 +14,7 @@ the shading differs from the deferred path only by the G-buffer's quantisation (
 from __future__ import annotations
 
 from ...gpu.pipelines import defines_tuple
-from ..bindings import DEPTH_FORMAT, FORWARD_LAYOUT, HDR_FORMAT
+from ..bindings import DEPTH_FORMAT, FORWARD_LAYOUT
 from ..graph import TextureDesc
 from .common import SceneDraws, scene_draw_config
 from .transparent import TransparentPass
@@ -27,7 +27,7 @@ class ForwardOpaquePass(TransparentPass):
     depth_write = True
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None, clusters=None,
-                 light_loop: str = "compacted", shadows=None, sheen=None, hdr_format: str = HDR_FORMAT):
+                 light_loop: str = "compacted", shadows=None, sheen=None, *, hdr_format: str):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
                          shadows=shadows, sheen=sheen, hdr_format=hdr_format)
         self.defines["OPAQUE"] = 1

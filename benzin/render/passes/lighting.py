@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineConfig, defines_tuple
 from ..environment.dfg import dfg_view
-from ..bindings import (GBUFFER_GROUP, HDR_FORMAT, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
+from ..bindings import (GBUFFER_GROUP, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
                         LIGHTS_ENV_GROUP)
 from ..graph import TextureDesc
 from ..hdr_format import hdr_defines
@@ -94,7 +94,7 @@ class LightingPass:
     def __init__(self, mode: str, gbuffer, lights: str | None = None, env: str | None = None, output: str = "hdr",
                  sky: str | None = None, lut: str | None = None, ext_features=frozenset(), clusters=None,
                  check: bool = False, light_loop: str = "compacted", shadows=None, sheen: str | None = None,
-                 hdr_format: str = HDR_FORMAT):
+                 *, hdr_format: str):
         self.mode = mode  # "compute" | "fragment"
         self.hdr_format = hdr_format
         self.gbuffer, self.lights, self.env, self.output, self.shadows = gbuffer, lights, env, output, shadows

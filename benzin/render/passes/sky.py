@@ -10,12 +10,12 @@ for its empty pixels: the same cube (the radiance cube, mip 0), the same ``Frame
 from __future__ import annotations
 
 from ...gpu.pipelines import ColorTarget, RenderPipelineConfig, defines_tuple
-from ..bindings import DEPTH_FORMAT, HDR_FORMAT, SKY_GROUP, SKY_LAYOUT
+from ..bindings import DEPTH_FORMAT, SKY_GROUP, SKY_LAYOUT
 from ..hdr_format import hdr_defines
 from .common import draw_fullscreen
 
 
-def sky_pipeline_config(hdr_format: str = HDR_FORMAT, depth_format: str = DEPTH_FORMAT) -> RenderPipelineConfig:
+def sky_pipeline_config(hdr_format: str, depth_format: str = DEPTH_FORMAT) -> RenderPipelineConfig:
     return RenderPipelineConfig(shader="sky.wgsl", targets=(ColorTarget(hdr_format),), groups=SKY_LAYOUT.groups(),
                                 defines=defines_tuple(hdr_defines(hdr_format)),
                                 depth_format=depth_format, depth_write=False, depth_compare="equal", label="sky")
@@ -31,7 +31,7 @@ class SkyPass:
 
     name = "sky"
 
-    def __init__(self, env: str, target: str = "hdr", depth: str = "depth", hdr_format: str = HDR_FORMAT):
+    def __init__(self, env: str, target: str = "hdr", depth: str = "depth", *, hdr_format: str):
         self.env, self.target, self.depth, self.hdr_format = env, target, depth, hdr_format
 
     def add_to(self, graph):

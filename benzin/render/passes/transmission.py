@@ -14,7 +14,7 @@ also shows them through glass).
 from __future__ import annotations
 
 from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, defines_tuple
-from ..bindings import FORWARD_LAYOUT, HDR_FORMAT, MIPS_GROUP, MIPS_LAYOUT
+from ..bindings import FORWARD_LAYOUT, MIPS_GROUP, MIPS_LAYOUT
 from ..graph import TextureDesc
 from ..hdr_format import hdr_defines
 from .common import scene_draw_config
@@ -26,7 +26,7 @@ class TransmissionCopyPass:
 
     name = "transmission.copy"
 
-    def __init__(self, hdr: str = "hdr", copy: str = OPAQUE_COPY, hdr_format: str = HDR_FORMAT):
+    def __init__(self, hdr: str = "hdr", copy: str = OPAQUE_COPY, *, hdr_format: str):
         self.hdr, self.copy, self.hdr_format = hdr, copy, hdr_format
 
     def add_to(self, graph):
@@ -73,7 +73,7 @@ class TransmissionPass(TransparentPass):
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None,
                  copy: str = OPAQUE_COPY, clusters=None, light_loop: str = "compacted", shadows=None, sheen=None,
-                 hdr_format: str = HDR_FORMAT):
+                 *, hdr_format: str):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
                          shadows=shadows, sheen=sheen, hdr_format=hdr_format)
         self.copy = copy

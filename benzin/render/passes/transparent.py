@@ -9,7 +9,7 @@ fragment shades the lights of its pixel's clusters at its own depth (clustered f
 from __future__ import annotations
 
 from ...gpu.pipelines import ColorTarget, defines_tuple
-from ..bindings import FORWARD_LAYOUT, HDR_FORMAT, LIGHTS_ENV_GROUP
+from ..bindings import FORWARD_LAYOUT, LIGHTS_ENV_GROUP
 from ..hdr_format import hdr_defines
 from .common import draw_indexed, scene_draw_config
 from ...scene.model import EXT_FEATURES, FEATURE_SHEEN
@@ -25,7 +25,7 @@ class TransparentPass:
     def __init__(self, permutations, lights: str | None = None, env: str | None = None, target: str = "hdr",
                  depth: str = "depth", lut: str | None = None, clusters=None, check: bool = False,
                  light_loop: str = "compacted", shadows=None, sheen: str | None = None,
-                 hdr_format: str = HDR_FORMAT):
+                 *, hdr_format: str):
         self.permutations, self.hdr_format = permutations, hdr_format
         self.lights, self.env, self.target, self.depth, self.shadows = lights, env, target, depth, shadows
         self.clusters = clusters if lights else None
