@@ -123,14 +123,16 @@ FETCH_MEASURED = ("llvmpipe",)
 
 
 def default_compute_tonemap(device) -> bool:
-    """Whether an offscreen frame of compute lighting tonemaps in compute (into an rgba8unorm storage texture,
-    sRGB encoded by hand) rather than in a fullscreen fragment pass (into rgba8unorm-srgb, which encodes).
+    """Whether an offscreen frame of compute lighting tonemaps into its output in compute (an rgba8unorm storage
+    texture, sRGB encoded by hand) rather than in a fullscreen fragment pass (into rgba8unorm-srgb, which
+    encodes). (With FXAA the tonemap into FXAA's transient input stays compute: not measured.)
 
     H100: a fullscreen fragment pass alone costs 0.59 ms (2 of its 66 TPCs run pixel work), so compute.
     lavapipe (llvmpipe 15, 2 cores, quiet; the orbit job, 3 interleaved fresh processes each, CPU ms per frame
     and wall frames/s, medians): 640x360 compute 66.8 -> fragment 63.8 ms (26.5 -> 28.4 frames/s), 256x256
     39.4 -> 38.8 ms (41.4 -> 44.4 frames/s): llvmpipe's sRGB store is cheaper than three pow() a pixel, and its
-    fullscreen raster costs nothing special. The 8-bit images differ only by the two encodes' rounding.
+    fullscreen raster costs nothing special. GL llvmpipe, 640x360: 67.6 -> 65.0 ms (25.3 -> 27.2 frames/s).
+    The 8-bit images differ only by the two encodes' rounding (1 level in 3.9 % of DamagedHelmet's pixels).
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()
     return not any(key in name for key in FRAGMENT_TONEMAP_MEASURED)

@@ -352,13 +352,17 @@ class Renderer:
                 f"internal {self.internal_size[0]}x{self.internal_size[1]}, geometry {self.features.geometry}"
                 + (f" (forward falls back: {self.forward_fallback})" if self.forward_fallback else "") + ", "
                 f"lighting {self.lighting_mode}, antialias {self.features.antialias}, "
-                f"vertices {'fetched (vertex buffers)' if self.scene.vertex_fetch else 'pulled'}\n"
+                f"vertices {'fetched (vertex buffers)' if self._fetching() else 'pulled'}\n"
                 f"scene: {self.scene.draw_count} draws in {len(self.scene.batches)} batches, "
                 f"{self.scene.triangles:,} triangles, {self.lights.count} punctual lights, "
                 f"{self.scene.materials.count} materials"
                 + (f", {self.scene.deformer.job_count} deformed copies ({self.scene.deformer.vertex_count:,} vertices)"
                    if self.scene.deformer.active else "") + f"\n{self.shadows.summary()}\n")
         return head + self.plan.describe()
+
+    def _fetching(self) -> bool:
+        """Whether a pass of the plan recorded its draws with vertex buffers (render/vertex_fetch.py)."""
+        return any(getattr(getattr(p, "draws", None), "fetching", False) for p in self.passes.values())
 
     def gpu_timings(self) -> dict:
         return self.timers.medians() if self.timers is not None else {}

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import ConfigError
+from ..gpu.descriptors import MIP_FILTERS as DESCRIPTOR_MIP_FILTERS
 from ..scene import limits
 from .bindings import NORMAL_ENCODINGS as _NORMAL_ENCODING_FORMATS
 from .environment.dfg import DFG_MODES
@@ -21,7 +22,7 @@ from .shadows.config import SHADOW_MODES, ShadowSettings
 NORMAL_ENCODINGS = tuple(_NORMAL_ENCODING_FORMATS)  # the G-buffer contract says what each one stores
 LIGHTING_MODES = ("auto", "compute", "fragment")
 GEOMETRY_MODES = ("auto", "raster", "visibility", "compute", "forward")
-MIP_FILTERS = ("auto", "linear", "nearest", "point")
+MIP_FILTERS = ("auto", *DESCRIPTOR_MIP_FILTERS)  # the descriptor pools' modes (gpu/descriptors.py)
 TEXTURE_PINS = ("auto", "on", "off")
 VERTEX_FETCH = ("auto", "attributes", "pulling")
 # Anti-aliasing (docs/rendering.md "Anti-aliasing"): supersampling factor per side of each SSAA mode; "fxaa" is the

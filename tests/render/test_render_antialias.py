@@ -96,12 +96,16 @@ def renders(ref):
     """antialias mode -> (HDR red channel, 8-bit output decoded to linear red, renderer's live passes)."""
     world, cam = edge_scene(ref)
     out = {}
-    r = ref.renderer((W, H), keep_gbuffer=False)
-    for mode in ("none", "fxaa", "ssaa4", "ssaa16"):
-        r.settings.antialias = mode
-        tex = r.render(world, cam, want_hdr=True)
-        ldr = srgb_to_linear(tex.read()[..., 0].astype(np.float64) / 255.0)
-        out[mode] = (r.read_hdr()[..., 0].astype(np.float64), ldr, list(r.plan.live_passes))
+    with pytest.MonkeyPatch.context() as mp:  # the compute tonemap and FXAA (GPUs' offscreen default) on every adapter
+        mp.setattr("benzin.render.renderer.default_compute_tonemap", lambda device: True)
+        r = ref.renderer((W, H), keep_gbuffer=False)
+        for mode in ("none", "fxaa", "ssaa4", "ssaa16"):
+            r.settings.antialias = mode
+            tex = r.render(world, cam, want_hdr=True)
+            ldr = srgb_to_linear(tex.read()[..., 0].astype(np.float64) / 255.0)
+            out[mode] = (r.read_hdr()[..., 0].astype(np.float64), ldr, list(r.plan.live_passes))
+            if mode == "fxaa":
+                assert "FXAA_CS" in r.plan.permutations["fxaa"][0].defines
     # the fragment variants: tonemap and FXAA as fullscreen draws, FXAA decoding into an sRGB target
     r = ref.renderer((W, H), keep_gbuffer=False, antialias="fxaa", lighting="fragment")
     tex = r.render(world, cam)

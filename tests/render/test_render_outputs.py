@@ -183,8 +183,12 @@ def test_two_boxes_give_two_ids_with_exact_pixel_counts(ref, geometry):
 
 
 @pytest.mark.gpu
+@pytest.mark.parametrize("compute_tonemap", [False, True])
 @pytest.mark.parametrize("transparent", [False, True])
-def test_alpha_is_coverage_and_a_transparent_background_is_straight_alpha(ref, transparent):
+def test_alpha_is_coverage_and_a_transparent_background_is_straight_alpha(ref, transparent, compute_tonemap,
+                                                                          monkeypatch):
+    """(Both tonemap variants, whatever the adapter's default: lighting_mode.default_compute_tonemap.)"""
+    monkeypatch.setattr("benzin.render.renderer.default_compute_tonemap", lambda device: compute_tonemap)
     opaque = ref.material((0.8, 0.3, 0.2), unlit=True)
     glass = ref.material((0.1, 0.4, 0.9), unlit=True, alpha_mode="BLEND")
     glass.base_color_factor = (0.1, 0.4, 0.9, 0.25)
@@ -193,6 +197,7 @@ def test_alpha_is_coverage_and_a_transparent_background_is_straight_alpha(ref, t
     cam = ref.camera((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), aspect=W / H, znear=0.05)
     r = ref.renderer((W, H), keep_gbuffer=False, transparent_background=transparent, background=(0.3, 0.3, 0.3))
     r.render(world, cam, outputs=("color", "alpha", "depth"))
+    assert ("TONEMAP_CS" in r.plan.permutations["tonemap"][0].defines) == compute_tonemap
     out = r.read()
     alpha, color = out["alpha"].astype(int), out["color"]
     solid = np.isfinite(out["depth"])

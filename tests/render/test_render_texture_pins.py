@@ -54,8 +54,9 @@ def test_pins_follow_the_pools_and_leave_the_image_unchanged(geometry):
     assert pools[0] is None and pools[1] is not None  # the switch for base colour, metal-rough still pinned
     assert np.abs(np.array(left) - RED).max() <= 2 and np.abs(np.array(right) - BLUE).max() <= 2, (left, right)
     shader = "gbuffer.wgsl" if geometry == "raster" else "vis_resolve.wgsl"
-    pinned_configs = [dict(c.defines) for c in r.device.pipelines._pipelines
-                      if c.shader == shader and "TEXTURE_CASES" in dict(c.defines)]
+    pinned_configs = [dict(c.defines) for c in r.device.pipelines._pipelines  # (the compute path's: VIS_BUFFER)
+                      if c.shader == shader and "TEXTURE_CASES" in dict(c.defines)
+                      and ("VIS_BUFFER" in dict(c.defines)) == (geometry == "compute")]
     assert any(d.get("TEXTURE_PIN1") == str(pools[1] + 1) and "TEXTURE_PIN0" not in d for d in pinned_configs)
     pinned, _ = albedo(r, world)
     r.close()

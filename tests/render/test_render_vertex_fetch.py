@@ -97,19 +97,17 @@ def test_attributes_give_the_pulled_image(ref, geometry):
     world.create_entity(DirectionalLight((1.0, 0.9, 0.8), 4.0, (-0.3, -0.5, -0.8), shadow=False))
     cam = ref.camera((0.4, 0.3, 6.0), (0.0, 0.0, 0.0))
     images = {}
-    for fetch in ("pulling", "attributes"):  # pulling first: no fetched pipeline of this model exists yet
+    for fetch in ("pulling", "attributes"):
         r = ref.renderer((64, 48), keep_gbuffer=False, geometry=geometry, vertex_fetch=fetch, ambient=0.2,
                          tonemap="neutral")
         images[fetch] = r.render(world, cam).read()
         assert ("forward" in r.plan.live_passes) == (geometry == "forward")
+        assert r.passes[geometry if geometry == "forward" else "gbuffer"].draws.fetching == (fetch == "attributes")
         assert ("vertices fetched" in r.describe()) == (fetch == "attributes")
-        # what the bundle recorded: this model's permutation (every optional attribute; no other test makes
-        # it) with and without vertex buffers (the shared device keeps every pipeline made so far)
-        shader = "forward.wgsl" if geometry == "forward" else "gbuffer.wgsl"
-        ours = [c for c in r.device.pipelines._pipelines
-                if c.shader == shader and all(d in dict(c.defines) for d in OPTIONAL)]
-        fetched = [c for c in ours if c.vertex_buffers and "VERTEX_FETCH" in dict(c.defines)]
-        assert ours and bool(fetched) == (fetch == "attributes"), [c.defines for c in ours]
+        if fetch == "attributes":  # this model's permutation (every optional attribute) was made with the buffers
+            shader = "forward.wgsl" if geometry == "forward" else "gbuffer.wgsl"
+            assert any(c.shader == shader and c.vertex_buffers and "VERTEX_FETCH" in dict(c.defines)
+                       and all(d in dict(c.defines) for d in OPTIONAL) for c in r.device.pipelines._pipelines)
         r.close()
     a, p = images["attributes"], images["pulling"]
     covered = np.any(a[..., :3] != a[0, 0, :3], axis=-1)

@@ -169,7 +169,8 @@ def main(argv=None) -> int:
     p.add_argument("--helmet", action="store_true", help="also load DamagedHelmet every tenth cycle")
     p.add_argument("--tolerance", type=float, default=0.05)
     p.add_argument("--lighting", default="auto",
-                   help="auto, compute or fragment (the compute path tonemaps in compute)")
+                   help="auto, compute or fragment (compute tonemaps in compute where the adapter's default says: "
+                        "GPUs; llvmpipe tonemaps in a fragment pass)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object (last line)")
     args = p.parse_args(argv)
     w, h = (int(x) for x in args.size.lower().split("x"))

@@ -185,6 +185,7 @@ class SceneDraws:
         self.label = label
         # geometry_vertex.wgsl's pipelines: fed by vertex buffers where the scene asks (SceneGPU.vertex_fetch)
         self.fetch = fetch
+        self.fetching = False  # whether the bundle recorded last binds the vertex buffers (describe() says it)
         self.select = select  # None: every opaque batch; else a predicate (the compute path's masked batches)
         self.color_formats = list(color_formats)
         self.depth_format = depth_format
@@ -229,6 +230,7 @@ class SceneDraws:
         with device.guard(f"record {self.label} bundle"):
             self._bundle = enc.finish()
         self._key = key
+        self.fetching = fetch
         self.recordings += 1
         return self._bundle
 
