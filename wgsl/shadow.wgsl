@@ -1,6 +1,6 @@
 // Shadow pass: casters drawn depth-only from a light's View into one tile of the shadow atlas
 // (benzin/render/passes/shadow.py). The instance index walks the tile's culled caster list, which
-// names each instance's draw record. No fragment stage, except for ALPHA_MASK materials, which cut
+// names each instance's draw record (VERTEX_FETCH: the records themselves arrive per instance). No fragment stage, except for ALPHA_MASK materials, which cut
 // out below their alpha cutoff exactly as the G-buffer does (base colour factor x texture x vertex colour),
 // and BLEND materials (ALPHA_MASK and ALPHA_HASH), which cast a share alpha of the texels of every
 // 4 x 4 block (an ordered dither): the shadow filter's taps average it into a shadow of opacity alpha.
@@ -19,21 +19,32 @@ struct ShadowOut {
 #endif
 };
 
-@vertex
-fn vs_shadow(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> ShadowOut {
-    let di = shadow_casters[ii];
-    let d = draws[di];
-    let v = vertices[vi];
+// Caster ``ii`` of the tile's list: pool vertex ``v`` of its draw record ``d``.
+fn shadow_vertex(v: Vertex, d: Draw, ii: u32) -> ShadowOut {
     var out: ShadowOut;
     out.position = clip_position(d, vec3<f32>(v.px, v.py, v.pz));  // relative to the light's eye (its View)
 #ifdef ALPHA_MASK
     out.uv0 = vec2<f32>(v.u0, v.v0);
     out.uv1 = vec2<f32>(v.u1, v.v1);
     out.color = vec4<f32>(unpack2x16float(v.color_rg), unpack2x16float(v.color_ba));
-    out.draw = di;
+    out.draw = shadow_casters[ii];
 #endif
     return out;
 }
+
+#ifdef VERTEX_FETCH
+// The pool vertex and the caster's own draw record as vertex attributes (render/vertex_fetch.py): the record
+// from ShadowSystem.caster_records, the casters' records in caster-list order, one per instance.
+@vertex
+fn vs_shadow(in: VertexIn, @builtin(instance_index) ii: u32) -> ShadowOut {
+    return shadow_vertex(fetched_vertex(in), fetched_draw(in), ii);
+}
+#else
+@vertex
+fn vs_shadow(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> ShadowOut {
+    return shadow_vertex(vertices[vi], draws[shadow_casters[ii]], ii);
+}
+#endif
 
 #ifdef ALPHA_HASH
 // The 4 x 4 Bayer threshold of an atlas texel, (0.5 ... 15.5) / 16: every 4 x 4 block holds each once, so

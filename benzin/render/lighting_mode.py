@@ -112,7 +112,9 @@ def default_vertex_fetch(device) -> bool:
     13.6 ms, 7.0 without the pool and draw-record loads (4.3 of them the draw record, read per vertex lane).
     Whole frames with the forward view direction change beside it (docs/benchmarks.md, CPU adapters, fifth
     round): 256x256 46.2 -> 37.6, 640x360 73.0 -> 65.2 (pygfx 46.5, 101.8); GL llvmpipe 45.7 -> 38.6 and
-    78.1 -> 68.2; the default scene's gbuffer pass at 320x180 91-120 -> 34-35 ms. Same image bit for bit.
+    78.1 -> 68.2; the default scene's gbuffer pass at 320x180 91-120 -> 34-35 ms. The shadow pass too (the orbit
+    job with the sun's shadows, 256x256, 3 runs): shadow 29 -> 17.5 ms, 119.6 -> 106 CPU ms per frame, 74.9 ->
+    63 ms wall. Same image bit for bit.
     GPUs keep pulling until measured.
     """
     name = f"{device.info.get('vendor', '')} {device.name}".lower()

@@ -6,8 +6,10 @@ compiler cannot tell are the same for every vertex of an instance. With ``VERTEX
 as vertex attributes instead: the pool bound as a per-vertex buffer (stride ``Vertex``), the draw records as a
 per-instance buffer (stride ``Draw``). On a CPU rasterizer (llvmpipe) the fetch is then one JIT-compiled
 gather per attribute and the draw record is read once per instance instead of once per vertex lane; a GPU
-fetches either way. The visibility, compute-raster, shadow and points/lines shaders keep pulling (their vertex
-comes through an index or caster indirection), and so do the transparent and transmission passes (few draws).
+fetches either way. The shadow pass (wgsl/shadow.wgsl) fetches too: its per-instance buffer is the casters' draw
+records copied in caster-list order (ShadowSystem.caster_records, from the records' numpy mirror), so the
+caster indirection costs no load either. The visibility, compute-raster and points/lines shaders keep pulling
+(their vertex comes through the index buffer), and so do the transparent and transmission passes (few draws).
 
 The attributes are declared here once: the pipelines' buffer layouts (``vertex_buffer_layouts``) and the
 WGSL input struct and its unpacking (the generated include ``gen_vertex_fetch.wgsl``) both come from these

@@ -113,3 +113,51 @@ def test_attributes_give_the_pulled_image(ref, geometry):
     covered = np.any(a[..., :3] != a[0, 0, :3], axis=-1)
     assert covered.mean() > 0.3, covered.mean()  # the quads and the tube cover much of the frame
     assert np.array_equal(a, p), f"max difference {np.abs(a.astype(int) - p.astype(int)).max()}"
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("geometry", ["forward", "raster"])
+def test_shadow_casters_fetched_give_the_pulled_shadows(ref, geometry):
+    """The shadow pass with vertex fetch (ShadowSystem.caster_records: the casters' draw records per instance):
+    the same atlas and image as through the caster list. Opaque, instanced and mirrored casters (the quads),
+    an alpha-MASK caster with vertex colours (its fragment shader reads the caster's draw through the list),
+    a skinned one's deformed copy, over a floor, under a shadowing sun."""
+    from benzin.bench import shadow_scenes as S
+    from benzin.scene import DirectionalLight, ModelInstance, Transform, World, quad
+    from benzin.scene.animation import Animator
+    from benzin.scene.model import Image, Material, Mesh, MeshInstance, Model, TextureRef
+    from benzin.scene.procedural_rig import skinned_tube
+
+    world = World()
+    S.add(world, quad(16.0, plane="xz"), S.grey())
+    world.create_entity(Transform(translation=np.array([0.0, 1.2, 0.0])), ModelInstance(_quad_model()))
+    tube = world.create_entity(Transform(translation=np.array([1.5, 0.0, 1.0])),
+                               ModelInstance(skinned_tube(vertices=320, joints=4, morph_targets=2)))
+    Animator(world, tube).set_time(0.3)
+    cut = quad(1.5, plane="xy")
+    cut.material = 0
+    cut.colors = np.tile([1.0, 1.0, 1.0, 1.0], (len(cut.positions), 1)).astype(np.float32)
+    tex = np.full((4, 4, 4), 220, np.uint8)
+    tex[::2, ::2, 3] = 0  # a quarter of the texels cut out
+    mask = Model(path="fetch mask caster", meshes=[Mesh("m", [cut])], images=[Image("a", tex)],
+                 materials=[Material(alpha_mode="MASK", base_color_texture=TextureRef(image=0))],
+                 instances=[MeshInstance(0, np.eye(4))])
+    world.create_entity(Transform(translation=np.array([-1.5, 1.0, 0.5])), ModelInstance(mask))
+    world.create_entity(DirectionalLight(intensity=3.0, direction=(0.5, -1.0, -0.3)))  # casts (the default)
+    cam = ref.camera((2.0, 4.0, 6.0), (0.0, 0.5, 0.0), yfov=np.radians(55.0))
+    images = {}
+    for fetch in ("pulling", "attributes"):
+        r = ref.renderer((80, 60), keep_gbuffer=False, geometry=geometry, vertex_fetch=fetch, ambient=0.1,
+                         tonemap="neutral")
+        images[fetch] = r.render(world, cam).read()
+        assert "shadow" in r.plan.live_passes
+        assert r.shadows.records_fetched == (fetch == "attributes")
+        if fetch == "attributes":
+            shadow = [c for c in r.device.pipelines._pipelines if c.shader == "shadow.wgsl" and c.vertex_buffers]
+            assert any("ALPHA_MASK" in dict(c.defines) for c in shadow) and any(
+                "ALPHA_MASK" not in dict(c.defines) for c in shadow), [c.defines for c in shadow]
+        r.close()
+    a, p = images["attributes"], images["pulling"]
+    lum = p[..., :3].astype(float).mean(-1)
+    assert np.percentile(lum, 95) - np.percentile(lum, 5) > 40  # lit floor and shadows in the frame
+    assert np.array_equal(a, p), f"max difference {np.abs(a.astype(int) - p.astype(int)).max()}"

@@ -251,6 +251,10 @@ class SceneGPU:
         if np.any(mirrored != self._draw_mirrored):  # one comparison, not a loop over batches
             self._world_key = None
 
+    def draw_records(self):
+        """The draw records as last written to ``draw_buffer`` (their numpy mirror, DRAW dtype; read-only use)."""
+        return self._records.rec
+
     def _posed_local(self):
         """Model-space matrix per draw: the file's node matrices, or the entity's Pose where it has one."""
         if not self._posed:

@@ -23,6 +23,7 @@ from ..bindings import DEPTH_FORMAT, FRAME_GROUP, SHADOW_CASTERS_GROUP, SHADOW_L
 from ..graph import TextureDesc
 from ..gpu_structs import VIEW
 from ..shadows.system import VIEW_STRIDE
+from ..vertex_fetch import with_vertex_fetch
 from .common import scene_draw_config
 from .visibility import MASK_FEATURES, mask_defines
 
@@ -77,11 +78,12 @@ class ShadowPass:
         return scene_draw_config(batch, texture_layout, "shadow.wgsl", (), defines, "shadow", layout=SHADOW_LAYOUT,
                                  vertex_entry="vs_shadow", fragment_entry="fs_shadow" if defines else None)
 
-    def pipeline(self, device, batch, layout):
-        key = (batch.features, batch.blend, batch.mirrored, id(layout))
+    def pipeline(self, device, batch, layout, fetch: bool = False):
+        key = (batch.features, batch.blend, batch.mirrored, id(layout), fetch)
         pipe = self._pipelines.get(key)
         if pipe is None:
-            pipe = self._pipelines[key] = device.pipelines.get(self.config(batch, layout))
+            config = self.config(batch, layout)
+            pipe = self._pipelines[key] = device.pipelines.get(with_vertex_fetch(config) if fetch else config)
         return pipe
 
     def groups(self, state, system):
@@ -109,6 +111,10 @@ def render_shadow_views(ctx, shadow_pass, state, depth_attachment):
     rp.set_bind_group(2, state.textures_group)
     rp.set_bind_group(3, casters)
     rp.set_index_buffer(state.scene.geometry.indices.wgpu, "uint32")
+    fetch = system.records_fetched
+    if fetch:  # the pool per vertex, the casters' records per instance (render/vertex_fetch.py)
+        rp.set_vertex_buffer(0, state.scene.geometry.vertices.wgpu)
+        rp.set_vertex_buffer(1, system.caster_records.wgpu)
     layout, current = state.textures_layout, None
     for rv, group in zip(system.render_views, view_groups):
         if not rv.ranges:
@@ -118,7 +124,7 @@ def render_shadow_views(ctx, shadow_pass, state, depth_attachment):
         rp.set_scissor_rect(x, y, w, h)
         rp.set_bind_group(0, group)
         for batch, first, count in rv.ranges:
-            pipe = shadow_pass.pipeline(state.device, batch, layout)
+            pipe = shadow_pass.pipeline(state.device, batch, layout, fetch)
             if pipe is not current:
                 rp.set_pipeline(pipe)
                 current = pipe

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...gpu.buffer import STORAGE, UNIFORM, grow_buffer
+from ...gpu.buffer import STORAGE, UNIFORM, VERTEX as VERTEX_USAGE, grow_buffer
 from ..extraction.lights import COLOR, RANGE, SHADOW, SPOT_INDEX, cull_radius
 from ..frame_keys import snapshot
-from ..gpu_structs import LIGHT, NO_SHADOW, NO_SPOT, SHADOW_INFO, SHADOW_VIEW, VIEW
+from ..gpu_structs import DRAW, LIGHT, NO_SHADOW, NO_SPOT, SHADOW_INFO, SHADOW_VIEW, VIEW
 from ..uniforms import camera_projection, pack_view
 from . import culling
 from .atlas import Atlas
@@ -73,6 +73,10 @@ class ShadowSystem:
         self.views = None
         self.view_buffer = None
         self.caster_buffer = None
+        # With the scene's vertex fetch (render/vertex_fetch.py): the casters' draw records in caster-list order,
+        # the shadow pass's per-instance vertex buffer (no per-lane load of the record through the list)
+        self.caster_records = None
+        self.records_fetched = False
         self.render_views = []
         self.shadow_views = []  # the frame's ShadowViews (CPU), sun cascades first
         self.cascades = 0
@@ -143,7 +147,7 @@ class ShadowSystem:
         lo = scene.draw_bounds()[0]  # a view of the cached boxes, made again each call: key their array
         self._held = lo.base if lo.base is not None else lo
         return (snapshot(settings.shadow), settings.shadows, settings.light_cutoff, snapshot(sun), cam, tuple(size),
-                scene.structure_version, scene.draws_version, scene.draw_count, id(self._held),
+                scene.structure_version, scene.draws_version, scene.draw_count, id(self._held), scene.vertex_fetch,
                 lights.version, lights.count, id(lights.buffer))
 
     def _draw_bounds(self, scene):
@@ -257,6 +261,10 @@ class ShadowSystem:
         self._write_render_views(render)
         ids = np.concatenate(casters) if casters else np.zeros(0, np.uint32)
         self._put("caster_buffer", ids, STORAGE, "shadow casters", 16)
+        self.records_fetched = bool(scene.vertex_fetch)
+        if self.records_fetched:  # (the draws' own mirror: the records the draw buffer holds)
+            self._put("caster_records", scene.draw_records()[ids], STORAGE | VERTEX_USAGE, "shadow caster records",
+                      DRAW.size)
         self.render_views = render
         self._patch_lights(lights, dict(first_of_light))
 
@@ -323,8 +331,8 @@ class ShadowSystem:
                 f"{'PCSS' if self.features.pcss else 'PCF'}")
 
     def release(self):
-        for b in (self.info, self.views, self.view_buffer, self.caster_buffer):
+        for b in (self.info, self.views, self.view_buffer, self.caster_buffer, self.caster_records):
             if b is not None:
                 b.destroy()
-        self.info = self.views = self.view_buffer = self.caster_buffer = None
+        self.info = self.views = self.view_buffer = self.caster_buffer = self.caster_records = None
         self._frame_key, self._held, self._written = None, None, {}
