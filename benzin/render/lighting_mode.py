@@ -104,8 +104,8 @@ PIN_MEASURED = ("llvmpipe",)
 
 
 def default_vertex_fetch(device) -> bool:
-    """Whether the G-buffer and forward passes take their vertices as vertex buffers (render/vertex_fetch.py)
-    instead of pulling them from the pool in the shader.
+    """Whether the G-buffer, forward and shadow passes take their vertices as vertex buffers
+    (render/vertex_fetch.py) instead of pulling them from the pool in the shader.
 
     lavapipe (llvmpipe 15, 2 shared cores; the orbit job, DamagedHelmet 15k triangles, 256x256, fresh processes,
     CPU ms per frame, medians of 3): with every triangle clipped away in the vertex shader the frame still cost

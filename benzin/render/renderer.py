@@ -118,7 +118,7 @@ class Renderer:
 
     @property
     def vertex_fetch(self) -> bool:
-        """Whether the G-buffer and forward passes take their vertices as vertex buffers (render/vertex_fetch.py)."""
+        """Whether the G-buffer, forward and shadow passes take their vertices as vertex buffers (vertex_fetch.py)."""
         mode = self.settings.vertex_fetch
         return default_vertex_fetch(self.device) if mode == "auto" else mode == "attributes"
 
@@ -361,8 +361,10 @@ class Renderer:
         return head + self.plan.describe()
 
     def _fetching(self) -> bool:
-        """Whether a pass of the plan recorded its draws with vertex buffers (render/vertex_fetch.py)."""
-        return any(getattr(getattr(p, "draws", None), "fetching", False) for p in self.passes.values())
+        """Whether a pass of the plan drew with vertex buffers (render/vertex_fetch.py): a scene pass's recorded
+        bundle, or the shadow pass (its casters' records)."""
+        shadows = "shadow" in self.passes and self.shadows.records_fetched
+        return shadows or any(getattr(getattr(p, "draws", None), "fetching", False) for p in self.passes.values())
 
     def gpu_timings(self) -> dict:
         return self.timers.medians() if self.timers is not None else {}

@@ -119,7 +119,8 @@ def test_attributes_give_the_pulled_image(ref, geometry):
 @pytest.mark.parametrize("geometry", ["forward", "raster"])
 def test_shadow_casters_fetched_give_the_pulled_shadows(ref, geometry):
     """The shadow pass with vertex fetch (ShadowSystem.caster_records: the casters' draw records per instance):
-    the same atlas and image as through the caster list. Opaque, instanced and mirrored casters (the quads),
+    the same image as through the caster list, bit for bit, also after the casters moved and with fetch
+    switched off and on again on a running renderer. Opaque, instanced and mirrored casters (the quads),
     an alpha-MASK caster with vertex colours (its fragment shader reads the caster's draw through the list),
     a skinned one's deformed copy, over a floor, under a shadowing sun."""
     from benzin.bench import shadow_scenes as S
@@ -145,19 +146,36 @@ def test_shadow_casters_fetched_give_the_pulled_shadows(ref, geometry):
     world.create_entity(Transform(translation=np.array([-1.5, 1.0, 0.5])), ModelInstance(mask))
     world.create_entity(DirectionalLight(intensity=3.0, direction=(0.5, -1.0, -0.3)))  # casts (the default)
     cam = ref.camera((2.0, 4.0, 6.0), (0.0, 0.5, 0.0), yfov=np.radians(55.0))
-    images = {}
-    for fetch in ("pulling", "attributes"):
-        r = ref.renderer((80, 60), keep_gbuffer=False, geometry=geometry, vertex_fetch=fetch, ambient=0.1,
-                         tonemap="neutral")
-        images[fetch] = r.render(world, cam).read()
-        assert "shadow" in r.plan.live_passes
-        assert r.shadows.records_fetched == (fetch == "attributes")
-        if fetch == "attributes":
-            shadow = [c for c in r.device.pipelines._pipelines if c.shader == "shadow.wgsl" and c.vertex_buffers]
-            assert any("ALPHA_MASK" in dict(c.defines) for c in shadow) and any(
-                "ALPHA_MASK" not in dict(c.defines) for c in shadow), [c.defines for c in shadow]
+    renderers = {fetch: ref.renderer((80, 60), keep_gbuffer=False, geometry=geometry, vertex_fetch=fetch,
+                                     ambient=0.1, tonemap="neutral") for fetch in ("pulling", "attributes")}
+
+    def frame():
+        out = {}
+        for fetch, r in renderers.items():
+            out[fetch] = r.render(world, cam).read()
+            assert "shadow" in r.plan.live_passes
+            assert r.shadows.records_fetched == (r.settings.vertex_fetch == "attributes")
+        a, p = out["attributes"], out["pulling"]
+        assert np.array_equal(a, p), f"max difference {np.abs(a.astype(int) - p.astype(int)).max()}"
+        return p
+
+    pulled = frame()
+    shadow = [c for c in renderers["attributes"].device.pipelines._pipelines
+              if c.shader == "shadow.wgsl" and c.vertex_buffers]
+    assert any("ALPHA_MASK" in dict(c.defines) for c in shadow) and any(
+        "ALPHA_MASK" not in dict(c.defines) for c in shadow), [c.defines for c in shadow]
+    unshadowed = ref.renderer((80, 60), keep_gbuffer=False, geometry=geometry, ambient=0.1, tonemap="neutral",
+                              shadows="none")
+    assert np.abs(unshadowed.render(world, cam).read().astype(int) - pulled.astype(int)).max() > 40  # shadows show
+    unshadowed.close()
+    # the casters move (new draw records, the same caster list), then fetch is switched off and on again
+    for e, _ in world.get_component(ModelInstance):
+        t = world.component_for_entity(e, Transform)
+        t.translation = t.translation + np.array([0.2, 0.0, 0.0])
+    frame()
+    renderers["attributes"].settings.vertex_fetch = "pulling"
+    frame()
+    renderers["attributes"].settings.vertex_fetch = "attributes"
+    frame()
+    for r in renderers.values():
         r.close()
-    a, p = images["attributes"], images["pulling"]
-    lum = p[..., :3].astype(float).mean(-1)
-    assert np.percentile(lum, 95) - np.percentile(lum, 5) > 40  # lit floor and shadows in the frame
-    assert np.array_equal(a, p), f"max difference {np.abs(a.astype(int) - p.astype(int)).max()}"

@@ -66,6 +66,11 @@ class RenderView:
     ranges: list  # [(batch, first index into the caster list, count)]
 
 
+# Casters (all tiles) up to which the shadow pass takes their draw records as a per-instance vertex buffer
+# (render/vertex_fetch.py): 8 MiB of records; a larger list is pulled through the 4-byte caster ids.
+MAX_FETCHED_CASTERS = 65536
+
+
 class ShadowSystem:
     def __init__(self, device):
         self.device = device
@@ -261,10 +266,11 @@ class ShadowSystem:
         self._write_render_views(render)
         ids = np.concatenate(casters) if casters else np.zeros(0, np.uint32)
         self._put("caster_buffer", ids, STORAGE, "shadow casters", 16)
-        self.records_fetched = bool(scene.vertex_fetch)
-        if self.records_fetched:  # (the draws' own mirror: the records the draw buffer holds)
-            self._put("caster_records", scene.draw_records()[ids], STORAGE | VERTEX_USAGE, "shadow caster records",
-                      DRAW.size)
+        # (32x the caster list's bytes: past MAX_FETCHED_CASTERS the pass pulls through the list instead)
+        self.records_fetched = bool(scene.vertex_fetch) and len(ids) <= MAX_FETCHED_CASTERS
+        if self.records_fetched:  # the draws' own mirror (the records the draw buffer holds), rows as raw bytes
+            rows = np.take(scene.draw_records().view(np.dtype((np.void, DRAW.size))), ids)
+            self._put("caster_records", rows, VERTEX_USAGE, "shadow caster records", DRAW.size)
         self.render_views = render
         self._patch_lights(lights, dict(first_of_light))
 
