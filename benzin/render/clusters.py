@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from .gpu_structs import CLUSTER_INFO, LIGHT
+from .lighting_mode import adapter_key
 
 TILE_LOG2 = 3  # 8x8-pixel tiles at level 0
 SLICES = 64  # depth slices at level 0 (a power of two)
@@ -147,7 +148,7 @@ LIGHT_LOOP_MEASURED = (
 
 
 def default_light_loop(device) -> str:
-    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    name = adapter_key(device)
     return next((loop for key, loop in LIGHT_LOOP_MEASURED if key in name), "direct")
 
 

@@ -13,6 +13,11 @@ and far ahead where it is not.
 
 from __future__ import annotations
 
+def adapter_key(device) -> str:
+    """"vendor device-name", lower case: what the MEASURED tables' substrings are matched against."""
+    return f"{device.info.get('vendor', '')} {device.name}".lower()
+
+
 # (substring of "vendor device-name", mode) — first match wins.
 MEASURED = (
     ("nvidia", "compute"),
@@ -21,7 +26,7 @@ MEASURED = (
 
 
 def default_lighting_mode(device) -> str:
-    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    name = adapter_key(device)
     for key, mode in MEASURED:
         if key in name:
             return mode
@@ -52,7 +57,7 @@ def default_geometry_mode(device) -> str:
     55.3 / 53.4 -> 47.2 / 49.4, 640x360 102.8 / 96.3 -> 80.9 / 68.6. GPUs keep their G-buffer paths: their
     raster units are few and forward shades every overdrawn fragment (the H100's numbers are pending).
     """
-    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    name = adapter_key(device)
     for key, mode in GEOMETRY_MEASURED:
         if key in name:
             return mode
@@ -73,7 +78,7 @@ def default_mip_filter(device) -> str:
     16.02 nearest mip, p99 68.2 vs 68.8 (1 spp edge and specular aliasing dominate both). GPUs keep
     trilinear (texture units filter for free there).
     """
-    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    name = adapter_key(device)
     for key, mode in MIP_FILTER_MEASURED:
         if key in name:
             return mode
@@ -96,7 +101,7 @@ def default_texture_pins(device) -> bool:
     case of a uniform switch, so nothing is pinned there until measured (each change of a slot's pools would
     only recompile pipelines).
     """
-    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    name = adapter_key(device)
     return any(key in name for key in PIN_MEASURED)
 
 
@@ -117,7 +122,7 @@ def default_vertex_fetch(device) -> bool:
     63 ms wall. Same image bit for bit.
     GPUs keep pulling until measured.
     """
-    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    name = adapter_key(device)
     return any(key in name for key in FETCH_MEASURED)
 
 
@@ -136,7 +141,7 @@ def default_compute_tonemap(device) -> bool:
     fullscreen raster costs nothing special. GL llvmpipe, 640x360: 67.6 -> 65.0 ms (25.3 -> 27.2 frames/s).
     The 8-bit images differ only by the two encodes' rounding (1 level in 3.9 % of DamagedHelmet's pixels).
     """
-    name = f"{device.info.get('vendor', '')} {device.name}".lower()
+    name = adapter_key(device)
     return not any(key in name for key in FRAGMENT_TONEMAP_MEASURED)
 
 
