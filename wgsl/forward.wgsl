@@ -10,13 +10,29 @@
 #ifdef TRANSMISSION
 #include "transmission_sample.wgsl"
 #endif
+#ifdef DISPLAY_OUT
+#include "common_output.wgsl"
+#endif
+
+#ifdef OPAQUE
+// An opaque fragment's output: HDR radiance with alpha 1 (coverage, as the deferred lighting writes), or with
+// DISPLAY_OUT (passes/forward.py ForwardDisplay: nothing reads the HDR image after this pass) the display value
+// the tonemap pass would write from it (common_output.wgsl: its operator, its encode).
+fn opaque_out(c: vec3<f32>) -> vec4<f32> {
+#ifdef DISPLAY_OUT
+    return vec4<f32>(encode_output(tonemap(clamp_hdr(c), TONEMAP_OP)), 1.0);
+#else
+    return vec4<f32>(clamp_hdr(c), 1.0);
+#endif
+}
+#endif
 
 @fragment
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let ms = evaluate_material(in, front);
     if (ms.unlit > 0.5) {
 #ifdef OPAQUE
-        return vec4<f32>(clamp_hdr(ms.base.rgb * frame.exposure + ms.emissive), 1.0);
+        return opaque_out(ms.base.rgb * frame.exposure + ms.emissive);
 #else
         return vec4<f32>(clamp_hdr(ms.base.rgb * frame.exposure + ms.emissive), ms.base.a);
 #endif
@@ -51,7 +67,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
 #endif
 #endif
 #ifdef OPAQUE
-    return vec4<f32>(clamp_hdr(c), 1.0);
+    return opaque_out(c);
 #else
     return vec4<f32>(clamp_hdr(c), clamp(ms.base.a, 0.0, 1.0));
 #endif

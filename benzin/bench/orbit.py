@@ -20,9 +20,11 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
 WGPU_BACKEND = {"gl": "OpenGL", "opengl": "OpenGL", "vulkan": "Vulkan", "metal": "Metal", "dx12": "D3D12"}
-# (label, engine, benzin settings): benzin's defaults for the adapter, and the geometry modes beside them
+# (label, engine, job keys): benzin's defaults for the adapter in the pygfx loop and through render_many (frames in
+# flight: orbit_job.py), and the compute geometry mode beside them
 ENGINES = (("pygfx", "pygfx", {}), ("benzin", "benzin", {}),
-           ("benzin compute-geometry", "benzin", {"geometry": "compute"}))
+           ("benzin render_many", "benzin", {"api": "render_many"}),
+           ("benzin compute-geometry", "benzin", {"settings": {"geometry": "compute"}}))
 
 
 def run_job(cfg: dict, timeout_s: float) -> dict:
@@ -73,8 +75,8 @@ def run_orbit(opts, engines=ENGINES) -> dict:
     repeats = max(1, int(getattr(opts, "repeats", 3)))
     runs = {label: [] for label, _, _ in engines}
     for rep in range(repeats):
-        for label, engine, settings in engines:
-            cfg = {"engine": engine, "size": list(opts.size), "frames": frames, "warmup": 2, "settings": settings}
+        for label, engine, keys in engines:
+            cfg = {"engine": engine, "size": list(opts.size), "frames": frames, "warmup": 2, **keys}
             res = run_job(cfg, timeout_s=max(120.0, opts.budget_s * 8))
             runs[label].append(res)
             if not opts.quiet:

@@ -7,7 +7,11 @@ import, so ``first_frame_s`` is what a user waits for: import, device, model loa
 ``cpu_ms_per_frame`` (CPU time of every thread per frame) is the load-robust figure on a CPU adapter, and
 ``first_frame_cpu_s`` (the process's CPU seconds up to the first frame in numpy) the load-robust first frame.
 The sun casts no shadow in either engine (pygfx's lights cast none by default; benzin's sun would).
-Prints one line ``BENCH_JSON {...}``. benzin also reports GPU ms per pass (timestamps) over the timed frames.
+Prints one line ``BENCH_JSON {...}``. benzin's ``api`` is ``render`` (``render(world, camera).read()`` a frame,
+as the pygfx loop does) or ``render_many`` (``Renderer.render_many``: the same views and read-backs with up to
+``in_flight`` frames submitted ahead, so the CPU records the next view while the adapter draws). Frames/s and CPU
+are measured without GPU timers (a user's loop has none: ``Renderer(timers=False)`` is the default); with
+``timers`` (default on) the views are drawn once more with timestamps for the GPU ms per pass.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ def run_benzin(cfg) -> dict:
     import numpy as np
 
     from benzin.gpu.device import Device
+    from benzin.gpu.timers import GpuTimers
     from benzin.render.api.default_scene import asset_path
     from benzin.render.renderer import Renderer
     from benzin.render.settings import RenderSettings
@@ -58,7 +63,8 @@ def run_benzin(cfg) -> dict:
     world.create_entity(fit_transform(model, (0.0, 0.0, 0.0), 2.0), ModelInstance(model))
     world.create_entity(DirectionalLight(SUN, SUN_INTENSITY, (-0.4, -0.8, -0.45), shadow=False))
     settings = dict(cfg.get("settings") or {})
-    r = Renderer(dev, (w, h), RenderSettings(ambient=AMBIENT, **settings), timers=bool(cfg.get("timers", True)))
+    api, in_flight = cfg.get("api", "render"), int(cfg.get("in_flight", 2))
+    r = Renderer(dev, (w, h), RenderSettings(ambient=AMBIENT, **settings))
     cam = PerspectiveCamera(yfov=math.radians(40.0), aspect=w / h, znear=0.05)
     frames = int(cfg["frames"])
 
@@ -67,22 +73,35 @@ def run_benzin(cfg) -> dict:
         img = r.render(world, cam).read()
         return np.asarray(img)
 
+    def views(first_view, n):  # render_many: a camera per view, made as the frames are submitted
+        for i in range(first_view, first_view + n):
+            c = PerspectiveCamera(yfov=math.radians(40.0), aspect=w / h, znear=0.05)
+            c.look_at(orbit_eye(i, frames), (0.0, 0.0, 0.0))
+            yield c
+
+    def run(first_view, n):
+        img = None
+        if api == "render_many":
+            for out in r.render_many(world, views(first_view, n), in_flight=in_flight):
+                img = out["color"]
+        else:
+            for i in range(first_view, first_view + n):
+                img = frame(i)
+        return img
+
     img = frame(0)
     first, first_cpu = time.perf_counter() - T0, cpu_s()
-    for i in range(int(cfg.get("warmup", 2))):
-        frame(i + 1)
-    if r.timers is not None:
-        r.timers.collect(wait=True)
-        r.timers.reset()  # medians over the timed frames only
+    run(1, int(cfg.get("warmup", 2)))
     t, c = time.perf_counter(), cpu_s()
-    for i in range(frames):
-        img = frame(i)
+    img = run(0, frames)
     wall, cpu = time.perf_counter() - t, cpu_s() - c
     passes = {}
-    if r.timers is not None:
+    if cfg.get("timers", True):  # the pass breakdown, from the same views drawn again with timestamps
+        r.timers = GpuTimers(dev)
+        run(0, frames)
         r.timers.collect(wait=True)
         passes = {k: round(float(v), 3) for k, v in r.timers.medians().items()}
-    out = {"engine": "benzin", "first_frame_s": round(first, 3), "first_frame_cpu_s": round(first_cpu, 3),
+    out = {"engine": "benzin", "api": api, "first_frame_s": round(first, 3), "first_frame_cpu_s": round(first_cpu, 3),
            "fps": round(frames / wall, 3),
            "frame_ms": round(wall / frames * 1e3, 2),
            "cpu_ms_per_frame": round(cpu / frames * 1e3, 2), "gpu_pass_ms": passes, "adapter": dev.name,

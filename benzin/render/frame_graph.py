@@ -29,7 +29,7 @@ from .passes.deform import DeformPass
 from .passes.depth_output import DepthOutputPass
 from .passes.env_build import EnvBuildPass
 from .passes.env_sheen import SheenEnvPass
-from .passes.forward import ForwardOpaquePass
+from .passes.forward import ForwardDisplay, ForwardOpaquePass
 from .passes.gbuffer import GBufferPass
 from .passes.lighting import LightingPass
 from .passes.points_lines import PointsLinesPass
@@ -52,7 +52,8 @@ BRDF_LUT = "brdf_lut"  # the BRDF lookup table (render/brdf_lut.py): only frames
 VERTICES = "scene.vertices"  # the geometry pool's vertex buffer (the deformation pass writes its deformed region)
 __all__ = ["DEPTH_LINEAR", "ENV_CUBE", "ENV_SHEEN", "ENV_SPECULAR", "HDR", "LIGHTS", "OUTPUT", "VERTICES",
            "FrameFeatures", "build_frame_graph"]
-SHADOW_IMPORTS = (SHADOW_INFO, SHADOW_VIEWS)  # the shadow system's records (render/shadows/system.py)
+SHADOW_IMPORTS = (SHADOW_INFO, SHADOW_VIEWS)
+DISPLAY_OUTPUTS = frozenset({"color", "depth", "range"})  # what a forward frame can give without its HDR image  # the shadow system's records (render/shadows/system.py)
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,15 @@ class FrameFeatures:
     @property
     def blend(self) -> bool:
         return bool(self.blend_permutations)
+
+    @property
+    def forward_display(self) -> bool:
+        """The forward pass writes the display image itself (tonemap and encode in its fragment shader; no HDR
+        target, no tonemap pass): a forward frame whose HDR image nothing else reads or draws into (no sky, BLEND,
+        transmission, anti-aliasing, render scale, HDR output). Measured on llvmpipe (passes/forward.py)."""
+        return (self.geometry == "forward" and self.antialias == "none" and not self.want_hdr and not self.blend
+                and not self.transmission_permutations and (self.env is None or self.transparent_background)
+                and tuple(self.size) == tuple(self.output_size) and not set(self.outputs) - DISPLAY_OUTPUTS)
 
     @property
     def tonemap_compute(self) -> bool:
@@ -190,8 +200,10 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
         lut = BRDF_LUT if f.needs_lut else None
         if f.geometry == "forward":
-            add(ForwardOpaquePass(f.opaque_permutations, lights, env, hdr, gb.depth, lut, clusters=clusters,
-                                  light_loop=f.light_loop, shadows=shadows, sheen=sheen, hdr_format=f.hdr_format))
+            display = ForwardDisplay(f.output_format, f.tonemap, f.transparent_background) if f.forward_display else None
+            add(ForwardOpaquePass(f.opaque_permutations, lights, env, OUTPUT if display else hdr, gb.depth, lut,
+                                  clusters=clusters, light_loop=f.light_loop, shadows=shadows, sheen=sheen,
+                                  hdr_format=f.hdr_format, display=display))
         else:
             add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut,
                              ext_features=f.ext_features, clusters=clusters, check=check, light_loop=f.light_loop,
@@ -210,7 +222,9 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
                                 hdr_format=f.hdr_format))
         if f.cluster_stats and clusters is not None:
             add(ClusterStatsPass(gb, clusters))
-        if f.antialias == "none":
+        if f.forward_display:
+            pass  # the forward pass wrote OUTPUT
+        elif f.antialias == "none":
             add(TonemapPass(HDR, OUTPUT, f.output_format, compute=f.tonemap_compute, operator=f.tonemap,
                             alpha=f.transparent_background))
         else:  # the SSAA resolve, the tonemap, FXAA (passes/antialias.py)

@@ -48,7 +48,7 @@ from .uniforms import camera_view, exposure_scale, pack_frame
 class Renderer:
     """``Renderer(device_or_none, size)``; ``render(world, camera, target)`` draws one frame."""
 
-    def __init__(self, device=None, size=(1280, 720), settings: RenderSettings | None = None, timers: bool = True,
+    def __init__(self, device=None, size=(1280, 720), settings: RenderSettings | None = None, timers: bool = False,
                  keep_gbuffer: bool = False, readback_depth: int = 3, cluster_stats: bool = False):
         self.device = device if device is not None else default_device()
         self.settings = (settings or RenderSettings()).validated()

@@ -30,12 +30,35 @@ def camera_projection(camera, aspect: float) -> np.ndarray:
 
 def finite_in_float32(record, what: str) -> np.ndarray:
     """``record`` after checking every float field is finite as stored (float32): the last line of
-    defence for a value assembled past the components' checks (benzin.scene.limits)."""
-    for name in record.dtype.names:
-        if record.dtype[name].base.kind == "f" and not np.all(np.isfinite(record[name])):
-            raise ConfigError(f"the {what} uniform's {name} is not finite in float32: "
-                              "check the camera and the settings")
+    defence for a value assembled past the components' checks (benzin.scene.limits). One isfinite over the
+    record's float words (a field at a time cost ~0.35 ms a View on a slow core: per-frame CPU on CPU adapters)."""
+    words = record.reshape(-1).view(np.uint32)  # the uniforms are 4-byte words: f32, u32, i32
+    floats = _float_words(record.dtype, words.size)
+    if not np.isfinite(words[floats].view(np.float32)).all():
+        for name in record.dtype.names:  # (the slow path names the field)
+            if record.dtype[name].base.kind == "f" and not np.all(np.isfinite(record[name])):
+                raise ConfigError(f"the {what} uniform's {name} is not finite in float32: "
+                                  "check the camera and the settings")
     return record
+
+
+_FLOAT_WORDS: dict = {}
+
+
+def _float_words(dtype, n: int) -> np.ndarray:
+    """Indices of the float32 words of ``n`` words of records of ``dtype`` (cached per dtype)."""
+    key = (dtype, n)
+    idx = _FLOAT_WORDS.get(key)
+    if idx is None:
+        one = np.zeros(dtype.itemsize // 4, bool)
+        for name in dtype.names:
+            field, offset = dtype.fields[name][:2]
+            if field.base.kind == "f":
+                if field.base.itemsize != 4:
+                    raise TypeError(f"uniform field {name} is not float32")
+                one[offset // 4: (offset + field.itemsize) // 4] = True
+        idx = _FLOAT_WORDS[key] = np.flatnonzero(np.tile(one, n // one.size))
+    return idx
 
 
 @np.errstate(over="ignore", invalid="ignore")  # casts that overflow float32 are caught by finite_in_float32
@@ -60,7 +83,7 @@ def pack_view(view_from_world, clip_from_view, size, near: float = 0.0, jitter=(
             raise np.linalg.LinAlgError("NaN or Inf")
         eye = eye_position(view)
         clip = proj @ rot
-        rel_from_clip, view_from_clip, rel_from_view = np.linalg.inv(clip), np.linalg.inv(proj), np.linalg.inv(rot)
+        rel_from_clip, view_from_clip, rel_from_view = np.linalg.inv(np.stack((clip, proj, rot)))  # (one call)
     except np.linalg.LinAlgError as exc:
         raise ConfigError(f"camera matrices are not invertible ({exc}): check "
                           f"the camera's position, target and lens") from None

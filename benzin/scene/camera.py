@@ -43,6 +43,20 @@ from .mathutil import normalize
 from .model import CameraDef
 
 
+def _dot(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross(a, b) -> tuple:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _unit(v) -> tuple:
+    """``v`` / |v| (hypot: no overflow for components up to float64's range; zero stays zero, as normalize)."""
+    n = math.hypot(*v)
+    return tuple(x / n for x in v) if n > 1e-300 else tuple(float(x) / 1e-300 for x in v)
+
+
 def _box_corners(lo, hi) -> np.ndarray:
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
@@ -88,20 +102,22 @@ class _CameraBase:
 
         If ``up`` is parallel to the view direction another axis is used, so it never NaNs.
         """
-        eye = np.asarray(limits.vector(eye, 3, "look_at eye", limits.MAX_COORDINATE), dtype=np.float64)
-        f = np.asarray(limits.vector(target, 3, "look_at target", limits.MAX_COORDINATE), dtype=np.float64) - eye
+        # 3-vectors in Python floats (math): numpy's per-call overhead made this ~0.5 ms a call on a slow core,
+        # paid per frame by an orbiting camera (CPU adapters, docs/benchmarks.md sixth round).
+        eye = limits.vector(eye, 3, "look_at eye", limits.MAX_COORDINATE)
+        tgt = limits.vector(target, 3, "look_at target", limits.MAX_COORDINATE)
         up = limits.vector(up, 3, "look_at up", nonzero=True)
-        if np.linalg.norm(f) < 1e-12:
-            f = -self.world_from_view[:3, 2]
-        f = normalize(f)
-        up = normalize(np.asarray(up, dtype=np.float64))
-        if abs(float(np.dot(f, up))) > 1 - 1e-9:
-            up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-        r = normalize(np.cross(f, up))
-        u = np.cross(r, f)
-        m = np.eye(4)
-        m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r, u, -f, eye
-        self.world_from_view = m
+        f = tuple(t - e for t, e in zip(tgt, eye))
+        if math.hypot(*f) < 1e-12:
+            f = tuple(-float(x) for x in self.world_from_view[:3, 2])
+        f = _unit(f)
+        up = _unit(up)
+        if abs(_dot(f, up)) > 1 - 1e-9:
+            up = (0.0, 0.0, 1.0) if abs(f[2]) < 0.9 else (1.0, 0.0, 0.0)
+        r = _unit(_cross(f, up))
+        u = _cross(r, f)
+        self.world_from_view = np.array([[r[0], u[0], -f[0], eye[0]], [r[1], u[1], -f[1], eye[1]],
+                                         [r[2], u[2], -f[2], eye[2]], [0.0, 0.0, 0.0, 1.0]])
 
     # -- derived matrices --------------------------------------------------------------------
     @property

@@ -45,10 +45,13 @@ def vector(value, n: int, what: str, limit: float = FLOAT32_MAX, lo: float | Non
     """``n`` finite numbers, each |x| <= ``limit`` and in [lo, hi]; ``nonzero``: not all zero."""
     if isinstance(value, (str, bytes)):
         raise ConfigError(f"{what} must be {n} numbers, got {show(value)}")
-    try:
-        items = list(np.asarray(value, dtype=object).reshape(-1))
-    except (TypeError, ValueError):
-        raise ConfigError(f"{what} must be {n} numbers, got {show(value)}") from None
+    if isinstance(value, (tuple, list)) and all(type(x) in (float, int) for x in value):
+        items = list(value)  # the common case without numpy (its object-array round trip is ~20 us a call)
+    else:
+        try:
+            items = list(np.asarray(value, dtype=object).reshape(-1))
+        except (TypeError, ValueError):
+            raise ConfigError(f"{what} must be {n} numbers, got {show(value)}") from None
     if len(items) != n:
         raise ConfigError(f"{what} must be {n} numbers, got {show(value)}")
     out = tuple(number(x, f"{what}[{i}]", lo, hi) for i, x in enumerate(items))

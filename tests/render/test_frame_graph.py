@@ -53,12 +53,20 @@ def plan_for(f: FrameFeatures):
     ({"shadows": ShadowFeatures((512, 512), False), "view": "normal"}, ["gbuffer", "debug_view"]),
     ({"shadows": ShadowFeatures((512, 512), False), "view": "cascades"}, ["gbuffer", "shadow", "shadow_debug"]),
     ({"view": "shadow_atlas"}, ["gbuffer", "shadow_debug"]),
-    # forward: one pass shades the opaque batches into HDR (no G-buffer, no lighting pass), the sky after it
-    ({"geometry": "forward"}, ["forward", "tonemap"]),
+    # forward: one pass shades the opaque batches (no G-buffer, no lighting pass), straight into the display
+    # target where nothing reads the HDR image after it (FrameFeatures.forward_display); else into HDR, the sky
+    # after it, the tonemap last
+    ({"geometry": "forward"}, ["forward"]),
+    ({"geometry": "forward", "want_hdr": True}, ["forward", "tonemap"]),
+    ({"geometry": "forward", "outputs": frozenset({"color", "alpha"})}, ["forward", "tonemap"]),
+    ({"geometry": "forward", "antialias": "fxaa"}, ["forward", "tonemap", "fxaa"]),
+    ({"geometry": "forward", "size": (32, 24)}, ["forward", "tonemap"]),  # render_scale: the tonemap resamples
+    ({"geometry": "forward", "env": 1, "env_built": True}, ["forward", "sky", "tonemap"]),
+    ({"geometry": "forward", "env": 1, "env_built": True, "transparent_background": True}, ["forward"]),
     ({"geometry": "forward", "env": 1, "env_built": True, "blend_permutations": (frozenset({"ALPHA_BLEND"}),)},
      ["forward", "sky", "transparent", "tonemap"]),
     ({"geometry": "forward", "shadows": ShadowFeatures((512, 512), False), "outputs": frozenset({"color", "depth"})},
-     ["shadow", "forward", "tonemap", "depth.linear"]),
+     ["shadow", "forward", "depth.linear"]),
 ])
 def test_features_decide_the_passes(changes, live):
     passes, plan = plan_for(dataclasses.replace(BASE, **changes))
@@ -105,7 +113,7 @@ def test_prepare_runs_once_per_plan_and_again_only_for_a_swapped_import(ref):
 
     world = ref.world_of((uv_sphere(1.0, 8, 16), ref.material()))
     cam = ref.camera((0, 0.5, 4.0), (0, 0, 0), aspect=32 / 24)
-    r = ref.renderer((32, 24), keep_gbuffer=False, lighting="compute", ambient=0.5)
+    r = ref.renderer((32, 24), keep_gbuffer=False, lighting="compute", ambient=0.5, geometry="raster")
     targets = [Texture(r.device, 32, 24, "rgba8unorm", TARGET | SAMPLED | COPY_SRC | STORAGE) for _ in range(2)]
     r.render(world, cam, targets[0])
     plan, prepared = r.plan, r.plan.prepares

@@ -3,6 +3,7 @@ import math
 import numpy as np
 import pytest
 
+from benzin.errors import ConfigError
 from benzin.scene import OrthographicCamera, PerspectiveCamera, from_gltf
 from benzin.scene.model import CameraDef
 
@@ -76,3 +77,39 @@ def test_from_gltf():
     assert np.allclose(cam.position, (1, 2, 3)) and np.allclose(cam.forward, (0, 0, -1))
     o = PerspectiveCamera.from_gltf(CameraDef(type="orthographic", xmag=3, ymag=2, znear=0.0, zfar=50), np.eye(4), 1.0)
     assert isinstance(o, OrthographicCamera) and o.xmag == 3
+
+
+def _look_at_reference(eye, target, up):
+    """look_at's frame from float64 numpy (the construction look_at computes with Python floats)."""
+    eye, f, up = (np.asarray(x, np.float64) for x in (eye, np.subtract(target, eye), up))
+    f = f / np.linalg.norm(f)
+    up = up / np.linalg.norm(up)
+    if abs(f @ up) > 1 - 1e-9:
+        up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    r = np.cross(f, up)
+    r = r / np.linalg.norm(r)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r, np.cross(r, f), -f, eye
+    return m
+
+
+def test_look_at_matches_a_float64_reference():
+    """Random placements (huge and tiny offsets, up along the view, numpy and int inputs): the same frame as
+    numpy's float64 construction to a few ulps, orthonormal, and bad input still refused."""
+    rng = np.random.default_rng(7)
+    cam = PerspectiveCamera()
+    cases = [((0, 3, 0), (0, 0, 0), (0, 1, 0)), ((1e15, -2e15, 3e15), (1e15 + 1.0, -2e15, 3e15), (0, 1, 0)),
+             ((1e-9, 0, 0), (0, 2e-9, 0), (0, 0, 1)), (np.array([1.0, 2.0, 3.0]), (4, 5, 6), np.array([0, 0, 2]))]
+    cases += [(tuple(rng.normal(size=3) * 10), tuple(rng.normal(size=3)), tuple(rng.normal(size=3)))
+              for _ in range(50)]
+    for eye, target, up in cases:
+        cam.look_at(eye, target, up)
+        ref = _look_at_reference(eye, target, up)
+        scale = max(1.0, float(np.abs(ref[:3, 3]).max()))
+        assert np.allclose(cam.world_from_view[:3, :3], ref[:3, :3], rtol=0, atol=1e-12), (eye, target, up)
+        assert np.allclose(cam.world_from_view[:3, 3], ref[:3, 3], rtol=0, atol=1e-15 * scale)
+        rot = cam.world_from_view[:3, :3]
+        assert np.allclose(rot.T @ rot, np.eye(3), atol=1e-12) and np.linalg.det(rot) == pytest.approx(1.0)
+    for bad in ((float("nan"), 0, 0), (True, 0, 0), "abc", (0, 0)):
+        with pytest.raises(ConfigError, match="look_at eye"):
+            cam.look_at(bad, (0, 0, 0))

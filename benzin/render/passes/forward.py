@@ -13,11 +13,50 @@ the shading differs from the deferred path only by the G-buffer's quantisation (
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...color import linear_to_srgb
+from ...gpu.formats import is_srgb
 from ...gpu.pipelines import defines_tuple
+from ..api.tonemap_cpu import tonemap
 from ..bindings import DEPTH_FORMAT, FORWARD_LAYOUT
+from ..gpu_structs import TONEMAPS
 from ..graph import TextureDesc
 from .common import SceneDraws, scene_draw_config
 from .transparent import TransparentPass
+
+
+@dataclass(frozen=True)
+class ForwardDisplay:
+    """The forward pass writing the display target itself (FrameFeatures.forward_display): the tonemap pass's
+    operator and encode run in its fragment shader, so no HDR target is written and read again.
+
+    lavapipe (llvmpipe 15, 2 cores; the orbit job, fresh processes interleaved, CPU ms per frame and wall frames/s,
+    docs/benchmarks.md, CPU adapters, sixth round): the tonemap pass and the HDR target's writes and reads are
+    saved. Empty pixels get the background through the attachment's clear: the tonemapped background (float64,
+    api/tonemap_cpu.py; the tonemap pass computes it in float32: at most one 8-bit level apart), or colour 0 and
+    alpha 0 for a transparent background, as the tonemap pass writes them."""
+
+    format: str
+    operator: str = "neutral"
+    transparent: bool = False
+
+    def defines(self) -> dict:
+        d = {"DISPLAY_OUT": 1, "TONEMAP_OP": TONEMAPS.index(self.operator)}
+        if not is_srgb(self.format):
+            d["MANUAL_SRGB"] = 1
+        return d
+
+    def clear_value(self, background) -> tuple:
+        """The display value of an empty pixel for the pre-exposed ``background`` (linear for an sRGB target,
+        whose clear the GPU encodes)."""
+        if self.transparent:
+            return (0.0, 0.0, 0.0, 0.0)
+        c = tonemap(np.asarray(background, np.float64), 0.0, self.operator)
+        c = c if is_srgb(self.format) else linear_to_srgb(c)
+        return (*(float(x) for x in c), 1.0)
 
 
 class ForwardOpaquePass(TransparentPass):
@@ -27,30 +66,43 @@ class ForwardOpaquePass(TransparentPass):
     depth_write = True
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None, clusters=None,
-                 light_loop: str = "compacted", shadows=None, sheen=None, *, hdr_format: str):
+                 light_loop: str = "compacted", shadows=None, sheen=None, *, hdr_format: str,
+                 display: ForwardDisplay | None = None):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
                          shadows=shadows, sheen=sheen, hdr_format=hdr_format)
         self.defines["OPAQUE"] = 1
-        self.draws = SceneDraws("forward", (hdr_format,), DEPTH_FORMAT, self.config, fetch=True)
+        self.display = display  # None: ``target`` is the HDR image (created here); else the display target
+        if display:
+            self.defines.update(display.defines())
+        self.target_format = display.format if display else hdr_format
+        self._clear = None  # (background, its display value): computed again only when the background changes
+        self.draws = SceneDraws("forward", (self.target_format,), DEPTH_FORMAT, self.config, fetch=True)
 
     @property
     def bundle_recordings(self) -> int:
         return self.draws.recordings
 
     def setup(self, b):
-        b.create_texture(self.target, TextureDesc(self.hdr_format, clear=(0, 0, 0, 0)))  # cleared to the background
+        if not self.display:  # (the display target is imported; its clear is set in execute)
+            b.create_texture(self.target, TextureDesc(self.hdr_format, clear=(0, 0, 0, 0)))  # cleared to the background
         b.create_texture(self.depth, TextureDesc(DEPTH_FORMAT, clear=(0.0,)))
         super().setup(b)
 
     def config(self, batch, texture_layout):
         defines = defines_tuple(self.batch_defines(batch.features))
-        return scene_draw_config(batch, texture_layout, "forward.wgsl", (self.hdr_format,), defines, "forward",
+        return scene_draw_config(batch, texture_layout, "forward.wgsl", (self.target_format,), defines, "forward",
                                  layout=FORWARD_LAYOUT)
 
     def execute(self, ctx, lights_env):
         state = ctx.extra
         groups = (state.frame_group, state.scene_group, state.textures_group, lights_env)
-        color = ctx.attachment(self.target)
-        if color["load_op"] == "clear":  # empty pixels: the background (pre-exposed, as the lighting pass writes)
-            color["clear_value"] = (*state.background, 0.0)
+        if self.display:  # the display value of the background (a new background is a new value, not a new plan)
+            background = tuple(state.background)
+            if self._clear is None or self._clear[0] != background:
+                self._clear = (background, self.display.clear_value(background))
+            color = ctx.attachment(self.target, load_op="clear", clear_value=self._clear[1])
+        else:
+            color = ctx.attachment(self.target)
+            if color["load_op"] == "clear":  # empty pixels: the background (pre-exposed, as the lighting pass writes)
+                color["clear_value"] = (*state.background, 0.0)
         self.draws.execute(ctx, state, groups, [color], ctx.attachment(self.depth))
