@@ -105,7 +105,8 @@ def markdown(res: dict) -> list:
            "|---|---|---|---|---|---|---|"]
     for r in res["rows"]:
         if r.get("error"):
-            out.append(f"| {r['label']} | error: {str(r['error'])[:80]} | | | | | |")
+            err = " ".join(str(r["error"]).split()).replace("|", "/")  # one table cell: no newlines, no pipes
+            out.append(f"| {r['label']} | error: {err[:80]} | | | | | |")
             continue
         f, s, c = r["fps"], r["first_frame_s"], r["cpu_ms_per_frame"]
         fc = r.get("first_frame_cpu_s") or {}

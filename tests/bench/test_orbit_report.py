@@ -13,14 +13,17 @@ def test_summary_medians_ratio_and_errors():
                                 {"fps": 14.0, "first_frame_s": 1.5, "cpu_ms_per_frame": 10.0,
                                  "gpu_pass_ms": {"gbuffer": 50.0}}])
     broken = summarize("benzin compute-geometry", [{"error": "GpuError: no 64-bit atomics"}])
+    multiline = summarize("pygfx gl", [{"error": "RuntimeError: Request device failed\n\nCaused by:\n  a | b"}])
     assert pygfx["fps"] == {"n": 2, "median": 5.0, "min": 4.0, "max": 6.0}
     assert ours["fps"]["n"] == 2 and ours["fps"]["median"] == 12.0 and ours["gpu_pass_ms"]["gbuffer"]["median"] == 40.0
     assert ours["cpu_ms_per_frame"]["median"] == 15.0 and "error" not in ours
     assert broken["error"] == "GpuError: no 64-bit atomics" and broken["fps"]["median"] is None
     res = {"size": [64, 64], "frames": 3, "repeats": 2, "adapter": "llvmpipe", "backend": "Vulkan",
-           "load_avg": [1.0, 1.0, 1.0], "cpus": 2, "rows": [pygfx, ours, broken]}
+           "load_avg": [1.0, 1.0, 1.0], "cpus": 2, "rows": [pygfx, ours, broken, multiline]}
     for r in res["rows"]:
         r["fps_over_pygfx"] = round(r["fps"]["median"] / 5.0, 3) if r["fps"]["median"] else None
     text = "\n".join(markdown(res))
     assert "| benzin | 12.0 (10.0..14.0) | 2.4 | 15.0 (10.0..20.0) |" in text and "gbuffer 40.0" in text
     assert "| benzin compute-geometry | error: GpuError: no 64-bit atomics" in text
+    # an error with newlines and pipes stays one row of the table
+    assert "| pygfx gl | error: RuntimeError: Request device failed Caused by: a / b | | | | | |" in text.splitlines()
