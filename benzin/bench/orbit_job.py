@@ -64,6 +64,8 @@ def run_benzin(cfg) -> dict:
     world.create_entity(DirectionalLight(SUN, SUN_INTENSITY, (-0.4, -0.8, -0.45), shadow=False))
     settings = dict(cfg.get("settings") or {})
     api, in_flight = cfg.get("api", "render"), int(cfg.get("in_flight", 2))
+    if api not in ("render", "render_many"):
+        raise ValueError(f"api must be 'render' or 'render_many', got {api!r}")
     r = Renderer(dev, (w, h), RenderSettings(ambient=AMBIENT, **settings))
     cam = PerspectiveCamera(yfov=math.radians(40.0), aspect=w / h, znear=0.05)
     frames = int(cfg["frames"])
@@ -98,7 +100,7 @@ def run_benzin(cfg) -> dict:
     passes = {}
     if cfg.get("timers", True):  # the pass breakdown, from the same views drawn again with timestamps
         r.timers = GpuTimers(dev)
-        run(0, frames)
+        run(0, min(frames, 16))  # (bounded: a slow row must not double its time against the job's timeout)
         r.timers.collect(wait=True)
         passes = {k: round(float(v), 3) for k, v in r.timers.medians().items()}
     out = {"engine": "benzin", "api": api, "first_frame_s": round(first, 3), "first_frame_cpu_s": round(first_cpu, 3),

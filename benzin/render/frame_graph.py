@@ -52,8 +52,8 @@ BRDF_LUT = "brdf_lut"  # the BRDF lookup table (render/brdf_lut.py): only frames
 VERTICES = "scene.vertices"  # the geometry pool's vertex buffer (the deformation pass writes its deformed region)
 __all__ = ["DEPTH_LINEAR", "ENV_CUBE", "ENV_SHEEN", "ENV_SPECULAR", "HDR", "LIGHTS", "OUTPUT", "VERTICES",
            "FrameFeatures", "build_frame_graph"]
-SHADOW_IMPORTS = (SHADOW_INFO, SHADOW_VIEWS)
-DISPLAY_OUTPUTS = frozenset({"color", "depth", "range"})  # what a forward frame can give without its HDR image  # the shadow system's records (render/shadows/system.py)
+SHADOW_IMPORTS = (SHADOW_INFO, SHADOW_VIEWS)  # the shadow system's records (render/shadows/system.py)
+DISPLAY_OUTPUTS = frozenset({"color", "depth", "range"})  # what a forward frame can give without its HDR image
 
 
 @dataclass(frozen=True)
@@ -117,10 +117,13 @@ class FrameFeatures:
     def forward_display(self) -> bool:
         """The forward pass writes the display image itself (tonemap and encode in its fragment shader; no HDR
         target, no tonemap pass): a forward frame whose HDR image nothing else reads or draws into (no sky, BLEND,
-        transmission, anti-aliasing, render scale, HDR output). Measured on llvmpipe (passes/forward.py)."""
+        transmission, anti-aliasing, render scale, HDR output) and whose output the tonemap would write as an
+        attachment (a storage output, written by the compute tonemap, may have no render-attachment usage).
+        Measured on llvmpipe (passes/forward.py)."""
         return (self.geometry == "forward" and self.antialias == "none" and not self.want_hdr and not self.blend
                 and not self.transmission_permutations and (self.env is None or self.transparent_background)
-                and tuple(self.size) == tuple(self.output_size) and not set(self.outputs) - DISPLAY_OUTPUTS)
+                and tuple(self.size) == tuple(self.output_size) and not set(self.outputs) - DISPLAY_OUTPUTS
+                and not self.tonemap_compute)
 
     @property
     def tonemap_compute(self) -> bool:
@@ -200,7 +203,8 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         hdr = HDR if f.antialias in ("none", "fxaa") else "hdr.samples"  # SSAA: resolved into HDR below
         lut = BRDF_LUT if f.needs_lut else None
         if f.geometry == "forward":
-            display = ForwardDisplay(f.output_format, f.tonemap, f.transparent_background) if f.forward_display else None
+            display = (ForwardDisplay(f.output_format, f.tonemap, f.transparent_background, f.hdr_format)
+                       if f.forward_display else None)
             add(ForwardOpaquePass(f.opaque_permutations, lights, env, OUTPUT if display else hdr, gb.depth, lut,
                                   clusters=clusters, light_loop=f.light_loop, shadows=shadows, sheen=sheen,
                                   hdr_format=f.hdr_format, display=display))

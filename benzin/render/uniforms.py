@@ -39,6 +39,7 @@ def finite_in_float32(record, what: str) -> np.ndarray:
             if record.dtype[name].base.kind == "f" and not np.all(np.isfinite(record[name])):
                 raise ConfigError(f"the {what} uniform's {name} is not finite in float32: "
                                   "check the camera and the settings")
+        raise ConfigError(f"the {what} uniform is not finite in float32: check the camera and the settings")
     return record
 
 

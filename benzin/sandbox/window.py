@@ -69,7 +69,7 @@ class SandboxWindow:
             app.report_error(f"screenshots unavailable: {exc}")
             self.swapchain = SwapChain.for_canvas(device, canvas, vsync=app.vsync)
         size = self.swapchain.size if min(self.swapchain.size) > 0 else app.size
-        self.renderer = Renderer(device, size, app.settings)
+        self.renderer = Renderer(device, size, app.settings, timers=True)  # the stats panel and --report show them
         if self.want_ui:
             try:
                 from .ui import SandboxUI

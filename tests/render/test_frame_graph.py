@@ -16,6 +16,7 @@ BASE = FrameFeatures(
     view="final", geometry="raster", lighting="compute", normal_encoding="oct16f", emissive_format=None,
     lights=False, env=None, env_built=False, opaque_permutations=(frozenset(),), blend_permutations=(),
     keep_gbuffer=False)
+FWD = {"geometry": "forward", "output_storage": False, "output_format": "rgba8unorm-srgb"}  # an attachment output
 
 
 class Fake:
@@ -54,18 +55,19 @@ def plan_for(f: FrameFeatures):
     ({"shadows": ShadowFeatures((512, 512), False), "view": "cascades"}, ["gbuffer", "shadow", "shadow_debug"]),
     ({"view": "shadow_atlas"}, ["gbuffer", "shadow_debug"]),
     # forward: one pass shades the opaque batches (no G-buffer, no lighting pass), straight into the display
-    # target where nothing reads the HDR image after it (FrameFeatures.forward_display); else into HDR, the sky
-    # after it, the tonemap last
-    ({"geometry": "forward"}, ["forward"]),
-    ({"geometry": "forward", "want_hdr": True}, ["forward", "tonemap"]),
-    ({"geometry": "forward", "outputs": frozenset({"color", "alpha"})}, ["forward", "tonemap"]),
-    ({"geometry": "forward", "antialias": "fxaa"}, ["forward", "tonemap", "fxaa"]),
-    ({"geometry": "forward", "size": (32, 24)}, ["forward", "tonemap"]),  # render_scale: the tonemap resamples
-    ({"geometry": "forward", "env": 1, "env_built": True}, ["forward", "sky", "tonemap"]),
-    ({"geometry": "forward", "env": 1, "env_built": True, "transparent_background": True}, ["forward"]),
+    # target where nothing reads the HDR image after it and the tonemap would draw (FrameFeatures.forward_display);
+    # else into HDR, the sky after it, the tonemap last (a storage output: the compute tonemap writes it)
+    ({**FWD}, ["forward"]),
+    ({"geometry": "forward"}, ["forward", "tonemap"]),
+    ({**FWD, "want_hdr": True}, ["forward", "tonemap"]),
+    ({**FWD, "outputs": frozenset({"color", "alpha"})}, ["forward", "tonemap"]),
+    ({**FWD, "antialias": "fxaa"}, ["forward", "tonemap", "fxaa"]),
+    ({**FWD, "size": (32, 24)}, ["forward", "tonemap"]),  # render_scale: the tonemap resamples
+    ({**FWD, "env": 1, "env_built": True}, ["forward", "sky", "tonemap"]),
+    ({**FWD, "env": 1, "env_built": True, "transparent_background": True}, ["forward"]),
     ({"geometry": "forward", "env": 1, "env_built": True, "blend_permutations": (frozenset({"ALPHA_BLEND"}),)},
      ["forward", "sky", "transparent", "tonemap"]),
-    ({"geometry": "forward", "shadows": ShadowFeatures((512, 512), False), "outputs": frozenset({"color", "depth"})},
+    ({**FWD, "shadows": ShadowFeatures((512, 512), False), "outputs": frozenset({"color", "depth"})},
      ["shadow", "forward", "depth.linear"]),
 ])
 def test_features_decide_the_passes(changes, live):

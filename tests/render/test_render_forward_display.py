@@ -20,11 +20,16 @@ def test_clear_value_is_the_tonemapped_background():
     from benzin.color import linear_to_srgb
     from benzin.render.api.tonemap_cpu import tonemap
 
-    bg = (0.2, 0.9, 3.0)
-    lin = tonemap(np.array(bg), 0.0, "aces")
-    assert np.allclose(ForwardDisplay("rgba8unorm-srgb", "aces").clear_value(bg)[:3], lin)
-    assert np.allclose(ForwardDisplay("rgba8unorm", "aces").clear_value(bg)[:3], linear_to_srgb(lin))
-    assert ForwardDisplay("bgra8unorm-srgb", "none").clear_value(bg) == (0.2, 0.9, 1.0, 1.0)
+    bg = (0.2, 0.9, 3.0)  # as the HDR target stores it: f16 (default) or f32, then the operator
+    lin = tonemap(np.float16(bg).astype(np.float64), 0.0, "aces")
+    assert not np.allclose(lin, tonemap(np.array(bg), 0.0, "aces"), rtol=0, atol=1e-5)  # (the rounding shows)
+    assert np.allclose(ForwardDisplay("rgba8unorm-srgb", "aces").clear_value(bg)[:3], lin, rtol=0, atol=1e-12)
+    assert np.allclose(ForwardDisplay("rgba8unorm", "aces").clear_value(bg)[:3], linear_to_srgb(lin), atol=1e-12)
+    lin32 = tonemap(np.float32(bg).astype(np.float64), 0.0, "aces")
+    assert np.allclose(ForwardDisplay("rgba8unorm-srgb", "aces", hdr_format="rgba32float").clear_value(bg)[:3],
+                       lin32, rtol=0, atol=1e-12)
+    f16 = tuple(float(np.float16(x)) for x in bg[:2])
+    assert ForwardDisplay("bgra8unorm-srgb", "none").clear_value(bg) == (*f16, 1.0, 1.0)
     assert ForwardDisplay("rgba8unorm", "neutral", transparent=True).clear_value(bg) == (0.0, 0.0, 0.0, 0.0)
     assert ForwardDisplay("rgba8unorm-srgb").defines().keys() == {"DISPLAY_OUT", "TONEMAP_OP"}
     assert "MANUAL_SRGB" in ForwardDisplay("rgba8unorm").defines()
@@ -36,7 +41,7 @@ def test_clear_value_is_the_tonemapped_background():
 @pytest.mark.parametrize("fmt", ["rgba8unorm-srgb", "rgba8unorm"])
 @pytest.mark.parametrize("transparent", [False, True])
 def test_fused_display_matches_the_tonemap_pass(ref, tonemap, fmt, transparent):
-    from benzin.gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
+    from benzin.gpu.texture import COPY_SRC, SAMPLED, TARGET, Texture
     from benzin.scene import uv_sphere
 
     # a bright sun (highlights past 1 where the operators differ), a coloured background past 1 too
@@ -45,8 +50,7 @@ def test_fused_display_matches_the_tonemap_pass(ref, tonemap, fmt, transparent):
     r = ref.renderer((48, 32), keep_gbuffer=False, geometry="forward", tonemap=tonemap, ambient=0.2,
                      background=(0.3, 0.6, 1.8), exposure=0.5, transparent_background=transparent)
     r.settings.sun.intensity = 6.0
-    usage = TARGET | SAMPLED | COPY_SRC | (STORAGE if fmt == "rgba8unorm" else 0)
-    target = Texture(r.device, 48, 32, fmt, usage)
+    target = Texture(r.device, 48, 32, fmt, TARGET | SAMPLED | COPY_SRC)  # (with STORAGE: the compute tonemap's)
     fused = r.render(world, cam, target).read().astype(np.int32)
     assert r.plan.live_passes == ["shadow", "forward"]  # (the default sun casts) no HDR target, no tonemap pass
     two_pass = r.render(world, cam, target, want_hdr=True).read().astype(np.int32)
@@ -65,4 +69,37 @@ def test_fused_display_matches_the_tonemap_pass(ref, tonemap, fmt, transparent):
         assert not fused[~covered].any() and (fused[covered][:, 3] == 255).all()  # background: colour 0, alpha 0
     else:
         assert (fused[..., 3] == 255).all() and fused[0, 0, :3].max() > 100  # the opaque, tonemapped background
+    r.close()
+
+
+@pytest.mark.gpu
+def test_background_edits_target_swaps_and_a_storage_output(ref):
+    """One plan through a new background (the clear is recomputed, not re-planned), a swapped target (the same
+    image), and a storage output (the compute tonemap's, which may lack render-attachment usage) that keeps the
+    tonemap pass: its image is the fused one within one level."""
+    from benzin.gpu.texture import COPY_SRC, SAMPLED, STORAGE, TARGET, Texture
+    from benzin.render.api.tonemap_cpu import tonemap
+    from benzin.color import linear_to_srgb
+    from benzin.scene import uv_sphere
+
+    world = ref.world_of((uv_sphere(0.5, 12, 24), ref.material()))
+    cam = ref.camera((0.0, 0.0, 3.0), (0.0, 0.0, 0.0))
+    r = ref.renderer((24, 24), keep_gbuffer=False, geometry="forward", tonemap="aces", ambient=0.3)
+    targets = [Texture(r.device, 24, 24, "rgba8unorm-srgb", TARGET | SAMPLED | COPY_SRC) for _ in range(2)]
+    images = []
+    for bg in ((0.1, 0.2, 0.3), (2.0, 0.05, 0.6)):
+        r.settings.background = bg
+        img = r.render(world, cam, targets[0]).read().astype(np.int32)
+        want = np.round(linear_to_srgb(tonemap(np.float16(bg).astype(np.float64), 0.0, "aces")) * 255)
+        assert np.abs(img[0, 0, :3] - want).max() <= 1 and img[0, 0, 3] == 255
+        images.append(img)
+        plan = r.plan
+    assert r.plan is plan and "tonemap" not in r.plan.live_passes
+    assert not np.array_equal(images[0][0, 0], images[1][0, 0])
+    swapped = r.render(world, cam, targets[1]).read().astype(np.int32)
+    assert np.array_equal(swapped, images[1])
+    storage = Texture(r.device, 24, 24, "rgba8unorm", TARGET | SAMPLED | COPY_SRC | STORAGE)
+    two_pass = r.render(world, cam, storage).read().astype(np.int32)
+    assert "tonemap" in r.plan.live_passes
+    assert np.abs(two_pass - images[1]).max() <= 1
     r.close()

@@ -24,6 +24,7 @@ from ..api.tonemap_cpu import tonemap
 from ..bindings import DEPTH_FORMAT, FORWARD_LAYOUT
 from ..gpu_structs import TONEMAPS
 from ..graph import TextureDesc
+from ..hdr_format import DEFAULT_HDR_FORMAT
 from .common import SceneDraws, scene_draw_config
 from .transparent import TransparentPass
 
@@ -35,13 +36,15 @@ class ForwardDisplay:
 
     lavapipe (llvmpipe 15, 2 cores; the orbit job, fresh processes interleaved, CPU ms per frame and wall frames/s,
     docs/benchmarks.md, CPU adapters, sixth round): the tonemap pass and the HDR target's writes and reads are
-    saved. Empty pixels get the background through the attachment's clear: the tonemapped background (float64,
-    api/tonemap_cpu.py; the tonemap pass computes it in float32: at most one 8-bit level apart), or colour 0 and
-    alpha 0 for a transparent background, as the tonemap pass writes them."""
+    saved. Empty pixels get the background through the attachment's clear: the background as the HDR target
+    would hold it (rounded to its format), tonemapped (float64, api/tonemap_cpu.py; the tonemap pass computes it in
+    float32: at most one 8-bit level apart), or colour 0 and alpha 0 for a transparent background, as the tonemap
+    pass writes them."""
 
     format: str
     operator: str = "neutral"
     transparent: bool = False
+    hdr_format: str = DEFAULT_HDR_FORMAT  # the HDR target this pass stands in for (its rounding of the background)
 
     def defines(self) -> dict:
         d = {"DISPLAY_OUT": 1, "TONEMAP_OP": TONEMAPS.index(self.operator)}
@@ -54,7 +57,10 @@ class ForwardDisplay:
         whose clear the GPU encodes)."""
         if self.transparent:
             return (0.0, 0.0, 0.0, 0.0)
-        c = tonemap(np.asarray(background, np.float64), 0.0, self.operator)
+        stored = np.float16 if self.hdr_format == "rgba16float" else np.float32
+        with np.errstate(over="ignore"):  # (past f16's range: Inf, which the tonemap clamps as the GPU's does)
+            c = np.asarray(background, np.float64).astype(stored).astype(np.float64)
+        c = tonemap(c, 0.0, self.operator)
         c = c if is_srgb(self.format) else linear_to_srgb(c)
         return (*(float(x) for x in c), 1.0)
 
