@@ -55,6 +55,10 @@ class Texture:
         self.label = label
         self.uid = next(_ids)
         self._views = {}
+        # A copy of layer 0 / mip 0 already riding in the submission that last wrote it (the renderer's read-ahead,
+        # render/read_ahead.py): a callable giving its pixels, taken by the next read(); writers clear it.
+        self.pending_read = None
+        self.reads = 0  # read() calls so far (what the read-ahead predicts from)
         with device.guard(f"create texture {label!r}"):
             self.wgpu = device.wgpu.create_texture(
                 label=label, size=(self.width, self.height, layers), format=format, usage=usage,
@@ -97,6 +101,7 @@ class Texture:
 
     def upload(self, array, layer: int = 0, mip: int = 0):
         """Write ``array`` (H, W[, C]) into one mip of one layer; dtype must match the format."""
+        self.pending_read = None  # (a copy made before this write would be stale)
         bpp, dtype, channels = format_info(self.format)
         w, h = mip_size(self.width, self.height, mip)
         data = np.ascontiguousarray(array)
@@ -115,6 +120,7 @@ class Texture:
 
     def upload_layers(self, array, mip: int = 0):
         """Write every layer of one mip from ``array`` (layers, H, W, C) in one copy (cube levels)."""
+        self.pending_read = None
         bpp, dtype, channels = format_info(self.format)
         w, h = mip_size(self.width, self.height, mip)
         data = np.ascontiguousarray(array, dtype=dtype)
@@ -130,6 +136,10 @@ class Texture:
         """Read one mip of one layer back to numpy (blocking), shape (H, W[, C])."""
         if not (0 <= layer < self.layers and 0 <= mip < self.mips):
             raise GpuError(f"texture {self.label!r}: layer {layer} / mip {mip} out of range")
+        self.reads += 1
+        pending, self.pending_read = self.pending_read, None
+        if pending is not None and layer == 0 and mip == 0:
+            return pending()
         return read_texture(self.device, self.wgpu, layer, mip)
 
     def destroy(self):

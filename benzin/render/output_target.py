@@ -52,5 +52,6 @@ class OutputTarget:
 
     def release(self):
         if self.offscreen is not None:
+            self.offscreen.pending_read = None  # (the read-ahead's copy lives in the renderer's ring, released too)
             self.offscreen.destroy()
             self.offscreen = None

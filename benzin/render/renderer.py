@@ -37,6 +37,7 @@ from .hdr_format import checked_hdr_format
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
 from .forward_mode import AUTO_MAX_LIGHTS, resolve_geometry
+from .read_ahead import ReadAhead
 from .lighting_mode import (default_compute_tonemap, default_geometry_mode, default_lighting_mode, default_mip_filter,
                             default_texture_pins, default_vertex_fetch)
 from .raster import raster_mode
@@ -67,7 +68,8 @@ class Renderer:
         self.forward_fallback = None  # why this frame runs raster where "forward" was asked (forward_mode.py)
         self.keep_gbuffer = keep_gbuffer  # mark the G-buffer as graph outputs: never aliased, readable after a frame
         self.readback_depth = readback_depth  # staging buffers of render_async / render_many (frames in flight)
-        self.readback = None  # the ReadbackRing, made on the first render_async
+        self.readback = None  # the ReadbackRing, made on the first render_async (or read-ahead)
+        self.read_ahead = ReadAhead()
         self.cluster_stats = cluster_stats  # lights-per-pixel statistics each frame (cluster_statistics())
         self.plan = None
         self.features: FrameFeatures | None = None  # what the compiled plan was built for
@@ -179,7 +181,10 @@ class Renderer:
         None when the window was not drawable (minimised/occluded: the frame is skipped). The camera
         is only read: a perspective camera is drawn at the output's aspect ratio.
         """
-        return self._frame(world, camera, target, want_hdr, present, None, outputs)
+        read = self.read_ahead.plan(self, target, want_hdr, outputs)  # read_ahead.py: the copy in the frame
+        out = self._frame(world, camera, target, want_hdr, present, read, outputs)
+        self.read_ahead.attach(out, read)
+        return out
 
     def render_async(self, world, camera=None, outputs=("color",), want_hdr: bool = False):
         """Draw one offscreen frame and start reading ``outputs`` back; returns a ``FrameReadback``
@@ -225,6 +230,8 @@ class Renderer:
         if resolved is None:
             return None
         out_obj, out_format, out_storage = resolved
+        if isinstance(out_obj, Texture):
+            out_obj.pending_read = None  # this frame redraws it: a read-ahead copy of an earlier one is stale
         scene = self.scene
         # Shadows are planned every frame (camera or lights may have moved; the system caches what is still).
         size = self.internal_size  # (a property: computed once a frame)

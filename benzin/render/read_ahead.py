@@ -1,0 +1,47 @@
+"""Read-ahead for the ``render(world, camera).read()`` loop: the output's copy rides in the frame's own submission.
+
+``Texture.read()`` alone copies after the fact: its own encoder, staging buffer and submit, and a wait for the
+queue to reach them. A renderer whose offscreen output was read since its last frame predicts the next frame will
+be read too and records the copy into the frame's encoder (the ``render_async`` ring, gpu/readback.py); the
+texture's ``pending_read`` hands those pixels to the next ``read()``. A frame not read turns the prediction off
+again, so a loop that never reads pays for at most one unused copy. Every frame clears what an earlier one left on
+its output (``Renderer._frame``: those pixels would be stale), as do texture uploads. lavapipe, the orbit job at 256² (docs/benchmarks.md, CPU
+adapters, sixth round): the same as ``render_many`` with one frame in flight, 30.8 -> 32.7 frames/s.
+"""
+
+from __future__ import annotations
+
+from ..gpu.readback import ReadbackRing
+from ..gpu.texture import Texture
+from .frame_graph import OUTPUT
+
+
+class ReadAhead:
+    """The prediction of one renderer (``plan`` before a frame, ``attach`` after it)."""
+
+    def __init__(self):
+        self._seen = None  # (texture uid, its read count) after the last frame
+
+    def plan(self, renderer, target, want_hdr: bool, outputs) -> list | None:
+        """The ``read`` list for ``Renderer._frame`` (names, graph names) when the frame should carry the copy."""
+        tex = renderer.output_target.offscreen
+        if tex is None:
+            return None
+        seen, self._seen = self._seen, (tex.uid, tex.reads)
+        if target is not None or want_hdr or outputs is not None or seen is None:
+            return None
+        if seen[0] != tex.uid or tex.reads == seen[1]:  # a new texture, or no read since the last frame
+            return None
+        if renderer.readback is None:
+            renderer.readback = ReadbackRing(renderer.device, renderer.readback_depth, "frame readback")
+        return [("color",), (OUTPUT,)]
+
+    def attach(self, out, read) -> None:
+        """Hand the frame's copy to its output texture (``read`` after ``_frame`` appended the ticket)."""
+        if not isinstance(out, Texture):  # a window's frame, or none drawn
+            self._seen = None
+            return
+        if read is not None and len(read) > 2:
+            ticket = read[2]
+            out.pending_read = lambda: ticket.result()["color"]
+        self._seen = (out.uid, out.reads)
