@@ -66,6 +66,9 @@ class Device:
         self.info = adapter_summary(adapter)
         self.lost_reason = None
         self._managers = {}
+        # Frames benzin's renderers submitted on this device: a frame's read-ahead copy stands for its output only
+        # until the next one (which may draw into the same texture; render/read_ahead.py).
+        self.frame_submissions = 0
 
     # --- creation ----------------------------------------------------------------------------
     @classmethod

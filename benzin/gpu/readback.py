@@ -4,10 +4,10 @@ the renderer's frames).
 ``read_texture`` is the blocking read of one texture (its own submit and wait). ``ReadbackRing`` is
 the frame path: copies recorded into the frame's own encoder, a ring of mappable staging buffers,
 ``map_async`` after the submit, so the GPU renders frames N+1..N+depth while Python reads frame N
-(``Renderer.render_async`` / ``render_many``). Either way the copy goes through a buffer whose rows
-are padded to WebGPU's 256-byte ``bytes_per_row`` rule; the padding is stripped on the CPU, so any
-width works. Depth formats copy their depth aspect (on GL, which cannot copy depth to buffers,
-``read_texture`` loads it with a compute shader: depth_readback.py).
+(``Renderer.render_async`` / ``render_many``, and the read-ahead of ``render().read()`` loops). Either way
+the copy goes through a buffer whose rows are padded to WebGPU's 256-byte ``bytes_per_row`` rule; the
+padding is stripped on the CPU, so any width works. Depth formats copy their depth aspect (on GL, which
+cannot copy depth to buffers, ``read_texture`` loads it with a compute shader: depth_readback.py).
 """
 
 from __future__ import annotations

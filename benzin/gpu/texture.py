@@ -55,8 +55,9 @@ class Texture:
         self.label = label
         self.uid = next(_ids)
         self._views = {}
-        # A copy of layer 0 / mip 0 already riding in the submission that last wrote it (the renderer's read-ahead,
-        # render/read_ahead.py): a callable giving its pixels, taken by the next read(); writers clear it.
+        # A copy of layer 0 / mip 0 already riding in the frame that drew it (the renderer's read-ahead,
+        # render/read_ahead.py): a callable giving its pixels, or None once a later frame was submitted; taken by
+        # the next read(). Uploads clear it; code writing the texture outside benzin's frames must set it to None.
         self.pending_read = None
         self.reads = 0  # read() calls so far (what the read-ahead predicts from)
         with device.guard(f"create texture {label!r}"):
@@ -138,11 +139,11 @@ class Texture:
             raise GpuError(f"texture {self.label!r}: layer {layer} / mip {mip} out of range")
         self.reads += 1
         pending, self.pending_read = self.pending_read, None
-        if pending is not None and layer == 0 and mip == 0:
-            return pending()
-        return read_texture(self.device, self.wgpu, layer, mip)
+        px = pending() if pending is not None and layer == 0 and mip == 0 else None
+        return px if px is not None else read_texture(self.device, self.wgpu, layer, mip)
 
     def destroy(self):
+        self.pending_read = None
         self._views.clear()
         self.wgpu.destroy()
 

@@ -3,10 +3,13 @@
 ``Texture.read()`` alone copies after the fact: its own encoder, staging buffer and submit, and a wait for the
 queue to reach them. A renderer whose offscreen output was read since its last frame predicts the next frame will
 be read too and records the copy into the frame's encoder (the ``render_async`` ring, gpu/readback.py); the
-texture's ``pending_read`` hands those pixels to the next ``read()``. A frame not read turns the prediction off
-again, so a loop that never reads pays for at most one unused copy. Every frame clears what an earlier one left on
-its output (``Renderer._frame``: those pixels would be stale), as do texture uploads. lavapipe, the orbit job at 256² (docs/benchmarks.md, CPU
-adapters, sixth round): the same as ``render_many`` with one frame in flight, 30.8 -> 32.7 frames/s.
+texture's ``pending_read`` hands those pixels to the next ``read()``, which still waits for the frame's copy to
+land. A frame not read turns the prediction off again, so a loop that never reads pays for at most one unused copy
+(the ring drains it when it needs the slot). The copy stands for the texture only until benzin submits another
+frame on the device (``Device.frame_submissions``: that frame may draw into it, through any renderer or target);
+``read()`` then copies afresh. Only the plain call takes it: ``render(world, camera)`` into the offscreen output,
+no ``outputs``, no ``want_hdr``; read through ``Texture.read()``. lavapipe, the orbit job (docs/benchmarks.md,
+CPU adapters, sixth round): 256² 31.2 -> 32.7 frames/s, 640x360 21.0 -> 22.9.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ class ReadAhead:
         tex = renderer.output_target.offscreen
         if tex is None:
             return None
+        tex.pending_read = None  # (the frame about to be submitted would make it stale anyway)
         seen, self._seen = self._seen, (tex.uid, tex.reads)
         if target is not None or want_hdr or outputs is not None or seen is None:
             return None
@@ -38,10 +42,17 @@ class ReadAhead:
 
     def attach(self, out, read) -> None:
         """Hand the frame's copy to its output texture (``read`` after ``_frame`` appended the ticket)."""
-        if not isinstance(out, Texture):  # a window's frame, or none drawn
-            self._seen = None
+        if not isinstance(out, Texture):  # a window's or a raw texture's frame, or none drawn: plan's view stands
             return
         if read is not None and len(read) > 2:
-            ticket = read[2]
-            out.pending_read = lambda: ticket.result()["color"]
+            out.pending_read = _take(read[2], out.device, out.device.frame_submissions)
         self._seen = (out.uid, out.reads)
+
+
+def _take(ticket, device, stamp: int):
+    """The pending read of a frame's output: its pixels, or None once a later frame was submitted."""
+
+    def take():
+        return ticket.result()["color"] if device.frame_submissions == stamp else None
+
+    return take

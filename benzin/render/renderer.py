@@ -230,8 +230,6 @@ class Renderer:
         if resolved is None:
             return None
         out_obj, out_format, out_storage = resolved
-        if isinstance(out_obj, Texture):
-            out_obj.pending_read = None  # this frame redraws it: a read-ahead copy of an earlier one is stale
         scene = self.scene
         # Shadows are planned every frame (camera or lights may have moved; the system caches what is still).
         size = self.internal_size  # (a property: computed once a frame)
@@ -263,6 +261,7 @@ class Renderer:
                                                          readback_frames.textures(self.plan, read[0], read[1])))
                     commands.submit("graphics", resolve_timers=True)
                     submitted = True
+                    self.device.frame_submissions += 1
                 finally:
                     if not submitted and read is not None and len(read) > 2:
                         self.readback.abandon(read[2])

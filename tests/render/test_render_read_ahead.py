@@ -1,7 +1,8 @@
 """The read-ahead of ``render(...).read()`` loops (render/read_ahead.py): once a frame's output was read, the next
 frames carry the copy in their own submission and ``Texture.read()`` takes it. The pixels are always the frame's:
 checked against a fresh copy of the texture (``read_texture``) bit for bit, through a moving camera, a frame left
-unread, a ``render_async`` into the same texture, an upload, and a loop that stops reading."""
+unread, a ``render_async``, a raw-texture target and a second renderer drawing into the same texture, an upload,
+and a loop that stops reading."""
 
 import numpy as np
 import pytest
@@ -59,14 +60,26 @@ def test_unread_frames_async_frames_and_uploads_never_leave_stale_pixels(ref, co
     out = r.render(world, cams[1])  # predicted: carries a copy
     assert out.pending_read is not None
     out = r.render(world, cams[2])  # redrawn before that copy was taken: dropped; not predicted (frame 2 unread)
-    assert out.pending_read is None and np.array_equal(out.read(), _fresh(out))
+    assert out.pending_read is None and np.array_equal(out.read(), _fresh(out)) and len(counted) == 2
     out = r.render(world, cams[3])  # read again since the last frame: predicted
     assert out.pending_read is not None
-    r.render_async(world, cams[0]).result()  # draws into the same offscreen texture
-    assert out.pending_read is None and np.array_equal(out.read(), _fresh(out))
+    r.render_async(world, cams[0]).result()  # draws into the same offscreen texture: the copy is stale
+    assert np.array_equal(out.read(), _fresh(out)) and len(counted) == 3  # (a read of its own)
     out = r.render(world, cams[1])
     assert out.pending_read is not None
     assert np.array_equal(out.read(), _fresh(out)) and len(counted) == 3  # taken: no read of its own
+    # a later frame drawing into the same texture through its raw GPUTexture, or from another renderer: the copy
+    # no longer stands for it, read() copies afresh
+    out = r.render(world, cams[2])
+    assert out.pending_read is not None
+    r.render(world, cams[0], target=out.wgpu)
+    assert np.array_equal(out.read(), _fresh(out)) and len(counted) == 4
+    other = ref.renderer((32, 24), keep_gbuffer=False, ambient=0.9)
+    out = r.render(world, cams[1])
+    assert out.pending_read is not None
+    other.render(world, cams[3], target=out.wgpu)
+    assert np.array_equal(out.read(), _fresh(out)) and len(counted) == 5
+    other.close()
     # a loop that stops reading stops copying after one frame
     out = r.render(world, cams[2])
     assert out.pending_read is not None

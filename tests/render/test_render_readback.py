@@ -4,6 +4,8 @@ render_many) give exactly what a blocking read of each frame gives, in order, wi
 import copy
 
 import numpy as np
+
+from benzin.gpu.readback import read_texture
 import pytest
 
 from benzin.errors import ConfigError, GpuError
@@ -44,8 +46,8 @@ def test_render_many_equals_blocking_reads_in_order(ref):
     gl = _gl(r)  # GL copies no depth texture to a buffer: color alone there (and one clear error for depth)
     expected = []
     for c in cams:
-        out = r.render(world, c)
-        expected.append((out.read(), None if gl else r.plan.texture("depth").read()))
+        out = r.render(world, c)  # (read_texture: its own copy, not the read-ahead's ring under test here)
+        expected.append((read_texture(out.device, out.wgpu), None if gl else r.plan.texture("depth").read()))
     got = list(r.render_many(world, cams, outputs=("color",) if gl else ("color", "depth")))
     assert len(got) == len(cams)
     for i, ((color, depth), frame) in enumerate(zip(expected, got)):
@@ -60,7 +62,7 @@ def test_render_many_equals_blocking_reads_in_order(ref):
 def test_held_tickets_never_block_the_ring_and_read_back_in_any_order(ref):
     world, cams = _scene(ref)
     r = _renderer(keep_gbuffer=False, depth=2)
-    expected = [r.render(world, c).read() for c in cams]
+    expected = [(lambda t: read_texture(t.device, t.wgpu))(r.render(world, c)) for c in cams]
     tickets = [r.render_async(world, c, outputs="color") for c in cams]  # 6 frames through 2 staging buffers
     assert r.readback.depth == 2
     for i in reversed(range(len(cams))):
