@@ -97,7 +97,10 @@ def test_renderer_dropped_without_close_leaves_nothing_pending(no_cyclic_gc):
     for _ in range(6):
         one_frame()
     after = gpu_objects()[0]
-    assert after["Buffer"] <= before["Buffer"] and after["QuerySet"] <= before["QuerySet"], (before, after)
+    # The shared fence keeps a pool of slots as deep as the most frames ever in flight at once: under load (CI runs
+    # the GL suite beside the lavapipe one) that high-water mark can rise by one slot, 2 buffers, between the two
+    # counts; the pile-up this guards against added 2 buffers a frame, 12 over these 6.
+    assert after["Buffer"] <= before["Buffer"] + 2 and after["QuerySet"] <= before["QuerySet"], (before, after)
 
 
 @pytest.mark.gpu
