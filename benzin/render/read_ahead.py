@@ -14,9 +14,8 @@ CPU adapters, sixth round): 256² 31.2 -> 32.7 frames/s, 640x360 21.0 -> 22.9.
 
 from __future__ import annotations
 
-from ..gpu.readback import ReadbackRing
 from ..gpu.texture import Texture
-from .frame_graph import OUTPUT
+from . import readback_frames
 
 
 class ReadAhead:
@@ -36,16 +35,16 @@ class ReadAhead:
             return None
         if seen[0] != tex.uid or tex.reads == seen[1]:  # a new texture, or no read since the last frame
             return None
-        if renderer.readback is None:
-            renderer.readback = ReadbackRing(renderer.device, renderer.readback_depth, "frame readback")
-        return [("color",), (OUTPUT,)]
+        readback_frames.ring(renderer)
+        names, graph, _, _ = readback_frames.plan_names(readback_frames.COLOR)
+        return [names, graph]
 
     def attach(self, out, read) -> None:
         """Hand the frame's copy to its output texture (``read`` after ``_frame`` appended the ticket)."""
         if not isinstance(out, Texture):  # a window's or a raw texture's frame, or none drawn: plan's view stands
             return
         if read is not None and len(read) > 2:
-            out.pending_read = _take(read[2], out.device, out.device.frame_submissions)
+            out.pending_read = _take(read[2], out.device, out.device.frame_submissions)  # (the ticket _frame added)
         self._seen = (out.uid, out.reads)
 
 
@@ -53,6 +52,6 @@ def _take(ticket, device, stamp: int):
     """The pending read of a frame's output: its pixels, or None once a later frame was submitted."""
 
     def take():
-        return ticket.result()["color"] if device.frame_submissions == stamp else None
+        return ticket.result()[readback_frames.COLOR] if device.frame_submissions == stamp else None
 
     return take

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from ..errors import ConfigError, GpuError
 from ..gpu.formats import is_depth
+from ..gpu.readback import ReadbackRing
 from .frame_graph import HDR, OUTPUT
 
 COLOR = "color"
@@ -50,6 +51,14 @@ def textures(plan, names, graph_names) -> dict:
                            "(no depth-to-buffer copies); use Vulkan, or an output pass that writes it as color")
         out[name] = tex
     return out
+
+
+def ring(renderer) -> ReadbackRing:
+    """The renderer's read-back ring (``readback_depth`` staging buffers), made on first use (render_async,
+    render_many, the read-ahead of render().read() loops)."""
+    if renderer.readback is None:
+        renderer.readback = ReadbackRing(renderer.device, renderer.readback_depth, "frame readback")
+    return renderer.readback
 
 
 class FrameReadback:

@@ -15,7 +15,6 @@ from ..errors import ConfigError
 from ..gpu.commands import CommandList
 from ..gpu.device import default_device
 from ..gpu.queues import FramesInFlight
-from ..gpu.readback import ReadbackRing
 from ..gpu.texture import Texture
 from ..gpu.timers import GpuTimers
 from ..scene.components import Camera as CameraComponent
@@ -194,8 +193,7 @@ class Renderer:
         names, graph, hdr, gbuffer = readback_frames.plan_names(outputs)
         if gbuffer and not self.keep_gbuffer:
             self.keep_gbuffer = True  # the G-buffer must survive the frame to be copied
-        if self.readback is None:
-            self.readback = ReadbackRing(self.device, self.readback_depth, "frame readback")
+        readback_frames.ring(self)
         read = [names, graph]  # _frame appends the ring's ticket
         self._frame(world, camera, None, want_hdr or hdr, False, read)
         return readback_frames.FrameReadback(read[2], self.frame_index - 1)
