@@ -3,6 +3,8 @@
 //   BASE_COLOR_MAP METAL_ROUGH_MAP NORMAL_MAP TANGENTS OCCLUSION_MAP EMISSIVE ALPHA_MASK
 //   VERTEX_COLOR TEXTURE_TRANSFORM UV1 DOUBLE_SIDED UNLIT SAMPLER_STATE (a texture's glTF sampler is not
 //   repeat + trilinear: its wrap and filters emulated below) OCCLUSION_IN_MR (occlusion in metal-rough's R)
+// MATERIAL_WINDOW (a raster batch whose draws have one material): the material and its core slots' table
+//   entries come from the scene group's uniform window at the batch's row (passes/batch_material.py).
 #include "common_specular_aa.wgsl"
 // A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
 // flow, then every sample uses textureSampleGrad (trilinear through the pools; no anisotropic
@@ -61,8 +63,19 @@ fn sample_slot(id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     if (id == NO_TEXTURE) {
         return vec4<f32>(1.0);
     }
-    let c = sampled_coords(id, g, sampler_bits);
-    return sample_texture_grad(id, c.uv, c.ddx, c.ddy);
+    let e = bz_texture_table[id];
+    let c = sampled_coords(e, g, sampler_bits);
+    return sample_texture_grad_entry(e, c.uv, c.ddx, c.ddy);
+}
+
+// A core slot's index-table entry (pool slot, layer): with MATERIAL_WINDOW the batch's material window holds
+// it (passes/batch_material.py; a uniform read at a constant offset), else the table at the texture's id.
+fn core_entry(site: u32, id: u32) -> vec2<u32> {
+#ifdef MATERIAL_WINDOW
+    return material_window.entries[site].xy;
+#else
+    return bz_texture_table[id];
+#endif
 }
 
 // A core material slot's sample through its pinned call site (gpu/texture_pins.py: compiled against the one
@@ -72,18 +85,19 @@ fn sample_core(site: u32, id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     if (id == NO_TEXTURE) {
         return vec4<f32>(1.0);
     }
-    let c = sampled_coords(id, g, sampler_bits);
+    let e = core_entry(site, id);
+    let c = sampled_coords(e, g, sampler_bits);
     switch site {
-        case 0u: { return sample_texture_grad_pin0(id, c.uv, c.ddx, c.ddy); }
-        case 1u: { return sample_texture_grad_pin1(id, c.uv, c.ddx, c.ddy); }
-        case 2u: { return sample_texture_grad_pin2(id, c.uv, c.ddx, c.ddy); }
-        case 3u: { return sample_texture_grad_pin3(id, c.uv, c.ddx, c.ddy); }
-        default: { return sample_texture_grad_pin4(id, c.uv, c.ddx, c.ddy); }
+        case 0u: { return sample_texture_grad_pin0(e, c.uv, c.ddx, c.ddy); }
+        case 1u: { return sample_texture_grad_pin1(e, c.uv, c.ddx, c.ddy); }
+        case 2u: { return sample_texture_grad_pin2(e, c.uv, c.ddx, c.ddy); }
+        case 3u: { return sample_texture_grad_pin3(e, c.uv, c.ddx, c.ddy); }
+        default: { return sample_texture_grad_pin4(e, c.uv, c.ddx, c.ddy); }
     }
 }
 
-// The coordinates and gradients a slot's sample uses, after its glTF sampler state.
-fn sampled_coords(id: u32, g: UvGrad, sampler_bits: u32) -> UvGrad {
+// The coordinates and gradients a slot's sample uses, after its glTF sampler state (``e``: its table entry).
+fn sampled_coords(e: vec2<u32>, g: UvGrad, sampler_bits: u32) -> UvGrad {
     // One texture sample per slot, whatever the sampler state: the state only changes its coordinates and
     // gradients. CPU rasterizers (llvmpipe) pay for every sample in a shader's branches whether or not a
     // pixel takes them: three sample calls here (repeat, wrap emulated, nearest) made DamagedHelmet's
@@ -93,7 +107,7 @@ fn sampled_coords(id: u32, g: UvGrad, sampler_bits: u32) -> UvGrad {
     var ddy = g.ddy;
 #ifdef SAMPLER_STATE
     if (sampler_bits != 0u) {  // 0: repeat, trilinear, the pools' own sampler
-        let size = vec2<f32>(max(texture_size(id), vec2<u32>(1u)));
+        let size = vec2<f32>(max(texture_size_entry(e), vec2<u32>(1u)));
         let rho = max(length(g.ddx * size), length(g.ddy * size));  // mip-0 texels per pixel
         let no_mips = (sampler_bits & 32u) != 0u;
         // Keep the filter footprint off the far edge: one texel of the mip the gradients select
@@ -154,7 +168,11 @@ fn evaluate_material(in: VsOut, front: bool) -> MaterialSample {
 fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_dx: vec3<f32>, dp_dy: vec3<f32>,
                           dn_dx: vec3<f32>, dn_dy: vec3<f32>) -> MaterialSample {
     let d = draws[in.draw];
+#ifdef MATERIAL_WINDOW
+    let m = material_of_window(material_window);  // the batch's one material (passes/batch_material.py)
+#else
     let m = materials[d.material];
+#endif
 #ifdef UBER
     let double_sided = (m.textures1.z & MATERIAL_FLAG_DOUBLE_SIDED) != 0u;
     let has_normal_map = m.textures0.z != NO_TEXTURE;

@@ -59,6 +59,7 @@ class Slot:
     when: str = ""
     visibility: int = ALL_STAGES
     format_define: str = ""
+    dynamic: bool = False  # a buffer bound with a dynamic offset (set_bind_group's offsets, in slot order)
 
     def format_for(self, defines=()) -> str:
         if self.format_define and isinstance(defines, dict) and defines.get(self.format_define):
@@ -67,7 +68,7 @@ class Slot:
 
     def binding(self, index: int, defines=()) -> Binding:
         return Binding(index, self.kind, self.visibility, view_dimension=self.view_dimension,
-                       format=self.format_for(defines), access=self.access)
+                       format=self.format_for(defines), access=self.access, dynamic=self.dynamic)
 
     def wgsl(self, group: int, index: int) -> str:
         k, dim = self.kind, _DIMS[self.view_dimension]

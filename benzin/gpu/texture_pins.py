@@ -1,4 +1,4 @@
-"""Pinned texture call sites: ``sample_texture_grad_pin<k>``, a pool-table sample whose pool is fixed when the
+"""Pinned texture call sites: ``sample_texture_grad_pin<k>``, a pool sample whose pool is fixed when the
 pipeline is made (WGSL generated into the descriptor tables' include).
 
 ``sample_texture_grad(id, ...)`` switches over every pool the table may point at. A GPU takes one case (the
@@ -21,17 +21,18 @@ def pin_defines(pools) -> dict:
 
 def pinned_wgsl(max_pools: int, preprocessor: bool = True, sites: int = PIN_SITES) -> list:
     """Lines of WGSL defining ``sample_texture_grad_pin0 .. pin<sites-1>`` (without ``preprocessor``: plain
-    WGSL, every site the switch)."""
+    WGSL, every site the switch). Each takes the texture's table entry ``e`` = (pool slot, layer)."""
     out = []
     for k in range(sites):
         name = f"TEXTURE_PIN{k}"
-        head = f"fn sample_texture_grad_pin{k}(id: u32, uv: vec2<f32>, ddx: vec2<f32>, ddy: vec2<f32>) -> vec4<f32> {{"
+        head = (f"fn sample_texture_grad_pin{k}(e: vec2<u32>, uv: vec2<f32>, ddx: vec2<f32>, ddy: vec2<f32>)"
+                " -> vec4<f32> {")
         if not preprocessor:
-            out += [head, "    return sample_texture_grad(id, uv, ddx, ddy);", "}"]
+            out += [head, "    return sample_texture_grad_entry(e, uv, ddx, ddy);", "}"]
             continue
         out += [f"#ifndef {name}", f"#define {name} 0", "#endif", head]
         for i in range(max_pools):
             out += [f"#{'if' if i == 0 else 'elif'} {name} == {i + 1}",
-                    f"    return textureSampleGrad(bz_pool_{i}, bz_linear, uv, i32(bz_texture_table[id].y), ddx, ddy);"]
-        out += ["#else", "    return sample_texture_grad(id, uv, ddx, ddy);", "#endif", "}"]
+                    f"    return textureSampleGrad(bz_pool_{i}, bz_linear, uv, i32(e.y), ddx, ddy);"]
+        out += ["#else", "    return sample_texture_grad_entry(e, uv, ddx, ddy);", "#endif", "}"]
     return out

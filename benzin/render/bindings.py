@@ -23,7 +23,8 @@ from .hdr_format import DEFAULT_HDR_FORMAT
 # Frame constants and the view they are drawn from (a shadow pass binds a light's View instead).
 FRAME_GROUP = Group("frame", Slot("frame", "uniform", "Frame"), Slot("view", "uniform", "View"))
 # The geometry pool, the per-draw records and the materials (vertex pulling; indices for the
-# visibility-buffer passes, which pull them themselves).
+# visibility-buffer passes, which pull them themselves); with MATERIAL_WINDOW the one material of the batch
+# drawn (a dynamic offset into MaterialTable.window_buffer: passes/common.py bind_batch_material).
 SCENE_GROUP = Group(
     "scene",
     Slot("vertices", "read-only-storage", "array<Vertex>"),
@@ -31,7 +32,9 @@ SCENE_GROUP = Group(
     Slot("materials", "read-only-storage", "array<Material>"),
     Slot("indices", "read-only-storage", "array<u32>"),
     Slot("material_ext", "read-only-storage", "array<MaterialExt>"),  # one row per material (extensions)
+    Slot("material_window", "uniform", "MaterialWindow", when="MATERIAL_WINDOW", visibility=FRAGMENT, dynamic=True),
 )
+SCENE_GROUP_INDEX = 1  # the group index of SCENE_GROUP in every layout that has it (the window's rebinding)
 # The descriptor tables (bindless texture emulation): layout and WGSL come from the DescriptorManager.
 TEXTURE_TABLES = ExternalGroup("textures", "gen_textures.wgsl")
 TEXTURE_TABLES_INDEX = 2  # the group index every layout gives it (the generated WGSL is made for this index)
@@ -297,3 +300,4 @@ DEPTH_LINEAR_LAYOUT = ShaderLayout("depth_linear", FRAME_GROUP, DEPTH_LINEAR_GRO
 
 for _layout in (GEOMETRY_LAYOUT, FORWARD_LAYOUT, VIS_RESOLVE_LAYOUT, SHADOW_LAYOUT):
     assert _layout.index("textures") == TEXTURE_TABLES_INDEX, _layout.name
+    assert _layout.index("scene") == SCENE_GROUP_INDEX, _layout.name

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..gpu.buffer import UNIFORM, Buffer
 from .bindings import FRAME_GROUP, SCENE_GROUP
-from .gpu_structs import ENV_SH, FRAME, VIEW
+from .gpu_structs import ENV_SH, FRAME, MATERIAL_WINDOW, VIEW
 from .uniforms import view_eye
 
 UNIFORM_ALIGN = 256  # min-uniform-buffer-offset-alignment everywhere
@@ -37,7 +37,7 @@ class FrameState:
         self.env_sh_buffer = Buffer(device, ENV_SH.size, UNIFORM, "env sh")
         self.frame_group = FRAME_GROUP.bind(device, {"frame": self.frame_binding, "view": self.view_binding},
                                             label="frame")
-        self.scene_group = None
+        self.scene_group = self.scene_window_group = None
         self._scene_buffers = None
         self.settings = None
         self.env = None  # EnvironmentMaps or None
@@ -80,12 +80,16 @@ class FrameState:
             self.env_sh_buffer.write(sh)
             self._sh_written_for = env
         s = self.scene
+        windows = s.materials.windows.buffer
         buffers = (s.geometry.vertices, s.draw_buffer, s.materials.buffer, s.geometry.indices, s.materials.ext_buffer)
-        if self._scene_buffers is None or any(a is not b for a, b in zip(buffers, self._scene_buffers)):
-            self.scene_group = SCENE_GROUP.bind(self.device, dict(zip(
-                ("vertices", "draws", "materials", "indices", "material_ext"), buffers)),
-                                          label="scene")
-            self._scene_buffers = buffers
+        if self._scene_buffers is None or any(a is not b for a, b in zip(buffers + (windows,), self._scene_buffers)):
+            res = dict(zip(("vertices", "draws", "materials", "indices", "material_ext"), buffers))
+            self.scene_group = SCENE_GROUP.bind(self.device, res, label="scene")
+            # the same with one material's window (MATERIAL_WINDOW: a batch's row by dynamic offset)
+            res["material_window"] = windows.binding(0, MATERIAL_WINDOW.size)
+            self.scene_window_group = SCENE_GROUP.bind(self.device, res, {"MATERIAL_WINDOW"},
+                                                       label="scene + material window")
+            self._scene_buffers = buffers + (windows,)
 
     @property
     def textures_group(self):
@@ -99,4 +103,4 @@ class FrameState:
     def destroy(self):
         for b in (self.uniform_buffer, self.env_sh_buffer):
             b.destroy()
-        self.frame_group = self.scene_group = self._scene_buffers = None
+        self.frame_group = self.scene_group = self.scene_window_group = self._scene_buffers = None

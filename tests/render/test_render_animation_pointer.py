@@ -1,6 +1,8 @@
 """KHR_animation_pointer material values reach the screen: a quad whose baseColorFactor and emissiveFactor
 are animated renders, at t = 0.5, the same image (+-1/255) as the static quad with those factors set to
-the interpolated values; two entities at different times get their own material rows."""
+the interpolated values; two entities at different times get their own material rows. Their one batch then has
+two material rows and reads them per draw, while the still quads' batches read theirs through the material window
+(passes/batch_material.py): the comparison holds each path against the other, in the forward and G-buffer passes."""
 
 import warnings
 
@@ -38,12 +40,18 @@ def camera():
     return cam
 
 
-def shoot(world, ref, r=None):
-    r = r or ref.renderer((24, 24), keep_gbuffer=False, ambient=0.3, background=(0.0, 0.0, 0.0))
+def shoot(world, ref, r=None, geometry="auto"):
+    r = r or ref.renderer((24, 24), keep_gbuffer=False, ambient=0.3, background=(0.0, 0.0, 0.0), geometry=geometry)
     return r.render(world, camera()).read()[..., :3].astype(int), r
 
 
-def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path):
+def window_rows(r) -> list:
+    """Per batch, the material row its passes read through the window (None: per draw)."""
+    return [b.material_row for b in r.scene.batches]
+
+
+@pytest.mark.parametrize("geometry", ["forward", "raster"])
+def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path, geometry):
     model = quad_file(builder, tmp_path / "anim.gltf", rigs)
     world = World()
     left = world.create_entity(Transform(translation=np.array([-1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
@@ -52,7 +60,8 @@ def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path):
                                 ModelInstance(model))
     Animator(world, left).set_time(0.5)
     Animator(world, right).set_time(0.0)
-    got, r = shoot(world, ref)
+    got, r = shoot(world, ref, geometry=geometry)
+    assert window_rows(r) == [None]  # one batch, two poses' rows: read per draw
 
     half = [(a + b) / 2 for a, b in zip(RED, BLUE)]
     still_half = quad_file(type(builder)(), tmp_path / "half.gltf", rigs, animated=False, base=half,
@@ -63,7 +72,8 @@ def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path):
                                ModelInstance(still_half))
     expect_world.create_entity(Transform(translation=np.array([1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
                                ModelInstance(still_red))
-    expected, _ = shoot(expect_world, ref)
+    expected, r_still = shoot(expect_world, ref, geometry=geometry)
+    assert len(window_rows(r_still)) == 2 and None not in window_rows(r_still)  # through the window
     assert (expected.sum(-1) > 0).sum() > 60
     assert np.abs(got - expected).max() <= 1
     assert np.abs(expected[:, :12] - expected[:, 12:][:, ::-1]).max() > 20  # the two halves differ
@@ -71,6 +81,30 @@ def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path):
     Animator(world, right).set_time(1.0)  # one pose moved: only its rows are rewritten
     later, _ = shoot(world, ref, r)
     assert np.abs(later[:, :12] - got[:, :12]).max() <= 1 and np.abs(later[:, 12:] - got[:, 12:]).max() > 20
+
+
+@pytest.mark.parametrize("geometry", ["forward", "raster"])
+def test_one_posed_entity_reads_its_rows_through_the_window(ref, rigs, builder, tmp_path, geometry):
+    """One animated entity: its batch has one material row (its pose's), read through the window; a moved pose
+    rewrites that row's window too (MaterialTable.update_poses), so each time draws its own interpolated values."""
+    model = quad_file(builder, tmp_path / "anim.gltf", rigs)
+    world = World()
+    e = world.create_entity(Transform(), ModelInstance(model))
+    Animator(world, e).set_time(0.5)
+    got, r = shoot(world, ref, geometry=geometry)
+    assert len(window_rows(r)) == 1 and window_rows(r)[0] is not None
+    Animator(world, e).set_time(1.0)
+    later, _ = shoot(world, ref, r)
+    for t, image in ((0.5, got), (1.0, later)):
+        base = [a + t * (b - a) for a, b in zip(RED, BLUE)]
+        still = quad_file(type(builder)(), tmp_path / f"still{t}.gltf", rigs, animated=False, base=base,
+                          emissive=(0.0, 0.4 * t, 0.2 * t))
+        expect_world = World()
+        expect_world.create_entity(Transform(), ModelInstance(still))
+        expected, _ = shoot(expect_world, ref, geometry=geometry)
+        assert (expected.sum(-1) > 0).sum() > 60
+        assert np.abs(image - expected).max() <= 1, t
+    assert np.abs(later - got).max() > 20
 
 
 def test_file_light_follows_its_node_and_pointers(ref, rigs, builder, tmp_path):

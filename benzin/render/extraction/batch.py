@@ -28,6 +28,9 @@ class Batch:
     center: np.ndarray  # model-space centre of the primitive (for back-to-front sorting)
     transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
     mode: str = MODE_TRIANGLES  # "points" and "lines" are drawn by their own pass (passes/points_lines.py)
+    # the material row every draw of the batch has (its passes read it through the material window:
+    # passes/common.py bind_batch_material), None when its draws have several (poses animating materials)
+    material_row: int | None = None
 
     @property
     def triangles(self) -> bool:

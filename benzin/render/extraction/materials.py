@@ -23,6 +23,7 @@ from ...scene.model import DEFAULT_MATERIAL
 from ...workers import thread_map
 from ...scene.pose_pointers import animated_materials, posed_material
 from .material_ext import ext_record, ext_slot_srgb, ext_table
+from .material_window import MaterialWindows
 from .orm_pack import packed_key, packed_pixels
 from .texture_levels import texture_chain
 from ..gpu_structs import (
@@ -78,6 +79,7 @@ class MaterialTable:
         self.base = {}  # model uid -> index of its first material
         self.handles = {}  # model uid -> list of descriptor handles (freed with the model)
         self.buffer = None
+        self.windows = MaterialWindows(device, self.descriptors)  # the rows again, as uniform windows
         self._dirty = True
         self._models = {}  # model uid -> Model (the posed rows copy its materials)
         self._poses = {}  # id(pose) -> [pose, model uid, {material index: row offset in its block}, version]
@@ -235,6 +237,7 @@ class MaterialTable:
             if entry[0].version != entry[3]:
                 rec = np.stack(self._pose_records(key))
                 self.buffer.write(rec.view(np.uint8).reshape(-1), self._pose_base[key] * MATERIAL.size)
+                self.windows.write(rec, self._pose_base[key])
                 written += 1
         return written
 
@@ -271,6 +274,7 @@ class MaterialTable:
             self.ext_buffer.destroy()
         self.buffer = Buffer.from_array(self.device, table.view(np.uint8).reshape(-1), STORAGE, "materials")
         self.ext_buffer = Buffer.from_array(self.device, ext_table(self._ext_rows), STORAGE, "material extensions")
+        self.windows.upload(table)
         self._dirty = False
         return True
 

@@ -224,6 +224,9 @@ class SceneGPU:
         contiguous = len(r) > 0 and r[-1] - r[0] == len(r) - 1 and bool(np.all(np.diff(r) == 1))
         self._draw_rows = slice(int(r[0]), int(r[-1]) + 1) if contiguous else r
         self._draw_material = joined(mats, np.zeros(0, np.uint32))
+        for b in batches:  # the one material row of a batch's draws (the raster passes' material window), if one
+            m = self._draw_material[b.first_draw:b.first_draw + b.count]
+            b.material_row = int(m[0]) if len(m) and bool(np.all(m == m[0])) else None
         self._draw_base_vertex = joined(bases, np.zeros(0, np.uint32))
         self._draw_box = joined(boxes, np.zeros((0, 2, 3)))
         self._draw_size = joined(sizes, np.zeros(0, np.float32))
@@ -310,6 +313,7 @@ class SceneGPU:
             if b is not None:
                 b.destroy()
         self.draw_buffer = self.materials.buffer = self.materials.ext_buffer = None
+        self.materials.windows.destroy()
 
     # --- queries -----------------------------------------------------------------------------------
     @property

@@ -21,6 +21,7 @@ from ...gpu.texture_pins import pin_defines
 from ...scene.model import FEATURE_DOUBLE_SIDED
 from ..bindings import DEPTH_FORMAT, GBUFFER_GROUP, GEOMETRY_LAYOUT, TEXTURE_TABLES
 from ..vertex_fetch import with_vertex_fetch
+from .batch_material import MaterialBinder, with_material_window
 
 
 def draw_fullscreen(ctx, pipeline, groups, color_attachment, depth_attachment=None):
@@ -181,8 +182,10 @@ class SceneDraws:
     """
 
     def __init__(self, label: str, color_formats, depth_format: str, config, draw=draw_indexed, select=None,
-                 fetch: bool = False):
+                 fetch: bool = False, material_window: bool = False):
         self.label = label
+        # batches of one material read it through the scene group's window (passes/batch_material.py)
+        self.material_window = material_window
         # geometry_vertex.wgsl's pipelines: fed by vertex buffers where the scene asks (SceneGPU.vertex_fetch)
         self.fetch = fetch
         self.fetching = False  # whether the bundle recorded last binds the vertex buffers (describe() says it)
@@ -201,6 +204,8 @@ class SceneDraws:
         scene = state.scene
         fetch = self.fetch and scene.vertex_fetch
         key = (scene.structure_version, *map(id, groups), id(scene.geometry.indices), fetch)
+        if self.material_window:  # (offsets into it are recorded in the bundle)
+            key += (id(state.scene_window_group),)
         if fetch:  # the bundle binds these two buffers itself
             key += (id(scene.geometry.vertices), id(scene.draw_buffer))
         if key == self._key:
@@ -220,12 +225,17 @@ class SceneDraws:
         configs = [with_texture_cases(make_config(batch, layout), state, textures) for batch in batches]
         if fetch:
             configs = [with_vertex_fetch(c) for c in configs]
+        if self.material_window:
+            configs = [with_material_window(c, b) for c, b in zip(configs, batches)]
         device.pipelines.prefetch(configs)  # every permutation compiled at once, in parallel
+        binder = MaterialBinder(enc, state)
         for batch, config in zip(batches, configs):
             pipe = device.pipelines.get(config)
             if pipe is not current:
                 enc.set_pipeline(pipe)
                 current = pipe
+            if self.material_window:
+                binder.bind(batch)
             self.draw(enc, batch)
         with device.guard(f"record {self.label} bundle"):
             self._bundle = enc.finish()

@@ -82,7 +82,8 @@ class ForwardOpaquePass(TransparentPass):
             self.defines.update(display.defines())
         self.target_format = display.format if display else hdr_format
         self._clear = None  # (background, its display value): computed again only when the background changes
-        self.draws = SceneDraws("forward", (self.target_format,), DEPTH_FORMAT, self.config, fetch=True)
+        self.draws = SceneDraws("forward", (self.target_format,), DEPTH_FORMAT, self.config, fetch=True,
+                                material_window=True)
 
     @property
     def bundle_recordings(self) -> int:

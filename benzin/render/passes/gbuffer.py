@@ -46,7 +46,8 @@ class GBufferPass:
         ids = {"IDS_TARGET": 1, "GB_IDS_LOCATION": len(gbuffer.formats)} if gbuffer.ids else {}
         self.defines = {**gbuffer.define_dict, **ids}
         formats = [f for _, f in gbuffer.formats] + ([IDS_FORMAT] if gbuffer.ids else [])
-        self.draws = SceneDraws("gbuffer", formats, DEPTH_FORMAT, self.pipeline_config, fetch=True)
+        self.draws = SceneDraws("gbuffer", formats, DEPTH_FORMAT, self.pipeline_config, fetch=True,
+                                material_window=True)
 
     @property
     def bundle_recordings(self) -> int:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from ...gpu.pipelines import ColorTarget, defines_tuple
 from ..bindings import FORWARD_LAYOUT, LIGHTS_ENV_GROUP
 from ..hdr_format import hdr_defines
+from .batch_material import MaterialBinder, with_material_window
 from .common import draw_indexed, scene_draw_config
 from ...scene.model import EXT_FEATURES, FEATURE_SHEEN
 from .gbuffer import material_defines, shade_ext_defines
@@ -70,10 +71,10 @@ class TransparentPass:
                                      self.defines, label="transparent lights+env")
 
     def _pipeline(self, device, batch, layout):
-        key = (batch.features, batch.mirrored)
+        key = (batch.features, batch.mirrored, batch.material_row is None)
         pipe = self._configs.get(key)
         if pipe is None:
-            pipe = self._configs[key] = device.pipelines.get(self.config(batch, layout))
+            pipe = self._configs[key] = device.pipelines.get(with_material_window(self.config(batch, layout), batch))
         return pipe
 
     def batches(self, scene, state):
@@ -86,7 +87,9 @@ class TransparentPass:
         for i, g in enumerate((state.frame_group, state.scene_group, state.textures_group, lights_env)):
             rp.set_bind_group(i, g)
         rp.set_index_buffer(scene.geometry.indices.wgpu, "uint32")
+        binder = MaterialBinder(rp, state)
         for batch in self.batches(scene, state):
             rp.set_pipeline(self._pipeline(state.device, batch, state.textures_layout))
+            binder.bind(batch)
             draw_indexed(rp, batch)
         rp.end()

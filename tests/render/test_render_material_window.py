@@ -1,0 +1,65 @@
+"""The material window (extraction/material_window.py, passes/batch_material.py): each window row holds its material
+row's bytes at the Material offsets and the index-table entries (pool slot, layer) of its five core slots, rows
+one uniform offset alignment apart; batches of one material are drawn through it (MATERIAL_WINDOW in their
+pipelines). The images of both paths are compared in test_render_animation_pointer.py."""
+
+import numpy as np
+import pytest
+
+from benzin.render.gpu_structs import MATERIAL, MATERIAL_WINDOW, NO_TEXTURE
+from benzin.scene import ModelInstance, OrthographicCamera, Transform, World
+from benzin.scene.model import Image, Material, Mesh, MeshInstance, Model, Primitive, TextureRef
+
+pytestmark = pytest.mark.gpu
+
+
+def textured_quad(name: str, side: int, colour) -> Model:
+    """A quad whose base colour is a side x side texture (its pool: that size) and whose emissive one is 4x4."""
+    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
+    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
+                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)),
+                     texcoord0=np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32), material=0)
+    base = np.zeros((side, side, 4), np.uint8)
+    base[...] = (*colour, 255)
+    glow = np.full((4, 4, 4), 40, np.uint8)
+    mat = Material(base_color_texture=TextureRef(image=0), emissive_texture=TextureRef(image=1),
+                   emissive_factor=(1.0, 1.0, 1.0))
+    return Model(path=name, meshes=[Mesh("q", [prim])], materials=[mat],
+                 images=[Image("base", base), Image("glow", glow)], instances=[MeshInstance(0, np.eye(4))])
+
+
+def test_window_rows_hold_the_material_and_its_texture_entries(ref):
+    r = ref.renderer((8, 8), keep_gbuffer=False)
+    world = World()
+    for i, (side, colour) in enumerate([(8, (200, 0, 0)), (8, (0, 200, 0)), (16, (0, 0, 200))]):
+        world.create_entity(Transform(translation=np.array([3.0 * i, 0.0, 0.0])),
+                            ModelInstance(textured_quad(f"q{i}", side, colour)))
+    cam = OrthographicCamera(2.0, 2.0, 0.05, 10.0)
+    cam.look_at((0.0, 0.0, 3.0), (0.0, 0.0, 0.0))
+    r.render(world, cam).read()
+
+    table, windows = r.scene.materials, r.scene.materials.windows
+    records = np.stack(table._records)
+    align = int(r.device.wgpu.limits.get("min-uniform-buffer-offset-alignment", 256))
+    assert windows.stride % align == 0 and windows.stride >= MATERIAL_WINDOW.size
+    rows = windows.rows(records)
+    assert rows.shape == (len(records), windows.stride)
+    raw = records.view(np.uint8).reshape(len(records), MATERIAL.size)
+    assert np.array_equal(rows[:, :MATERIAL.size], raw)  # the Material fields at their own offsets
+    entries = rows[:, :MATERIAL_WINDOW.size].copy().view(MATERIAL_WINDOW.dtype)["entries"].reshape(-1, 5, 4)
+    seen = set()
+    for rec, ent in zip(records, entries):
+        ids = list(rec["textures0"]) + [rec["textures1"][0]]
+        for tid, e in zip(ids, ent):
+            want = (NO_TEXTURE, 0) if tid == NO_TEXTURE else table.descriptors.entry(tid)
+            assert tuple(int(x) for x in e[:2]) == want
+            if tid != NO_TEXTURE:
+                seen.add(want)
+    # the cases the window must tell apart: two pools, two layers of one pool
+    assert len({p for p, _ in seen}) >= 2 and len({(p, la) for p, la in seen if p == min(seen)[0]}) >= 2
+
+    assert all(b.material_row is not None for b in r.scene.batches)
+    drawn = [b.material_row for b in r.scene.batches]
+    assert sorted(drawn) == sorted(set(drawn)) and 0 not in drawn  # each quad its own row, none the default
+    windowed = [c for c in r.device.pipelines.configs() if dict(c.defines).get("MATERIAL_WINDOW")]
+    assert windowed, "no pipeline reads the material window"
