@@ -9,6 +9,7 @@ import pytest
 from benzin.render.gpu_structs import MATERIAL, MATERIAL_WINDOW, NO_TEXTURE
 from benzin.scene import ModelInstance, OrthographicCamera, Transform, World
 from benzin.scene.model import Image, Material, Mesh, MeshInstance, Model, Primitive, TextureRef
+from benzin.scene.primitives import model_from_primitives, quad
 
 pytestmark = pytest.mark.gpu
 
@@ -31,7 +32,7 @@ def textured_quad(name: str, side: int, colour) -> Model:
 def test_window_rows_hold_the_material_and_its_texture_entries(ref):
     r = ref.renderer((8, 8), keep_gbuffer=False)
     world = World()
-    for i, (side, colour) in enumerate([(8, (200, 0, 0)), (8, (0, 200, 0)), (16, (0, 0, 200))]):
+    for i, (side, colour) in enumerate([(4, (200, 0, 0)), (4, (0, 200, 0)), (64, (0, 0, 200))]):  # (GL: 8 pools)
         world.create_entity(Transform(translation=np.array([3.0 * i, 0.0, 0.0])),
                             ModelInstance(textured_quad(f"q{i}", side, colour)))
     cam = OrthographicCamera(2.0, 2.0, 0.05, 10.0)
@@ -63,3 +64,20 @@ def test_window_rows_hold_the_material_and_its_texture_entries(ref):
     assert sorted(drawn) == sorted(set(drawn)) and 0 not in drawn  # each quad its own row, none the default
     windowed = [c for c in r.device.pipelines.configs() if dict(c.defines).get("MATERIAL_WINDOW")]
     assert windowed, "no pipeline reads the material window"
+
+
+def test_a_material_index_past_the_models_materials_draws_the_default_row(ref):
+    """``Model.material_for`` gives such a primitive the default material: its draws read row 0 too (they read the
+    row after the model's first, another model's or none, and a window there is past the buffer)."""
+    images = []
+    for index in (-1, 3):
+        prim = quad(2.0, plane="xy")
+        prim.material = index
+        world = World()
+        world.create_entity(Transform(), ModelInstance(model_from_primitives([prim])))
+        r = ref.renderer((16, 16), keep_gbuffer=False, ambient=0.5)
+        cam = OrthographicCamera(2.0, 2.0, 0.05, 10.0)
+        cam.look_at((0.0, 0.0, 3.0), (0.0, 0.0, 0.0))
+        images.append(r.render(world, cam).read()[..., :3].astype(int))
+        assert [b.material_row for b in r.scene.batches] == [0]
+    assert images[0].max() > 20 and np.array_equal(images[0], images[1])

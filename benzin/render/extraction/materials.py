@@ -193,8 +193,9 @@ class MaterialTable:
 
     def index_of(self, uid, material_index: int, pose=None) -> int:
         """Row of a model's material in the GPU table (0 = the default material); ``pose``'s own row when
-        it animates that material."""
-        if material_index < 0:
+        it animates that material. An index past the model's materials is the default row too, as
+        ``Model.material_for`` gives the default material for it (it read another model's row, or past the table)."""
+        if material_index < 0 or material_index >= len(self._model_records.get(uid, ())):
             return 0
         entry = self._poses.get(id(pose)) if pose is not None else None
         if entry is not None and material_index in entry[2]:

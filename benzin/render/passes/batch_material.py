@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from ...errors import GpuError
 from ..bindings import SCENE_GROUP, SCENE_GROUP_INDEX
 
 _PLAIN = -1  # the plain scene group is bound (no window)
@@ -43,6 +44,10 @@ class MaterialBinder:
         if row == _PLAIN:
             self.encoder.set_bind_group(SCENE_GROUP_INDEX, self.state.scene_group)
         else:
-            offset = self.state.scene.materials.windows.offset(row)
+            windows = self.state.scene.materials.windows
+            offset = windows.offset(row)
+            if offset + windows.stride > windows.buffer.size:  # wgpu aborts the process on it at the bundle's finish
+                raise GpuError(f"material window: row {row} is past the {windows.buffer.size // windows.stride} "
+                               "rows of the material table")
             self.encoder.set_bind_group(SCENE_GROUP_INDEX, self.state.scene_window_group, [offset])
         self.bound = row
