@@ -15,7 +15,7 @@ from ..render.bindings import DEPTH_FORMAT, FRAME_GROUP, SCENE_GROUP, TEXTURE_TA
 from ..render.extraction.geometry import pack_vertices
 from ..render.extraction.batch import Batch
 from ..render.camera_relative import split_hi_lo
-from ..render.gpu_structs import DRAW, FRAME, MATERIAL, VIEW
+from ..render.gpu_structs import DRAW, FRAME, MATERIAL, MATERIAL_EXT, VIEW
 from ..render.passes.common import scene_draw_config
 from ..render.raster import ComputeRasterizer, RasterBatches, RasterTargets
 from ..render.raster.compare import decode_cells, difference
@@ -59,8 +59,10 @@ def run_direct_instances(device, count: int, size, frames: int = 30) -> dict:
     bufs = [Buffer.from_array(device, verts, STORAGE, "bench vertices"),
             Buffer.from_array(device, draws, STORAGE, "bench draws"),
             Buffer.from_array(device, MATERIAL.zeros(1), STORAGE, "bench materials"),
-            Buffer.from_array(device, idx, STORAGE | INDEX, "bench indices")]
-    scene_group = SCENE_GROUP.bind(device, dict(zip(("vertices", "draws", "materials", "indices"), bufs)))
+            Buffer.from_array(device, idx, STORAGE | INDEX, "bench indices"),
+            Buffer.from_array(device, MATERIAL_EXT.zeros(1), STORAGE, "bench material extensions")]
+    scene_group = SCENE_GROUP.bind(device, dict(zip(("vertices", "draws", "materials", "indices", "material_ext"),
+                                                    bufs)))
     frame, view = Buffer(device, FRAME.size, UNIFORM, "bench frame"), Buffer(device, VIEW.size, UNIFORM, "bench view")
     view.write(camera_view(cam, size))
     frame_group = FRAME_GROUP.bind(device, {"frame": frame, "view": view})

@@ -24,7 +24,7 @@ from .hdr_format import DEFAULT_HDR_FORMAT
 FRAME_GROUP = Group("frame", Slot("frame", "uniform", "Frame"), Slot("view", "uniform", "View"))
 # The geometry pool, the per-draw records and the materials (vertex pulling; indices for the
 # visibility-buffer passes, which pull them themselves); with MATERIAL_WINDOW the one material of the batch
-# drawn (a dynamic offset into MaterialTable.window_buffer: passes/common.py bind_batch_material).
+# drawn (a dynamic offset into MaterialTable.windows.buffer: passes/batch_material.py MaterialBinder).
 SCENE_GROUP = Group(
     "scene",
     Slot("vertices", "read-only-storage", "array<Vertex>"),

@@ -17,12 +17,12 @@ QUAD = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
 RED, BLUE = [0.9, 0.1, 0.1, 1.0], [0.1, 0.2, 0.9, 1.0]
 
 
-def quad_file(b, path, rigs, animated=True, base=RED, emissive=(0.0, 0.0, 0.0)):
+def quad_file(b, path, rigs, animated=True, base=RED, emissive=(0.0, 0.0, 0.0), alpha_mode="OPAQUE"):
     b.triangle_mesh(positions=QUAD, indices=[0, 1, 2, 0, 2, 3], NORMAL=np.tile(np.float32([0, 0, 1]), (4, 1)),
                     material=0)
     b.add("materials", {"pbrMetallicRoughness": {"baseColorFactor": list(base), "metallicFactor": 0.0,
                                                  "roughnessFactor": 0.6},
-                        "emissiveFactor": list(emissive)})
+                        "emissiveFactor": list(emissive), "alphaMode": alpha_mode})
     b.node(mesh=0)
     if animated:
         rigs.add_animation(b, [
@@ -50,9 +50,10 @@ def window_rows(r) -> list:
     return [b.material_row for b in r.scene.batches]
 
 
-@pytest.mark.parametrize("geometry", ["forward", "raster"])
-def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path, geometry):
-    model = quad_file(builder, tmp_path / "anim.gltf", rigs)
+@pytest.mark.parametrize("geometry, alpha_mode", [("forward", "OPAQUE"), ("raster", "OPAQUE"), ("auto", "BLEND")])
+def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path, geometry, alpha_mode):
+    """(BLEND, alpha 1: the same colours drawn by the transparent pass.)"""
+    model = quad_file(builder, tmp_path / "anim.gltf", rigs, alpha_mode=alpha_mode)
     world = World()
     left = world.create_entity(Transform(translation=np.array([-1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
                                ModelInstance(model))
@@ -62,11 +63,12 @@ def test_material_pointer_values_are_drawn(ref, rigs, builder, tmp_path, geometr
     Animator(world, right).set_time(0.0)
     got, r = shoot(world, ref, geometry=geometry)
     assert window_rows(r) == [None]  # one batch, two poses' rows: read per draw
+    assert [b.blend for b in r.scene.batches] == [alpha_mode == "BLEND"]
 
     half = [(a + b) / 2 for a, b in zip(RED, BLUE)]
     still_half = quad_file(type(builder)(), tmp_path / "half.gltf", rigs, animated=False, base=half,
-                           emissive=(0.0, 0.2, 0.1))
-    still_red = quad_file(type(builder)(), tmp_path / "red.gltf", rigs, animated=False, base=RED)
+                           emissive=(0.0, 0.2, 0.1), alpha_mode=alpha_mode)
+    still_red = quad_file(type(builder)(), tmp_path / "red.gltf", rigs, animated=False, base=RED, alpha_mode=alpha_mode)
     expect_world = World()
     expect_world.create_entity(Transform(translation=np.array([-1.1, 0.0, 0.0]), scale=np.full(3, 0.5)),
                                ModelInstance(still_half))

@@ -43,28 +43,22 @@ def test_window_rows_hold_the_material_and_its_texture_entries(ref):
     records = np.stack(table._records)
     align = int(r.device.wgpu.limits.get("min-uniform-buffer-offset-alignment", 256))
     assert windows.stride % align == 0 and windows.stride >= MATERIAL_WINDOW.size
-    rows = windows.rows(records)
-    assert rows.shape == (len(records), windows.stride)
+    rows = windows.buffer.read().reshape(-1, windows.stride)  # what the GPU reads
+    assert len(rows) == len(records)
     raw = records.view(np.uint8).reshape(len(records), MATERIAL.size)
     assert np.array_equal(rows[:, :MATERIAL.size], raw)  # the Material fields at their own offsets
     entries = rows[:, :MATERIAL_WINDOW.size].copy().view(MATERIAL_WINDOW.dtype)["entries"].reshape(-1, 5, 4)
-    seen = set()
+    where = {h.id: (h.pool, h.layer) for hs in table.handles.values() for h in hs}  # where each texture went
     for rec, ent in zip(records, entries):
         ids = list(rec["textures0"]) + [rec["textures1"][0]]
         for tid, e in zip(ids, ent):
-            want = (NO_TEXTURE, 0) if tid == NO_TEXTURE else table.descriptors.entry(tid)
-            assert tuple(int(x) for x in e[:2]) == want
-            if tid != NO_TEXTURE:
-                seen.add(want)
-    # the cases the window must tell apart: two pools, two layers of one pool
-    assert len({p for p, _ in seen}) >= 2 and len({(p, la) for p, la in seen if p == min(seen)[0]}) >= 2
+            assert tuple(int(x) for x in e[:2]) == ((NO_TEXTURE, 0) if tid == NO_TEXTURE else where[tid])
+    # the cases the window must tell apart: the two 4x4 bases in two layers of one pool, the 64x64 in another
+    bases = [where[int(rec["textures0"][0])] for rec in records[1:]]
+    assert bases[0][0] == bases[1][0] and bases[0][1] != bases[1][1] and bases[2][0] != bases[0][0]
 
-    assert all(b.material_row is not None for b in r.scene.batches)
     drawn = [b.material_row for b in r.scene.batches]
-    assert sorted(drawn) == sorted(set(drawn)) and 0 not in drawn  # each quad its own row, none the default
-    windowed = [c for c in r.device.pipelines.configs() if dict(c.defines).get("MATERIAL_WINDOW")]
-    assert windowed, "no pipeline reads the material window"
-
+    assert None not in drawn and sorted(drawn) == [1, 2, 3]  # each quad through its own row's window
 
 def test_a_material_index_past_the_models_materials_draws_the_default_row(ref):
     """``Model.material_for`` gives such a primitive the default material: its draws read row 0 too (they read the

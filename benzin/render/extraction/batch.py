@@ -29,7 +29,7 @@ class Batch:
     transmission: bool = False  # KHR_materials_transmission: drawn by the transmission pass, not the G-buffer
     mode: str = MODE_TRIANGLES  # "points" and "lines" are drawn by their own pass (passes/points_lines.py)
     # the material row every draw of the batch has (its passes read it through the material window:
-    # passes/common.py bind_batch_material), None when its draws have several (poses animating materials)
+    # passes/batch_material.py), None when its draws have several (entities whose poses animate materials)
     material_row: int | None = None
 
     @property

@@ -1,7 +1,7 @@
 """The material table's window buffer: every material row again as a MATERIAL_WINDOW uniform record.
 
 A raster batch whose draws all have one material (``Batch.material_row``) binds its row through a dynamic
-offset (passes/common.py ``bind_batch_material``) and its fragment shader reads the material from there
+offset (passes/batch_material.py ``MaterialBinder``) and its fragment shader reads the material from there
 (MATERIAL_WINDOW, wgsl/geometry_material.wgsl) instead of ``materials[draws[draw].material]``, with the
 index-table entries (pool slot, layer) of its five core texture slots resolved here, so no storage buffer is
 read per fragment. On llvmpipe (Mesa 22.3) every storage-buffer read of a fragment shader is a loop over the

@@ -4,9 +4,9 @@ A batch whose draws all have one material row (``Batch.material_row``) is drawn 
 permutation and the scene group's window variant bound at that row's offset: its fragment shader reads the
 material (and its core textures' table entries) as uniforms at constant offsets, not through
 ``materials[draws[draw].material]`` (extraction/material_window.py says why: llvmpipe). A batch whose draws
-have several rows (poses animating materials) keeps the plain group and the per-draw read. The passes that
-evaluate materials per fragment in a raster pass use this: the G-buffer, forward opaque, BLEND and
-transmission passes.
+have several rows (entities sharing it whose poses animate materials) keeps the plain group and the per-draw
+read. The G-buffer, forward opaque, BLEND and transmission passes draw through it; the points-and-lines pass, the
+shadow and visibility passes and the compute paths do not (they bind the plain group and read per draw).
 """
 
 from __future__ import annotations

@@ -71,7 +71,8 @@ class TransparentPass:
                                      self.defines, label="transparent lights+env")
 
     def _pipeline(self, device, batch, layout):
-        key = (batch.features, batch.mirrored, batch.material_row is None)
+        # (blend: the transmission pass's blend state and depth writes follow it, no shader feature does)
+        key = (batch.features, batch.mirrored, batch.blend, batch.material_row is None)
         pipe = self._configs.get(key)
         if pipe is None:
             pipe = self._configs[key] = device.pipelines.get(with_material_window(self.config(batch, layout), batch))
