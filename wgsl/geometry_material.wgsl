@@ -81,19 +81,26 @@ fn core_entry(site: u32, id: u32) -> vec2<u32> {
 // A core material slot's sample through its pinned call site (gpu/texture_pins.py: compiled against the one
 // pool its textures live in where the renderer pins, else the switch). ``site`` is a constant at every call,
 // so only its case is compiled in.
+// With MATERIAL_WINDOW no branch depends on the window's values alone: lavapipe (Mesa 22.3) compiles a variant
+// of a shader for every value of a uniform such a branch reads, at every bind, and never frees one (the soak
+// test grew ~6 MB a model load); the sample is taken and a missing texture's replaced by 1 instead.
 fn sample_core(site: u32, id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
+#ifndef MATERIAL_WINDOW
     if (id == NO_TEXTURE) {
         return vec4<f32>(1.0);
     }
+#endif
     let e = core_entry(site, id);
     let c = sampled_coords(e, g, sampler_bits);
+    var s: vec4<f32>;
     switch site {
-        case 0u: { return sample_texture_grad_pin0(e, c.uv, c.ddx, c.ddy); }
-        case 1u: { return sample_texture_grad_pin1(e, c.uv, c.ddx, c.ddy); }
-        case 2u: { return sample_texture_grad_pin2(e, c.uv, c.ddx, c.ddy); }
-        case 3u: { return sample_texture_grad_pin3(e, c.uv, c.ddx, c.ddy); }
-        default: { return sample_texture_grad_pin4(e, c.uv, c.ddx, c.ddy); }
+        case 0u: { s = sample_texture_grad_pin0(e, c.uv, c.ddx, c.ddy); }
+        case 1u: { s = sample_texture_grad_pin1(e, c.uv, c.ddx, c.ddy); }
+        case 2u: { s = sample_texture_grad_pin2(e, c.uv, c.ddx, c.ddy); }
+        case 3u: { s = sample_texture_grad_pin3(e, c.uv, c.ddx, c.ddy); }
+        default: { s = sample_texture_grad_pin4(e, c.uv, c.ddx, c.ddy); }
     }
+    return select(s, vec4<f32>(1.0), id == NO_TEXTURE);
 }
 
 // The coordinates and gradients a slot's sample uses, after its glTF sampler state (``e``: its table entry).
@@ -277,9 +284,13 @@ fn evaluate_material_grad(in: VsOut, front: bool, uv0: UvGrad, uv1: UvGrad, dp_d
 #ifdef EMISSIVE
     emissive = m.emissive;
     let emissive_tex = m.textures1.x;
+#ifdef MATERIAL_WINDOW
+    emissive = emissive * sample_core(4u, emissive_tex, slot_uv(m, 4u, uv0, uv1), slot_sampler(m, 4u)).rgb;
+#else
     if (emissive_tex != NO_TEXTURE) {
         emissive = emissive * sample_core(4u, emissive_tex, slot_uv(m, 4u, uv0, uv1), slot_sampler(m, 4u)).rgb;
     }
+#endif
 #endif
     // pre-exposed, as the HDR target (gpu_structs.py Frame), clamped to the HDR format's range: the forward passes
     // write it to the HDR target; the G-buffer's half/11-bit emissive target clamps again to f16 (clamp_f16)
