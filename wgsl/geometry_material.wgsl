@@ -81,9 +81,11 @@ fn core_entry(site: u32, id: u32) -> vec2<u32> {
 // A core material slot's sample through its pinned call site (gpu/texture_pins.py: compiled against the one
 // pool its textures live in where the renderer pins, else the switch). ``site`` is a constant at every call,
 // so only its case is compiled in.
-// With MATERIAL_WINDOW no branch depends on the window's values alone: lavapipe (Mesa 22.3) compiles a variant
-// of a shader for every value of a uniform such a branch reads, at every bind, and never frees one (the soak
-// test grew ~6 MB a model load); the sample is taken and a missing texture's replaced by 1 instead.
+// With MATERIAL_WINDOW the texture ids (new values with every model loaded) reach no branch: lavapipe (Mesa 22.3)
+// compiles a variant of a shader for every value of a uniform that a branch reads alone, at its binds, and never
+// frees one (the soak test grew ~6 MB a model load); the sample is taken and a missing texture's replaced by 1.
+// (The pool switch of an unpinned site, UV1's and SAMPLER_STATE's branches read window values of a few values
+// each: a bounded number of variants.)
 fn sample_core(site: u32, id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
 #ifndef MATERIAL_WINDOW
     if (id == NO_TEXTURE) {
