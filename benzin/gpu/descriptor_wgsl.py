@@ -4,8 +4,7 @@ texture helpers every shader reaches the pools through.
 Each helper comes in two forms: ``<name>_entry(e, ...)`` takes a table entry ``e`` = (pool slot, layer) and
 ``switch``-es over the pool slot; ``<name>(id, ...)`` reads the entry from the index table first. A caller that
 already holds the entry skips the table: the raster passes' material window carries the entries of its five
-core slots (render/gpu_structs.py MATERIAL_WINDOW), and on llvmpipe every storage-buffer read in a fragment
-shader is a loop over the lanes (docs/benchmarks.md, CPU adapters, seventh round).
+core slots (render/gpu_structs.py MATERIAL_WINDOW; why: render/extraction/material_window.py).
 """
 
 from __future__ import annotations

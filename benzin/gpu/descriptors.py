@@ -350,10 +350,14 @@ class DescriptorManager:
         the first are kept only below the TEXTURE_CASES define (default: every pool)."""
         return declarations(self.max_pools, group, cases_define)
 
-    def entry(self, texture_id: int) -> tuple:
-        """(pool slot, layer) of texture ``texture_id`` as the index table holds it (INVALID, 0 when freed)."""
-        pool, layer = self._table_np[int(texture_id)]
-        return int(pool), int(layer)
+    def entries(self, texture_ids) -> np.ndarray:
+        """(..., 2) uint32 (pool slot, layer) of ``texture_ids`` as the index table holds them (INVALID, 0 when
+        freed); an id of INVALID (no texture) gives (INVALID, 0)."""
+        ids = np.asarray(texture_ids, np.int64)
+        none = ids == INVALID
+        out = self._table_np[np.where(none, 0, ids)]
+        out[none] = (INVALID, 0)
+        return out
 
     def pool_of(self, texture_id: int) -> int | None:
         """The pool slot holding texture ``texture_id`` (None: not allocated)."""

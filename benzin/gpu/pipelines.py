@@ -155,11 +155,6 @@ class PipelineStates:
                     bind_group_layouts=bgls, immediate_size=immediate_size)
         return layout
 
-    def configs(self) -> list:
-        """The configs of every pipeline made so far (what the passes compiled, their defines included)."""
-        with self._lock:
-            return list(self._pipelines)
-
     def get(self, config):
         """The wgpu pipeline for ``config`` (render or compute), created on first request."""
         pipe = self._pipelines.get(config)

@@ -103,8 +103,7 @@ MATERIAL = WgslStruct("Material", [
 # One material as the raster passes read it when every draw of a batch has it (MATERIAL_WINDOW; the batch's
 # row of MaterialTable.windows.buffer, bound by a dynamic offset: passes/batch_material.py): its
 # Material fields at their Material offsets, then the index-table entries (pool slot, layer) of its five core
-# texture slots. A uniform read at a constant offset is one scalar load; llvmpipe (Mesa 22) runs every
-# storage-buffer read of a fragment shader as a loop over the lanes (docs/benchmarks.md, CPU adapters).
+# texture slots (why: render/extraction/material_window.py).
 MATERIAL_WINDOW = WgslStruct("MaterialWindow", [*MATERIAL.fields, ("entries", "array<vec4<u32>, 5>")])
 
 

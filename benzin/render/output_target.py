@@ -52,6 +52,5 @@ class OutputTarget:
 
     def release(self):
         if self.offscreen is not None:
-            self.offscreen.pending_read = None  # (the read-ahead's copy lives in the renderer's ring, released too)
             self.offscreen.destroy()
             self.offscreen = None

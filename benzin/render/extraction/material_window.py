@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...gpu.buffer import COPY_DST, UNIFORM, Buffer
-from ..gpu_structs import MATERIAL, MATERIAL_WINDOW, NO_TEXTURE
+from ..gpu_structs import MATERIAL, MATERIAL_WINDOW
 
 
 class MaterialWindows:
@@ -40,8 +40,7 @@ class MaterialWindows:
         for name in MATERIAL.dtype.names:
             w[name] = records[name]
         ids = np.concatenate([records["textures0"], records["textures1"][:, :1]], axis=1)
-        for (i, k), tid in np.ndenumerate(ids):
-            w["entries"][i, k, :2] = (NO_TEXTURE, 0) if tid == NO_TEXTURE else self.descriptors.entry(tid)
+        w["entries"][..., :2] = self.descriptors.entries(ids)  # (NO_TEXTURE is the table's INVALID)
         out = np.zeros((len(records), self.stride), np.uint8)
         out[:, :MATERIAL_WINDOW.size] = w.view(np.uint8).reshape(len(records), MATERIAL_WINDOW.size)
         return out
