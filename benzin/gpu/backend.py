@@ -63,9 +63,11 @@ def enumerate_adapters() -> list:
     quiet_runtime_dir()
     from . import driver_cache
     from .cffi_types import prime
+    from .wgpu_ffi import install
 
     driver_cache.configure()  # before a driver loads: its shader cache lives in benzin's cache folder
-    prime()  # before wgpu-py's first descriptor: its C types resolved in one batch (see cffi_types.py)
+    install()  # wgpu-py's native backend imported with its header parsed from benzin's cache (see wgpu_ffi.py)
+    prime()  # else, before wgpu-py's first descriptor: its C types resolved in one batch (see cffi_types.py)
     try:
         return list(wgpu.gpu.enumerate_adapters_sync())
     except Exception as exc:  # the native library itself failed to start

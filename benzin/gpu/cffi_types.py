@@ -1,5 +1,8 @@
 """Resolve wgpu-py's C type strings in one batch before the first wgpu call (a first frame 2-10x faster).
 
+The fallback of wgpu_ffi.py: where wgpu-py's native backend was imported with its own in-line FFI (imported
+before benzin's first adapter enumeration, or ``BENZIN_WGPU_FFI=off``).
+
 wgpu-py builds every descriptor with ``ffi.new("WGPUFoo *")``. cffi resolves a type string the first
 time it sees it by running pycparser over a small source that re-declares every typedef it knows
 (~430 for wgpu's header), so each new type costs ~0.05-0.15 s of pure Python; a first frame meets
@@ -47,6 +50,29 @@ def wgpu_type_strings(ffi) -> list[str]:
     return sorted(c for c in found if c not in ffi._parsed_types and known(c))
 
 
+def resolve_all(ffi) -> int:
+    """Resolve, in one parse, the type strings wgpu-py spells that cffi's in-line ``ffi`` has not resolved yet;
+    returns how many were added. Raises on another cffi's internals (``prime`` catches it)."""
+    cdecls = wgpu_type_strings(ffi)
+    if not cdecls:
+        return 0
+    parser = ffi._parser
+    # What Parser.parse_type does for one string, for all of them in one source.
+    source = "".join(f"void __benzin_prime{i}(\n{c}\n);" for i, c in enumerate(cdecls))
+    with ffi._lock:
+        ast = parser._parse(source)[0]
+        resolved = {}
+        for cdecl, node in zip(cdecls, ast.ext[-len(cdecls):]):
+            tp, _quals = parser._get_type_and_quals(node.type.args.params[0].type)
+            raw = tp.is_raw_function  # as FFI._typeof_locked: function types become pointers
+            if raw:
+                tp = tp.as_function_pointer()
+            resolved[cdecl] = (ffi._get_cached_btype(tp), raw)
+        for cdecl, value in resolved.items():
+            ffi._parsed_types.setdefault(cdecl, value)
+    return len(resolved)
+
+
 def prime() -> int:
     """Resolve wgpu-py's type strings now (once per process); returns how many were added."""
     global _done
@@ -59,25 +85,10 @@ def prime() -> int:
     try:
         from wgpu.backends.wgpu_native._ffi import ffi
 
-        cdecls = wgpu_type_strings(ffi)
-        if not cdecls:
-            return 0
-        parser = ffi._parser
-        # What Parser.parse_type does for one string, for all of them in one source.
-        source = "".join(f"void __benzin_prime{i}(\n{c}\n);" for i, c in enumerate(cdecls))
-        with ffi._lock:
-            ast = parser._parse(source)[0]
-            resolved = {}
-            for cdecl, node in zip(cdecls, ast.ext[-len(cdecls):]):
-                tp, _quals = parser._get_type_and_quals(node.type.args.params[0].type)
-                raw = tp.is_raw_function  # as FFI._typeof_locked: function types become pointers
-                if raw:
-                    tp = tp.as_function_pointer()
-                resolved[cdecl] = (ffi._get_cached_btype(tp), raw)
-            for cdecl, value in resolved.items():
-                ffi._parsed_types.setdefault(cdecl, value)
-        stats["primed"] = len(resolved)
-        return len(resolved)
+        if not hasattr(ffi, "_parser"):
+            return 0  # cffi's C-level FFI (wgpu_ffi.py): it resolves type strings in C, nothing to prime
+        stats["primed"] = resolve_all(ffi)
+        return stats["primed"]
     except Exception as exc:  # noqa: BLE001  (an optimisation: never fatal)
         _log.debug("cffi type priming skipped: %s: %s", type(exc).__name__, exc)
         return 0
