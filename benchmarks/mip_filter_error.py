@@ -1,8 +1,10 @@
-"""Error of the per-adapter mip filter against a supersampled reference (issue 21's measured knob).
+"""Error of the per-adapter mip filter and mip selection against a supersampled reference (issue 21's knobs).
 
 DamagedHelmet (the orbit job's scene, brighter so texture detail shows), 4 orbit views at SIZE: each
-``mip_filter`` setting renders at SIZE; the reference renders the same view at 4x4 SIZE with trilinear
-filtering and is box-filtered down (16 samples a pixel). Errors are on the tonemapped sRGB output in
+``mip_filter`` setting renders at SIZE, with the core samples' mip chosen from the given gradients
+(``texture_pins="off"``: textureSampleGrad) and, where the adapter pins, from implicit derivatives (pinned
+sites in the material window: textureSample, gpu/texture_pins.py); the reference renders the same view at 4x4
+SIZE with trilinear filtering from the given gradients and is box-filtered down (16 samples a pixel). Errors are on the tonemapped sRGB output in
 1/255 steps: RMSE over helmet pixels, the 99th percentile and the maximum.
 
     python benchmarks/mip_filter_error.py [--size 256] [--out DIR]
@@ -45,17 +47,19 @@ def main(argv=None) -> int:
     world.create_entity(DirectionalLight((1.0, 0.96, 0.9), 6.0, (-0.4, -0.8, -0.45)))
     n, ss = a.size, 4
 
-    def render(size, mip_filter, view):
-        r = Renderer(dev, (size, size), RenderSettings(ambient=0.4, mip_filter=mip_filter), timers=False)
+    def render(size, mode, view):
+        mip_filter, _, pins = mode.partition("/")
+        r = Renderer(dev, (size, size), RenderSettings(ambient=0.4, mip_filter=mip_filter,
+                                                       texture_pins=pins or "auto"), timers=False)
         cam = PerspectiveCamera(yfov=math.radians(40.0), aspect=1.0, znear=0.05)
         cam.look_at(orbit_eye(view, a.views), (0.0, 0.0, 0.0))
         img = np.asarray(r.render(world, cam).read(), np.float64)[..., :3]
         r.close()
         return img
 
-    per = {"linear": [], "nearest": [], "point": []}
+    per = {m: [] for m in ("linear/off", "linear/on", "nearest/off", "nearest/on", "point/off")}
     for v in range(a.views):
-        ref = render(n * ss, "linear", v).reshape(n, ss, n, ss, 3).mean(axis=(1, 3))
+        ref = render(n * ss, "linear/off", v).reshape(n, ss, n, ss, 3).mean(axis=(1, 3))
         mask = ref.max(axis=2) > 0  # helmet pixels (the background is black)
         for mode in per:
             d = np.abs(render(n, mode, v) - ref)[mask]

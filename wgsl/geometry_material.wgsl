@@ -5,6 +5,7 @@
 //   repeat + trilinear: its wrap and filters emulated below) OCCLUSION_IN_MR (occlusion in metal-rough's R)
 // MATERIAL_WINDOW (a raster batch whose draws have one material): the material and its core slots' table
 //   entries come from the scene group's uniform window at the batch's row (passes/batch_material.py).
+// IMPLICIT_LOD (with MATERIAL_WINDOW, without SAMPLER_STATE): pinned core samples take implicit derivatives.
 #include "common_specular_aa.wgsl"
 // A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
 // flow, then every sample uses textureSampleGrad (trilinear through the pools; no anisotropic
@@ -96,11 +97,19 @@ fn sample_core(site: u32, id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     let c = sampled_coords(e, g, sampler_bits);
     var s: vec4<f32>;
     switch site {
+#ifdef IMPLICIT_LOD
+        case 0u: { s = sample_texture_implicit_pin0(e, c.uv, c.ddx, c.ddy); }
+        case 1u: { s = sample_texture_implicit_pin1(e, c.uv, c.ddx, c.ddy); }
+        case 2u: { s = sample_texture_implicit_pin2(e, c.uv, c.ddx, c.ddy); }
+        case 3u: { s = sample_texture_implicit_pin3(e, c.uv, c.ddx, c.ddy); }
+        default: { s = sample_texture_implicit_pin4(e, c.uv, c.ddx, c.ddy); }
+#else
         case 0u: { s = sample_texture_grad_pin0(e, c.uv, c.ddx, c.ddy); }
         case 1u: { s = sample_texture_grad_pin1(e, c.uv, c.ddx, c.ddy); }
         case 2u: { s = sample_texture_grad_pin2(e, c.uv, c.ddx, c.ddy); }
         case 3u: { s = sample_texture_grad_pin3(e, c.uv, c.ddx, c.ddy); }
         default: { s = sample_texture_grad_pin4(e, c.uv, c.ddx, c.ddy); }
+#endif
     }
     return select(s, vec4<f32>(1.0), id == NO_TEXTURE);
 }

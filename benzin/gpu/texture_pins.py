@@ -7,6 +7,10 @@ so DamagedHelmet's five material samples cost ten texture filters with its two p
 textures all live in one pool can be compiled against that pool alone: define ``TEXTURE_PIN<k>`` = pool slot
 + 1 (0 or undefined: the switch, as before). Same texels, same filter, same image; only the cases that
 cannot be taken are left out. The renderer pins where measured faster (render/lighting_mode.py).
+
+``sample_texture_implicit_pin<k>`` (with ``IMPLICIT_LOD``) is the same site sampled with implicit derivatives:
+llvmpipe then selects the mip once per 2x2 quad instead of from four given gradients for every pixel (the orbit
+job's frame ~13 % cheaper, docs/benchmarks.md, eighth round); unpinned, it is the gradient switch as above.
 """
 
 from __future__ import annotations
@@ -35,4 +39,12 @@ def pinned_wgsl(max_pools: int, preprocessor: bool = True, sites: int = PIN_SITE
             out += [f"#{'if' if i == 0 else 'elif'} {name} == {i + 1}",
                     f"    return textureSampleGrad(bz_pool_{i}, bz_linear, uv, i32(e.y), ddx, ddy);"]
         out += ["#else", "    return sample_texture_grad_entry(e, uv, ddx, ddy);", "#endif", "}"]
+        # IMPLICIT_LOD: the pinned sample with the derivatives the rasterizer takes itself (textureSample). Only
+        # where the caller's control flow is uniform (a fragment stage whose slot entries are uniform values) and
+        # the coordinates are the texture's own (no sampler-state emulation, which needs the given gradients).
+        out += ["#ifdef IMPLICIT_LOD", head.replace("_grad_pin", "_implicit_pin")]
+        for i in range(max_pools):
+            out += [f"#{'if' if i == 0 else 'elif'} {name} == {i + 1}",
+                    f"    return textureSample(bz_pool_{i}, bz_linear, uv, i32(e.y));"]
+        out += ["#else", "    return sample_texture_grad_entry(e, uv, ddx, ddy);", "#endif", "}", "#endif"]
     return out

@@ -100,6 +100,11 @@ def default_texture_pins(device) -> bool:
     72.5 / 81.5. Error: none (8-bit images equal bit for bit; docs/benchmarks.md, third round). GPUs take one
     case of a uniform switch, so nothing is pinned there until measured (each change of a slot's pools would
     only recompile pipelines).
+    Pinned sites of a material-window draw without sampler state also take implicit derivatives (IMPLICIT_LOD,
+    passes/batch_material.py): the orbit job at 256², 3 interleaved rounds, CPU ms per frame 40.5 -> 36.5
+    (frames/s 23.2 -> 29.0; pygfx 83.9 ms, 12.6), 640x360 60.6 -> 56.8; error against the 4x4 supersampled
+    trilinear reference (benchmarks/mip_filter_error.py, 256², 4 views, sRGB /255): RMSE 11.442 from the given
+    gradients, 11.436 implicit (nearest mip; trilinear 11.230 / 11.229), p99 55.25 both.
     """
     name = adapter_key(device)
     return any(key in name for key in PIN_MEASURED)
