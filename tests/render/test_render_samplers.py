@@ -131,3 +131,54 @@ def test_minified_filters(geometry, mag):
     err = np.abs(got - linear_to_srgb(want) * 255.0)
     print(f"\n{geometry} {mag}: max {err.max():.2f}/255, mean {err.mean():.3f}/255")
     assert err.max() <= tol
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("pins", ["on", "off"])
+def test_default_sampler_minified_takes_its_mip(pins):
+    """glTF's default sampler (repeat, trilinear) minified 4x: a random 128x128 texture on a 32x32 view is the
+    bilinear mix of mip 2 (4x4 boxes of the linear values, float64 here) at texel coordinate i + 0.59, within
+    3/255 as above. Pinned core sites of a material-window draw take implicit derivatives (IMPLICIT_LOD,
+    gpu/texture_pins.py), unpinned ones the given gradients: both must land on mip 2. (The G-buffer's draws: the
+    albedo view is not a forward one; the forward pass's same sites are held to the reference renderer by
+    test_render_oracle.py, on llvmpipe pinned and implicit.)"""
+    from benzin.color import linear_to_srgb, srgb_to_linear
+
+    rng = np.random.default_rng(11)
+    rgb = rng.integers(0, 256, (128, 128, 3), dtype=np.uint8)
+    tex = np.concatenate([rgb, np.full((128, 128, 1), 255, np.uint8)], -1)
+    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
+    o = 0.37 / 128
+    uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)
+    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
+                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)), texcoord0=uv, material=0)
+    mat = Material(base_color_texture=TextureRef(image=0), metallic_factor=0.0, roughness_factor=1.0)
+    model = Model(path="minified-default", meshes=[Mesh("q", [prim])], materials=[mat], images=[Image("t", tex)],
+                  instances=[MeshInstance(0, np.eye(4))])
+    world = World()
+    world.create_entity(Transform(), ModelInstance(model))
+    cam = OrthographicCamera(1.0, 1.0, 0.01, 10.0)
+    cam.look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0))
+    r = Renderer(None, (32, 32), RenderSettings(view="albedo", geometry="raster", texture_pins=pins), timers=False)
+    got = r.render(world, cam).read()[..., :3].astype(np.float64)
+    batch = r.scene.batches[0]
+    assert "SAMPLER_STATE" not in batch.features and batch.material_row is not None  # drawn through the window
+    # (the device's pipelines: this session's other tests' too; every window draw without sampler state has it)
+    drawn = [dict(c.defines) for c in r.device.pipelines._pipelines if c.shader == "gbuffer.wgsl"
+             and dict(c.defines).get("MATERIAL_WINDOW") == "1" and "SAMPLER_STATE" not in dict(c.defines)]
+    assert drawn and all(d.get("IMPLICIT_LOD") == "1" for d in drawn)  # (unpinned: it falls back to the gradients)
+    pool = r.scene.materials.slot_pools()[0]
+    assert bool(r.scene.materials.descriptors.pin_pools) == (pins == "on") and pool is not None
+    if pins == "on":
+        assert any(d.get("TEXTURE_PIN0") == str(pool + 1) for d in drawn)
+    r.close()
+    mip2 = srgb_to_linear(tex[..., :3] / 255.0).reshape(32, 4, 32, 4, 3).mean((1, 3))
+    t2 = ((np.arange(32) + 0.5) / 32 + o) * 128 / 4  # mip-2 texel coordinate of each pixel centre
+    k = np.floor(t2 - 0.5).astype(int)
+    w = (t2 - 0.5 - k)[:, None, None]
+    kk = (k + 1) % 32  # repeat wrap
+    rows = mip2[k] * (1 - w) + mip2[kk] * w
+    want = rows[:, k] * (1 - w.transpose(1, 0, 2)) + rows[:, kk] * w.transpose(1, 0, 2)
+    err = np.abs(got - linear_to_srgb(want) * 255.0)
+    print(f"\npins {pins}: max {err.max():.2f}/255, mean {err.mean():.3f}/255")
+    assert err.max() <= 3.0
