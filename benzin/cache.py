@@ -10,6 +10,7 @@ on ``platformdirs``, which the GPU hosts' package kit lacks). Layout::
     <cache>/env/cd/cd34....bzc         prefiltered environment cubes + SH (render/environment/disk.py)
     <cache>/images/ef/ef56....bzc      decoded glTF images (scene/gltf/image_cache.py; size-bounded)
     <cache>/texture-levels/...         their resized mip chains (render/extraction/texture_levels.py; bounded)
+    <cache>/wgpu-ffi/01/0123....bzc     wgpu-py's header parsed into cffi type tables (gpu/wgpu_ffi.py; bounded)
     <cache>/driver/nvidia, driver/mesa the drivers' own shader/pipeline caches (gpu/driver_cache.py)
 
 An entry file is ``BZC1`` + a JSON header (the full key, the payload's length and SHA-256 digest; entries of

@@ -35,6 +35,7 @@ _FFI_MODULE = "wgpu.backends.wgpu_native._ffi"
 _MODULE_NAME = "_benzin_wgpu_ffi"
 _OFF = ("0", "off", "none", "false", "no")
 _ARGS = ("_version", "_types", "_globals", "_struct_unions", "_enums", "_typenames", "_includes")
+MAX_CACHE_BYTES = 4 << 20  # an entry is ~130 KB (one per header and cffi version); nothing larger is read
 stats = {"installed": False, "cache": None, "seconds": 0.0, "reason": ""}
 
 
@@ -98,7 +99,7 @@ def parsed_ffi(cache: DiskCache | None = None):
     import cffi
 
     header = _header()
-    cache = cache if cache is not None else DiskCache("wgpu-ffi")
+    cache = cache if cache is not None else DiskCache("wgpu-ffi", max_bytes=MAX_CACHE_BYTES)
     key = key_text("wgpu-ffi", digest(header.encode()), cffi.__version__, _MODULE_NAME)
     raw = cache.get(key)
     kwargs = None
