@@ -2,8 +2,8 @@
 
 DamagedHelmet (the orbit job's scene, brighter so texture detail shows), 4 orbit views at SIZE: each
 ``mip_filter`` setting renders at SIZE, with the core samples' mip chosen from the given gradients
-(``texture_pins="off"``: textureSampleGrad) and, where the adapter pins, from implicit derivatives (pinned
-sites in the material window: textureSample, gpu/texture_pins.py); the reference renders the same view at 4x4
+(``texture_pins="off"``: textureSampleGrad) and from implicit derivatives (``texture_pins="on"``: pinned sites
+in the material window, textureSample, gpu/texture_pins.py); the reference renders the same view at 4x4
 SIZE with trilinear filtering from the given gradients and is box-filtered down (16 samples a pixel). Errors are
 on the tonemapped sRGB output in 1/255 steps: RMSE over helmet pixels, the 99th percentile and the maximum.
 

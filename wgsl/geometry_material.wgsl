@@ -5,7 +5,7 @@
 //   repeat + trilinear: its wrap and filters emulated below) OCCLUSION_IN_MR (occlusion in metal-rough's R)
 // MATERIAL_WINDOW (a raster batch whose draws have one material): the material and its core slots' table
 //   entries come from the scene group's uniform window at the batch's row (passes/batch_material.py).
-// IMPLICIT_LOD (with MATERIAL_WINDOW, without SAMPLER_STATE): pinned core samples take implicit derivatives.
+// IMPLICIT_LOD (MATERIAL_WINDOW, no SAMPLER_STATE or ALPHA_MASK): pinned core samples take implicit derivatives.
 #include "common_specular_aa.wgsl"
 // A texture slot's uv set, transform and gradients; gradients are taken once, in uniform control
 // flow, then every sample uses textureSampleGrad (trilinear through the pools; no anisotropic

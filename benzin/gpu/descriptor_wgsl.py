@@ -66,7 +66,8 @@ def declarations(max_pools: int, group: int, cases_define: bool = False) -> str:
     if cases_define:
         lines += ["#ifndef TEXTURE_CASES", f"#define TEXTURE_CASES {max_pools}", "#endif"]
     # Explicit-LOD / gradient sampling only: textureSample inside a non-uniform switch would
-    # break WGSL's uniformity rules; fragment code passes dpdx/dpdy to sample_texture_grad.
+    # break WGSL's uniformity rules; fragment code passes dpdx/dpdy to sample_texture_grad. (Pinned sites of
+    # uniform control flow may sample with implicit derivatives: texture_pins.py, IMPLICIT_LOD.)
     for h in _HELPERS:
         lines += _helper(max_pools, cases_define, *h)
     lines.append("fn sample_texture(id: u32, uv: vec2<f32>) -> vec4<f32> "

@@ -10,7 +10,7 @@ cannot be taken are left out. The renderer pins where measured faster (render/li
 
 ``sample_texture_implicit_pin<k>`` (with ``IMPLICIT_LOD``) is the same site sampled with implicit derivatives:
 llvmpipe then selects the mip once per 2x2 quad instead of from four given gradients for every pixel (the orbit
-job's frame ~13 % cheaper, docs/benchmarks.md, eighth round); unpinned, it is the gradient switch as above.
+job's frame ~10 % cheaper, docs/benchmarks.md, eighth round); unpinned, it is the gradient switch as above.
 """
 
 from __future__ import annotations
@@ -31,8 +31,9 @@ def pinned_wgsl(max_pools: int, preprocessor: bool = True, sites: int = PIN_SITE
         name = f"TEXTURE_PIN{k}"
         head = (f"fn sample_texture_grad_pin{k}(e: vec2<u32>, uv: vec2<f32>, ddx: vec2<f32>, ddy: vec2<f32>)"
                 " -> vec4<f32> {")
-        if not preprocessor:
-            out += [head, "    return sample_texture_grad_entry(e, uv, ddx, ddy);", "}"]
+        if not preprocessor:  # (the implicit site too, as the gradients' switch: a caller may name it)
+            for h in (head, head.replace("_grad_pin", "_implicit_pin")):
+                out += [h, "    return sample_texture_grad_entry(e, uv, ddx, ddy);", "}"]
             continue
         out += [f"#ifndef {name}", f"#define {name} 0", "#endif", head]
         for i in range(max_pools):

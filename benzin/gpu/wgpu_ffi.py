@@ -1,30 +1,31 @@
-"""wgpu-py's C header parsed once per header version, not once per process (a CPU's first frame ~0.6 s sooner).
+"""wgpu-py's C header parsed once per header version, not once per process (a CPU's first frame ~1 s sooner).
 
 wgpu-py's native backend, when imported, runs ``cffi.FFI().cdef(<its combined header>)``: pycparser, in pure
 Python, over ~5,000 lines (0.5-0.8 s of every process on the 2-core CI machine; a third of a first frame), and
 cffi's in-line FFI then parses every type string again the first time wgpu-py spells it (cffi_types.py). cffi's
-*out-of-line ABI mode* keeps what one ``cdef`` parsed as data (``FFI.emit_python_code``: the type tables as
-literals), and its FFI object, ``_cffi_backend.FFI``, built from those tables, resolves type strings in C.
+*out-of-line ABI mode* keeps what one ``cdef`` parsed as data (``make_py_source``, what ``FFI.emit_python_code``
+writes: the type tables as literals), and its FFI object, ``_cffi_backend.FFI``, built from those tables, resolves
+type strings in C.
 
 ``install()`` (called before wgpu's native backend is first imported) imports it while ``cffi.FFI`` is a factory
 that hands wgpu-py's ``_ffi`` module -- and only it -- such an object, built from ``<cache>/wgpu-ffi`` (keyed by
-the header's text and cffi's version; on a miss parsed once with cffi's own ``cdef`` and stored). The object's
-``cdef`` checks it is given the very header it was built from and ``set_source`` accepts the ABI-mode call
-wgpu-py makes; everything else (``new``, ``cast``, ``dlopen``, ``callback``...) is cffi's own C implementation.
-The cache entry is read with ``ast.literal_eval`` (never executed). Any failure -- another cffi, an entry of
-another shape, no cache -- falls back to wgpu-py's own import, so this only ever changes how fast it starts
-(tests/gpu/test_wgpu_ffi.py: the same types, the same layouts, the same first image). ``BENZIN_WGPU_FFI=off``
-leaves wgpu-py's import alone.
+the header's text and cffi's version; on a miss, an unreadable entry or no cache, parsed with cffi's own ``cdef``
+first, and stored). The object's ``cdef`` checks it is given the very header it was built from and ``set_source``
+accepts the ABI-mode call wgpu-py makes; everything else (``new``, ``cast``, ``dlopen``, ``callback``...) is
+cffi's own C implementation. The cache entry is read with ``ast.literal_eval`` (never executed) and its values'
+types checked; cffi's C code trusts the tables' contents, so an entry is trusted as the drivers' compiled-shader
+caches beside it are (benzin/cache.py: its digest finds damage, not forgery). Any failure leaves wgpu-py's own
+import, so this only ever changes how fast it starts (tests/gpu/test_wgpu_ffi.py: the same types, the same
+layouts, the same first image). ``BENZIN_WGPU_FFI=off`` leaves wgpu-py's import alone.
 """
-
 from __future__ import annotations
 
 import ast
-import contextlib
 import io
 import logging
 import os
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -36,6 +37,7 @@ _MODULE_NAME = "_benzin_wgpu_ffi"
 _OFF = ("0", "off", "none", "false", "no")
 _ARGS = ("_version", "_types", "_globals", "_struct_unions", "_enums", "_typenames", "_includes")
 MAX_CACHE_BYTES = 4 << 20  # an entry is ~130 KB (one per header and cffi version); nothing larger is read
+_install_lock = threading.Lock()
 stats = {"installed": False, "cache": None, "seconds": 0.0, "reason": ""}
 
 
@@ -53,8 +55,9 @@ def _emitted_source(header: str) -> str:
     ffi.cdef(header)
     ffi.set_source(_MODULE_NAME, None)
     out = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()):  # (cffi prints "generating ...")
-        ffi.emit_python_code(out)
+    from cffi.recompiler import make_py_source  # (emit_python_code's own call, without its "generating" print)
+
+    make_py_source(ffi, _MODULE_NAME, out)
     return out.getvalue()
 
 
@@ -71,6 +74,11 @@ def _constructor_args(source: str) -> dict:
     kwargs = {k.arg: ast.literal_eval(k.value) for k in call.keywords}
     if not set(kwargs) <= set(_ARGS) or "_types" not in kwargs:
         raise ValueError(f"unexpected arguments {sorted(kwargs)}")
+    types = kwargs["_types"]
+    if not isinstance(types, bytes) or len(types) % 4 or not isinstance(kwargs.get("_version"), int):
+        raise ValueError("the type table is not whole 32-bit words, or no version")
+    if not all(isinstance(v, tuple) for k, v in kwargs.items() if k not in ("_types", "_version")):
+        raise ValueError("a table that is not a tuple")
     return kwargs
 
 
@@ -101,22 +109,21 @@ def parsed_ffi(cache: DiskCache | None = None):
     header = _header()
     cache = cache if cache is not None else DiskCache("wgpu-ffi", max_bytes=MAX_CACHE_BYTES)
     key = key_text("wgpu-ffi", digest(header.encode()), cffi.__version__, _MODULE_NAME)
+    cls = _parsed_ffi_class()
     raw = cache.get(key)
-    kwargs = None
+    ffi = None
     if raw is not None:
         try:
-            kwargs = _constructor_args(raw.decode())
+            ffi = cls(_MODULE_NAME, **_constructor_args(raw.decode()))
             stats["cache"] = "hit"
-        except (ValueError, SyntaxError, UnicodeDecodeError) as exc:
-            _log.warning("benzin cache: the parsed wgpu header %s is unreadable (%s); parsing it again",
-                         cache.path(key), exc)
-    if kwargs is None:
+        except Exception as exc:  # noqa: BLE001  (any unreadable entry: parsed again and replaced)
+            _log.warning("benzin cache: the parsed wgpu header %s is unreadable (%s: %s); parsing it again",
+                         cache.path(key), type(exc).__name__, exc)
+    if ffi is None:
         source = _emitted_source(header)
-        kwargs = _constructor_args(source)
+        ffi = cls(_MODULE_NAME, **_constructor_args(source))
         cache.put(key, source.encode())
         stats["cache"] = "miss"
-    cls = _parsed_ffi_class()
-    ffi = cls(_MODULE_NAME, **kwargs)
     ffi.header_digest = digest(header.encode())
     return ffi
 
@@ -124,17 +131,24 @@ def parsed_ffi(cache: DiskCache | None = None):
 def install() -> bool:
     """Import wgpu's native backend with benzin's parsed header; False (and wgpu-py's own import, later) when it
     is imported already or anything fails. Once per process."""
-    if _FFI_MODULE in sys.modules or stats["reason"]:
-        return False
-    if os.environ.get("BENZIN_WGPU_FFI", "").strip().lower() in _OFF:
-        stats["reason"] = "off (BENZIN_WGPU_FFI)"
-        return False
+    with _install_lock:  # (two threads' first Device.create: one installs, the other finds it done)
+        if _FFI_MODULE in sys.modules or stats["reason"]:
+            return False
+        if os.environ.get("BENZIN_WGPU_FFI", "").strip().lower() in _OFF:
+            stats["reason"] = "off (BENZIN_WGPU_FFI)"
+            return False
+        return _install()
+
+
+def _install() -> bool:
     t0 = time.perf_counter()
     try:
         import cffi
+        import cffi.api
 
         ready = parsed_ffi()
-        real = cffi.FFI
+        real = cffi.api.FFI  # (the class itself, whatever cffi.FFI is bound to now)
+        before = set(sys.modules)
 
         def ffi_factory(*args, **kwargs):
             # wgpu-py's _ffi module gets the parsed FFI, once; any other caller meanwhile a real one
@@ -149,10 +163,12 @@ def install() -> bool:
         try:
             import wgpu.backends.wgpu_native  # noqa: F401  (its _ffi module calls FFI() and cdef() now)
         finally:
-            cffi.FFI = real
-            module = sys.modules.get(_FFI_MODULE)
-            if module is not None and getattr(module, "FFI", None) is ffi_factory:
-                module.FFI = real  # (leave no trace of the factory behind)
+            if cffi.FFI is ffi_factory:
+                cffi.FFI = real
+            for name in set(sys.modules) - before:  # leave no trace of the factory behind: what was imported
+                module = sys.modules.get(name)      # meanwhile (wgpu-py's _ffi, another thread's) gets the class
+                if module is not None and getattr(module, "FFI", None) is ffi_factory:
+                    module.FFI = real
         stats["installed"] = ready is None
         stats["reason"] = "installed" if ready is None else "wgpu-py's _ffi did not call FFI()"
         return stats["installed"]

@@ -80,6 +80,10 @@ def test_a_cache_entry_is_read_as_literals_only():
         wgpu_ffi._constructor_args(evil)
     with pytest.raises(ValueError):
         wgpu_ffi._constructor_args(source.replace("_cffi_backend.FFI(", "print(", 1))
+    with pytest.raises(ValueError):  # literals of the wrong types: refused before cffi's C code sees them
+        wgpu_ffi._constructor_args(re.sub(r"_version = (0x[0-9a-fA-F]+)", r"_version = '\1'", source, count=1))
+    with pytest.raises(ValueError):
+        wgpu_ffi._constructor_args(source.replace("_types = b'", "_types = b'\\x00", 1))  # not whole words
 
 
 SCRIPT = """

@@ -133,6 +133,46 @@ def test_minified_filters(geometry, mag):
     assert err.max() <= tol
 
 
+def _minified_quad(alpha_mode="OPAQUE", transform=None):
+    """A random 128x128 texture (default sampler) on a quad filling a 32x32 orthographic view, uv offset 0.37
+    texel; ``transform``: KHR_texture_transform's 3x3 matrix."""
+    rng = np.random.default_rng(11)
+    rgb = rng.integers(0, 256, (128, 128, 3), dtype=np.uint8)
+    tex = np.concatenate([rgb, np.full((128, 128, 1), 255, np.uint8)], -1)
+    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
+    o = 0.37 / 128
+    uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)
+    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
+                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)), texcoord0=uv, material=0)
+    mat = Material(base_color_texture=TextureRef(image=0, transform=transform), metallic_factor=0.0,
+                   roughness_factor=1.0, alpha_mode=alpha_mode, alpha_cutoff=0.01)
+    model = Model(path=f"minified-{alpha_mode}-{transform is None}", meshes=[Mesh("q", [prim])], materials=[mat],
+                  images=[Image("t", tex)], instances=[MeshInstance(0, np.eye(4))])
+    return model, tex, o
+
+
+def _albedo_and_configs(model, pins):
+    """The albedo view of ``model`` (raster G-buffer) and the defines of every G-buffer pipeline the frame asked
+    for (recorded at the device's pipeline cache, whatever other tests made before)."""
+    world = World()
+    world.create_entity(Transform(), ModelInstance(model))
+    cam = OrthographicCamera(1.0, 1.0, 0.01, 10.0)
+    cam.look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0))
+    r = Renderer(None, (32, 32), RenderSettings(view="albedo", geometry="raster", texture_pins=pins), timers=False)
+    pipelines, asked = r.device.pipelines, []
+    get = pipelines.get
+    pipelines.get = lambda config: (asked.append(config), get(config))[1]
+    try:
+        img = r.render(world, cam).read()[..., :3].astype(np.float64)
+    finally:
+        del pipelines.get  # (the instance attribute: the class's method again)
+    batch = r.scene.batches[0]
+    assert batch.material_row is not None  # drawn through the material window
+    pinned = bool(r.scene.materials.descriptors.pin_pools) and r.scene.materials.slot_pools()[0] is not None
+    r.close()
+    return img, [dict(c.defines) for c in asked if c.shader == "gbuffer.wgsl"], pinned
+
+
 @pytest.mark.gpu
 @pytest.mark.parametrize("pins", ["on", "off"])
 def test_default_sampler_minified_takes_its_mip(pins):
@@ -144,34 +184,10 @@ def test_default_sampler_minified_takes_its_mip(pins):
     test_render_oracle.py, on llvmpipe pinned and implicit.)"""
     from benzin.color import linear_to_srgb, srgb_to_linear
 
-    rng = np.random.default_rng(11)
-    rgb = rng.integers(0, 256, (128, 128, 3), dtype=np.uint8)
-    tex = np.concatenate([rgb, np.full((128, 128, 1), 255, np.uint8)], -1)
-    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
-    o = 0.37 / 128
-    uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)
-    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
-                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)), texcoord0=uv, material=0)
-    mat = Material(base_color_texture=TextureRef(image=0), metallic_factor=0.0, roughness_factor=1.0)
-    model = Model(path="minified-default", meshes=[Mesh("q", [prim])], materials=[mat], images=[Image("t", tex)],
-                  instances=[MeshInstance(0, np.eye(4))])
-    world = World()
-    world.create_entity(Transform(), ModelInstance(model))
-    cam = OrthographicCamera(1.0, 1.0, 0.01, 10.0)
-    cam.look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0))
-    r = Renderer(None, (32, 32), RenderSettings(view="albedo", geometry="raster", texture_pins=pins), timers=False)
-    got = r.render(world, cam).read()[..., :3].astype(np.float64)
-    batch = r.scene.batches[0]
-    assert "SAMPLER_STATE" not in batch.features and batch.material_row is not None  # drawn through the window
-    # (the device's pipelines: this session's other tests' too; every window draw without sampler state has it)
-    drawn = [dict(c.defines) for c in r.device.pipelines._pipelines if c.shader == "gbuffer.wgsl"
-             and dict(c.defines).get("MATERIAL_WINDOW") == "1" and "SAMPLER_STATE" not in dict(c.defines)]
-    assert drawn and all(d.get("IMPLICIT_LOD") == "1" for d in drawn)  # (unpinned: it falls back to the gradients)
-    pool = r.scene.materials.slot_pools()[0]
-    assert bool(r.scene.materials.descriptors.pin_pools) == (pins == "on") and pool is not None
-    if pins == "on":
-        assert any(d.get("TEXTURE_PIN0") == str(pool + 1) for d in drawn)
-    r.close()
+    model, tex, o = _minified_quad()
+    got, drawn, pinned = _albedo_and_configs(model, pins)
+    assert drawn and all(d.get("IMPLICIT_LOD") == "1" and d.get("MATERIAL_WINDOW") == "1" for d in drawn)
+    assert pinned == (pins == "on") and all(("TEXTURE_PIN0" in d) == pinned for d in drawn)
     mip2 = srgb_to_linear(tex[..., :3] / 255.0).reshape(32, 4, 32, 4, 3).mean((1, 3))
     t2 = ((np.arange(32) + 0.5) / 32 + o) * 128 / 4  # mip-2 texel coordinate of each pixel centre
     k = np.floor(t2 - 0.5).astype(int)
@@ -182,3 +198,48 @@ def test_default_sampler_minified_takes_its_mip(pins):
     err = np.abs(got - linear_to_srgb(want) * 255.0)
     print(f"\npins {pins}: max {err.max():.2f}/255, mean {err.mean():.3f}/255")
     assert err.max() <= 3.0
+
+
+def _bilinear_repeat(img, tx, ty):
+    """``img`` (rows, cols, 3) sampled bilinearly at texel coordinates (tx along columns, ty along rows), repeat."""
+    n, m = img.shape[:2]
+    x0, y0 = np.floor(tx - 0.5).astype(int), np.floor(ty - 0.5).astype(int)
+    wx, wy = (tx - 0.5 - x0)[..., None], (ty - 0.5 - y0)[..., None]
+    c = lambda y, x: img[y % n, x % m]  # noqa: E731
+    return ((c(y0, x0) * (1 - wx) + c(y0, x0 + 1) * wx) * (1 - wy)
+            + (c(y0 + 1, x0) * (1 - wx) + c(y0 + 1, x0 + 1) * wx) * wy)
+
+
+@pytest.mark.gpu
+def test_implicit_derivatives_follow_a_texture_transform():
+    """KHR_texture_transform (a 30 degree rotation and an offset) bends the coordinates before the sample: the
+    implicit derivatives of the pinned site are then those of the transformed uv. Still 4 texels of mip 0 a pixel,
+    so mip 2: the albedo must be the bilinear mix of mip 2 (float64) at the transformed coordinates within 3/255,
+    pinned (implicit) and unpinned (the transformed gradients) alike."""
+    from benzin.color import linear_to_srgb, srgb_to_linear
+
+    a = np.radians(30.0)
+    transform = np.array([[np.cos(a), -np.sin(a), 0.13], [np.sin(a), np.cos(a), 0.31], [0.0, 0.0, 1.0]])
+    for pins in ("on", "off"):
+        model, tex, o = _minified_quad(transform=transform)
+        got, drawn, pinned = _albedo_and_configs(model, pins)
+        assert pinned == (pins == "on") and drawn
+        assert all(d.get("IMPLICIT_LOD") == "1" and "TEXTURE_TRANSFORM" in d for d in drawn)
+        mip2 = srgb_to_linear(tex[..., :3] / 255.0).reshape(32, 4, 32, 4, 3).mean((1, 3))
+        c = (np.arange(32) + 0.5) / 32 + o
+        u, v = np.meshgrid(c, c)  # u along the view's columns, v down its rows
+        tu = transform[0, 0] * u + transform[0, 1] * v + transform[0, 2]
+        tv = transform[1, 0] * u + transform[1, 1] * v + transform[1, 2]
+        want = linear_to_srgb(_bilinear_repeat(mip2, tu * 32, tv * 32)) * 255.0
+        err = np.abs(got - want)
+        print(f"\ntransform, pins {pins}: max {err.max():.2f}/255, mean {err.mean():.3f}/255")
+        assert err.max() <= 3.0
+
+
+@pytest.mark.gpu
+def test_masked_materials_keep_the_given_gradients():
+    """Alpha MASK discards in the material code, and naga writes a discard that ends the invocation (OpKill,
+    GLSL discard), after which a quad's implicit derivatives are undefined: its draws keep the gradients."""
+    model, _, _ = _minified_quad(alpha_mode="MASK")
+    _, drawn, pinned = _albedo_and_configs(model, "on")
+    assert pinned and drawn and all("ALPHA_MASK" in d and "IMPLICIT_LOD" not in d for d in drawn)

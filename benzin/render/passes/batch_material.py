@@ -24,9 +24,10 @@ def with_material_window(config, batch):
     if batch.material_row is None:
         return config
     defines = dict(config.defines, MATERIAL_WINDOW="1")
-    if "SAMPLER_STATE" not in defines:
+    if "SAMPLER_STATE" not in defines and "ALPHA_MASK" not in defines:
         # The window's slot entries are uniform and no sampler state bends the coordinates, so a pinned core
-        # sample may take implicit derivatives (gpu/texture_pins.py; in a fragment stage only, as here).
+        # sample may take implicit derivatives (gpu/texture_pins.py; in a fragment stage only, as here). Not
+        # after MASK's discard: naga writes it as OpKill / discard, after which a quad's derivatives are undefined.
         defines["IMPLICIT_LOD"] = "1"
     groups = list(config.groups)
     groups[SCENE_GROUP_INDEX] = SCENE_GROUP.layout(defines)
