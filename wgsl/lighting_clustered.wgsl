@@ -67,6 +67,14 @@ fn shade_hits(s: Surface, p: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<
 // Sum of every punctual light at camera-relative position p (view position vp) seen through integer pixel `pixel`.
 fn shade_lights(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: vec2<u32>) -> vec3<f32> {
     var c = vec3<f32>(0.0);
+#ifdef LIGHT_WINDOW
+    // A small set (render/clusters.py WINDOW_LIGHTS) from its uniform window: every light, at a uniform index (one
+    // load on llvmpipe, where a storage read is a loop over the lanes); shade_light's range test does the culling.
+    for (var i = 0u; i < frame.light_count; i = i + 1u) {
+        c = c + shade_light(s, p, v, light_window[i]);
+    }
+    return c;
+#else
 #ifndef LIGHT_LOOP_DIRECT
     var hits: array<u32, 32>;
     var n = 0u;
@@ -104,6 +112,7 @@ fn shade_lights(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: ve
     c = c + shade_hits(s, p, v, &hits, n);
 #endif
     return c;
+#endif
 }
 
 // (candidates in the pixel's cells, candidates whose padded sphere holds the point): the heat maps' numbers.

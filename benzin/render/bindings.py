@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from ..gpu.bindings import ExternalGroup, Group, ShaderLayout, Slot
 from ..gpu.pipelines import COMPUTE, FRAGMENT
 from . import gpu_structs  # noqa: F401  (registers gen_structs.wgsl, which every layout includes)
+from .clusters import WINDOW_LIGHTS
 from .hdr_format import DEFAULT_HDR_FORMAT
 
 # --- shared groups ------------------------------------------------------------------------------
@@ -64,6 +65,8 @@ LIGHTS_ENV_GROUP = Group(
     Slot("cluster_offsets", "read-only-storage", "array<u32>", when="LIGHTS"),
     Slot("cluster_indices", "read-only-storage", "array<u32>", when="LIGHTS"),
     Slot("light_spheres", "read-only-storage", "array<vec4<f32>>", when="LIGHTS"),
+    # A small light set's records in a uniform array (clusters.py WINDOW_LIGHTS, light_loop "window")
+    Slot("light_window", "uniform", f"array<Light, {WINDOW_LIGHTS}>", when="LIGHT_WINDOW"),
     Slot("env_cube", "texture", view_dimension="cube", when="ENV"),
     Slot("env_sampler", "sampler", when="ENV"),
     Slot("env_sh", "uniform", "EnvSH", when="ENV"),

@@ -152,6 +152,26 @@ def default_light_loop(device) -> str:
     return next((loop for key, loop in LIGHT_LOOP_MEASURED if key in name), "direct")
 
 
+# "window": a set of at most WINDOW_LIGHTS lights is copied, on the GPU, into a uniform array (LIGHTS_ENV_GROUP's
+# light_window) at the start of each frame, and every pixel shades all of them from there at a uniform index, the
+# clusters unused (the sum is the same: shade_light's own range test is the brute-force one). llvmpipe (Mesa 22.3)
+# runs a storage-buffer read in a shader as a loop over the lanes, a uniform read at a uniform index as one load.
+# lavapipe, scene A at 256² (docs/benchmarks.md, CPU adapters, eighth round): measured where "auto" picks it.
+WINDOW_LIGHTS = 16
+LIGHT_WINDOW_MEASURED = ("llvmpipe",)
+
+
+def resolve_light_loop(device, setting: str, count: int) -> str:
+    """The frame's light loop: ``setting`` unless "auto"; "window" only for 1..WINDOW_LIGHTS lights (asked for with
+    more, the adapter's default loop)."""
+    fits = 0 < count <= WINDOW_LIGHTS
+    if setting == "auto":
+        setting = "window" if fits and any(k in adapter_key(device) for k in LIGHT_WINDOW_MEASURED) else "auto"
+    if setting == "auto" or (setting == "window" and not fits):
+        return default_light_loop(device)
+    return setting
+
+
 # --- the per-frame uniform -----------------------------------------------------------------------
 def _projection_kind(p: np.ndarray) -> int:
     """0 perspective (w = -z, no skew), 1 orthographic (w = 1), 2 anything else (no screen bounds)."""

@@ -87,7 +87,7 @@ class FrameFeatures:
     transmission_permutations: tuple = ()  # ... of the KHR_materials_transmission batches
     light_capacity: int = 0  # lights the cluster buffers hold (clusters.light_capacity: a power of two)
     cluster_stats: bool = False  # lights-per-pixel statistics into "clusters.stats" (the benchmark's)
-    light_loop: str = "compacted"  # "compacted" | "direct" (resolved from "auto" per adapter)
+    light_loop: str = "compacted"  # "compacted" | "direct" | "window" (resolved from "auto": clusters.py)
     shadows: object = None  # shadows.ShadowFeatures (atlas size, filter), None when no light casts
     sheen_built: bool = False  # the environment's sheen cube is built (no env.sheen pass in the plan)
     dfg: str = "table"  # the IBL's DFG source bound as env_dfg (environment/dfg.py DFG_MODES)

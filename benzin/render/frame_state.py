@@ -16,7 +16,8 @@ import numpy as np
 
 from ..gpu.buffer import UNIFORM, Buffer
 from .bindings import FRAME_GROUP, SCENE_GROUP
-from .gpu_structs import ENV_SH, FRAME, MATERIAL_WINDOW, VIEW
+from .clusters import WINDOW_LIGHTS
+from .gpu_structs import ENV_SH, FRAME, LIGHT, MATERIAL_WINDOW, VIEW
 from .uniforms import view_eye
 
 UNIFORM_ALIGN = 256  # min-uniform-buffer-offset-alignment everywhere
@@ -35,6 +36,7 @@ class FrameState:
         self.frame_binding = self.uniform_buffer.binding(0, FRAME.size)
         self.view_binding = self.uniform_buffer.binding(VIEW_OFFSET, VIEW.size)  # the camera's View
         self.env_sh_buffer = Buffer(device, ENV_SH.size, UNIFORM, "env sh")
+        self.light_window_buffer = Buffer(device, WINDOW_LIGHTS * LIGHT.size, UNIFORM, "light window")
         self.frame_group = FRAME_GROUP.bind(device, {"frame": self.frame_binding, "view": self.view_binding},
                                             label="frame")
         self.scene_group = self.scene_window_group = None
@@ -100,7 +102,15 @@ class FrameState:
     def textures_layout(self):
         return self.scene.materials.descriptors.layout
 
+    def copy_light_window(self, encoder, lights) -> None:
+        """Record the copy of the frame's first WINDOW_LIGHTS light records into the light window (light_loop
+        "window", clusters.py), ahead of the passes that read it: on the GPU, so the records are the ones the
+        frame's submission sees (the CPU writes, the position split's dispatch, the shadow words)."""
+        n = min(lights.count, WINDOW_LIGHTS)
+        if n and lights.buffer is not None:
+            encoder.copy_buffer_to_buffer(lights.buffer.wgpu, 0, self.light_window_buffer.wgpu, 0, n * LIGHT.size)
+
     def destroy(self):
-        for b in (self.uniform_buffer, self.env_sh_buffer):
+        for b in (self.uniform_buffer, self.env_sh_buffer, self.light_window_buffer):
             b.destroy()
         self.frame_group = self.scene_group = self.scene_window_group = self._scene_buffers = None

@@ -24,7 +24,7 @@ from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
 from . import readback_frames
-from .clusters import default_light_loop, light_capacity
+from .clusters import WINDOW_LIGHTS, light_capacity, resolve_light_loop
 from .frame_keys import UNSET, Memo, snapshot
 from .frame_graph import HDR, FrameFeatures
 from .frame_plan import frame_imports, plan_for
@@ -164,7 +164,7 @@ class Renderer:
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
             tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",
             transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats,
-            light_loop=default_light_loop(self.device) if s.light_loop == "auto" else s.light_loop, outputs=outputs,
+            light_loop=resolve_light_loop(self.device, s.light_loop, self.lights.count), outputs=outputs,
             point_line_permutations=scene.point_line_permutations,
             transparent_background=s.transparent_background, shadows=shadows, dfg=s.dfg,
             hdr_format=checked_hdr_format(self.device, s.hdr_format))
@@ -236,6 +236,7 @@ class Renderer:
                         self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
                         env is not None and env.built, env is not None and env.sheen is not None and env.sheen.built,
                         self.lights.count > AUTO_MAX_LIGHTS, self.keep_gbuffer,  # (forward_mode's auto rule)
+                        self.lights.count <= WINDOW_LIGHTS,  # (resolve_light_loop's)
                         scene.deformer.active, raster_mode(self.device), names,  # (a device fact, but tests vary it)
                         shadows)
         features = self._features_memo.get(features_key)
@@ -253,6 +254,8 @@ class Renderer:
                 commands = CommandList(self.device, "frame", timers=timers)
                 submitted = False
                 try:
+                    if features.light_loop == "window":
+                        self.state.copy_light_window(commands.encoder, self.lights)
                     self.plan.execute(commands.encoder, extra=self.state, timers=timers)
                     if read is not None:
                         read.append(self.readback.record(commands.encoder,

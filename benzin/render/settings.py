@@ -29,7 +29,7 @@ VERTEX_FETCH = ("auto", "attributes", "pulling")
 # post filter on the tonemapped image. Names as the batch job's "antialias" key.
 SSAA_FACTORS = {"ssaa4": 2, "ssaa16": 4}
 ANTIALIAS_MODES = ("none", "fxaa") + tuple(SSAA_FACTORS)
-LIGHT_LOOPS = ("auto", "compacted", "direct")  # how a pixel walks its clusters' lights (render/clusters.py)
+LIGHT_LOOPS = ("auto", "compacted", "direct", "window")  # how a pixel walks its lights (render/clusters.py)
 # setting name -> its allowed values (what --tonemap, --view... of the CLI offer)
 CHOICES = {"tonemap": TONEMAPS, "view": VIEW_MODES, "normal_encoding": NORMAL_ENCODINGS, "lighting": LIGHTING_MODES,
            "geometry": GEOMETRY_MODES, "antialias": ANTIALIAS_MODES, "mip_filter": MIP_FILTERS,
@@ -65,7 +65,7 @@ class RenderSettings:
     texture_pins: str = "auto"  # core material samples compiled against their one pool: on | off | auto (per adapter)
     vertex_fetch: str = "auto"  # raster passes' vertices: attributes (vertex buffers) | pulling | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
-    light_loop: str = "auto"  # compacted (collect hits, then shade) | direct | auto (per adapter)
+    light_loop: str = "auto"  # compacted (collect hits, then shade) | direct | window (<= 16 lights) | auto
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     antialias: str = "none"  # none | fxaa (post filter on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples)
     cube_size: int = 256  # environment cubemap size (quality knob)

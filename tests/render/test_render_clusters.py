@@ -296,3 +296,38 @@ def test_more_lights_than_a_storage_binding_holds_is_one_clear_error():
     check_limits(device, grid, light_capacity(10_000), 10_000)
     with pytest.raises(ConfigError, match="50,000 punctual lights .* at most 16,384 lights"):
         check_limits(device, grid, light_capacity(50_000), 50_000)
+
+
+@pytest.mark.parametrize("lighting", ["compute", "fragment"])
+def test_light_window_equals_brute_force(ref, lighting):
+    """light_loop "window" (clusters.py): up to WINDOW_LIGHTS lights copied on the GPU into a uniform array and
+    every one shaded for every pixel from there, against the brute-force sum over the storage records: ranged and
+    unranged points and spot cones (their records' every field), and the transparent pass (``blend``)."""
+    from benzin.render.clusters import WINDOW_LIGHTS
+
+    rng = np.random.default_rng(21)
+    lights = random_lights(rng, WINDOW_LIGHTS - 3, spread=3.0, lo=1.0, hi=4.0)
+    lights["ranges"][::4] = 0.0  # unranged
+    world = field_world(ref, lights, spots=3, blend=True)
+    cam = ref.camera((0.0, 1.5, 6.0), (0.0, 0.8, 0.0), aspect=SIZE[0] / SIZE[1], znear=0.05)
+    r = ref.renderer(SIZE, lighting=lighting, view="cluster_error", light_loop="window")
+    r.render(world, cam, want_hdr=True)
+    err = r.read_hdr()[..., :3].astype(np.float64)
+    assert r.lights.count == WINDOW_LIGHTS and r.features.light_loop == "window"  # (the frame took the window)
+    r.close()
+    assert err.max() <= 2 * TOL, f"max relative error {err.max():.3g}"  # (the glass layer adds its own, as above)
+
+
+def test_light_window_is_chosen_for_small_sets_where_measured(device):
+    """"auto" takes the window on llvmpipe for 1..WINDOW_LIGHTS lights only; asked for with more, the adapter's own
+    loop."""
+    from benzin.render.clusters import WINDOW_LIGHTS, default_light_loop, resolve_light_loop
+    from benzin.render.lighting_mode import adapter_key
+
+    window = "llvmpipe" in adapter_key(device)
+    own = default_light_loop(device)
+    assert resolve_light_loop(device, "auto", 0) == own and resolve_light_loop(device, "auto", WINDOW_LIGHTS + 1) == own
+    assert resolve_light_loop(device, "auto", WINDOW_LIGHTS) == ("window" if window else own)
+    assert resolve_light_loop(device, "window", 1) == "window"
+    assert resolve_light_loop(device, "window", WINDOW_LIGHTS + 1) == own
+    assert resolve_light_loop(device, "compacted", 3) == "compacted"

@@ -38,6 +38,8 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool =
             d["CLUSTER_CHECK"] = 1
         if light_loop == "direct":
             d["LIGHT_LOOP_DIRECT"] = 1
+        elif light_loop == "window":
+            d["LIGHT_WINDOW"] = 1
     if env:
         d["ENV"] = 1
     if sky:
@@ -58,6 +60,7 @@ def lights_env_resources(ctx, clusters, env: str | None, sky: str | None = None,
         res["transmission_src"] = ctx.view(transmission)
     if clusters is not None:
         res.update(cluster_resources(ctx, clusters))
+        res["light_window"] = ctx.extra.light_window_buffer  # (bound with LIGHT_WINDOW only)
     if env:
         res["env_cube"] = ctx.view(env)
         res["env_sampler"] = ctx.device.samplers.linear_clamp
