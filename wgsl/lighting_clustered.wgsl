@@ -70,7 +70,7 @@ fn shade_lights(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: ve
 #ifdef LIGHT_WINDOW
     // A small set (render/clusters.py WINDOW_LIGHTS) from its uniform window: every light, at a uniform index (one
     // load on llvmpipe, where a storage read is a loop over the lanes); shade_light's range test does the culling.
-    for (var i = 0u; i < frame.light_count; i = i + 1u) {
+    for (var i = 0u; i < min(frame.light_count, u32(LIGHT_WINDOW)); i = i + 1u) {
         c = c + shade_light(s, p, v, light_window[i]);
     }
     return c;

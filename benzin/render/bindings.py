@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from ..gpu.bindings import ExternalGroup, Group, ShaderLayout, Slot
 from ..gpu.pipelines import COMPUTE, FRAGMENT
 from . import gpu_structs  # noqa: F401  (registers gen_structs.wgsl, which every layout includes)
-from .clusters import WINDOW_LIGHTS
+from .gpu_structs import WINDOW_LIGHTS
 from .hdr_format import DEFAULT_HDR_FORMAT
 
 # --- shared groups ------------------------------------------------------------------------------

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from .gpu_structs import CLUSTER_INFO, LIGHT
+from .gpu_structs import CLUSTER_INFO, LIGHT, WINDOW_LIGHTS
 from .lighting_mode import adapter_key
 
 TILE_LOG2 = 3  # 8x8-pixel tiles at level 0
@@ -157,7 +157,6 @@ def default_light_loop(device) -> str:
 # clusters unused (the sum is the same: shade_light's own range test is the brute-force one). llvmpipe (Mesa 22.3)
 # runs a storage-buffer read in a shader as a loop over the lanes, a uniform read at a uniform index as one load.
 # lavapipe, scene A at 256² (docs/benchmarks.md, CPU adapters, eighth round): measured where "auto" picks it.
-WINDOW_LIGHTS = 16
 LIGHT_WINDOW_MEASURED = ("llvmpipe",)
 
 

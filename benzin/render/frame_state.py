@@ -16,8 +16,7 @@ import numpy as np
 
 from ..gpu.buffer import UNIFORM, Buffer
 from .bindings import FRAME_GROUP, SCENE_GROUP
-from .clusters import WINDOW_LIGHTS
-from .gpu_structs import ENV_SH, FRAME, LIGHT, MATERIAL_WINDOW, VIEW
+from .gpu_structs import ENV_SH, FRAME, LIGHT, MATERIAL_WINDOW, VIEW, WINDOW_LIGHTS
 from .uniforms import view_eye
 
 UNIFORM_ALIGN = 256  # min-uniform-buffer-offset-alignment everywhere
@@ -104,8 +103,8 @@ class FrameState:
 
     def copy_light_window(self, encoder, lights) -> None:
         """Record the copy of the frame's first WINDOW_LIGHTS light records into the light window (light_loop
-        "window", clusters.py), ahead of the passes that read it: on the GPU, so the records are the ones the
-        frame's submission sees (the CPU writes, the position split's dispatch, the shadow words)."""
+        "window", clusters.py), ahead of the passes that read it: on the GPU, from the buffer as the frame's
+        submission sees it (the records and the shadow system's words, written before it on the queue)."""
         n = min(lights.count, WINDOW_LIGHTS)
         if n and lights.buffer is not None:
             encoder.copy_buffer_to_buffer(lights.buffer.wgpu, 0, self.light_window_buffer.wgpu, 0, n * LIGHT.size)

@@ -318,6 +318,24 @@ def test_light_window_equals_brute_force(ref, lighting):
     assert err.max() <= 2 * TOL, f"max relative error {err.max():.3g}"  # (the glass layer adds its own, as above)
 
 
+def test_light_window_follows_the_lights_from_frame_to_frame(ref):
+    """One renderer: 1 light, then 5 moved and recoloured between frames, then 17 (past the window: the clusters'
+    loop), then 16 again; each frame's window sum against the brute-force sum of the same frame's records."""
+    from benzin.render.clusters import WINDOW_LIGHTS, default_light_loop
+
+    rng = np.random.default_rng(5)
+    cam = ref.camera((0.0, 1.5, 6.0), (0.0, 0.8, 0.0), aspect=SIZE[0] / SIZE[1], znear=0.05)
+    r = ref.renderer(SIZE, lighting="compute", view="cluster_error", light_loop="window")
+    for n in (1, 5, 5, WINDOW_LIGHTS + 1, WINDOW_LIGHTS):
+        world = field_world(ref, random_lights(rng, n, spread=3.0, lo=1.5, hi=4.0))  # (new records every frame)
+        r.render(world, cam, want_hdr=True)
+        err = r.read_hdr()[..., :3].astype(np.float64)
+        want = "window" if n <= WINDOW_LIGHTS else default_light_loop(r.device)
+        assert r.lights.count == n and r.features.light_loop == want
+        assert err.max() <= TOL, f"{n} lights: max relative error {err.max():.3g}"
+    r.close()
+
+
 def test_light_window_is_chosen_for_small_sets_where_measured(device):
     """"auto" takes the window on llvmpipe for 1..WINDOW_LIGHTS lights only; asked for with more, the adapter's own
     loop."""

@@ -14,6 +14,7 @@ from ...gpu.pipelines import ColorTarget, ComputePipelineConfig, RenderPipelineC
 from ..environment.dfg import dfg_view
 from ..bindings import (GBUFFER_GROUP, HDR_OUT_GROUP, LIGHTING_CS_LAYOUT, LIGHTING_FS_LAYOUT,
                         LIGHTS_ENV_GROUP)
+from ..gpu_structs import WINDOW_LIGHTS
 from ..graph import TextureDesc
 from ..hdr_format import hdr_defines
 from .clusters import cluster_resources
@@ -39,7 +40,7 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool =
         if light_loop == "direct":
             d["LIGHT_LOOP_DIRECT"] = 1
         elif light_loop == "window":
-            d["LIGHT_WINDOW"] = 1
+            d["LIGHT_WINDOW"] = WINDOW_LIGHTS  # (the loop's bound in the shader too)
     if env:
         d["ENV"] = 1
     if sky:
