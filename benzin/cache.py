@@ -49,14 +49,14 @@ import numpy as np
 _log = logging.getLogger(__name__)
 MAGIC = b"BZC1"
 VERSION = 1  # bump when an entry's meaning changes: old entries then simply miss
-_OFF = ("0", "off", "none", "false", "no")
+OFF_VALUES = ("0", "off", "none", "false", "no")  # an environment switch's "off" (BENZIN_CACHE, BENZIN_WGPU_FFI)
 
 
 def cache_dir() -> Path | None:
     """The cache root, or None when ``BENZIN_CACHE`` disables it."""
     env = os.environ.get("BENZIN_CACHE")
     if env is not None and env.strip():
-        return None if env.strip().lower() in _OFF else Path(env).expanduser()
+        return None if env.strip().lower() in OFF_VALUES else Path(env).expanduser()
     home = Path.home()
     if sys.platform == "win32":
         return Path(os.environ.get("LOCALAPPDATA") or home / "AppData" / "Local") / "benzin" / "Cache"

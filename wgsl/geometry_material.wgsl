@@ -97,19 +97,11 @@ fn sample_core(site: u32, id: u32, g: UvGrad, sampler_bits: u32) -> vec4<f32> {
     let c = sampled_coords(e, g, sampler_bits);
     var s: vec4<f32>;
     switch site {
-#ifdef IMPLICIT_LOD
-        case 0u: { s = sample_texture_implicit_pin0(e, c.uv, c.ddx, c.ddy); }
-        case 1u: { s = sample_texture_implicit_pin1(e, c.uv, c.ddx, c.ddy); }
-        case 2u: { s = sample_texture_implicit_pin2(e, c.uv, c.ddx, c.ddy); }
-        case 3u: { s = sample_texture_implicit_pin3(e, c.uv, c.ddx, c.ddy); }
-        default: { s = sample_texture_implicit_pin4(e, c.uv, c.ddx, c.ddy); }
-#else
-        case 0u: { s = sample_texture_grad_pin0(e, c.uv, c.ddx, c.ddy); }
-        case 1u: { s = sample_texture_grad_pin1(e, c.uv, c.ddx, c.ddy); }
-        case 2u: { s = sample_texture_grad_pin2(e, c.uv, c.ddx, c.ddy); }
-        case 3u: { s = sample_texture_grad_pin3(e, c.uv, c.ddx, c.ddy); }
-        default: { s = sample_texture_grad_pin4(e, c.uv, c.ddx, c.ddy); }
-#endif
+        case 0u: { s = sample_texture_pin0(e, c.uv, c.ddx, c.ddy); }
+        case 1u: { s = sample_texture_pin1(e, c.uv, c.ddx, c.ddy); }
+        case 2u: { s = sample_texture_pin2(e, c.uv, c.ddx, c.ddy); }
+        case 3u: { s = sample_texture_pin3(e, c.uv, c.ddx, c.ddy); }
+        default: { s = sample_texture_pin4(e, c.uv, c.ddx, c.ddy); }
     }
     return select(s, vec4<f32>(1.0), id == NO_TEXTURE);
 }

@@ -29,12 +29,11 @@ import threading
 import time
 from pathlib import Path
 
-from ..cache import DiskCache, digest, key_text
+from ..cache import OFF_VALUES, DiskCache, digest, key_text
 
 _log = logging.getLogger(__name__)
 _FFI_MODULE = "wgpu.backends.wgpu_native._ffi"
 _MODULE_NAME = "_benzin_wgpu_ffi"
-_OFF = ("0", "off", "none", "false", "no")
 _ARGS = ("_version", "_types", "_globals", "_struct_unions", "_enums", "_typenames", "_includes")
 MAX_CACHE_BYTES = 4 << 20  # an entry is ~130 KB (one per header and cffi version); nothing larger is read
 _install_lock = threading.Lock()
@@ -107,8 +106,9 @@ def parsed_ffi(cache: DiskCache | None = None):
     import cffi
 
     header = _header()
+    header_digest = digest(header.encode())
     cache = cache if cache is not None else DiskCache("wgpu-ffi", max_bytes=MAX_CACHE_BYTES)
-    key = key_text("wgpu-ffi", digest(header.encode()), cffi.__version__, _MODULE_NAME)
+    key = key_text("wgpu-ffi", header_digest, cffi.__version__, _MODULE_NAME)
     cls = _parsed_ffi_class()
     raw = cache.get(key)
     ffi = None
@@ -124,7 +124,7 @@ def parsed_ffi(cache: DiskCache | None = None):
         ffi = cls(_MODULE_NAME, **_constructor_args(source))
         cache.put(key, source.encode())
         stats["cache"] = "miss"
-    ffi.header_digest = digest(header.encode())
+    ffi.header_digest = header_digest
     return ffi
 
 
@@ -134,7 +134,7 @@ def install() -> bool:
     with _install_lock:  # (two threads' first Device.create: one installs, the other finds it done)
         if _FFI_MODULE in sys.modules or stats["reason"]:
             return False
-        if os.environ.get("BENZIN_WGPU_FFI", "").strip().lower() in _OFF:
+        if os.environ.get("BENZIN_WGPU_FFI", "").strip().lower() in OFF_VALUES:
             stats["reason"] = "off (BENZIN_WGPU_FFI)"
             return False
         return _install()

@@ -164,11 +164,9 @@ def resolve_light_loop(device, setting: str, count: int) -> str:
     """The frame's light loop: ``setting`` unless "auto"; "window" only for 1..WINDOW_LIGHTS lights (asked for with
     more, the adapter's default loop)."""
     fits = 0 < count <= WINDOW_LIGHTS
-    if setting == "auto":
-        setting = "window" if fits and any(k in adapter_key(device) for k in LIGHT_WINDOW_MEASURED) else "auto"
-    if setting == "auto" or (setting == "window" and not fits):
-        return default_light_loop(device)
-    return setting
+    if setting == "auto" and fits and any(k in adapter_key(device) for k in LIGHT_WINDOW_MEASURED):
+        return "window"
+    return default_light_loop(device) if setting == "auto" or (setting == "window" and not fits) else setting
 
 
 # --- the per-frame uniform -----------------------------------------------------------------------

@@ -74,6 +74,27 @@ def test_default_sampler_leaves_emulation_out():
     assert not any("SAMPLER_STATE" in b.features for b in r.scene.batches)
 
 
+def _minified_quad(alpha_mode="OPAQUE", transform=None, sampler=None, seed=11, path=None):
+    """A random 128x128 texture (``seed``) on a quad filling a 32x32 orthographic view, uv offset 0.37 texel;
+    ``transform``: KHR_texture_transform's 3x3 matrix; ``sampler``: a glTF Sampler (None: the default one).
+    Returns (model, the texture's RGBA pixels, the uv offset)."""
+    rng = np.random.default_rng(seed)
+    rgb = rng.integers(0, 256, (128, 128, 3), dtype=np.uint8)
+    tex = np.concatenate([rgb, np.full((128, 128, 1), 255, np.uint8)], -1)
+    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
+    o = 0.37 / 128
+    uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)
+    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
+                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)), texcoord0=uv, material=0)
+    ref = TextureRef(image=0, sampler=-1 if sampler is None else 0, transform=transform)
+    mat = Material(base_color_texture=ref, metallic_factor=0.0, roughness_factor=1.0, alpha_mode=alpha_mode,
+                   alpha_cutoff=0.01)
+    model = Model(path=path or f"minified-{alpha_mode}-{transform is None}", meshes=[Mesh("q", [prim])],
+                  materials=[mat], images=[Image("t", tex)], samplers=[] if sampler is None else [sampler],
+                  instances=[MeshInstance(0, np.eye(4))])
+    return model, tex, o
+
+
 @pytest.mark.gpu
 @pytest.mark.parametrize("geometry", ["raster", "visibility"])
 @pytest.mark.parametrize("mag", ["linear", "nearest", "nearest+mipmaps"])
@@ -89,19 +110,9 @@ def test_minified_filters(geometry, mag):
     (3/255: the adapter's LOD and 8-bit mip texels)."""
     from benzin.color import linear_to_srgb, srgb_to_linear
 
-    rng = np.random.default_rng(7)
-    rgb = rng.integers(0, 256, (128, 128, 3), dtype=np.uint8)
-    tex = np.concatenate([rgb, np.full((128, 128, 1), 255, np.uint8)], -1)
-    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
-    o = 0.37 / 128
-    uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)
-    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
-                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)), texcoord0=uv, material=0)
-    mat = Material(base_color_texture=TextureRef(image=0, sampler=0), metallic_factor=0.0, roughness_factor=1.0)
     smp = Sampler(mag_filter=mag.split("+")[0], min_filter=mag.split("+")[0])
     smp.use_mipmaps = mag.endswith("mipmaps")
-    model = Model(path=f"minified-{mag}", meshes=[Mesh("q", [prim])], materials=[mat], images=[Image("t", tex)],
-                  samplers=[smp], instances=[MeshInstance(0, np.eye(4))])
+    model, tex, o = _minified_quad(sampler=smp, seed=7, path=f"minified-{mag}")
     world = World()
     world.create_entity(Transform(), ModelInstance(model))
     cam = OrthographicCamera(1.0, 1.0, 0.01, 10.0)
@@ -133,22 +144,14 @@ def test_minified_filters(geometry, mag):
     assert err.max() <= tol
 
 
-def _minified_quad(alpha_mode="OPAQUE", transform=None):
-    """A random 128x128 texture (default sampler) on a quad filling a 32x32 orthographic view, uv offset 0.37
-    texel; ``transform``: KHR_texture_transform's 3x3 matrix."""
-    rng = np.random.default_rng(11)
-    rgb = rng.integers(0, 256, (128, 128, 3), dtype=np.uint8)
-    tex = np.concatenate([rgb, np.full((128, 128, 1), 255, np.uint8)], -1)
-    pos = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
-    o = 0.37 / 128
-    uv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32) + np.float32(o)
-    prim = Primitive(positions=pos, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
-                     normals=np.tile(np.array([0, 0, 1], np.float32), (4, 1)), texcoord0=uv, material=0)
-    mat = Material(base_color_texture=TextureRef(image=0, transform=transform), metallic_factor=0.0,
-                   roughness_factor=1.0, alpha_mode=alpha_mode, alpha_cutoff=0.01)
-    model = Model(path=f"minified-{alpha_mode}-{transform is None}", meshes=[Mesh("q", [prim])], materials=[mat],
-                  images=[Image("t", tex)], instances=[MeshInstance(0, np.eye(4))])
-    return model, tex, o
+def _bilinear_repeat(img, tx, ty):
+    """``img`` (rows, cols, 3) sampled bilinearly at texel coordinates (tx along columns, ty along rows), repeat."""
+    n, m = img.shape[:2]
+    x0, y0 = np.floor(tx - 0.5).astype(int), np.floor(ty - 0.5).astype(int)
+    wx, wy = (tx - 0.5 - x0)[..., None], (ty - 0.5 - y0)[..., None]
+    c = lambda y, x: img[y % n, x % m]  # noqa: E731
+    return ((c(y0, x0) * (1 - wx) + c(y0, x0 + 1) * wx) * (1 - wy)
+            + (c(y0 + 1, x0) * (1 - wx) + c(y0 + 1, x0 + 1) * wx) * wy)
 
 
 def _albedo_and_configs(model, pins):
@@ -189,25 +192,11 @@ def test_default_sampler_minified_takes_its_mip(pins):
     assert drawn and all(d.get("IMPLICIT_LOD") == "1" and d.get("MATERIAL_WINDOW") == "1" for d in drawn)
     assert pinned == (pins == "on") and all(("TEXTURE_PIN0" in d) == pinned for d in drawn)
     mip2 = srgb_to_linear(tex[..., :3] / 255.0).reshape(32, 4, 32, 4, 3).mean((1, 3))
-    t2 = ((np.arange(32) + 0.5) / 32 + o) * 128 / 4  # mip-2 texel coordinate of each pixel centre
-    k = np.floor(t2 - 0.5).astype(int)
-    w = (t2 - 0.5 - k)[:, None, None]
-    kk = (k + 1) % 32  # repeat wrap
-    rows = mip2[k] * (1 - w) + mip2[kk] * w
-    want = rows[:, k] * (1 - w.transpose(1, 0, 2)) + rows[:, kk] * w.transpose(1, 0, 2)
-    err = np.abs(got - linear_to_srgb(want) * 255.0)
+    t2 = ((np.arange(32) + 0.5) / 32 + o) * 32  # mip-2 texel coordinate of each pixel centre
+    tx, ty = np.meshgrid(t2, t2)
+    err = np.abs(got - linear_to_srgb(_bilinear_repeat(mip2, tx, ty)) * 255.0)
     print(f"\npins {pins}: max {err.max():.2f}/255, mean {err.mean():.3f}/255")
     assert err.max() <= 3.0
-
-
-def _bilinear_repeat(img, tx, ty):
-    """``img`` (rows, cols, 3) sampled bilinearly at texel coordinates (tx along columns, ty along rows), repeat."""
-    n, m = img.shape[:2]
-    x0, y0 = np.floor(tx - 0.5).astype(int), np.floor(ty - 0.5).astype(int)
-    wx, wy = (tx - 0.5 - x0)[..., None], (ty - 0.5 - y0)[..., None]
-    c = lambda y, x: img[y % n, x % m]  # noqa: E731
-    return ((c(y0, x0) * (1 - wx) + c(y0, x0 + 1) * wx) * (1 - wy)
-            + (c(y0 + 1, x0) * (1 - wx) + c(y0 + 1, x0 + 1) * wx) * wy)
 
 
 @pytest.mark.gpu
