@@ -6,9 +6,11 @@
 //
 // llvmpipe stops a shader invocation's loops after 65,535 iterations in all, so the candidate and hit
 // loops take four an iteration: over 100,000 candidates per pixel there; hardware GPUs have no limit.
-// The including file declares frame, view, lights, spots, clusters, cluster_offsets, cluster_indices,
-// light_spheres and includes lighting_shade.wgsl's shade_light before this file.
+// The including file declares frame, view, lights, spots, and with CLUSTERS clusters, cluster_offsets,
+// cluster_indices, light_spheres (without: LIGHT_WINDOW's light_window, no clusters built), and includes
+// lighting_shade.wgsl's shade_light before this file.
 
+#ifdef CLUSTERS
 // Does candidate j (< end) reach view position vp? Its light index, or NO_LIGHT.
 const NO_LIGHT: u32 = 0xffffffffu;
 
@@ -63,6 +65,7 @@ fn shade_hits(s: Surface, p: vec3<f32>, v: vec3<f32>, hits: ptr<function, array<
     return c;
 }
 #endif
+#endif
 
 // Sum of every punctual light at camera-relative position p (view position vp) seen through integer pixel `pixel`.
 fn shade_lights(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: vec2<u32>) -> vec3<f32> {
@@ -115,6 +118,7 @@ fn shade_lights(s: Surface, p: vec3<f32>, vp: vec3<f32>, v: vec3<f32>, pixel: ve
 #endif
 }
 
+#ifdef CLUSTERS
 // (candidates in the pixel's cells, candidates whose padded sphere holds the point): the heat maps' numbers.
 fn cluster_counts_at(vp: vec3<f32>, pixel: vec2<u32>) -> vec2<u32> {
     var n = vec2<u32>(0u);
@@ -140,6 +144,7 @@ fn cluster_counts_at(vp: vec3<f32>, pixel: vec2<u32>) -> vec2<u32> {
     }
     return n;
 }
+#endif
 
 #ifdef CLUSTER_CHECK
 fn brute_candidate(s: Surface, p: vec3<f32>, v: vec3<f32>, i: u32) -> vec3<f32> {

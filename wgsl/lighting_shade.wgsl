@@ -1,5 +1,5 @@
 // Shading functions shared by deferred lighting (lighting_common.wgsl) and the forward transparent pass.
-// The including file declares `frame`, `view`, and with LIGHTS the lights and their clusters (LIGHTS_ENV_GROUP),
+// The including file declares `frame`, `view`, with LIGHTS the lights and with CLUSTERS their clusters (LIGHTS_ENV_GROUP),
 // with ENV `env_sh`, `env_cube`, `env_sampler`, `env_dfg`. Positions are camera-relative; every result is
 // pre-exposed (x frame.exposure: the Frame's sun, ambient and environment terms arrive exposed, lights are
 // multiplied here).

@@ -7,15 +7,17 @@ import re
 from pathlib import Path
 
 # "peer": only the side-by-side; "cpuside": cpu, transforms, readback and firstframe (issue #17's suites)
-SCENE_CHOICES = ("A", "B", "C", "lights", "knobs", "shadows", "instances", "animation", "geometry", "orbit", "outputs",
-                 "envbuild", "peer", "cpu", "transforms", "readback", "firstframe", "cpuside", "all")
+SCENE_CHOICES = ("A", "B", "C", "lights", "knobs", "shadows", "instances", "animation", "geometry", "orbit",
+                 "orbit-default", "outputs", "envbuild", "peer", "cpu", "transforms", "readback", "firstframe",
+                 "cpuside", "all")
 CPU_SIDE = ("cpu", "transforms", "readback", "firstframe")
 
 
 def add_arguments(p, default_scene="all"):
     p.add_argument("--scene", default=default_scene,
                    help="A, B, C, lights, knobs, shadows, instances, animation, geometry, orbit (benzin vs pygfx, "
-                        "issue 21), outputs, envbuild (environment build time and prefilter error), cpu, "
+                        "issue 21), orbit-default (the same over the default scene, 6 lights unless --lights), "
+                        "outputs, envbuild (environment build time and prefilter error), cpu, "
                         "transforms, readback, firstframe, cpuside (the last four) or all; "
                         "comma-separated for several")
     p.add_argument("--size", default="1920x1080", help="WxH (default 1920x1080)")
@@ -29,7 +31,7 @@ def add_arguments(p, default_scene="all"):
     p.add_argument("--assets", default="auto",
                    help="shared assets folder (gltf/, hdr/); 'bundled' = DamagedHelmet + procedural only")
     p.add_argument("--lights", default=None,
-                   help="override light counts of A/C (and B, knobs, peer, lights), e.g. 6 or 6,192")
+                   help="override light counts of A/C (and B, knobs, peer, lights, orbit-default), e.g. 6 or 6,192")
     p.add_argument("--lighting", default="compute,fragment", help="lighting variants for A/B/C (default both)")
     p.add_argument("--peer", default=None, choices=("pygfx", "none"), help="also run the peer renderer side by side")
     p.add_argument("--geometry-scale", type=float, default=1.0,

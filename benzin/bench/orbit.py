@@ -1,11 +1,11 @@
-"""``benzin bench --scene orbit``: issue 21's orbit job, benzin and pygfx side by side on one adapter.
+"""``benzin bench --scene orbit`` (and ``orbit-default``): issue 21's orbit jobs, benzin and pygfx side by side.
 
-Each run is a fresh process (``orbit_job.py``): import, device, DamagedHelmet, one sun + ambient,
-``--frames`` views orbiting it, every frame read back whole into numpy. Engines run interleaved
-(pygfx, benzin, pygfx, benzin, ...) ``--repeats`` times, so a load change on a shared machine hits
-both alike; rows give the median and the spread (min..max) of frames/s and first frame, and
-benzin's GPU ms per pass (timestamps; median over runs of each run's median). The adapter is the
-one ``BENZIN_BACKEND`` / ``BENZIN_ADAPTER`` pick; pygfx is pointed at the same backend.
+Each run is a fresh process (``orbit_job.py``): import, device, DamagedHelmet, one sun + ambient (``orbit-default``:
+the default scene, orbit_scenes.py), ``--frames`` views orbiting it, every frame read back whole into numpy. Engines
+run interleaved (pygfx, benzin, pygfx, benzin, ...) ``--repeats`` times, so a load change on a shared machine hits
+both alike; rows give the median and the spread (min..max) of frames/s and first frame, and benzin's GPU ms per pass
+(timestamps; median over runs of each run's median). The adapter is the one ``BENZIN_BACKEND`` / ``BENZIN_ADAPTER``
+pick; pygfx is pointed at the same backend.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from .orbit_scenes import DEFAULT_JOB_LIGHTS
 
 REPO = Path(__file__).resolve().parents[2]
 WGPU_BACKEND = {"gl": "OpenGL", "opengl": "OpenGL", "vulkan": "Vulkan", "metal": "Metal", "dx12": "D3D12"}
@@ -70,13 +72,17 @@ def summarize(label: str, runs: list) -> dict:
     return row
 
 
-def run_orbit(opts, engines=ENGINES) -> dict:
+def run_orbit(opts, engines=ENGINES, job: str = "helmet", lights: int | None = None) -> dict:
+    """``job``: "helmet" (the orbit job) or "default" (the default scene with ``lights``, default 6:
+    orbit_scenes.py)."""
     frames = max(2, min(int(opts.frames), 120))
     repeats = max(1, int(getattr(opts, "repeats", 3)))
+    lights = DEFAULT_JOB_LIGHTS if lights is None else int(lights)
+    scene = {"job": job, **({"lights": lights} if job == "default" else {})}
     runs = {label: [] for label, _, _ in engines}
     for rep in range(repeats):
         for label, engine, keys in engines:
-            cfg = {"engine": engine, "size": list(opts.size), "frames": frames, "warmup": 2, **keys}
+            cfg = {"engine": engine, "size": list(opts.size), "frames": frames, "warmup": 2, **scene, **keys}
             res = run_job(cfg, timeout_s=max(120.0, opts.budget_s * 8))
             runs[label].append(res)
             if not opts.quiet:
@@ -90,14 +96,16 @@ def run_orbit(opts, engines=ENGINES) -> dict:
         r["fps_over_pygfx"] = round(f / peer, 3) if f and peer else None
     adapter = next((x.get("adapter") for r in rows for x in r["runs"] if x.get("adapter")), None)
     backend = next((x.get("backend") for r in rows for x in r["runs"] if x.get("backend")), None)
-    return {"size": list(opts.size), "frames": frames, "repeats": repeats, "adapter": adapter, "backend": backend,
+    return {**scene, "size": list(opts.size), "frames": frames, "repeats": repeats, "adapter": adapter,
+            "backend": backend,
             "load_avg": list(os.getloadavg()), "cpus": os.cpu_count(), "rows": rows}
 
 
 def markdown(res: dict) -> list:
     w, h = res["size"]
     la = ", ".join(f"{x:.1f}" for x in res.get("load_avg", []))
-    out = [f"## Orbit job (issue 21): {w}x{h}, {res['frames']} views read back per run, {res['repeats']} "
+    what = (f"the default scene, {res['lights']} lights" if res.get("job") == "default" else "DamagedHelmet")
+    out = [f"## Orbit job (issue 21), {what}: {w}x{h}, {res['frames']} views read back per run, {res['repeats']} "
            f"interleaved runs, {res.get('adapter')} ({res.get('backend')}), load average {la} on "
            f"{res.get('cpus')} CPUs\n",
            "| engine | frames/s median (min..max) | x pygfx | CPU ms/frame, all threads | first frame s median "

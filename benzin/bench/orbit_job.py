@@ -7,6 +7,8 @@ import, so ``first_frame_s`` is what a user waits for: import, device, model loa
 ``cpu_ms_per_frame`` (CPU time of every thread per frame) is the load-robust figure on a CPU adapter, and
 ``first_frame_cpu_s`` (the process's CPU seconds up to the first frame in numpy) the load-robust first frame.
 The sun casts no shadow in either engine (pygfx's lights cast none by default; benzin's sun would).
+``job`` ``"default"`` orbits the default scene instead (``orbit_scenes.py``: DamagedHelmet, the sphere grid, the
+floor, ``lights`` of the thesis's grid with their markers, the sky as background and image light).
 Prints one line ``BENCH_JSON {...}``. benzin's ``api`` is ``render`` (``render(world, camera).read()`` a frame,
 as the pygfx loop does) or ``render_many`` (``Renderer.render_many``: the same views and read-backs with up to
 ``in_flight`` frames submitted ahead, so the CPU records the next view while the adapter draws). Frames/s and CPU
@@ -25,9 +27,6 @@ import time
 
 T0 = time.perf_counter()
 
-SUN = (1.0, 0.96, 0.9)
-SUN_INTENSITY = 3.0  # lux in benzin, pygfx's own unit: cost, not looks, is compared
-AMBIENT = 0.03
 
 
 def cpu_s() -> float:
@@ -37,9 +36,9 @@ def cpu_s() -> float:
     return u.ru_utime + u.ru_stime
 
 
-def orbit_eye(i: int, frames: int, radius: float = 3.2) -> tuple:
+def orbit_eye(i: int, frames: int, radius: float = 3.2, height: float = 0.6) -> tuple:
     a = 2.0 * math.pi * i / max(frames, 1)
-    return (radius * math.sin(a), 0.6, radius * math.cos(a))
+    return (radius * math.sin(a), height, radius * math.cos(a))
 
 
 def run_benzin(cfg) -> dict:
@@ -47,38 +46,33 @@ def run_benzin(cfg) -> dict:
 
     from benzin.gpu.device import Device
     from benzin.gpu.timers import GpuTimers
-    from benzin.render.api.default_scene import asset_path
     from benzin.render.renderer import Renderer
     from benzin.render.settings import RenderSettings
-    from benzin.scene import DirectionalLight, ModelInstance, PerspectiveCamera, World, load_model
-    from benzin.scene.diagnostics import quiet
+    from benzin.scene import PerspectiveCamera
 
-    from .scenes import fit_transform
+    from .orbit_scenes import AMBIENT, benzin_world, orbit_view
 
     w, h = cfg["size"]
     dev = Device.create()
-    with quiet():
-        model = load_model(asset_path("DamagedHelmet.glb"))
-    world = World()
-    world.create_entity(fit_transform(model, (0.0, 0.0, 0.0), 2.0), ModelInstance(model))
-    world.create_entity(DirectionalLight(SUN, SUN_INTENSITY, (-0.4, -0.8, -0.45), shadow=False))
+    world = benzin_world(cfg)
+    yfov, radius, height, target = orbit_view(cfg)
     settings = dict(cfg.get("settings") or {})
     api, in_flight = cfg.get("api", "render"), int(cfg.get("in_flight", 2))
     if api not in ("render", "render_many"):
         raise ValueError(f"api must be 'render' or 'render_many', got {api!r}")
     r = Renderer(dev, (w, h), RenderSettings(ambient=AMBIENT, **settings))
-    cam = PerspectiveCamera(yfov=math.radians(40.0), aspect=w / h, znear=0.05)
+    cam = PerspectiveCamera(yfov=math.radians(yfov), aspect=w / h, znear=0.05)
     frames = int(cfg["frames"])
 
     def frame(i):
-        cam.look_at(orbit_eye(i, frames), (0.0, 0.0, 0.0))
+        cam.look_at(orbit_eye(i, frames, radius, height), target)
         img = r.render(world, cam).read()
         return np.asarray(img)
 
     def views(first_view, n):  # render_many: a camera per view, made as the frames are submitted
         for i in range(first_view, first_view + n):
-            c = PerspectiveCamera(yfov=math.radians(40.0), aspect=w / h, znear=0.05)
-            c.look_at(orbit_eye(i, frames), (0.0, 0.0, 0.0))
+            c = PerspectiveCamera(yfov=math.radians(yfov), aspect=w / h, znear=0.05)
+            c.look_at(orbit_eye(i, frames, radius, height), target)
             yield c
 
     def run(first_view, n):
@@ -119,30 +113,22 @@ def run_pygfx(cfg) -> dict:
     import pygfx as gfx
     import wgpu
 
-    from benzin.render.api.default_scene import asset_path
-
-    from .peer_pygfx import fit, load_model
+    from .orbit_scenes import orbit_view, pygfx_scene
 
     w, h = cfg["size"]
     device = gfx.renderers.wgpu.get_shared().device
     target = gfx.Texture(dim=2, size=(w, h, 1), format="rgba8unorm", usage=wgpu.TextureUsage.COPY_SRC)
     renderer = gfx.renderers.WgpuRenderer(target, pixel_scale=1, ppaa="none")
-    scene = gfx.Scene()
-    helmet, _ = load_model(gfx, str(asset_path("DamagedHelmet.glb")))
-    scene.add(helmet)
-    fit(helmet, (0.0, 0.0, 0.0), 2.0)
-    sun = gfx.DirectionalLight(color=SUN, intensity=SUN_INTENSITY)
-    sun.local.position = (0.4, 0.8, 0.45)
-    scene.add(sun)
-    scene.add(gfx.AmbientLight(intensity=AMBIENT))
-    cam = gfx.PerspectiveCamera(40, w / h)
+    scene = pygfx_scene(gfx, cfg)
+    yfov, radius, height, look = orbit_view(cfg)
+    cam = gfx.PerspectiveCamera(yfov, w / h)
     frames = int(cfg["frames"])
 
     from pygfx.renderers.wgpu.engine.update import ensure_wgpu_object
 
     def frame(i):
-        cam.local.position = orbit_eye(i, frames)
-        cam.look_at((0.0, 0.0, 0.0))
+        cam.local.position = orbit_eye(i, frames, radius, height)
+        cam.look_at(look)
         renderer.render(scene, cam)
         tex = ensure_wgpu_object(target)
         data = device.queue.read_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},

@@ -83,10 +83,11 @@ def markdown(res) -> str:
         md += ["## Lighting variant (GPU ms median)\n",
                _table(["lights", "compute", "fragment", "faster", "speed-up"], rows),
                f"\nRecommended default for this adapter: **{d['recommended_default']}**\n"]
-    if res.get("orbit"):
-        from .orbit import markdown as orbit_markdown
+    for key in ("orbit", "orbit_default"):
+        if res.get(key):
+            from .orbit import markdown as orbit_markdown
 
-        md += ["\n".join(orbit_markdown(res["orbit"]))]
+            md += ["\n".join(orbit_markdown(res[key]))]
     if res.get("scene_B"):
         md += ["## Scene B: heavy geometry (>= 1M triangles) + 192 lights\n",
                _table(SCENE_HEAD, scene_rows(res["scene_B"]))]

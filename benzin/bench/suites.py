@@ -177,6 +177,12 @@ def run(opts: Options) -> dict:
 
         say(opts, "orbit: DamagedHelmet orbit read back per frame, benzin vs pygfx (fresh process per run)")
         results["orbit"] = run_orbit(opts)
+    if "orbit-default" in opts.scenes:
+        from .orbit import run_orbit
+
+        lights = opts.lights[0] if opts.lights else None
+        say(opts, "orbit-default: the default scene orbited, read back per frame, benzin vs pygfx")
+        results["orbit_default"] = run_orbit(opts, job="default", lights=lights)
     if "outputs" in opts.scenes:
         from .outputs import run_outputs
 

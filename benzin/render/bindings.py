@@ -60,11 +60,12 @@ LIGHTS_ENV_GROUP = Group(
     "lights_env",
     Slot("lights", "read-only-storage", "array<Light>", when="LIGHTS"),
     Slot("spots", "read-only-storage", "array<Spot>", when="LIGHTS"),
-    # The light clusters (render/clusters.py, wgsl/common_clusters.wgsl), built by the cluster passes.
-    Slot("clusters", "uniform", "ClusterInfo", when="LIGHTS"),
-    Slot("cluster_offsets", "read-only-storage", "array<u32>", when="LIGHTS"),
-    Slot("cluster_indices", "read-only-storage", "array<u32>", when="LIGHTS"),
-    Slot("light_spheres", "read-only-storage", "array<vec4<f32>>", when="LIGHTS"),
+    # The light clusters (render/clusters.py, wgsl/common_clusters.wgsl), built by the cluster passes; CLUSTERS is
+    # LIGHTS but for a light-window frame, which builds none (passes/lighting.py lights_env_defines).
+    Slot("clusters", "uniform", "ClusterInfo", when="CLUSTERS"),
+    Slot("cluster_offsets", "read-only-storage", "array<u32>", when="CLUSTERS"),
+    Slot("cluster_indices", "read-only-storage", "array<u32>", when="CLUSTERS"),
+    Slot("light_spheres", "read-only-storage", "array<vec4<f32>>", when="CLUSTERS"),
     # A small light set's records in a uniform array (clusters.py WINDOW_LIGHTS, light_loop "window")
     Slot("light_window", "uniform", f"array<Light, {WINDOW_LIGHTS}>", when="LIGHT_WINDOW"),
     Slot("env_cube", "texture", view_dimension="cube", when="ENV"),

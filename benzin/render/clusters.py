@@ -160,10 +160,11 @@ def default_light_loop(device) -> str:
 LIGHT_WINDOW_MEASURED = ("llvmpipe",)
 
 
-def resolve_light_loop(device, setting: str, count: int) -> str:
-    """The frame's light loop: ``setting`` unless "auto"; "window" only for 1..WINDOW_LIGHTS lights (asked for with
-    more, the adapter's default loop)."""
-    fits = 0 < count <= WINDOW_LIGHTS
+def resolve_light_loop(device, setting: str, count: int, reads_clusters: bool = False) -> str:
+    """The frame's light loop: ``setting`` unless "auto"; "window" only for 1..WINDOW_LIGHTS lights in a frame that
+    does not read the clusters otherwise (``reads_clusters``: the heat views, the cluster error, the statistics);
+    asked for where it cannot run, the adapter's default loop."""
+    fits = 0 < count <= WINDOW_LIGHTS and not reads_clusters
     if setting == "auto" and fits and any(k in adapter_key(device) for k in LIGHT_WINDOW_MEASURED):
         return "window"
     return default_light_loop(device) if setting == "auto" or (setting == "window" and not fits) else setting

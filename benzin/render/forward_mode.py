@@ -32,17 +32,16 @@ def forward_fallback(view: str, outputs, keep_gbuffer: bool = False, cluster_sta
 
 
 def resolve_geometry(mode: str, view: str, outputs, keep_gbuffer: bool = False, cluster_stats: bool = False,
-                     point_lines: bool = False, auto: bool = False, lights: int = 0) -> tuple:
+                     point_lines: bool = False, auto: bool = False, lights: int = 0, window: bool = False) -> tuple:
     """(geometry mode the frame runs, why "forward" fell back or None). ``auto``: the adapter's default chose
-    forward, which then runs only for frames without punctual lights (``lights``), as measured
-    (lighting_mode.default_geometry_mode: each overdrawn fragment walks its clusters' lights)."""
+    forward, which then runs only for frames without punctual lights (``lights``) or whose light loop is the
+    uniform window (``window``: clusters.resolve_light_loop), as measured (lighting_mode.default_geometry_mode:
+    each overdrawn fragment walks its clusters' lights; the window's loop costs a forward fragment less than the
+    G-buffer's writes and reads save)."""
     if mode != "forward":
         return mode, None
     why = forward_fallback(view, outputs, keep_gbuffer, cluster_stats, point_lines)
-    if why is None and auto and lights > AUTO_MAX_LIGHTS:
+    if why is None and auto and lights > 0 and not window:
         noun = "light" if lights == 1 else "lights"
-        why = f"auto, {lights} punctual {noun} (forward measured slower with lights on this adapter)"
+        why = f"auto, {lights} punctual {noun} in clusters (forward measured slower with them on this adapter)"
     return ("raster", why) if why else ("forward", None)
-
-
-AUTO_MAX_LIGHTS = 0  # "auto" runs forward up to this many punctual lights (measured: 16 lights already lose)

@@ -115,15 +115,14 @@ class FrameFeatures:
 
     @property
     def forward_display(self) -> bool:
-        """The forward pass writes the display image itself (tonemap and encode in its fragment shader; no HDR
-        target, no tonemap pass): a forward frame whose HDR image nothing else reads or draws into (no sky, BLEND,
-        transmission, anti-aliasing, render scale, HDR output) and whose output the tonemap would write as an
-        attachment (a storage output, written by the compute tonemap, may have no render-attachment usage).
-        Measured on llvmpipe (passes/forward.py)."""
+        """The forward pass writes the display image itself (tonemap and encode in its fragment shader, the sky
+        as its last draw; no HDR target, no sky or tonemap pass): a forward frame whose HDR image nothing else reads
+        or draws into (no BLEND, transmission, anti-aliasing, render scale, HDR output) and whose output the tonemap
+        would write as an attachment (a storage output, written by the compute tonemap, may have no
+        render-attachment usage). Measured on llvmpipe (passes/forward.py)."""
         return (self.geometry == "forward" and self.antialias == "none" and not self.want_hdr and not self.blend
-                and not self.transmission_permutations and (self.env is None or self.transparent_background)
-                and tuple(self.size) == tuple(self.output_size) and not set(self.outputs) - DISPLAY_OUTPUTS
-                and not self.tonemap_compute)
+                and not self.transmission_permutations and tuple(self.size) == tuple(self.output_size)
+                and not set(self.outputs) - DISPLAY_OUTPUTS and not self.tonemap_compute)
 
     @property
     def tonemap_compute(self) -> bool:
@@ -188,8 +187,12 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         gb = replace(gb, depth=depth_attachment)  # the compute path: later passes read the points' depth too
     clusters = None
     if lights and (lit or f.view in CLUSTER_VIEWS):
-        clusters = ClusterNames(lights=LIGHTS, spots=SPOTS)
-        passes["clusters"] = ClusterPasses(f.size, f.light_capacity, clusters).add_to(graph)
+        # A light-window frame shades every light from its uniform window: no clusters to build, unless a pass
+        # here reads them (the heat views, the statistics; the renderer then resolves no window: clusters.py).
+        built = f.light_loop != "window" or f.view in CLUSTER_VIEWS or f.cluster_stats
+        clusters = ClusterNames(lights=LIGHTS, spots=SPOTS, built=built)
+        if built:
+            passes["clusters"] = ClusterPasses(f.size, f.light_capacity, clusters).add_to(graph)
     shadows = None
     if f.shadows is not None and (f.view == "final" or f.view in SHADOW_DEBUG_VIEWS):
         shadows = ShadowInputs(shadow_defines(f.shadows), add(ShadowPass(f.shadows.atlas, f.shadows.casters)).atlas)
@@ -207,13 +210,13 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
                        if f.forward_display else None)
             add(ForwardOpaquePass(f.opaque_permutations, lights, env, OUTPUT if display else hdr, gb.depth, lut,
                                   clusters=clusters, light_loop=f.light_loop, shadows=shadows, sheen=sheen,
-                                  hdr_format=f.hdr_format, display=display))
+                                  hdr_format=f.hdr_format, display=display, sky=sky))
         else:
             add(LightingPass(f.lighting, gb, lights, env, output=hdr, sky=sky, lut=lut,
                              ext_features=f.ext_features, clusters=clusters, check=check, light_loop=f.light_loop,
                              shadows=shadows, sheen=sheen, hdr_format=f.hdr_format))
-        if sky and (f.lighting == "fragment" or f.geometry == "forward"):
-            # (the compute lighting shades empty pixels itself)
+        if sky and (f.lighting == "fragment" or f.geometry == "forward") and not f.forward_display:
+            # (the compute lighting shades empty pixels itself; the forward pass into the display draws its sky)
             add(SkyPass(sky, hdr, depth_attachment, hdr_format=f.hdr_format))
         if f.transmission_permutations and not check:  # (cluster_error: the error of the other passes)
             add(TransmissionCopyPass(hdr, hdr_format=f.hdr_format))

@@ -30,12 +30,13 @@ from .frame_graph import HDR, FrameFeatures
 from .frame_plan import frame_imports, plan_for
 from .frame_outputs import capture, read, requested
 from .frame_state import FrameState
+from .gpu_structs import CLUSTER_VIEWS
 from .id_tables import IdTables
 from .graph import TransientPool
 from .hdr_format import checked_hdr_format
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
-from .forward_mode import AUTO_MAX_LIGHTS, resolve_geometry
+from .forward_mode import resolve_geometry
 from .read_ahead import ReadAhead
 from .lighting_mode import (default_compute_tonemap, default_geometry_mode, default_lighting_mode, default_mip_filter,
                             default_texture_pins, default_vertex_fetch)
@@ -148,9 +149,12 @@ class Renderer:
     def frame_features(self, env, out_format, out_storage, want_hdr, outputs=frozenset({"color"}),
                        shadows=None) -> FrameFeatures:
         s, scene = self.settings, self.scene
+        light_loop = resolve_light_loop(self.device, s.light_loop, self.lights.count,
+                                        s.view in CLUSTER_VIEWS or self.cluster_stats)
         geometry, self.forward_fallback = resolve_geometry(
             self.geometry_mode, s.view, outputs, self.keep_gbuffer, self.cluster_stats,
-            bool(scene.point_line_permutations), auto=s.geometry == "auto", lights=self.lights.count)
+            bool(scene.point_line_permutations), auto=s.geometry == "auto", lights=self.lights.count,
+            window=light_loop == "window")
         return FrameFeatures(
             size=self.internal_size, output_size=self.size, output_format=out_format, output_storage=out_storage,
             want_hdr=want_hdr, view=s.view, geometry=geometry, lighting=self.lighting_mode,
@@ -164,7 +168,7 @@ class Renderer:
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
             tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",
             transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats,
-            light_loop=resolve_light_loop(self.device, s.light_loop, self.lights.count), outputs=outputs,
+            light_loop=light_loop, outputs=outputs,
             point_line_permutations=scene.point_line_permutations,
             transparent_background=s.transparent_background, shadows=shadows, dfg=s.dfg,
             hdr_format=checked_hdr_format(self.device, s.hdr_format))
@@ -235,8 +239,7 @@ class Renderer:
         features_key = (settings_key, self.size, out_format, out_storage, want_hdr, scene.structure_version,
                         self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
                         env is not None and env.built, env is not None and env.sheen is not None and env.sheen.built,
-                        self.lights.count > AUTO_MAX_LIGHTS, self.keep_gbuffer,  # (forward_mode's auto rule)
-                        self.lights.count <= WINDOW_LIGHTS,  # (resolve_light_loop's)
+                        self.keep_gbuffer, self.lights.count <= WINDOW_LIGHTS,  # (resolve_light_loop's rule)
                         scene.deformer.active, raster_mode(self.device), names,  # (a device fact, but tests vary it)
                         shadows)
         features = self._features_memo.get(features_key)

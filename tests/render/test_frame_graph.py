@@ -63,7 +63,8 @@ def plan_for(f: FrameFeatures):
     ({**FWD, "outputs": frozenset({"color", "alpha"})}, ["forward", "tonemap"]),
     ({**FWD, "antialias": "fxaa"}, ["forward", "tonemap", "fxaa"]),
     ({**FWD, "size": (32, 24)}, ["forward", "tonemap"]),  # render_scale: the tonemap resamples
-    ({**FWD, "env": 1, "env_built": True}, ["forward", "sky", "tonemap"]),
+    ({**FWD, "env": 1, "env_built": True}, ["forward"]),  # (the sky: the forward pass's last draw)
+    ({"geometry": "forward", "env": 1, "env_built": True}, ["forward", "sky", "tonemap"]),  # a storage output
     ({**FWD, "env": 1, "env_built": True, "transparent_background": True}, ["forward"]),
     ({"geometry": "forward", "env": 1, "env_built": True, "blend_permutations": (frozenset({"ALPHA_BLEND"}),)},
      ["forward", "sky", "transparent", "tonemap"]),
@@ -86,6 +87,11 @@ def test_antialias_resources():
     assert not {"hdr.samples", "ldr"} & set(plain.resources)
 
 
+def perm_defines(plan, name="lighting"):
+    (perm,) = plan.permutations[name]
+    return set(perm.defines)
+
+
 def test_features_decide_resources_and_permutations():
     _, plain = plan_for(BASE)
     assert LIGHTS not in plain.resources and ENV_SPECULAR not in plain.resources
@@ -96,6 +102,16 @@ def test_features_decide_resources_and_permutations():
     # Punctual lights bring the cluster passes (count, prefix sum, fill) before the lighting reads them.
     assert lit.live_passes[:5] == ["gbuffer", "clusters.count", "clusters.scan", "clusters.fill", "lighting"]
     assert "clusters.indices" in lit.resources and not any(n.startswith("clusters.") for n in plain.resources)
+    # ... unless the light loop is the uniform window: no clusters, no cluster slots in the shaders
+    for geometry in ("raster", "forward"):
+        _, win = plan_for(dataclasses.replace(BASE, lights=True, light_loop="window", geometry=geometry))
+        assert not any(n.startswith("clusters") for n in list(win.live_passes) + list(win.resources))
+        (perm,) = win.permutations["lighting" if geometry == "raster" else "forward"]
+        assert {"LIGHTS", "LIGHT_WINDOW"} <= set(perm.defines) and "CLUSTERS" not in perm.defines
+    assert "CLUSTERS" in perm_defines(lit)
+    # the heat views read the clusters whatever the loop (the renderer resolves no window for them)
+    _, heat = plan_for(dataclasses.replace(BASE, lights=True, light_loop="window", view="lights"))
+    assert "clusters.count" in heat.live_passes
     assert plain.resources["gb.normal"].format == "rg16float"  # the G-buffer contract of oct16f
     _, xyz = plan_for(dataclasses.replace(BASE, normal_encoding="xyz16f", geometry="visibility"))
     assert xyz.resources["gb.albedo"].format == "rgba16float"  # the visibility path's storage formats

@@ -22,6 +22,7 @@ Tolerances (both must hold, for each of the 3 channels of every masked pixel):
 import numpy as np
 import pytest
 
+from benzin.render.lighting_mode import adapter_key
 from benzin.render.settings import Sun
 from benzin.scene import SpotLight, PointLight, Transform, quad, uv_sphere
 from benzin.render.api.setup_file import rotation_towards
@@ -72,8 +73,11 @@ def reference(ref, p, n, eye, metallic, light, base, rough):
 
 def render_sphere(ref, sphere, mode, metallic, light):
     lighting, _, geometry = mode.partition("+")
+    # the fragment path walks the clusters on every adapter, the compute paths take the adapter's loop (llvmpipe:
+    # the light window, no clusters), so both loops meet the float64 BRDF wherever the suite runs
     r = ref.renderer(SIZE, lighting=lighting, geometry=geometry or "raster",
-                     sun=SUN if light == "sun" else Sun(intensity=0.0))
+                     sun=SUN if light == "sun" else Sun(intensity=0.0),
+                     light_loop="direct" if lighting == "fragment" else "auto")
     cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)
     r.render(build(ref, sphere, metallic, light), cam, want_hdr=True)
     hdr = r.read_hdr()[..., :3].astype(np.float64)
@@ -91,14 +95,16 @@ def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
     Proves: G-buffer decode, depth -> position reconstruction, view vector, the BRDF terms (F, D,
     Vis, diffuse; metallic 0.5 tells the spec's mix of the dielectric and metal BRDFs from the
     c_diff shortcut, 29 % darker there), sun direction convention, KHR point range window and spot
-    cone, in both lighting paths (compute and fragment, both over the light clusters), and with the
-    visibility-buffer geometry path
+    cone, in both lighting paths (compute and fragment: the fragment path over the light clusters, the compute
+    paths with the adapter's own loop, on llvmpipe the light window), and with the visibility-buffer geometry path
     (compute resolve: ray/triangle barycentrics, attribute interpolation, the same material code).
     """
     r, cam, hdr, depth = render_sphere(ref, sphere, mode, metallic, light)
     first = ["vis.raster", "vis.resolve"] if mode.endswith("visibility") else ["gbuffer"]
-    if light != "sun":  # punctual lights: the cluster passes sort them before the lighting reads them
+    if light != "sun" and r.features.light_loop != "window":  # the cluster passes sort the lights first
         first += ["clusters.count", "clusters.scan", "clusters.fill"]
+    assert (r.features.light_loop == "window") == (light != "sun" and mode != "fragment"
+                                                   and "llvmpipe" in adapter_key(r.device))
     drawn = [p for p in r.plan.live_passes if p != "shadow"]  # the sun casts (onto the sphere only)
     assert drawn[:len(first) + 1] == first + ["lighting"]
     check_sphere(ref, cam, hdr, ref.world_from_depth(depth, cam), depth > 0, mode, metallic, light, quantised=True)

@@ -332,6 +332,8 @@ def test_light_window_follows_the_lights_from_frame_to_frame(ref):
         err = r.read_hdr()[..., :3].astype(np.float64)
         want = "window" if n <= WINDOW_LIGHTS else default_light_loop(r.device)
         assert r.lights.count == n and r.features.light_loop == want
+        # a window frame builds no clusters (nothing reads them); past the window the clusters' passes come back
+        assert any(p.startswith("clusters.") for p in r.plan.live_passes) == (want != "window")
         assert err.max() <= TOL, f"{n} lights: max relative error {err.max():.3g}"
     r.close()
 
@@ -349,3 +351,6 @@ def test_light_window_is_chosen_for_small_sets_where_measured(device):
     assert resolve_light_loop(device, "window", 1) == "window"
     assert resolve_light_loop(device, "window", WINDOW_LIGHTS + 1) == own
     assert resolve_light_loop(device, "compacted", 3) == "compacted"
+    # a frame that reads the clusters (the heat views, the statistics) never takes the window
+    assert resolve_light_loop(device, "window", 1, reads_clusters=True) == own
+    assert resolve_light_loop(device, "auto", 1, reads_clusters=True) == own

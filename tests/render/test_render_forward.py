@@ -21,9 +21,12 @@ def test_frames_that_read_a_gbuffer_fall_back():
     assert "points" in forward_fallback("final", ("color",), point_lines=True)
     assert resolve_geometry("visibility", "normal", ("color",)) == ("visibility", None)
     assert resolve_geometry("forward", "cluster_error", ("color",))[0] == "raster"
-    # the adapter's default (auto) runs forward only without punctual lights (measured slower with them)
+    # the adapter's default (auto) runs forward without punctual lights or with the light window's loop (measured
+    # slower with the clusters' loop)
     assert resolve_geometry("forward", "final", ("color",), auto=True, lights=0) == ("forward", None)
     assert "16 punctual lights" in resolve_geometry("forward", "final", ("color",), auto=True, lights=16)[1]
+    assert resolve_geometry("forward", "final", ("color",), auto=True, lights=16, window=True) == ("forward", None)
+    assert resolve_geometry("forward", "normal", ("color",), auto=True, lights=6, window=True)[0] == "raster"
     assert resolve_geometry("forward", "final", ("color",), auto=False, lights=16) == ("forward", None)
 
 

@@ -24,7 +24,7 @@ STATS_WORDS = 72
 def _defines(gbuffer, clusters) -> dict:
     d = dict(gbuffer.define_dict)
     if clusters is not None:
-        d["LIGHTS"] = 1
+        d["LIGHTS"] = d["CLUSTERS"] = 1
     return d
 
 

@@ -27,7 +27,10 @@ ALIGN = 256  # minimum storage/uniform binding offset alignment
 
 @dataclass(frozen=True)
 class ClusterNames:
-    """The graph names of one frame's cluster resources (and of the light buffers they index)."""
+    """The graph names of one frame's cluster resources (and of the light buffers they index).
+
+    ``built`` False: a light-window frame (clusters.py, light_loop "window"), which shades every light from its
+    uniform window and builds no clusters: its shading passes bind the light records alone."""
 
     lights: str = "lights"  # imported: the Light records
     spots: str = "spots"  # imported: the spot cones
@@ -42,18 +45,24 @@ class ClusterNames:
     big: str = "clusters.big"  # the lights that need a workgroup of their own
     dispatch: str = "clusters.dispatch"  # indirect dispatch of the big-light pass (copied from the counts' meta)
     indices: str = "clusters.indices"  # the global index buffer
+    built: bool = True
 
     def reads(self) -> tuple:
         """(name, read usage) of everything a shading pass binds."""
-        return ((self.lights, "storage-buffer"), (self.spots, "storage-buffer"), (self.info, "uniform"),
-                (self.offsets, "storage-buffer"), (self.indices, "storage-buffer"), (self.spheres, "storage-buffer"))
+        records = ((self.lights, "storage-buffer"), (self.spots, "storage-buffer"))
+        if not self.built:
+            return records
+        return records + ((self.info, "uniform"), (self.offsets, "storage-buffer"), (self.indices, "storage-buffer"),
+                          (self.spheres, "storage-buffer"))
 
 
 def cluster_resources(ctx, names: ClusterNames) -> dict:
-    """LIGHTS_ENV_GROUP's light and cluster slots from the graph resources."""
-    return {"lights": ctx.buffer(names.lights), "spots": ctx.buffer(names.spots), "clusters": ctx.buffer(names.info),
-            "cluster_offsets": ctx.buffer(names.offsets), "cluster_indices": ctx.buffer(names.indices),
-            "light_spheres": ctx.buffer(names.spheres)}
+    """LIGHTS_ENV_GROUP's light and (when built) cluster slots from the graph resources."""
+    res = {"lights": ctx.buffer(names.lights), "spots": ctx.buffer(names.spots)}
+    if names.built:
+        res.update({"clusters": ctx.buffer(names.info), "cluster_offsets": ctx.buffer(names.offsets),
+                    "cluster_indices": ctx.buffer(names.indices), "light_spheres": ctx.buffer(names.spheres)})
+    return res
 
 
 def scan_levels(n: int) -> list:

@@ -244,9 +244,12 @@ class SceneDraws:
         self.recordings += 1
         return self._bundle
 
-    def execute(self, ctx, state, groups, attachments, depth_attachment):
-        """A render pass replaying the bundle into ``attachments`` (+ depth)."""
+    def execute(self, ctx, state, groups, attachments, depth_attachment, after=None):
+        """A render pass replaying the bundle into ``attachments`` (+ depth); ``after(rp)`` records more draws in
+        the same pass (the bundle leaves no pipeline or group bound)."""
         bundle = self.bundle(state, groups)
         rp = ctx.begin_render_pass(attachments, depth_attachment)
         rp.execute_bundles([bundle])
+        if after is not None:
+            after(rp)
         rp.end()

@@ -26,6 +26,7 @@ from ..gpu_structs import TONEMAPS
 from ..graph import TextureDesc
 from ..hdr_format import DEFAULT_HDR_FORMAT
 from .common import SceneDraws, scene_draw_config
+from .sky import sky_group, sky_pipeline_config
 from .transparent import TransparentPass
 
 
@@ -39,7 +40,8 @@ class ForwardDisplay:
     saved. Empty pixels get the background through the attachment's clear: the background as the HDR target
     would hold it (rounded to its format), tonemapped (float64, api/tonemap_cpu.py; the tonemap pass computes it in
     float32: at most one 8-bit level apart), or colour 0 and alpha 0 for a transparent background, as the tonemap
-    pass writes them."""
+    pass writes them. Under an environment the sky is the pass's last draw (sky.wgsl with DISPLAY_OUT: the sky
+    pass's triangle, tonemapped and encoded as the tonemap pass would), so the sky pass goes too."""
 
     format: str
     operator: str = "neutral"
@@ -73,11 +75,12 @@ class ForwardOpaquePass(TransparentPass):
 
     def __init__(self, permutations, lights=None, env=None, target="hdr", depth="depth", lut=None, clusters=None,
                  light_loop: str = "compacted", shadows=None, sheen=None, *, hdr_format: str,
-                 display: ForwardDisplay | None = None):
+                 display: ForwardDisplay | None = None, sky: str | None = None):
         super().__init__(permutations, lights, env, target, depth, lut, clusters=clusters, light_loop=light_loop,
                          shadows=shadows, sheen=sheen, hdr_format=hdr_format)
         self.defines["OPAQUE"] = 1
         self.display = display  # None: ``target`` is the HDR image (created here); else the display target
+        self.sky = sky if display else None  # the radiance cube the display pass draws the sky from, or None
         if display:
             self.defines.update(display.defines())
         self.target_format = display.format if display else hdr_format
@@ -94,13 +97,24 @@ class ForwardOpaquePass(TransparentPass):
             b.create_texture(self.target, TextureDesc(self.hdr_format, clear=(0, 0, 0, 0)))  # cleared to the background
         b.create_texture(self.depth, TextureDesc(DEPTH_FORMAT, clear=(0.0,)))
         super().setup(b)
+        if self.sky:
+            b.read(self.sky, "sampled")
+            b.shader("sky.wgsl", dict(sky_pipeline_config(self.hdr_format, DEPTH_FORMAT, self.display).defines))
 
     def config(self, batch, texture_layout):
         defines = defines_tuple(self.batch_defines(batch.features))
         return scene_draw_config(batch, texture_layout, "forward.wgsl", (self.target_format,), defines, "forward",
                                  layout=FORWARD_LAYOUT)
 
-    def execute(self, ctx, lights_env):
+    def prepare(self, ctx, data):
+        lights_env = super().prepare(ctx, data)
+        if not self.sky:
+            return lights_env, None
+        sky = ctx.device.pipelines.get(sky_pipeline_config(self.hdr_format, DEPTH_FORMAT, self.display))
+        return lights_env, (sky, (ctx.extra.frame_group, sky_group(ctx.device, ctx.view(self.sky))))
+
+    def execute(self, ctx, prepared):
+        lights_env, sky = prepared
         state = ctx.extra
         groups = (state.frame_group, state.scene_group, state.textures_group, lights_env)
         if self.display:  # the display value of the background (a new background is a new value, not a new plan)
@@ -112,4 +126,13 @@ class ForwardOpaquePass(TransparentPass):
             color = ctx.attachment(self.target)
             if color["load_op"] == "clear":  # empty pixels: the background (pre-exposed, as the lighting pass writes)
                 color["clear_value"] = (*state.background, 0.0)
-        self.draws.execute(ctx, state, groups, [color], ctx.attachment(self.depth))
+        self.draws.execute(ctx, state, groups, [color], ctx.attachment(self.depth),
+                           after=(lambda rp: draw_sky(rp, *sky)) if sky else None)
+
+
+def draw_sky(rp, pipeline, groups):
+    """The sky's fullscreen triangle, recorded into an open render pass."""
+    rp.set_pipeline(pipeline)
+    for i, g in enumerate(groups):
+        rp.set_bind_group(i, g)
+    rp.draw(3)

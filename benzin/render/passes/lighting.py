@@ -39,8 +39,10 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool =
             d["CLUSTER_CHECK"] = 1
         if light_loop == "direct":
             d["LIGHT_LOOP_DIRECT"] = 1
-        elif light_loop == "window":
-            d["LIGHT_WINDOW"] = WINDOW_LIGHTS  # (the loop's bound in the shader too)
+        if light_loop == "window":
+            d["LIGHT_WINDOW"] = WINDOW_LIGHTS  # (the loop's bound in the shader too; no clusters are built)
+        else:
+            d["CLUSTERS"] = 1
     if env:
         d["ENV"] = 1
     if sky:

@@ -15,9 +15,12 @@ from ..hdr_format import hdr_defines
 from .common import draw_fullscreen
 
 
-def sky_pipeline_config(hdr_format: str, depth_format: str = DEPTH_FORMAT) -> RenderPipelineConfig:
-    return RenderPipelineConfig(shader="sky.wgsl", targets=(ColorTarget(hdr_format),), groups=SKY_LAYOUT.groups(),
-                                defines=defines_tuple(hdr_defines(hdr_format)),
+def sky_pipeline_config(hdr_format: str, depth_format: str = DEPTH_FORMAT, display=None) -> RenderPipelineConfig:
+    """Into the HDR target, or with ``display`` (passes/forward.py ForwardDisplay) into its display target."""
+    defines = hdr_defines(hdr_format) if display is None else {**hdr_defines(hdr_format), **display.defines()}
+    target = hdr_format if display is None else display.format
+    return RenderPipelineConfig(shader="sky.wgsl", targets=(ColorTarget(target),), groups=SKY_LAYOUT.groups(),
+                                defines=defines_tuple(defines),
                                 depth_format=depth_format, depth_write=False, depth_compare="equal", label="sky")
 
 
