@@ -31,10 +31,13 @@ fn shade_light(s: Surface, p: vec3<f32>, v: vec3<f32>, light: Light) -> vec3<f32
     let d2 = max(dist2, max(1e-12 * dot(p, p), 1e-37));  // relative guard: a light touching the surface
     let l = to_light * inverseSqrt(d2);
     var att = range_attenuation(dist2, light.range, d2);
+#ifdef SPOTS
+    // (only where the frame has spot lights: llvmpipe runs this branch's storage read for every light otherwise)
     if (light.spot != NO_SPOT) {
         let cone = spots[light.spot];
         att = att * spot_attenuation(cone.direction, -l, cone.scale, cone.offset);
     }
+#endif
 #ifdef SHADOWS
     if (att > 0.0 && dot(s.normal, l) > 0.0) {
         att = att * light_shadow(light, l);

@@ -88,6 +88,7 @@ class FrameFeatures:
     light_capacity: int = 0  # lights the cluster buffers hold (clusters.light_capacity: a power of two)
     cluster_stats: bool = False  # lights-per-pixel statistics into "clusters.stats" (the benchmark's)
     light_loop: str = "compacted"  # "compacted" | "direct" | "window" (resolved from "auto": clusters.py)
+    spots: bool = True  # any punctual light is a spot (LightBuffer.has_spots): the shaders test spot cones
     shadows: object = None  # shadows.ShadowFeatures (atlas size, filter), None when no light casts
     sheen_built: bool = False  # the environment's sheen cube is built (no env.sheen pass in the plan)
     dfg: str = "table"  # the IBL's DFG source bound as env_dfg (environment/dfg.py DFG_MODES)
@@ -190,7 +191,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
         # A light-window frame shades every light from its uniform window: no clusters to build, unless a pass
         # here reads them (the heat views, the statistics; the renderer then resolves no window: clusters.py).
         built = f.light_loop != "window" or f.view in CLUSTER_VIEWS or f.cluster_stats
-        clusters = ClusterNames(lights=LIGHTS, spots=SPOTS, built=built)
+        clusters = ClusterNames(lights=LIGHTS, spots=SPOTS, built=built, has_spots=f.spots)
         if built:
             passes["clusters"] = ClusterPasses(f.size, f.light_capacity, clusters).add_to(graph)
     shadows = None

@@ -168,7 +168,7 @@ class Renderer:
             keep_gbuffer=self.keep_gbuffer, deform=scene.deformer.active, raster_mode=raster_mode(self.device),
             tonemap=s.tonemap, antialias=s.antialias if s.view == "final" else "none",
             transmission_permutations=scene.transmission_permutations, cluster_stats=self.cluster_stats,
-            light_loop=light_loop, outputs=outputs,
+            light_loop=light_loop, spots=self.lights.has_spots, outputs=outputs,
             point_line_permutations=scene.point_line_permutations,
             transparent_background=s.transparent_background, shadows=shadows, dfg=s.dfg,
             hdr_format=checked_hdr_format(self.device, s.hdr_format))
@@ -240,6 +240,7 @@ class Renderer:
                         self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
                         env is not None and env.built, env is not None and env.sheen is not None and env.sheen.built,
                         self.keep_gbuffer, self.lights.count <= WINDOW_LIGHTS,  # (resolve_light_loop's rule)
+                        self.lights.has_spots,
                         scene.deformer.active, raster_mode(self.device), names,  # (a device fact, but tests vary it)
                         shadows)
         features = self._features_memo.get(features_key)

@@ -109,6 +109,10 @@ def test_features_decide_resources_and_permutations():
         (perm,) = win.permutations["lighting" if geometry == "raster" else "forward"]
         assert {"LIGHTS", "LIGHT_WINDOW"} <= set(perm.defines) and "CLUSTERS" not in perm.defines
     assert "CLUSTERS" in perm_defines(lit)
+    # spot cones are tested only in frames that have spot lights
+    assert "SPOTS" in perm_defines(lit)
+    _, no_spots = plan_for(dataclasses.replace(BASE, lights=True, spots=False))
+    assert "SPOTS" not in perm_defines(no_spots) and "LIGHTS" in perm_defines(no_spots)
     # the heat views read the clusters whatever the loop (the renderer resolves no window for them)
     _, heat = plan_for(dataclasses.replace(BASE, lights=True, light_loop="window", view="lights"))
     assert "clusters.count" in heat.live_passes

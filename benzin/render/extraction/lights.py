@@ -118,6 +118,11 @@ class LightBuffer:
         self._cutoff = None
         self._split = None  # light_split.PositionSplitter, made when an array first moves on the GPU
 
+    @property
+    def has_spots(self) -> bool:
+        """Whether any record is a spot light (only light entities are: PointLightArray lights are points)."""
+        return len(self.entity_spots) > 0
+
     def shadow_candidates(self, arrays: bool = True):
         """(records (n, FLOATS) float32 in buffer order, float64 positions (hi + lo), which ask for
         shadows) of every light, or without ``arrays`` of the light entities only (the buffer's first

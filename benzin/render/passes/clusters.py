@@ -30,7 +30,8 @@ class ClusterNames:
     """The graph names of one frame's cluster resources (and of the light buffers they index).
 
     ``built`` False: a light-window frame (clusters.py, light_loop "window"), which shades every light from its
-    uniform window and builds no clusters: its shading passes bind the light records alone."""
+    uniform window and builds no clusters: its shading passes bind the light records alone. ``has_spots``: whether
+    any record is a spot light (without, the shaders leave the spot cone's test and read out: SPOTS)."""
 
     lights: str = "lights"  # imported: the Light records
     spots: str = "spots"  # imported: the spot cones
@@ -46,6 +47,7 @@ class ClusterNames:
     dispatch: str = "clusters.dispatch"  # indirect dispatch of the big-light pass (copied from the counts' meta)
     indices: str = "clusters.indices"  # the global index buffer
     built: bool = True
+    has_spots: bool = True
 
     def reads(self) -> tuple:
         """(name, read usage) of everything a shading pass binds."""

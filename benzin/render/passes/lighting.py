@@ -26,8 +26,9 @@ TILE = 8  # compute lighting: 8x8 pixels per workgroup, so each 32-wide subgroup
 
 
 def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool = False, lut: bool = False,
-                       light_loop: str = "compacted", shadows=None, sheen: bool = False) -> dict:
-    """LIGHTS_ENV_GROUP's defines; ``shadows`` is the frame's ShadowInputs (or None); ``sheen``: the sheen cube."""
+                       light_loop: str = "compacted", shadows=None, sheen: bool = False, spots: bool = True) -> dict:
+    """LIGHTS_ENV_GROUP's defines; ``shadows`` is the frame's ShadowInputs (or None); ``sheen``: the sheen cube;
+    ``spots``: whether any light is a spot (ClusterNames.has_spots)."""
     d = dict(shadows.defines) if shadows else {}
     if sheen and env:
         d["SHEEN_ENV"] = 1
@@ -39,6 +40,8 @@ def lights_env_defines(lights: bool, env: bool, sky: bool = False, check: bool =
             d["CLUSTER_CHECK"] = 1
         if light_loop == "direct":
             d["LIGHT_LOOP_DIRECT"] = 1
+        if spots:
+            d["SPOTS"] = 1
         if light_loop == "window":
             d["LIGHT_WINDOW"] = WINDOW_LIGHTS  # (the loop's bound in the shader too; no clusters are built)
         else:
@@ -110,7 +113,8 @@ class LightingPass:
         self.sheen = sheen if env and self.lut and FEATURE_SHEEN in ext_features else None  # the sheen cube
         self.defines = {**gbuffer.define_dict,
                         **lights_env_defines(bool(lights), bool(env), bool(self.sky), check, light_loop=light_loop,
-                                             shadows=shadows, sheen=bool(self.sheen)),
+                                             shadows=shadows, sheen=bool(self.sheen),
+                                             spots=self.clusters is None or self.clusters.has_spots),
                         **(shade_ext_defines(ext_features) if self.lut else {}), **hdr_defines(hdr_format)}
 
     @property

@@ -35,7 +35,8 @@ class TransparentPass:
         self.lut = lut if ext else None  # KHR_materials_* lobes: the LUT, bound for every batch of the pass
         self.sheen = sheen if env and any(FEATURE_SHEEN in p for p in permutations) else None  # the sheen cube
         self.defines = lights_env_defines(bool(lights), bool(env), check=self.check, lut=bool(self.lut),
-                                          light_loop=light_loop, shadows=shadows, sheen=bool(self.sheen))
+                                          light_loop=light_loop, shadows=shadows, sheen=bool(self.sheen),
+                                          spots=self.clusters is None or self.clusters.has_spots)
         self.defines.update(hdr_defines(hdr_format))
         self._configs = {}  # batch pipeline key -> pipeline, filled as batches appear
 
