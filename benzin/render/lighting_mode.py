@@ -52,8 +52,14 @@ def default_geometry_mode(device) -> str:
     docs/benchmarks.md fourth round): 256x256 raster 52.8 -> forward 46.2, 640x360 96.5 -> 76.2 (pygfx 49.7,
     105.9). With punctual lights forward loses: every overdrawn fragment walks
     its clusters' lights (the default scene at 320x180, same process, CPU ms per frame: 0 lights raster 93.2
-    vs forward 92.4, 16 lights 192.9 vs 242.6, 192 lights 799 vs 1064), so "auto" runs forward only for
-    frames without punctual lights (forward_mode.AUTO_MAX_LIGHTS). GL llvmpipe (orbit, 2 runs): 256x256
+    vs forward 92.4, 16 lights 192.9 vs 242.6, 192 lights 799 vs 1064), so "auto" runs forward for frames
+    without punctual lights, and for frames whose light loop is the uniform window (clusters.resolve_light_loop,
+    1-16 lights: a fragment shades every light from a uniform array, no cluster walk): scene A at 256x256, the
+    light window on both paths, same process, wall / CPU ms a frame, 2 rounds: 1 light raster 40.2, 39.4 / 53.7,
+    55.6 against forward 21.3, 28.8 / 32.8, 43.6; 6 lights 42.4, 42.4 / 58.9, 57.4 against 28.1, 31.3 / 45.3, 50.5;
+    16 lights 50.9, 49.4 / 70.2, 67.1 against 39.5, 37.9 / 68.9, 64.9; the default scene, 6 lights, 256x256
+    47.1, 47.4 against 46.4, 45.3 ms and 640x360 84.2, 88.0 against 73.9, 75.8 (docs/benchmarks.md, CPU adapters,
+    ninth round; forward_mode.resolve_geometry). GL llvmpipe (orbit, 2 runs): 256x256
     55.3 / 53.4 -> 47.2 / 49.4, 640x360 102.8 / 96.3 -> 80.9 / 68.6. GPUs keep their G-buffer paths: their
     raster units are few and forward shades every overdrawn fragment (the H100's numbers are pending).
     """

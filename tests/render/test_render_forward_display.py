@@ -1,6 +1,6 @@
 """The forward pass writing the display target itself (FrameFeatures.forward_display; passes/forward.py
 ForwardDisplay): the tonemap's operator and encode run in the forward fragment shader, the background comes from
-the attachment's clear. Checked against the same forward frame drawn through the HDR target and the tonemap pass
+the attachment's clear (under an environment: the sky, the pass's last draw). Checked against the same forward frame drawn through the HDR target and the tonemap pass
 (``want_hdr`` keeps the HDR image, so that frame takes the two-pass path), for every operator, an sRGB target
 (hardware encode) and an rgba8unorm one (the shader's encode), an opaque and a transparent background. They
 differ by the HDR target's f16 rounding (the two-pass path rounds before the tonemap) and the background's
@@ -102,4 +102,38 @@ def test_background_edits_target_swaps_and_a_storage_output(ref):
     two_pass = r.render(world, cam, storage).read().astype(np.int32)
     assert "tonemap" in r.plan.live_passes
     assert np.abs(two_pass - images[1]).max() <= 1
+    r.close()
+
+
+@pytest.mark.gpu
+@pytest.mark.parametrize("fmt", ["rgba8unorm-srgb", "rgba8unorm"])
+def test_sky_is_the_fused_pass_last_draw(ref, fmt):
+    """Under an environment the fused pass draws the sky itself, last (sky.wgsl with DISPLAY_OUT: the sky pass's
+    triangle and depth test, tonemapped and encoded as the tonemap pass would): no sky or tonemap pass, and the
+    image within one level of the HDR target + sky pass + tonemap pass frame, sky pixels and shaded ones alike."""
+    from benzin.gpu.texture import COPY_SRC, SAMPLED, TARGET, Texture
+    from benzin.scene import Environment, uv_sphere
+
+    h, w = 16, 32  # a sky with a gradient and a bright band (values past 1: the operator matters)
+    sky = np.zeros((h, w, 3), np.float32)
+    sky[..., 0] = np.linspace(0.05, 2.5, w)[None, :]
+    sky[..., 1] = np.linspace(0.3, 0.05, h)[:, None]
+    sky[h // 2 - 2:h // 2 + 2, :, 2] = 4.0
+    world = ref.world_of((uv_sphere(0.6, 16, 32), ref.material(base=(0.9, 0.5, 0.2), roughness=0.3)))
+    world.create_entity(Environment(sky))
+    cam = ref.camera((0.0, 0.3, 3.0), (0.0, 0.0, 0.0), aspect=48 / 32)
+    r = ref.renderer((48, 32), keep_gbuffer=False, geometry="forward", tonemap="aces", shadows="none")
+    target = Texture(r.device, 48, 32, fmt, TARGET | SAMPLED | COPY_SRC)
+    first = r.render(world, cam, target).read().astype(np.int32)
+    assert r.plan.live_passes == ["env.cubemap", "forward"]  # (the first frame builds the environment)
+    fused = r.render(world, cam, target).read().astype(np.int32)
+    assert r.plan.live_passes == ["forward"] and np.array_equal(first, fused)
+    two_pass = r.render(world, cam, target, want_hdr=True).read().astype(np.int32)
+    assert r.plan.live_passes == ["forward", "sky", "tonemap"]
+    depth_covered = np.any(fused[..., :3] != two_pass[..., :3], axis=-1)  # (where they differ, if anywhere)
+    sky_px = two_pass[0:4, :, :3]  # the top rows: sky only
+    assert np.ptp(sky_px[..., 0]) >= 8 and sky_px.max() > 150  # a sky with structure, bright somewhere
+    d = np.abs(fused - two_pass)
+    print(f"\nsky {fmt}: max {d.max()}, pixels differing {depth_covered.mean():.4f}")
+    assert d.max() <= 1 and depth_covered.mean() <= 0.10 and (fused[..., 3] == 255).all()
     r.close()
