@@ -1,6 +1,7 @@
 // Deferred lighting as a compute kernel over the light clusters: one 8x8 pixel block per workgroup (a
 // 32-wide subgroup covers 8x4 pixels, whose cluster lists mostly coincide), each pixel shading the lights
-// of its clusters (lighting_clustered.wgsl; built by the cluster passes, render/passes/clusters.py).
+// of its clusters (lighting_clustered.wgsl; built by the cluster passes, render/passes/clusters.py), or with
+// LIGHT_WINDOW every light of the frame's uniform window (no clusters built).
 // Compute runs on the whole chip; on GPUs whose raster units are a small part of the chip (the H100:
 // 2 of 66 TPCs) this is far faster than the fullscreen-triangle variant (see docs/benchmarks.md).
 // Empty pixels get the sky (when ENV) or the background here, saving the fullscreen sky pass.

@@ -28,7 +28,6 @@ import time
 T0 = time.perf_counter()
 
 
-
 def cpu_s() -> float:
     """CPU seconds of this process, every thread (a CPU adapter's raster threads too): on a shared machine
     this barely moves with the load, unlike wall time."""

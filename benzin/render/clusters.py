@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from .gpu_structs import CLUSTER_INFO, LIGHT, WINDOW_LIGHTS
+from .gpu_structs import CLUSTER_INFO, CLUSTER_VIEWS, LIGHT, WINDOW_LIGHTS
 from .lighting_mode import adapter_key
 
 TILE_LOG2 = 3  # 8x8-pixel tiles at level 0
@@ -162,12 +162,17 @@ LIGHT_WINDOW_MEASURED = ("llvmpipe",)
 
 def resolve_light_loop(device, setting: str, count: int, reads_clusters: bool = False) -> str:
     """The frame's light loop: ``setting`` unless "auto"; "window" only for 1..WINDOW_LIGHTS lights in a frame that
-    does not read the clusters otherwise (``reads_clusters``: the heat views, the cluster error, the statistics);
-    asked for where it cannot run, the adapter's default loop."""
+    does not read the clusters otherwise (``reads_clusters``: the heat views, the statistics; the cluster error view
+    then compares the window's sum with brute force); asked for where it cannot run, the adapter's default loop."""
     fits = 0 < count <= WINDOW_LIGHTS and not reads_clusters
     if setting == "auto" and fits and any(k in adapter_key(device) for k in LIGHT_WINDOW_MEASURED):
         return "window"
     return default_light_loop(device) if setting == "auto" or (setting == "window" and not fits) else setting
+
+
+def frame_light_loop(device, settings, count: int, cluster_stats: bool) -> str:
+    """resolve_light_loop for a frame of ``settings``: its heat views and the cluster statistics read the clusters."""
+    return resolve_light_loop(device, settings.light_loop, count, settings.view in CLUSTER_VIEWS or cluster_stats)
 
 
 # --- the per-frame uniform -----------------------------------------------------------------------

@@ -24,13 +24,12 @@ from .bindings import TEXTURE_TABLES_INDEX, emissive_format
 from .environment import EnvironmentCache
 from .extraction import LightBuffer, SceneGPU
 from . import readback_frames
-from .clusters import WINDOW_LIGHTS, light_capacity, resolve_light_loop
+from .clusters import WINDOW_LIGHTS, frame_light_loop, light_capacity
 from .frame_keys import UNSET, Memo, snapshot
 from .frame_graph import HDR, FrameFeatures
 from .frame_plan import frame_imports, plan_for
 from .frame_outputs import capture, read, requested
 from .frame_state import FrameState
-from .gpu_structs import CLUSTER_VIEWS
 from .id_tables import IdTables
 from .graph import TransientPool
 from .hdr_format import checked_hdr_format
@@ -149,8 +148,7 @@ class Renderer:
     def frame_features(self, env, out_format, out_storage, want_hdr, outputs=frozenset({"color"}),
                        shadows=None) -> FrameFeatures:
         s, scene = self.settings, self.scene
-        light_loop = resolve_light_loop(self.device, s.light_loop, self.lights.count,
-                                        s.view in CLUSTER_VIEWS or self.cluster_stats)
+        light_loop = frame_light_loop(self.device, s, self.lights.count, self.cluster_stats)
         geometry, self.forward_fallback = resolve_geometry(
             self.geometry_mode, s.view, outputs, self.keep_gbuffer, self.cluster_stats,
             bool(scene.point_line_permutations), auto=s.geometry == "auto", lights=self.lights.count,

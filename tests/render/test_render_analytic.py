@@ -115,7 +115,9 @@ def test_sphere_matches_numpy_brdf(ref, sphere, mode, metallic, light):
 def test_sphere_forward_matches_numpy_brdf(ref, sphere, metallic, light):
     """The geometry mode "forward" (opaque batches shaded in their fragment shader, no G-buffer) against the
     float64 BRDF within the same 2/255, with the material unquantised (nothing is stored in 8 bits on this
-    path): the sun with metallic 0.5 (the dielectric/metal mix) and a ranged point light through the clusters.
+    path): the sun with metallic 0.5 (the dielectric/metal mix) and a ranged point light (through the adapter's light
+    loop: the window on llvmpipe, the clusters elsewhere; test_sphere_matches_numpy_brdf's fragment cases walk the
+    clusters everywhere).
     """
     r = ref.renderer(SIZE, keep_gbuffer=False, geometry="forward", sun=SUN if light == "sun" else Sun(intensity=0.0))
     cam = ref.camera(EYE, (0.0, 0.0, 0.0), znear=1e-3)

@@ -1,11 +1,12 @@
 """The forward pass writing the display target itself (FrameFeatures.forward_display; passes/forward.py
-ForwardDisplay): the tonemap's operator and encode run in the forward fragment shader, the background comes from
-the attachment's clear (under an environment: the sky, the pass's last draw). Checked against the same forward frame drawn through the HDR target and the tonemap pass
-(``want_hdr`` keeps the HDR image, so that frame takes the two-pass path), for every operator, an sRGB target
-(hardware encode) and an rgba8unorm one (the shader's encode), an opaque and a transparent background. They
-differ by the HDR target's f16 rounding (the two-pass path rounds before the tonemap) and the background's
-float64 tonemap: measured on lavapipe, max 1 level, in 0.4-8.9 % of the shaded channels (ACES into rgba8unorm
-the most: its curve is steep where the f16 rounding moves values across an 8-bit step; bound 10 %)."""
+ForwardDisplay): the tonemap's operator and encode run in the forward fragment shader, the background comes from the
+attachment's clear (under an environment: the sky, the pass's last draw). Checked against the same forward frame
+drawn through the HDR target and the tonemap pass (``want_hdr`` keeps the HDR image, so that frame takes the
+two-pass path), for every operator, an sRGB target (hardware encode) and an rgba8unorm one (the shader's encode), an
+opaque and a transparent background. They differ by the HDR target's f16 rounding (the two-pass path rounds before
+the tonemap) and the background's float64 tonemap: measured on lavapipe, max 1 level, in 0.4-8.9 % of the shaded
+channels (ACES into rgba8unorm the most: its curve is steep where the f16 rounding moves values across an 8-bit
+step; bound 10 %)."""
 
 import numpy as np
 import pytest
@@ -130,10 +131,10 @@ def test_sky_is_the_fused_pass_last_draw(ref, fmt):
     assert r.plan.live_passes == ["forward"] and np.array_equal(first, fused)
     two_pass = r.render(world, cam, target, want_hdr=True).read().astype(np.int32)
     assert r.plan.live_passes == ["forward", "sky", "tonemap"]
-    depth_covered = np.any(fused[..., :3] != two_pass[..., :3], axis=-1)  # (where they differ, if anywhere)
+    differs = np.any(fused[..., :3] != two_pass[..., :3], axis=-1)
     sky_px = two_pass[0:4, :, :3]  # the top rows: sky only
     assert np.ptp(sky_px[..., 0]) >= 8 and sky_px.max() > 150  # a sky with structure, bright somewhere
     d = np.abs(fused - two_pass)
-    print(f"\nsky {fmt}: max {d.max()}, pixels differing {depth_covered.mean():.4f}")
-    assert d.max() <= 1 and depth_covered.mean() <= 0.10 and (fused[..., 3] == 255).all()
+    print(f"\nsky {fmt}: max {d.max()}, pixels differing {differs.mean():.4f}")
+    assert d.max() <= 1 and differs.mean() <= 0.10 and (fused[..., 3] == 255).all()
     r.close()
