@@ -1,8 +1,8 @@
 // Shading functions shared by deferred lighting (lighting_common.wgsl) and the forward transparent pass.
 // The including file declares `frame`, `view`, with LIGHTS the lights and with CLUSTERS their clusters
-// (LIGHTS_ENV_GROUP), with ENV `env_sh`, `env_cube`, `env_sampler`, `env_dfg`. Positions are camera-relative; every result is
-// pre-exposed (x frame.exposure: the Frame's sun, ambient and environment terms arrive exposed, lights are
-// multiplied here).
+// (LIGHTS_ENV_GROUP), with ENV `env_sh`, `env_cube`, `env_sampler`, `env_dfg`. Positions are camera-relative;
+// every result is pre-exposed (x frame.exposure: the Frame's sun, ambient and environment terms arrive exposed,
+// lights are multiplied here).
 #include "common_camera_relative.wgsl"
 #ifdef ENV
 #include "common_ibl.wgsl"
