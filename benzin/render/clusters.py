@@ -156,7 +156,11 @@ def default_light_loop(device) -> str:
 # light_window) at the start of each frame, and every pixel shades all of them from there at a uniform index, the
 # clusters unused (the sum is the same: shade_light's own range test is the brute-force one). llvmpipe (Mesa 22.3)
 # runs a storage-buffer read in a shader as a loop over the lanes, a uniform read at a uniform index as one load.
-# lavapipe, scene A at 256² (docs/benchmarks.md, CPU adapters, eighth round): measured where "auto" picks it.
+# lavapipe, scene A at 256² (docs/benchmarks.md, CPU adapters, eighth round): 2-16 lights; the default scene at 256²
+# (ninth round, raster G-buffer, wall ms a frame): 192 lights clusters 429-447 against the window 154-157, 256 lights
+# 573 against 195; 640x360, 192 lights 1385 against the forward window's 616. Every pixel loops over the whole
+# window (its range test is cheap where it fails), so past a few hundred lights the clusters must win again: the
+# window stops at WINDOW_LIGHTS = 256, where it was still 2.9x ahead.
 LIGHT_WINDOW_MEASURED = ("llvmpipe",)
 
 

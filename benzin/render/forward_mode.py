@@ -34,14 +34,18 @@ def forward_fallback(view: str, outputs, keep_gbuffer: bool = False, cluster_sta
 def resolve_geometry(mode: str, view: str, outputs, keep_gbuffer: bool = False, cluster_stats: bool = False,
                      point_lines: bool = False, auto: bool = False, lights: int = 0, window: bool = False) -> tuple:
     """(geometry mode the frame runs, why "forward" fell back or None). ``auto``: the adapter's default chose
-    forward, which then runs only for frames without punctual lights (``lights``) or whose light loop is the
-    uniform window (``window``: clusters.resolve_light_loop), as measured (lighting_mode.default_geometry_mode:
-    each overdrawn fragment walks its clusters' lights; the window's loop costs a forward fragment less than the
-    G-buffer's writes and reads save)."""
+    forward, which then runs only for frames without punctual lights (``lights``) or with at most
+    AUTO_WINDOW_LIGHTS of them in the uniform window (``window``: clusters.resolve_light_loop), as measured
+    (lighting_mode.default_geometry_mode: a forward fragment shades every light of its pixel however often the
+    pixel is overdrawn, the deferred lighting once)."""
     if mode != "forward":
         return mode, None
     why = forward_fallback(view, outputs, keep_gbuffer, cluster_stats, point_lines)
-    if why is None and auto and lights > 0 and not window:
+    if why is None and auto and lights > 0 and not (window and lights <= AUTO_WINDOW_LIGHTS):
         noun = "light" if lights == 1 else "lights"
-        why = f"auto, {lights} punctual {noun} in clusters (forward measured slower with them on this adapter)"
+        where = "in the window" if window else "in clusters"
+        why = f"auto, {lights} punctual {noun} {where} (forward measured slower with them on this adapter)"
     return ("raster", why) if why else ("forward", None)
+
+
+AUTO_WINDOW_LIGHTS = 16  # "auto" runs forward with up to this many lights in the window (measured: lighting_mode.py)

@@ -154,7 +154,8 @@ LIGHT = WgslStruct("Light", [
     ("shadow", "u32"),  # NO_SHADOW, or the light's shadow (reserved for the shadow passes; none write it yet)
 ])
 NO_SPOT = 0xFFFFFFFF
-WINDOW_LIGHTS = 16  # the light window's records (LIGHTS_ENV_GROUP light_window; clusters.py resolve_light_loop)
+# the light window's records (LIGHTS_ENV_GROUP light_window, 12 KB; clusters.py resolve_light_loop: measured there)
+WINDOW_LIGHTS = 256
 NO_SHADOW = 0xFFFFFFFF
 
 # A spot light's cone: KHR_lights_punctual's smooth cone exactly, in u = 1 - cos(angle) (extraction/lights.py

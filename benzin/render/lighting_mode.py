@@ -53,13 +53,18 @@ def default_geometry_mode(device) -> str:
     105.9). With punctual lights forward loses: every overdrawn fragment walks
     its clusters' lights (the default scene at 320x180, same process, CPU ms per frame: 0 lights raster 93.2
     vs forward 92.4, 16 lights 192.9 vs 242.6, 192 lights 799 vs 1064), so "auto" runs forward for frames
-    without punctual lights, and for frames whose light loop is the uniform window (clusters.resolve_light_loop,
-    1-16 lights: a fragment shades every light from a uniform array, no cluster walk): scene A at 256x256, the
+    without punctual lights, and for frames with at most 16 lights in the uniform window
+    (clusters.resolve_light_loop: a fragment shades every light from a uniform array, no cluster walk;
+    forward_mode.AUTO_WINDOW_LIGHTS): scene A at 256x256, the
     light window on both paths, same process, wall / CPU ms a frame, 2 rounds: 1 light raster 40.2, 39.4 / 53.7,
     55.6 against forward 21.3, 28.8 / 32.8, 43.6; 6 lights 42.4, 42.4 / 58.9, 57.4 against 28.1, 31.3 / 45.3, 50.5;
     16 lights 50.9, 49.4 / 70.2, 67.1 against 39.5, 37.9 / 68.9, 64.9; the default scene, 6 lights, 256x256
     47.1, 47.4 against 46.4, 45.3 ms and 640x360 84.2, 88.0 against 73.9, 75.8 (docs/benchmarks.md, CPU adapters,
-    ninth round; forward_mode.resolve_geometry). GL llvmpipe (orbit, 2 runs): 256x256
+    ninth round; forward_mode.resolve_geometry). With more lights in the window the deferred path wins, most on
+    the default scene's sub-pixel triangles, each a forward fragment block of its own (256x256, wall ms, 2 rounds,
+    forward against raster): 16 lights 58.3, 52.7 against 45.7, 40.1; 32: 72.5, 73.2 / 51.3, 56.7; 64: 104.0,
+    102.6 / 70.7, 69.6; 192: 270.1, 276.1 / 157.2, 154.1 (scene A, whose BoomBox has large triangles, kept forward
+    ahead at 16). GL llvmpipe (orbit, 2 runs): 256x256
     55.3 / 53.4 -> 47.2 / 49.4, 640x360 102.8 / 96.3 -> 80.9 / 68.6. GPUs keep their G-buffer paths: their
     raster units are few and forward shades every overdrawn fragment (the H100's numbers are pending).
     """

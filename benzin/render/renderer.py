@@ -35,7 +35,7 @@ from .graph import TransientPool
 from .hdr_format import checked_hdr_format
 from .passes.env_build import EnvBuildPass
 from .output_target import OutputTarget
-from .forward_mode import resolve_geometry
+from .forward_mode import AUTO_WINDOW_LIGHTS, resolve_geometry
 from .read_ahead import ReadAhead
 from .lighting_mode import (default_compute_tonemap, default_geometry_mode, default_lighting_mode, default_mip_filter,
                             default_texture_pins, default_vertex_fetch)
@@ -238,6 +238,7 @@ class Renderer:
                         self.lights.count > 0, light_capacity(self.lights.count), self.cluster_stats, env,
                         env is not None and env.built, env is not None and env.sheen is not None and env.sheen.built,
                         self.keep_gbuffer, self.lights.count <= WINDOW_LIGHTS,  # (resolve_light_loop's rule)
+                        self.lights.count <= AUTO_WINDOW_LIGHTS,  # (forward_mode's)
                         self.lights.has_spots,
                         scene.deformer.active, raster_mode(self.device), names,  # (a device fact, but tests vary it)
                         shadows)

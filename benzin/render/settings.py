@@ -65,7 +65,7 @@ class RenderSettings:
     texture_pins: str = "auto"  # core material samples compiled against their one pool: on | off | auto (per adapter)
     vertex_fetch: str = "auto"  # raster passes' vertices: attributes (vertex buffers) | pulling | auto (per adapter)
     light_cutoff: float = 0.0  # culling threshold: unranged lights stop where I/d^2 < cutoff (0 = never)
-    light_loop: str = "auto"  # compacted (collect hits, then shade) | direct | window (<= 16 lights) | auto
+    light_loop: str = "auto"  # compacted (collect hits, then shade) | direct | window (<= 256 lights) | auto
     render_scale: float = 1.0  # internal resolution factor (quality knob)
     antialias: str = "none"  # none | fxaa (post filter on the tonemapped image) | ssaa4 / ssaa16 (2x2 / 4x4 samples)
     cube_size: int = 256  # environment cubemap size (quality knob)

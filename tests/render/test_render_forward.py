@@ -26,6 +26,8 @@ def test_frames_that_read_a_gbuffer_fall_back():
     assert resolve_geometry("forward", "final", ("color",), auto=True, lights=0) == ("forward", None)
     assert "16 punctual lights" in resolve_geometry("forward", "final", ("color",), auto=True, lights=16)[1]
     assert resolve_geometry("forward", "final", ("color",), auto=True, lights=16, window=True) == ("forward", None)
+    assert "17 punctual lights in the window" in resolve_geometry("forward", "final", ("color",), auto=True, lights=17,
+                                                                  window=True)[1]
     assert resolve_geometry("forward", "normal", ("color",), auto=True, lights=6, window=True)[0] == "raster"
     assert resolve_geometry("forward", "final", ("color",), auto=False, lights=16) == ("forward", None)
 
