@@ -319,8 +319,9 @@ def test_light_window_equals_brute_force(ref, lighting):
 
 
 def test_light_window_follows_the_lights_from_frame_to_frame(ref):
-    """One renderer: 1 light, then 5 moved and recoloured between frames, then 17 (past the window: the clusters'
-    loop), then 16 again; each frame's window sum against the brute-force sum of the same frame's records."""
+    """One renderer: 1 light, then 5 moved and recoloured between frames, then WINDOW_LIGHTS + 1 (past the window:
+    the clusters' loop), then WINDOW_LIGHTS again; each frame's sum against the brute-force sum of the same frame's
+    records."""
     from benzin.render.clusters import WINDOW_LIGHTS, default_light_loop
 
     rng = np.random.default_rng(5)
