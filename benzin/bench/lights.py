@@ -26,7 +26,7 @@ import numpy as np
 
 from . import light_scenes as L
 from . import scenes as S
-from ..render.clusters import ClusterGrid, cluster_memory, light_capacity
+from ..render.clusters import ClusterGrid, cluster_memory, default_light_loop, light_capacity
 from .knobs import image_errors
 from .runner import make_renderer, new_device, say
 from .timing import measure, p
@@ -61,7 +61,9 @@ def run_one(opts, dev, label, build, settings, per_frame=None, capture=False, fr
     t0 = time.perf_counter()
     try:
         spec = build()
-        r = make_renderer(dev, opts.size, **{"geometry": "raster", **settings})  # the deferred lighting pass's suite
+        # the deferred lighting pass's suite, over the clusters (llvmpipe's "auto" takes the light window for up
+        # to 256 lights: the clusters would not be measured there)
+        r = make_renderer(dev, opts.size, **{"geometry": "raster", "light_loop": default_light_loop(dev), **settings})
         res = measure(r, spec, frames=frames or min(opts.frames, 30), warmup=min(opts.warmup, 3),
                       sync_frames=min(opts.sync_frames or 3, 3), budget_s=min(opts.budget_s, 1.0),
                       per_frame=per_frame and (lambda i: per_frame(spec.world, i)))
