@@ -12,6 +12,7 @@
 // a list and gets a workgroup of its own (assign_big). Lights without a range span the whole view and so
 // land in the top level's single cell: every pixel sees them, once.
 #include "gen_layout_cluster_assign.wgsl"
+#define CLUSTERS 1  // (this pass builds them: its layout declares `clusters` whatever the frame's loop)
 #include "common_clusters.wgsl"
 
 const SMALL_WG: u32 = 64u;

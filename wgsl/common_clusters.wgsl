@@ -1,7 +1,7 @@
 // The light clusters (benzin/render/clusters.py): a pyramid of view-space froxel grids, read by every
 // shader that shades punctual lights and written by cluster_assign.wgsl.
-// The including file declares `clusters` (ClusterInfo; not with LIGHT_WINDOW), and `frame`, `view`, `lights` for
-// the functions that need them.
+// The including file declares `frame`, `view`, `lights` for the functions that need them, and with CLUSTERS
+// `clusters` (ClusterInfo; a light-window frame builds none: render/clusters.py).
 #include "common_camera_relative.wgsl"
 
 // A light's position in view space: the one place the cluster passes turn a light's stored (hi/lo) position
@@ -23,7 +23,7 @@ fn light_cull_radius(light: Light) -> f32 {
     return select(rc, min(r, rc), r > 0.0);
 }
 
-#ifndef LIGHT_WINDOW  // (a light-window frame binds no `clusters`: render/clusters.py)
+#ifdef CLUSTERS
 // The level-0 depth slice of view depth `d`: log slices (perspective) or linear ones (orthographic)
 // from d0, clamped into the grid (what lies beyond belongs to the first or last slice; a light's slice
 // range is clamped the same way, so the clamping never loses a light).

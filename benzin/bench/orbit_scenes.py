@@ -15,8 +15,6 @@ SUN_INTENSITY = 3.0  # lux in benzin, pygfx's own unit: cost, not looks, is comp
 AMBIENT = 0.03
 JOBS = ("helmet", "default")
 DEFAULT_JOB_LIGHTS = 6
-IMAGE_INTENSITY = 0.35  # the default scene's candela (default_scene.py)
-LIGHT_RANGE = 4.0
 
 
 def job_of(cfg) -> str:
@@ -54,12 +52,13 @@ def pygfx_scene(gfx, cfg):
     from benzin.render.api.default_scene import asset_path
 
     from .peer_pygfx import build_scene, fit, load_model
+    from .scenes import IMAGE_INTENSITY, THESIS_RANGE
 
     if job_of(cfg) == "default":
         scene, _ = build_scene(gfx, {"helmet": str(asset_path("DamagedHelmet.glb")), "box": None,
                                      "hdr": str(asset_path("venice_sunset_1k.hdr")),
                                      "lights": int(cfg.get("lights", DEFAULT_JOB_LIGHTS)),
-                                     "intensity": IMAGE_INTENSITY, "range": LIGHT_RANGE})
+                                     "intensity": IMAGE_INTENSITY, "range": THESIS_RANGE})
         return scene
     scene = gfx.Scene()
     helmet, _ = load_model(gfx, str(asset_path("DamagedHelmet.glb")))

@@ -174,9 +174,14 @@ def resolve_light_loop(device, setting: str, count: int, reads_clusters: bool = 
     return default_light_loop(device) if setting == "auto" or (setting == "window" and not fits) else setting
 
 
+def reads_clusters(view: str, cluster_stats: bool) -> bool:
+    """Whether a frame reads the clusters whatever its light loop: the heat views and the cluster statistics."""
+    return view in CLUSTER_VIEWS or cluster_stats
+
+
 def frame_light_loop(device, settings, count: int, cluster_stats: bool) -> str:
-    """resolve_light_loop for a frame of ``settings``: its heat views and the cluster statistics read the clusters."""
-    return resolve_light_loop(device, settings.light_loop, count, settings.view in CLUSTER_VIEWS or cluster_stats)
+    """resolve_light_loop for a frame of ``settings``."""
+    return resolve_light_loop(device, settings.light_loop, count, reads_clusters(settings.view, cluster_stats))
 
 
 # --- the per-frame uniform -----------------------------------------------------------------------

@@ -16,6 +16,7 @@ from dataclasses import dataclass, replace
 from ..errors import ConfigError
 from ..scene.model import DEFERRED_EXT_FEATURES, EXT_FEATURES, FEATURE_ALPHA_MASK, FEATURE_SHEEN
 from .bindings import IDS_FORMAT, IDS_NAME, VIS_FORMAT, raster_gbuffer, visibility_gbuffer
+from .clusters import reads_clusters
 from .gpu_structs import CLUSTER_VIEWS, LIT_VIEWS
 from .forward_mode import forward_fallback
 from .hdr_format import DEFAULT_HDR_FORMAT
@@ -190,7 +191,7 @@ def build_frame_graph(graph, f: FrameFeatures) -> dict:
     if lights and (lit or f.view in CLUSTER_VIEWS):
         # A light-window frame shades every light from its uniform window: no clusters to build, unless a pass
         # here reads them (the heat views, the statistics; the renderer then resolves no window: clusters.py).
-        built = f.light_loop != "window" or f.view in CLUSTER_VIEWS or f.cluster_stats
+        built = f.light_loop != "window" or reads_clusters(f.view, f.cluster_stats)
         clusters = ClusterNames(lights=LIGHTS, spots=SPOTS, built=built, has_spots=f.spots)
         if built:
             passes["clusters"] = ClusterPasses(f.size, f.light_capacity, clusters).add_to(graph)
